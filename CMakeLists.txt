@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(roost VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Determinism (DESIGN.md §3 rule 7): no fast-math, no fused multiply-add contraction, so the
+# same source gives the same bits on every x86-64 build of this compiler.
+set(ROOST_DETERMINISM_FLAGS -ffp-contract=off -fno-fast-math)
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g")
+add_compile_options(-Wall -Wextra ${ROOST_DETERMINISM_FLAGS})
+string(REPLACE ";" " " ROOST_BUILD_FLAGS "${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}};-Wall;-Wextra;${ROOST_DETERMINISM_FLAGS}")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(Dependencies)
+include(RoostModule)
+
+enable_testing()
+include(GoogleTest)
+
+# Build identity, recorded in every log header (DESIGN.md §3 rule 7).
+execute_process(COMMAND git -C "${CMAKE_CURRENT_SOURCE_DIR}" rev-parse --short=12 HEAD
+                OUTPUT_VARIABLE ROOST_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT ROOST_GIT_HASH)
+  set(ROOST_GIT_HASH "unknown")
+endif()
+
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(runtime)
+add_subdirectory(modules)
+add_subdirectory(apps)
+add_subdirectory(tests)

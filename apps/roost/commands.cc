@@ -1,0 +1,187 @@
+#include "apps/roost/commands.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "apps/roost/flight_report.h"
+#include "apps/roost/system_setup.h"
+#include "modules/registry.h"
+#include "runtime/config_error.h"
+#include "runtime/realtime.h"
+#include "runtime/wall_clock.h"
+
+namespace roost::app {
+namespace {
+
+int g_exit_code = 0;
+
+struct CommonOptions {
+  std::string schedule = "schedules/hover1d_stack.yaml";
+  std::string world;
+  uint64_t seed = 1;
+  double seconds = 0;
+};
+
+void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
+  o->seconds = default_seconds;
+  cmd->add_option("--schedule", o->schedule, "stack schedule (YAML)")->capture_default_str();
+  cmd->add_option("--world", o->world, "world schedule (default: the schedule's world: key)");
+  cmd->add_option("--seed", o->seed, "run seed for the simulated world")->capture_default_str();
+  cmd->add_option("--seconds", o->seconds, "simulated seconds to run")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1e7));
+}
+
+int64_t Ticks(double seconds) { return static_cast<int64_t>(seconds * 1000.0 + 0.5); }
+
+}  // namespace
+
+int ExitCode() { return g_exit_code; }
+void SetExitCode(int code) { g_exit_code = code; }
+
+void AddSimCommand(CLI::App& app) {
+  auto* o = new CommonOptions();
+  auto* quiet = new bool(false);
+  auto* trace_ms = new int64_t(0);
+  CLI::App* cmd = app.add_subcommand(
+      "sim", "Fly the stack in the simulated world in lockstep, as fast as the machine allows");
+  AddCommon(cmd, o, 90.0);
+  cmd->add_flag("--quiet", *quiet, "print only the summary");
+  cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
+  cmd->callback([o, quiet, trace_ms] {
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed);
+    DigestChain chain;
+    s.system->AddTickObserver(&chain);
+    Hover1dReport report(*s.world, *s.stack);
+    if (report.enabled()) s.system->AddTickObserver(&report);
+    report.set_trace_every(*trace_ms);
+    const int64_t ticks = Ticks(o->seconds);
+    std::printf("roost sim: %s in %s, seed %" PRIu64 ", %.1f s (%" PRId64 " ticks)\n",
+                s.stack->schedule().file.c_str(), s.world->schedule().file.c_str(), o->seed,
+                o->seconds, ticks);
+    const int64_t t0 = WallClockNs();
+    for (int64_t t = 0; t < ticks; ++t) {
+      s.system->Step(t);
+      if (!*quiet && report.enabled() && (t % 1000 == 999 || t + 1 == ticks)) {
+        std::fputs(report.TakeEvents().c_str(), stdout);
+      }
+    }
+    const double wall_s = static_cast<double>(WallClockNs() - t0) * 1e-9;
+    if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
+    std::printf("run: %" PRId64 " ticks in %.2f s wall, %.0fx real time\n", ticks, wall_s,
+                o->seconds / wall_s);
+    std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
+  });
+}
+
+void AddRunCommand(CLI::App& app) {
+  auto* o = new CommonOptions();
+  auto* rt = new RealtimeOptions();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Onboard execution paced by the wall clock (the world is the simulator until drivers "
+             "exist); prints live status and the lateness and overrun report");
+  AddCommon(cmd, o, 10.0);
+  cmd->add_option("--rt-priority", rt->rt_priority, "request SCHED_FIFO at this priority (1-99)")
+      ->check(CLI::Range(0, 99));
+  cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
+  cmd->callback([o, rt] {
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed);
+    DigestChain chain;
+    s.system->AddTickObserver(&chain);
+    Hover1dReport report(*s.world, *s.stack);
+    if (report.enabled()) s.system->AddTickObserver(&report);
+    rt->status = [&report](const std::string& line) {
+      std::printf("%s\n", line.c_str());
+      if (report.enabled()) std::fputs(report.TakeEvents().c_str(), stdout);
+      std::fflush(stdout);
+    };
+    std::printf("roost run: %s in %s, %.1f s at 1 kHz\n", s.stack->schedule().file.c_str(),
+                s.world->schedule().file.c_str(), o->seconds);
+    const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
+    std::fputs(r.Format().c_str(), stdout);
+    if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
+    std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
+  });
+}
+
+void AddScheduleCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("schedule", "Check a schedule or print its slot table");
+  cmd->require_subcommand(1);
+  auto* file = new std::string();
+  CLI::App* check = cmd->add_subcommand("check", "Validate a schedule against the module registry");
+  check->add_option("file", *file, "schedule YAML")->required();
+  check->callback([file] {
+    const Schedule sched = LoadScheduleFile(*file);
+    const auto g = Graph::Build(sched, AllModules());
+    std::printf("%s: ok: %zu instances, %zu channels, %zu inputs, %zu outputs\n", file->c_str(),
+                g->instances().size(), g->channel_count(), g->input_names().size(),
+                g->output_names().size());
+  });
+  auto* file2 = new std::string();
+  CLI::App* slots = cmd->add_subcommand(
+      "slots", "Print which groups and instances run on each tick of the 50-tick hyperperiod");
+  slots->add_option("file", *file2, "schedule YAML")->required();
+  slots->callback([file2] {
+    const Schedule sched = LoadScheduleFile(*file2);
+    auto g = Graph::Build(sched, AllModules());
+    std::printf("tick  groups firing (call order)\n");
+    for (int64_t t = 0; t < kHyperperiodTicks; ++t) {
+      std::string line;
+      for (const auto& grp : g->groups()) {
+        if (!grp.clock.FiresAt(t)) continue;
+        line += "  " + std::to_string(grp.clock.rate_hz()) + "Hz[";
+        for (size_t m = 0; m < grp.member_instances.size(); ++m) {
+          line += (m ? " " : "") + g->instances()[grp.member_instances[m]].name;
+        }
+        line += "]";
+      }
+      std::printf("%4" PRId64 "%s\n", t, line.c_str());
+    }
+  });
+}
+
+void AddModulesCommand(CLI::App& app) {
+  auto* type = new std::string();
+  CLI::App* cmd = app.add_subcommand("modules", "List module types, their ports and parameters");
+  cmd->add_option("type", *type, "show only this module type");
+  cmd->callback([type] {
+    for (const auto& spec : AllModules().all()) {
+      if (!type->empty() && spec.type != *type) continue;
+      ModuleInit init("describe", spec.type, YAML::Node(), {"(defaults)", spec.type});
+      auto m = spec.factory(init);
+      std::printf("%s: %s\n", spec.type.c_str(), spec.summary.c_str());
+      for (const auto& p : init.ports()) {
+        std::printf("  %-6s %-12s %s\n", p.dir == PortDecl::Dir::kInput ? "in" : "out",
+                    p.name.c_str(), std::string(p.type->name).c_str());
+      }
+      if (!init.params_schema().empty()) {
+        std::printf(" parameters (%s):\n%s", std::string(init.params_type()).c_str(),
+                    init.params_schema().c_str());
+      }
+    }
+  });
+}
+
+void AddBenchCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("bench", "Benchmarks that print figures");
+  cmd->require_subcommand(1);
+  auto* filter = new std::string(".*");
+  CLI::App* sched = cmd->add_subcommand(
+      "scheduler", "Dispatch overhead per module call and per tick (Google Benchmark)");
+  sched->add_option("--filter", *filter, "benchmark name regex");
+  sched->callback([filter] {
+    std::string f = "--benchmark_filter=" + *filter;
+    std::vector<char*> args = {const_cast<char*>("roost-bench"), f.data()};
+    int argc = static_cast<int>(args.size());
+    benchmark::Initialize(&argc, args.data());
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+  });
+}
+
+}  // namespace roost::app

@@ -1,0 +1,28 @@
+// roost: the one command-line tool, with git-style subcommands.
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/roost/commands.h"
+#include "runtime/config_error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"roost: onboard autonomy for a recharging rotorcraft on a deterministic tick runtime"};
+  app.require_subcommand(1);
+  roost::app::AddSimCommand(app);
+  roost::app::AddRunCommand(app);
+  roost::app::AddScheduleCommand(app);
+  roost::app::AddModulesCommand(app);
+  roost::app::AddBenchCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const roost::ConfigError& e) {
+    std::fprintf(stderr, "roost: error: %s\n", e.what());
+    return 2;
+  }
+  return roost::app::ExitCode();
+}

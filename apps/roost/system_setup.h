@@ -1,0 +1,41 @@
+// Builds a running system from a stack schedule: the stack graph, its world graph (the
+// simulator, from --world or the schedule's `world:` key) and the bindings between them.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "runtime/digest.h"
+#include "runtime/system.h"
+
+namespace roost::app {
+
+struct SimSystem {
+  std::unique_ptr<Graph> stack;
+  std::unique_ptr<Graph> world;
+  std::unique_ptr<WorldSource> source;
+  std::unique_ptr<System> system;
+};
+
+// Throws ConfigError naming the file and key on any problem.
+SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
+                         uint64_t seed);
+
+// Chains every tick's output digest into one 64-bit value: equal chains, equal runs.
+class DigestChain final : public TickObserver {
+ public:
+  void OnTickEnd(int64_t tick, const Graph& stack) override {
+    Digester d;
+    d.Add(chain_);
+    d.Add(tick);
+    d.Add(stack.TickDigest());
+    chain_ = d.Finish();
+  }
+  uint64_t value() const { return chain_; }
+
+ private:
+  uint64_t chain_ = 0;
+};
+
+}  // namespace roost::app

@@ -1,0 +1,6 @@
+# One folder per module: core/ (pure library), adapter, README, tests.
+add_subdirectory(hover1d)
+
+# The explicit list of every module type the schedules may name.
+add_library(roost_modules registry.cc)
+target_link_libraries(roost_modules PUBLIC roost_runtime roost_hover1d)

@@ -1,0 +1,9 @@
+add_library(roost_hover1d_core core/hover1d.cc)
+target_include_directories(roost_hover1d_core PUBLIC ${PROJECT_SOURCE_DIR})
+
+add_library(roost_hover1d hover1d_modules.cc)
+target_link_libraries(roost_hover1d PUBLIC roost_runtime roost_hover1d_core)
+
+roost_test(hover1d_core_test SOURCES tests/hover1d_core_test.cc LIBS roost_hover1d_core)
+roost_test(hover1d_modules_test SOURCES tests/hover1d_modules_test.cc
+           LIBS roost_hover1d roost_alloc_counter)

@@ -1,0 +1,16 @@
+#include "modules/registry.h"
+
+#include "modules/hover1d/hover1d_modules.h"
+
+namespace roost {
+
+const ModuleRegistry& AllModules() {
+  static const ModuleRegistry registry = [] {
+    ModuleRegistry r;
+    hover1d::RegisterModules(&r);
+    return r;
+  }();
+  return registry;
+}
+
+}  // namespace roost

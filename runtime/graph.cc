@@ -1,0 +1,385 @@
+#include "runtime/graph.h"
+
+#include <algorithm>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "runtime/config_error.h"
+
+namespace roost {
+namespace {
+
+struct PortRef {
+  int instance = -1;  // -1 for a boundary input stream
+  int port = -1;      // index into the instance's ports, or the input stream index
+};
+
+std::string PortList(const Graph::Instance& inst, PortDecl::Dir dir) {
+  std::string s;
+  for (const auto& p : inst.ports) {
+    if (p.dir != dir) continue;
+    s += (s.empty() ? "" : ", ") + p.name + " (" + std::string(p.type->name) + ")";
+  }
+  return s.empty() ? "none" : s;
+}
+
+}  // namespace
+
+Channel* Graph::AddChannel(std::unique_ptr<Channel> ch, std::string name) {
+  ch->index = static_cast<int32_t>(channels_.size());
+  ch->set_on_write(&Graph::OnWrite, this);
+  channels_.push_back(std::move(ch));
+  channel_names_.push_back(std::move(name));
+  return channels_.back().get();
+}
+
+std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& registry,
+                                    uint64_t run_seed) {
+  std::unique_ptr<Graph> g(new Graph());
+  g->schedule_ = s;
+
+  for (const auto& sg : s.groups) {
+    g->groups_.push_back({RateGroupClock(sg.rate_hz, sg.phase), sg.budget_ns, {}, {}});
+  }
+  auto group_of = [&](int32_t rate) {
+    for (size_t i = 0; i < s.groups.size(); ++i) {
+      if (s.groups[i].rate_hz == rate) return static_cast<int>(i);
+    }
+    return -1;
+  };
+
+  // 1. Instantiate modules; each declares its ports and loads its parameters.
+  for (const auto& si : s.instances) {
+    const ModuleSpec* spec = registry.Find(si.module);
+    if (!spec) {
+      std::string known;
+      for (const auto& m : registry.all()) known += (known.empty() ? "" : ", ") + m.type;
+      throw ConfigError(s.At(si.line) + "instance '" + si.name + "': unknown module '" +
+                        si.module + "' (known: " + known + ")");
+    }
+    ModuleInit init(si.name, si.module, si.params, {s.file, si.name + ".params"}, run_seed);
+    Instance inst{si.name, si.module, si.rate_hz, group_of(si.rate_hz), nullptr, {}, {}};
+    try {
+      inst.module = spec->factory(init);
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw ConfigError(s.At(si.line) + "instance '" + si.name + "' (" + si.module +
+                        "): " + e.what());
+    }
+    inst.ports = std::move(init.ports());
+    inst.params_yaml = init.effective_params_yaml();
+    g->instances_.push_back(std::move(inst));
+  }
+
+  std::map<std::string, int> inst_index;
+  for (size_t i = 0; i < g->instances_.size(); ++i) inst_index[g->instances_[i].name] = i;
+  std::map<std::string, int> input_index;
+  for (size_t i = 0; i < s.inputs.size(); ++i) input_index[s.inputs[i].name] = i;
+
+  // Position in the tick order: group order first, then call order. Boundary streams are
+  // written before any group runs.
+  std::vector<int> position(g->instances_.size());
+  {
+    int pos = 0;
+    for (size_t gi = 0; gi < g->groups_.size(); ++gi) {
+      for (size_t i = 0; i < g->instances_.size(); ++i) {
+        if (g->instances_[i].group == static_cast<int>(gi)) {
+          position[i] = pos++;
+          g->groups_[gi].members.push_back(g->instances_[i].module.get());
+          g->groups_[gi].member_instances.push_back(static_cast<int>(i));
+        }
+      }
+    }
+  }
+
+  auto resolve = [&](const ScheduleEndpoint& e, PortDecl::Dir want, int line,
+                     const std::string& what) -> PortRef {
+    if (e.instance == kInputInstance) {
+      auto it = input_index.find(e.port);
+      if (it == input_index.end()) {
+        throw ConfigError(s.At(line) + what + ": unknown input stream '" + e.port +
+                          "' (declare it under inputs:)");
+      }
+      if (want == PortDecl::Dir::kInput) {
+        throw ConfigError(s.At(line) + what + ": boundary stream 'input." + e.port +
+                          "' is a producer and cannot be a connection's 'to'");
+      }
+      return {-1, it->second};
+    }
+    auto it = inst_index.find(e.instance);
+    if (it == inst_index.end()) {
+      throw ConfigError(s.At(line) + what + ": unknown instance '" + e.instance + "'");
+    }
+    const Instance& inst = g->instances_[it->second];
+    for (size_t p = 0; p < inst.ports.size(); ++p) {
+      if (inst.ports[p].name != e.port) continue;
+      if (inst.ports[p].dir != want) {
+        throw ConfigError(s.At(line) + what + ": '" + e.instance + "." + e.port + "' is an " +
+                          (want == PortDecl::Dir::kInput ? "output" : "input") +
+                          " port; connections run from an output to an input");
+      }
+      return {it->second, static_cast<int>(p)};
+    }
+    throw ConfigError(s.At(line) + what + ": module '" + inst.module_type + "' (instance '" +
+                      e.instance + "') has no " +
+                      (want == PortDecl::Dir::kInput ? "input" : "output") + " port '" + e.port +
+                      "' (its " + (want == PortDecl::Dir::kInput ? "inputs" : "outputs") +
+                      ": " + PortList(inst, want) + ")");
+  };
+
+  // 2. Channels for every output port, in schedule order.
+  std::vector<std::vector<Channel*>> out_channel(g->instances_.size());
+  for (size_t i = 0; i < g->instances_.size(); ++i) {
+    auto& inst = g->instances_[i];
+    out_channel[i].resize(inst.ports.size(), nullptr);
+    for (size_t p = 0; p < inst.ports.size(); ++p) {
+      PortDecl& d = inst.ports[p];
+      if (d.dir != PortDecl::Dir::kOutput) continue;
+      Channel* ch = g->AddChannel(d.type->make_channel(), inst.name + "." + d.name);
+      d.bind(d.port, ch);
+      out_channel[i][p] = ch;
+    }
+  }
+
+  // 3. Resolve connections: types, producers per input.
+  struct Edge {
+    PortRef from, to;
+    int delay;
+    int line;
+  };
+  std::vector<Edge> edges;
+  std::map<std::pair<int, int>, int> producer_line;  // consumer port → connection line
+  std::vector<const MessageType*> input_type(s.inputs.size(), nullptr);
+  for (const auto& c : s.connections) {
+    const std::string what = "connection '" + c.from.instance + "." + c.from.port + " -> " +
+                             c.to.instance + "." + c.to.port + "'";
+    const PortRef from = resolve(c.from, PortDecl::Dir::kOutput, c.line, what);
+    const PortRef to = resolve(c.to, PortDecl::Dir::kInput, c.line, what);
+    const PortDecl& to_decl = g->instances_[to.instance].ports[to.port];
+    const MessageType* from_type =
+        from.instance < 0 ? input_type[from.port]
+                          : g->instances_[from.instance].ports[from.port].type;
+    if (from.instance < 0) {
+      const ScheduleInput& in = s.inputs[from.port];
+      if (in.type != to_decl.type->name) {
+        throw ConfigError(s.At(c.line) + what + ": type mismatch: input stream '" + in.name +
+                          "' is declared " + in.type + " but '" + c.to.instance + "." +
+                          c.to.port + "' takes " + std::string(to_decl.type->name));
+      }
+      input_type[from.port] = to_decl.type;
+    } else if (from_type != to_decl.type) {
+      throw ConfigError(s.At(c.line) + what + ": type mismatch: '" + c.from.instance + "." +
+                        c.from.port + "' produces " + std::string(from_type->name) + " but '" +
+                        c.to.instance + "." + c.to.port + "' takes " +
+                        std::string(to_decl.type->name));
+    }
+    const auto key = std::make_pair(to.instance, to.port);
+    if (auto it = producer_line.find(key); it != producer_line.end()) {
+      throw ConfigError(s.At(c.line) + what + ": input '" + c.to.instance + "." + c.to.port +
+                        "' has two producers (the other is connected at line " +
+                        std::to_string(it->second) + ")");
+    }
+    producer_line[key] = c.line;
+    edges.push_back({from, to, c.delay, c.line});
+  }
+
+  // 4. Every input port needs exactly one producer; every boundary stream a consumer.
+  for (size_t i = 0; i < g->instances_.size(); ++i) {
+    const auto& inst = g->instances_[i];
+    for (size_t p = 0; p < inst.ports.size(); ++p) {
+      if (inst.ports[p].dir != PortDecl::Dir::kInput) continue;
+      if (!producer_line.count({static_cast<int>(i), static_cast<int>(p)})) {
+        throw ConfigError(s.At(s.instances[i].line) + "instance '" + inst.name + "': input '" +
+                          inst.ports[p].name + "' (" + std::string(inst.ports[p].type->name) +
+                          ") has no producer; connect it under connections:");
+      }
+    }
+  }
+  for (size_t k = 0; k < s.inputs.size(); ++k) {
+    if (!input_type[k]) {
+      throw ConfigError(s.At(s.inputs[k].line) + "input stream '" + s.inputs[k].name +
+                        "' is connected to no port");
+    }
+    Channel* ch = g->AddChannel(input_type[k]->make_channel(), "input." + s.inputs[k].name);
+    g->input_names_.push_back(s.inputs[k].name);
+    g->input_channels_.push_back(ch->index);
+  }
+
+  // 5. Order: a non-delayed edge must run producer before consumer. A backward edge is either
+  // part of an undeclared cycle or simply misordered; say which.
+  std::vector<std::vector<int>> fwd(g->instances_.size());
+  for (const auto& e : edges) {
+    if (e.from.instance >= 0 && e.delay == 0) fwd[e.from.instance].push_back(e.to.instance);
+  }
+  for (const auto& e : edges) {
+    if (e.delay != 0 || e.from.instance < 0) continue;
+    const int p = e.from.instance, c = e.to.instance;
+    if (position[p] < position[c]) continue;
+    // Search c ⇒ p along non-delayed edges for a cycle through this edge.
+    std::vector<int> parent(g->instances_.size(), -2);
+    std::vector<int> stack{c};
+    parent[c] = -1;
+    while (!stack.empty() && parent[p] == -2) {
+      const int n = stack.back();
+      stack.pop_back();
+      for (int m : fwd[n]) {
+        if (parent[m] == -2) {
+          parent[m] = n;
+          stack.push_back(m);
+        }
+      }
+    }
+    const std::string& pn = g->instances_[p].name;
+    const std::string& cn = g->instances_[c].name;
+    if (p == c || parent[p] != -2) {
+      std::vector<std::string> path;
+      for (int n = p; n != -1 && p != c; n = parent[n]) path.push_back(g->instances_[n].name);
+      std::reverse(path.begin(), path.end());
+      std::string cycle = p == c ? pn : "";
+      for (const auto& n : path) cycle += (cycle.empty() ? "" : " -> ") + n;
+      cycle += " -> " + (p == c ? pn : path.front());
+      throw ConfigError(s.At(e.line) + "undeclared cycle " + cycle +
+                        "; declare one of its edges with 'delay: 1'");
+    }
+    throw ConfigError(s.At(e.line) + "consumer '" + cn + "' runs before producer '" + pn +
+                      "' in the tick order (groups in groups: order, then instances: order); "
+                      "reorder them or declare the edge with 'delay: 1'");
+  }
+
+  // 6. Bind inputs; delayed edges read a latched copy updated at the end of each tick.
+  std::map<const Channel*, Channel*> latch_of;
+  for (const auto& e : edges) {
+    Channel* src = e.from.instance < 0 ? g->channels_[g->input_channels_[e.from.port]].get()
+                                       : out_channel[e.from.instance][e.from.port];
+    Channel* target = src;
+    if (e.delay == 1) {
+      auto it = latch_of.find(src);
+      if (it == latch_of.end()) {
+        Channel* copy = g->AddChannel(src->type().make_channel(),
+                                      g->channel_names_[src->index] + "@delay1");
+        copy->set_on_write(nullptr, nullptr);  // latching is not a write by a module
+        g->latches_.push_back({src, copy});
+        it = latch_of.emplace(src, copy).first;
+      }
+      target = it->second;
+    }
+    PortDecl& d = g->instances_[e.to.instance].ports[e.to.port];
+    d.bind(d.port, target);
+  }
+
+  // 7. Output sinks.
+  for (const auto& o : s.outputs) {
+    const std::string what = "output '" + o.name + "'";
+    const PortRef r = resolve(o.from, PortDecl::Dir::kOutput, o.line, what);
+    if (r.instance < 0) {
+      throw ConfigError(s.At(o.line) + what + ": a sink must read a module output, not an input");
+    }
+    g->output_names_.push_back(o.name);
+    g->output_channels_.push_back(out_channel[r.instance][r.port]->index);
+  }
+
+  g->written_.reserve(g->channels_.size());
+  return g;
+}
+
+void Graph::Step(int64_t tick, GroupProbe* probe) {
+  tick_ = tick;
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    Group& grp = groups_[gi];
+    if (!grp.clock.Advance(tick)) continue;
+    const TickContext ctx{tick, TickToNs(tick), grp.clock.last_dt_ns(), grp.clock.rate_hz()};
+    if (probe) probe->BeginGroup(static_cast<int>(gi));
+    for (Module* m : grp.members) m->Step(ctx);
+    if (probe) probe->EndGroup(static_cast<int>(gi));
+  }
+  for (auto& [src, copy] : latches_) {
+    if (src->seq() != copy->seq()) copy->CopyFrom(*src);
+  }
+}
+
+int Graph::InputIndex(const std::string& name) const {
+  for (size_t i = 0; i < input_names_.size(); ++i) {
+    if (input_names_[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int Graph::OutputIndex(const std::string& name) const {
+  for (size_t i = 0; i < output_names_.size(); ++i) {
+    if (output_names_[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void Graph::WriteInput(int i, const void* value, int64_t tick) {
+  Channel& ch = *channels_[input_channels_[i]];
+  ch.type().copy(value, ch.mutable_data());
+  ch.MarkWritten(tick);
+}
+
+uint64_t Graph::TickDigest() const {
+  Digester d;
+  for (const Channel* ch : written_) {
+    d.Add(ch->index);
+    d.Add(ch->type().digest(ch->data()));
+  }
+  return d.Finish();
+}
+
+uint64_t Graph::StateDigest() const {
+  Digester d;
+  for (const auto& inst : instances_) d.Add(inst.module->StateDigest());
+  return d.Finish();
+}
+
+GraphSnapshot Graph::Snapshot(int64_t next_tick) const {
+  GraphSnapshot s;
+  s.next_tick = next_tick;
+  for (const auto& inst : instances_) s.module_states.push_back(inst.module->SaveState());
+  for (const auto& ch : channels_) {
+    std::string v;
+    ch->type().encode(ch->data(), &v);
+    s.channel_values.push_back(std::move(v));
+    s.channel_seqs.push_back(ch->seq());
+    s.channel_last_write_ticks.push_back(ch->last_write_tick());
+  }
+  return s;
+}
+
+bool Graph::Restore(const GraphSnapshot& s, std::string* error) {
+  if (s.module_states.size() != instances_.size() || s.channel_values.size() != channels_.size()) {
+    *error = "snapshot does not match this schedule's instances and channels";
+    return false;
+  }
+  for (size_t i = 0; i < instances_.size(); ++i) {
+    if (!instances_[i].module->LoadState(s.module_states[i])) {
+      *error = "instance '" + instances_[i].name + "': state bytes do not decode";
+      return false;
+    }
+  }
+  for (size_t i = 0; i < channels_.size(); ++i) {
+    if (!channels_[i]->type().decode(s.channel_values[i], channels_[i]->mutable_data())) {
+      *error = "channel '" + channel_names_[i] + "': value bytes do not decode";
+      return false;
+    }
+    channels_[i]->RestoreSeq(s.channel_seqs[i], s.channel_last_write_ticks[i]);
+  }
+  for (auto& grp : groups_) grp.clock.ResetTo(s.next_tick);
+  written_.clear();
+  return true;
+}
+
+std::string Graph::EffectiveParamsYaml() const {
+  std::string out;
+  for (const auto& inst : instances_) {
+    if (inst.params_yaml.empty()) continue;
+    out += inst.name + ":\n";
+    std::istringstream is(inst.params_yaml);
+    for (std::string line; std::getline(is, line);) out += "  " + line + "\n";
+  }
+  return out;
+}
+
+}  // namespace roost

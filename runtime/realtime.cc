@@ -1,0 +1,186 @@
+#include "runtime/realtime.h"
+
+#include "runtime/wall_clock.h"
+
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+namespace roost {
+namespace {
+
+int64_t NowNs() { return WallClockNs(); }
+
+void SleepUntil(int64_t t_ns) {
+  timespec ts{static_cast<time_t>(t_ns / kNsPerSecond), static_cast<long>(t_ns % kNsPerSecond)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+std::string Us(int64_t ns) {
+  char b[32];
+  if (ns == INT64_MAX) return "inf";
+  std::snprintf(b, sizeof b, "%.0f us", static_cast<double>(ns) / 1000.0);
+  return b;
+}
+
+class Timer final : public GroupProbe {
+ public:
+  explicit Timer(std::vector<GroupTiming>* g) : groups_(g) {}
+  void BeginGroup(int) override { start_ = NowNs(); }
+  void EndGroup(int g) override {
+    const int64_t d = NowNs() - start_;
+    GroupTiming& t = (*groups_)[g];
+    ++t.fires;
+    t.exec.Add(d);
+    if (d > t.budget_ns) ++t.overruns;
+  }
+
+ private:
+  std::vector<GroupTiming>* groups_;
+  int64_t start_ = 0;
+};
+
+}  // namespace
+
+void LatencyHistogram::Add(int64_t ns) {
+  if (ns < 0) ns = 0;
+  size_t i = 0;
+  while (ns >= kUpperNs[i] && i + 1 < kUpperNs.size()) ++i;
+  ++buckets_[i];
+  ++count_;
+  sum_ += ns;
+  if (ns > max_) max_ = ns;
+}
+
+int64_t LatencyHistogram::Percentile(double p) const {
+  const int64_t target = static_cast<int64_t>(p * static_cast<double>(count_));
+  int64_t acc = 0;
+  for (size_t i = 0; i < buckets_.size(); ++i) {
+    acc += buckets_[i];
+    if (acc > target) return kUpperNs[i];
+  }
+  return kUpperNs.back();
+}
+
+std::string LatencyHistogram::Format(const std::string& title) const {
+  std::ostringstream os;
+  char line[160];
+  std::snprintf(line, sizeof line, "%s: n=%lld mean=%.1f us max=%.1f us\n", title.c_str(),
+                static_cast<long long>(count_), mean_ns() / 1000.0,
+                static_cast<double>(max_) / 1000.0);
+  os << line;
+  int64_t lo = 0;
+  for (size_t i = 0; i < buckets_.size(); ++i) {
+    if (buckets_[i] > 0) {
+      std::snprintf(line, sizeof line, "  [%8s, %8s)  %10lld  %6.2f %%\n", Us(lo).c_str(),
+                    Us(kUpperNs[i]).c_str(), static_cast<long long>(buckets_[i]),
+                    100.0 * static_cast<double>(buckets_[i]) / static_cast<double>(count_));
+      os << line;
+    }
+    lo = kUpperNs[i];
+  }
+  return os.str();
+}
+
+std::string RealtimeReport::Format() const {
+  std::ostringstream os;
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "real-time run: %lld ticks in %.3f s wall (%.4f s simulated)\n"
+                "scheduling: %s; memory: %s\n"
+                "missed ticks (started > 1 period late): %lld; tick overruns (work past next "
+                "deadline): %lld\n",
+                static_cast<long long>(ticks), static_cast<double>(wall_ns) * 1e-9,
+                static_cast<double>(ticks) * 1e-3, scheduling.c_str(), memory_lock.c_str(),
+                static_cast<long long>(missed_ticks), static_cast<long long>(tick_overruns));
+  os << line;
+  os << lateness.Format("lateness (wake-up minus deadline)");
+  os << tick_exec.Format("tick execution time");
+  for (const auto& g : groups) {
+    std::snprintf(line, sizeof line,
+                  "group %4d Hz: fires %lld, exec mean %.1f us max %.1f us, overruns (> %s) %lld\n",
+                  g.rate_hz, static_cast<long long>(g.fires), g.exec.mean_ns() / 1000.0,
+                  static_cast<double>(g.exec.max_ns()) / 1000.0, Us(g.budget_ns).c_str(),
+                  static_cast<long long>(g.overruns));
+    os << line;
+  }
+  return os.str();
+}
+
+RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
+                           const RealtimeOptions& options) {
+  RealtimeReport r;
+  for (const auto& g : system.stack().groups()) {
+    GroupTiming t;
+    t.rate_hz = g.clock.rate_hz();
+    t.budget_ns = g.budget_ns;
+    r.groups.push_back(t);
+  }
+
+  r.scheduling = "SCHED_OTHER";
+  if (options.rt_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = options.rt_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
+      r.scheduling = "SCHED_FIFO " + std::to_string(options.rt_priority);
+    } else {
+      r.scheduling = std::string("SCHED_OTHER (SCHED_FIFO refused: ") + std::strerror(errno) + ")";
+    }
+  }
+  r.memory_lock = "not locked";
+  if (options.lock_memory) {
+    r.memory_lock = mlockall(MCL_CURRENT | MCL_FUTURE) == 0
+                        ? "locked (mlockall)"
+                        : std::string("not locked (mlockall: ") + std::strerror(errno) + ")";
+  }
+
+  Timer timer(&r.groups);
+  const int64_t start = NowNs() + kNsPerTick;  // first deadline one period out
+  int64_t next_status = start + kNsPerSecond;
+  int64_t stat_missed = 0, stat_overruns = 0;
+  for (int64_t k = 0; k < count; ++k) {
+    const int64_t deadline = start + k * kNsPerTick;
+    int64_t now = NowNs();
+    if (now < deadline) {
+      SleepUntil(deadline);
+      now = NowNs();
+    }
+    const int64_t late = now - deadline;
+    r.lateness.Add(late);
+    if (late > kNsPerTick) ++r.missed_ticks;
+
+    system.Step(first_tick + k, &timer);
+
+    const int64_t end = NowNs();
+    r.tick_exec.Add(end - now);
+    if (end > deadline + kNsPerTick) ++r.tick_overruns;
+    ++r.ticks;
+
+    if (options.status && end >= next_status) {
+      // Throttled to once a second; reports the deltas since the last line.
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "t=%7.3f s  tick %lld  lateness p99 <= %s max %.0f us  missed +%lld  "
+                    "overruns +%lld",
+                    static_cast<double>(TickToNs(first_tick + k)) * 1e-9,
+                    static_cast<long long>(first_tick + k), Us(r.lateness.Percentile(0.99)).c_str(),
+                    static_cast<double>(r.lateness.max_ns()) / 1000.0,
+                    static_cast<long long>(r.missed_ticks - stat_missed),
+                    static_cast<long long>(r.tick_overruns - stat_overruns));
+      stat_missed = r.missed_ticks;
+      stat_overruns = r.tick_overruns;
+      options.status(line);
+      next_status += kNsPerSecond;
+    }
+  }
+  r.wall_ns = NowNs() - start + kNsPerTick;
+  return r;
+}
+
+}  // namespace roost

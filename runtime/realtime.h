@@ -1,0 +1,71 @@
+// The real-time executor: runs a System at 1 kHz against absolute deadlines on CLOCK_MONOTONIC
+// (clock_nanosleep with TIMER_ABSTIME, so lateness never accumulates into drift). It measures and
+// reports — lateness histogram, missed ticks, per-group execution time and overruns — and never
+// uses a measurement to skip or reorder work: a late tick still runs every firing group, and the
+// executor catches up by running the next ticks back to back (a timing-driven decision would make
+// the run impossible to replay).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "runtime/system.h"
+
+namespace roost {
+
+// Log-spaced histogram of non-negative durations in nanoseconds.
+class LatencyHistogram {
+ public:
+  static constexpr std::array<int64_t, 11> kUpperNs = {
+      10'000, 20'000, 50'000, 100'000, 200'000, 500'000,
+      1'000'000, 2'000'000, 5'000'000, 10'000'000, INT64_MAX};
+  void Add(int64_t ns);
+  int64_t count() const { return count_; }
+  int64_t max_ns() const { return max_; }
+  double mean_ns() const { return count_ ? static_cast<double>(sum_) / count_ : 0.0; }
+  int64_t Percentile(double p) const;  // upper bound of the bucket holding percentile p
+  const std::array<int64_t, 11>& buckets() const { return buckets_; }
+  std::string Format(const std::string& title) const;
+
+ private:
+  std::array<int64_t, 11> buckets_{};
+  int64_t count_ = 0;
+  int64_t sum_ = 0;
+  int64_t max_ = 0;
+};
+
+struct RealtimeOptions {
+  int rt_priority = 0;     // > 0: request SCHED_FIFO at this priority
+  bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE)
+  // Called about once per wall-clock second, outside the timed region, with a status line.
+  std::function<void(const std::string&)> status;
+};
+
+struct GroupTiming {
+  int32_t rate_hz = 0;
+  int64_t budget_ns = 0;
+  int64_t fires = 0;
+  int64_t overruns = 0;  // firings whose execution took longer than budget_ns
+  LatencyHistogram exec;
+};
+
+struct RealtimeReport {
+  int64_t ticks = 0;
+  int64_t missed_ticks = 0;   // ticks that started more than one period after their deadline
+  int64_t tick_overruns = 0;  // ticks whose work ended after the next tick's deadline
+  int64_t wall_ns = 0;
+  LatencyHistogram lateness;  // wake-up time minus deadline
+  LatencyHistogram tick_exec;
+  std::vector<GroupTiming> groups;
+  std::string scheduling;     // what was granted: "SCHED_FIFO 50" or "SCHED_OTHER (…why…)"
+  std::string memory_lock;
+  std::string Format() const;
+};
+
+RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
+                           const RealtimeOptions& options);
+
+}  // namespace roost

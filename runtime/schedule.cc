@@ -1,0 +1,237 @@
+#include "runtime/schedule.h"
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "runtime/config_error.h"
+#include "runtime/rate_group.h"
+
+namespace roost {
+namespace {
+
+int LineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+class Parser {
+ public:
+  explicit Parser(Schedule* s) : s_(s) {}
+
+  [[noreturn]] void Fail(const YAML::Node& n, const std::string& msg) const {
+    throw ConfigError(s_->At(LineOf(n)) + msg);
+  }
+
+  void CheckKeys(const YAML::Node& n, const std::set<std::string>& allowed,
+                 const std::string& what) const {
+    if (!n.IsMap()) Fail(n, what + ": expected a map");
+    for (const auto& kv : n) {
+      const std::string k = kv.first.as<std::string>();
+      if (!allowed.count(k)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        Fail(kv.first, what + ": unknown key '" + k + "' (allowed: " + list + ")");
+      }
+    }
+  }
+
+  std::string Str(const YAML::Node& parent, const char* key, const std::string& what,
+                  bool required = true) const {
+    const YAML::Node n = parent[key];
+    if (!n) {
+      if (required) Fail(parent, what + ": missing key '" + key + "'");
+      return "";
+    }
+    if (!n.IsScalar() || n.Scalar().empty()) Fail(n, what + ": '" + key + "' must be a string");
+    return n.Scalar();
+  }
+
+  int64_t Int(const YAML::Node& parent, const char* key, const std::string& what, bool required,
+              int64_t def) const {
+    const YAML::Node n = parent[key];
+    if (!n) {
+      if (required) Fail(parent, what + ": missing key '" + key + "'");
+      return def;
+    }
+    try {
+      return n.as<int64_t>();
+    } catch (const YAML::BadConversion&) {
+      Fail(n, what + ": '" + key + "' must be an integer, got '" + n.Scalar() + "'");
+    }
+  }
+
+  int32_t Rate(const YAML::Node& parent, const std::string& what) const {
+    const int64_t r = Int(parent, "rate_hz", what, true, 0);
+    if (!IsAllowedRate(static_cast<int32_t>(r)) || r > 1000) {
+      Fail(parent["rate_hz"], what + ": rate_hz " + std::to_string(r) +
+                                  " is not one of 1000, 200, 60, 20");
+    }
+    return static_cast<int32_t>(r);
+  }
+
+  ScheduleEndpoint Endpoint(const YAML::Node& parent, const char* key,
+                            const std::string& what) const {
+    const std::string s = Str(parent, key, what);
+    const size_t dot = s.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == s.size() ||
+        s.find('.', dot + 1) != std::string::npos) {
+      Fail(parent[key], what + ": '" + key + "' must be 'instance.port', got '" + s + "'");
+    }
+    return {s.substr(0, dot), s.substr(dot + 1)};
+  }
+
+  void Parse(const YAML::Node& root) {
+    if (!root || !root.IsMap()) throw ConfigError(s_->file + ": a schedule must be a YAML map");
+    CheckKeys(root, {"schedule", "description", "world", "groups", "inputs", "outputs",
+                     "instances", "connections"},
+              "schedule");
+    s_->name = Str(root, "schedule", "schedule");
+    if (root["world"]) s_->world = Str(root, "world", "schedule");
+
+    if (const YAML::Node g = root["groups"]) {
+      if (!g.IsSequence()) Fail(g, "groups: expected a list");
+      std::set<int32_t> seen;
+      for (const auto& n : g) {
+        const std::string what = "groups[" + std::to_string(s_->groups.size()) + "]";
+        CheckKeys(n, {"rate_hz", "phase", "budget_us"}, what);
+        ScheduleGroup grp;
+        grp.rate_hz = Rate(n, what);
+        grp.line = LineOf(n);
+        if (!seen.insert(grp.rate_hz).second) {
+          Fail(n, what + ": rate group " + std::to_string(grp.rate_hz) + " Hz listed twice");
+        }
+        const int64_t phase = Int(n, "phase", what, false, DefaultPhase(grp.rate_hz));
+        if (phase < 0 || phase >= kHyperperiodTicks) {
+          Fail(n["phase"], what + ": phase " + std::to_string(phase) + " outside [0, 50) ticks");
+        }
+        grp.phase = static_cast<int32_t>(phase);
+        const int64_t budget_us = Int(n, "budget_us", what, false, 1000);
+        if (budget_us <= 0) Fail(n["budget_us"], what + ": budget_us must be > 0");
+        grp.budget_ns = budget_us * 1000;
+        s_->groups.push_back(grp);
+      }
+    } else {
+      for (int32_t r : kAllowedRatesHz) s_->groups.push_back({r, DefaultPhase(r), 1'000'000, 0});
+    }
+
+    if (const YAML::Node in = root["inputs"]) {
+      if (!in.IsSequence()) Fail(in, "inputs: expected a list");
+      std::set<std::string> seen;
+      for (const auto& n : in) {
+        const std::string what = "inputs[" + std::to_string(s_->inputs.size()) + "]";
+        CheckKeys(n, {"name", "type", "description"}, what);
+        ScheduleInput i{Str(n, "name", what), Str(n, "type", what), LineOf(n)};
+        if (!seen.insert(i.name).second) Fail(n, what + ": input '" + i.name + "' listed twice");
+        s_->inputs.push_back(i);
+      }
+    }
+
+    const YAML::Node inst = root["instances"];
+    if (!inst || !inst.IsSequence() || inst.size() == 0) {
+      Fail(inst ? inst : root, "instances: expected a non-empty list");
+    }
+    std::set<std::string> names;
+    for (const auto& n : inst) {
+      const std::string what = "instances[" + std::to_string(s_->instances.size()) + "]";
+      CheckKeys(n, {"name", "module", "rate_hz", "params", "description"}, what);
+      ScheduleInstance i;
+      i.name = Str(n, "name", what);
+      i.module = Str(n, "module", what);
+      i.rate_hz = Rate(n, what + " '" + i.name + "'");
+      if (n["params"]) i.params = n["params"];
+      i.line = LineOf(n);
+      if (i.name == kInputInstance || i.name.find('.') != std::string::npos) {
+        Fail(n["name"], what + ": instance name '" + i.name + "' is reserved or contains '.'");
+      }
+      if (!names.insert(i.name).second) {
+        Fail(n["name"], what + ": instance name '" + i.name + "' used twice");
+      }
+      bool group_found = false;
+      for (const auto& g : s_->groups) group_found |= g.rate_hz == i.rate_hz;
+      if (!group_found) {
+        Fail(n["rate_hz"], what + " '" + i.name + "': no rate group " +
+                               std::to_string(i.rate_hz) + " Hz in groups:");
+      }
+      s_->instances.push_back(i);
+    }
+
+    if (const YAML::Node c = root["connections"]) {
+      if (!c.IsSequence()) Fail(c, "connections: expected a list");
+      for (const auto& n : c) {
+        const std::string what = "connections[" + std::to_string(s_->connections.size()) + "]";
+        CheckKeys(n, {"from", "to", "delay"}, what);
+        ScheduleConnection conn;
+        conn.from = Endpoint(n, "from", what);
+        conn.to = Endpoint(n, "to", what);
+        const int64_t d = Int(n, "delay", what, false, 0);
+        if (d != 0 && d != 1) Fail(n["delay"], what + ": delay must be 0 or 1 tick");
+        conn.delay = static_cast<int>(d);
+        conn.line = LineOf(n);
+        s_->connections.push_back(conn);
+      }
+    }
+
+    if (const YAML::Node out = root["outputs"]) {
+      if (!out.IsSequence()) Fail(out, "outputs: expected a list");
+      std::set<std::string> seen;
+      for (const auto& n : out) {
+        const std::string what = "outputs[" + std::to_string(s_->outputs.size()) + "]";
+        CheckKeys(n, {"name", "from", "description"}, what);
+        ScheduleOutput o{Str(n, "name", what), Endpoint(n, "from", what), LineOf(n)};
+        if (!seen.insert(o.name).second) Fail(n, what + ": output '" + o.name + "' listed twice");
+        s_->outputs.push_back(o);
+      }
+    }
+  }
+
+ private:
+  Schedule* s_;
+};
+
+}  // namespace
+
+std::string Schedule::At(int line) const {
+  return line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";
+}
+
+int32_t DefaultPhase(int32_t rate_hz) {
+  switch (rate_hz) {
+    case 200:
+      return 1;
+    case 60:
+      return 3;
+    case 20:
+      return 4;
+    default:
+      return 0;
+  }
+}
+
+Schedule ParseSchedule(const std::string& text, const std::string& file) {
+  Schedule s;
+  s.file = file;
+  s.text = text;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
+  }
+  Parser(&s).Parse(root);
+  return s;
+}
+
+Schedule LoadScheduleFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ConfigError(path + ": cannot open schedule file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  Schedule s = ParseSchedule(ss.str(), path);
+  if (!s.world.empty()) {
+    namespace fs = std::filesystem;
+    const fs::path w = fs::path(path).parent_path() / s.world;
+    s.world = w.lexically_normal().string();
+  }
+  return s;
+}
+
+}  // namespace roost

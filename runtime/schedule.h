@@ -1,0 +1,84 @@
+// Schedules as data (DESIGN.md §1–2): module instances, rate groups, call order, connections,
+// declared one-tick delays, boundary inputs, output sinks and parameter overrides, read from
+// schedules/*.yaml. Parsing checks the file's shape (keys, types, rates); Graph::Build checks it
+// against the module registry (modules, ports, types, producers, order, cycles).
+//
+// Tick order: groups in the order of `groups:` (default 1000, 200, 60, 20 Hz), and within a group
+// the instances in the order of `instances:`. A connection whose consumer runs before its
+// producer in that order must say `delay: 1` and then reads the value as of the previous tick.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace roost {
+
+struct ScheduleGroup {
+  int32_t rate_hz = 0;
+  int32_t phase = 0;       // ticks, in [0, 50)
+  int64_t budget_ns = 0;   // real-time overrun threshold for one firing of the group
+  int line = 0;
+};
+
+struct ScheduleInstance {
+  std::string name;
+  std::string module;
+  int32_t rate_hz = 0;
+  YAML::Node params;  // overrides; null for defaults
+  int line = 0;
+};
+
+struct ScheduleEndpoint {
+  std::string instance;  // "input" for a boundary stream
+  std::string port;
+};
+
+struct ScheduleConnection {
+  ScheduleEndpoint from;
+  ScheduleEndpoint to;
+  int delay = 0;  // 0 or 1 tick
+  int line = 0;
+};
+
+struct ScheduleInput {
+  std::string name;
+  std::string type;  // message type name, checked against the consuming ports
+  int line = 0;
+};
+
+struct ScheduleOutput {
+  std::string name;
+  ScheduleEndpoint from;
+  int line = 0;
+};
+
+struct Schedule {
+  std::string file;  // path as given, for messages
+  std::string name;
+  std::string world;  // path of the world schedule this stack flies in (resolved), or ""
+  std::string text;   // the file's bytes, for the log header
+  std::vector<ScheduleGroup> groups;
+  std::vector<ScheduleInstance> instances;
+  std::vector<ScheduleConnection> connections;
+  std::vector<ScheduleInput> inputs;
+  std::vector<ScheduleOutput> outputs;
+
+  // "file:line: " prefix for messages.
+  std::string At(int line) const;
+};
+
+// The name boundary streams have as a producer in connections: `input.<stream>`.
+inline constexpr const char* kInputInstance = "input";
+
+// Default phase offsets: 200 Hz on ticks ≡ 1 (mod 5), 60 Hz at 3, 20, 37 (mod 50) and 20 Hz at
+// 4 (mod 50), so the 20 Hz work never shares a tick with the 200 Hz or 60 Hz work (checked by
+// tests/schedule_slots_test).
+int32_t DefaultPhase(int32_t rate_hz);
+
+Schedule LoadScheduleFile(const std::string& path);
+Schedule ParseSchedule(const std::string& text, const std::string& file_for_messages);
+
+}  // namespace roost

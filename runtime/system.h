@@ -1,0 +1,117 @@
+// The input boundary, output sinks and the per-tick order of a running system (DESIGN.md §1, §3).
+//
+// Everything that enters the stack graph — sensor samples, frames, charger status, commands —
+// enters through InputBoundary::Deliver, tagged with its tick, where observers (the log recorder)
+// see it before the graph does. Everything that leaves goes through OutputSinks. An InputSource
+// produces the boundary values for a tick: the simulated world (lockstep or paced by the wall
+// clock), a log (replay), or hardware drivers.
+//
+// One tick k of System::Step:
+//   1. stack.BeginTick(k)
+//   2. source.Produce(k)         world steps with the actuator values the stack emitted at k-1,
+//                                and delivers its sensor outputs through the boundary
+//   3. stack.Step(k)             rate groups in order
+//   4. sinks.OnOutput(k, ...)    every output channel written at k, in schedule order
+//   5. observers.OnTickEnd(k)    digests
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/graph.h"
+
+namespace roost {
+
+class InputObserver {
+ public:
+  virtual ~InputObserver() = default;
+  virtual void OnInput(int64_t tick, int stream, const Channel& value) = 0;
+};
+
+class OutputSink {
+ public:
+  virtual ~OutputSink() = default;
+  virtual void OnOutput(int64_t tick, int sink, const Channel& value) = 0;
+};
+
+class TickObserver {
+ public:
+  virtual ~TickObserver() = default;
+  virtual void OnTickEnd(int64_t tick, const Graph& stack) = 0;
+};
+
+class InputBoundary {
+ public:
+  explicit InputBoundary(Graph* stack) : stack_(stack) {}
+  void AddObserver(InputObserver* o) { observers_.push_back(o); }
+
+  // The only way a value enters the stack graph.
+  void Deliver(int64_t tick, int stream, const void* value) {
+    stack_->WriteInput(stream, value, tick);
+    const Channel& ch = stack_->input_channel(stream);
+    for (InputObserver* o : observers_) o->OnInput(tick, stream, ch);
+  }
+  const Graph& stack() const { return *stack_; }
+
+ private:
+  Graph* stack_;
+  std::vector<InputObserver*> observers_;
+};
+
+class InputSource {
+ public:
+  virtual ~InputSource() = default;
+  virtual void Produce(int64_t tick, InputBoundary& boundary) = 0;
+};
+
+class System {
+ public:
+  System(Graph* stack, InputSource* source) : stack_(stack), source_(source), boundary_(stack) {}
+  void AddSink(OutputSink* s) { sinks_.push_back(s); }
+  void AddTickObserver(TickObserver* o) { tick_observers_.push_back(o); }
+  InputBoundary& boundary() { return boundary_; }
+  Graph& stack() { return *stack_; }
+
+  void Step(int64_t tick, GroupProbe* probe = nullptr) {
+    stack_->BeginTick(tick);
+    source_->Produce(tick, boundary_);
+    stack_->Step(tick, probe);
+    const auto& names = stack_->output_names();
+    for (size_t i = 0; i < names.size(); ++i) {
+      const Channel& ch = stack_->output_channel(static_cast<int>(i));
+      if (ch.last_write_tick() != tick) continue;
+      for (OutputSink* s : sinks_) s->OnOutput(tick, static_cast<int>(i), ch);
+    }
+    for (TickObserver* o : tick_observers_) o->OnTickEnd(tick, *stack_);
+  }
+
+ private:
+  Graph* stack_;
+  InputSource* source_;
+  InputBoundary boundary_;
+  std::vector<OutputSink*> sinks_;
+  std::vector<TickObserver*> tick_observers_;
+};
+
+// The simulated world as the stack's input source and the sink for its actuator outputs. World
+// outputs bind to stack inputs, and stack outputs to world inputs, by name and type; Bind throws
+// ConfigError naming both schedules when a stream has no partner.
+class WorldSource final : public InputSource, public OutputSink {
+ public:
+  WorldSource(Graph* world, const Graph& stack);
+  void Produce(int64_t tick, InputBoundary& boundary) override;
+  void OnOutput(int64_t tick, int sink, const Channel& value) override;
+  Graph& world() { return *world_; }
+
+ private:
+  Graph* world_;
+  std::vector<std::pair<int, int>> world_out_to_stack_in_;  // world output → stack input
+  std::vector<int> stack_out_to_world_in_;                  // per stack output, or -1
+};
+
+// Runs ticks [first, first + count) as fast as possible (simulation, replay).
+void RunLockstep(System& system, int64_t first_tick, int64_t count);
+
+}  // namespace roost

@@ -1,0 +1,267 @@
+// Graph execution semantics: call order, rate groups, delay edges, boundary, snapshots.
+#include "runtime/graph.h"
+
+#include <gtest/gtest.h>
+
+#include "runtime/system.h"
+#include "runtime/testing/alloc_counter.h"
+
+namespace roost {
+namespace {
+
+struct Value {
+  int64_t v = 0;
+  int64_t tick = -1;
+  static constexpr std::string_view kTypeName = "roost.test.Value";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "v", s.v);
+    v(2, "tick", s.tick);
+  }
+};
+
+std::vector<std::string>* g_trace = nullptr;
+
+struct CounterState {
+  int64_t n = 0;
+  static constexpr std::string_view kTypeName = "roost.test.CounterState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "n", s.n);
+  }
+};
+
+// Emits its step count; records (name, tick, dt) into the trace.
+class Source final : public StatefulModule<CounterState> {
+ public:
+  explicit Source(ModuleInit& init) : name_(init.instance()) { init.Declare("out", &out_); }
+  void Step(const TickContext& ctx) override {
+    if (g_trace) g_trace->push_back(name_ + "@" + std::to_string(ctx.tick));
+    out_.Write({++state_.n, ctx.tick}, ctx);
+  }
+
+ private:
+  std::string name_;
+  Output<Value> out_;
+};
+
+// Reads `in`, records what it saw, emits it plus one.
+class Relay final : public StatefulModule<CounterState> {
+ public:
+  explicit Relay(ModuleInit& init) : name_(init.instance()) {
+    init.Declare("in", &in_);
+    init.Declare("out", &out_);
+  }
+  void Step(const TickContext& ctx) override {
+    if (g_trace) {
+      g_trace->push_back(name_ + "@" + std::to_string(ctx.tick) + " saw " +
+                         std::to_string(in_.Get().tick));
+    }
+    state_.n += in_.Get().v;
+    out_.Write({in_.Get().v + 1, ctx.tick}, ctx);
+  }
+  const Input<Value>& in() const { return in_; }
+
+ private:
+  std::string name_;
+  Input<Value> in_;
+  Output<Value> out_;
+};
+
+ModuleRegistry TestRegistry() {
+  ModuleRegistry r;
+  r.Add({"test.source", "", &Make<Source>});
+  r.Add({"test.relay", "", &Make<Relay>});
+  return r;
+}
+
+std::unique_ptr<Graph> Build(const std::string& yaml) {
+  static const ModuleRegistry reg = TestRegistry();
+  return Graph::Build(ParseSchedule(yaml, "test.yaml"), reg);
+}
+
+class TraceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { g_trace = &trace_; }
+  void TearDown() override { g_trace = nullptr; }
+  std::vector<std::string> trace_;
+};
+
+TEST_F(TraceTest, CallOrderIsGroupOrderThenScheduleOrder) {
+  auto g = Build(R"(
+schedule: t
+groups: [{rate_hz: 1000}, {rate_hz: 200, phase: 0}, {rate_hz: 20, phase: 0}]
+instances:
+  - {name: slow, module: test.source, rate_hz: 20}
+  - {name: b, module: test.source, rate_hz: 1000}
+  - {name: mid, module: test.source, rate_hz: 200}
+  - {name: a, module: test.source, rate_hz: 1000}
+)");
+  for (int64_t t = 0; t < 6; ++t) {
+    g->BeginTick(t);
+    g->Step(t);
+  }
+  EXPECT_EQ(trace_, (std::vector<std::string>{"b@0", "a@0", "mid@0", "slow@0", "b@1", "a@1",
+                                              "b@2", "a@2", "b@3", "a@3", "b@4", "a@4", "b@5",
+                                              "a@5", "mid@5"}));
+}
+
+TEST_F(TraceTest, ForwardEdgeSeesThisTickAndDelayEdgeSeesPreviousTick) {
+  auto g = Build(R"(
+schedule: t
+groups: [{rate_hz: 1000}]
+instances:
+  - {name: src, module: test.source, rate_hz: 1000}
+  - {name: now, module: test.relay, rate_hz: 1000}
+  - {name: late, module: test.relay, rate_hz: 1000}
+connections:
+  - {from: src.out, to: now.in}
+  - {from: src.out, to: late.in, delay: 1}
+)");
+  for (int64_t t = 0; t < 3; ++t) {
+    g->BeginTick(t);
+    g->Step(t);
+  }
+  EXPECT_EQ(trace_, (std::vector<std::string>{"src@0", "now@0 saw 0", "late@0 saw -1", "src@1",
+                                              "now@1 saw 1", "late@1 saw 0", "src@2",
+                                              "now@2 saw 2", "late@2 saw 1"}));
+}
+
+TEST_F(TraceTest, FeedbackLoopWithDeclaredDelayRuns) {
+  auto g = Build(R"(
+schedule: t
+groups: [{rate_hz: 1000}]
+instances:
+  - {name: a, module: test.relay, rate_hz: 1000}
+  - {name: b, module: test.relay, rate_hz: 1000}
+connections:
+  - {from: a.out, to: b.in}
+  - {from: b.out, to: a.in, delay: 1}
+)");
+  for (int64_t t = 0; t < 3; ++t) {
+    g->BeginTick(t);
+    g->Step(t);
+  }
+  EXPECT_EQ(trace_, (std::vector<std::string>{"a@0 saw -1", "b@0 saw 0", "a@1 saw 0",
+                                              "b@1 saw 1", "a@2 saw 1", "b@2 saw 2"}));
+}
+
+TEST_F(TraceTest, SlowProducerIsHeldBetweenItsFires) {
+  auto g = Build(R"(
+schedule: t
+groups: [{rate_hz: 1000}, {rate_hz: 200, phase: 2}]
+instances:
+  - {name: src, module: test.source, rate_hz: 200}
+  - {name: fast, module: test.relay, rate_hz: 1000}
+connections:
+  - {from: src.out, to: fast.in, delay: 1}
+)");
+  for (int64_t t = 0; t < 9; ++t) {
+    g->BeginTick(t);
+    g->Step(t);
+  }
+  // src fires at 2 and 7; fast (before src in the tick) sees each value from the next tick on.
+  EXPECT_EQ(trace_[0], "fast@0 saw -1");
+  EXPECT_EQ(trace_[3], "src@2");
+  EXPECT_EQ(trace_[4], "fast@3 saw 2");
+  EXPECT_EQ(trace_[8], "fast@7 saw 2");
+  EXPECT_EQ(trace_[9], "src@7");
+  EXPECT_EQ(trace_[10], "fast@8 saw 7");
+}
+
+TEST(GraphTest, SnapshotRestoreContinuesBitIdentically) {
+  const std::string y = R"(
+schedule: t
+instances:
+  - {name: src, module: test.source, rate_hz: 60}
+  - {name: r1, module: test.relay, rate_hz: 1000}
+  - {name: r2, module: test.relay, rate_hz: 20}
+connections:
+  - {from: src.out, to: r1.in, delay: 1}
+  - {from: r1.out, to: r2.in}
+)";
+  auto a = Build(y);
+  for (int64_t t = 0; t < 777; ++t) {
+    a->BeginTick(t);
+    a->Step(t);
+  }
+  const GraphSnapshot snap = a->Snapshot(777);
+  auto b = Build(y);
+  std::string err;
+  ASSERT_TRUE(b->Restore(snap, &err)) << err;
+  for (int64_t t = 777; t < 2000; ++t) {
+    a->BeginTick(t);
+    a->Step(t);
+    b->BeginTick(t);
+    b->Step(t);
+    ASSERT_EQ(a->TickDigest(), b->TickDigest()) << t;
+    ASSERT_EQ(a->StateDigest(), b->StateDigest()) << t;
+  }
+}
+
+TEST(GraphTest, StepDoesNotAllocate) {
+  auto g = Build(R"(
+schedule: t
+instances:
+  - {name: src, module: test.source, rate_hz: 1000}
+  - {name: r1, module: test.relay, rate_hz: 1000}
+  - {name: r2, module: test.relay, rate_hz: 60}
+connections:
+  - {from: src.out, to: r1.in}
+  - {from: r1.out, to: r2.in, delay: 1}
+)");
+  g->BeginTick(0);
+  g->Step(0);
+  testing::ScopedAllocCounter allocs;
+  uint64_t d = 0;
+  for (int64_t t = 1; t < 5000; ++t) {
+    g->BeginTick(t);
+    g->Step(t);
+    d ^= g->TickDigest();
+  }
+  EXPECT_EQ(allocs.count(), 0);
+  EXPECT_NE(d, 0u);
+}
+
+TEST(GraphTest, AllocCounterSeesAllocations) {
+  testing::ScopedAllocCounter allocs;
+  auto p = std::make_unique<std::vector<int>>(100);
+  EXPECT_GE(allocs.count(), 2);
+}
+
+TEST(GraphTest, BoundaryStreamIsWrittenBeforeGroupsAndObserved) {
+  auto g = Build(R"(
+schedule: t
+inputs: [{name: sensor, type: roost.test.Value}]
+outputs: [{name: cmd, from: r.out}]
+instances:
+  - {name: r, module: test.relay, rate_hz: 1000}
+connections:
+  - {from: input.sensor, to: r.in}
+)");
+  struct Src : InputSource {
+    void Produce(int64_t tick, InputBoundary& b) override {
+      const Value v{tick * 10, tick};
+      if (tick % 2 == 0) b.Deliver(tick, 0, &v);
+    }
+  } src;
+  struct Obs : InputObserver, OutputSink {
+    std::vector<int64_t> in, out;
+    void OnInput(int64_t tick, int, const Channel& c) override {
+      in.push_back(tick);
+      EXPECT_EQ(static_cast<const Value*>(c.data())->v, tick * 10);
+    }
+    void OnOutput(int64_t, int, const Channel& c) override {
+      out.push_back(static_cast<const Value*>(c.data())->v);
+    }
+  } obs;
+  System sys(g.get(), &src);
+  sys.boundary().AddObserver(&obs);
+  sys.AddSink(&obs);
+  RunLockstep(sys, 0, 4);
+  EXPECT_EQ(obs.in, (std::vector<int64_t>{0, 2}));
+  EXPECT_EQ(obs.out, (std::vector<int64_t>{1, 1, 21, 21}));  // held sample between deliveries
+}
+
+}  // namespace
+}  // namespace roost

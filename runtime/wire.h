@@ -1,0 +1,247 @@
+// Protobuf wire encoding of reflected types, derived from the field list (see reflect.h).
+//
+// Mapping (proto3): bool, unsigned → varint; signed integers → sint32/sint64 (zigzag), so that
+// negative sensor counts stay short; float → fixed32; double → fixed64; std::array / fixed Eigen of
+// scalars → packed repeated; std::string → bytes; nested reflected type → embedded message;
+// std::array of reflected → repeated embedded message. Every field is written, zero or not, so the
+// encoding of a value has a fixed field order (byte-stable for equal values).
+//
+// Used for module state snapshots now and for log messages by logs/ (which derives the matching
+// FileDescriptorProto from the same field list).
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "runtime/reflect.h"
+
+namespace roost::wire {
+
+inline void PutVarint(uint64_t v, std::string* out) {
+  while (v >= 0x80) {
+    out->push_back(static_cast<char>((v & 0x7f) | 0x80));
+    v >>= 7;
+  }
+  out->push_back(static_cast<char>(v));
+}
+inline uint64_t ZigZag(int64_t v) {
+  return (static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63);
+}
+inline int64_t UnZigZag(uint64_t v) {
+  return static_cast<int64_t>(v >> 1) ^ -static_cast<int64_t>(v & 1);
+}
+inline void PutTag(int field, int wire_type, std::string* out) {
+  PutVarint((static_cast<uint64_t>(field) << 3) | static_cast<uint64_t>(wire_type), out);
+}
+
+template <class T>
+constexpr int WireTypeOf() {
+  if constexpr (std::is_same_v<T, float>) return 5;
+  else if constexpr (std::is_same_v<T, double>) return 1;
+  else return 0;
+}
+
+template <class T>
+void PutScalar(T v, std::string* out) {
+  if constexpr (std::is_same_v<T, float> || std::is_same_v<T, double>) {
+    char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    out->append(b, sizeof(T));
+  } else if constexpr (std::is_same_v<T, bool>) {
+    PutVarint(v ? 1 : 0, out);
+  } else if constexpr (std::is_signed_v<T>) {
+    PutVarint(ZigZag(static_cast<int64_t>(v)), out);
+  } else {
+    PutVarint(static_cast<uint64_t>(v), out);
+  }
+}
+
+template <class T>
+void EncodeField(int number, const T& f, std::string* out);
+
+template <Reflected T>
+void EncodeMessage(const T& m, std::string* out) {
+  VisitFields(m, [out](int number, const char*, const auto& f, const FieldMeta& = {}) {
+    EncodeField(number, f, out);
+  });
+}
+
+template <class T>
+void EncodeField(int number, const T& f, std::string* out) {
+  if constexpr (Scalar<T>) {
+    PutTag(number, WireTypeOf<T>(), out);
+    PutScalar(f, out);
+  } else if constexpr (std::is_enum_v<T>) {
+    EncodeField(number, static_cast<std::underlying_type_t<T>>(f), out);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    PutTag(number, 2, out);
+    PutVarint(f.size(), out);
+    out->append(f);
+  } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {
+    using E = std::remove_cv_t<std::remove_reference_t<decltype(*f.data())>>;
+    const size_t n = FixedSize<T>();
+    if constexpr (Scalar<E>) {
+      std::string packed;
+      for (size_t i = 0; i < n; ++i) PutScalar(f.data()[i], &packed);
+      PutTag(number, 2, out);
+      PutVarint(packed.size(), out);
+      out->append(packed);
+    } else {
+      for (size_t i = 0; i < n; ++i) EncodeField(number, f.data()[i], out);
+    }
+  } else {
+    static_assert(Reflected<T>, "wire: field type has no reflection");
+    std::string sub;
+    EncodeMessage(f, &sub);
+    PutTag(number, 2, out);
+    PutVarint(sub.size(), out);
+    out->append(sub);
+  }
+}
+
+template <Reflected T>
+std::string Encode(const T& m) {
+  std::string out;
+  EncodeMessage(m, &out);
+  return out;
+}
+
+// ---- decoding -------------------------------------------------------------------------------
+
+class Reader {
+ public:
+  explicit Reader(std::string_view s) : p_(s.data()), end_(s.data() + s.size()) {}
+  bool done() const { return p_ >= end_; }
+  bool Varint(uint64_t* v) {
+    *v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      if (p_ >= end_) return false;
+      const uint8_t b = static_cast<uint8_t>(*p_++);
+      *v |= static_cast<uint64_t>(b & 0x7f) << shift;
+      if (!(b & 0x80)) return true;
+    }
+    return false;
+  }
+  bool Bytes(size_t n, std::string_view* s) {
+    if (static_cast<size_t>(end_ - p_) < n) return false;
+    *s = std::string_view(p_, n);
+    p_ += n;
+    return true;
+  }
+
+ private:
+  const char* p_;
+  const char* end_;
+};
+
+struct RawField {
+  int number;
+  int wire_type;
+  uint64_t varint;       // wire types 0, 1, 5 (fixed values stored in the low bits)
+  std::string_view data;  // wire type 2
+};
+
+// Splits a message into its fields; false on malformed input.
+bool SplitFields(std::string_view s, std::vector<RawField>* fields);
+
+template <class T>
+bool DecodeScalar(const RawField& r, T* v) {
+  if constexpr (std::is_same_v<T, float>) {
+    if (r.wire_type != 5) return false;
+    const uint32_t bits = static_cast<uint32_t>(r.varint);
+    std::memcpy(v, &bits, 4);
+  } else if constexpr (std::is_same_v<T, double>) {
+    if (r.wire_type != 1) return false;
+    std::memcpy(v, &r.varint, 8);
+  } else {
+    if (r.wire_type != 0) return false;
+    if constexpr (std::is_same_v<T, bool>) *v = r.varint != 0;
+    else if constexpr (std::is_signed_v<T>) *v = static_cast<T>(UnZigZag(r.varint));
+    else *v = static_cast<T>(r.varint);
+  }
+  return true;
+}
+
+template <class T>
+bool DecodeScalarFrom(Reader* rd, T* v) {
+  RawField r{0, WireTypeOf<T>(), 0, {}};
+  if constexpr (WireTypeOf<T>() == 0) {
+    if (!rd->Varint(&r.varint)) return false;
+  } else {
+    std::string_view b;
+    if (!rd->Bytes(sizeof(T), &b)) return false;
+    std::memcpy(&r.varint, b.data(), sizeof(T));
+  }
+  return DecodeScalar(r, v);
+}
+
+template <Reflected T>
+bool Decode(std::string_view s, T* m);
+
+// Decodes all occurrences of field `number` from `fields` into `f`. Missing fields keep their
+// current value (callers start from a default-constructed value).
+template <class T>
+bool DecodeField(const std::vector<RawField>& fields, int number, T* f) {
+  if constexpr (Scalar<T> || std::is_enum_v<T>) {
+    for (const auto& r : fields) {
+      if (r.number != number) continue;
+      if constexpr (std::is_enum_v<T>) {
+        std::underlying_type_t<T> u;
+        if (!DecodeScalar(r, &u)) return false;
+        *f = static_cast<T>(u);
+      } else if (!DecodeScalar(r, f)) {
+        return false;
+      }
+    }
+    return true;
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    for (const auto& r : fields) {
+      if (r.number != number) continue;
+      if (r.wire_type != 2) return false;
+      f->assign(r.data);
+    }
+    return true;
+  } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {
+    using E = std::remove_cv_t<std::remove_reference_t<decltype(*f->data())>>;
+    const size_t n = FixedSize<T>();
+    size_t i = 0;
+    for (const auto& r : fields) {
+      if (r.number != number) continue;
+      if constexpr (Scalar<E>) {
+        if (r.wire_type != 2) return false;
+        Reader rd(r.data);
+        while (!rd.done()) {
+          if (i >= n) return false;
+          if (!DecodeScalarFrom(&rd, &f->data()[i++])) return false;
+        }
+      } else {
+        if (r.wire_type != 2 || i >= n) return false;
+        if (!Decode(r.data, &f->data()[i++])) return false;
+      }
+    }
+    return i == 0 || i == n;
+  } else {
+    for (const auto& r : fields) {
+      if (r.number != number) continue;
+      if (r.wire_type != 2) return false;
+      if (!Decode(r.data, f)) return false;
+    }
+    return true;
+  }
+}
+
+template <Reflected T>
+bool Decode(std::string_view s, T* m) {
+  std::vector<RawField> fields;
+  if (!SplitFields(s, &fields)) return false;
+  bool ok = true;
+  VisitFields(*m, [&](int number, const char*, auto& f, const FieldMeta& = {}) {
+    if (ok) ok = DecodeField(fields, number, &f);
+  });
+  return ok;
+}
+
+}  // namespace roost::wire

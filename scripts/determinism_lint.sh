@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Determinism lint (DESIGN.md §3 rule 1): outside runtime/ (and apps/, the tools around the
+# graph, and the log writer's I/O thread once it exists), C++ sources must not read a clock,
+# draw unseeded randomness, or start threads.
+#
+#   scripts/determinism_lint.sh [ROOT]     lint the tree; exit 1 with file:line on a violation
+#   scripts/determinism_lint.sh --self-test  check that the patterns catch what they should
+set -euo pipefail
+
+PATTERN='std::chrono::[a-z_]+_clock::now|[^a-z_]clock_gettime[[:space:]]*\(|[^a-z_.>]time[[:space:]]*\([[:space:]]*(NULL|nullptr|0|&)|gettimeofday|std::random_device|[^a-z_.>:]s?rand[[:space:]]*\(|std::thread|std::jthread|std::async|pthread_create'
+
+# Paths allowed to use clocks and threads: the runtime (executors, wall clock), the CLI apps
+# (they time whole runs), and the log writer's I/O thread.
+ALLOWED='^(runtime/|apps/|logs/writer_thread)'
+
+lint() {
+  local root="$1"
+  cd "$root"
+  local files
+  files=$(git ls-files '*.cc' '*.h' '*.cpp' '*.hpp' 2>/dev/null || find . -name '*.cc' -o -name '*.h')
+  local bad=0
+  while IFS= read -r f; do
+    [ -z "$f" ] && continue
+    f="${f#./}"
+    if [[ "$f" =~ $ALLOWED ]]; then continue; fi
+    # Comments are not code: drop // comments before matching.
+    if hits=$(sed 's://.*$::' "$f" | grep -n -E "$PATTERN"); then
+      while IFS= read -r h; do
+        echo "determinism lint: $f:${h%%:*}: ${h#*:}"
+      done <<< "$hits"
+      bad=1
+    fi
+  done <<< "$files"
+  if [ "$bad" -ne 0 ]; then
+    echo "determinism lint: FAILED: modules receive time from the tick context and randomness from seeded generators"
+    return 1
+  fi
+  echo "determinism lint: ok ($(echo "$files" | grep -c . ) files)"
+}
+
+self_test() {
+  local d
+  d=$(mktemp -d)
+  trap 'rm -rf "$d"' RETURN
+  mkdir -p "$d/modules/x" "$d/runtime"
+  local cases=(
+    'auto t = std::chrono::steady_clock::now();'
+    'clock_gettime(CLOCK_MONOTONIC, &ts);'
+    'time_t now = time(nullptr);'
+    'gettimeofday(&tv, nullptr);'
+    'std::random_device rd;'
+    'int r = rand();'
+    'std::thread worker(f);'
+    'auto f = std::async(g);'
+  )
+  local fails=0
+  for c in "${cases[@]}"; do
+    printf 'void f() { %s }\n' "$c" > "$d/modules/x/bad.cc"
+    if (lint "$d" >/dev/null 2>&1); then
+      echo "self-test: not caught: $c"
+      fails=1
+    fi
+  done
+  printf 'void f() { double operand(1); int runtime_s = 0; // std::thread in a comment\n}\n' \
+    > "$d/modules/x/bad.cc"
+  if ! (lint "$d" >/dev/null 2>&1); then
+    echo "self-test: false positive on clean code"
+    fails=1
+  fi
+  printf 'void f() { clock_gettime(CLOCK_MONOTONIC, &ts); }\n' > "$d/runtime/ok.cc"
+  rm -f "$d/modules/x/bad.cc"
+  if ! (lint "$d" >/dev/null 2>&1); then
+    echo "self-test: runtime/ must be allowed to read the clock"
+    fails=1
+  fi
+  [ "$fails" -eq 0 ] && echo "determinism lint self-test: ok (${#cases[@]} violations caught)"
+  return "$fails"
+}
+
+if [ "${1:-}" = "--self-test" ]; then
+  self_test
+else
+  lint "${1:-$(cd "$(dirname "$0")/.." && pwd)}"
+fi

@@ -1,0 +1,19 @@
+# Cross-module, schedule-level and (later) replay tests. Unit tests live beside their module.
+roost_test(schedule_validation_test SOURCES schedule_validation_test.cc LIBS roost_modules)
+roost_test(schedule_slots_test SOURCES schedule_slots_test.cc LIBS roost_modules)
+roost_test(system_determinism_test SOURCES system_determinism_test.cc LIBS roost_app roost_alloc_counter)
+
+# Determinism lint: no clock reads, unseeded randomness or threads outside runtime/ (and,
+# later, the log writer's I/O thread).
+add_test(NAME determinism_lint
+         COMMAND ${CMAKE_COMMAND} -E env bash ${PROJECT_SOURCE_DIR}/scripts/determinism_lint.sh
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(determinism_lint PROPERTIES LABELS lint)
+add_test(NAME determinism_lint_catches_violations
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/determinism_lint.sh --self-test)
+set_tests_properties(determinism_lint_catches_violations PROPERTIES LABELS lint)
+
+# The CLI as a user meets it.
+add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_help PROPERTIES LABELS cli)

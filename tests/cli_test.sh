@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The roost CLI as a user meets it: --help on every subcommand, schedule checks, a short
+# simulation, a bad schedule refused with exit 2 and a message naming the file.
+set -euo pipefail
+roost="$1"
+fail() { echo "cli_test: FAIL: $*"; exit 1; }
+
+"$roost" --help | grep -q "sim" || fail "top-level help lists no sim"
+for sub in sim run schedule modules bench "schedule check" "schedule slots" "bench scheduler"; do
+  # shellcheck disable=SC2086
+  "$roost" $sub --help > /dev/null || fail "roost $sub --help"
+done
+for f in schedules/*.yaml; do
+  "$roost" schedule check "$f" | grep -q ": ok:" || fail "schedule check $f"
+done
+"$roost" schedule slots schedules/hover1d_stack.yaml | grep -q "^   4  1000Hz\[estimator\]  20Hz\[sequencer\]$" \
+  || fail "slot table: tick 4 should run 1 kHz and 20 Hz only"
+"$roost" modules hover1d.sequencer | grep -q "hover_altitude_m = 2 \[m\]" || fail "modules"
+out=$("$roost" sim --seconds 20 --quiet)
+echo "$out" | grep -q "output digest chain:" || fail "sim prints no digest"
+out2=$("$roost" sim --seconds 20 --quiet)
+[ "$(echo "$out" | grep chain)" = "$(echo "$out2" | grep chain)" ] || fail "two sims differ"
+set +e
+err=$("$roost" schedule check tests/data/bad_schedules/missing_delay.yaml 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "bad schedule exit code $rc, want 2"
+echo "$err" | grep -q "missing_delay.yaml:15: consumer 'controller' runs before producer" \
+  || fail "bad schedule message: $err"
+echo "cli_test: ok"

@@ -1,0 +1,4 @@
+# Broken YAML.
+schedule: bad
+instances:
+  - {name: a, module: [unclosed

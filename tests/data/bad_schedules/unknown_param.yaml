@@ -1,0 +1,9 @@
+# A misspelt parameter.
+schedule: bad
+instances:
+  - name: sequencer
+    module: hover1d.sequencer
+    rate_hz: 20
+    params:
+      sorties: 2
+      hover_alt: 3

@@ -1,0 +1,116 @@
+// One test per class of bad schedule: each must be refused with a message that names the file,
+// the line and the problem. The bad files live in tests/data/bad_schedules/.
+#include <gtest/gtest.h>
+
+#include "modules/registry.h"
+#include "runtime/config_error.h"
+#include "runtime/graph.h"
+
+namespace roost {
+namespace {
+
+std::string ErrorFor(const std::string& name) {
+  const std::string path = "tests/data/bad_schedules/" + name;
+  try {
+    Graph::Build(LoadScheduleFile(path), AllModules());
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+#define EXPECT_ERROR(file, text)                                        \
+  do {                                                                  \
+    const std::string err = ErrorFor(file);                             \
+    EXPECT_NE(err.find(text), std::string::npos) << "got: " << err;     \
+  } while (0)
+
+TEST(ScheduleValidationTest, UnknownModule) {
+  EXPECT_ERROR("unknown_module.yaml",
+               "unknown_module.yaml:5: instance 'est': unknown module 'hover1d.estimater'");
+}
+
+TEST(ScheduleValidationTest, UnknownPort) {
+  EXPECT_ERROR("unknown_port.yaml",
+               "unknown_port.yaml:14: connection 'input.accel -> estimator.acel': module "
+               "'hover1d.estimator' (instance 'estimator') has no input port 'acel' (its inputs: "
+               "accel (roost.hover1d.AccelSample), altimeter (roost.hover1d.AltimeterSample))");
+}
+
+TEST(ScheduleValidationTest, UnknownInstance) {
+  EXPECT_ERROR("unknown_instance.yaml", "unknown_instance.yaml:14: connection "
+                                        "'estimatr.estimate -> controller.estimate': unknown "
+                                        "instance 'estimatr'");
+}
+
+TEST(ScheduleValidationTest, TypeMismatch) {
+  EXPECT_ERROR("type_mismatch.yaml",
+               "type_mismatch.yaml:16: connection 'input.altimeter -> estimator.accel': type "
+               "mismatch: input stream 'altimeter' is declared roost.hover1d.AltimeterSample but "
+               "'estimator.accel' takes roost.hover1d.AccelSample");
+  EXPECT_ERROR("type_mismatch_ports.yaml",
+               "type_mismatch_ports.yaml:19: connection 'estimator.estimate -> "
+               "sequencer.health': type mismatch: 'estimator.estimate' produces "
+               "roost.hover1d.HeightEstimate but 'sequencer.health' takes roost.hover1d.Health");
+}
+
+TEST(ScheduleValidationTest, InputWithNoProducer) {
+  EXPECT_ERROR("no_producer.yaml",
+               "no_producer.yaml:8: instance 'estimator': input 'altimeter' "
+               "(roost.hover1d.AltimeterSample) has no producer");
+}
+
+TEST(ScheduleValidationTest, InputWithTwoProducers) {
+  EXPECT_ERROR("two_producers.yaml",
+               "two_producers.yaml:17: connection 'input.accel2 -> estimator.accel': input "
+               "'estimator.accel' has two producers (the other is connected at line 15)");
+}
+
+TEST(ScheduleValidationTest, UndeclaredCycle) {
+  EXPECT_ERROR("undeclared_cycle.yaml",
+               "undeclared_cycle.yaml:25: undeclared cycle supervisor -> sequencer -> "
+               "supervisor; declare one of its edges with 'delay: 1'");
+}
+
+TEST(ScheduleValidationTest, ConsumerBeforeProducerWithoutDelay) {
+  EXPECT_ERROR("missing_delay.yaml",
+               "missing_delay.yaml:21: consumer 'controller' runs before producer 'sequencer' "
+               "in the tick order");
+}
+
+TEST(ScheduleValidationTest, RateOutsideAllowedSet) {
+  EXPECT_ERROR("bad_rate.yaml",
+               "bad_rate.yaml:7: instances[0] 'estimator': rate_hz 100 is not one of 1000, 200, "
+               "60, 20");
+  EXPECT_ERROR("bad_group_rate.yaml",
+               "bad_group_rate.yaml:3: groups[0]: rate_hz 50 is not one of 1000, 200, 60, 20");
+}
+
+TEST(ScheduleValidationTest, BadParameterNamesKey) {
+  EXPECT_ERROR("bad_param.yaml",
+               "bad_param.yaml:9: sequencer.params.hover_altitude_m: value -2 outside [0.2, "
+               "100] m");
+  EXPECT_ERROR("unknown_param.yaml",
+               "unknown_param.yaml:9: sequencer.params.hover_alt: unknown parameter");
+}
+
+TEST(ScheduleValidationTest, ShapeErrors) {
+  EXPECT_ERROR("unknown_key.yaml", "unknown_key.yaml:4: instances[0]: unknown key 'rate'");
+  EXPECT_ERROR("bad_endpoint.yaml",
+               "bad_endpoint.yaml:8: connections[0]: 'from' must be 'instance.port', got "
+               "'estimator'");
+  EXPECT_ERROR("bad_delay.yaml", "bad_delay.yaml:10: connections[0]: delay must be 0 or 1 tick");
+  EXPECT_ERROR("duplicate_instance.yaml",
+               "duplicate_instance.yaml:6: instances[1]: instance name 'a' used twice");
+  EXPECT_ERROR("syntax.yaml", "syntax.yaml:4: YAML syntax");
+  EXPECT_ERROR("missing_file.yaml", "missing_file.yaml: cannot open schedule file");
+}
+
+TEST(ScheduleValidationTest, ShippedSchedulesAreValid) {
+  for (const char* f : {"schedules/hover1d_stack.yaml", "schedules/hover1d_world.yaml"}) {
+    EXPECT_NO_THROW(Graph::Build(LoadScheduleFile(f), AllModules())) << f;
+  }
+}
+
+}  // namespace
+}  // namespace roost
