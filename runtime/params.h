@@ -95,7 +95,7 @@ void LoadStruct(const YAML::Node& n, T* v, const ParamContext& ctx, const std::s
   }
   if constexpr (requires { v->Validate(); }) {
     const std::string err = v->Validate();
-    if (!err.empty()) throw ConfigError(Where(ctx, n, key.empty() ? "params" : key) + ": " + err);
+    if (!err.empty()) throw ConfigError(Where(ctx, n, key) + ": " + err);
   }
 }
 

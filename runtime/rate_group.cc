@@ -56,7 +56,8 @@ void RateGroupClock::ResetTo(int64_t tick) {
   // Accumulator value before relative tick `rel` is advanced.
   acc_ = ((den_ - num_) + rel * num_) % den_;
   last_fire_tick_ = LastFireBefore(tick < phase_ ? phase_ : tick);
-  dt_ns_ = 0;
+  // The dt the group last reported, so a reset accumulator is indistinguishable from a run one.
+  dt_ns_ = tick <= phase_ ? 0 : (last_fire_tick_ - LastFireBefore(last_fire_tick_)) * 1'000'000;
 }
 
 }  // namespace roost

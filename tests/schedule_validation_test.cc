@@ -27,12 +27,12 @@ std::string ErrorFor(const std::string& name) {
 
 TEST(ScheduleValidationTest, UnknownModule) {
   EXPECT_ERROR("unknown_module.yaml",
-               "unknown_module.yaml:5: instance 'est': unknown module 'hover1d.estimater'");
+               "unknown_module.yaml:7: instance 'est': unknown module 'hover1d.estimater'");
 }
 
 TEST(ScheduleValidationTest, UnknownPort) {
   EXPECT_ERROR("unknown_port.yaml",
-               "unknown_port.yaml:14: connection 'input.accel -> estimator.acel': module "
+               "unknown_port.yaml:12: connection 'input.accel -> estimator.acel': module "
                "'hover1d.estimator' (instance 'estimator') has no input port 'acel' (its inputs: "
                "accel (roost.hover1d.AccelSample), altimeter (roost.hover1d.AltimeterSample))");
 }
@@ -45,7 +45,7 @@ TEST(ScheduleValidationTest, UnknownInstance) {
 
 TEST(ScheduleValidationTest, TypeMismatch) {
   EXPECT_ERROR("type_mismatch.yaml",
-               "type_mismatch.yaml:16: connection 'input.altimeter -> estimator.accel': type "
+               "type_mismatch.yaml:12: connection 'input.altimeter -> estimator.accel': type "
                "mismatch: input stream 'altimeter' is declared roost.hover1d.AltimeterSample but "
                "'estimator.accel' takes roost.hover1d.AccelSample");
   EXPECT_ERROR("type_mismatch_ports.yaml",
@@ -56,25 +56,25 @@ TEST(ScheduleValidationTest, TypeMismatch) {
 
 TEST(ScheduleValidationTest, InputWithNoProducer) {
   EXPECT_ERROR("no_producer.yaml",
-               "no_producer.yaml:8: instance 'estimator': input 'altimeter' "
+               "no_producer.yaml:7: instance 'estimator': input 'altimeter' "
                "(roost.hover1d.AltimeterSample) has no producer");
 }
 
 TEST(ScheduleValidationTest, InputWithTwoProducers) {
   EXPECT_ERROR("two_producers.yaml",
-               "two_producers.yaml:17: connection 'input.accel2 -> estimator.accel': input "
-               "'estimator.accel' has two producers (the other is connected at line 15)");
+               "two_producers.yaml:14: connection 'input.accel2 -> estimator.accel': input "
+               "'estimator.accel' has two producers (the other is connected at line 13)");
 }
 
 TEST(ScheduleValidationTest, UndeclaredCycle) {
   EXPECT_ERROR("undeclared_cycle.yaml",
-               "undeclared_cycle.yaml:25: undeclared cycle supervisor -> sequencer -> "
+               "undeclared_cycle.yaml:18: undeclared cycle supervisor -> sequencer -> "
                "supervisor; declare one of its edges with 'delay: 1'");
 }
 
 TEST(ScheduleValidationTest, ConsumerBeforeProducerWithoutDelay) {
   EXPECT_ERROR("missing_delay.yaml",
-               "missing_delay.yaml:21: consumer 'controller' runs before producer 'sequencer' "
+               "missing_delay.yaml:15: consumer 'controller' runs before producer 'sequencer' "
                "in the tick order");
 }
 
@@ -101,8 +101,8 @@ TEST(ScheduleValidationTest, ShapeErrors) {
                "'estimator'");
   EXPECT_ERROR("bad_delay.yaml", "bad_delay.yaml:10: connections[0]: delay must be 0 or 1 tick");
   EXPECT_ERROR("duplicate_instance.yaml",
-               "duplicate_instance.yaml:6: instances[1]: instance name 'a' used twice");
-  EXPECT_ERROR("syntax.yaml", "syntax.yaml:4: YAML syntax");
+               "duplicate_instance.yaml:7: instances[1]: instance name 'a' used twice");
+  EXPECT_ERROR("syntax.yaml", "syntax.yaml:5: YAML syntax");
   EXPECT_ERROR("missing_file.yaml", "missing_file.yaml: cannot open schedule file");
 }
 

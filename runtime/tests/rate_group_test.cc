@@ -40,8 +40,9 @@ TEST(RateGroupTest, SixtyHzFiresExactly216000TimesPerHourWith16And17TickPeriods)
   ASSERT_EQ(c.periods.size(), 2u);
   EXPECT_EQ(c.periods.begin()->first, 16);
   EXPECT_EQ(c.periods.rbegin()->first, 17);
-  // Per 50-tick hyperperiod: two 17s and one 16.
-  EXPECT_EQ(c.periods.at(17), 2 * c.periods.at(16) + 1);
+  // Per 50-tick hyperperiod two 17s and one 16; 215,999 intervals between 216,000 fires.
+  EXPECT_EQ(c.periods.at(17), 144'000);
+  EXPECT_EQ(c.periods.at(16), 71'999);
 }
 
 TEST(RateGroupTest, DivisorGroupsAreExactWithConstantPeriods) {
