@@ -3,6 +3,7 @@
 #include "runtime/wall_clock.h"
 
 #include <sched.h>
+#include <sys/prctl.h>
 #include <sys/mman.h>
 #include <time.h>
 
@@ -139,6 +140,9 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
                         ? "locked (mlockall)"
                         : std::string("not locked (mlockall: ") + std::strerror(errno) + ")";
   }
+
+  // The default 50 us timer slack would show up as lateness on every tick.
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
 
   Timer timer(&r.groups);
   const int64_t start = NowNs() + kNsPerTick;  // first deadline one period out

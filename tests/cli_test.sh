@@ -20,6 +20,10 @@ out=$("$roost" sim --seconds 20 --quiet)
 echo "$out" | grep -q "output digest chain:" || fail "sim prints no digest"
 out2=$("$roost" sim --seconds 20 --quiet)
 [ "$(echo "$out" | grep chain)" = "$(echo "$out2" | grep chain)" ] || fail "two sims differ"
+# Paced by the wall clock or not, the same graph computes the same bits.
+rt=$("$roost" run --seconds 2 | grep "output digest chain")
+ls=$("$roost" sim --seconds 2 --quiet | grep "output digest chain")
+[ "$rt" = "$ls" ] || fail "run and sim differ: '$rt' vs '$ls'"
 set +e
 err=$("$roost" schedule check tests/data/bad_schedules/missing_delay.yaml 2>&1)
 rc=$?
