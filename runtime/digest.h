@@ -44,6 +44,10 @@ class Digester {
       const uint64_t n = value.size();
       Add(n);
       AddBytes(value.data(), value.size());
+    } else if constexpr (IsVector<T>::value) {
+      const uint64_t n = value.size();
+      Add(n);
+      for (const auto& e : value) Add(e);
     } else {
       static_assert(Reflected<T>, "Digester: field type has no reflection");
       VisitFields(value, [this](int, const char*, const auto& f, const FieldMeta& = {}) { Add(f); });

@@ -8,6 +8,7 @@
 
 #include "runtime/digest.h"
 #include "runtime/reflect.h"
+#include "runtime/text.h"
 #include "runtime/wire.h"
 
 namespace roost {
@@ -18,9 +19,18 @@ struct MessageType {
   std::string_view name;
   uint64_t (*digest)(const void* value);
   void (*encode)(const void* value, std::string* out);
+  // Encodes into caller memory without allocating; returns the size, or 0 if it does not fit.
+  size_t (*encode_fixed)(const void* value, char* buf, size_t cap);
   bool (*decode)(std::string_view bytes, void* value);
   void (*copy)(const void* src, void* dst);
   std::unique_ptr<Channel> (*make_channel)();
+  std::string (*to_text)(const void* value);
+  // First differing field of two values of this type ("" if bit-identical).
+  std::string (*first_difference)(const void* a, const void* b);
+  // Calls fn(ctx, path, text, number, is_numeric) per scalar leaf (CSV export, summaries).
+  void (*for_each_leaf)(const void* value, void* ctx,
+                        void (*fn)(void* ctx, const std::string& path, const std::string& text,
+                                   double number, bool numeric));
 };
 
 template <Reflected T>
@@ -90,6 +100,11 @@ const MessageType& MessageTypeOf() {
       TypeName<T>(),
       [](const void* v) { return DigestOf(*static_cast<const T*>(v)); },
       [](const void* v, std::string* out) { wire::EncodeMessage(*static_cast<const T*>(v), out); },
+      [](const void* v, char* buf, size_t cap) -> size_t {
+        wire::FixedSink sink(buf, cap);
+        wire::EncodeMessage(*static_cast<const T*>(v), sink);
+        return sink.overflow() ? 0 : sink.size();
+      },
       [](std::string_view b, void* v) {
         T tmp{};
         if (!wire::Decode(b, &tmp)) return false;
@@ -98,6 +113,17 @@ const MessageType& MessageTypeOf() {
       },
       [](const void* s, void* d) { *static_cast<T*>(d) = *static_cast<const T*>(s); },
       []() -> std::unique_ptr<Channel> { return std::make_unique<TypedChannel<T>>(); },
+      [](const void* v) { return ToText(*static_cast<const T*>(v)); },
+      [](const void* a, const void* b) {
+        return FirstDifference(*static_cast<const T*>(a), *static_cast<const T*>(b));
+      },
+      [](const void* v, void* ctx,
+         void (*fn)(void*, const std::string&, const std::string&, double, bool)) {
+        ForEachLeaf(*static_cast<const T*>(v),
+                    [&](const std::string& p, const std::string& t, double d, bool num) {
+                      fn(ctx, p, t, d, num);
+                    });
+      },
   };
   return type;
 }

@@ -107,6 +107,14 @@ void Load(const YAML::Node& n, T* v, const ParamContext& ctx, const std::string&
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!n.IsScalar()) throw ConfigError(Where(ctx, n, key) + ": expected a string");
     *v = n.Scalar();
+  } else if constexpr (IsVector<T>::value) {
+    if (!n.IsSequence()) throw ConfigError(Where(ctx, n, key) + ": expected a list");
+    v->clear();
+    for (size_t i = 0; i < n.size(); ++i) {
+      typename T::value_type e{};
+      Load(n[i], &e, ctx, key + "[" + std::to_string(i) + "]", meta);
+      v->push_back(std::move(e));
+    }
   } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {
     const size_t size = FixedSize<T>();
     if (!n.IsSequence() || n.size() != size) {
@@ -131,6 +139,10 @@ void Emit(YAML::Emitter& e, const T& v) {
     e << static_cast<long long>(v);
   } else if constexpr (std::is_same_v<T, std::string>) {
     e << v;
+  } else if constexpr (IsVector<T>::value) {
+    e << YAML::Flow << YAML::BeginSeq;
+    for (const auto& x : v) Emit(e, x);
+    e << YAML::EndSeq;
   } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {
     const size_t size = FixedSize<T>();
     e << YAML::Flow << YAML::BeginSeq;

@@ -25,6 +25,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -64,6 +65,15 @@ template <class T, size_t N>
 struct IsStdArray<std::array<T, N>> : std::true_type {
   using Element = T;
   static constexpr size_t kSize = N;
+};
+
+// Variable-length repeated field. Allowed in snapshots, metadata and parameters; never in a
+// message written in the 1 kHz path (it allocates).
+template <class T>
+struct IsVector : std::false_type {};
+template <class T, class A>
+struct IsVector<std::vector<T, A>> : std::true_type {
+  using Element = T;
 };
 
 template <class T>

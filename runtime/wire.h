@@ -20,12 +20,53 @@
 
 namespace roost::wire {
 
-inline void PutVarint(uint64_t v, std::string* out) {
+// Output targets. StringSink grows a std::string (load-time and writer-thread code); FixedSink
+// writes into caller-owned memory and reports overflow instead of allocating (the tick path).
+class StringSink {
+ public:
+  explicit StringSink(std::string* s) : s_(s) {}
+  void Put(char c) { s_->push_back(c); }
+  void Append(const char* p, size_t n) { s_->append(p, n); }
+
+ private:
+  std::string* s_;
+};
+
+class FixedSink {
+ public:
+  FixedSink(char* buf, size_t cap) : p_(buf), cap_(cap) {}
+  void Put(char c) {
+    if (len_ < cap_) p_[len_] = c;
+    ++len_;
+  }
+  void Append(const char* p, size_t n) {
+    if (len_ + n <= cap_) std::memcpy(p_ + len_, p, n);
+    len_ += n;
+  }
+  size_t size() const { return len_; }
+  bool overflow() const { return len_ > cap_; }
+
+ private:
+  char* p_;
+  size_t cap_;
+  size_t len_ = 0;
+};
+
+inline size_t VarintSize(uint64_t v) {
+  size_t n = 1;
   while (v >= 0x80) {
-    out->push_back(static_cast<char>((v & 0x7f) | 0x80));
+    v >>= 7;
+    ++n;
+  }
+  return n;
+}
+template <class Sink>
+void PutVarint(uint64_t v, Sink& out) {
+  while (v >= 0x80) {
+    out.Put(static_cast<char>((v & 0x7f) | 0x80));
     v >>= 7;
   }
-  out->push_back(static_cast<char>(v));
+  out.Put(static_cast<char>(v));
 }
 inline uint64_t ZigZag(int64_t v) {
   return (static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63);
@@ -33,8 +74,8 @@ inline uint64_t ZigZag(int64_t v) {
 inline int64_t UnZigZag(uint64_t v) {
   return static_cast<int64_t>(v >> 1) ^ -static_cast<int64_t>(v & 1);
 }
-inline void PutTag(int field, int wire_type, std::string* out) {
-  PutVarint((static_cast<uint64_t>(field) << 3) | static_cast<uint64_t>(wire_type), out);
+inline uint64_t Tag(int field, int wire_type) {
+  return (static_cast<uint64_t>(field) << 3) | static_cast<uint64_t>(wire_type);
 }
 
 template <class T>
@@ -45,66 +86,155 @@ constexpr int WireTypeOf() {
 }
 
 template <class T>
-void PutScalar(T v, std::string* out) {
+uint64_t VarintValue(T v) {
+  if constexpr (std::is_same_v<T, bool>) return v ? 1 : 0;
+  else if constexpr (std::is_signed_v<T>) return ZigZag(static_cast<int64_t>(v));
+  else return static_cast<uint64_t>(v);
+}
+
+template <class T>
+size_t ScalarSize(T v) {
+  if constexpr (std::is_same_v<T, float>) return 4;
+  else if constexpr (std::is_same_v<T, double>) return 8;
+  else return VarintSize(VarintValue(v));
+}
+
+template <class T, class Sink>
+void PutScalar(T v, Sink& out) {
   if constexpr (std::is_same_v<T, float> || std::is_same_v<T, double>) {
     char b[sizeof(T)];
     std::memcpy(b, &v, sizeof(T));
-    out->append(b, sizeof(T));
-  } else if constexpr (std::is_same_v<T, bool>) {
-    PutVarint(v ? 1 : 0, out);
-  } else if constexpr (std::is_signed_v<T>) {
-    PutVarint(ZigZag(static_cast<int64_t>(v)), out);
+    out.Append(b, sizeof(T));
   } else {
-    PutVarint(static_cast<uint64_t>(v), out);
+    PutVarint(VarintValue(v), out);
   }
 }
 
 template <class T>
-void EncodeField(int number, const T& f, std::string* out);
-
-template <Reflected T>
-void EncodeMessage(const T& m, std::string* out) {
-  VisitFields(m, [out](int number, const char*, const auto& f, const FieldMeta& = {}) {
-    EncodeField(number, f, out);
-  });
-}
+struct Elements {  // element type of a repeated field
+  using type = std::remove_cv_t<std::remove_reference_t<decltype(*std::declval<T&>().data())>>;
+};
 
 template <class T>
-void EncodeField(int number, const T& f, std::string* out) {
+constexpr bool kRepeated = IsStdArray<T>::value || IsEigenFixed<T>::value || IsVector<T>::value;
+
+template <class T>
+size_t RepeatedCount(const T& f) {
+  if constexpr (IsVector<T>::value) return f.size();
+  else return FixedSize<T>();
+}
+
+template <Reflected T>
+size_t MessageSize(const T& m);
+
+// Size of one field including its tag(s).
+template <class T>
+size_t FieldSize(int number, const T& f) {
   if constexpr (Scalar<T>) {
-    PutTag(number, WireTypeOf<T>(), out);
+    return VarintSize(Tag(number, WireTypeOf<T>())) + ScalarSize(f);
+  } else if constexpr (std::is_enum_v<T>) {
+    return FieldSize(number, static_cast<std::underlying_type_t<T>>(f));
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return VarintSize(Tag(number, 2)) + VarintSize(f.size()) + f.size();
+  } else if constexpr (kRepeated<T>) {
+    using E = typename Elements<T>::type;
+    const size_t n = RepeatedCount(f);
+    if constexpr (Scalar<E> || std::is_enum_v<E>) {
+      if (n == 0) return 0;
+      size_t payload = 0;
+      for (size_t i = 0; i < n; ++i) {
+        if constexpr (std::is_enum_v<E>) {
+          payload += ScalarSize(static_cast<std::underlying_type_t<E>>(f.data()[i]));
+        } else {
+          payload += ScalarSize(f.data()[i]);
+        }
+      }
+      return VarintSize(Tag(number, 2)) + VarintSize(payload) + payload;
+    } else {
+      size_t total = 0;
+      for (size_t i = 0; i < n; ++i) total += FieldSize(number, f.data()[i]);
+      return total;
+    }
+  } else {
+    static_assert(Reflected<T>, "wire: field type has no reflection");
+    const size_t sub = MessageSize(f);
+    return VarintSize(Tag(number, 2)) + VarintSize(sub) + sub;
+  }
+}
+
+template <Reflected T>
+size_t MessageSize(const T& m) {
+  size_t n = 0;
+  VisitFields(m, [&n](int number, const char*, const auto& f, const FieldMeta& = {}) {
+    n += FieldSize(number, f);
+  });
+  return n;
+}
+
+template <Reflected T, class Sink>
+void EncodeMessage(const T& m, Sink& out);
+
+template <class T, class Sink>
+void EncodeField(int number, const T& f, Sink& out) {
+  if constexpr (Scalar<T>) {
+    PutVarint(Tag(number, WireTypeOf<T>()), out);
     PutScalar(f, out);
   } else if constexpr (std::is_enum_v<T>) {
     EncodeField(number, static_cast<std::underlying_type_t<T>>(f), out);
   } else if constexpr (std::is_same_v<T, std::string>) {
-    PutTag(number, 2, out);
+    PutVarint(Tag(number, 2), out);
     PutVarint(f.size(), out);
-    out->append(f);
-  } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {
-    using E = std::remove_cv_t<std::remove_reference_t<decltype(*f.data())>>;
-    const size_t n = FixedSize<T>();
-    if constexpr (Scalar<E>) {
-      std::string packed;
-      for (size_t i = 0; i < n; ++i) PutScalar(f.data()[i], &packed);
-      PutTag(number, 2, out);
-      PutVarint(packed.size(), out);
-      out->append(packed);
+    out.Append(f.data(), f.size());
+  } else if constexpr (kRepeated<T>) {
+    using E = typename Elements<T>::type;
+    const size_t n = RepeatedCount(f);
+    if constexpr (Scalar<E> || std::is_enum_v<E>) {
+      if (n == 0) return;
+      size_t payload = 0;
+      for (size_t i = 0; i < n; ++i) {
+        if constexpr (std::is_enum_v<E>) {
+          payload += ScalarSize(static_cast<std::underlying_type_t<E>>(f.data()[i]));
+        } else {
+          payload += ScalarSize(f.data()[i]);
+        }
+      }
+      PutVarint(Tag(number, 2), out);
+      PutVarint(payload, out);
+      for (size_t i = 0; i < n; ++i) {
+        if constexpr (std::is_enum_v<E>) {
+          PutScalar(static_cast<std::underlying_type_t<E>>(f.data()[i]), out);
+        } else {
+          PutScalar(f.data()[i], out);
+        }
+      }
     } else {
       for (size_t i = 0; i < n; ++i) EncodeField(number, f.data()[i], out);
     }
   } else {
     static_assert(Reflected<T>, "wire: field type has no reflection");
-    std::string sub;
-    EncodeMessage(f, &sub);
-    PutTag(number, 2, out);
-    PutVarint(sub.size(), out);
-    out->append(sub);
+    PutVarint(Tag(number, 2), out);
+    PutVarint(MessageSize(f), out);
+    EncodeMessage(f, out);
   }
+}
+
+template <Reflected T, class Sink>
+void EncodeMessage(const T& m, Sink& out) {
+  VisitFields(m, [&out](int number, const char*, const auto& f, const FieldMeta& = {}) {
+    EncodeField(number, f, out);
+  });
+}
+
+template <Reflected T>
+void EncodeMessage(const T& m, std::string* out) {
+  StringSink sink(out);
+  EncodeMessage(m, sink);
 }
 
 template <Reflected T>
 std::string Encode(const T& m) {
   std::string out;
+  out.reserve(MessageSize(m));
   EncodeMessage(m, &out);
   return out;
 }
@@ -202,6 +332,35 @@ bool DecodeField(const std::vector<RawField>& fields, int number, T* f) {
       if (r.number != number) continue;
       if (r.wire_type != 2) return false;
       f->assign(r.data);
+    }
+    return true;
+  } else if constexpr (IsVector<T>::value) {
+    using E = typename T::value_type;
+    f->clear();
+    for (const auto& r : fields) {
+      if (r.number != number) continue;
+      if constexpr (Scalar<E>) {
+        if (r.wire_type == 2) {
+          Reader rd(r.data);
+          while (!rd.done()) {
+            E e{};
+            if (!DecodeScalarFrom(&rd, &e)) return false;
+            f->push_back(e);
+          }
+        } else {
+          E e{};
+          if (!DecodeScalar(r, &e)) return false;
+          f->push_back(e);
+        }
+      } else if constexpr (std::is_same_v<E, std::string>) {
+        if (r.wire_type != 2) return false;
+        f->emplace_back(r.data);
+      } else {
+        if (r.wire_type != 2) return false;
+        E e{};
+        if (!Decode(r.data, &e)) return false;
+        f->push_back(std::move(e));
+      }
     }
     return true;
   } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {

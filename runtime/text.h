@@ -1,0 +1,116 @@
+// Human-readable views of reflected values: one line of `name=value` pairs, and the first field
+// where two values differ (replay divergence reports name the field and both values).
+#pragma once
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "runtime/reflect.h"
+
+namespace roost {
+namespace text_detail {
+
+template <class T>
+std::string ScalarText(T v) {
+  char b[48];
+  if constexpr (std::is_same_v<T, bool>) {
+    return v ? "true" : "false";
+  } else if constexpr (std::is_floating_point_v<T>) {
+    std::snprintf(b, sizeof b, "%.17g", static_cast<double>(v));
+  } else if constexpr (std::is_signed_v<T>) {
+    std::snprintf(b, sizeof b, "%lld", static_cast<long long>(v));
+  } else {
+    std::snprintf(b, sizeof b, "%llu", static_cast<unsigned long long>(v));
+  }
+  return b;
+}
+
+template <class T>
+bool BitsEqual(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+// Calls leaf(path, a_text, b_text, equal) for every scalar leaf of a and b, in field order.
+template <class T, class Leaf>
+void Walk(const std::string& path, const T& a, const T& b, Leaf&& leaf) {
+  if constexpr (Scalar<T>) {
+    leaf(path, a, b);
+  } else if constexpr (std::is_enum_v<T>) {
+    using U = std::underlying_type_t<T>;
+    leaf(path, static_cast<U>(a), static_cast<U>(b));
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    leaf(path, a, b);
+  } else if constexpr (IsVector<T>::value) {
+    const size_t n = std::max(a.size(), b.size());
+    if (a.size() != b.size()) leaf(path + ".size", a.size(), b.size());
+    for (size_t i = 0; i < n && i < a.size() && i < b.size(); ++i) {
+      Walk(path + "[" + std::to_string(i) + "]", a[i], b[i], leaf);
+    }
+  } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {
+    for (size_t i = 0; i < FixedSize<T>(); ++i) {
+      Walk(path + "[" + std::to_string(i) + "]", a.data()[i], b.data()[i], leaf);
+    }
+  } else {
+    // Pairs the fields of a and b by visiting both in lockstep through an index.
+    int index = 0;
+    VisitFields(a, [&](int, const char* name, const auto& fa, const FieldMeta& = {}) {
+      int j = 0;
+      VisitFields(b, [&](int, const char*, const auto& fb, const FieldMeta& = {}) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(fa)>, std::decay_t<decltype(fb)>>) {
+          if (j == index) Walk(path.empty() ? name : path + "." + name, fa, fb, leaf);
+        }
+        ++j;
+      });
+      ++index;
+    });
+  }
+}
+
+}  // namespace text_detail
+
+// "t_ns=1000 z_m=0.5 ..." (scalar leaves, arrays flattened).
+template <Reflected T>
+std::string ToText(const T& v) {
+  std::string out;
+  text_detail::Walk("", v, v, [&](const std::string& path, const auto& a, const auto&) {
+    if (!out.empty()) out += ' ';
+    if constexpr (std::is_same_v<std::decay_t<decltype(a)>, std::string>) {
+      out += path + "=\"" + a + "\"";
+    } else {
+      out += path + "=" + text_detail::ScalarText(a);
+    }
+  });
+  return out;
+}
+
+// The first field whose bits differ, as "path: recorded A, replayed B"; "" when equal.
+template <Reflected T>
+std::string FirstDifference(const T& a, const T& b) {
+  std::string out;
+  text_detail::Walk("", a, b, [&](const std::string& path, const auto& x, const auto& y) {
+    if (!out.empty()) return;
+    using X = std::decay_t<decltype(x)>;
+    if constexpr (std::is_same_v<X, std::string>) {
+      if (x != y) out = path + ": \"" + x + "\" vs \"" + y + "\"";
+    } else if (!text_detail::BitsEqual(x, y)) {
+      out = path + ": " + text_detail::ScalarText(x) + " vs " + text_detail::ScalarText(y);
+    }
+  });
+  return out;
+}
+
+// Per-leaf numeric values, for CSV export and difference summaries.
+template <Reflected T, class F>
+void ForEachLeaf(const T& v, F&& f) {
+  text_detail::Walk("", v, v, [&](const std::string& path, const auto& a, const auto&) {
+    using X = std::decay_t<decltype(a)>;
+    if constexpr (std::is_same_v<X, std::string>) {
+      f(path, a, 0.0, false);
+    } else {
+      f(path, text_detail::ScalarText(a), static_cast<double>(a), true);
+    }
+  });
+}
+
+}  // namespace roost
