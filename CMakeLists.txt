@@ -34,6 +34,8 @@ endif()
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(runtime)
+add_subdirectory(logs)
+add_subdirectory(replay)
 add_subdirectory(modules)
 add_subdirectory(apps)
 add_subdirectory(tests)

@@ -44,6 +44,8 @@ class Digester {
       const uint64_t n = value.size();
       Add(n);
       AddBytes(value.data(), value.size());
+    } else if constexpr (std::is_same_v<T, Blob>) {
+      Add(value.bytes);
     } else if constexpr (IsVector<T>::value) {
       const uint64_t n = value.size();
       Add(n);

@@ -8,6 +8,7 @@
 
 #include "runtime/digest.h"
 #include "runtime/reflect.h"
+#include "runtime/schema_def.h"
 #include "runtime/text.h"
 #include "runtime/wire.h"
 
@@ -19,15 +20,18 @@ struct MessageType {
   std::string_view name;
   uint64_t (*digest)(const void* value);
   void (*encode)(const void* value, std::string* out);
+  size_t (*encoded_size)(const void* value);  // allocation-free
   // Encodes into caller memory without allocating; returns the size, or 0 if it does not fit.
   size_t (*encode_fixed)(const void* value, char* buf, size_t cap);
   bool (*decode)(std::string_view bytes, void* value);
   void (*copy)(const void* src, void* dst);
   std::unique_ptr<Channel> (*make_channel)();
+  SchemaDef (*schema)();
   std::string (*to_text)(const void* value);
   // First differing field of two values of this type ("" if bit-identical).
   std::string (*first_difference)(const void* a, const void* b);
   // Calls fn(ctx, path, text, number, is_numeric) per scalar leaf (CSV export, summaries).
+  double (*leaf_value)(const void* value, int index);
   void (*for_each_leaf)(const void* value, void* ctx,
                         void (*fn)(void* ctx, const std::string& path, const std::string& text,
                                    double number, bool numeric));
@@ -100,6 +104,7 @@ const MessageType& MessageTypeOf() {
       TypeName<T>(),
       [](const void* v) { return DigestOf(*static_cast<const T*>(v)); },
       [](const void* v, std::string* out) { wire::EncodeMessage(*static_cast<const T*>(v), out); },
+      [](const void* v) { return wire::MessageSize(*static_cast<const T*>(v)); },
       [](const void* v, char* buf, size_t cap) -> size_t {
         wire::FixedSink sink(buf, cap);
         wire::EncodeMessage(*static_cast<const T*>(v), sink);
@@ -113,10 +118,12 @@ const MessageType& MessageTypeOf() {
       },
       [](const void* s, void* d) { *static_cast<T*>(d) = *static_cast<const T*>(s); },
       []() -> std::unique_ptr<Channel> { return std::make_unique<TypedChannel<T>>(); },
+      []() { return SchemaOf<T>(); },
       [](const void* v) { return ToText(*static_cast<const T*>(v)); },
       [](const void* a, const void* b) {
         return FirstDifference(*static_cast<const T*>(a), *static_cast<const T*>(b));
       },
+      [](const void* v, int index) { return LeafValue(*static_cast<const T*>(v), index); },
       [](const void* v, void* ctx,
          void (*fn)(void*, const std::string&, const std::string&, double, bool)) {
         ForEachLeaf(*static_cast<const T*>(v),

@@ -32,18 +32,23 @@ std::string Us(int64_t ns) {
 
 class Timer final : public GroupProbe {
  public:
-  explicit Timer(std::vector<GroupTiming>* g) : groups_(g) {}
+  Timer(std::vector<GroupTiming>* g, const RealtimeOptions* o) : groups_(g), opt_(o) {}
+  int64_t tick = 0;
   void BeginGroup(int) override { start_ = NowNs(); }
   void EndGroup(int g) override {
     const int64_t d = NowNs() - start_;
     GroupTiming& t = (*groups_)[g];
     ++t.fires;
     t.exec.Add(d);
-    if (d > t.budget_ns) ++t.overruns;
+    if (d > t.budget_ns) {
+      ++t.overruns;
+      if (opt_->on_overrun) opt_->on_overrun(tick, t.rate_hz, d, t.budget_ns);
+    }
   }
 
  private:
   std::vector<GroupTiming>* groups_;
+  const RealtimeOptions* opt_;
   int64_t start_ = 0;
 };
 
@@ -144,7 +149,7 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
   // The default 50 us timer slack would show up as lateness on every tick.
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
 
-  Timer timer(&r.groups);
+  Timer timer(&r.groups, &options);
   const int64_t start = NowNs() + kNsPerTick;  // first deadline one period out
   int64_t next_status = start + kNsPerSecond;
   int64_t stat_missed = 0, stat_overruns = 0;
@@ -159,6 +164,7 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     r.lateness.Add(late);
     if (late > kNsPerTick) ++r.missed_ticks;
 
+    timer.tick = first_tick + k;
     system.Step(first_tick + k, &timer);
 
     const int64_t end = NowNs();

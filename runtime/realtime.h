@@ -42,6 +42,8 @@ struct RealtimeOptions {
   bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE)
   // Called about once per wall-clock second, outside the timed region, with a status line.
   std::function<void(const std::string&)> status;
+  // Called for every group firing over its budget (tick, rate, exec, budget), for the log.
+  std::function<void(int64_t, int32_t, int64_t, int64_t)> on_overrun;
 };
 
 struct GroupTiming {

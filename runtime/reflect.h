@@ -59,6 +59,12 @@ concept Reflected = requires { Reflection<std::remove_cvref_t<T>>::kTypeName; };
 template <class T>
 concept Scalar = std::is_arithmetic_v<T>;
 
+// Opaque bytes (protobuf `bytes`): snapshots, frames, files. A std::string is text (`string`).
+struct Blob {
+  std::string bytes;
+  bool operator==(const Blob&) const = default;
+};
+
 template <class T>
 struct IsStdArray : std::false_type {};
 template <class T, size_t N>

@@ -82,7 +82,7 @@ class Parser {
   void Parse(const YAML::Node& root) {
     if (!root || !root.IsMap()) throw ConfigError(s_->file + ": a schedule must be a YAML map");
     CheckKeys(root, {"schedule", "description", "world", "groups", "inputs", "outputs",
-                     "instances", "connections"},
+                     "instances", "connections", "log"},
               "schedule");
     s_->name = Str(root, "schedule", "schedule");
     if (root["world"]) s_->world = Str(root, "world", "schedule");
@@ -168,6 +168,28 @@ class Parser {
         conn.line = LineOf(n);
         s_->connections.push_back(conn);
       }
+    }
+
+    if (const YAML::Node lg = root["log"]) {
+      CheckKeys(lg, {"record", "rotate_on", "snapshot_every_s"}, "log");
+      if (const YAML::Node rec = lg["record"]) {
+        if (!rec.IsSequence()) Fail(rec, "log.record: expected a list");
+        for (const auto& n : rec) {
+          const std::string what = "log.record[" + std::to_string(s_->log.record.size()) + "]";
+          CheckKeys(n, {"channel", "every_ticks"}, what);
+          ScheduleRecord r{Str(n, "channel", what), Int(n, "every_ticks", what, false, 1),
+                           LineOf(n)};
+          if (r.every_ticks < 1) Fail(n["every_ticks"], what + ": every_ticks must be >= 1");
+          s_->log.record.push_back(r);
+        }
+      }
+      if (lg["rotate_on"]) {
+        s_->log.rotate_on = Str(lg, "rotate_on", "log");
+        s_->log.rotate_line = LineOf(lg["rotate_on"]);
+      }
+      const int64_t snap = Int(lg, "snapshot_every_s", "log", false, 10);
+      if (snap < 1 || snap > 3600) Fail(lg["snapshot_every_s"], "log: snapshot_every_s must be in [1, 3600]");
+      s_->log.snapshot_every_ticks = snap * 1000;
     }
 
     if (const YAML::Node out = root["outputs"]) {

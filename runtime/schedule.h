@@ -55,6 +55,19 @@ struct ScheduleOutput {
   int line = 0;
 };
 
+// What the log records besides inputs and digests (logs/recorder.h reads it).
+struct ScheduleRecord {
+  std::string channel;      // "instance.port"
+  int64_t every_ticks = 1;  // record every n-th write
+  int line = 0;
+};
+struct ScheduleLog {
+  std::vector<ScheduleRecord> record;
+  std::string rotate_on;              // "instance.port.field": new file when it changes
+  int rotate_line = 0;
+  int64_t snapshot_every_ticks = 10'000;
+};
+
 struct Schedule {
   std::string file;  // path as given, for messages
   std::string name;
@@ -65,6 +78,7 @@ struct Schedule {
   std::vector<ScheduleConnection> connections;
   std::vector<ScheduleInput> inputs;
   std::vector<ScheduleOutput> outputs;
+  ScheduleLog log;
 
   // "file:line: " prefix for messages.
   std::string At(int line) const;

@@ -4,12 +4,16 @@
 
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 
+#include "runtime/digest.h"
 #include "runtime/reflect.h"
 
 namespace roost {
 namespace text_detail {
+
+inline uint64_t DigestOfBytes(const std::string& s) { return XXH3_64bits(s.data(), s.size()); }
 
 template <class T>
 std::string ScalarText(T v) {
@@ -41,6 +45,9 @@ void Walk(const std::string& path, const T& a, const T& b, Leaf&& leaf) {
     leaf(path, static_cast<U>(a), static_cast<U>(b));
   } else if constexpr (std::is_same_v<T, std::string>) {
     leaf(path, a, b);
+  } else if constexpr (std::is_same_v<T, Blob>) {
+    leaf(path + ".size", a.bytes.size(), b.bytes.size());
+    leaf(path + ".digest", DigestOfBytes(a.bytes), DigestOfBytes(b.bytes));
   } else if constexpr (IsVector<T>::value) {
     const size_t n = std::max(a.size(), b.size());
     if (a.size() != b.size()) leaf(path + ".size", a.size(), b.size());
@@ -67,7 +74,43 @@ void Walk(const std::string& path, const T& a, const T& b, Leaf&& leaf) {
   }
 }
 
+// Same leaf order as Walk, without building paths (allocation-free): f(scalar or string).
+template <class T, class F>
+void WalkLeaves(const T& v, F&& f) {
+  if constexpr (Scalar<T>) {
+    f(v);
+  } else if constexpr (std::is_enum_v<T>) {
+    f(static_cast<std::underlying_type_t<T>>(v));
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    f(v);
+  } else if constexpr (std::is_same_v<T, Blob>) {
+    f(v.bytes.size());
+    f(DigestOfBytes(v.bytes));
+  } else if constexpr (IsVector<T>::value) {
+    for (const auto& e : v) WalkLeaves(e, f);
+  } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {
+    for (size_t i = 0; i < FixedSize<T>(); ++i) WalkLeaves(v.data()[i], f);
+  } else {
+    VisitFields(v, [&](int, const char*, const auto& x, const FieldMeta& = {}) { WalkLeaves(x, f); });
+  }
+}
+
 }  // namespace text_detail
+
+// Value of scalar leaf number `index` (ForEachLeaf order) as a double; NaN for strings or a
+// missing index. Allocation-free, for per-tick use (log rotation triggers).
+template <Reflected T>
+double LeafValue(const T& v, int index) {
+  double out = std::numeric_limits<double>::quiet_NaN();
+  int i = 0;
+  text_detail::WalkLeaves(v, [&](const auto& x) {
+    if constexpr (!std::is_same_v<std::decay_t<decltype(x)>, std::string>) {
+      if (i == index) out = static_cast<double>(x);
+    }
+    ++i;
+  });
+  return out;
+}
 
 // "t_ns=1000 z_m=0.5 ..." (scalar leaves, arrays flattened).
 template <Reflected T>

@@ -136,6 +136,8 @@ size_t FieldSize(int number, const T& f) {
     return FieldSize(number, static_cast<std::underlying_type_t<T>>(f));
   } else if constexpr (std::is_same_v<T, std::string>) {
     return VarintSize(Tag(number, 2)) + VarintSize(f.size()) + f.size();
+  } else if constexpr (std::is_same_v<T, Blob>) {
+    return FieldSize(number, f.bytes);
   } else if constexpr (kRepeated<T>) {
     using E = typename Elements<T>::type;
     const size_t n = RepeatedCount(f);
@@ -185,6 +187,8 @@ void EncodeField(int number, const T& f, Sink& out) {
     PutVarint(Tag(number, 2), out);
     PutVarint(f.size(), out);
     out.Append(f.data(), f.size());
+  } else if constexpr (std::is_same_v<T, Blob>) {
+    EncodeField(number, f.bytes, out);
   } else if constexpr (kRepeated<T>) {
     using E = typename Elements<T>::type;
     const size_t n = RepeatedCount(f);
@@ -334,6 +338,8 @@ bool DecodeField(const std::vector<RawField>& fields, int number, T* f) {
       f->assign(r.data);
     }
     return true;
+  } else if constexpr (std::is_same_v<T, Blob>) {
+    return DecodeField(fields, number, &f->bytes);
   } else if constexpr (IsVector<T>::value) {
     using E = typename T::value_type;
     f->clear();
@@ -355,6 +361,9 @@ bool DecodeField(const std::vector<RawField>& fields, int number, T* f) {
       } else if constexpr (std::is_same_v<E, std::string>) {
         if (r.wire_type != 2) return false;
         f->emplace_back(r.data);
+      } else if constexpr (std::is_same_v<E, Blob>) {
+        if (r.wire_type != 2) return false;
+        f->push_back(Blob{std::string(r.data)});
       } else {
         if (r.wire_type != 2) return false;
         E e{};

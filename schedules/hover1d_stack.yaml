@@ -44,3 +44,11 @@ connections:
   - {from: sequencer.setpoint, to: supervisor.setpoint, delay: 1}   # 20 Hz -> 60 Hz
   - {from: estimator.estimate, to: sequencer.estimate}
   - {from: supervisor.health, to: sequencer.health}
+
+log:
+  record:   # outputs on their own channels, to plot or export without replaying
+    - {channel: estimator.estimate, every_ticks: 20}   # 50 Hz of the 1 kHz estimate
+    - {channel: sequencer.setpoint}
+    - {channel: supervisor.health, every_ticks: 3}   # 20 Hz
+  rotate_on: sequencer.setpoint.sorties_done   # one file per sortie
+  snapshot_every_s: 10

@@ -10,6 +10,7 @@
 
 #include "apps/roost/flight_report.h"
 #include "apps/roost/system_setup.h"
+#include "logs/recorder.h"
 #include "modules/registry.h"
 #include "runtime/config_error.h"
 #include "runtime/realtime.h"
@@ -25,6 +26,8 @@ struct CommonOptions {
   std::string world;
   uint64_t seed = 1;
   double seconds = 0;
+  std::string log_dir;  // "" = out/runs/<run id>
+  bool no_log = false;
 };
 
 void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
@@ -35,6 +38,32 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
   cmd->add_option("--seconds", o->seconds, "simulated seconds to run")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 1e7));
+  cmd->add_option("--log", o->log_dir, "run directory for the MCAP logs (default out/runs/<run id>)");
+  cmd->add_flag("--no-log", o->no_log, "do not record");
+}
+
+// Starts a recorder on the system unless --no-log; prints where it writes.
+std::unique_ptr<logs::Recorder> StartRecorder(SimSystem& s, const CommonOptions& o) {
+  if (o.no_log) return nullptr;
+  const std::string run_id = MakeRunId(o.seed);
+  logs::RecorderOptions ro;
+  ro.dir = o.log_dir.empty() ? "out/runs/" + run_id : o.log_dir;
+  auto rec = std::make_unique<logs::Recorder>(*s.system, MakeLogMeta(s, o.seed, run_id), ro);
+  std::string err;
+  if (!rec->Start(0, &err)) throw ConfigError(err);
+  std::printf("recording to %s\n", ro.dir.c_str());
+  return rec;
+}
+
+void FinishRecorder(std::unique_ptr<logs::Recorder>& rec, double seconds) {
+  if (!rec) return;
+  const logs::RecorderStats st = rec->Finish();
+  std::printf("log: %d file(s), %llu messages, %.2f MB (%.1f MB per flight hour), %lld dropped, "
+              "queue high water %.2f MB%s%s\n",
+              st.files, static_cast<unsigned long long>(st.messages), st.bytes / 1e6,
+              st.bytes / 1e6 * 3600.0 / seconds, static_cast<long long>(st.dropped),
+              st.queue_high_water / 1e6, st.error.empty() ? "" : "; ERROR: ", st.error.c_str());
+  if (!st.error.empty() || st.dropped > 0) SetExitCode(st.error.empty() ? 0 : 3);
 }
 
 int64_t Ticks(double seconds) { return static_cast<int64_t>(seconds * 1000.0 + 0.5); }
@@ -60,6 +89,7 @@ void AddSimCommand(CLI::App& app) {
     Hover1dReport report(*s.world, *s.stack);
     if (report.enabled()) s.system->AddTickObserver(&report);
     report.set_trace_every(*trace_ms);
+    auto rec = StartRecorder(s, *o);
     const int64_t ticks = Ticks(o->seconds);
     std::printf("roost sim: %s in %s, seed %" PRIu64 ", %.1f s (%" PRId64 " ticks)\n",
                 s.stack->schedule().file.c_str(), s.world->schedule().file.c_str(), o->seed,
@@ -75,6 +105,7 @@ void AddSimCommand(CLI::App& app) {
     if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
     std::printf("run: %" PRId64 " ticks in %.2f s wall, %.0fx real time\n", ticks, wall_s,
                 o->seconds / wall_s);
+    FinishRecorder(rec, o->seconds);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
   });
 }
@@ -95,6 +126,12 @@ void AddRunCommand(CLI::App& app) {
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);
     if (report.enabled()) s.system->AddTickObserver(&report);
+    auto rec = StartRecorder(s, *o);
+    if (rec) {
+      rt->on_overrun = [&rec](int64_t tick, int32_t rate, int64_t exec_ns, int64_t budget_ns) {
+        rec->RecordOverrun(tick, rate, exec_ns, budget_ns);
+      };
+    }
     rt->status = [&report](const std::string& line) {
       std::printf("%s\n", line.c_str());
       if (report.enabled()) std::fputs(report.TakeEvents().c_str(), stdout);
@@ -105,6 +142,7 @@ void AddRunCommand(CLI::App& app) {
     const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
     std::fputs(r.Format().c_str(), stdout);
     if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
+    FinishRecorder(rec, o->seconds);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
   });
 }

@@ -1,6 +1,9 @@
 // Subcommands of the roost CLI. Each Add* registers one subcommand and its callback.
 #pragma once
 
+#include <map>
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 namespace roost::app {
@@ -9,7 +12,12 @@ void AddSimCommand(CLI::App& app);       // roost sim
 void AddRunCommand(CLI::App& app);       // roost run
 void AddScheduleCommand(CLI::App& app);  // roost schedule check|slots
 void AddModulesCommand(CLI::App& app);   // roost modules
-void AddBenchCommand(CLI::App& app);     // roost bench scheduler
+void AddBenchCommand(CLI::App& app);     // roost bench scheduler|log
+void AddReplayCommand(CLI::App& app);    // roost replay
+void AddLogCommand(CLI::App& app);       // roost log info|export|recover|schema
+
+// Generated .proto files (path → text) for every message type a log can carry.
+std::map<std::string, std::string> ProtoFiles();
 
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();

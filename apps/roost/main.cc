@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   roost::app::AddScheduleCommand(app);
   roost::app::AddModulesCommand(app);
   roost::app::AddBenchCommand(app);
+  roost::app::AddReplayCommand(app);
+  roost::app::AddLogCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

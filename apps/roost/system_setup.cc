@@ -3,6 +3,8 @@
 #include "modules/registry.h"
 #include "runtime/config_error.h"
 
+#include <ctime>
+
 namespace roost::app {
 
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
@@ -21,6 +23,33 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   s.system = std::make_unique<System>(s.stack.get(), s.source.get());
   s.system->AddSink(s.source.get());
   return s;
+}
+
+logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id) {
+  logs::LogMeta m;
+  m.roost_version = ROOST_VERSION;
+  m.git_hash = ROOST_GIT_HASH;
+  m.compiler = __VERSION__;
+  m.build_flags = ROOST_BUILD_FLAGS;
+  m.stack_schedule_file = s.stack->schedule().file;
+  m.stack_schedule_yaml = s.stack->schedule().text;
+  m.stack_params_yaml = s.stack->EffectiveParamsYaml();
+  m.world_schedule_file = s.world->schedule().file;
+  m.world_schedule_yaml = s.world->schedule().text;
+  m.world_params_yaml = s.world->EffectiveParamsYaml();
+  m.seed = seed;
+  m.run_id = run_id;
+  return m;
+}
+
+std::string MakeRunId(uint64_t seed) {
+  // Names the run directory only; never enters the graph.
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char b[64];
+  std::strftime(b, sizeof b, "%Y%m%d-%H%M%S", &tm);
+  return std::string(b) + "-s" + std::to_string(seed);
 }
 
 }  // namespace roost::app

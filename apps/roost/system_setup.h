@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "logs/log_types.h"
 #include "runtime/digest.h"
 #include "runtime/system.h"
 
@@ -21,6 +22,12 @@ struct SimSystem {
 // Throws ConfigError naming the file and key on any problem.
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
                          uint64_t seed);
+
+// The log header of a run: build identity, both schedules with their effective parameters, seed.
+logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id);
+
+// "20261214-051500-s1": wall-clock start and seed, to name a run directory.
+std::string MakeRunId(uint64_t seed);
 
 // Chains every tick's output digest into one 64-bit value: equal chains, equal runs.
 class DigestChain final : public TickObserver {

@@ -1,0 +1,131 @@
+// Messages the log itself carries (their schemas go into every file like any other).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "runtime/reflect.h"
+
+namespace roost::logs {
+
+inline constexpr int32_t kLogFormatVersion = 1;
+
+// Everything needed to replay with nothing else at hand: build, schedules, parameters, seeds.
+struct LogMeta {
+  int32_t format_version = kLogFormatVersion;
+  std::string roost_version;
+  std::string git_hash;
+  std::string compiler;
+  std::string build_flags;
+  std::string stack_schedule_file;
+  std::string stack_schedule_yaml;
+  std::string stack_params_yaml;  // effective parameters of every stack instance
+  std::string world_schedule_file;
+  std::string world_schedule_yaml;
+  std::string world_params_yaml;
+  std::string calibration_yaml;
+  uint64_t seed = 0;
+  std::string run_id;
+  int32_t file_index = 0;  // 0 for the first file of a run
+  int64_t first_tick = 0;
+  int64_t digest_period_ticks = 50;
+  int64_t snapshot_every_ticks = 10'000;
+  std::vector<std::string> stack_channels;  // channel names, index = digest slot
+  static constexpr std::string_view kTypeName = "roost.log.LogMeta";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "format_version", s.format_version);
+    v(2, "roost_version", s.roost_version);
+    v(3, "git_hash", s.git_hash, {.doc = "build identity"});
+    v(4, "compiler", s.compiler);
+    v(5, "build_flags", s.build_flags);
+    v(6, "stack_schedule_file", s.stack_schedule_file);
+    v(7, "stack_schedule_yaml", s.stack_schedule_yaml, {.doc = "the schedule file's bytes"});
+    v(8, "stack_params_yaml", s.stack_params_yaml, {.doc = "effective parameters, by instance"});
+    v(9, "world_schedule_file", s.world_schedule_file);
+    v(10, "world_schedule_yaml", s.world_schedule_yaml);
+    v(11, "world_params_yaml", s.world_params_yaml);
+    v(12, "calibration_yaml", s.calibration_yaml);
+    v(13, "seed", s.seed, {.doc = "run seed of the simulated world"});
+    v(14, "run_id", s.run_id);
+    v(15, "file_index", s.file_index);
+    v(16, "first_tick", s.first_tick, {.unit = "tick"});
+    v(17, "digest_period_ticks", s.digest_period_ticks, {.unit = "tick"});
+    v(18, "snapshot_every_ticks", s.snapshot_every_ticks, {.unit = "tick"});
+    v(19, "stack_channels", s.stack_channels, {.doc = "stack channel names; digest slot order"});
+  }
+};
+
+// Digest of every stack output written in one 50-tick frame (20 Hz): the whole frame and per
+// channel (0 for a channel not written in the frame). Per frame rather than per tick keeps
+// digests near 5 MB per flight hour; recorded outputs pin a divergence to its exact tick.
+struct FrameDigest {
+  int64_t first_tick = 0;
+  int64_t last_tick = 0;
+  uint64_t digest = 0;
+  std::vector<uint64_t> channel_digests;
+  static constexpr std::string_view kTypeName = "roost.log.FrameDigest";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "first_tick", s.first_tick, {.unit = "tick"});
+    v(2, "last_tick", s.last_tick, {.unit = "tick"});
+    v(3, "digest", s.digest, {.doc = "XXH3 chain over every write of the frame"});
+    v(4, "channel_digests", s.channel_digests, {.doc = "per stack channel, LogMeta order"});
+  }
+};
+
+// A snapshot of the stack graph, taken before `next_tick` runs.
+struct SnapshotRecord {
+  int64_t next_tick = 0;
+  std::vector<Blob> module_states;
+  std::vector<Blob> channel_values;
+  std::vector<int64_t> channel_seqs;
+  std::vector<int64_t> channel_last_write_ticks;
+  uint64_t state_digest = 0;
+  static constexpr std::string_view kTypeName = "roost.log.SnapshotRecord";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "next_tick", s.next_tick, {.unit = "tick"});
+    v(2, "module_states", s.module_states);
+    v(3, "channel_values", s.channel_values);
+    v(4, "channel_seqs", s.channel_seqs);
+    v(5, "channel_last_write_ticks", s.channel_last_write_ticks, {.unit = "tick"});
+    v(6, "state_digest", s.state_digest);
+  }
+};
+
+// Messages that could not be logged because the writer fell behind: never a silent gap.
+struct LogDrop {
+  int64_t first_tick = 0;
+  int64_t last_tick = 0;
+  uint32_t channel_id = 0;  // MCAP channel id of the dropped messages
+  uint64_t count = 0;
+  static constexpr std::string_view kTypeName = "roost.log.LogDrop";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "first_tick", s.first_tick, {.unit = "tick"});
+    v(2, "last_tick", s.last_tick, {.unit = "tick"});
+    v(3, "channel_id", s.channel_id);
+    v(4, "count", s.count);
+  }
+};
+
+// A rate group that ran longer than its budget (real-time runs only; observed, never acted on).
+struct LogOverrun {
+  int64_t tick = 0;
+  int32_t rate_hz = 0;
+  int64_t exec_ns = 0;
+  int64_t budget_ns = 0;
+  static constexpr std::string_view kTypeName = "roost.log.LogOverrun";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "tick", s.tick, {.unit = "tick"});
+    v(2, "rate_hz", s.rate_hz, {.unit = "Hz"});
+    v(3, "exec_ns", s.exec_ns, {.unit = "ns"});
+    v(4, "budget_ns", s.budget_ns, {.unit = "ns"});
+  }
+};
+
+}  // namespace roost::logs

@@ -1,0 +1,263 @@
+#include "logs/recorder.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "logs/writer_thread.h"
+#include "runtime/config_error.h"
+
+namespace roost::logs {
+namespace {
+
+int FindChannel(const Graph& g, const std::string& name) {
+  for (size_t i = 0; i < g.channel_count(); ++i) {
+    if (g.channel_names()[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+struct LeafSearch {
+  std::string want;
+  int index = 0;
+  int found = -1;
+};
+
+}  // namespace
+
+std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack) {
+  std::vector<LogChannelSpec> c;
+  c.push_back({"/roost/meta", &MessageTypeOf<LogMeta>(), "meta", ""});
+  for (size_t i = 0; i < stack.input_names().size(); ++i) {
+    c.push_back({"/roost/input/" + stack.input_names()[i],
+                 &stack.input_channel_type(static_cast<int>(i)), "input",
+                 stack.input_names()[i]});
+  }
+  for (size_t i = 0; i < stack.output_names().size(); ++i) {
+    c.push_back({"/roost/sink/" + stack.output_names()[i],
+                 &stack.output_channel(static_cast<int>(i)).type(), "sink",
+                 stack.output_names()[i]});
+  }
+  const Schedule& s = stack.schedule();
+  for (const auto& r : s.log.record) {
+    const int ch = FindChannel(stack, r.channel);
+    if (ch < 0 || r.channel.rfind("input.", 0) == 0) {
+      throw ConfigError(s.At(r.line) + "log.record: no module output channel '" + r.channel + "'");
+    }
+    c.push_back({"/roost/output/" + r.channel, &stack.channel(ch).type(), "output", r.channel});
+  }
+  c.push_back({"/roost/digest", &MessageTypeOf<FrameDigest>(), "digest", ""});
+  c.push_back({"/roost/snapshot", &MessageTypeOf<SnapshotRecord>(), "snapshot", ""});
+  c.push_back({"/roost/log/drops", &MessageTypeOf<LogDrop>(), "drop", ""});
+  c.push_back({"/roost/log/overruns", &MessageTypeOf<LogOverrun>(), "overrun", ""});
+  return c;
+}
+
+Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
+    : system_(system), meta_(std::move(meta)), opt_(std::move(options)),
+      ring_(opt_.queue_bytes), frames_(system.stack().channel_count()) {
+  const Graph& stack = system_.stack();
+  channels_ = ChannelsFor(stack);
+  for (size_t i = 0; i < channels_.size(); ++i) {
+    const auto& c = channels_[i];
+    const int id = static_cast<int>(i);
+    if (c.kind == "meta") meta_channel_ = id;
+    if (c.kind == "input") input_channel_.push_back(id);
+    if (c.kind == "sink") sink_channel_.push_back(id);
+    if (c.kind == "digest") digest_channel_ = id;
+    if (c.kind == "snapshot") snapshot_channel_ = id;
+    if (c.kind == "drop") drop_channel_ = id;
+    if (c.kind == "overrun") overrun_channel_ = id;
+  }
+  const Schedule& s = stack.schedule();
+  int out_index = 0;
+  for (size_t i = 0; i < channels_.size(); ++i) {
+    if (channels_[i].kind != "output") continue;
+    recorded_.push_back({FindChannel(stack, channels_[i].source), static_cast<int>(i),
+                         s.log.record[out_index++].every_ticks});
+  }
+  meta_.digest_period_ticks = 50;
+  meta_.snapshot_every_ticks = s.log.snapshot_every_ticks;
+  meta_.stack_channels = stack.channel_names();
+  pending_drops_.assign(channels_.size(), 0);
+  first_drop_tick_.assign(channels_.size(), 0);
+
+  if (!s.log.rotate_on.empty()) {
+    const std::string& r = s.log.rotate_on;
+    const size_t dot = r.find('.', r.find('.') + 1);
+    const std::string ch_name = dot == std::string::npos ? r : r.substr(0, dot);
+    const std::string field = dot == std::string::npos ? "" : r.substr(dot + 1);
+    rotate_channel_ = FindChannel(stack, ch_name);
+    if (rotate_channel_ < 0 || field.empty()) {
+      throw ConfigError(s.At(s.log.rotate_line) + "log.rotate_on: '" + r +
+                        "' must be instance.port.field of a module output");
+    }
+    const Channel& ch = stack.channel(rotate_channel_);
+    LeafSearch search{field};
+    ch.type().for_each_leaf(ch.data(), &search,
+                            [](void* ctx, const std::string& path, const std::string&, double,
+                               bool numeric) {
+                              auto* ls = static_cast<LeafSearch*>(ctx);
+                              if (numeric && path == ls->want && ls->found < 0) ls->found = ls->index;
+                              ++ls->index;
+                            });
+    if (search.found < 0) {
+      throw ConfigError(s.At(s.log.rotate_line) + "log.rotate_on: " + ch_name + " (" +
+                        std::string(ch.type().name) + ") has no numeric field '" + field + "'");
+    }
+    rotate_leaf_ = search.found;
+    rotate_last_ = ch.type().leaf_value(ch.data(), rotate_leaf_);
+  }
+  system_.boundary().AddObserver(this);
+  system_.AddSink(this);
+  system_.AddTickObserver(this);
+}
+
+Recorder::~Recorder() {
+  if (writer_) Finish();
+}
+
+bool Recorder::Start(int64_t first_tick, std::string* error) {
+  std::error_code ec;
+  std::filesystem::create_directories(opt_.dir, ec);
+  if (ec) {
+    *error = opt_.dir + ": cannot create log directory: " + ec.message();
+    return false;
+  }
+  writer_ = std::make_unique<WriterThread>(&ring_, channels_, opt_);
+  if (!writer_->Start(error)) {
+    writer_.reset();
+    return false;
+  }
+  Rotate(first_tick);
+  return true;
+}
+
+bool Recorder::Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type,
+                       const void* data) {
+  // Report earlier drops on this channel first, so the log says where its gap is.
+  if (pending_drops_[channel] > 0 && kind == kEntryMessage && channel != drop_channel_) {
+    const LogDrop d{first_drop_tick_[channel], tick - 1, static_cast<uint32_t>(channel + 1),
+                    static_cast<uint64_t>(pending_drops_[channel])};
+    if (Enqueue(drop_channel_, tick, kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
+      pending_drops_[channel] = 0;
+    }
+  }
+  const size_t payload = type.encoded_size(data);
+  char* p = pending_drops_[channel] > 0 ? nullptr : ring_.Reserve(sizeof(RingEntry) + payload);
+  if (!p) {
+    if (pending_drops_[channel]++ == 0) first_drop_tick_[channel] = tick;
+    ++dropped_;
+    return false;
+  }
+  RingEntry h{static_cast<uint32_t>(sizeof(RingEntry) + payload), kind, {0},
+              static_cast<uint16_t>(channel), tick};
+  std::memcpy(p, &h, sizeof h);
+  type.encode_fixed(data, p + sizeof h, payload);
+  ring_.Commit();
+  ++enqueued_;
+  return true;
+}
+
+template <class T>
+void Recorder::EnqueueValue(int channel, int64_t tick, const T& value) {
+  Enqueue(channel, tick, kEntryMessage, MessageTypeOf<T>(), &value);
+}
+
+void Recorder::OnInput(int64_t tick, int stream, const Channel& value) {
+  Enqueue(input_channel_[stream], tick, kEntryMessage, value.type(), value.data());
+}
+
+void Recorder::OnOutput(int64_t tick, int sink, const Channel& value) {
+  Enqueue(sink_channel_[sink], tick, kEntryMessage, value.type(), value.data());
+}
+
+void Recorder::OnTickEnd(int64_t tick, const Graph& stack) {
+  frames_.AddTick(tick, stack);
+  for (auto& r : recorded_) {
+    const Channel& ch = stack.channel(r.stack_channel);
+    if (ch.last_write_tick() != tick) continue;
+    if (r.writes++ % r.every == 0) {
+      Enqueue(r.log_channel, tick, kEntryMessage, ch.type(), ch.data());
+    }
+  }
+  if (rotate_channel_ >= 0) {
+    const Channel& ch = stack.channel(rotate_channel_);
+    if (ch.last_write_tick() == tick) {
+      const double v = ch.type().leaf_value(ch.data(), rotate_leaf_);
+      if (!(v == rotate_last_)) {
+        rotate_last_ = v;
+        rotate_pending_ = true;
+      }
+    }
+  }
+  if (FrameDigester::IsFrameEnd(tick, meta_.digest_period_ticks)) {
+    EnqueueValue(digest_channel_, tick, frames_.Close(tick, meta_.digest_period_ticks));
+    // Files and snapshots start on frame boundaries, so every file replays whole frames.
+    if (rotate_pending_) {
+      rotate_pending_ = false;
+      Rotate(tick + 1);
+    } else if ((tick + 1) % meta_.snapshot_every_ticks == 0) {
+      Snapshot(tick + 1);
+    }
+  }
+}
+
+void Recorder::RecordOverrun(int64_t tick, int32_t rate_hz, int64_t exec_ns, int64_t budget_ns) {
+  const LogOverrun o{tick, rate_hz, exec_ns, budget_ns};
+  EnqueueValue(overrun_channel_, tick, o);
+}
+
+void Recorder::Snapshot(int64_t next_tick) {
+  // Allocates (once per snapshot period, not per tick): the graph state is variable-sized.
+  const GraphSnapshot g = system_.stack().Snapshot(next_tick);
+  SnapshotRecord r;
+  r.next_tick = next_tick;
+  for (const auto& m : g.module_states) r.module_states.push_back(Blob{m});
+  for (const auto& c : g.channel_values) r.channel_values.push_back(Blob{c});
+  r.channel_seqs = g.channel_seqs;
+  r.channel_last_write_ticks = g.channel_last_write_ticks;
+  r.state_digest = system_.stack().StateDigest();
+  EnqueueValue(snapshot_channel_, next_tick, r);
+}
+
+void Recorder::Rotate(int64_t next_tick) {
+  meta_.file_index = file_index_++;
+  meta_.first_tick = next_tick;
+  // The rotate entry must not be dropped: wait for room (a full ring here means the disk is
+  // far behind; the tick thread pauses at most until the writer frees space).
+  while (!Enqueue(meta_channel_, next_tick, kEntryRotate, MessageTypeOf<LogMeta>(), &meta_)) {
+    pending_drops_[meta_channel_] = 0;
+    --dropped_;
+    writer_->WaitForSpace();
+  }
+  Snapshot(next_tick);
+}
+
+RecorderStats Recorder::Finish() {
+  RecorderStats st;
+  if (!writer_) return st;
+  // Drops not yet reported get their record now, waiting for space if needed.
+  for (size_t c = 0; c < pending_drops_.size(); ++c) {
+    if (pending_drops_[c] == 0) continue;
+    const LogDrop d{first_drop_tick_[c], first_drop_tick_[c], static_cast<uint32_t>(c + 1),
+                    static_cast<uint64_t>(pending_drops_[c])};
+    while (!Enqueue(drop_channel_, first_drop_tick_[c], kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
+      pending_drops_[drop_channel_] = 0;
+      --dropped_;
+      writer_->WaitForSpace();
+    }
+    pending_drops_[c] = 0;
+  }
+  const WriterStats ws = writer_->Stop();
+  writer_.reset();
+  st.enqueued = enqueued_;
+  st.dropped = dropped_;
+  st.queue_high_water = ring_.high_water();
+  st.files = ws.files;
+  st.bytes = ws.bytes;
+  st.messages = ws.messages;
+  st.error = ws.error;
+  return st;
+}
+
+}  // namespace roost::logs

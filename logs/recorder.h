@@ -1,0 +1,117 @@
+// The log recorder (DESIGN.md §3–4). It observes the input boundary (every input, with its
+// tick), the output sinks (every actuator value), the stack's channels (per-frame digests and
+// the outputs chosen in the schedule's log.record) and takes periodic snapshots. The tick thread
+// only encodes into a lock-free ring (logs/ring.h) and never waits: a writer thread
+// (logs/writer_thread.cc) drains it into MCAP files, one per sortie, plus run_index.yaml. When
+// the ring is full the message is counted and a LogDrop record is written as soon as there is
+// room again: never a silent gap.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "logs/frame_digest.h"
+#include "logs/log_types.h"
+#include "logs/mcap.h"
+#include "logs/ring.h"
+#include "runtime/system.h"
+
+namespace roost::logs {
+
+struct RecorderOptions {
+  std::string dir;                   // run directory (created)
+  size_t queue_bytes = 32 << 20;     // ring between the tick and writer threads
+  McapWriterOptions mcap;
+};
+
+// A channel of the log: topic, type and role; index + 1 is its MCAP channel id in every file.
+struct LogChannelSpec {
+  std::string topic;
+  const MessageType* type;
+  std::string kind;    // meta, input, sink, output, digest, snapshot, drop, overrun
+  std::string source;  // stack channel or stream name
+};
+
+struct RecorderStats {
+  int64_t enqueued = 0;
+  int64_t dropped = 0;
+  size_t queue_high_water = 0;
+  int files = 0;
+  uint64_t bytes = 0;
+  uint64_t messages = 0;
+  std::string error;  // first writer error, if any
+};
+
+class WriterThread;
+
+class Recorder final : public InputObserver, public OutputSink, public TickObserver {
+ public:
+  // `meta` carries the build and configuration; the recorder fills in the per-file fields.
+  Recorder(System& system, LogMeta meta, RecorderOptions options);
+  ~Recorder() override;
+
+  // Creates the directory, starts the writer and opens the first file at `first_tick`.
+  bool Start(int64_t first_tick, std::string* error);
+  // Drains the ring, closes the last file and writes the run index.
+  RecorderStats Finish();
+
+  void OnInput(int64_t tick, int stream, const Channel& value) override;
+  void OnOutput(int64_t tick, int sink, const Channel& value) override;
+  void OnTickEnd(int64_t tick, const Graph& stack) override;
+  void RecordOverrun(int64_t tick, int32_t rate_hz, int64_t exec_ns, int64_t budget_ns);
+
+  const std::vector<LogChannelSpec>& channels() const { return channels_; }
+  static std::vector<LogChannelSpec> ChannelsFor(const Graph& stack);
+
+ private:
+  template <class T>
+  void EnqueueValue(int channel, int64_t tick, const T& value);
+  bool Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type, const void* data);
+  void Snapshot(int64_t next_tick);
+  void Rotate(int64_t next_tick);
+
+  System& system_;
+  LogMeta meta_;
+  RecorderOptions opt_;
+  std::vector<LogChannelSpec> channels_;
+  ByteRing ring_;
+  std::unique_ptr<WriterThread> writer_;
+
+  std::vector<int> input_channel_;   // per stack input stream
+  std::vector<int> sink_channel_;    // per stack output sink
+  struct Recorded {
+    int stack_channel;
+    int log_channel;
+    int64_t every;
+    int64_t writes = 0;
+  };
+  std::vector<Recorded> recorded_;
+  int digest_channel_ = -1, snapshot_channel_ = -1, drop_channel_ = -1, overrun_channel_ = -1;
+  int meta_channel_ = -1;
+
+  FrameDigester frames_;
+  std::vector<int64_t> pending_drops_;
+  std::vector<int64_t> first_drop_tick_;
+  int rotate_channel_ = -1;
+  int rotate_leaf_ = -1;
+  double rotate_last_ = 0.0;
+  bool rotate_pending_ = false;
+  int32_t file_index_ = 0;
+  int64_t enqueued_ = 0, dropped_ = 0;
+};
+
+// Entry header in the ring: length, kind, log channel, tick, then the encoded payload.
+struct RingEntry {
+  uint32_t length;
+  uint8_t kind;
+  uint8_t pad[1];
+  uint16_t channel;
+  int64_t tick;
+};
+inline constexpr uint8_t kEntryMessage = 1;
+inline constexpr uint8_t kEntryRotate = 2;  // payload: the new file's LogMeta
+inline constexpr uint8_t kEntryStop = 3;
+
+}  // namespace roost::logs

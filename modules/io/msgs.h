@@ -1,0 +1,187 @@
+// Messages that cross the stack's input boundary from the vehicle's hardware (or the simulator
+// standing in for it), and the actuator values that leave it. Each is defined once here and as
+// the hardware delivers it: integer counts plus scale, so logs stay small and the simulator has
+// to quantise honestly. Schemas: logs/proto/roost/io.proto (generated).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "runtime/reflect.h"
+
+namespace roost::io {
+
+struct ImuSample {
+  int64_t t_ns = 0;
+  std::array<int32_t, 3> accel_counts{};
+  std::array<int32_t, 3> gyro_counts{};
+  double accel_scale = 0.0;
+  double gyro_scale = 0.0;
+  int32_t temperature_cdeg = 0;
+  static constexpr std::string_view kTypeName = "roost.io.ImuSample";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns", .doc = "sample time"});
+    v(2, "accel_counts", s.accel_counts, {.unit = "count", .doc = "specific force, IMU frame x y z"});
+    v(3, "gyro_counts", s.gyro_counts, {.unit = "count", .doc = "angular rate, IMU frame x y z"});
+    v(4, "accel_scale", s.accel_scale, {.unit = "m/s^2/count"});
+    v(5, "gyro_scale", s.gyro_scale, {.unit = "rad/s/count"});
+    v(6, "temperature_cdeg", s.temperature_cdeg, {.unit = "0.01 degC"});
+  }
+};
+
+struct GpsFix {
+  int64_t t_ns = 0;            // when the message arrived (latency included)
+  int64_t fix_t_ns = 0;        // when the position was valid
+  int32_t lat_e7 = 0;
+  int32_t lon_e7 = 0;
+  int32_t alt_mm = 0;
+  std::array<int32_t, 3> vel_ned_mm_s{};
+  uint32_t h_acc_mm = 0;
+  uint32_t v_acc_mm = 0;
+  uint32_t s_acc_mm_s = 0;
+  uint32_t fix_type = 0;
+  uint32_t satellites = 0;
+  static constexpr std::string_view kTypeName = "roost.io.GpsFix";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns", .doc = "arrival time"});
+    v(2, "fix_t_ns", s.fix_t_ns, {.unit = "ns", .doc = "validity time of the solution"});
+    v(3, "lat_e7", s.lat_e7, {.unit = "1e-7 deg", .doc = "WGS84 latitude"});
+    v(4, "lon_e7", s.lon_e7, {.unit = "1e-7 deg", .doc = "WGS84 longitude"});
+    v(5, "alt_mm", s.alt_mm, {.unit = "mm", .doc = "height above the WGS84 ellipsoid"});
+    v(6, "vel_ned_mm_s", s.vel_ned_mm_s, {.unit = "mm/s", .doc = "velocity north east down"});
+    v(7, "h_acc_mm", s.h_acc_mm, {.unit = "mm", .doc = "reported horizontal accuracy"});
+    v(8, "v_acc_mm", s.v_acc_mm, {.unit = "mm"});
+    v(9, "s_acc_mm_s", s.s_acc_mm_s, {.unit = "mm/s"});
+    v(10, "fix_type", s.fix_type, {.doc = "0 none, 2 2D, 3 3D"});
+    v(11, "satellites", s.satellites, {.unit = "count"});
+  }
+};
+
+struct BaroSample {
+  int64_t t_ns = 0;
+  int32_t pressure_counts = 0;
+  double pressure_scale = 0.0;
+  int32_t temperature_cdeg = 0;
+  static constexpr std::string_view kTypeName = "roost.io.BaroSample";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "pressure_counts", s.pressure_counts, {.unit = "count", .doc = "static pressure"});
+    v(3, "pressure_scale", s.pressure_scale, {.unit = "Pa/count"});
+    v(4, "temperature_cdeg", s.temperature_cdeg, {.unit = "0.01 degC"});
+  }
+};
+
+struct MagSample {
+  int64_t t_ns = 0;
+  std::array<int32_t, 3> field_counts{};
+  double scale = 0.0;
+  static constexpr std::string_view kTypeName = "roost.io.MagSample";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "field_counts", s.field_counts, {.unit = "count", .doc = "magnetic field, sensor frame"});
+    v(3, "scale", s.scale, {.unit = "T/count"});
+  }
+};
+
+// A downward camera frame, mono8, stored losslessly (the log's zstd chunks compress it).
+struct CameraFrame {
+  int64_t t_ns = 0;
+  int64_t exposure_ns = 0;
+  uint32_t width = 0;
+  uint32_t height = 0;
+  Blob pixels;
+  static constexpr std::string_view kTypeName = "roost.io.CameraFrame";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns", .doc = "mid-exposure time"});
+    v(2, "exposure_ns", s.exposure_ns, {.unit = "ns"});
+    v(3, "width", s.width, {.unit = "px"});
+    v(4, "height", s.height, {.unit = "px"});
+    v(5, "pixels", s.pixels, {.doc = "mono8, row-major, width*height bytes"});
+  }
+};
+
+struct ChargerStatus {
+  int64_t t_ns = 0;
+  int32_t state = 0;
+  bool contact = false;
+  int32_t voltage_mv = 0;
+  int32_t current_ma = 0;
+  static constexpr std::string_view kTypeName = "roost.io.ChargerStatus";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "state", s.state, {.doc = "0 idle, 1 contact without current, 2 CC, 3 CV, 4 done, 5 fault"});
+    v(3, "contact", s.contact, {.doc = "pad sees the legs' contacts"});
+    v(4, "voltage_mv", s.voltage_mv, {.unit = "mV"});
+    v(5, "current_ma", s.current_ma, {.unit = "mA", .doc = "into the pack"});
+  }
+};
+
+struct MotorFeedback {
+  int64_t t_ns = 0;
+  std::array<int32_t, 4> rpm{};
+  static constexpr std::string_view kTypeName = "roost.io.MotorFeedback";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "rpm", s.rpm, {.unit = "rev/min", .doc = "measured rotor speeds, motor order"});
+  }
+};
+
+struct MotorCommand {
+  int64_t t_ns = 0;
+  std::array<uint16_t, 4> throttle{};
+  static constexpr std::string_view kTypeName = "roost.io.MotorCommand";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "throttle", s.throttle, {.unit = "1/65535", .doc = "per motor, 0 stopped"});
+  }
+};
+
+// A command from the operator or the base station, after the link layer checked it.
+struct Command {
+  int64_t t_ns = 0;
+  uint64_t counter = 0;
+  int32_t kind = 0;
+  bool authenticated = false;
+  std::string payload;
+  static constexpr std::string_view kTypeName = "roost.io.Command";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "counter", s.counter, {.doc = "sender's monotonic counter (replay protection)"});
+    v(3, "kind", s.kind, {.doc = "1 ForceTakeoff, 2 ForceLand, 3 ReturnToHome, 4 EmergencyLand, 5 EndMission, 6 NewMission"});
+    v(4, "authenticated", s.authenticated);
+    v(5, "payload", s.payload, {.doc = "mission YAML for NewMission"});
+  }
+};
+
+// The home position as read from the onboard database at start.
+struct HomeRecord {
+  int64_t t_ns = 0;
+  bool valid = false;
+  int32_t lat_e7 = 0;
+  int32_t lon_e7 = 0;
+  int32_t alt_mm = 0;
+  float yaw_rad = 0.0f;
+  static constexpr std::string_view kTypeName = "roost.io.HomeRecord";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "valid", s.valid);
+    v(3, "lat_e7", s.lat_e7, {.unit = "1e-7 deg"});
+    v(4, "lon_e7", s.lon_e7, {.unit = "1e-7 deg"});
+    v(5, "alt_mm", s.alt_mm, {.unit = "mm"});
+    v(6, "yaw_rad", s.yaw_rad, {.unit = "rad", .doc = "pad heading, ENU"});
+  }
+};
+
+}  // namespace roost::io

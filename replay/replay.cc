@@ -1,0 +1,421 @@
+#include "replay/replay.h"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "logs/frame_digest.h"
+#include "logs/log_file.h"
+#include "runtime/config_error.h"
+#include "runtime/graph.h"
+#include "runtime/system.h"
+
+namespace roost::replay {
+namespace {
+
+using logs::LogFile;
+using logs::LogMessage;
+
+std::string ModuleOf(const std::string& channel) {
+  const size_t dot = channel.find('.');
+  return dot == std::string::npos ? channel : channel.substr(0, dot);
+}
+
+// Applies "instance.key[.key...]=value" to the schedule's parameter overrides.
+void ApplySet(Schedule* s, const std::string& set) {
+  const size_t eq = set.find('=');
+  const size_t dot = set.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
+    throw ConfigError("--set '" + set + "': expected instance.param=value");
+  }
+  const std::string inst = set.substr(0, dot);
+  std::string path = set.substr(dot + 1, eq - dot - 1);
+  const std::string value = set.substr(eq + 1);
+  for (auto& i : s->instances) {
+    if (i.name != inst) continue;
+    if (!i.params || !i.params.IsMap()) i.params = YAML::Node(YAML::NodeType::Map);
+    YAML::Node node = i.params;
+    std::vector<std::string> keys;
+    for (size_t p; (p = path.find('.')) != std::string::npos; path = path.substr(p + 1)) {
+      keys.push_back(path.substr(0, p));
+    }
+    keys.push_back(path);
+    std::vector<YAML::Node> chain{node};
+    for (size_t k = 0; k + 1 < keys.size(); ++k) {
+      if (!chain.back()[keys[k]]) chain.back()[keys[k]] = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(chain.back()[keys[k]]);
+    }
+    chain.back()[keys.back()] = YAML::Load(value);
+    return;
+  }
+  throw ConfigError("--set '" + set + "': no instance '" + inst + "' in the recorded schedule");
+}
+
+struct Compared {
+  bool equal;
+  std::string field, recorded, replayed;
+};
+
+// Bit comparison through the wire encoding; on a difference, the first differing field.
+Compared Compare(const MessageType& type, std::string_view recorded_bytes, const void* replayed) {
+  std::string mine;
+  type.encode(replayed, &mine);
+  if (mine == recorded_bytes) return {true, "", "", ""};
+  auto rec = type.make_channel();
+  if (!type.decode(recorded_bytes, rec->mutable_data())) {
+    return {false, "(whole message)", "undecodable bytes", type.to_text(replayed)};
+  }
+  const std::string diff = type.first_difference(rec->data(), replayed);
+  // "path: A vs B"
+  const size_t colon = diff.find(": ");
+  const size_t vs = diff.find(" vs ", colon);
+  if (colon == std::string::npos || vs == std::string::npos) {
+    return {false, diff, type.to_text(rec->data()), type.to_text(replayed)};
+  }
+  return {false, diff.substr(0, colon), diff.substr(colon + 2, vs - colon - 2), diff.substr(vs + 4)};
+}
+
+struct Leaves {
+  std::vector<std::pair<std::string, double>> v;
+};
+Leaves NumericLeaves(const MessageType& type, const void* value) {
+  Leaves l;
+  type.for_each_leaf(value, &l, [](void* ctx, const std::string& path, const std::string&,
+                                    double number, bool numeric) {
+    if (numeric) static_cast<Leaves*>(ctx)->v.push_back({path, number});
+  });
+  return l;
+}
+
+}  // namespace
+
+std::string Divergence::Format() const {
+  std::ostringstream os;
+  char t[32];
+  std::snprintf(t, sizeof t, "%.3f", tick * 1e-3);
+  os << "first divergence at tick " << tick << " (t = " << t << " s): " << what;
+  if (!module.empty()) os << "\n  module  " << module;
+  if (!channel.empty()) os << "\n  channel " << channel;
+  if (!field.empty()) os << "\n  field   " << field;
+  if (!recorded.empty() || !replayed.empty()) {
+    os << "\n  recorded " << recorded << "\n  replayed " << replayed;
+  }
+  return os.str();
+}
+
+std::string ReplayResult::Format() const {
+  std::ostringstream os;
+  for (const auto& w : warnings) os << "warning: " << w << "\n";
+  if (!ok) {
+    os << "replay failed: " << error << "\n";
+    return os.str();
+  }
+  if (bit_exact) {
+    os << "bit-exact: " << ticks << " ticks, " << inputs << " inputs, " << digests << " digests, "
+       << values_compared << " recorded values\n";
+  } else {
+    os << "DIVERGED: " << frames_diverged << " of " << digests << " frame digests and "
+       << values_diverged << " of " << values_compared << " recorded values differ over " << ticks
+       << " ticks\n"
+       << first.Format() << "\n";
+  }
+  for (const auto& s : summaries) {
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "compare %s: %lld of %lld values differ; first at tick %lld; max |diff| %.6g "
+                  "in %s\n",
+                  s.channel.c_str(), static_cast<long long>(s.differing),
+                  static_cast<long long>(s.compared), static_cast<long long>(s.first_tick),
+                  s.max_abs_diff, s.max_field.empty() ? "-" : s.max_field.c_str());
+    os << b;
+  }
+  return os.str();
+}
+
+std::vector<std::string> LogFilesOf(const std::string& path, std::string* error) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(path)) return {path};
+  const fs::path index = fs::path(path) / "run_index.yaml";
+  std::vector<std::string> files;
+  try {
+    const YAML::Node root = YAML::LoadFile(index.string());
+    for (const auto& f : root["files"]) files.push_back((fs::path(path) / f["file"].as<std::string>()).string());
+  } catch (const YAML::Exception& e) {
+    *error = index.string() + ": " + e.what();
+    return {};
+  }
+  if (files.empty()) *error = index.string() + ": lists no files";
+  return files;
+}
+
+ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry& registry,
+                    const ReplayOptions& opt) {
+  ReplayResult r;
+  if (paths.empty()) {
+    r.error = "no log files";
+    return r;
+  }
+  auto first_file = std::make_unique<LogFile>();
+  if (!first_file->Open(paths[0], &r.error)) return r;
+  const logs::LogMeta meta = first_file->meta();
+
+  // Rebuild the stack from the log alone: recorded schedule, recorded parameters, then --set.
+  std::unique_ptr<Graph> stack;
+  try {
+    Schedule s = ParseSchedule(meta.stack_schedule_yaml, meta.stack_schedule_file + " (recorded)");
+    const YAML::Node recorded = YAML::Load(meta.stack_params_yaml);
+    for (auto& inst : s.instances) {
+      if (recorded && recorded.IsMap() && recorded[inst.name]) inst.params = YAML::Clone(recorded[inst.name]);
+    }
+    for (const auto& set : opt.sets) ApplySet(&s, set);
+    stack = Graph::Build(s, registry, meta.seed);
+  } catch (const ConfigError& e) {
+    r.error = std::string("cannot rebuild the recorded graph: ") + e.what() +
+              " (was the log made by another build? it says git " + meta.git_hash + ")";
+    return r;
+  } catch (const YAML::Exception& e) {
+    r.error = std::string("recorded configuration does not parse: ") + e.what();
+    return r;
+  }
+#ifdef ROOST_GIT_HASH
+  if (meta.git_hash != ROOST_GIT_HASH || meta.build_flags != ROOST_BUILD_FLAGS ||
+      meta.compiler != __VERSION__) {
+    r.warnings.push_back("log made by another build (git " + meta.git_hash + ", " +
+                         meta.compiler + ", " + meta.build_flags + "); this is git " +
+                         ROOST_GIT_HASH + ", " + __VERSION__ + ": differences may come from the build");
+  }
+#endif
+  if (stack->channel_names() != meta.stack_channels) {
+    r.error = "the rebuilt graph's channels differ from the recorded ones; digests cannot be compared";
+    return r;
+  }
+
+  InputBoundary boundary(stack.get());
+  std::vector<std::unique_ptr<Channel>> scratch;
+  for (size_t i = 0; i < stack->input_names().size(); ++i) {
+    scratch.push_back(stack->input_channel_type(static_cast<int>(i)).make_channel());
+  }
+  std::map<std::string, ChannelDiffSummary> summaries;
+  for (const auto& c : opt.compare) {
+    ChannelDiffSummary s;
+    s.channel = c;
+    summaries[c] = s;
+  }
+
+  // Exact (value) divergences and frame-digest divergences are kept apart: a frame only says
+  // "somewhere in these 50 ticks", so an exact divergence inside the first diverged frame wins.
+  Divergence first_value, first_frame;
+  int64_t first_frame_last = -1;
+  auto diverge = [&](const Divergence& d) {
+    if (first_value.tick < 0 || d.tick < first_value.tick) first_value = d;
+  };
+  auto diverge_frame = [&](const Divergence& d, int64_t last) {
+    if (first_frame.tick < 0 || d.tick < first_frame.tick) {
+      first_frame = d;
+      first_frame_last = last;
+    }
+  };
+
+  const int64_t period = meta.digest_period_ticks;
+  logs::FrameDigester frames(stack->channel_count());
+  const int64_t from_tick = opt.from_s >= 0 ? static_cast<int64_t>(std::llround(opt.from_s * 1000)) : -1;
+  bool started = false;
+  int64_t tick = 0;
+
+  for (size_t fi = 0; fi < paths.size(); ++fi) {
+    std::unique_ptr<LogFile> f;
+    if (fi == 0) {
+      f = std::move(first_file);
+    } else {
+      f = std::make_unique<LogFile>();
+      if (!f->Open(paths[fi], &r.error)) return r;
+    }
+    for (const auto& p : f->report().problems) {
+      if (!f->report().clean) r.warnings.push_back(f->path() + ": " + p);
+    }
+    // Channel roles in this file.
+    std::map<uint16_t, int> input_of, sink_of, output_of;
+    for (size_t i = 0; i < stack->input_names().size(); ++i) {
+      if (uint16_t id = f->FindChannel("input", stack->input_names()[i])) input_of[id] = i;
+    }
+    for (size_t i = 0; i < stack->output_names().size(); ++i) {
+      if (uint16_t id = f->FindChannel("sink", stack->output_names()[i])) sink_of[id] = i;
+    }
+    for (size_t i = 0; i < stack->channel_count(); ++i) {
+      if (uint16_t id = f->FindChannel("output", stack->channel_names()[i])) output_of[id] = i;
+    }
+    const uint16_t digest_id = f->FindChannel("digest");
+    const uint16_t snapshot_id = f->FindChannel("snapshot");
+    const auto& msgs = f->messages();
+    if (msgs.empty()) continue;
+    // A file may end with the snapshot for the next tick; that tick is not part of this file.
+    int64_t last_tick = msgs.front().tick;
+    for (const auto& m : msgs) {
+      if (m.channel_id != snapshot_id) last_tick = std::max(last_tick, m.tick);
+    }
+    if (!started && from_tick >= 0 && last_tick < from_tick && fi + 1 < paths.size()) continue;
+
+    // Where to start in this file: its first snapshot, or the last one at or before --from.
+    size_t start_msg = msgs.size();
+    for (size_t i = 0; i < msgs.size(); ++i) {
+      if (msgs[i].channel_id != snapshot_id) continue;
+      if (!started && from_tick >= 0 && msgs[i].tick > from_tick && start_msg < msgs.size()) break;
+      start_msg = i;
+      if (started || from_tick < 0) break;
+    }
+    if (start_msg == msgs.size()) {
+      if (!started) {
+        r.error = f->path() + ": no snapshot to start from";
+        return r;
+      }
+    } else {
+      logs::SnapshotRecord snap;
+      if (!wire::Decode(f->data(msgs[start_msg]), &snap)) {
+        r.error = f->path() + ": snapshot at tick " + std::to_string(msgs[start_msg].tick) + " does not decode";
+        return r;
+      }
+      if (!started) {
+        GraphSnapshot g;
+        g.next_tick = snap.next_tick;
+        for (const auto& b : snap.module_states) g.module_states.push_back(b.bytes);
+        for (const auto& b : snap.channel_values) g.channel_values.push_back(b.bytes);
+        g.channel_seqs = snap.channel_seqs;
+        g.channel_last_write_ticks = snap.channel_last_write_ticks;
+        std::string err;
+        if (!stack->Restore(g, &err)) {
+          r.error = f->path() + ": " + err;
+          return r;
+        }
+        tick = snap.next_tick;
+        r.first_tick = tick;
+        started = true;
+      } else if (snap.next_tick != tick || snap.state_digest != stack->StateDigest()) {
+        diverge({snap.next_tick, "", "", "", "state digest " + std::to_string(snap.state_digest),
+                 "state digest " + std::to_string(stack->StateDigest()),
+                 "module state at the start of " + f->path() + " differs from the replayed state"});
+      }
+    }
+
+    // Skip to the first message of the start tick.
+    size_t i = 0;
+    while (i < msgs.size() && msgs[i].tick < tick) ++i;
+    for (; tick <= last_tick; ++tick) {
+      size_t j = i;
+      while (j < msgs.size() && msgs[j].tick == tick) ++j;
+      stack->BeginTick(tick);
+      for (size_t k = i; k < j; ++k) {
+        auto it = input_of.find(msgs[k].channel_id);
+        if (it == input_of.end()) continue;
+        Channel& s = *scratch[it->second];
+        if (!s.type().decode(f->data(msgs[k]), s.mutable_data())) {
+          r.error = f->path() + ": input '" + stack->input_names()[it->second] + "' at tick " +
+                    std::to_string(tick) + " does not decode";
+          return r;
+        }
+        boundary.Deliver(tick, it->second, s.data());
+        ++r.inputs;
+      }
+      stack->Step(tick);
+      frames.AddTick(tick, *stack);
+
+      // Sinks: every replayed write must be in the log, and every logged one replayed.
+      std::vector<bool> sink_seen(stack->output_names().size(), false);
+      for (size_t k = i; k < j; ++k) {
+        auto it = sink_of.find(msgs[k].channel_id);
+        auto ot = output_of.find(msgs[k].channel_id);
+        if (it == sink_of.end() && ot == output_of.end()) continue;
+        const Channel& ch = it != sink_of.end() ? stack->output_channel(it->second)
+                                                 : stack->channel(ot->second);
+        const std::string name = it != sink_of.end()
+                                     ? stack->schedule().outputs[it->second].from.instance + "." +
+                                           stack->schedule().outputs[it->second].from.port
+                                     : stack->channel_names()[ot->second];
+        if (it != sink_of.end()) sink_seen[it->second] = true;
+        ++r.values_compared;
+        if (ch.last_write_tick() != tick) {
+          ++r.values_diverged;
+          diverge({tick, ModuleOf(name), name, "", "written", "not written",
+                   "a recorded output was not produced"});
+          continue;
+        }
+        const Compared c = Compare(ch.type(), f->data(msgs[k]), ch.data());
+        auto sit = summaries.find(name);
+        if (sit != summaries.end()) {
+          auto& sm = sit->second;
+          ++sm.compared;
+          if (!c.equal) {
+            ++sm.differing;
+            if (sm.first_tick < 0) sm.first_tick = tick;
+            auto rec = ch.type().make_channel();
+            ch.type().decode(f->data(msgs[k]), rec->mutable_data());
+            const Leaves a = NumericLeaves(ch.type(), rec->data());
+            const Leaves b = NumericLeaves(ch.type(), ch.data());
+            for (size_t q = 0; q < a.v.size() && q < b.v.size(); ++q) {
+              const double d = std::abs(a.v[q].second - b.v[q].second);
+              if (d > sm.max_abs_diff) {
+                sm.max_abs_diff = d;
+                sm.max_field = a.v[q].first;
+              }
+            }
+          }
+        }
+        if (!c.equal) {
+          ++r.values_diverged;
+          diverge({tick, ModuleOf(name), name, c.field, c.recorded, c.replayed,
+                   "recorded and replayed values differ"});
+        }
+      }
+      for (size_t s = 0; s < sink_seen.size(); ++s) {
+        if (sink_seen[s] || stack->output_channel(static_cast<int>(s)).last_write_tick() != tick) continue;
+        if (sink_of.empty()) break;
+        ++r.values_diverged;
+        const auto& o = stack->schedule().outputs[s];
+        diverge({tick, o.from.instance, o.from.instance + "." + o.from.port, "", "not written",
+                 "written", "replay produced a sink value the log does not have"});
+      }
+
+      if (logs::FrameDigester::IsFrameEnd(tick, period)) {
+        const logs::FrameDigest& mine = frames.Close(tick, period);
+        for (size_t k = i; k < j; ++k) {
+          if (msgs[k].channel_id != digest_id) continue;
+          logs::FrameDigest rec;
+          if (!wire::Decode(f->data(msgs[k]), &rec)) continue;
+          ++r.digests;
+          if (rec.digest == mine.digest) continue;
+          ++r.frames_diverged;
+          std::string chans;
+          std::string first_channel;
+          for (size_t c = 0; c < rec.channel_digests.size() && c < mine.channel_digests.size(); ++c) {
+            if (rec.channel_digests[c] == mine.channel_digests[c]) continue;
+            if (first_channel.empty()) first_channel = stack->channel_names()[c];
+            chans += (chans.empty() ? "" : ", ") + stack->channel_names()[c];
+          }
+          diverge_frame({rec.first_tick, ModuleOf(first_channel), chans, "", "", "",
+                         "frame digest of ticks " + std::to_string(rec.first_tick) + ".." +
+                             std::to_string(rec.last_tick) + " differs (channels listed; the "
+                             "exact tick is known only for recorded outputs)"},
+                        rec.last_tick);
+        }
+      }
+      i = j;
+      ++r.ticks;
+    }
+  }
+  for (auto& [name, s] : summaries) r.summaries.push_back(s);
+  if (first_value.tick >= 0 && (first_frame.tick < 0 || first_value.tick <= first_frame_last)) {
+    r.first = first_value;
+    if (first_frame.tick >= 0 && first_frame.channel != first_value.channel) {
+      r.first.what += "; in that frame the digests of " + first_frame.channel + " differ";
+    }
+  } else {
+    r.first = first_frame;
+  }
+  r.ok = true;
+  r.bit_exact = r.first.tick < 0;
+  return r;
+}
+
+}  // namespace roost::replay
