@@ -36,10 +36,10 @@ struct McapWriterOptions {
   size_t chunk_max_bytes = 8 << 20;            // or this many uncompressed bytes
   int zstd_level = 5;
   bool sync_each_chunk = false;                // fdatasync after each chunk (slow disks: off)
-  // A channel with more messages than this in one chunk gets no MessageIndex record for it
-  // (16 bytes a message, uncompressed: 58 MB per hour for a 1 kHz IMU). Readers find those
-  // messages through the ChunkIndex and the chunk's own records, as the spec allows.
-  size_t max_indexed_per_chunk = 400;
+  // A channel with more messages than this in one chunk gets no MessageIndex record. The spec
+  // allows it, but @mcap/core's indexed reader (and so Foxglove) then does not see those
+  // messages: keep the default (index everything) for logs people open.
+  size_t max_indexed_per_chunk = SIZE_MAX;
   std::string profile = "roost";
   std::string library = "roost";
 };

@@ -19,6 +19,11 @@ PACKAGES=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+# Node.js runs the independent MCAP conformance reader (tests/mcap_conformance); use the
+# machine's own if it has one, else Debian's.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -39,8 +44,14 @@ else
   echo "setup: all ${#PACKAGES[@]} packages present"
 fi
 
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+conf="$here/tests/mcap_conformance"
+if [ ! -d "$conf/node_modules/@mcap/core" ] || [ "$conf/package-lock.json" -nt "$conf/node_modules" ]; then
+  echo "setup: installing the MCAP conformance reader (npm ci)"
+  npm ci --prefix "$conf" --no-audit --no-fund --loglevel=error
+fi
+
 if [ "${1:-}" = "--build" ]; then
-  here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
   jobs="$(nproc 2>/dev/null || echo 2)"
   cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE=Release
   cmake --build "$here/build" -j "$jobs"

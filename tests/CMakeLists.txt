@@ -17,3 +17,9 @@ set_tests_properties(determinism_lint_catches_violations PROPERTIES LABELS lint)
 add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_help PROPERTIES LABELS cli)
+
+# An independent MCAP + protobuf implementation reads our logs (npm @mcap/core, protobufjs).
+add_test(NAME mcap_conformance
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_conformance/conformance_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(mcap_conformance PROPERTIES LABELS conformance)
