@@ -586,7 +586,7 @@ McapScanReport McapReader::Scan(const std::function<void(const McapMessage&)>& o
         McapStatistics st;
         std::string err;
         if (!ReadStatistics(&st, &err)) {
-          rep.problems.push_back("summary: " + err);
+          rep.problems.push_back(At(rec_end, "summary: " + err + " (all data before it is intact)"));
         } else if (rep.problems.empty()) {
           rep.clean = true;
         }

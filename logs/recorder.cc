@@ -132,23 +132,11 @@ bool Recorder::Start(int64_t first_tick, std::string* error) {
   return true;
 }
 
-bool Recorder::Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type,
-                       const void* data) {
-  // Report earlier drops on this channel first, so the log says where its gap is.
-  if (pending_drops_[channel] > 0 && kind == kEntryMessage && channel != drop_channel_) {
-    const LogDrop d{first_drop_tick_[channel], tick - 1, static_cast<uint32_t>(channel + 1),
-                    static_cast<uint64_t>(pending_drops_[channel])};
-    if (Enqueue(drop_channel_, tick, kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
-      pending_drops_[channel] = 0;
-    }
-  }
+bool Recorder::Write(int channel, int64_t tick, uint8_t kind, const MessageType& type,
+                     const void* data) {
   const size_t payload = type.encoded_size(data);
-  char* p = pending_drops_[channel] > 0 ? nullptr : ring_.Reserve(sizeof(RingEntry) + payload);
-  if (!p) {
-    if (pending_drops_[channel]++ == 0) first_drop_tick_[channel] = tick;
-    ++dropped_;
-    return false;
-  }
+  char* p = ring_.Reserve(sizeof(RingEntry) + payload);
+  if (!p) return false;
   RingEntry h{static_cast<uint32_t>(sizeof(RingEntry) + payload), kind, {0},
               static_cast<uint16_t>(channel), tick};
   std::memcpy(p, &h, sizeof h);
@@ -156,6 +144,23 @@ bool Recorder::Enqueue(int channel, int64_t tick, uint8_t kind, const MessageTyp
   ring_.Commit();
   ++enqueued_;
   return true;
+}
+
+bool Recorder::Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type,
+                       const void* data) {
+  // Report earlier drops on this channel first, so the log says where its gap is; until that
+  // record fits, later messages of the channel are dropped too (the gap stays one interval).
+  if (pending_drops_[channel] > 0) {
+    const LogDrop d{first_drop_tick_[channel], tick - 1, static_cast<uint32_t>(channel + 1),
+                    static_cast<uint64_t>(pending_drops_[channel])};
+    if (Write(drop_channel_, tick, kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
+      pending_drops_[channel] = 0;
+    }
+  }
+  if (pending_drops_[channel] == 0 && Write(channel, tick, kind, type, data)) return true;
+  if (pending_drops_[channel]++ == 0) first_drop_tick_[channel] = tick;
+  ++dropped_;
+  return false;
 }
 
 template <class T>
@@ -197,7 +202,7 @@ void Recorder::OnTickEnd(int64_t tick, const Graph& stack) {
       rotate_pending_ = false;
       Rotate(tick + 1);
     } else if ((tick + 1) % meta_.snapshot_every_ticks == 0) {
-      Snapshot(tick + 1);
+      Snapshot(tick + 1, /*must_write=*/false);
     }
   }
 }
@@ -207,7 +212,7 @@ void Recorder::RecordOverrun(int64_t tick, int32_t rate_hz, int64_t exec_ns, int
   EnqueueValue(overrun_channel_, tick, o);
 }
 
-void Recorder::Snapshot(int64_t next_tick) {
+void Recorder::Snapshot(int64_t next_tick, bool must_write) {
   // Allocates (once per snapshot period, not per tick): the graph state is variable-sized.
   const GraphSnapshot g = system_.stack().Snapshot(next_tick);
   SnapshotRecord r;
@@ -217,7 +222,14 @@ void Recorder::Snapshot(int64_t next_tick) {
   r.channel_seqs = g.channel_seqs;
   r.channel_last_write_ticks = g.channel_last_write_ticks;
   r.state_digest = system_.stack().StateDigest();
-  EnqueueValue(snapshot_channel_, next_tick, r);
+  if (!must_write) {
+    EnqueueValue(snapshot_channel_, next_tick, r);
+    return;
+  }
+  // A file's first snapshot is what makes it replayable alone: never dropped.
+  while (!Write(snapshot_channel_, next_tick, kEntryMessage, MessageTypeOf<SnapshotRecord>(), &r)) {
+    writer_->WaitForSpace();
+  }
 }
 
 void Recorder::Rotate(int64_t next_tick) {
@@ -225,12 +237,10 @@ void Recorder::Rotate(int64_t next_tick) {
   meta_.first_tick = next_tick;
   // The rotate entry must not be dropped: wait for room (a full ring here means the disk is
   // far behind; the tick thread pauses at most until the writer frees space).
-  while (!Enqueue(meta_channel_, next_tick, kEntryRotate, MessageTypeOf<LogMeta>(), &meta_)) {
-    pending_drops_[meta_channel_] = 0;
-    --dropped_;
+  while (!Write(meta_channel_, next_tick, kEntryRotate, MessageTypeOf<LogMeta>(), &meta_)) {
     writer_->WaitForSpace();
   }
-  Snapshot(next_tick);
+  Snapshot(next_tick, /*must_write=*/true);
 }
 
 RecorderStats Recorder::Finish() {
@@ -241,9 +251,7 @@ RecorderStats Recorder::Finish() {
     if (pending_drops_[c] == 0) continue;
     const LogDrop d{first_drop_tick_[c], first_drop_tick_[c], static_cast<uint32_t>(c + 1),
                     static_cast<uint64_t>(pending_drops_[c])};
-    while (!Enqueue(drop_channel_, first_drop_tick_[c], kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
-      pending_drops_[drop_channel_] = 0;
-      --dropped_;
+    while (!Write(drop_channel_, first_drop_tick_[c], kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
       writer_->WaitForSpace();
     }
     pending_drops_[c] = 0;

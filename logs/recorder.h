@@ -68,8 +68,10 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
  private:
   template <class T>
   void EnqueueValue(int channel, int64_t tick, const T& value);
+  // Enqueue: a message that is counted as dropped when the ring is full. Write: one attempt.
   bool Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type, const void* data);
-  void Snapshot(int64_t next_tick);
+  bool Write(int channel, int64_t tick, uint8_t kind, const MessageType& type, const void* data);
+  void Snapshot(int64_t next_tick, bool must_write);
   void Rotate(int64_t next_tick);
 
   System& system_;

@@ -1,0 +1,171 @@
+// The recorder on a small seeded graph: every input and sink value is in the log with its tick,
+// a ring too small for the load produces LogDrop records that account for every lost message,
+// and the tick-side calls do not allocate.
+#include "logs/recorder.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "logs/log_file.h"
+#include "runtime/testing/alloc_counter.h"
+#include "runtime/wire.h"
+
+namespace roost::logs {
+namespace {
+
+struct Sample {
+  int64_t t_ns = 0;
+  int32_t counts = 0;
+  static constexpr std::string_view kTypeName = "roost.test.RecSample";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "counts", s.counts);
+  }
+};
+
+class Doubler final : public Module {
+ public:
+  explicit Doubler(ModuleInit& init) {
+    init.Declare("in", &in_);
+    init.Declare("out", &out_);
+  }
+  void Step(const TickContext& ctx) override { out_.Write({ctx.t_ns, in_.Get().counts * 2}, ctx); }
+
+ private:
+  Input<Sample> in_;
+  Output<Sample> out_;
+};
+
+// A seeded source standing in for the world.
+struct Source final : InputSource {
+  uint64_t x = 42;
+  void Produce(int64_t tick, InputBoundary& b) override {
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    const Sample s{tick * 1'000'000, static_cast<int32_t>(x >> 48)};
+    b.Deliver(tick, 0, &s);
+  }
+};
+
+std::unique_ptr<Graph> Build() {
+  static ModuleRegistry reg = [] {
+    ModuleRegistry r;
+    r.Add({"test.doubler", "", &Make<Doubler>});
+    return r;
+  }();
+  return Graph::Build(ParseSchedule(R"(
+schedule: rec
+inputs: [{name: s, type: roost.test.RecSample}]
+outputs: [{name: out, from: d.out}]
+instances: [{name: d, module: test.doubler, rate_hz: 1000}]
+connections: [{from: input.s, to: d.in}]
+log:
+  record: [{channel: d.out, every_ticks: 10}]
+)",
+                                    "rec.yaml"),
+                      reg);
+}
+
+std::string Dir(const std::string& n) {
+  const auto d = std::filesystem::temp_directory_path() / ("roost_rec_" + n);
+  std::filesystem::remove_all(d);
+  return d.string();
+}
+
+TEST(RecorderTest, RecordsEveryInputAndSinkWithItsTick) {
+  auto g = Build();
+  Source src;
+  System sys(g.get(), &src);
+  RecorderOptions o;
+  o.dir = Dir("all");
+  Recorder rec(sys, LogMeta{}, o);
+  std::string err;
+  ASSERT_TRUE(rec.Start(0, &err)) << err;
+  RunLockstep(sys, 0, 3000);
+  const RecorderStats st = rec.Finish();
+  EXPECT_EQ(st.dropped, 0);
+  EXPECT_TRUE(st.error.empty()) << st.error;
+  LogFile f;
+  ASSERT_TRUE(f.Open(o.dir + "/log-000.mcap", &err)) << err;
+  EXPECT_TRUE(f.report().clean);
+  const uint16_t in = f.FindChannel("input", "s"), sink = f.FindChannel("sink", "out");
+  const uint16_t out = f.FindChannel("output", "d.out"), dig = f.FindChannel("digest");
+  int64_t n_in = 0, n_sink = 0, n_out = 0, n_dig = 0;
+  Source replay_src;
+  for (const auto& m : f.messages()) {
+    Sample s;
+    if (m.channel_id == in) {
+      ASSERT_TRUE(wire::Decode(f.data(m), &s));
+      EXPECT_EQ(s.t_ns, m.tick * 1'000'000);
+      ASSERT_EQ(m.tick, n_in);
+      ++n_in;
+    }
+    n_sink += m.channel_id == sink;
+    n_out += m.channel_id == out;
+    n_dig += m.channel_id == dig;
+  }
+  EXPECT_EQ(n_in, 3000);
+  EXPECT_EQ(n_sink, 3000);
+  EXPECT_EQ(n_out, 300);
+  EXPECT_EQ(n_dig, 60);
+}
+
+TEST(RecorderTest, FullQueueGivesDropRecordsNeverSilentGaps) {
+  auto g = Build();
+  Source src;
+  System sys(g.get(), &src);
+  RecorderOptions o;
+  o.dir = Dir("drops");
+  o.queue_bytes = 4096;  // far too small for a burst of 20000 ticks
+  Recorder rec(sys, LogMeta{}, o);
+  std::string err;
+  ASSERT_TRUE(rec.Start(0, &err)) << err;
+  RunLockstep(sys, 0, 20000);
+  const RecorderStats st = rec.Finish();
+  ASSERT_GT(st.dropped, 0) << "the ring must have overflowed";
+  LogFile f;
+  ASSERT_TRUE(f.Open(o.dir + "/log-000.mcap", &err)) << err;
+  const uint16_t drop = f.FindChannel("drop"), in = f.FindChannel("input", "s");
+  uint64_t recorded_drops = 0, inputs = 0;
+  for (const auto& m : f.messages()) {
+    if (m.channel_id == drop) {
+      LogDrop d;
+      ASSERT_TRUE(wire::Decode(f.data(m), &d));
+      recorded_drops += d.count;
+      EXPECT_LE(d.first_tick, d.last_tick);
+    }
+    inputs += m.channel_id == in;
+  }
+  // Every lost message is accounted for, and inputs present + dropped = all inputs.
+  EXPECT_EQ(static_cast<int64_t>(recorded_drops), st.dropped);
+  uint64_t dropped_inputs = 0;
+  for (const auto& m : f.messages()) {
+    if (m.channel_id != drop) continue;
+    LogDrop d;
+    wire::Decode(f.data(m), &d);
+    if (d.channel_id == in) dropped_inputs += d.count;
+  }
+  EXPECT_EQ(inputs + dropped_inputs, 20000u);
+}
+
+TEST(RecorderTest, TickPathDoesNotAllocate) {
+  auto g = Build();
+  Source src;
+  System sys(g.get(), &src);
+  RecorderOptions o;
+  o.dir = Dir("alloc");
+  Recorder rec(sys, LogMeta{}, o);
+  std::string err;
+  ASSERT_TRUE(rec.Start(0, &err)) << err;
+  RunLockstep(sys, 0, 100);
+  {
+    testing::ScopedAllocCounter allocs;  // counts this (tick) thread only
+    RunLockstep(sys, 100, 9800);         // no snapshot falls in [100, 9900)
+    EXPECT_EQ(allocs.count(), 0);
+  }
+  rec.Finish();
+}
+
+}  // namespace
+}  // namespace roost::logs
