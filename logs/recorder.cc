@@ -5,6 +5,7 @@
 
 #include "logs/writer_thread.h"
 #include "runtime/config_error.h"
+#include "runtime/wire.h"
 
 namespace roost::logs {
 namespace {
@@ -226,7 +227,12 @@ void Recorder::Snapshot(int64_t next_tick, bool must_write) {
     EnqueueValue(snapshot_channel_, next_tick, r);
     return;
   }
-  // A file's first snapshot is what makes it replayable alone: never dropped.
+  // A file's first snapshot is what makes it replayable alone: never dropped (unless it can
+  // never fit the ring, which is a configuration error, counted as a drop).
+  if (sizeof(RingEntry) + wire::MessageSize(r) > ring_.capacity() / 2) {
+    Enqueue(snapshot_channel_, next_tick, kEntryMessage, MessageTypeOf<SnapshotRecord>(), &r);
+    return;
+  }
   while (!Write(snapshot_channel_, next_tick, kEntryMessage, MessageTypeOf<SnapshotRecord>(), &r)) {
     writer_->WaitForSpace();
   }

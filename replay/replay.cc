@@ -400,6 +400,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
                         rec.last_tick);
         }
       }
+      if (opt.on_tick) opt.on_tick(tick, *stack);
       i = j;
       ++r.ticks;
     }

@@ -5,10 +5,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "runtime/graph.h"
 #include "runtime/module.h"
 
 namespace roost::replay {
@@ -19,6 +21,8 @@ struct ReplayOptions {
   std::vector<std::string> sets;
   double from_s = -1.0;                 // start at the nearest snapshot at or before this time
   std::vector<std::string> compare;     // channels to summarise differences on ("inst.port")
+  // Called after every replayed tick (golden fingerprints, plots); observes, never feeds back.
+  std::function<void(int64_t tick, const Graph& stack)> on_tick;
 };
 
 struct Divergence {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Determinism lint (DESIGN.md §3 rule 1): outside runtime/ (and apps/, the tools around the
-# graph, and the log writer's I/O thread once it exists), C++ sources must not read a clock,
+# graph, the log writer's I/O thread and tests), C++ sources must not read a clock,
 # draw unseeded randomness, or start threads.
 #
 #   scripts/determinism_lint.sh [ROOT]     lint the tree; exit 1 with file:line on a violation
@@ -10,8 +10,8 @@ set -euo pipefail
 PATTERN='std::chrono::[a-z_]+_clock::now|[^a-z_]clock_gettime[[:space:]]*\(|[^a-z_.>]time[[:space:]]*\([[:space:]]*(NULL|nullptr|0|&)|gettimeofday|std::random_device|[^a-z_.>:]s?rand[[:space:]]*\(|std::thread|std::jthread|std::async|pthread_create'
 
 # Paths allowed to use clocks and threads: the runtime (executors, wall clock), the CLI apps
-# (they time whole runs), and the log writer's I/O thread.
-ALLOWED='^(runtime/|apps/|logs/writer_thread)'
+# (they time whole runs), the log writer's I/O thread, and test code (never inside a graph).
+ALLOWED='^(runtime/|apps/|logs/writer_thread\.|tests/|[a-z_/]+/tests/)'
 
 lint() {
   local root="$1"
