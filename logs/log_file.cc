@@ -1,5 +1,7 @@
 #include "logs/log_file.h"
 
+#include <algorithm>
+
 #include "runtime/wire.h"
 
 namespace roost::logs {
@@ -12,6 +14,47 @@ bool LogFile::Open(const std::string& path, std::string* error) {
                          arena_.size(), m.data.size()});
     arena_.append(m.data);
   });
+  // Batched channels: one LogMessage per sample, at its own tick; then tick order again.
+  std::vector<bool> batched(reader_.channels().empty() ? 1 : reader_.channels().rbegin()->first + 1);
+  for (const auto& [id, c] : reader_.channels()) batched[id] = c.metadata.count("roost.batch") > 0;
+  std::vector<LogMessage> expanded;
+  expanded.reserve(messages_.size());
+  for (const auto& m : messages_) {
+    if (m.channel_id >= batched.size() || !batched[m.channel_id]) {
+      expanded.push_back(m);
+      continue;
+    }
+    std::vector<wire::RawField> fields;
+    std::vector<int64_t> ticks;
+    bool ok = wire::SplitFields(data(m), &fields);
+    for (const auto& f : fields) {
+      if (!ok || f.number != 1) continue;
+      wire::Reader rd(f.data);
+      while (ok && !rd.done()) {
+        uint64_t v;
+        ok = rd.Varint(&v);
+        ticks.push_back(wire::UnZigZag(v));
+      }
+    }
+    size_t k = 0;
+    for (const auto& f : fields) {
+      if (!ok || f.number != 2) continue;
+      if (k >= ticks.size()) {
+        ok = false;
+        break;
+      }
+      expanded.push_back({ticks[k++], m.channel_id,
+                          static_cast<size_t>(f.data.data() - arena_.data()), f.data.size()});
+    }
+    if (!ok || k != ticks.size()) {
+      report_.problems.push_back("batch on channel " + std::to_string(m.channel_id) + " at tick " +
+                                 std::to_string(m.tick) + " is malformed");
+    }
+  }
+  std::stable_sort(expanded.begin(), expanded.end(),
+                   [](const LogMessage& a, const LogMessage& b) { return a.tick < b.tick; });
+  messages_ = std::move(expanded);
+
   const uint16_t meta_id = FindChannel("meta");
   for (const auto& m : messages_) {
     if (m.channel_id != meta_id || meta_id == 0) continue;

@@ -25,18 +25,36 @@ struct LeafSearch {
 
 }  // namespace
 
+SchemaDef BatchSchemaOf(const MessageType& sample) {
+  SchemaDef inner = sample.schema();
+  SchemaDef s;
+  s.root = inner.root + "Batch";
+  MessageDef batch{s.root, {}};
+  batch.fields.push_back({"tick", 1, "sint64", false, true, "tick", "base tick of each sample"});
+  batch.fields.push_back({"sample", 2, inner.root, true, true, "", "the samples, in tick order"});
+  s.messages.push_back(batch);
+  for (auto& m : inner.messages) s.messages.push_back(std::move(m));
+  return s;
+}
+
 std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack) {
   std::vector<LogChannelSpec> c;
-  c.push_back({"/roost/meta", &MessageTypeOf<LogMeta>(), "meta", ""});
+  auto plain = [](std::string topic, const MessageType* t, std::string kind, std::string source) {
+    return LogChannelSpec{std::move(topic), t, std::move(kind), std::move(source), false, t->schema()};
+  };
+  auto batched = [](std::string topic, const MessageType* t, std::string kind, std::string source) {
+    return LogChannelSpec{std::move(topic), t, std::move(kind), std::move(source), true, BatchSchemaOf(*t)};
+  };
+  c.push_back(plain("/roost/meta", &MessageTypeOf<LogMeta>(), "meta", ""));
   for (size_t i = 0; i < stack.input_names().size(); ++i) {
-    c.push_back({"/roost/input/" + stack.input_names()[i],
-                 &stack.input_channel_type(static_cast<int>(i)), "input",
-                 stack.input_names()[i]});
+    c.push_back(batched("/roost/input/" + stack.input_names()[i],
+                        &stack.input_channel_type(static_cast<int>(i)), "input",
+                        stack.input_names()[i]));
   }
   for (size_t i = 0; i < stack.output_names().size(); ++i) {
-    c.push_back({"/roost/sink/" + stack.output_names()[i],
-                 &stack.output_channel(static_cast<int>(i)).type(), "sink",
-                 stack.output_names()[i]});
+    c.push_back(batched("/roost/sink/" + stack.output_names()[i],
+                        &stack.output_channel(static_cast<int>(i)).type(), "sink",
+                        stack.output_names()[i]));
   }
   const Schedule& s = stack.schedule();
   for (const auto& r : s.log.record) {
@@ -44,12 +62,12 @@ std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack) {
     if (ch < 0 || r.channel.rfind("input.", 0) == 0) {
       throw ConfigError(s.At(r.line) + "log.record: no module output channel '" + r.channel + "'");
     }
-    c.push_back({"/roost/output/" + r.channel, &stack.channel(ch).type(), "output", r.channel});
+    c.push_back(plain("/roost/output/" + r.channel, &stack.channel(ch).type(), "output", r.channel));
   }
-  c.push_back({"/roost/digest", &MessageTypeOf<FrameDigest>(), "digest", ""});
-  c.push_back({"/roost/snapshot", &MessageTypeOf<SnapshotRecord>(), "snapshot", ""});
-  c.push_back({"/roost/log/drops", &MessageTypeOf<LogDrop>(), "drop", ""});
-  c.push_back({"/roost/log/overruns", &MessageTypeOf<LogOverrun>(), "overrun", ""});
+  c.push_back(plain("/roost/digest", &MessageTypeOf<FrameDigest>(), "digest", ""));
+  c.push_back(plain("/roost/snapshot", &MessageTypeOf<SnapshotRecord>(), "snapshot", ""));
+  c.push_back(plain("/roost/log/drops", &MessageTypeOf<LogDrop>(), "drop", ""));
+  c.push_back(plain("/roost/log/overruns", &MessageTypeOf<LogOverrun>(), "overrun", ""));
   return c;
 }
 
@@ -80,6 +98,12 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
   meta_.snapshot_every_ticks = s.log.snapshot_every_ticks;
   meta_.stack_channels = stack.channel_names();
   pending_drops_.assign(channels_.size(), 0);
+  batches_.resize(channels_.size());
+  for (size_t i = 0; i < channels_.size(); ++i) {
+    if (!channels_[i].batched) continue;
+    batches_[i].ticks.reserve(50 * 10);
+    batches_[i].samples.reserve(64 << 10);
+  }
   first_drop_tick_.assign(channels_.size(), 0);
 
   if (!s.log.rotate_on.empty()) {
@@ -170,11 +194,70 @@ void Recorder::EnqueueValue(int channel, int64_t tick, const T& value) {
 }
 
 void Recorder::OnInput(int64_t tick, int stream, const Channel& value) {
-  Enqueue(input_channel_[stream], tick, kEntryMessage, value.type(), value.data());
+  AddToBatch(input_channel_[stream], tick, value.type(), value.data());
 }
 
 void Recorder::OnOutput(int64_t tick, int sink, const Channel& value) {
-  Enqueue(sink_channel_[sink], tick, kEntryMessage, value.type(), value.data());
+  AddToBatch(sink_channel_[sink], tick, value.type(), value.data());
+}
+
+void Recorder::AddToBatch(int channel, int64_t tick, const MessageType& type, const void* data) {
+  Batch& b = batches_[channel];
+  const size_t n = type.encoded_size(data);
+  // A batch that would outgrow its reserved buffer is sent now (e.g. camera frames).
+  if (b.count > 0 && b.samples.size() + n + 16 > b.samples.capacity()) FlushBatches();
+  if (b.count == 0) b.first_tick = tick;
+  wire::StringSink ticks(&b.ticks);
+  wire::PutVarint(wire::ZigZag(tick), ticks);
+  wire::StringSink samples(&b.samples);
+  wire::PutVarint(wire::Tag(2, 2), samples);
+  wire::PutVarint(n, samples);
+  const size_t at = b.samples.size();
+  b.samples.resize(at + n);  // within the reserved capacity except for oversized samples
+  type.encode_fixed(data, b.samples.data() + at, n);
+  ++b.count;
+}
+
+void Recorder::FlushBatches() {
+  for (size_t c = 0; c < batches_.size(); ++c) {
+    Batch& b = batches_[c];
+    if (b.count == 0) continue;
+    // Batch message: field 1 (packed ticks), then the samples as field 2.
+    char head[24];
+    wire::FixedSink hs(head, sizeof head);
+    wire::PutVarint(wire::Tag(1, 2), hs);
+    wire::PutVarint(b.ticks.size(), hs);
+    const size_t payload = hs.size() + b.ticks.size() + b.samples.size();
+    char* p = pending_drops_[c] > 0 ? nullptr : ring_.Reserve(sizeof(RingEntry) + payload);
+    if (p) {
+      RingEntry h{static_cast<uint32_t>(sizeof(RingEntry) + payload), kEntryMessage, {0},
+                  static_cast<uint16_t>(c), b.first_tick};
+      std::memcpy(p, &h, sizeof h);
+      char* q = p + sizeof h;
+      std::memcpy(q, head, hs.size());
+      std::memcpy(q + hs.size(), b.ticks.data(), b.ticks.size());
+      std::memcpy(q + hs.size() + b.ticks.size(), b.samples.data(), b.samples.size());
+      ring_.Commit();
+      ++enqueued_;
+    } else {
+      if (pending_drops_[c] == 0) first_drop_tick_[c] = b.first_tick;
+      pending_drops_[c] += b.count;
+      dropped_ += b.count;
+    }
+    // A drop record for this channel goes out with its next batch (or at Finish).
+    if (pending_drops_[c] > 0 && p == nullptr) {
+      // nothing more to do now
+    } else if (pending_drops_[c] > 0) {
+      const LogDrop d{first_drop_tick_[c], b.first_tick - 1, static_cast<uint32_t>(c + 1),
+                      static_cast<uint64_t>(pending_drops_[c])};
+      if (Write(drop_channel_, b.first_tick, kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
+        pending_drops_[c] = 0;
+      }
+    }
+    b.ticks.clear();
+    b.samples.clear();
+    b.count = 0;
+  }
 }
 
 void Recorder::OnTickEnd(int64_t tick, const Graph& stack) {
@@ -197,6 +280,7 @@ void Recorder::OnTickEnd(int64_t tick, const Graph& stack) {
     }
   }
   if (FrameDigester::IsFrameEnd(tick, meta_.digest_period_ticks)) {
+    FlushBatches();
     EnqueueValue(digest_channel_, tick, frames_.Close(tick, meta_.digest_period_ticks));
     // Files and snapshots start on frame boundaries, so every file replays whole frames.
     if (rotate_pending_) {
@@ -252,6 +336,7 @@ void Recorder::Rotate(int64_t next_tick) {
 RecorderStats Recorder::Finish() {
   RecorderStats st;
   if (!writer_) return st;
+  FlushBatches();
   // Drops not yet reported get their record now, waiting for space if needed.
   for (size_t c = 0; c < pending_drops_.size(); ++c) {
     if (pending_drops_[c] == 0) continue;

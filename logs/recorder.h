@@ -32,7 +32,16 @@ struct LogChannelSpec {
   const MessageType* type;
   std::string kind;    // meta, input, sink, output, digest, snapshot, drop, overrun
   std::string source;  // stack channel or stream name
+  // Inputs and sinks are logged in batches, one message per 50-tick frame:
+  // `<Type>Batch { repeated sint64 tick = 1; repeated <Type> sample = 2; }`. At 1 kHz a
+  // message each costs 31 bytes of record header and 16 of index per sample, which alone is
+  // over 150 MB per flight hour; a frame batch costs them once per 50 samples.
+  bool batched = false;
+  SchemaDef schema;    // of what the channel carries (the batch type when batched)
 };
+
+// The batch schema of a sample type (see LogChannelSpec::batched).
+SchemaDef BatchSchemaOf(const MessageType& sample);
 
 struct RecorderStats {
   int64_t enqueued = 0;
@@ -72,6 +81,8 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   bool Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type, const void* data);
   bool Write(int channel, int64_t tick, uint8_t kind, const MessageType& type, const void* data);
   void Snapshot(int64_t next_tick, bool must_write);
+  void AddToBatch(int channel, int64_t tick, const MessageType& type, const void* data);
+  void FlushBatches();
   void Rotate(int64_t next_tick);
 
   System& system_;
@@ -101,6 +112,13 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   double rotate_last_ = 0.0;
   bool rotate_pending_ = false;
   int32_t file_index_ = 0;
+  struct Batch {
+    std::string ticks;    // packed zigzag varints (capacity reserved: no allocation per tick)
+    std::string samples;  // repeated field 2: tag, length, sample bytes
+    int64_t first_tick = 0;
+    int64_t count = 0;
+  };
+  std::vector<Batch> batches_;  // per log channel (empty for unbatched ones)
   int64_t enqueued_ = 0, dropped_ = 0;
 };
 

@@ -13,14 +13,14 @@ WriterThread::WriterThread(ByteRing* ring, const std::vector<LogChannelSpec>& ch
                            const RecorderOptions& options)
     : ring_(ring), channels_(channels), opt_(options) {
   for (const auto& c : channels_) {
-    const std::string name(c.type->name);
+    const std::string name = c.schema.root;
     int idx = -1;
     for (size_t i = 0; i < schema_names_.size(); ++i) {
       if (schema_names_[i] == name) idx = static_cast<int>(i);
     }
     if (idx < 0) {
       schema_names_.push_back(name);
-      schema_data_.push_back(FileDescriptorSetBytes(c.type->schema()));
+      schema_data_.push_back(FileDescriptorSetBytes(c.schema));
       idx = static_cast<int>(schema_names_.size() - 1);
     }
     channel_schema_.push_back(idx);
@@ -96,6 +96,7 @@ void WriterThread::OpenFile(const LogMeta& meta, int64_t tick) {
   }
   for (size_t i = 0; i < channels_.size(); ++i) {
     StringMap md{{"roost.kind", channels_[i].kind}};
+    if (channels_[i].batched) md["roost.batch"] = "frame";
     if (!channels_[i].source.empty()) md["roost.source"] = channels_[i].source;
     writer_->AddChannel(schema_ids[channel_schema_[i]], channels_[i].topic, "protobuf", md);
   }

@@ -60,8 +60,10 @@ struct Compared {
 };
 
 // Bit comparison through the wire encoding; on a difference, the first differing field.
-Compared Compare(const MessageType& type, std::string_view recorded_bytes, const void* replayed) {
-  std::string mine;
+Compared Compare(const MessageType& type, std::string_view recorded_bytes, const void* replayed,
+                 std::string* buf) {
+  std::string& mine = *buf;
+  mine.clear();  // keeps its capacity: no allocation per comparison
   type.encode(replayed, &mine);
   if (mine == recorded_bytes) return {true, "", "", ""};
   auto rec = type.make_channel();
@@ -221,6 +223,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
 
   const int64_t period = meta.digest_period_ticks;
   logs::FrameDigester frames(stack->channel_count());
+  std::string encode_buf;
   const int64_t from_tick = opt.from_s >= 0 ? static_cast<int64_t>(std::llround(opt.from_s * 1000)) : -1;
   bool started = false;
   int64_t tick = 0;
@@ -237,16 +240,37 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
       if (!f->report().clean) r.warnings.push_back(f->path() + ": " + p);
     }
     // Channel roles in this file.
-    std::map<uint16_t, int> input_of, sink_of, output_of;
+    // Role of every log channel id, resolved once per file (ids are small and dense).
+    enum class Role { kNone, kInput, kSink, kOutput };
+    struct ChannelRole {
+      Role role = Role::kNone;
+      int index = -1;        // input stream, sink, or stack channel
+      std::string name;      // stack channel name, for reports
+    };
+    std::vector<ChannelRole> roles(f->mcap().channels().empty() ? 1 : f->mcap().channels().rbegin()->first + 1);
     for (size_t i = 0; i < stack->input_names().size(); ++i) {
-      if (uint16_t id = f->FindChannel("input", stack->input_names()[i])) input_of[id] = i;
+      if (uint16_t id = f->FindChannel("input", stack->input_names()[i])) {
+        roles[id] = {Role::kInput, static_cast<int>(i), "input." + stack->input_names()[i]};
+      }
     }
+    bool have_sinks = false;
     for (size_t i = 0; i < stack->output_names().size(); ++i) {
-      if (uint16_t id = f->FindChannel("sink", stack->output_names()[i])) sink_of[id] = i;
+      if (uint16_t id = f->FindChannel("sink", stack->output_names()[i])) {
+        const auto& o = stack->schedule().outputs[i];
+        roles[id] = {Role::kSink, static_cast<int>(i), o.from.instance + "." + o.from.port};
+        have_sinks = true;
+      }
     }
     for (size_t i = 0; i < stack->channel_count(); ++i) {
-      if (uint16_t id = f->FindChannel("output", stack->channel_names()[i])) output_of[id] = i;
+      if (uint16_t id = f->FindChannel("output", stack->channel_names()[i])) {
+        roles[id] = {Role::kOutput, static_cast<int>(i), stack->channel_names()[i]};
+      }
     }
+    auto role_of = [&](uint16_t id) -> const ChannelRole& {
+      static const ChannelRole kNone;
+      return id < roles.size() ? roles[id] : kNone;
+    };
+    std::vector<char> sink_seen(stack->output_names().size(), 0);
     const uint16_t digest_id = f->FindChannel("digest");
     const uint16_t snapshot_id = f->FindChannel("snapshot");
     const auto& msgs = f->messages();
@@ -307,33 +331,29 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
       while (j < msgs.size() && msgs[j].tick == tick) ++j;
       stack->BeginTick(tick);
       for (size_t k = i; k < j; ++k) {
-        auto it = input_of.find(msgs[k].channel_id);
-        if (it == input_of.end()) continue;
-        Channel& s = *scratch[it->second];
+        const ChannelRole& role = role_of(msgs[k].channel_id);
+        if (role.role != Role::kInput) continue;
+        Channel& s = *scratch[role.index];
         if (!s.type().decode(f->data(msgs[k]), s.mutable_data())) {
-          r.error = f->path() + ": input '" + stack->input_names()[it->second] + "' at tick " +
+          r.error = f->path() + ": input '" + stack->input_names()[role.index] + "' at tick " +
                     std::to_string(tick) + " does not decode";
           return r;
         }
-        boundary.Deliver(tick, it->second, s.data());
+        boundary.Deliver(tick, role.index, s.data());
         ++r.inputs;
       }
       stack->Step(tick);
       frames.AddTick(tick, *stack);
 
       // Sinks: every replayed write must be in the log, and every logged one replayed.
-      std::vector<bool> sink_seen(stack->output_names().size(), false);
+      std::fill(sink_seen.begin(), sink_seen.end(), 0);
       for (size_t k = i; k < j; ++k) {
-        auto it = sink_of.find(msgs[k].channel_id);
-        auto ot = output_of.find(msgs[k].channel_id);
-        if (it == sink_of.end() && ot == output_of.end()) continue;
-        const Channel& ch = it != sink_of.end() ? stack->output_channel(it->second)
-                                                 : stack->channel(ot->second);
-        const std::string name = it != sink_of.end()
-                                     ? stack->schedule().outputs[it->second].from.instance + "." +
-                                           stack->schedule().outputs[it->second].from.port
-                                     : stack->channel_names()[ot->second];
-        if (it != sink_of.end()) sink_seen[it->second] = true;
+        const ChannelRole& role = role_of(msgs[k].channel_id);
+        if (role.role != Role::kSink && role.role != Role::kOutput) continue;
+        const Channel& ch = role.role == Role::kSink ? stack->output_channel(role.index)
+                                                     : stack->channel(role.index);
+        const std::string& name = role.name;
+        if (role.role == Role::kSink) sink_seen[role.index] = 1;
         ++r.values_compared;
         if (ch.last_write_tick() != tick) {
           ++r.values_diverged;
@@ -341,7 +361,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
                    "a recorded output was not produced"});
           continue;
         }
-        const Compared c = Compare(ch.type(), f->data(msgs[k]), ch.data());
+        const Compared c = Compare(ch.type(), f->data(msgs[k]), ch.data(), &encode_buf);
         auto sit = summaries.find(name);
         if (sit != summaries.end()) {
           auto& sm = sit->second;
@@ -370,7 +390,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
       }
       for (size_t s = 0; s < sink_seen.size(); ++s) {
         if (sink_seen[s] || stack->output_channel(static_cast<int>(s)).last_write_tick() != tick) continue;
-        if (sink_of.empty()) break;
+        if (!have_sinks) break;
         ++r.values_diverged;
         const auto& o = stack->schedule().outputs[s];
         diverge({tick, o.from.instance, o.from.instance + "." + o.from.port, "", "not written",

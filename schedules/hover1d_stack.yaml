@@ -47,7 +47,7 @@ connections:
 
 log:
   record:   # outputs on their own channels, to plot or export without replaying
-    - {channel: estimator.estimate, every_ticks: 20}   # 50 Hz of the 1 kHz estimate
+    - {channel: estimator.estimate, every_ticks: 50}   # 20 Hz of the 1 kHz estimate
     - {channel: sequencer.setpoint}
     - {channel: supervisor.health, every_ticks: 3}   # 20 Hz
   rotate_on: sequencer.setpoint.sorties_done   # one file per sortie

@@ -153,16 +153,18 @@ TEST_F(ReplayTest, LogFromAnotherBuildWarnsAndStillReportsHonestly) {
   for (const auto& [id, s] : f.mcap().schemas()) w.AddSchema(s.name, s.encoding, s.data);
   for (const auto& [id, c] : f.mcap().channels()) w.AddChannel(c.schema_id, c.topic, c.message_encoding, c.metadata);
   const uint16_t meta = f.FindChannel("meta");
-  for (const auto& m : f.messages()) {
-    std::string d(f.data(m));
+  logs::McapReader raw;
+  ASSERT_TRUE(raw.Open(files[0], &err)) << err;
+  raw.Scan([&](const logs::McapMessage& m) {  // the records as stored (batches stay batches)
+    std::string d(m.data);
     if (m.channel_id == meta) {
       logs::LogMeta lm = f.meta();
       lm.git_hash = "0123456789ab";
       lm.compiler = "some other compiler";
       d = wire::Encode(lm);
     }
-    w.WriteMessage(m.channel_id, 0, m.tick * 1'000'000, m.tick * 1'000'000, d.data(), d.size());
-  }
+    w.WriteMessage(m.channel_id, m.sequence, m.log_time, m.publish_time, d.data(), d.size());
+  });
   ASSERT_TRUE(w.Close(&err));
   const auto r = replay::Replay({out}, AllModules(), {});
   ASSERT_TRUE(r.ok) << r.error;

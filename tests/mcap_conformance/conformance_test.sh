@@ -15,12 +15,12 @@ log="$tmp/run/log-000.mcap"
 out=$(node "$here/read.mjs" "$log")
 echo "$out"
 echo "$out" | grep -q '"ok":true'
-# The 200th estimate as roost exports it (CSV row 201) and as protobufjs decoded it must agree.
-row=$("$roost" log export "$log" --channel estimator.estimate 2>/dev/null | sed -n 201p)
+# The 100th estimate as roost exports it (CSV row 101) and as protobufjs decoded it must agree.
+row=$("$roost" log export "$log" --channel estimator.estimate 2>/dev/null | sed -n 101p)
 for col in "z_m 4" "vz_mps 5" "sigma_z_m 7"; do
   set -- $col
   ours=$(echo "$row" | cut -d, -f"$2")
-  theirs=$(echo "$out" | sed -E "s/.*\"estimate_200\":\{[^}]*\"$1\":([^,}]*).*/\1/")
+  theirs=$(echo "$out" | sed -E "s/.*\"estimate_100\":\{[^}]*\"$1\":([^,}]*).*/\1/")
   echo "$1: roost export $ours, protobufjs $theirs"
   node -e "process.exit(Number('$ours') === Number('$theirs') ? 0 : 1)"
 done
