@@ -35,8 +35,13 @@ class FrameDigester {
   }
 
  private:
+  // A cheap 64-bit mix (the values are already XXH3 digests; this only chains them). Changing it
+  // changes every recorded frame digest: logs made before would no longer replay bit-exact.
   static uint64_t Mix(uint64_t chain, uint64_t x) {
-    return XXH3_64bits_withSeed(&x, sizeof x, chain);
+    uint64_t h = (chain ^ x) * 0x9e3779b97f4a7c15ULL;
+    h ^= h >> 32;
+    h *= 0xd6e8feb86659fd93ULL;
+    return h ^ (h >> 32);
   }
   FrameDigest frame_;
   FrameDigest done_;

@@ -9,11 +9,12 @@ namespace roost::logs {
 bool LogFile::Open(const std::string& path, std::string* error) {
   path_ = path;
   if (!reader_.Open(path, error)) return false;
-  report_ = reader_.Scan([&](const McapMessage& m) {
-    messages_.push_back({static_cast<int64_t>(m.log_time / 1'000'000ULL), m.channel_id,
-                         arena_.size(), m.data.size()});
-    arena_.append(m.data);
-  });
+  report_ = reader_.Scan(
+      [&](const McapMessage& m) {
+        messages_.push_back({static_cast<int64_t>(m.log_time / 1'000'000ULL), m.channel_id,
+                             m.data.data(), m.data.size()});
+      },
+      /*keep_chunks=*/true);
   // Batched channels: one LogMessage per sample, at its own tick; then tick order again.
   std::vector<bool> batched(reader_.channels().empty() ? 1 : reader_.channels().rbegin()->first + 1);
   for (const auto& [id, c] : reader_.channels()) batched[id] = c.metadata.count("roost.batch") > 0;
@@ -43,17 +44,27 @@ bool LogFile::Open(const std::string& path, std::string* error) {
         ok = false;
         break;
       }
-      expanded.push_back({ticks[k++], m.channel_id,
-                          static_cast<size_t>(f.data.data() - arena_.data()), f.data.size()});
+      expanded.push_back({ticks[k++], m.channel_id, f.data.data(), f.data.size()});
     }
     if (!ok || k != ticks.size()) {
       report_.problems.push_back("batch on channel " + std::to_string(m.channel_id) + " at tick " +
                                  std::to_string(m.tick) + " is malformed");
     }
   }
-  std::stable_sort(expanded.begin(), expanded.end(),
-                   [](const LogMessage& a, const LogMessage& b) { return a.tick < b.tick; });
-  messages_ = std::move(expanded);
+  // Stable counting sort by tick: O(n + ticks), the file order kept within a tick.
+  messages_.clear();
+  if (!expanded.empty()) {
+    int64_t lo = expanded.front().tick, hi = lo;
+    for (const auto& m : expanded) {
+      lo = std::min(lo, m.tick);
+      hi = std::max(hi, m.tick);
+    }
+    std::vector<uint32_t> start(static_cast<size_t>(hi - lo + 2), 0);
+    for (const auto& m : expanded) ++start[m.tick - lo + 1];
+    for (size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+    messages_.resize(expanded.size());
+    for (const auto& m : expanded) messages_[start[m.tick - lo]++] = m;
+  }
 
   const uint16_t meta_id = FindChannel("meta");
   for (const auto& m : messages_) {

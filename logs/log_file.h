@@ -15,7 +15,8 @@ namespace roost::logs {
 struct LogMessage {
   int64_t tick;
   uint16_t channel_id;
-  size_t offset, size;  // into the arena
+  const char* data;  // into the reader's file bytes or kept chunks
+  size_t size;
 };
 
 class LogFile {
@@ -29,9 +30,7 @@ class LogFile {
   const LogMeta& meta() const { return meta_; }
   const McapReader& mcap() const { return reader_; }
   const std::vector<LogMessage>& messages() const { return messages_; }
-  std::string_view data(const LogMessage& m) const {
-    return std::string_view(arena_.data() + m.offset, m.size);
-  }
+  std::string_view data(const LogMessage& m) const { return std::string_view(m.data, m.size); }
   // Channel id with this kind and source ("input", "accel"), or 0.
   uint16_t FindChannel(const std::string& kind, const std::string& source = "") const;
   const McapChannel* channel(uint16_t id) const;
@@ -43,7 +42,6 @@ class LogFile {
   McapScanReport report_;
   LogMeta meta_;
   std::vector<LogMessage> messages_;
-  std::string arena_;
 };
 
 }  // namespace roost::logs

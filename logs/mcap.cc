@@ -374,15 +374,21 @@ bool McapWriter::Close(std::string* error) {
 // ---- reader -------------------------------------------------------------------------------------
 
 bool McapReader::Open(const std::string& path, std::string* error) {
-  std::ifstream f(path, std::ios::binary);
+  FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
-    *error = path + ": cannot open";
+    *error = path + ": cannot open: " + std::strerror(errno);
     return false;
   }
-  std::stringstream ss;
-  ss << f.rdbuf();
+  std::string bytes;
+  std::fseek(f, 0, SEEK_END);
+  const long n = std::ftell(f);
+  std::fseek(f, 0, SEEK_SET);
+  bytes.resize(n > 0 ? static_cast<size_t>(n) : 0);
+  const size_t got = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), f);
+  std::fclose(f);
+  bytes.resize(got);
   path_ = path;
-  return OpenBytes(ss.str(), error);
+  return OpenBytes(std::move(bytes), error);
 }
 
 bool McapReader::OpenBytes(std::string bytes, std::string* error) {
@@ -394,7 +400,9 @@ bool McapReader::OpenBytes(std::string bytes, std::string* error) {
   return true;
 }
 
-McapScanReport McapReader::Scan(const std::function<void(const McapMessage&)>& on_message) {
+McapScanReport McapReader::Scan(const std::function<void(const McapMessage&)>& on_message,
+                                bool keep_chunks) {
+  kept_chunks_.clear();
   McapScanReport rep;
   schemas_.clear();
   channels_.clear();
@@ -516,7 +524,8 @@ McapScanReport McapReader::Scan(const std::function<void(const McapMessage&)>& o
           stop = true;
           break;
         }
-        std::string plain;
+        std::string local;
+        std::string& plain = keep_chunks ? kept_chunks_.emplace_back() : local;
         if (compression == "zstd") {
           if (usize > (1ull << 32)) {
             rep.problems.push_back(At(off, "chunk claims an implausible size"));

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <deque>
 #include <functional>
 #include <map>
 #include <string>
@@ -135,7 +136,10 @@ class McapReader {
 
   // Reads the data section in order; calls on_message for every message of every good chunk.
   // Never throws or crashes on bad input: stops at the first damaged record and reports it.
-  McapScanReport Scan(const std::function<void(const McapMessage&)>& on_message);
+  // With keep_chunks, decompressed chunks stay in memory, so message views stay valid for the
+  // reader's lifetime (no copy needed); otherwise a view is valid during the callback only.
+  McapScanReport Scan(const std::function<void(const McapMessage&)>& on_message,
+                      bool keep_chunks = false);
 
   // Parses the summary through the footer; false (with the reason) if absent or corrupt.
   bool ReadStatistics(McapStatistics* stats, std::string* error) const;
@@ -152,6 +156,7 @@ class McapReader {
   std::map<uint16_t, McapSchema> schemas_;
   std::map<uint16_t, McapChannel> channels_;
   std::vector<std::pair<std::string, StringMap>> metadata_;
+  std::deque<std::string> kept_chunks_;
 };
 
 // Rewrites the complete part of a (possibly truncated or damaged) MCAP file as a valid file

@@ -1,6 +1,20 @@
 #include "runtime/wire.h"
 
+#include <deque>
+
 namespace roost::wire {
+
+std::vector<RawField>& ScratchFields(int depth) {
+  // A deque: growing it for a deeper level keeps the outer levels' lists where they are.
+  thread_local std::deque<std::vector<RawField>> pool;
+  while (static_cast<int>(pool.size()) <= depth) pool.emplace_back();
+  return pool[depth];
+}
+
+int& DecodeDepth() {
+  thread_local int depth = 0;
+  return depth;
+}
 
 bool SplitFields(std::string_view s, std::vector<RawField>* fields) {
   Reader rd(s);

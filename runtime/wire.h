@@ -401,10 +401,22 @@ bool DecodeField(const std::vector<RawField>& fields, int number, T* f) {
   }
 }
 
+// Per-thread scratch field lists, one per nesting depth, so decoding does not allocate once
+// warmed up (replay decodes every recorded message).
+std::vector<RawField>& ScratchFields(int depth);
+int& DecodeDepth();
+
 template <Reflected T>
 bool Decode(std::string_view s, T* m) {
-  std::vector<RawField> fields;
+  int& depth = DecodeDepth();
+  std::vector<RawField>& fields = ScratchFields(depth);
+  fields.clear();
   if (!SplitFields(s, &fields)) return false;
+  ++depth;
+  struct Restore {
+    int& d;
+    ~Restore() { --d; }
+  } restore{depth};
   bool ok = true;
   VisitFields(*m, [&](int number, const char*, auto& f, const FieldMeta& = {}) {
     if (ok) ok = DecodeField(fields, number, &f);

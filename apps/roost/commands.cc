@@ -220,6 +220,12 @@ void AddBenchCommand(CLI::App& app) {
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
   });
+  auto* seconds = new double(600.0);
+  CLI::App* log = cmd->add_subcommand(
+      "log", "Log writer throughput, MB per flight hour with and without frames, replay vs "
+             "simulation speed");
+  log->add_option("--seconds", *seconds, "simulated flight length")->capture_default_str();
+  log->callback([seconds] { RunLogBench(*seconds); });
 }
 
 }  // namespace roost::app

@@ -19,6 +19,9 @@ void AddLogCommand(CLI::App& app);       // roost log info|export|recover|schema
 // Generated .proto files (path → text) for every message type a log can carry.
 std::map<std::string, std::string> ProtoFiles();
 
+// roost bench log (apps/roost/bench_log.cc).
+void RunLogBench(double seconds);
+
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();
 void SetExitCode(int code);
