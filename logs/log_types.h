@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "runtime/graph.h"
 #include "runtime/reflect.h"
 
 namespace roost::logs {
@@ -95,6 +96,10 @@ struct SnapshotRecord {
     v(6, "state_digest", s.state_digest);
   }
 };
+
+// Conversions between the graph's snapshot and its log record (recorder and replay).
+SnapshotRecord ToRecord(const GraphSnapshot& g, uint64_t state_digest);
+GraphSnapshot ToGraphSnapshot(const SnapshotRecord& r);
 
 // Messages that could not be logged because the writer fell behind: never a silent gap.
 struct LogDrop {

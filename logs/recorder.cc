@@ -299,14 +299,8 @@ void Recorder::RecordOverrun(int64_t tick, int32_t rate_hz, int64_t exec_ns, int
 
 void Recorder::Snapshot(int64_t next_tick, bool must_write) {
   // Allocates (once per snapshot period, not per tick): the graph state is variable-sized.
-  const GraphSnapshot g = system_.stack().Snapshot(next_tick);
-  SnapshotRecord r;
-  r.next_tick = next_tick;
-  for (const auto& m : g.module_states) r.module_states.push_back(Blob{m});
-  for (const auto& c : g.channel_values) r.channel_values.push_back(Blob{c});
-  r.channel_seqs = g.channel_seqs;
-  r.channel_last_write_ticks = g.channel_last_write_ticks;
-  r.state_digest = system_.stack().StateDigest();
+  const SnapshotRecord r =
+      ToRecord(system_.stack().Snapshot(next_tick), system_.stack().StateDigest());
   if (!must_write) {
     EnqueueValue(snapshot_channel_, next_tick, r);
     return;

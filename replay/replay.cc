@@ -302,12 +302,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
         return r;
       }
       if (!started) {
-        GraphSnapshot g;
-        g.next_tick = snap.next_tick;
-        for (const auto& b : snap.module_states) g.module_states.push_back(b.bytes);
-        for (const auto& b : snap.channel_values) g.channel_values.push_back(b.bytes);
-        g.channel_seqs = snap.channel_seqs;
-        g.channel_last_write_ticks = snap.channel_last_write_ticks;
+        const GraphSnapshot g = logs::ToGraphSnapshot(snap);
         std::string err;
         if (!stack->Restore(g, &err)) {
           r.error = f->path() + ": " + err;

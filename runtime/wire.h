@@ -127,6 +127,21 @@ size_t RepeatedCount(const T& f) {
 template <Reflected T>
 size_t MessageSize(const T& m);
 
+// Payload size of a packed repeated scalar field of n elements.
+template <class T>
+size_t PackedSize(const T& f, size_t n) {
+  using E = typename Elements<T>::type;
+  size_t payload = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if constexpr (std::is_enum_v<E>) {
+      payload += ScalarSize(static_cast<std::underlying_type_t<E>>(f.data()[i]));
+    } else {
+      payload += ScalarSize(f.data()[i]);
+    }
+  }
+  return payload;
+}
+
 // Size of one field including its tag(s).
 template <class T>
 size_t FieldSize(int number, const T& f) {
@@ -143,14 +158,7 @@ size_t FieldSize(int number, const T& f) {
     const size_t n = RepeatedCount(f);
     if constexpr (Scalar<E> || std::is_enum_v<E>) {
       if (n == 0) return 0;
-      size_t payload = 0;
-      for (size_t i = 0; i < n; ++i) {
-        if constexpr (std::is_enum_v<E>) {
-          payload += ScalarSize(static_cast<std::underlying_type_t<E>>(f.data()[i]));
-        } else {
-          payload += ScalarSize(f.data()[i]);
-        }
-      }
+      const size_t payload = PackedSize(f, n);
       return VarintSize(Tag(number, 2)) + VarintSize(payload) + payload;
     } else {
       size_t total = 0;
@@ -194,14 +202,7 @@ void EncodeField(int number, const T& f, Sink& out) {
     const size_t n = RepeatedCount(f);
     if constexpr (Scalar<E> || std::is_enum_v<E>) {
       if (n == 0) return;
-      size_t payload = 0;
-      for (size_t i = 0; i < n; ++i) {
-        if constexpr (std::is_enum_v<E>) {
-          payload += ScalarSize(static_cast<std::underlying_type_t<E>>(f.data()[i]));
-        } else {
-          payload += ScalarSize(f.data()[i]);
-        }
-      }
+      const size_t payload = PackedSize(f, n);
       PutVarint(Tag(number, 2), out);
       PutVarint(payload, out);
       for (size_t i = 0; i < n; ++i) {

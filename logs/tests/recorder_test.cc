@@ -67,6 +67,22 @@ log:
                       reg);
 }
 
+// A graph, its seeded source and a started recorder.
+struct Rig {
+  std::unique_ptr<Graph> g = Build();
+  Source src;
+  System sys{g.get(), &src};
+  RecorderOptions o;
+  std::unique_ptr<Recorder> rec;
+  Rig(const std::string& dir, size_t queue_bytes = 32 << 20) {
+    o.dir = dir;
+    o.queue_bytes = queue_bytes;
+    rec = std::make_unique<Recorder>(sys, LogMeta{}, o);
+    std::string err;
+    EXPECT_TRUE(rec->Start(0, &err)) << err;
+  }
+};
+
 std::string Dir(const std::string& n) {
   const auto d = std::filesystem::temp_directory_path() / ("roost_rec_" + n);
   std::filesystem::remove_all(d);
@@ -74,16 +90,11 @@ std::string Dir(const std::string& n) {
 }
 
 TEST(RecorderTest, RecordsEveryInputAndSinkWithItsTick) {
-  auto g = Build();
-  Source src;
-  System sys(g.get(), &src);
-  RecorderOptions o;
-  o.dir = Dir("all");
-  Recorder rec(sys, LogMeta{}, o);
+  Rig rig(Dir("all"));
+  RunLockstep(rig.sys, 0, 3000);
+  const RecorderStats st = rig.rec->Finish();
+  const RecorderOptions& o = rig.o;
   std::string err;
-  ASSERT_TRUE(rec.Start(0, &err)) << err;
-  RunLockstep(sys, 0, 3000);
-  const RecorderStats st = rec.Finish();
   EXPECT_EQ(st.dropped, 0);
   EXPECT_TRUE(st.error.empty()) << st.error;
   LogFile f;
@@ -92,7 +103,6 @@ TEST(RecorderTest, RecordsEveryInputAndSinkWithItsTick) {
   const uint16_t in = f.FindChannel("input", "s"), sink = f.FindChannel("sink", "out");
   const uint16_t out = f.FindChannel("output", "d.out"), dig = f.FindChannel("digest");
   int64_t n_in = 0, n_sink = 0, n_out = 0, n_dig = 0;
-  Source replay_src;
   for (const auto& m : f.messages()) {
     Sample s;
     if (m.channel_id == in) {
@@ -112,17 +122,11 @@ TEST(RecorderTest, RecordsEveryInputAndSinkWithItsTick) {
 }
 
 TEST(RecorderTest, FullQueueGivesDropRecordsNeverSilentGaps) {
-  auto g = Build();
-  Source src;
-  System sys(g.get(), &src);
-  RecorderOptions o;
-  o.dir = Dir("drops");
-  o.queue_bytes = 4096;  // far too small for a burst of 20000 ticks
-  Recorder rec(sys, LogMeta{}, o);
+  Rig rig(Dir("drops"), 4096);  // far too small for a burst of 20000 ticks
+  RunLockstep(rig.sys, 0, 20000);
+  const RecorderStats st = rig.rec->Finish();
+  const RecorderOptions& o = rig.o;
   std::string err;
-  ASSERT_TRUE(rec.Start(0, &err)) << err;
-  RunLockstep(sys, 0, 20000);
-  const RecorderStats st = rec.Finish();
   ASSERT_GT(st.dropped, 0) << "the ring must have overflowed";
   LogFile f;
   ASSERT_TRUE(f.Open(o.dir + "/log-000.mcap", &err)) << err;
@@ -150,21 +154,14 @@ TEST(RecorderTest, FullQueueGivesDropRecordsNeverSilentGaps) {
 }
 
 TEST(RecorderTest, TickPathDoesNotAllocate) {
-  auto g = Build();
-  Source src;
-  System sys(g.get(), &src);
-  RecorderOptions o;
-  o.dir = Dir("alloc");
-  Recorder rec(sys, LogMeta{}, o);
-  std::string err;
-  ASSERT_TRUE(rec.Start(0, &err)) << err;
-  RunLockstep(sys, 0, 100);
+  Rig rig(Dir("alloc"));
+  RunLockstep(rig.sys, 0, 100);
   {
     testing::ScopedAllocCounter allocs;  // counts this (tick) thread only
-    RunLockstep(sys, 100, 9800);         // no snapshot falls in [100, 9900)
+    RunLockstep(rig.sys, 100, 9800);     // no snapshot falls in [100, 9900)
     EXPECT_EQ(allocs.count(), 0);
   }
-  rec.Finish();
+  rig.rec->Finish();
 }
 
 }  // namespace
