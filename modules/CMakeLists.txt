@@ -1,4 +1,5 @@
 # One folder per module: core/ (pure library), adapter, README, tests.
+add_subdirectory(sim)
 add_subdirectory(hover1d)
 
 # The explicit list of every module type the schedules may name.
