@@ -1,0 +1,154 @@
+#include "modules/sim/core/vehicle.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace roost::sim {
+namespace {
+
+struct Derivative {
+  Eigen::Vector3d dp, dv;
+  Eigen::Vector4d dq;  // w, x, y, z
+  Eigen::Vector3d dw;
+};
+
+Eigen::Vector4d Coeffs(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+Eigen::Quaterniond FromCoeffs(const Eigen::Vector4d& c) {
+  return Eigen::Quaterniond(c[0], c[1], c[2], c[3]);
+}
+
+// Leg forces in W (normal spring-damper plus regularised Coulomb friction) and their torque
+// about the CoM in B.
+void LegWrench(const VehicleParams& p, const RigidState& s, Eigen::Vector3d* f_W,
+               Eigen::Vector3d* tau_B, std::array<bool, 4>* contact) {
+  f_W->setZero();
+  tau_B->setZero();
+  const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d r_B = LegPosition(p, i);
+    const Eigen::Vector3d x_W = s.p_WB_m + R * r_B;
+    const bool in_contact = x_W.z() < 0.0;
+    if (contact) (*contact)[i] = in_contact;
+    if (!in_contact) continue;
+    const Eigen::Vector3d v_W = s.v_W_mps + R * s.omega_B_radps.cross(r_B);
+    const double fn = std::max(0.0, -p.ground_stiffness_npm * x_W.z() -
+                                        p.ground_damping_nspm * v_W.z());
+    Eigen::Vector3d f(0, 0, fn);
+    const Eigen::Vector2d vt(v_W.x(), v_W.y());
+    // Regularised Coulomb friction: full μ·N above 5 cm/s of slip, linear below (keeps the
+    // contact smooth enough for RK4 at 1 kHz and lets a resting vehicle stay put).
+    const double slip = vt.norm();
+    if (slip > 1e-9) {
+      const double scale = p.friction_mu * fn * std::min(1.0, slip / 0.05) / slip;
+      f.x() = -scale * vt.x();
+      f.y() = -scale * vt.y();
+    }
+    *f_W += f;
+    *tau_B += r_B.cross(R.transpose() * f);
+  }
+}
+
+Derivative Dynamics(const VehicleParams& p, const RigidState& s, const VehicleInputs& in,
+                    const Eigen::Vector3d& f_rot_B, const Eigen::Vector3d& tau_rot_B,
+                    double rotor_sum) {
+  const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+  const Eigen::Vector3d v_rel_B = R.transpose() * (s.v_W_mps - in.wind_W_mps);
+  const Eigen::Vector3d f_drag_B(-p.rotor_drag * rotor_sum * v_rel_B.x(),
+                                 -p.rotor_drag * rotor_sum * v_rel_B.y(), 0.0);
+  Eigen::Vector3d f_legs_W, tau_legs_B;
+  LegWrench(p, s, &f_legs_W, &tau_legs_B, nullptr);
+  Derivative d;
+  d.dp = s.v_W_mps;
+  d.dv = (R * (f_rot_B + f_drag_B) + f_legs_W + in.force_ext_W_n) / p.mass_kg -
+         Eigen::Vector3d(0, 0, p.gravity_mps2);
+  const Eigen::Quaterniond w(0, s.omega_B_radps.x(), s.omega_B_radps.y(), s.omega_B_radps.z());
+  d.dq = 0.5 * Coeffs(s.q_WB * w);
+  const Eigen::Vector3d J = p.inertia_kgm2;
+  const Eigen::Vector3d Jw = J.cwiseProduct(s.omega_B_radps);
+  d.dw = (tau_rot_B + tau_legs_B - s.omega_B_radps.cross(Jw)).cwiseQuotient(J);
+  return d;
+}
+
+RigidState Add(const RigidState& s, const Derivative& d, double h) {
+  RigidState o;
+  o.p_WB_m = s.p_WB_m + h * d.dp;
+  o.v_W_mps = s.v_W_mps + h * d.dv;
+  o.q_WB = FromCoeffs(Coeffs(s.q_WB) + h * d.dq);  // unnormalised inside the RK4 stages
+  o.omega_B_radps = s.omega_B_radps + h * d.dw;
+  return o;
+}
+
+}  // namespace
+
+Eigen::Vector3d RotorPosition(const VehicleParams& p, int i) {
+  static const double kX[4] = {1, 0, -1, 0}, kY[4] = {0, 1, 0, -1};
+  return {p.arm_m * kX[i], p.arm_m * kY[i], 0.0};
+}
+
+// Front and back spin clockwise seen from above (reaction torque +z), left and right
+// counter-clockwise (−z).
+double RotorSpin(int i) { return (i % 2 == 0) ? 1.0 : -1.0; }
+
+Eigen::Vector3d LegPosition(const VehicleParams& p, int i) {
+  static const double kX[4] = {1, -1, -1, 1}, kY[4] = {1, 1, -1, -1};
+  return {p.leg_half_span_m * kX[i], p.leg_half_span_m * kY[i], -p.leg_height_m};
+}
+
+void RotorWrench(const VehicleParams& p, const std::array<double, 4>& radps,
+                 const std::array<double, 4>& eff, Eigen::Vector3d* f_B, Eigen::Vector3d* tau_B) {
+  f_B->setZero();
+  tau_B->setZero();
+  for (int i = 0; i < 4; ++i) {
+    const double t = eff[i] * p.k_thrust * radps[i] * radps[i];
+    const Eigen::Vector3d f(0, 0, t);
+    *f_B += f;
+    *tau_B += RotorPosition(p, i).cross(f) + Eigen::Vector3d(0, 0, RotorSpin(i) * p.k_moment * t);
+  }
+}
+
+double RotorSpeedForThrust(const VehicleParams& p, double t_n) {
+  return std::clamp(std::sqrt(std::max(0.0, t_n) / p.k_thrust), 0.0, p.rotor_max_radps);
+}
+
+void StepVehicle(const VehicleParams& p, double dt, const VehicleInputs& in, VehicleState* s) {
+  double rotor_sum = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const double cmd = std::clamp(in.rotor_cmd_radps[i], 0.0, p.rotor_max_radps);
+    const double tau = cmd > s->rotor_radps[i] ? p.rotor_tau_up_s : p.rotor_tau_down_s;
+    s->rotor_radps[i] += (1.0 - std::exp(-dt / tau)) * (cmd - s->rotor_radps[i]);
+    rotor_sum += s->rotor_radps[i];
+  }
+  Eigen::Vector3d f_B, tau_B;
+  RotorWrench(p, s->rotor_radps, in.rotor_efficiency, &f_B, &tau_B);
+
+  const RigidState& x = s->body;
+  const Derivative k1 = Dynamics(p, x, in, f_B, tau_B, rotor_sum);
+  const Derivative k2 = Dynamics(p, Add(x, k1, dt / 2), in, f_B, tau_B, rotor_sum);
+  const Derivative k3 = Dynamics(p, Add(x, k2, dt / 2), in, f_B, tau_B, rotor_sum);
+  const Derivative k4 = Dynamics(p, Add(x, k3, dt), in, f_B, tau_B, rotor_sum);
+  Derivative sum;
+  sum.dp = (k1.dp + 2 * k2.dp + 2 * k3.dp + k4.dp) / 6;
+  sum.dv = (k1.dv + 2 * k2.dv + 2 * k3.dv + k4.dv) / 6;
+  sum.dq = (k1.dq + 2 * k2.dq + 2 * k3.dq + k4.dq) / 6;
+  sum.dw = (k1.dw + 2 * k2.dw + 2 * k3.dw + k4.dw) / 6;
+  RigidState next = Add(x, sum, dt);
+  next.q_WB.normalize();
+  // Specific force at the CoM: total acceleration minus gravity, in B (from the final slope).
+  const Eigen::Vector3d a_W = sum.dv + Eigen::Vector3d(0, 0, p.gravity_mps2);
+  s->specific_force_B_mps2 = next.q_WB.conjugate() * a_W;
+  s->body = next;
+  Eigen::Vector3d f_legs, tau_legs;
+  LegWrench(p, s->body, &f_legs, &tau_legs, &s->leg_contact);
+}
+
+double MechanicalEnergy(const VehicleParams& p, const RigidState& s) {
+  const double kin = 0.5 * p.mass_kg * s.v_W_mps.squaredNorm() +
+                     0.5 * s.omega_B_radps.dot(p.inertia_kgm2.cwiseProduct(s.omega_B_radps));
+  return kin + p.mass_kg * p.gravity_mps2 * s.p_WB_m.z();
+}
+
+Eigen::Vector3d AngularMomentumW(const VehicleParams& p, const RigidState& s) {
+  return s.q_WB * p.inertia_kgm2.cwiseProduct(s.omega_B_radps);
+}
+
+}  // namespace roost::sim

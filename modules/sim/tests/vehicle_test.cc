@@ -1,0 +1,117 @@
+#include "modules/sim/core/vehicle.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace roost::sim {
+namespace {
+
+VehicleState Airborne(double z) {
+  VehicleState s;
+  s.body.p_WB_m = {0, 0, z};
+  return s;
+}
+
+TEST(VehicleTest, HoverThrustEqualsWeightWithinHalfAPercent) {
+  VehicleParams p;
+  VehicleState s = Airborne(5.0);
+  const double w = RotorSpeedForThrust(p, p.mass_kg * p.gravity_mps2 / 4);
+  VehicleInputs in;
+  in.rotor_cmd_radps = {w, w, w, w};
+  s.rotor_radps = in.rotor_cmd_radps;
+  for (int k = 0; k < 2000; ++k) StepVehicle(p, 1e-3, in, &s);
+  Eigen::Vector3d f, tau;
+  RotorWrench(p, s.rotor_radps, in.rotor_efficiency, &f, &tau);
+  EXPECT_NEAR(f.z(), p.mass_kg * p.gravity_mps2, 0.005 * p.mass_kg * p.gravity_mps2);
+  EXPECT_NEAR(s.body.v_W_mps.norm(), 0.0, 1e-9);
+  EXPECT_NEAR(s.body.p_WB_m.z(), 5.0, 1e-9);
+  EXPECT_LT(tau.norm(), 1e-12);  // + configuration, equal speeds: no net torque
+  EXPECT_NEAR(s.specific_force_B_mps2.z(), p.gravity_mps2, 1e-9);
+  EXPECT_LT(w, p.rotor_max_radps);
+}
+
+TEST(VehicleTest, FreeFallIsExact) {
+  VehicleParams p;
+  VehicleState s = Airborne(10.0);
+  VehicleInputs in;
+  for (int k = 0; k < 1000; ++k) StepVehicle(p, 1e-3, in, &s);
+  EXPECT_NEAR(s.body.p_WB_m.z(), 10.0 - 0.5 * p.gravity_mps2, 1e-9);
+  EXPECT_NEAR(s.body.v_W_mps.z(), -p.gravity_mps2, 1e-9);
+  EXPECT_NEAR(s.specific_force_B_mps2.norm(), 0.0, 1e-9);  // an IMU in free fall reads zero
+}
+
+TEST(VehicleTest, TorqueFreeTumblingConservesEnergyAndAngularMomentum) {
+  VehicleParams p;
+  p.inertia_kgm2 = {0.012, 0.018, 0.030};  // asymmetric: the motion is not trivial
+  p.rotor_drag = 0.0;
+  VehicleState s = Airborne(1000.0);
+  s.body.omega_B_radps = {1.0, 2.0, 3.0};
+  s.body.v_W_mps = {1.0, -2.0, 3.0};
+  VehicleInputs in;
+  const double e0 = MechanicalEnergy(p, s.body);
+  const Eigen::Vector3d h0 = AngularMomentumW(p, s.body);
+  for (int k = 0; k < 10'000; ++k) StepVehicle(p, 1e-3, in, &s);
+  EXPECT_NEAR(MechanicalEnergy(p, s.body), e0, 1e-6 * std::abs(e0));
+  EXPECT_LT((AngularMomentumW(p, s.body) - h0).norm(), 1e-6 * h0.norm());
+  EXPECT_NEAR(s.body.q_WB.norm(), 1.0, 1e-12);
+}
+
+TEST(VehicleTest, DifferentialThrustGivesTheExpectedBodyTorque) {
+  VehicleParams p;
+  VehicleState s = Airborne(5.0);
+  const double w = RotorSpeedForThrust(p, p.mass_kg * p.gravity_mps2 / 4);
+  VehicleInputs in;
+  in.rotor_cmd_radps = {w, w * 1.05, w, w};  // left rotor faster
+  s.rotor_radps = in.rotor_cmd_radps;
+  Eigen::Vector3d f, tau;
+  RotorWrench(p, s.rotor_radps, in.rotor_efficiency, &f, &tau);
+  const double dt = p.k_thrust * (w * w * 1.05 * 1.05 - w * w);
+  EXPECT_NEAR(tau.x(), p.arm_m * dt, 1e-12);  // left side up: +x roll in FLU
+  EXPECT_NEAR(tau.z(), RotorSpin(1) * p.k_moment * dt, 1e-12);
+  StepVehicle(p, 1e-3, in, &s);
+  EXPECT_NEAR(s.body.omega_B_radps.x(), tau.x() / p.inertia_kgm2.x() * 1e-3, 1e-6);
+}
+
+TEST(VehicleTest, DroppedFromTwentyCentimetresSettlesOnItsLegs) {
+  VehicleParams p;
+  VehicleState s = Airborne(p.leg_height_m + 0.2);
+  VehicleInputs in;
+  for (int k = 0; k < 4000; ++k) StepVehicle(p, 1e-3, in, &s);
+  for (bool c : s.leg_contact) EXPECT_TRUE(c);
+  EXPECT_LT(s.body.v_W_mps.norm(), 1e-3);
+  EXPECT_LT(s.body.omega_B_radps.norm(), 1e-3);
+  // Static compression: weight shared by four springs.
+  const double z_rest = p.leg_height_m - p.mass_kg * p.gravity_mps2 / (4 * p.ground_stiffness_npm);
+  EXPECT_NEAR(s.body.p_WB_m.z(), z_rest, 1e-4);
+  EXPECT_NEAR(s.specific_force_B_mps2.z(), p.gravity_mps2, 1e-3);  // resting reads +g
+}
+
+TEST(VehicleTest, RotorDragOpposesAirspeedAndWindPushes) {
+  VehicleParams p;
+  VehicleState s = Airborne(5.0);
+  const double w = RotorSpeedForThrust(p, p.mass_kg * p.gravity_mps2 / 4);
+  VehicleInputs in;
+  in.rotor_cmd_radps = {w, w, w, w};
+  s.rotor_radps = in.rotor_cmd_radps;
+  in.wind_W_mps = {3.0, 0, 0};  // wind from the west pushes east
+  for (int k = 0; k < 5000; ++k) StepVehicle(p, 1e-3, in, &s);
+  EXPECT_GT(s.body.v_W_mps.x(), 2.9);  // drifts towards the wind speed
+  EXPECT_LT(s.body.v_W_mps.x(), 3.0 + 1e-9);
+}
+
+TEST(VehicleTest, RotorsFollowCommandsWithFirstOrderLag) {
+  VehicleParams p;
+  VehicleState s = Airborne(5.0);
+  VehicleInputs in;
+  in.rotor_cmd_radps = {500, 500, 500, 500};
+  const int n = static_cast<int>(p.rotor_tau_up_s * 1000);
+  for (int k = 0; k < n; ++k) StepVehicle(p, 1e-3, in, &s);
+  EXPECT_NEAR(s.rotor_radps[0], 500 * (1 - std::exp(-n * 1e-3 / p.rotor_tau_up_s)), 1e-9);
+  in.rotor_cmd_radps = {2000, 2000, 2000, 2000};  // beyond the limit
+  for (int k = 0; k < 2000; ++k) StepVehicle(p, 1e-3, in, &s);
+  EXPECT_NEAR(s.rotor_radps[0], p.rotor_max_radps, 1e-6);
+}
+
+}  // namespace
+}  // namespace roost::sim
