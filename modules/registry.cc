@@ -1,6 +1,7 @@
 #include "modules/registry.h"
 
 #include "modules/hover1d/hover1d_modules.h"
+#include "modules/sim/sim_modules.h"
 
 namespace roost {
 
@@ -8,6 +9,7 @@ const ModuleRegistry& AllModules() {
   static const ModuleRegistry registry = [] {
     ModuleRegistry r;
     hover1d::RegisterModules(&r);
+    sim::RegisterModules(&r);
     return r;
   }();
   return registry;

@@ -38,6 +38,8 @@ class Digester {
       Add(static_cast<std::underlying_type_t<T>>(value));
     } else if constexpr (IsStdArray<T>::value) {
       for (const auto& e : value) Add(e);
+    } else if constexpr (IsEigenQuat<T>::value) {
+      Add(value.coeffs());
     } else if constexpr (IsEigenFixed<T>::value) {
       for (Eigen::Index i = 0; i < value.size(); ++i) Add(value.data()[i]);
     } else if constexpr (std::is_same_v<T, std::string>) {

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -107,6 +108,9 @@ void Load(const YAML::Node& n, T* v, const ParamContext& ctx, const std::string&
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!n.IsScalar()) throw ConfigError(Where(ctx, n, key) + ": expected a string");
     *v = n.Scalar();
+  } else if constexpr (IsEigenQuat<T>::value) {
+    Load(n, &v->coeffs(), ctx, key, meta);
+    v->normalize();
   } else if constexpr (IsVector<T>::value) {
     if (!n.IsSequence()) throw ConfigError(Where(ctx, n, key) + ": expected a list");
     v->clear();
@@ -139,6 +143,8 @@ void Emit(YAML::Emitter& e, const T& v) {
     e << static_cast<long long>(v);
   } else if constexpr (std::is_same_v<T, std::string>) {
     e << v;
+  } else if constexpr (IsEigenQuat<T>::value) {
+    Emit(e, v.coeffs());
   } else if constexpr (IsVector<T>::value) {
     e << YAML::Flow << YAML::BeginSeq;
     for (const auto& x : v) Emit(e, x);
@@ -181,11 +187,16 @@ void Schema(const T& v, const std::string& key, const FieldMeta& meta, std::stri
       Schema(f, key.empty() ? name : key + "." + name, m, out);
     });
   } else {
-    YAML::Emitter e;
-    e << YAML::Flow;
-    Emit(e, v);
     std::ostringstream os;
-    os << "  " << key << " = " << e.c_str();
+    os << "  " << key << " = ";
+    if constexpr (std::is_floating_point_v<T>) {
+      os << std::setprecision(12) << v;  // for people; ParamsToYaml keeps all 17 digits
+    } else {
+      YAML::Emitter e;
+      e << YAML::Flow;
+      Emit(e, v);
+      os << e.c_str();
+    }
     if (meta.unit[0]) os << " [" << meta.unit << "]";
     if (std::isfinite(meta.min) || std::isfinite(meta.max)) {
       os << "  range " << meta.min << " .. " << meta.max;

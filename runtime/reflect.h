@@ -28,6 +28,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace roost {
 
@@ -90,6 +91,12 @@ struct IsEigenFixed<Eigen::Matrix<S, R, C, O, MR, MC>> : std::true_type {
   using Element = S;
   static constexpr size_t kSize = static_cast<size_t>(R * C);
 };
+
+// Unit quaternions are stored and encoded as their 4 coefficients in Eigen's order (x, y, z, w).
+template <class T>
+struct IsEigenQuat : std::false_type {};
+template <class S, int O>
+struct IsEigenQuat<Eigen::Quaternion<S, O>> : std::true_type {};
 
 // Number of elements of a fixed-size array field (std::array or fixed Eigen), else 0.
 template <class T>

@@ -54,6 +54,9 @@ void Field(SchemaDef* s, FieldDef* f) {
     f->proto_type = "string";
   } else if constexpr (std::is_same_v<T, Blob>) {
     f->proto_type = "bytes";
+  } else if constexpr (IsEigenQuat<T>::value) {
+    Field<Eigen::Matrix<typename T::Scalar, 4, 1>>(s, f);
+    if (f->doc.empty()) f->doc = "quaternion x, y, z, w";
   } else if constexpr (IsVector<T>::value || IsStdArray<T>::value || IsEigenFixed<T>::value) {
     using E = std::remove_cv_t<std::remove_reference_t<decltype(*std::declval<T&>().data())>>;
     f->repeated = true;

@@ -48,6 +48,8 @@ void Walk(const std::string& path, const T& a, const T& b, Leaf&& leaf) {
   } else if constexpr (std::is_same_v<T, Blob>) {
     leaf(path + ".size", a.bytes.size(), b.bytes.size());
     leaf(path + ".digest", DigestOfBytes(a.bytes), DigestOfBytes(b.bytes));
+  } else if constexpr (IsEigenQuat<T>::value) {
+    Walk(path, a.coeffs(), b.coeffs(), leaf);
   } else if constexpr (IsVector<T>::value) {
     const size_t n = std::max(a.size(), b.size());
     if (a.size() != b.size()) leaf(path + ".size", a.size(), b.size());
@@ -86,6 +88,8 @@ void WalkLeaves(const T& v, F&& f) {
   } else if constexpr (std::is_same_v<T, Blob>) {
     f(v.bytes.size());
     f(DigestOfBytes(v.bytes));
+  } else if constexpr (IsEigenQuat<T>::value) {
+    WalkLeaves(v.coeffs(), f);
   } else if constexpr (IsVector<T>::value) {
     for (const auto& e : v) WalkLeaves(e, f);
   } else if constexpr (IsStdArray<T>::value || IsEigenFixed<T>::value) {

@@ -153,6 +153,8 @@ size_t FieldSize(int number, const T& f) {
     return VarintSize(Tag(number, 2)) + VarintSize(f.size()) + f.size();
   } else if constexpr (std::is_same_v<T, Blob>) {
     return FieldSize(number, f.bytes);
+  } else if constexpr (IsEigenQuat<T>::value) {
+    return FieldSize(number, f.coeffs());
   } else if constexpr (kRepeated<T>) {
     using E = typename Elements<T>::type;
     const size_t n = RepeatedCount(f);
@@ -197,6 +199,8 @@ void EncodeField(int number, const T& f, Sink& out) {
     out.Append(f.data(), f.size());
   } else if constexpr (std::is_same_v<T, Blob>) {
     EncodeField(number, f.bytes, out);
+  } else if constexpr (IsEigenQuat<T>::value) {
+    EncodeField(number, f.coeffs(), out);
   } else if constexpr (kRepeated<T>) {
     using E = typename Elements<T>::type;
     const size_t n = RepeatedCount(f);
@@ -341,6 +345,8 @@ bool DecodeField(const std::vector<RawField>& fields, int number, T* f) {
     return true;
   } else if constexpr (std::is_same_v<T, Blob>) {
     return DecodeField(fields, number, &f->bytes);
+  } else if constexpr (IsEigenQuat<T>::value) {
+    return DecodeField(fields, number, &f->coeffs());
   } else if constexpr (IsVector<T>::value) {
     using E = typename T::value_type;
     f->clear();

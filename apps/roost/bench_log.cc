@@ -12,6 +12,7 @@
 #include "modules/io/msgs.h"
 #include "modules/registry.h"
 #include "modules/sim/core/random.h"
+#include "modules/sim/core/vehicle.h"
 #include "replay/replay.h"
 #include "runtime/wall_clock.h"
 
@@ -156,6 +157,33 @@ connections: [{from: input.camera, to: vision.frame}]
 }
 
 }  // namespace
+
+void RunWorldBench() {
+  auto g = Graph::Build(LoadScheduleFile("schedules/world_6dof.yaml"), AllModules(), 1);
+  const int motors = g->InputIndex("motors");
+  io::MotorCommand m;
+  m.throttle = {48000, 48000, 48000, 48000};
+  const int64_t n = 200'000;
+  int64_t t0 = WallClockNs();
+  for (int64_t t = 0; t < n; ++t) {
+    g->BeginTick(t);
+    g->WriteInput(motors, &m, t);
+    g->Step(t);
+  }
+  const double per_tick = static_cast<double>(WallClockNs() - t0) / n;
+  // Baseline in the same run: the rigid-body step alone (RK4 with contact), no sensors.
+  sim::VehicleParams vp;
+  sim::VehicleState vs;
+  vs.body.p_WB_m = {0, 0, 10};
+  sim::VehicleInputs vin;
+  vin.rotor_cmd_radps = {620, 620, 620, 620};
+  t0 = WallClockNs();
+  for (int64_t t = 0; t < n; ++t) sim::StepVehicle(vp, 1e-3, vin, &vs);
+  const double body = static_cast<double>(WallClockNs() - t0) / n;
+  std::printf("world_6dof, one 1 kHz tick (vehicle, IMU, GPS, power; baro and mag at their rates): "
+              "%.0f ns per tick\n  of which the rigid body (RK4, 4 rotors, 4 legs): %.0f ns\n",
+              per_tick, body);
+}
 
 void RunLogBench(double seconds) {
   const std::string dir = (fs::temp_directory_path() / "roost_bench_log").string();

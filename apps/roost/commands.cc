@@ -226,6 +226,8 @@ void AddBenchCommand(CLI::App& app) {
              "simulation speed");
   log->add_option("--seconds", *seconds, "simulated flight length")->capture_default_str();
   log->callback([seconds] { RunLogBench(*seconds); });
+  CLI::App* world = cmd->add_subcommand("world", "Cost of one 1 kHz step of the 6-DoF world");
+  world->callback([] { RunWorldBench(); });
 }
 
 }  // namespace roost::app

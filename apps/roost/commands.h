@@ -21,6 +21,8 @@ std::map<std::string, std::string> ProtoFiles();
 
 // roost bench log (apps/roost/bench_log.cc).
 void RunLogBench(double seconds);
+// roost bench world: cost of one 1 kHz step of the 6-DoF world.
+void RunWorldBench();
 
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();

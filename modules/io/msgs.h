@@ -124,6 +124,20 @@ struct ChargerStatus {
   }
 };
 
+// The power module's voltage and current sense (INA-class), as the battery monitor reads it.
+struct PowerSample {
+  int64_t t_ns = 0;
+  int32_t voltage_mv = 0;
+  int32_t current_ma = 0;
+  static constexpr std::string_view kTypeName = "roost.io.PowerSample";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "voltage_mv", s.voltage_mv, {.unit = "mV", .doc = "pack terminal voltage"});
+    v(3, "current_ma", s.current_ma, {.unit = "mA", .doc = "out of the pack, + discharging"});
+  }
+};
+
 struct MotorFeedback {
   int64_t t_ns = 0;
   std::array<int32_t, 4> rpm{};

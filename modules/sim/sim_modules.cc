@@ -1,0 +1,338 @@
+#include "modules/sim/sim_modules.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "modules/io/msgs.h"
+#include "modules/sim/msgs.h"
+#include "modules/sim/reflection.h"
+
+namespace roost::sim {
+namespace {
+
+// ---- sim.vehicle ----------------------------------------------------------------------------
+
+struct VehicleModuleParams {
+  VehicleParams vehicle;
+  Eigen::Vector3d initial_p_W_m{0, 0, 0};  // z 0: resting on its legs
+  double initial_yaw_rad = 0.0;
+  Eigen::Vector3d wind_mean_W_mps{0, 0, 0};
+  double gust_sigma_mps = 0.0;  // Gauss–Markov gusts per axis, steady-state σ
+  double gust_tau_s = 2.0;
+  static constexpr std::string_view kTypeName = "roost.sim.VehicleModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "vehicle", s.vehicle);
+    v(2, "initial_p_W_m", s.initial_p_W_m, {.unit = "m", .min = -1e4, .max = 1e4,
+                                            .doc = "CoM start, site ENU; z 0 rests on the legs"});
+    v(3, "initial_yaw_rad", s.initial_yaw_rad, {.unit = "rad", .min = -7, .max = 7});
+    v(4, "wind_mean_W_mps", s.wind_mean_W_mps, {.unit = "m/s", .min = -30, .max = 30});
+    v(5, "gust_sigma_mps", s.gust_sigma_mps, {.unit = "m/s", .min = 0, .max = 20});
+    v(6, "gust_tau_s", s.gust_tau_s, {.unit = "s", .min = 0.05, .max = 600});
+  }
+};
+
+struct VehicleModuleState {
+  VehicleState vehicle;
+  Eigen::Vector3d gust_W_mps = Eigen::Vector3d::Zero();
+  bool initialised = false;
+  RngState rng;
+  static constexpr std::string_view kTypeName = "roost.sim.VehicleModuleState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "vehicle", s.vehicle);
+    v(2, "gust_W_mps", s.gust_W_mps, {.unit = "m/s"});
+    v(3, "initialised", s.initialised);
+    v(4, "rng", s.rng);
+  }
+};
+
+class VehicleModule final : public StatefulModule<VehicleModuleState> {
+ public:
+  explicit VehicleModule(ModuleInit& init)
+      : p_(init.Params<VehicleModuleParams>()), seed_(init.seed()) {
+    init.Declare("motors", &motors_);
+    init.Declare("truth", &truth_);
+    init.Declare("rotors", &rotors_);
+  }
+  void Step(const TickContext& ctx) override {
+    Rng rng;
+    if (!state_.initialised) {
+      // Resting on the legs: the springs already carry the weight, so nothing bounces at t = 0.
+      const VehicleParams& v = p_.vehicle;
+      state_.vehicle.body.p_WB_m = p_.initial_p_W_m;
+      state_.vehicle.body.p_WB_m.z() +=
+          v.leg_height_m - v.mass_kg * v.gravity_mps2 / (4 * v.ground_stiffness_npm);
+      state_.vehicle.body.q_WB = Eigen::AngleAxisd(p_.initial_yaw_rad, Eigen::Vector3d::UnitZ());
+      rng.Seed(seed_);
+      state_.initialised = true;
+    } else {
+      rng.set_state(state_.rng);
+    }
+    const double dt = ctx.dt_s();
+    const double phi = std::exp(-dt / p_.gust_tau_s);
+    const double sd = p_.gust_sigma_mps * std::sqrt(1.0 - phi * phi);
+    const double gx = rng.Normal(sd), gy = rng.Normal(sd), gz = rng.Normal(sd * 0.3);
+    state_.gust_W_mps = phi * state_.gust_W_mps + Eigen::Vector3d(gx, gy, gz);
+    state_.rng = rng.state();
+
+    VehicleInputs in;
+    for (int i = 0; i < 4; ++i) {
+      in.rotor_cmd_radps[i] = motors_.Get().throttle[i] / 65535.0 * p_.vehicle.rotor_max_radps;
+    }
+    in.wind_W_mps = p_.wind_mean_W_mps + state_.gust_W_mps;
+    StepVehicle(p_.vehicle, dt, in, &state_.vehicle);
+
+    const VehicleState& s = state_.vehicle;
+    Truth& t = truth_.Mutable();
+    t.t_ns = ctx.t_ns;
+    t.p_WB_m = s.body.p_WB_m;
+    t.v_W_mps = s.body.v_W_mps;
+    t.q_WB = s.body.q_WB;
+    t.omega_B_radps = s.body.omega_B_radps;
+    t.specific_force_B_mps2 = s.specific_force_B_mps2;
+    t.rotor_radps = s.rotor_radps;
+    t.leg_contact = s.leg_contact;
+    t.wind_W_mps = in.wind_W_mps;
+    truth_.Commit(ctx);
+    if (ctx.tick % 5 == 0) {  // ESC telemetry at 200 Hz
+      io::MotorFeedback f;
+      f.t_ns = ctx.t_ns;
+      for (int i = 0; i < 4; ++i) {
+        f.rpm[i] = static_cast<int32_t>(std::nearbyint(s.rotor_radps[i] * 60.0 / (2 * M_PI)));
+      }
+      rotors_.Write(f, ctx);
+    }
+  }
+
+ private:
+  VehicleModuleParams p_;
+  uint64_t seed_;
+  Input<io::MotorCommand> motors_;
+  Output<Truth> truth_;
+  Output<io::MotorFeedback> rotors_;
+};
+
+// ---- sensors ---------------------------------------------------------------------------------
+
+class ImuModule final : public StatefulModule<ImuState> {
+ public:
+  explicit ImuModule(ModuleInit& init) : p_(init.Params<ImuParams>()), seed_(init.seed()) {
+    init.Declare("truth", &truth_);
+    init.Declare("imu", &imu_);
+  }
+  void Step(const TickContext& ctx) override {
+    const Truth& t = truth_.Get();
+    const ImuCounts c = SampleImu(p_, ctx.dt_s(), t.specific_force_B_mps2, t.omega_B_radps, seed_, &state_);
+    io::ImuSample& o = imu_.Mutable();
+    o.t_ns = ctx.t_ns;
+    o.accel_counts = c.accel;
+    o.gyro_counts = c.gyro;
+    o.accel_scale = c.accel_scale;
+    o.gyro_scale = c.gyro_scale;
+    o.temperature_cdeg = 2500;
+    imu_.Commit(ctx);
+  }
+
+ private:
+  ImuParams p_;
+  uint64_t seed_;
+  Input<Truth> truth_;
+  Output<io::ImuSample> imu_;
+};
+
+class BaroModule final : public StatefulModule<BaroState> {
+ public:
+  explicit BaroModule(ModuleInit& init) : p_(init.Params<BaroParams>()), seed_(init.seed()) {
+    init.Declare("truth", &truth_);
+    init.Declare("baro", &baro_);
+  }
+  void Step(const TickContext& ctx) override {
+    const int32_t counts = SampleBaro(p_, ctx.dt_s(), truth_.Get().p_WB_m.z(), seed_, &state_);
+    baro_.Write({ctx.t_ns, counts, p_.scale_pa, 2500}, ctx);
+  }
+
+ private:
+  BaroParams p_;
+  uint64_t seed_;
+  Input<Truth> truth_;
+  Output<io::BaroSample> baro_;
+};
+
+class MagModule final : public StatefulModule<MagState> {
+ public:
+  explicit MagModule(ModuleInit& init) : p_(init.Params<MagParams>()), seed_(init.seed()) {
+    init.Declare("truth", &truth_);
+    init.Declare("mag", &mag_);
+  }
+  void Step(const TickContext& ctx) override {
+    const Truth& t = truth_.Get();
+    mag_.Write({ctx.t_ns, SampleMag(p_, t.q_WB, t.p_WB_m, seed_, &state_), p_.scale_t}, ctx);
+  }
+
+ private:
+  MagParams p_;
+  uint64_t seed_;
+  Input<Truth> truth_;
+  Output<io::MagSample> mag_;
+};
+
+struct GpsModuleParams {
+  GpsParams gps;
+  int32_t period_ticks = 50;  // 20 Hz
+  static constexpr std::string_view kTypeName = "roost.sim.GpsModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "gps", s.gps);
+    v(2, "period_ticks", s.period_ticks, {.unit = "tick", .min = 20, .max = 1000});
+  }
+};
+
+// Runs at 1 kHz so the configured latency is honoured to the millisecond; measures every
+// period_ticks and delivers each fix when it falls due.
+class GpsModule final : public StatefulModule<GpsState> {
+ public:
+  explicit GpsModule(ModuleInit& init) : p_(init.Params<GpsModuleParams>()), seed_(init.seed()) {
+    init.Declare("truth", &truth_);
+    init.Declare("gps", &gps_);
+  }
+  void Step(const TickContext& ctx) override {
+    if (ctx.tick % p_.period_ticks == 0) {
+      const Truth& t = truth_.Get();
+      MeasureGps(p_.gps, p_.period_ticks * 1e-3, ctx.t_ns, t.p_WB_m, t.v_W_mps, false, seed_,
+                 &state_);
+    }
+    GpsFixOut f;
+    while (DeliverGps(p_.gps, ctx.t_ns, &state_, &f)) {
+      io::GpsFix& o = gps_.Mutable();
+      o.t_ns = ctx.t_ns;
+      o.fix_t_ns = f.fix_t_ns;
+      o.lat_e7 = f.lat_e7;
+      o.lon_e7 = f.lon_e7;
+      o.alt_mm = f.alt_mm;
+      o.vel_ned_mm_s = f.vel_ned_mm_s;
+      o.h_acc_mm = f.h_acc_mm;
+      o.v_acc_mm = f.v_acc_mm;
+      o.s_acc_mm_s = f.s_acc_mm_s;
+      o.fix_type = f.fix_type;
+      o.satellites = f.satellites;
+      gps_.Commit(ctx);
+    }
+  }
+
+ private:
+  GpsModuleParams p_;
+  uint64_t seed_;
+  Input<Truth> truth_;
+  Output<io::GpsFix> gps_;
+};
+
+// ---- sim.power: battery, charger, pad contact -----------------------------------------------
+
+struct PowerModuleParams {
+  BatteryParams battery;
+  ChargerParams charger;
+  Eigen::Vector2d pad_center_W_m{0, 0};
+  double pad_size_m = 0.9;
+  double propulsion_efficiency = 0.7;  // electrical to shaft power
+  double avionics_w = 15.0;
+  double rotors_stopped_radps = 20.0;  // below this the pad may charge
+  static constexpr std::string_view kTypeName = "roost.sim.PowerModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "battery", s.battery);
+    v(2, "charger", s.charger);
+    v(3, "pad_center_W_m", s.pad_center_W_m, {.unit = "m", .min = -1e4, .max = 1e4});
+    v(4, "pad_size_m", s.pad_size_m, {.unit = "m", .min = 0.1, .max = 10});
+    v(5, "propulsion_efficiency", s.propulsion_efficiency, {.min = 0.1, .max = 1});
+    v(6, "avionics_w", s.avionics_w, {.unit = "W", .min = 0, .max = 500});
+    v(7, "rotors_stopped_radps", s.rotors_stopped_radps, {.unit = "rad/s", .min = 0, .max = 200});
+  }
+};
+
+struct PowerModuleState {
+  BatteryState battery;
+  ChargerState charger;
+  bool initialised = false;
+  static constexpr std::string_view kTypeName = "roost.sim.PowerModuleState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "battery", s.battery);
+    v(2, "charger", s.charger);
+    v(3, "initialised", s.initialised);
+  }
+};
+
+class PowerModule final : public StatefulModule<PowerModuleState> {
+ public:
+  explicit PowerModule(ModuleInit& init) : p_(init.Params<PowerModuleParams>()) {
+    init.Declare("truth", &truth_);
+    init.Declare("power", &power_);
+    init.Declare("charger", &charger_);
+    init.Declare("power_truth", &power_truth_);
+  }
+  void Step(const TickContext& ctx) override {
+    if (!state_.initialised) {
+      InitBattery(p_.battery, &state_.battery);
+      state_.initialised = true;
+    }
+    const Truth& t = truth_.Get();
+    // Shaft power of the rotors: drag torque k_M T = k_M k_T ω² times ω.
+    double shaft_w = 0.0, rotor_sum = 0.0;
+    for (double w : t.rotor_radps) {
+      shaft_w += vehicle_.k_moment * vehicle_.k_thrust * w * w * w;
+      rotor_sum += w;
+    }
+    const bool legs_down = std::all_of(t.leg_contact.begin(), t.leg_contact.end(), [](bool c) { return c; });
+    const Eigen::Vector2d d = t.p_WB_m.head<2>() - p_.pad_center_W_m;
+    const double half = p_.pad_size_m / 2 - vehicle_.leg_half_span_m;  // every leg on the pad
+    const bool on_pad = legs_down && std::abs(d.x()) <= half && std::abs(d.y()) <= half &&
+                        rotor_sum < 4 * p_.rotors_stopped_radps;
+    double v = 0.0;
+    if (on_pad) {
+      v = StepCharger(p_.charger, p_.battery, ctx.dt_s(), true, false, &state_.charger, &state_.battery);
+    } else {
+      state_.charger.phase = ChargerPhase::kIdle;
+      state_.charger.current_a = 0.0;
+      const double v_now = std::max(state_.battery.voltage_v, 1.0);
+      const double i = (shaft_w / p_.propulsion_efficiency + p_.avionics_w) / v_now;
+      v = StepBattery(p_.battery, ctx.dt_s(), i, &state_.battery);
+    }
+    if (ctx.tick % 50 == 0) {  // 20 Hz: power monitor, charger telemetry, truth
+      power_.Write({ctx.t_ns, static_cast<int32_t>(std::nearbyint(v * 1e3)),
+                    static_cast<int32_t>(std::nearbyint(state_.battery.current_a * 1e3))},
+                   ctx);
+      charger_.Write({ctx.t_ns, static_cast<int32_t>(state_.charger.phase), on_pad,
+                      static_cast<int32_t>(std::nearbyint(v * 1e3)),
+                      static_cast<int32_t>(std::nearbyint(state_.charger.current_a * 1e3))},
+                     ctx);
+      power_truth_.Write({ctx.t_ns, state_.battery.soc, v, state_.battery.current_a,
+                          CapacityAh(p_.battery, state_.battery),
+                          static_cast<int32_t>(state_.charger.phase), on_pad},
+                         ctx);
+    }
+  }
+
+ private:
+  PowerModuleParams p_;
+  VehicleParams vehicle_;  // rotor constants and leg geometry (defaults; see README)
+  Input<Truth> truth_;
+  Output<io::PowerSample> power_;
+  Output<io::ChargerStatus> charger_;
+  Output<PowerTruth> power_truth_;
+};
+
+}  // namespace
+
+void RegisterModules(ModuleRegistry* r) {
+  r->Add({"sim.vehicle", "world: 6-DoF multirotor, rotors, drag, wind and gusts, leg contact",
+          &Make<VehicleModule>});
+  r->Add({"sim.imu", "world: 6-axis IMU, counts + scale", &Make<ImuModule>});
+  r->Add({"sim.baro", "world: barometer, ISA pressure with noise and drift", &Make<BaroModule>});
+  r->Add({"sim.mag", "world: magnetometer with hard/soft iron and pad disturbance", &Make<MagModule>});
+  r->Add({"sim.gps", "world: GPS receiver, WGS84 fixes with Gauss-Markov error and latency",
+          &Make<GpsModule>});
+  r->Add({"sim.power", "world: LiPo pack, CC-CV pad charger, contact detection", &Make<PowerModule>});
+}
+
+}  // namespace roost::sim

@@ -1,0 +1,117 @@
+// The 6-DoF world schedule driven by scripted motor commands: it rests, charges on the pad,
+// climbs when the rotors exceed hover speed, and its sensors report what happened.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "modules/io/msgs.h"
+#include "modules/sim/core/vehicle.h"
+#include "modules/sim/msgs.h"
+#include "modules/sim/sim_modules.h"
+#include "runtime/graph.h"
+#include "runtime/testing/alloc_counter.h"
+
+namespace roost::sim {
+namespace {
+
+struct World {
+  std::unique_ptr<Graph> g;
+  int motors;
+  explicit World(const std::string& overrides = "", uint64_t seed = 1) {
+    static ModuleRegistry reg = [] {
+      ModuleRegistry r;
+      RegisterModules(&r);
+      return r;
+    }();
+    Schedule s = LoadScheduleFile("schedules/world_6dof.yaml");
+    if (!overrides.empty()) {
+      const YAML::Node o = YAML::Load(overrides);
+      for (auto& inst : s.instances) {
+        if (o[inst.name]) inst.params = o[inst.name];
+      }
+    }
+    g = Graph::Build(s, reg, seed);
+    motors = g->InputIndex("motors");
+  }
+  template <class T>
+  const T& Out(const std::string& name) const {
+    return *static_cast<const T*>(g->output_channel(g->OutputIndex(name)).data());
+  }
+  const Channel& Ch(const std::string& name) const { return g->output_channel(g->OutputIndex(name)); }
+  void Run(int64_t from, int64_t n, uint16_t throttle) {
+    io::MotorCommand m;
+    m.throttle = {throttle, throttle, throttle, throttle};
+    for (int64_t t = from; t < from + n; ++t) {
+      g->BeginTick(t);
+      m.t_ns = t * 1'000'000;
+      g->WriteInput(motors, &m, t);
+      g->Step(t);
+    }
+  }
+};
+
+uint16_t ThrottleFor(double thrust_per_rotor) {
+  const VehicleParams p;
+  return static_cast<uint16_t>(std::lround(RotorSpeedForThrust(p, thrust_per_rotor) / p.rotor_max_radps * 65535));
+}
+
+TEST(WorldTest, RestsOnThePadAndChargesWithMotorsOff) {
+  World w("power: {battery: {initial_soc: 0.5}}");
+  w.Run(0, 3000, 0);
+  const auto& t = w.Out<Truth>("truth");
+  for (bool c : t.leg_contact) EXPECT_TRUE(c);
+  EXPECT_LT(t.v_W_mps.norm(), 1e-6);
+  const auto& ch = w.Out<io::ChargerStatus>("charger");
+  EXPECT_TRUE(ch.contact);
+  EXPECT_EQ(ch.state, 2);  // constant current
+  EXPECT_NEAR(ch.current_ma, 6000, 1);
+  const auto& pt = w.Out<PowerTruth>("power_truth");
+  EXPECT_GT(pt.soc, 0.5);
+  // The IMU at rest reads +g on z, in counts.
+  const auto& imu = w.Out<io::ImuSample>("imu");
+  EXPECT_NEAR(imu.accel_counts[2] * imu.accel_scale, 9.80665, 0.8);  // noise + turn-on bias
+}
+
+TEST(WorldTest, ClimbsAboveHoverThrustAndSensorsFollow) {
+  const VehicleParams vp;
+  World w;
+  w.Run(0, 1000, 0);
+  const auto& baro0 = w.Out<io::BaroSample>("baro");
+  const double p0 = baro0.pressure_counts * baro0.pressure_scale;
+  const int64_t gps_seq0 = w.Ch("gps").seq();
+  w.Run(1000, 3000, ThrottleFor(1.15 * vp.mass_kg * vp.gravity_mps2 / 4));
+  const auto& t = w.Out<Truth>("truth");
+  EXPECT_GT(t.p_WB_m.z(), 2.0);  // 0.15 g for ~3 s, minus rotor spin-up
+  for (bool c : w.Out<Truth>("truth").leg_contact) EXPECT_FALSE(c);
+  const auto& baro = w.Out<io::BaroSample>("baro");
+  EXPECT_LT(baro.pressure_counts * baro.pressure_scale, p0 - 12.0 * 1.5);  // ~12 Pa per metre
+  EXPECT_EQ(w.Ch("gps").seq() - gps_seq0, 60);  // 20 Hz for 3 s
+  const auto& gps = w.Out<io::GpsFix>("gps");
+  EXPECT_EQ(gps.t_ns - gps.fix_t_ns, 120'000'000);
+  EXPECT_EQ(gps.fix_type, 3u);
+  const auto& ch = w.Out<io::ChargerStatus>("charger");
+  EXPECT_FALSE(ch.contact);
+  const auto& pw = w.Out<io::PowerSample>("power");
+  EXPECT_GT(pw.current_ma, 5000);  // hover-class propulsion power
+}
+
+TEST(WorldTest, SameSeedSameBytesOtherSeedOtherNoise) {
+  World a, b, c("", 2);
+  const uint16_t thr = ThrottleFor(4.5);
+  a.Run(0, 2000, thr);
+  b.Run(0, 2000, thr);
+  c.Run(0, 2000, thr);
+  EXPECT_EQ(a.g->StateDigest(), b.g->StateDigest());
+  EXPECT_NE(a.g->StateDigest(), c.g->StateDigest());
+}
+
+TEST(WorldTest, WorldStepDoesNotAllocate) {
+  World w;
+  w.Run(0, 100, 0);
+  testing::ScopedAllocCounter allocs;
+  w.Run(100, 5000, ThrottleFor(4.5));
+  EXPECT_EQ(allocs.count(), 0);
+}
+
+}  // namespace
+}  // namespace roost::sim

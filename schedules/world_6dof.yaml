@@ -1,0 +1,52 @@
+# The 6-DoF world: what the flight stack flies in when no drivers are attached (DESIGN.md §6).
+# Outputs marked "boundary" are what real drivers deliver; truth channels are for evaluation and
+# logging only and must never be bound to a stack input.
+schedule: world_6dof
+description: Pelican-class vehicle, IMU, baro, magnetometer, GPS, battery and contact charger.
+
+groups:
+  - {rate_hz: 1000, phase: 0}
+  - {rate_hz: 60, phase: 3}
+  - {rate_hz: 20, phase: 4}
+
+inputs:    # actuator values from the stack's output sinks
+  - {name: motors, type: roost.io.MotorCommand}
+
+outputs:
+  - {name: imu, from: imu.imu}              # boundary, 1 kHz
+  - {name: baro, from: baro.baro}           # boundary, 20 Hz
+  - {name: mag, from: mag.mag}              # boundary, 60 Hz
+  - {name: gps, from: gps.gps}              # boundary, 20 Hz fixes with 120 ms latency
+  - {name: rotors, from: vehicle.rotors}    # boundary, 200 Hz ESC telemetry
+  - {name: power, from: power.power}        # boundary, 20 Hz
+  - {name: charger, from: power.charger}    # boundary, 20 Hz
+  - {name: truth, from: vehicle.truth}      # evaluation only
+  - {name: power_truth, from: power.power_truth}  # evaluation only
+
+instances:
+  - name: vehicle
+    module: sim.vehicle
+    rate_hz: 1000
+  - name: imu
+    module: sim.imu
+    rate_hz: 1000
+  - name: gps
+    module: sim.gps
+    rate_hz: 1000
+  - name: power
+    module: sim.power
+    rate_hz: 1000
+  - name: mag
+    module: sim.mag
+    rate_hz: 60
+  - name: baro
+    module: sim.baro
+    rate_hz: 20
+
+connections:
+  - {from: input.motors, to: vehicle.motors}
+  - {from: vehicle.truth, to: imu.truth}
+  - {from: vehicle.truth, to: gps.truth}
+  - {from: vehicle.truth, to: power.truth}
+  - {from: vehicle.truth, to: mag.truth}
+  - {from: vehicle.truth, to: baro.truth}
