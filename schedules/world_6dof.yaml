@@ -9,8 +9,9 @@ groups:
   - {rate_hz: 60, phase: 3}
   - {rate_hz: 20, phase: 4}
 
-inputs:    # actuator values from the stack's output sinks
+inputs:    # values from the stack's output sinks
   - {name: motors, type: roost.io.MotorCommand}
+  - {name: camera_control, type: roost.io.CameraControl}
 
 outputs:
   - {name: imu, from: imu.imu}              # boundary, 1 kHz
@@ -20,6 +21,7 @@ outputs:
   - {name: rotors, from: vehicle.rotors}    # boundary, 200 Hz ESC telemetry
   - {name: power, from: power.power}        # boundary, 20 Hz
   - {name: charger, from: power.charger}    # boundary, 20 Hz
+  - {name: camera, from: camera.frame}      # boundary, 20 Hz while streaming
   - {name: truth, from: vehicle.truth}      # evaluation only
   - {name: power_truth, from: power.power_truth}  # evaluation only
 
@@ -42,6 +44,9 @@ instances:
   - name: baro
     module: sim.baro
     rate_hz: 20
+  - name: camera
+    module: sim.camera
+    rate_hz: 20
 
 connections:
   - {from: input.motors, to: vehicle.motors}
@@ -50,3 +55,5 @@ connections:
   - {from: vehicle.truth, to: power.truth}
   - {from: vehicle.truth, to: mag.truth}
   - {from: vehicle.truth, to: baro.truth}
+  - {from: vehicle.truth, to: camera.truth}
+  - {from: input.camera_control, to: camera.control}

@@ -12,6 +12,7 @@
 #include "modules/io/msgs.h"
 #include "modules/registry.h"
 #include "modules/sim/core/random.h"
+#include "modules/sim/core/camera.h"
 #include "modules/sim/core/vehicle.h"
 #include "replay/replay.h"
 #include "runtime/wall_clock.h"
@@ -180,6 +181,18 @@ void RunWorldBench() {
   t0 = WallClockNs();
   for (int64_t t = 0; t < n; ++t) sim::StepVehicle(vp, 1e-3, vin, &vs);
   const double body = static_cast<double>(WallClockNs() - t0) / n;
+  // One downward-camera frame at 2 m over the pad (the renderer alone; construction excluded).
+  sim::CameraModel cm;
+  sim::GroundRenderer renderer(cm, sim::PadScene{}, 1);
+  std::vector<uint8_t> frame(cm.width * cm.height);
+  const Eigen::Matrix3d R_WC = cm.R_BC;
+  const int frames = 200;
+  t0 = WallClockNs();
+  for (int f = 0; f < frames; ++f) {
+    renderer.Render({0.02 * f / frames, 0.4, 2.0}, R_WC, 2.0, 1.0, f, frame.data());
+  }
+  const double frame_ms = static_cast<double>(WallClockNs() - t0) / frames * 1e-6;
+  std::printf("downward camera 752x480, one frame at 2 m: %.2f ms (target <= 3 ms)\n", frame_ms);
   std::printf("world_6dof, one 1 kHz tick (vehicle, IMU, GPS, power; baro and mag at their rates): "
               "%.0f ns per tick\n  of which the rigid body (RK4, 4 rotors, 4 legs): %.0f ns\n",
               per_tick, body);

@@ -107,6 +107,19 @@ struct CameraFrame {
   }
 };
 
+// Leaves the stack through an output sink: asks the downward camera to stream (approach and
+// landing) or to stop, so logs carry frames only while they are used.
+struct CameraControl {
+  int64_t t_ns = 0;
+  bool stream = false;
+  static constexpr std::string_view kTypeName = "roost.io.CameraControl";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "stream", s.stream, {.doc = "true: deliver frames at the camera rate"});
+  }
+};
+
 struct ChargerStatus {
   int64_t t_ns = 0;
   int32_t state = 0;

@@ -1,9 +1,11 @@
 # The simulated world: pure cores (no runtime includes) and, later, the world module adapters.
-add_library(roost_sim_core core/battery.cc core/vehicle.cc core/sensors.cc)
+add_library(roost_sim_core core/battery.cc core/vehicle.cc core/sensors.cc core/camera.cc)
 target_include_directories(roost_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(roost_sim_core PUBLIC Eigen3::Eigen PkgConfig::GEOGRAPHICLIB)
+target_link_libraries(roost_sim_core PUBLIC Eigen3::Eigen PkgConfig::GEOGRAPHICLIB
+  apriltag::apriltag apriltag::apriltag-utils)
 
-roost_test(sim_core_test SOURCES tests/battery_test.cc tests/vehicle_test.cc tests/sensors_test.cc LIBS roost_sim_core)
+roost_test(sim_core_test SOURCES tests/battery_test.cc tests/vehicle_test.cc tests/sensors_test.cc
+  tests/camera_test.cc LIBS roost_sim_core)
 
 add_library(roost_sim sim_modules.cc)
 target_link_libraries(roost_sim PUBLIC roost_runtime roost_sim_core)

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "modules/io/msgs.h"
+#include "modules/sim/core/camera.h"
 #include "modules/sim/msgs.h"
 #include "modules/sim/reflection.h"
 
@@ -322,6 +323,97 @@ class PowerModule final : public StatefulModule<PowerModuleState> {
   Output<PowerTruth> power_truth_;
 };
 
+// ---- sim.camera: the downward camera -----------------------------------------------------------
+
+struct CameraModuleParams {
+  double noise_dn = 2.0;          // pixel noise σ
+  double exposure_ns = 2'000'000; // nominal
+  double gain_walk_sigma = 0.02;  // frame-to-frame exposure/gain variation (Gauss–Markov)
+  double gain_tau_s = 5.0;
+  double pad_x_m = 0.0, pad_y_m = 0.0, pad_yaw_rad = 0.0;  // landing point in the site frame
+  static constexpr std::string_view kTypeName = "roost.sim.CameraModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "noise_dn", s.noise_dn, {.unit = "DN", .min = 0, .max = 50});
+    v(2, "exposure_ns", s.exposure_ns, {.unit = "ns", .min = 1e4, .max = 1e8});
+    v(3, "gain_walk_sigma", s.gain_walk_sigma, {.min = 0, .max = 0.5});
+    v(4, "gain_tau_s", s.gain_tau_s, {.unit = "s", .min = 0.1, .max = 1000});
+    v(5, "pad_x_m", s.pad_x_m, {.unit = "m", .min = -1e4, .max = 1e4});
+    v(6, "pad_y_m", s.pad_y_m, {.unit = "m", .min = -1e4, .max = 1e4});
+    v(7, "pad_yaw_rad", s.pad_yaw_rad, {.unit = "rad", .min = -7, .max = 7});
+  }
+};
+
+struct CameraModuleState {
+  double gain_offset = 0.0;
+  int64_t frames = 0;
+  bool initialised = false;
+  RngState rng;
+  static constexpr std::string_view kTypeName = "roost.sim.CameraModuleState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "gain_offset", s.gain_offset);
+    v(2, "frames", s.frames);
+    v(3, "initialised", s.initialised);
+    v(4, "rng", s.rng);
+  }
+};
+
+PadScene SceneOf(const CameraModuleParams& p) {
+  PadScene s;
+  s.pad_origin_W_m = {p.pad_x_m, p.pad_y_m};
+  s.pad_yaw_rad = p.pad_yaw_rad;
+  return s;
+}
+
+// Renders at its group rate (20 Hz) while the stack asks for frames; otherwise emits nothing.
+class CameraModule final : public StatefulModule<CameraModuleState> {
+ public:
+  explicit CameraModule(ModuleInit& init)
+      : p_(init.Params<CameraModuleParams>()), seed_(init.seed()),
+        renderer_(CameraModel{}, SceneOf(p_), init.seed()) {
+    init.Declare("truth", &truth_);
+    init.Declare("control", &control_);
+    init.Declare("frame", &frame_);
+  }
+  void Step(const TickContext& ctx) override {
+    Rng rng;
+    if (!state_.initialised) {
+      rng.Seed(seed_);
+      state_.initialised = true;
+    } else {
+      rng.set_state(state_.rng);
+    }
+    const double phi = std::exp(-ctx.dt_s() / p_.gain_tau_s);
+    state_.gain_offset = phi * state_.gain_offset + rng.Normal(p_.gain_walk_sigma * std::sqrt(1 - phi * phi));
+    state_.rng = rng.state();
+    if (!control_.Get().stream) return;
+    const Truth& t = truth_.Get();
+    const CameraModel& m = renderer_.model();
+    const Eigen::Matrix3d R_WB = t.q_WB.toRotationMatrix();
+    io::CameraFrame& f = frame_.Mutable();
+    if (f.pixels.bytes.empty()) {  // once: the channel's buffer is then rendered into in place
+      f.width = static_cast<uint32_t>(m.width);
+      f.height = static_cast<uint32_t>(m.height);
+      f.pixels.bytes.assign(static_cast<size_t>(f.width) * f.height, '\0');
+    }
+    renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, 1.0 + state_.gain_offset,
+                     static_cast<uint64_t>(state_.frames++),
+                     reinterpret_cast<uint8_t*>(f.pixels.bytes.data()));
+    f.t_ns = ctx.t_ns;
+    f.exposure_ns = static_cast<int64_t>(p_.exposure_ns * (1.0 + state_.gain_offset));
+    frame_.Commit(ctx);
+  }
+
+ private:
+  CameraModuleParams p_;
+  uint64_t seed_;
+  GroundRenderer renderer_;
+  Input<Truth> truth_;
+  Input<io::CameraControl> control_;
+  Output<io::CameraFrame> frame_;
+};
+
 }  // namespace
 
 void RegisterModules(ModuleRegistry* r) {
@@ -333,6 +425,8 @@ void RegisterModules(ModuleRegistry* r) {
   r->Add({"sim.gps", "world: GPS receiver, WGS84 fixes with Gauss-Markov error and latency",
           &Make<GpsModule>});
   r->Add({"sim.power", "world: LiPo pack, CC-CV pad charger, contact detection", &Make<PowerModule>});
+  r->Add({"sim.camera", "world: downward camera rendering the pad and its tag bundle, on request",
+          &Make<CameraModule>});
 }
 
 }  // namespace roost::sim

@@ -95,6 +95,22 @@ TEST(WorldTest, ClimbsAboveHoverThrustAndSensorsFollow) {
   EXPECT_GT(pw.current_ma, 5000);  // hover-class propulsion power
 }
 
+TEST(WorldTest, CameraStreamsOnlyWhenAsked) {
+  World w;
+  w.Run(0, 500, 0);
+  EXPECT_EQ(w.Ch("camera").seq(), 0);  // not asked: no frames
+  const io::CameraControl on{0, true};
+  for (int64_t t = 500; t < 1000; ++t) {
+    w.g->BeginTick(t);
+    w.g->WriteInput(w.g->InputIndex("camera_control"), &on, t);
+    w.g->Step(t);
+  }
+  EXPECT_EQ(w.Ch("camera").seq(), 10);  // 20 Hz for 0.5 s
+  const auto& f = w.Out<io::CameraFrame>("camera");
+  EXPECT_EQ(f.width, 752u);
+  EXPECT_EQ(f.pixels.bytes.size(), 752u * 480u);
+}
+
 TEST(WorldTest, SameSeedSameBytesOtherSeedOtherNoise) {
   World a, b, c("", 2);
   const uint16_t thr = ThrottleFor(4.5);

@@ -1,0 +1,275 @@
+#include "modules/sim/core/camera.h"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "modules/sim/core/random.h"
+
+namespace roost::sim {
+namespace {
+
+// Halves a texture by 2×2 box filtering (one mip level).
+std::vector<uint8_t> Halve(const std::vector<uint8_t>& src, int32_t w, int32_t h, int32_t* w2,
+                           int32_t* h2) {
+  *w2 = std::max(1, w / 2);
+  *h2 = std::max(1, h / 2);
+  std::vector<uint8_t> out(static_cast<size_t>(*w2) * *h2);
+  for (int32_t y = 0; y < *h2; ++y) {
+    for (int32_t x = 0; x < *w2; ++x) {
+      const int32_t sx = std::min(2 * x, w - 2), sy = std::min(2 * y, h - 2);
+      const int sum = src[sy * w + sx] + src[sy * w + sx + 1] + src[(sy + 1) * w + sx] +
+                      src[(sy + 1) * w + sx + 1];
+      out[y * *w2 + x] = static_cast<uint8_t>((sum + 2) / 4);
+    }
+  }
+  return out;
+}
+
+inline float Bilinear(const uint8_t* t, int32_t w, int32_t h, float u, float v) {
+  u = std::clamp(u, 0.0f, static_cast<float>(w - 1) - 1e-3f);
+  v = std::clamp(v, 0.0f, static_cast<float>(h - 1) - 1e-3f);
+  const int32_t x = static_cast<int32_t>(u), y = static_cast<int32_t>(v);
+  const float fx = u - x, fy = v - y;
+  const uint8_t* r0 = t + y * w + x;
+  const uint8_t* r1 = r0 + w;
+  return (r0[0] * (1 - fx) + r0[1] * fx) * (1 - fy) + (r1[0] * (1 - fx) + r1[1] * fx) * fy;
+}
+
+inline int32_t FloorToInt(float f) {
+  // std::floor is a libm call at the baseline x86-64 ISA; this is exact for |f| < 2^31.
+  const int32_t i = static_cast<int32_t>(f);
+  return i - (f < static_cast<float>(i));
+}
+
+inline float BilinearWrap(const uint8_t* t, int32_t w, int32_t h, float u, float v) {
+  // Power-of-two sizes: wrap by masking.
+  const int32_t iu = FloorToInt(u), iv = FloorToInt(v);
+  const float fu = static_cast<float>(iu), fv = static_cast<float>(iv);
+  const int32_t x = iu & (w - 1), y = iv & (h - 1);
+  const int32_t x1 = (x + 1) & (w - 1), y1 = (y + 1) & (h - 1);
+  const float fx = u - fu, fy = v - fv;
+  return (t[y * w + x] * (1 - fx) + t[y * w + x1] * fx) * (1 - fy) +
+         (t[y1 * w + x] * (1 - fx) + t[y1 * w + x1] * fx) * fy;
+}
+
+}  // namespace
+
+Eigen::Vector2d ProjectNormalized(const CameraModel& m, const Eigen::Vector2d& xy) {
+  const double x = xy.x(), y = xy.y(), r2 = x * x + y * y;
+  const double radial = 1 + m.k1 * r2 + m.k2 * r2 * r2;
+  const double xd = x * radial + 2 * m.p1 * x * y + m.p2 * (r2 + 2 * x * x);
+  const double yd = y * radial + m.p1 * (r2 + 2 * y * y) + 2 * m.p2 * x * y;
+  return {m.fx * xd + m.cx, m.fy * yd + m.cy};
+}
+
+Eigen::Vector2d UndistortPixel(const CameraModel& m, const Eigen::Vector2d& uv) {
+  // Newton's method on the distortion map (fixed-point iteration diverges in the corners of a
+  // wide-angle lens); the Jacobian is by central differences, the map being smooth.
+  const Eigen::Vector2d target((uv.x() - m.cx) / m.fx, (uv.y() - m.cy) / m.fy);
+  auto distort = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d q = ProjectNormalized(m, p);
+    return Eigen::Vector2d((q.x() - m.cx) / m.fx, (q.y() - m.cy) / m.fy);
+  };
+  Eigen::Vector2d p = target;
+  for (int it = 0; it < 50; ++it) {
+    const Eigen::Vector2d f = distort(p) - target;
+    if (f.norm() < 1e-14) break;
+    const double h = 1e-7;
+    Eigen::Matrix2d J;
+    J.col(0) = (distort(p + Eigen::Vector2d(h, 0)) - distort(p - Eigen::Vector2d(h, 0))) / (2 * h);
+    J.col(1) = (distort(p + Eigen::Vector2d(0, h)) - distort(p - Eigen::Vector2d(0, h))) / (2 * h);
+    p -= J.inverse() * f;
+  }
+  return p;
+}
+
+bool ProjectPoint(const CameraModel& m, const Eigen::Vector3d& p_C, Eigen::Vector2d* uv) {
+  if (p_C.z() <= 1e-6) return false;
+  *uv = ProjectNormalized(m, {p_C.x() / p_C.z(), p_C.y() / p_C.z()});
+  return true;
+}
+
+std::vector<TagPlacement> DefaultPadBundle() {
+  return {{5, 0.15, -0.2541, 0.4854, 0.0},
+          {11, 0.15, 0.0421, 0.4854, 0.0},
+          {16, 0.15, 0.3211, 0.4854, 0.0},
+          {25, 0.48, 0.0336, 0.9046, M_PI / 2}};
+}
+
+std::array<Eigen::Vector3d, 4> TagCornersW(const PadScene& sc, const TagPlacement& t) {
+  const double h = t.size_m / 2;
+  const Eigen::Vector2d local[4] = {{-h, h}, {h, h}, {h, -h}, {-h, -h}};
+  const Eigen::Rotation2Dd r_tag(t.yaw_rad), r_pad(sc.pad_yaw_rad);
+  std::array<Eigen::Vector3d, 4> out;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector2d p_P = Eigen::Vector2d(t.x_m, t.y_m) + r_tag * local[i];
+    const Eigen::Vector2d p_W = sc.pad_origin_W_m + r_pad * p_P;
+    out[i] = {p_W.x(), p_W.y(), 0.0};
+  }
+  return out;
+}
+
+GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, uint64_t seed)
+    : model_(model), scene_(scene), seed_(seed) {
+  // Undistorted rays of every output pixel: invert the distortion by fixed-point iteration.
+  rays_C_.resize(static_cast<size_t>(model.width) * model.height);
+  for (int32_t v = 0; v < model.height; ++v) {
+    for (int32_t u = 0; u < model.width; ++u) {
+      const Eigen::Vector2d xy = UndistortPixel(model, {static_cast<double>(u), static_cast<double>(v)});
+      rays_C_[v * model.width + u] = {static_cast<float>(xy.x()), static_cast<float>(xy.y()), 1.0f};
+    }
+  }
+
+  Rng rng(seed);
+  // Ground: 512 × 512 tile at 1 cm, smooth blotches plus grain (grass/gravel-like).
+  ground_res_m_ = 0.01;
+  {
+    const int32_t n = 512;
+    std::vector<uint8_t> g(static_cast<size_t>(n) * n);
+    for (int32_t y = 0; y < n; ++y) {
+      for (int32_t x = 0; x < n; ++x) {
+        const double a = 2 * M_PI / n;
+        const double s = 18 * std::sin(a * 3 * x + 1.0) * std::cos(a * 2 * y) +
+                         12 * std::sin(a * 7 * (x + y)) + 8 * std::cos(a * 11 * x - a * 5 * y);
+        g[y * n + x] = static_cast<uint8_t>(std::clamp(105 + s + rng.Normal(12.0), 0.0, 255.0));
+      }
+    }
+    ground_mips_.push_back({n, n, std::move(g)});
+    while (ground_mips_.back().w > 4) {
+      Level l;
+      l.texels = Halve(ground_mips_.back().texels, ground_mips_.back().w, ground_mips_.back().h, &l.w, &l.h);
+      ground_mips_.push_back(std::move(l));
+    }
+  }
+  // Pad texture at 2 mm over the pad and every tag (with its white border), in pad coordinates.
+  pad_res_m_ = 0.002;
+  double x0 = -scene.pad_size_m / 2, x1 = scene.pad_size_m / 2;
+  double y0 = -scene.pad_size_m / 2, y1 = scene.pad_size_m / 2;
+  for (const auto& t : scene.tags) {
+    const double r = t.size_m * 10.0 / 8.0 * 0.75;  // half-diagonal of the bordered tag
+    x0 = std::min(x0, t.x_m - r);
+    x1 = std::max(x1, t.x_m + r);
+    y0 = std::min(y0, t.y_m - r);
+    y1 = std::max(y1, t.y_m + r);
+  }
+  pad_x0_ = x0 - 0.05;
+  pad_y0_ = y0 - 0.05;
+  const int32_t w = static_cast<int32_t>(std::ceil((x1 - x0 + 0.1) / pad_res_m_));
+  const int32_t h = static_cast<int32_t>(std::ceil((y1 - y0 + 0.1) / pad_res_m_));
+  std::vector<uint8_t> pad(static_cast<size_t>(w) * h);
+  apriltag_family_t* fam = tag36h11_create();
+  std::vector<image_u8_t*> bitmaps;
+  for (const auto& t : scene.tags) bitmaps.push_back(apriltag_to_image(fam, t.id));
+  // Tag value at a pad point (235 white, 25 black), or -1 outside every tag.
+  auto tag_value = [&](double px, double py) {
+    for (size_t k = 0; k < scene.tags.size(); ++k) {
+      const auto& t = scene.tags[k];
+      const double c = std::cos(-t.yaw_rad), s = std::sin(-t.yaw_rad);
+      const double lx = c * (px - t.x_m) - s * (py - t.y_m);
+      const double ly = s * (px - t.x_m) + c * (py - t.y_m);
+      const image_u8_t* b = bitmaps[k];
+      const double cell = t.size_m / (b->width - 2);  // the bitmap has a 1-cell white border
+      const double u = lx / cell + b->width / 2.0, v = -ly / cell + b->height / 2.0;
+      if (u >= 0 && v >= 0 && u < b->width && v < b->height) {
+        return b->buf[static_cast<int>(v) * b->stride + static_cast<int>(u)] ? 235.0 : 25.0;
+      }
+    }
+    return -1.0;
+  };
+  for (int32_t j = 0; j < h; ++j) {
+    for (int32_t i = 0; i < w; ++i) {
+      const double px = pad_x0_ + (i + 0.5) * pad_res_m_, py = pad_y0_ + (j + 0.5) * pad_res_m_;
+      double value = tag_value(px, py);
+      // Texels on a cell edge get the area average of 4 × 4 sub-samples, so edges sit at their
+      // true sub-texel position (a 2 mm texel is 0.6 px at 1 m).
+      const double e = pad_res_m_ * 0.5;
+      if (tag_value(px - e, py - e) != value || tag_value(px + e, py + e) != value ||
+          tag_value(px - e, py + e) != value || tag_value(px + e, py - e) != value) {
+        double sum = 0;
+        for (int sy = 0; sy < 4; ++sy) {
+          for (int sx = 0; sx < 4; ++sx) {
+            const double qx = px + (sx - 1.5) * pad_res_m_ / 4, qy = py + (sy - 1.5) * pad_res_m_ / 4;
+            const double tv = tag_value(qx, qy);
+            sum += tv >= 0 ? tv : 150.0;
+          }
+        }
+        value = sum / 16;
+      }
+      if (value < 0) {
+        const bool on_pad = std::abs(px) <= scene.pad_size_m / 2 && std::abs(py) <= scene.pad_size_m / 2;
+        value = on_pad ? 150 + rng.Normal(3.0) : -1;  // -1: ground shows through
+      }
+      pad[j * w + i] = value < 0 ? 0 : static_cast<uint8_t>(std::clamp(value, 1.0, 255.0));
+    }
+  }
+  for (auto* b : bitmaps) image_u8_destroy(b);
+  tag36h11_destroy(fam);
+  pad_mips_.push_back({w, h, std::move(pad)});
+  while (pad_mips_.back().w > 8 && pad_mips_.back().h > 8) {
+    Level l;
+    l.texels = Halve(pad_mips_.back().texels, pad_mips_.back().w, pad_mips_.back().h, &l.w, &l.h);
+    pad_mips_.push_back(std::move(l));
+  }
+  noise_.resize(1 << 16);
+  for (auto& n : noise_) n = static_cast<int8_t>(std::clamp(std::nearbyint(rng.Normal() * 32.0), -127.0, 127.0));
+}
+
+void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& R_WC,
+                            double noise_dn, double gain, uint64_t frame_index,
+                            uint8_t* out) const {
+  const CameraModel& m = model_;
+  // Mip level from the footprint of the centre pixel.
+  const Eigen::Vector3d axis = R_WC.col(2);
+  const double range = axis.z() < -1e-3 ? p_WC.z() / -axis.z() : 100.0;
+  const double footprint = range / m.fx;
+  const int pad_level = std::clamp(static_cast<int>(std::floor(std::log2(std::max(footprint / pad_res_m_, 1.0)))),
+                                   0, static_cast<int>(pad_mips_.size()) - 1);
+  const int ground_level = std::clamp(static_cast<int>(std::floor(std::log2(std::max(footprint / ground_res_m_, 1.0)))),
+                                      0, static_cast<int>(ground_mips_.size()) - 1);
+  const Level& pl = pad_mips_[pad_level];
+  const Level& gl = ground_mips_[ground_level];
+  const float pad_scale = static_cast<float>(1.0 / (pad_res_m_ * (1 << pad_level)));
+  const float ground_scale = static_cast<float>(1.0 / (ground_res_m_ * (1 << ground_level)));
+  // Pad frame: W → P rotation, so rays are intersected once and looked up in both textures.
+  const double cp = std::cos(scene_.pad_yaw_rad), sp = std::sin(scene_.pad_yaw_rad);
+  const Eigen::Matrix3f R = R_WC.cast<float>();
+  const float cxw = static_cast<float>(p_WC.x()), cyw = static_cast<float>(p_WC.y()),
+              czw = static_cast<float>(p_WC.z());
+  const float ox = static_cast<float>(scene_.pad_origin_W_m.x()), oy = static_cast<float>(scene_.pad_origin_W_m.y());
+  Rng rng(MixSeed(seed_, frame_index));
+  const uint32_t offset = static_cast<uint32_t>(rng.NextU64());
+  const uint32_t stride = static_cast<uint32_t>(rng.NextU64() | 1);
+  const float noise_scale = static_cast<float>(noise_dn / 32.0);
+  const float g = static_cast<float>(gain);
+  const size_t n = rays_C_.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& r = rays_C_[i];
+    const float dx = R(0, 0) * r.x() + R(0, 1) * r.y() + R(0, 2);
+    const float dy = R(1, 0) * r.x() + R(1, 1) * r.y() + R(1, 2);
+    const float dz = R(2, 0) * r.x() + R(2, 1) * r.y() + R(2, 2);
+    float value = 200.0f;  // sky
+    if (dz < -1e-6f) {
+      const float t = -czw / dz;
+      const float wx = cxw + t * dx, wy = cyw + t * dy;
+      const float rx = wx - ox, ry = wy - oy;
+      const float px = static_cast<float>(cp) * rx + static_cast<float>(sp) * ry;
+      const float py = -static_cast<float>(sp) * rx + static_cast<float>(cp) * ry;
+      const float u = (px - static_cast<float>(pad_x0_)) * pad_scale - 0.5f;
+      const float v = (py - static_cast<float>(pad_y0_)) * pad_scale - 0.5f;
+      float padv = 0.0f;
+      if (u >= 0 && v >= 0 && u < pl.w - 1 && v < pl.h - 1) padv = Bilinear(pl.texels.data(), pl.w, pl.h, u, v);
+      if (padv >= 1.0f) {
+        value = padv;
+      } else {
+        value = BilinearWrap(gl.texels.data(), gl.w, gl.h, wx * ground_scale, wy * ground_scale);
+      }
+    }
+    value = value * g + noise_scale * noise_[(offset + stride * static_cast<uint32_t>(i)) & 0xffff];
+    out[i] = static_cast<uint8_t>(std::clamp(value + 0.5f, 0.0f, 255.0f));
+  }
+}
+
+}  // namespace roost::sim
