@@ -26,6 +26,10 @@ outputs:
   - {name: power_truth, from: power.power_truth}  # evaluation only
 
 instances:
+  - name: faults           # first: every world module reads this tick's fault state
+    module: sim.faults
+    rate_hz: 1000
+    params: {scenario: ""}   # e.g. scenarios/gps_outage.yaml
   - name: vehicle
     module: sim.vehicle
     rate_hz: 1000
@@ -50,6 +54,12 @@ instances:
 
 connections:
   - {from: input.motors, to: vehicle.motors}
+  - {from: faults.faults, to: vehicle.faults}
+  - {from: faults.faults, to: imu.faults}
+  - {from: faults.faults, to: gps.faults}
+  - {from: faults.faults, to: power.faults}
+  - {from: faults.faults, to: mag.faults}
+  - {from: faults.faults, to: camera.faults}
   - {from: vehicle.truth, to: imu.truth}
   - {from: vehicle.truth, to: gps.truth}
   - {from: vehicle.truth, to: power.truth}

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "modules/io/msgs.h"
 #include "modules/sim/core/camera.h"
+#include "modules/sim/faults.h"
 #include "modules/sim/msgs.h"
 #include "modules/sim/reflection.h"
 
@@ -53,6 +55,7 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
   explicit VehicleModule(ModuleInit& init)
       : p_(init.Params<VehicleModuleParams>()), seed_(init.seed()) {
     init.Declare("motors", &motors_);
+    init.Declare("faults", &faults_);
     init.Declare("truth", &truth_);
     init.Declare("rotors", &rotors_);
   }
@@ -81,7 +84,8 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
     for (int i = 0; i < 4; ++i) {
       in.rotor_cmd_radps[i] = motors_.Get().throttle[i] / 65535.0 * p_.vehicle.rotor_max_radps;
     }
-    in.wind_W_mps = p_.wind_mean_W_mps + state_.gust_W_mps;
+    in.wind_W_mps = p_.wind_mean_W_mps + state_.gust_W_mps + faults_.Get().wind_gust_mps;
+    in.rotor_efficiency = faults_.Get().motor_efficiency;
     StepVehicle(p_.vehicle, dt, in, &state_.vehicle);
 
     const VehicleState& s = state_.vehicle;
@@ -110,6 +114,7 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
   VehicleModuleParams p_;
   uint64_t seed_;
   Input<io::MotorCommand> motors_;
+  Input<FaultState> faults_;
   Output<Truth> truth_;
   Output<io::MotorFeedback> rotors_;
 };
@@ -120,17 +125,21 @@ class ImuModule final : public StatefulModule<ImuState> {
  public:
   explicit ImuModule(ModuleInit& init) : p_(init.Params<ImuParams>()), seed_(init.seed()) {
     init.Declare("truth", &truth_);
+    init.Declare("faults", &faults_);
     init.Declare("imu", &imu_);
   }
   void Step(const TickContext& ctx) override {
     const Truth& t = truth_.Get();
-    const ImuCounts c = SampleImu(p_, ctx.dt_s(), t.specific_force_B_mps2, t.omega_B_radps, seed_, &state_);
+    const FaultState& f = faults_.Get();
+    const ImuCounts c = SampleImu(p_, ctx.dt_s(), t.specific_force_B_mps2 + f.imu_spike_mps2,
+                                  t.omega_B_radps, seed_, &state_);
     io::ImuSample& o = imu_.Mutable();
     o.t_ns = ctx.t_ns;
     o.accel_counts = c.accel;
     o.gyro_counts = c.gyro;
-    o.accel_scale = c.accel_scale;
-    o.gyro_scale = c.gyro_scale;
+    // An invalid sample as a broken driver would deliver it: the scale is not a number.
+    o.accel_scale = f.imu_nan ? std::numeric_limits<double>::quiet_NaN() : c.accel_scale;
+    o.gyro_scale = f.imu_nan ? std::numeric_limits<double>::quiet_NaN() : c.gyro_scale;
     o.temperature_cdeg = 2500;
     imu_.Commit(ctx);
   }
@@ -139,6 +148,7 @@ class ImuModule final : public StatefulModule<ImuState> {
   ImuParams p_;
   uint64_t seed_;
   Input<Truth> truth_;
+  Input<FaultState> faults_;
   Output<io::ImuSample> imu_;
 };
 
@@ -164,17 +174,21 @@ class MagModule final : public StatefulModule<MagState> {
  public:
   explicit MagModule(ModuleInit& init) : p_(init.Params<MagParams>()), seed_(init.seed()) {
     init.Declare("truth", &truth_);
+    init.Declare("faults", &faults_);
     init.Declare("mag", &mag_);
   }
   void Step(const TickContext& ctx) override {
     const Truth& t = truth_.Get();
-    mag_.Write({ctx.t_ns, SampleMag(p_, t.q_WB, t.p_WB_m, seed_, &state_), p_.scale_t}, ctx);
+    MagParams p = p_;
+    p.field_W_t += faults_.Get().mag_disturbance_t;
+    mag_.Write({ctx.t_ns, SampleMag(p, t.q_WB, t.p_WB_m, seed_, &state_), p_.scale_t}, ctx);
   }
 
  private:
   MagParams p_;
   uint64_t seed_;
   Input<Truth> truth_;
+  Input<FaultState> faults_;
   Output<io::MagSample> mag_;
 };
 
@@ -195,13 +209,18 @@ class GpsModule final : public StatefulModule<GpsState> {
  public:
   explicit GpsModule(ModuleInit& init) : p_(init.Params<GpsModuleParams>()), seed_(init.seed()) {
     init.Declare("truth", &truth_);
+    init.Declare("faults", &faults_);
     init.Declare("gps", &gps_);
   }
   void Step(const TickContext& ctx) override {
     if (ctx.tick % p_.period_ticks == 0) {
       const Truth& t = truth_.Get();
-      MeasureGps(p_.gps, p_.period_ticks * 1e-3, ctx.t_ns, t.p_WB_m, t.v_W_mps, false, seed_,
-                 &state_);
+      const FaultState& f = faults_.Get();
+      GpsParams g = p_.gps;
+      g.white_sigma_h_m *= f.gps_sigma_scale;
+      g.white_sigma_v_m *= f.gps_sigma_scale;
+      MeasureGps(g, p_.period_ticks * 1e-3, ctx.t_ns, t.p_WB_m + f.gps_offset_m, t.v_W_mps,
+                 f.gps_outage, seed_, &state_);
     }
     GpsFixOut f;
     while (DeliverGps(p_.gps, ctx.t_ns, &state_, &f)) {
@@ -225,6 +244,7 @@ class GpsModule final : public StatefulModule<GpsState> {
   GpsModuleParams p_;
   uint64_t seed_;
   Input<Truth> truth_;
+  Input<FaultState> faults_;
   Output<io::GpsFix> gps_;
 };
 
@@ -268,6 +288,7 @@ class PowerModule final : public StatefulModule<PowerModuleState> {
  public:
   explicit PowerModule(ModuleInit& init) : p_(init.Params<PowerModuleParams>()) {
     init.Declare("truth", &truth_);
+    init.Declare("faults", &faults_);
     init.Declare("power", &power_);
     init.Declare("charger", &charger_);
     init.Declare("power_truth", &power_truth_);
@@ -289,15 +310,20 @@ class PowerModule final : public StatefulModule<PowerModuleState> {
     const double half = p_.pad_size_m / 2 - vehicle_.leg_half_span_m;  // every leg on the pad
     const bool on_pad = legs_down && std::abs(d.x()) <= half && std::abs(d.y()) <= half &&
                         rotor_sum < 4 * p_.rotors_stopped_radps;
+    const FaultState& f = faults_.Get();
+    BatteryParams bp = p_.battery;
+    bp.r0_ohm += f.battery_extra_r_ohm;
+    if (f.cell_failure) bp.cells = std::max(1, bp.cells - 1);
     double v = 0.0;
     if (on_pad) {
-      v = StepCharger(p_.charger, p_.battery, ctx.dt_s(), true, false, &state_.charger, &state_.battery);
+      v = StepCharger(p_.charger, bp, ctx.dt_s(), true, f.charger_no_current, &state_.charger,
+                      &state_.battery);
     } else {
       state_.charger.phase = ChargerPhase::kIdle;
       state_.charger.current_a = 0.0;
       const double v_now = std::max(state_.battery.voltage_v, 1.0);
       const double i = (shaft_w / p_.propulsion_efficiency + p_.avionics_w) / v_now;
-      v = StepBattery(p_.battery, ctx.dt_s(), i, &state_.battery);
+      v = StepBattery(bp, ctx.dt_s(), i, &state_.battery);
     }
     if (ctx.tick % 50 == 0) {  // 20 Hz: power monitor, charger telemetry, truth
       power_.Write({ctx.t_ns, static_cast<int32_t>(std::nearbyint(v * 1e3)),
@@ -318,6 +344,7 @@ class PowerModule final : public StatefulModule<PowerModuleState> {
   PowerModuleParams p_;
   VehicleParams vehicle_;  // rotor constants and leg geometry (defaults; see README)
   Input<Truth> truth_;
+  Input<FaultState> faults_;
   Output<io::PowerSample> power_;
   Output<io::ChargerStatus> charger_;
   Output<PowerTruth> power_truth_;
@@ -373,6 +400,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
       : p_(init.Params<CameraModuleParams>()), seed_(init.seed()),
         renderer_(CameraModel{}, SceneOf(p_), init.seed()) {
     init.Declare("truth", &truth_);
+    init.Declare("faults", &faults_);
     init.Declare("control", &control_);
     init.Declare("frame", &frame_);
   }
@@ -399,7 +427,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     }
     renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, 1.0 + state_.gain_offset,
                      static_cast<uint64_t>(state_.frames++),
-                     reinterpret_cast<uint8_t*>(f.pixels.bytes.data()));
+                     reinterpret_cast<uint8_t*>(f.pixels.bytes.data()), faults_.Get().tag_occlusion);
     f.t_ns = ctx.t_ns;
     f.exposure_ns = static_cast<int64_t>(p_.exposure_ns * (1.0 + state_.gain_offset));
     frame_.Commit(ctx);
@@ -410,13 +438,43 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
   uint64_t seed_;
   GroundRenderer renderer_;
   Input<Truth> truth_;
+  Input<FaultState> faults_;
   Input<io::CameraControl> control_;
   Output<io::CameraFrame> frame_;
+};
+
+// ---- sim.faults: the scenario file's fault schedule ----------------------------------------
+
+struct FaultsModuleParams {
+  std::string scenario;  // path of the scenario file; "" for none
+  static constexpr std::string_view kTypeName = "roost.sim.FaultsModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "scenario", s.scenario, {.doc = "scenario file (YAML); empty: no faults"});
+  }
+};
+
+class FaultsModule final : public Module {
+ public:
+  explicit FaultsModule(ModuleInit& init) : p_(init.Params<FaultsModuleParams>()) {
+    if (!p_.scenario.empty()) scenario_ = LoadScenario(p_.scenario);  // errors name file and key
+    init.Declare("faults", &faults_);
+  }
+  void Step(const TickContext& ctx) override {
+    EvaluateFaults(scenario_, ctx.t_ns, &faults_.Mutable());
+    faults_.Commit(ctx);
+  }
+
+ private:
+  FaultsModuleParams p_;
+  Scenario scenario_;
+  Output<FaultState> faults_;
 };
 
 }  // namespace
 
 void RegisterModules(ModuleRegistry* r) {
+  r->Add({"sim.faults", "world: scheduled faults from a scenario file", &Make<FaultsModule>});
   r->Add({"sim.vehicle", "world: 6-DoF multirotor, rotors, drag, wind and gusts, leg contact",
           &Make<VehicleModule>});
   r->Add({"sim.imu", "world: 6-axis IMU, counts + scale", &Make<ImuModule>});

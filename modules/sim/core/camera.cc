@@ -155,6 +155,17 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
     y0 = std::min(y0, t.y_m - r);
     y1 = std::max(y1, t.y_m + r);
   }
+  bundle_x0_ = 1e9;
+  bundle_x1_ = -1e9;
+  bundle_y0_ = 1e9;
+  bundle_y1_ = -1e9;
+  for (const auto& t : scene.tags) {
+    const double r = t.size_m * 10.0 / 8.0 * 0.75;
+    bundle_x0_ = std::min(bundle_x0_, t.x_m - r);
+    bundle_x1_ = std::max(bundle_x1_, t.x_m + r);
+    bundle_y0_ = std::min(bundle_y0_, t.y_m - r);
+    bundle_y1_ = std::max(bundle_y1_, t.y_m + r);
+  }
   pad_x0_ = x0 - 0.05;
   pad_y0_ = y0 - 0.05;
   const int32_t w = static_cast<int32_t>(std::ceil((x1 - x0 + 0.1) / pad_res_m_));
@@ -219,7 +230,11 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
 
 void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& R_WC,
                             double noise_dn, double gain, uint64_t frame_index,
-                            uint8_t* out) const {
+                            uint8_t* out, double occlusion) const {
+  const float occ_x1 = static_cast<float>(bundle_x0_ + std::clamp(occlusion, 0.0, 1.0) * (bundle_x1_ - bundle_x0_));
+  const float occ_x0 = static_cast<float>(bundle_x0_), occ_y0 = static_cast<float>(bundle_y0_),
+              occ_y1 = static_cast<float>(bundle_y1_);
+  const bool occluded = occlusion > 0.0;
   const CameraModel& m = model_;
   // Mip level from the footprint of the centre pixel.
   const Eigen::Vector3d axis = R_WC.col(2);
@@ -261,7 +276,9 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
       const float v = (py - static_cast<float>(pad_y0_)) * pad_scale - 0.5f;
       float padv = 0.0f;
       if (u >= 0 && v >= 0 && u < pl.w - 1 && v < pl.h - 1) padv = Bilinear(pl.texels.data(), pl.w, pl.h, u, v);
-      if (padv >= 1.0f) {
+      if (occluded && px >= occ_x0 && px < occ_x1 && py >= occ_y0 && py < occ_y1) {
+        value = 60.0f;
+      } else if (padv >= 1.0f) {
         value = padv;
       } else {
         value = BilinearWrap(gl.texels.data(), gl.w, gl.h, wx * ground_scale, wy * ground_scale);

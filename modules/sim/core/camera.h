@@ -65,8 +65,10 @@ class GroundRenderer {
 
   // Renders the view of a camera at p_WC with attitude R_WC into `pixels` (width × height,
   // mono8). `noise_dn` is the pixel noise σ, `gain` scales brightness (exposure variation).
+  // `occlusion` in [0, 1] hides that fraction of the tag bundle's extent (from its western
+  // edge) under a dark occluder (a fault: leaves, shadow, a person).
   void Render(const Eigen::Vector3d& p_WC_m, const Eigen::Matrix3d& R_WC, double noise_dn,
-              double gain, uint64_t frame_index, uint8_t* pixels) const;
+              double gain, uint64_t frame_index, uint8_t* pixels, double occlusion = 0.0) const;
 
   const CameraModel& model() const { return model_; }
 
@@ -80,6 +82,7 @@ class GroundRenderer {
   std::vector<Eigen::Vector3f> rays_C_;  // per output pixel, z = 1
   // Pad texture in pad coordinates: x in [x0, x0 + w*res), y likewise, mip levels.
   double pad_x0_, pad_y0_, pad_res_m_;
+  double bundle_x0_, bundle_x1_, bundle_y0_, bundle_y1_;  // tags' extent, pad frame
   std::vector<Level> pad_mips_;
   // Tiled ground texture, mip levels.
   double ground_res_m_;

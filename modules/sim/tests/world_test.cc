@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "modules/io/msgs.h"
 #include "modules/sim/core/vehicle.h"
@@ -109,6 +110,33 @@ TEST(WorldTest, CameraStreamsOnlyWhenAsked) {
   const auto& f = w.Out<io::CameraFrame>("camera");
   EXPECT_EQ(f.width, 752u);
   EXPECT_EQ(f.pixels.bytes.size(), 752u * 480u);
+}
+
+TEST(WorldTest, ScenarioFaultsReachTheSensors) {
+  // GPS silent in [1, 2) s; the charger makes contact without current; motor 1 fails at 3 s.
+  const std::string dir = ::testing::TempDir();
+  const std::string path = dir + "/roost_faults.yaml";
+  std::ofstream(path) << "faults:\n"
+                         "  - {type: gps_outage, start_s: 1, duration_s: 1}\n"
+                         "  - {type: charger_no_current, start_s: 0, duration_s: 2.5}\n"
+                         "  - {type: motor_failure, start_s: 3, motor: 1}\n";
+  World w("faults: {scenario: " + path + "}\npower: {battery: {initial_soc: 0.5}}");
+  w.Run(0, 1200, 0);  // fixes measured before 1 s still arrive (120 ms latency)
+  const int64_t seq_at_1200 = w.Ch("gps").seq();
+  w.Run(1200, 900, 0);
+  EXPECT_EQ(w.Ch("gps").seq(), seq_at_1200) << "fixes during the outage";
+  EXPECT_EQ(w.Out<io::ChargerStatus>("charger").state, 1);  // contact without current
+  EXPECT_EQ(w.Out<io::ChargerStatus>("charger").current_ma, 0);
+  w.Run(2100, 700, 0);
+  EXPECT_GT(w.Ch("gps").seq(), seq_at_1200);
+  EXPECT_EQ(w.Out<io::ChargerStatus>("charger").state, 2);  // charging again
+  // Full hover thrust with one motor dead: the vehicle cannot climb level.
+  const VehicleParams vp;
+  w.Run(2800, 1000, ThrottleFor(0.9 * vp.mass_kg * vp.gravity_mps2 / 3));
+  const auto& t = w.Out<Truth>("truth");
+  EXPECT_EQ(t.rotor_radps[1] > 0, true);  // the rotor spins; its thrust is gone
+  EXPECT_GT(std::abs(t.omega_B_radps.x()) + std::abs(t.omega_B_radps.y()) +
+                (1.0 - std::abs(t.q_WB.w())), 0.01);  // it tips
 }
 
 TEST(WorldTest, SameSeedSameBytesOtherSeedOtherNoise) {

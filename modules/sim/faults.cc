@@ -1,0 +1,233 @@
+#include "modules/sim/faults.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "runtime/config_error.h"
+#include "runtime/params.h"
+
+namespace roost::sim {
+namespace {
+
+// The parameter struct of each fault type: timing plus the type's own values.
+#define ROOST_FAULT_TIMING(v, s) \
+  v(1, "type", s.type); \
+  v(2, "start_s", s.start_s, {.unit = "s", .min = 0, .max = 1e7, .doc = "required"}); \
+  v(3, "duration_s", s.duration_s, {.unit = "s", .min = 0.001, .max = 1e9, .doc = "default: forever"})
+
+struct PlainFault {
+  std::string type;
+  double start_s = -1, duration_s = 1e9;
+  static constexpr std::string_view kTypeName = "roost.sim.fault.Plain";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) { ROOST_FAULT_TIMING(v, s); }
+};
+struct VectorFault {
+  std::string type;
+  double start_s = -1, duration_s = 1e9;
+  Eigen::Vector3d vec = Eigen::Vector3d::Zero();
+  static constexpr std::string_view kTypeName = "roost.sim.fault.Vector";
+};
+struct GpsJump : VectorFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "offset_m", s.vec, {.unit = "m", .min = -1000, .max = 1000, .doc = "ENU"});
+  }
+};
+struct WindGust : VectorFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "velocity_mps", s.vec, {.unit = "m/s", .min = -30, .max = 30, .doc = "ENU"});
+  }
+};
+struct MagDisturbance : VectorFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "field_ut", s.vec, {.unit = "uT", .min = -500, .max = 500, .doc = "ENU"});
+  }
+};
+struct ImuSpike : VectorFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "accel_mps2", s.vec, {.unit = "m/s^2", .min = -1000, .max = 1000});
+  }
+};
+struct ScalarFault {
+  std::string type;
+  double start_s = -1, duration_s = 1e9;
+  double value = 0;
+  int32_t motor = 0;
+  static constexpr std::string_view kTypeName = "roost.sim.fault.Scalar";
+};
+struct GpsDegraded : ScalarFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "sigma_scale", s.value, {.min = 1, .max = 100});
+  }
+};
+struct TagOcclusion : ScalarFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "fraction", s.value, {.min = 0, .max = 1, .doc = "1: full occlusion"});
+  }
+};
+struct BatterySag : ScalarFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "extra_resistance_ohm", s.value, {.unit = "ohm", .min = 0, .max = 1});
+  }
+};
+struct MotorEfficiency : ScalarFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "motor", s.motor, {.min = 0, .max = 3});
+    v(5, "factor", s.value, {.min = 0, .max = 1, .doc = "thrust factor; 0: motor failure"});
+  }
+};
+struct MotorFailure : ScalarFault {
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    ROOST_FAULT_TIMING(v, s);
+    v(4, "motor", s.motor, {.min = 0, .max = 3});
+  }
+};
+
+template <class F>
+ScheduledFault Load(const YAML::Node& n, const std::string& file, const std::string& prefix) {
+  F f{};
+  params_detail::LoadStruct(n, &f, {file, prefix}, "");
+  if (f.start_s < 0) {
+    throw ConfigError(params_detail::Where({file, prefix}, n, "start_s") + ": required");
+  }
+  ScheduledFault s;
+  s.type = f.type;
+  s.start_ns = static_cast<int64_t>(std::llround(f.start_s * 1e9));
+  s.end_ns = f.duration_s >= 1e9 ? std::numeric_limits<int64_t>::max()
+                                 : s.start_ns + static_cast<int64_t>(std::llround(f.duration_s * 1e9));
+  if constexpr (std::is_base_of_v<VectorFault, F>) s.vector = f.vec;
+  if constexpr (std::is_base_of_v<ScalarFault, F>) {
+    s.value = f.value;
+    s.index = f.motor;
+  }
+  s.line = n.Mark().line + 1;
+  return s;
+}
+
+using Loader = ScheduledFault (*)(const YAML::Node&, const std::string&, const std::string&);
+const std::vector<std::pair<std::string, Loader>>& Loaders() {
+  static const std::vector<std::pair<std::string, Loader>> k = {
+      {"gps_outage", &Load<PlainFault>},      {"gps_jump", &Load<GpsJump>},
+      {"gps_degraded", &Load<GpsDegraded>},   {"mag_disturbance", &Load<MagDisturbance>},
+      {"tag_occlusion", &Load<TagOcclusion>}, {"wind_gust", &Load<WindGust>},
+      {"battery_sag", &Load<BatterySag>},     {"cell_failure", &Load<PlainFault>},
+      {"charger_no_current", &Load<PlainFault>}, {"motor_efficiency", &Load<MotorEfficiency>},
+      {"motor_failure", &Load<MotorFailure>}, {"imu_spike", &Load<ImuSpike>},
+      {"imu_nan", &Load<PlainFault>}};
+  return k;
+}
+
+}  // namespace
+
+std::vector<std::string> FaultTypes() {
+  std::vector<std::string> t;
+  for (const auto& [name, l] : Loaders()) t.push_back(name);
+  return t;
+}
+
+Scenario ParseScenario(const std::string& text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(file + ": a scenario must be a YAML map");
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "scenario" && k != "faults" && k != "description") {
+      throw ConfigError(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" +
+                        k + "' (allowed: scenario, description, faults)");
+    }
+  }
+  Scenario s;
+  s.file = file;
+  if (root["scenario"]) s.name = root["scenario"].as<std::string>();
+  const YAML::Node faults = root["faults"];
+  if (faults && !faults.IsSequence()) {
+    throw ConfigError(file + ":" + std::to_string(faults.Mark().line + 1) + ": faults: expected a list");
+  }
+  if (!faults) return s;
+  for (size_t i = 0; i < faults.size(); ++i) {
+    const YAML::Node n = faults[i];
+    const std::string prefix = "faults[" + std::to_string(i) + "]";
+    if (!n.IsMap() || !n["type"]) {
+      throw ConfigError(file + ":" + std::to_string(n.Mark().line + 1) + ": " + prefix +
+                        ": expected a map with a type");
+    }
+    const std::string type = n["type"].as<std::string>();
+    Loader loader = nullptr;
+    for (const auto& [name, l] : Loaders()) {
+      if (name == type) loader = l;
+    }
+    if (!loader) {
+      std::string known;
+      for (const auto& t : FaultTypes()) known += (known.empty() ? "" : ", ") + t;
+      throw ConfigError(file + ":" + std::to_string(n["type"].Mark().line + 1) + ": " + prefix +
+                        ".type: unknown fault type '" + type + "' (known: " + known + ")");
+    }
+    s.faults.push_back(loader(n, file, prefix));
+    for (size_t k = 0; k < Loaders().size(); ++k) {
+      if (Loaders()[k].first == type) s.faults.back().kind = static_cast<int32_t>(k);
+    }
+  }
+  return s;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw ConfigError(path + ": cannot open scenario file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ParseScenario(ss.str(), path);
+}
+
+void EvaluateFaults(const Scenario& s, int64_t t_ns, FaultState* o) {
+  *o = FaultState{};
+  o->t_ns = t_ns;
+  // Kinds in Loaders() order.
+  enum Kind { kGpsOutage, kGpsJump, kGpsDegraded, kMag, kTags, kGust, kSag, kCell, kCharger,
+              kMotorEff, kMotorFail, kSpike, kNan };
+  for (const auto& f : s.faults) {
+    if (t_ns < f.start_ns || t_ns >= f.end_ns) continue;
+    switch (f.kind) {
+      case kGpsOutage: o->gps_outage = true; break;
+      case kGpsJump: o->gps_offset_m += f.vector; break;
+      case kGpsDegraded: o->gps_sigma_scale = std::max(o->gps_sigma_scale, f.value); break;
+      case kMag: o->mag_disturbance_t += f.vector * 1e-6; break;
+      case kTags: o->tag_occlusion = std::max(o->tag_occlusion, f.value); break;
+      case kGust: o->wind_gust_mps += f.vector; break;
+      case kSag: o->battery_extra_r_ohm += f.value; break;
+      case kCell: o->cell_failure = true; break;
+      case kCharger: o->charger_no_current = true; break;
+      case kMotorEff: o->motor_efficiency[f.index] *= f.value; break;
+      case kMotorFail: o->motor_efficiency[f.index] = 0.0; break;
+      case kSpike: o->imu_spike_mps2 += f.vector; break;
+      case kNan: o->imu_nan = true; break;
+      default: break;
+    }
+  }
+}
+
+}  // namespace roost::sim

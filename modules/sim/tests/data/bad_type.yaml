@@ -1,0 +1,3 @@
+scenario: bad
+faults:
+  - {type: gps_eclipse, start_s: 5}

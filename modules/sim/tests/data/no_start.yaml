@@ -1,0 +1,3 @@
+scenario: bad
+faults:
+  - {type: imu_nan, duration_s: 1}
