@@ -12,6 +12,7 @@ groups:
 inputs:    # values from the stack's output sinks
   - {name: motors, type: roost.io.MotorCommand}
   - {name: camera_control, type: roost.io.CameraControl}
+  - {name: payload_trigger, type: roost.io.PayloadTrigger}
 
 outputs:
   - {name: imu, from: imu.imu}              # boundary, 1 kHz
@@ -22,6 +23,7 @@ outputs:
   - {name: power, from: power.power}        # boundary, 20 Hz
   - {name: charger, from: power.charger}    # boundary, 20 Hz
   - {name: camera, from: camera.frame}      # boundary, 20 Hz while streaming
+  - {name: payload, from: payload.image}    # boundary, one thermal image per trigger
   - {name: truth, from: vehicle.truth}      # evaluation only
   - {name: power_truth, from: power.power_truth}  # evaluation only
 
@@ -51,6 +53,9 @@ instances:
   - name: camera
     module: sim.camera
     rate_hz: 20
+  - name: payload
+    module: sim.payload_camera
+    rate_hz: 20
 
 connections:
   - {from: input.motors, to: vehicle.motors}
@@ -67,3 +72,5 @@ connections:
   - {from: vehicle.truth, to: baro.truth}
   - {from: vehicle.truth, to: camera.truth}
   - {from: input.camera_control, to: camera.control}
+  - {from: vehicle.truth, to: payload.truth}
+  - {from: input.payload_trigger, to: payload.trigger}

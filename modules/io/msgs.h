@@ -120,6 +120,36 @@ struct CameraControl {
   }
 };
 
+// Asks the payload (thermal) camera for one image, e.g. at a mission waypoint.
+struct PayloadTrigger {
+  int64_t t_ns = 0;
+  uint32_t capture_id = 0;  // increments per request
+  static constexpr std::string_view kTypeName = "roost.io.PayloadTrigger";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "capture_id", s.capture_id, {.doc = "a new value requests a capture"});
+  }
+};
+
+// A radiometric thermal image as a Lepton-class core delivers it.
+struct ThermalImage {
+  int64_t t_ns = 0;
+  uint32_t capture_id = 0;
+  uint32_t width = 0;
+  uint32_t height = 0;
+  Blob pixels;
+  static constexpr std::string_view kTypeName = "roost.io.ThermalImage";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "capture_id", s.capture_id);
+    v(3, "width", s.width, {.unit = "px"});
+    v(4, "height", s.height, {.unit = "px"});
+    v(5, "pixels", s.pixels, {.unit = "0.01 K", .doc = "uint16 little-endian, row-major"});
+  }
+};
+
 struct ChargerStatus {
   int64_t t_ns = 0;
   int32_t state = 0;

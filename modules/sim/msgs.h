@@ -23,6 +23,9 @@ struct Truth {
   std::array<double, 4> rotor_radps{};
   std::array<bool, 4> leg_contact{};
   Eigen::Vector3d wind_W_mps = Eigen::Vector3d::Zero();
+  bool crashed = false;             // latched at the first crash
+  double crash_impact_mps = 0.0;    // vertical speed when the legs hit
+  double crash_tilt_rad = 0.0;      // tilt at the crash
   static constexpr std::string_view kTypeName = "roost.sim.Truth";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -35,6 +38,9 @@ struct Truth {
     v(7, "rotor_radps", s.rotor_radps, {.unit = "rad/s"});
     v(8, "leg_contact", s.leg_contact);
     v(9, "wind_W_mps", s.wind_W_mps, {.unit = "m/s"});
+    v(10, "crashed", s.crashed, {.doc = "hard landing or tip-over (latched)"});
+    v(11, "crash_impact_mps", s.crash_impact_mps, {.unit = "m/s"});
+    v(12, "crash_tilt_rad", s.crash_tilt_rad, {.unit = "rad"});
   }
 };
 

@@ -22,6 +22,8 @@ struct VehicleModuleParams {
   Eigen::Vector3d wind_mean_W_mps{0, 0, 0};
   double gust_sigma_mps = 0.0;  // Gauss–Markov gusts per axis, steady-state σ
   double gust_tau_s = 2.0;
+  double crash_impact_mps = 1.5;   // touch-down faster than this is a crash
+  double crash_tilt_rad = 0.8;     // ground contact at more tilt than this is a tip-over
   static constexpr std::string_view kTypeName = "roost.sim.VehicleModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -32,6 +34,8 @@ struct VehicleModuleParams {
     v(4, "wind_mean_W_mps", s.wind_mean_W_mps, {.unit = "m/s", .min = -30, .max = 30});
     v(5, "gust_sigma_mps", s.gust_sigma_mps, {.unit = "m/s", .min = 0, .max = 20});
     v(6, "gust_tau_s", s.gust_tau_s, {.unit = "s", .min = 0.05, .max = 600});
+    v(7, "crash_impact_mps", s.crash_impact_mps, {.unit = "m/s", .min = 0.1, .max = 20});
+    v(8, "crash_tilt_rad", s.crash_tilt_rad, {.unit = "rad", .min = 0.1, .max = 1.6});
   }
 };
 
@@ -40,6 +44,8 @@ struct VehicleModuleState {
   Eigen::Vector3d gust_W_mps = Eigen::Vector3d::Zero();
   bool initialised = false;
   RngState rng;
+  bool crashed = false;
+  double crash_impact_mps = 0.0, crash_tilt_rad = 0.0;
   static constexpr std::string_view kTypeName = "roost.sim.VehicleModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -47,6 +53,9 @@ struct VehicleModuleState {
     v(2, "gust_W_mps", s.gust_W_mps, {.unit = "m/s"});
     v(3, "initialised", s.initialised);
     v(4, "rng", s.rng);
+    v(5, "crashed", s.crashed);
+    v(6, "crash_impact_mps", s.crash_impact_mps, {.unit = "m/s"});
+    v(7, "crash_tilt_rad", s.crash_tilt_rad, {.unit = "rad"});
   }
 };
 
@@ -86,9 +95,21 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
     }
     in.wind_W_mps = p_.wind_mean_W_mps + state_.gust_W_mps + faults_.Get().wind_gust_mps;
     in.rotor_efficiency = faults_.Get().motor_efficiency;
+    const bool was_touching = std::any_of(state_.vehicle.leg_contact.begin(),
+                                          state_.vehicle.leg_contact.end(), [](bool c) { return c; });
+    const double vz_before = state_.vehicle.body.v_W_mps.z();
     StepVehicle(p_.vehicle, dt, in, &state_.vehicle);
 
     const VehicleState& s = state_.vehicle;
+    // Crash: the legs hit the ground too fast, or the vehicle touches it too tilted.
+    const bool touching = std::any_of(s.leg_contact.begin(), s.leg_contact.end(), [](bool c) { return c; });
+    const double tilt = std::acos(std::clamp((s.body.q_WB * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+    if (!state_.crashed && touching &&
+        ((!was_touching && -vz_before > p_.crash_impact_mps) || tilt > p_.crash_tilt_rad)) {
+      state_.crashed = true;
+      state_.crash_impact_mps = -vz_before;
+      state_.crash_tilt_rad = tilt;
+    }
     Truth& t = truth_.Mutable();
     t.t_ns = ctx.t_ns;
     t.p_WB_m = s.body.p_WB_m;
@@ -99,6 +120,9 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
     t.rotor_radps = s.rotor_radps;
     t.leg_contact = s.leg_contact;
     t.wind_W_mps = in.wind_W_mps;
+    t.crashed = state_.crashed;
+    t.crash_impact_mps = state_.crash_impact_mps;
+    t.crash_tilt_rad = state_.crash_tilt_rad;
     truth_.Commit(ctx);
     if (ctx.tick % 5 == 0) {  // ESC telemetry at 200 Hz
       io::MotorFeedback f;
@@ -443,6 +467,106 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
   Output<io::CameraFrame> frame_;
 };
 
+// ---- sim.payload_camera: the thermal payload -----------------------------------------------
+
+struct PayloadCameraParams {
+  int32_t width = 160, height = 120;      // Lepton-class core
+  double hfov_rad = 0.995;                // 57 degrees
+  double start_time_of_day_s = 10 * 3600; // mission clock at t = 0 (local solar time)
+  double air_mean_k = 288.15;             // diurnal mean air temperature
+  double air_amplitude_k = 6.0;           // diurnal half swing, peak at 15:00
+  double surface_contrast_k = 8.0;        // dark surfaces run this much warmer in full sun
+  double netd_k = 0.05;                   // noise-equivalent temperature difference
+  static constexpr std::string_view kTypeName = "roost.sim.PayloadCameraParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "width", s.width, {.unit = "px", .min = 8, .max = 1024});
+    v(2, "height", s.height, {.unit = "px", .min = 8, .max = 1024});
+    v(3, "hfov_rad", s.hfov_rad, {.unit = "rad", .min = 0.1, .max = 2.5});
+    v(4, "start_time_of_day_s", s.start_time_of_day_s, {.unit = "s", .min = 0, .max = 86400});
+    v(5, "air_mean_k", s.air_mean_k, {.unit = "K", .min = 200, .max = 330});
+    v(6, "air_amplitude_k", s.air_amplitude_k, {.unit = "K", .min = 0, .max = 30});
+    v(7, "surface_contrast_k", s.surface_contrast_k, {.unit = "K", .min = 0, .max = 50});
+    v(8, "netd_k", s.netd_k, {.unit = "K", .min = 0, .max = 5});
+  }
+};
+
+struct PayloadCameraState {
+  uint32_t last_capture = 0;
+  int64_t images = 0;
+  static constexpr std::string_view kTypeName = "roost.sim.PayloadCameraState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "last_capture", s.last_capture);
+    v(2, "images", s.images);
+  }
+};
+
+CameraModel ThermalModel(const PayloadCameraParams& p) {
+  CameraModel m;
+  m.width = p.width;
+  m.height = p.height;
+  m.fx = m.fy = p.width / 2.0 / std::tan(p.hfov_rad / 2);
+  m.cx = (p.width - 1) / 2.0;
+  m.cy = (p.height - 1) / 2.0;
+  m.k1 = m.k2 = m.p1 = m.p2 = 0.0;
+  return m;
+}
+
+// Surface temperature = diurnal air temperature + a solar term proportional to how dark the
+// surface is (the ground texture's albedo), rendered through the same ray renderer as the
+// downward camera, then NETD noise; one image per new capture request.
+class PayloadCameraModule final : public StatefulModule<PayloadCameraState> {
+ public:
+  explicit PayloadCameraModule(ModuleInit& init)
+      : p_(init.Params<PayloadCameraParams>()),
+        renderer_(ThermalModel(p_), PadScene{}, init.seed()),
+        albedo_(static_cast<size_t>(p_.width) * p_.height),
+        seed_(init.seed()) {
+    init.Declare("truth", &truth_);
+    init.Declare("trigger", &trigger_);
+    init.Declare("image", &image_);
+  }
+  void Step(const TickContext& ctx) override {
+    const io::PayloadTrigger& trig = trigger_.Get();
+    if (trig.capture_id == state_.last_capture) return;
+    state_.last_capture = trig.capture_id;
+    const Truth& t = truth_.Get();
+    const CameraModel& m = renderer_.model();
+    const Eigen::Matrix3d R_WB = t.q_WB.toRotationMatrix();
+    renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, 0.0, 1.0, 0, albedo_.data());
+    const double hour = std::fmod(p_.start_time_of_day_s + ctx.t_ns * 1e-9, 86400.0) / 3600.0;
+    const double air = p_.air_mean_k + p_.air_amplitude_k * std::sin(2 * M_PI * (hour - 9.0) / 24.0);
+    const double sun = std::max(0.0, std::sin(2 * M_PI * (hour - 6.0) / 24.0));  // 06:00-18:00
+    io::ThermalImage& img = image_.Mutable();
+    if (img.pixels.bytes.size() != albedo_.size() * 2) {  // once
+      img.width = static_cast<uint32_t>(m.width);
+      img.height = static_cast<uint32_t>(m.height);
+      img.pixels.bytes.assign(albedo_.size() * 2, '\0');
+    }
+    Rng rng(MixSeed(seed_, static_cast<uint64_t>(state_.images++)));
+    for (size_t i = 0; i < albedo_.size(); ++i) {
+      const double darkness = 1.0 - albedo_[i] / 255.0;
+      const double k = air + p_.surface_contrast_k * sun * (darkness - 0.5) * 2.0 + rng.Normal(p_.netd_k);
+      const uint16_t ck = static_cast<uint16_t>(std::clamp(std::nearbyint(k * 100.0), 0.0, 65535.0));
+      img.pixels.bytes[2 * i] = static_cast<char>(ck & 0xff);
+      img.pixels.bytes[2 * i + 1] = static_cast<char>(ck >> 8);
+    }
+    img.t_ns = ctx.t_ns;
+    img.capture_id = trig.capture_id;
+    image_.Commit(ctx);
+  }
+
+ private:
+  PayloadCameraParams p_;
+  GroundRenderer renderer_;
+  std::vector<uint8_t> albedo_;
+  uint64_t seed_;
+  Input<Truth> truth_;
+  Input<io::PayloadTrigger> trigger_;
+  Output<io::ThermalImage> image_;
+};
+
 // ---- sim.faults: the scenario file's fault schedule ----------------------------------------
 
 struct FaultsModuleParams {
@@ -485,6 +609,8 @@ void RegisterModules(ModuleRegistry* r) {
   r->Add({"sim.power", "world: LiPo pack, CC-CV pad charger, contact detection", &Make<PowerModule>});
   r->Add({"sim.camera", "world: downward camera rendering the pad and its tag bundle, on request",
           &Make<CameraModule>});
+  r->Add({"sim.payload_camera", "world: thermal payload camera, diurnal surface temperatures",
+          &Make<PayloadCameraModule>});
 }
 
 }  // namespace roost::sim

@@ -74,9 +74,9 @@ Eigen::Vector2d UndistortPixel(const CameraModel& m, const Eigen::Vector2d& uv) 
     return Eigen::Vector2d((q.x() - m.cx) / m.fx, (q.y() - m.cy) / m.fy);
   };
   Eigen::Vector2d p = target;
-  for (int it = 0; it < 50; ++it) {
+  for (int it = 0; it < 20; ++it) {
     const Eigen::Vector2d f = distort(p) - target;
-    if (f.norm() < 1e-14) break;
+    if (f.norm() < 1e-12) break;  // 1e-12 normalised ≈ 3e-10 px
     const double h = 1e-7;
     Eigen::Matrix2d J;
     J.col(0) = (distort(p + Eigen::Vector2d(h, 0)) - distort(p - Eigen::Vector2d(h, 0))) / (2 * h);
@@ -175,10 +175,15 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
   std::vector<image_u8_t*> bitmaps;
   for (const auto& t : scene.tags) bitmaps.push_back(apriltag_to_image(fam, t.id));
   // Tag value at a pad point (235 white, 25 black), or -1 outside every tag.
+  std::vector<double> tag_cos, tag_sin;
+  for (const auto& t : scene.tags) {
+    tag_cos.push_back(std::cos(-t.yaw_rad));
+    tag_sin.push_back(std::sin(-t.yaw_rad));
+  }
   auto tag_value = [&](double px, double py) {
     for (size_t k = 0; k < scene.tags.size(); ++k) {
       const auto& t = scene.tags[k];
-      const double c = std::cos(-t.yaw_rad), s = std::sin(-t.yaw_rad);
+      const double c = tag_cos[k], s = tag_sin[k];
       const double lx = c * (px - t.x_m) - s * (py - t.y_m);
       const double ly = s * (px - t.x_m) + c * (py - t.y_m);
       const image_u8_t* b = bitmaps[k];

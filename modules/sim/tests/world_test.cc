@@ -139,6 +139,42 @@ TEST(WorldTest, ScenarioFaultsReachTheSensors) {
                 (1.0 - std::abs(t.q_WB.w())), 0.01);  // it tips
 }
 
+TEST(WorldTest, PayloadCameraImagesFollowTheDiurnalCycle) {
+  auto mean_kelvin = [](const std::string& overrides) {
+    World w(overrides);
+    w.Run(0, 100, 0);
+    const io::PayloadTrigger trig{0, 1};
+    for (int64_t t = 100; t < 160; ++t) {  // the 20 Hz group fires once in any 50 ticks
+      w.g->BeginTick(t);
+      w.g->WriteInput(w.g->InputIndex("payload_trigger"), &trig, t);
+      w.g->Step(t);
+    }
+    EXPECT_EQ(w.Ch("payload").seq(), 1) << "one image per trigger, not one per tick";
+    const auto& img = w.Out<io::ThermalImage>("payload");
+    EXPECT_EQ(img.capture_id, 1u);
+    EXPECT_EQ(img.pixels.bytes.size(), 160u * 120u * 2);
+    double sum = 0;
+    for (size_t i = 0; i < img.pixels.bytes.size(); i += 2) {
+      sum += (static_cast<uint8_t>(img.pixels.bytes[i]) | static_cast<uint8_t>(img.pixels.bytes[i + 1]) << 8) * 0.01;
+    }
+    return sum / (img.pixels.bytes.size() / 2);
+  };
+  const double afternoon = mean_kelvin("payload: {start_time_of_day_s: 54000}");  // 15:00
+  const double night = mean_kelvin("payload: {start_time_of_day_s: 10800}");      // 03:00
+  EXPECT_NEAR(afternoon - night, 2 * 6.0, 1.5);  // diurnal swing, peak 15:00, trough 03:00
+}
+
+TEST(WorldTest, HardLandingIsACrash) {
+  World w("vehicle: {initial_p_W_m: [0, 0, 3]}");  // dropped from 3 m: ~7.7 m/s at impact
+  w.Run(0, 1500, 0);
+  const auto& t = w.Out<Truth>("truth");
+  EXPECT_TRUE(t.crashed);
+  EXPECT_GT(t.crash_impact_mps, 5.0);
+  World soft("vehicle: {initial_p_W_m: [0, 0, 0.05]}");
+  soft.Run(0, 1500, 0);
+  EXPECT_FALSE(soft.Out<Truth>("truth").crashed);
+}
+
 TEST(WorldTest, SameSeedSameBytesOtherSeedOtherNoise) {
   World a, b, c("", 2);
   const uint16_t thr = ThrottleFor(4.5);
