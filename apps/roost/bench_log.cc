@@ -186,13 +186,19 @@ void RunWorldBench() {
   sim::GroundRenderer renderer(cm, sim::PadScene{}, 1);
   std::vector<uint8_t> frame(cm.width * cm.height);
   const Eigen::Matrix3d R_WC = cm.R_BC;
-  const int frames = 200;
-  t0 = WallClockNs();
-  for (int f = 0; f < frames; ++f) {
-    renderer.Render({0.02 * f / frames, 0.4, 2.0}, R_WC, 2.0, 1.0, f, frame.data());
+  // Best of 10 batches of 20 frames: this machine's timing is noisy (a shared VM).
+  double best_ms = 1e9, sum_ms = 0;
+  for (int batch = 0; batch < 10; ++batch) {
+    t0 = WallClockNs();
+    for (int f = 0; f < 20; ++f) {
+      renderer.Render({0.001 * f, 0.4, 2.0}, R_WC, 2.0, 1.0, f, frame.data());
+    }
+    const double ms = static_cast<double>(WallClockNs() - t0) / 20 * 1e-6;
+    best_ms = std::min(best_ms, ms);
+    sum_ms += ms;
   }
-  const double frame_ms = static_cast<double>(WallClockNs() - t0) / frames * 1e-6;
-  std::printf("downward camera 752x480, one frame at 2 m: %.2f ms (target <= 3 ms)\n", frame_ms);
+  std::printf("downward camera 752x480, one frame at 2 m: best %.2f ms, mean %.2f ms (target <= 3 ms)\n",
+              best_ms, sum_ms / 10);
   std::printf("world_6dof, one 1 kHz tick (vehicle, IMU, GPS, power; baro and mag at their rates): "
               "%.0f ns per tick\n  of which the rigid body (RK4, 4 rotors, 4 legs): %.0f ns\n",
               per_tick, body);

@@ -28,20 +28,21 @@ std::vector<uint8_t> Halve(const std::vector<uint8_t>& src, int32_t w, int32_t h
   return out;
 }
 
-inline float Bilinear(const uint8_t* t, int32_t w, int32_t h, float u, float v) {
-  u = std::clamp(u, 0.0f, static_cast<float>(w - 1) - 1e-3f);
-  v = std::clamp(v, 0.0f, static_cast<float>(h - 1) - 1e-3f);
-  const int32_t x = static_cast<int32_t>(u), y = static_cast<int32_t>(v);
-  const float fx = u - x, fy = v - y;
-  const uint8_t* r0 = t + y * w + x;
-  const uint8_t* r1 = r0 + w;
-  return (r0[0] * (1 - fx) + r0[1] * fx) * (1 - fy) + (r1[0] * (1 - fx) + r1[1] * fx) * fy;
-}
-
 inline int32_t FloorToInt(float f) {
   // std::floor is a libm call at the baseline x86-64 ISA; this is exact for |f| < 2^31.
   const int32_t i = static_cast<int32_t>(f);
   return i - (f < static_cast<float>(i));
+}
+
+// Caller guarantees 0 <= u < w - 1 and 0 <= v < h - 1.
+inline float BilinearInside(const uint8_t* t, int32_t w, float u, float v) {
+  const int32_t x = static_cast<int32_t>(u), y = static_cast<int32_t>(v);
+  const float fx = u - x, fy = v - y;
+  const uint8_t* r0 = t + y * w + x;
+  const uint8_t* r1 = r0 + w;
+  const float top = r0[0] + fx * (r0[1] - r0[0]);
+  const float bottom = r1[0] + fx * (r1[1] - r1[0]);
+  return top + fy * (bottom - top);
 }
 
 inline float BilinearWrap(const uint8_t* t, int32_t w, int32_t h, float u, float v) {
@@ -51,8 +52,9 @@ inline float BilinearWrap(const uint8_t* t, int32_t w, int32_t h, float u, float
   const int32_t x = iu & (w - 1), y = iv & (h - 1);
   const int32_t x1 = (x + 1) & (w - 1), y1 = (y + 1) & (h - 1);
   const float fx = u - fu, fy = v - fv;
-  return (t[y * w + x] * (1 - fx) + t[y * w + x1] * fx) * (1 - fy) +
-         (t[y1 * w + x] * (1 - fx) + t[y1 * w + x1] * fx) * fy;
+  const float top = t[y * w + x] + fx * (t[y * w + x1] - t[y * w + x]);
+  const float bottom = t[y1 * w + x] + fx * (t[y1 * w + x1] - t[y1 * w + x]);
+  return top + fy * (bottom - top);
 }
 
 }  // namespace
@@ -280,7 +282,7 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
       const float u = (px - static_cast<float>(pad_x0_)) * pad_scale - 0.5f;
       const float v = (py - static_cast<float>(pad_y0_)) * pad_scale - 0.5f;
       float padv = 0.0f;
-      if (u >= 0 && v >= 0 && u < pl.w - 1 && v < pl.h - 1) padv = Bilinear(pl.texels.data(), pl.w, pl.h, u, v);
+      if (u >= 0 && v >= 0 && u < pl.w - 1 && v < pl.h - 1) padv = BilinearInside(pl.texels.data(), pl.w, u, v);
       if (occluded && px >= occ_x0 && px < occ_x1 && py >= occ_y0 && py < occ_y1) {
         value = 60.0f;
       } else if (padv >= 1.0f) {
