@@ -81,8 +81,10 @@ class Parser {
 
   void Parse(const YAML::Node& root) {
     if (!root || !root.IsMap()) throw ConfigError(s_->file + ": a schedule must be a YAML map");
+    // `defines:` holds YAML anchors that several instances' params share (a station's
+    // position, say); the parser ignores its content.
     CheckKeys(root, {"schedule", "description", "world", "groups", "inputs", "outputs",
-                     "instances", "connections", "log"},
+                     "instances", "connections", "log", "defines"},
               "schedule");
     s_->name = Str(root, "schedule", "schedule");
     if (root["world"]) s_->world = Str(root, "world", "schedule");

@@ -4,6 +4,15 @@
 schedule: world_6dof
 description: Pelican-class vehicle, IMU, baro, magnetometer, GPS, battery and contact charger.
 
+# The landing station, set once and shared by every module that needs it (YAML anchors).
+defines:
+  - &site_lat_deg 47.3769   # WGS84, the GPS origin (site frame: ENU at the landing point)
+  - &site_lon_deg 8.5417
+  - &site_alt_m 408.0       # ellipsoidal height
+  - &pad_x_m 0.0            # landing point in the site frame
+  - &pad_y_m 0.0
+  - &pad_yaw_rad 0.0        # pad heading (tag bundle x axis), from east, counter-clockwise
+
 groups:
   - {rate_hz: 1000, phase: 0}
   - {rate_hz: 60, phase: 3}
@@ -41,18 +50,22 @@ instances:
   - name: gps
     module: sim.gps
     rate_hz: 1000
+    params: {gps: {origin_lat_deg: *site_lat_deg, origin_lon_deg: *site_lon_deg, origin_alt_m: *site_alt_m}}
   - name: power
     module: sim.power
     rate_hz: 1000
+    params: {pad_center_W_m: [*pad_x_m, *pad_y_m], pad_yaw_rad: *pad_yaw_rad}
   - name: mag
     module: sim.mag
     rate_hz: 60
+    params: {pad_W_m: [*pad_x_m, *pad_y_m, 0.0]}
   - name: baro
     module: sim.baro
     rate_hz: 20
   - name: camera
     module: sim.camera
     rate_hz: 20
+    params: {pad_x_m: *pad_x_m, pad_y_m: *pad_y_m, pad_yaw_rad: *pad_yaw_rad}
   - name: payload
     module: sim.payload_camera
     rate_hz: 20

@@ -278,6 +278,7 @@ struct PowerModuleParams {
   BatteryParams battery;
   ChargerParams charger;
   Eigen::Vector2d pad_center_W_m{0, 0};
+  double pad_yaw_rad = 0.0;
   double pad_size_m = 0.9;
   double propulsion_efficiency = 0.7;  // electrical to shaft power
   double avionics_w = 15.0;
@@ -292,6 +293,7 @@ struct PowerModuleParams {
     v(5, "propulsion_efficiency", s.propulsion_efficiency, {.min = 0.1, .max = 1});
     v(6, "avionics_w", s.avionics_w, {.unit = "W", .min = 0, .max = 500});
     v(7, "rotors_stopped_radps", s.rotors_stopped_radps, {.unit = "rad/s", .min = 0, .max = 200});
+    v(8, "pad_yaw_rad", s.pad_yaw_rad, {.unit = "rad", .min = -7, .max = 7});
   }
 };
 
@@ -330,7 +332,9 @@ class PowerModule final : public StatefulModule<PowerModuleState> {
       rotor_sum += w;
     }
     const bool legs_down = std::all_of(t.leg_contact.begin(), t.leg_contact.end(), [](bool c) { return c; });
-    const Eigen::Vector2d d = t.p_WB_m.head<2>() - p_.pad_center_W_m;
+    // Vehicle position in the pad's axes (the pad square is aligned with its heading).
+    const Eigen::Vector2d d =
+        Eigen::Rotation2Dd(-p_.pad_yaw_rad) * (t.p_WB_m.head<2>() - p_.pad_center_W_m);
     const double half = p_.pad_size_m / 2 - vehicle_.leg_half_span_m;  // every leg on the pad
     const bool on_pad = legs_down && std::abs(d.x()) <= half && std::abs(d.y()) <= half &&
                         rotor_sum < 4 * p_.rotors_stopped_radps;
