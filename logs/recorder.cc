@@ -37,7 +37,7 @@ SchemaDef BatchSchemaOf(const MessageType& sample) {
   return s;
 }
 
-std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack) {
+std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack, const Graph* world) {
   std::vector<LogChannelSpec> c;
   auto plain = [](std::string topic, const MessageType* t, std::string kind, std::string source) {
     return LogChannelSpec{std::move(topic), t, std::move(kind), std::move(source), false, t->schema()};
@@ -64,6 +64,14 @@ std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack) {
     }
     c.push_back(plain("/roost/output/" + r.channel, &stack.channel(ch).type(), "output", r.channel));
   }
+  if (world) {
+    for (size_t i = 0; i < world->output_names().size(); ++i) {
+      const std::string& name = world->output_names()[i];
+      if (stack.InputIndex(name) >= 0) continue;  // crosses the boundary: already an input
+      c.push_back(batched("/roost/world/" + name, &world->output_channel(static_cast<int>(i)).type(),
+                          "truth", name));
+    }
+  }
   c.push_back(plain("/roost/digest", &MessageTypeOf<FrameDigest>(), "digest", ""));
   c.push_back(plain("/roost/snapshot", &MessageTypeOf<SnapshotRecord>(), "snapshot", ""));
   c.push_back(plain("/roost/log/drops", &MessageTypeOf<LogDrop>(), "drop", ""));
@@ -75,7 +83,7 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
     : system_(system), meta_(std::move(meta)), opt_(std::move(options)),
       ring_(opt_.queue_bytes), frames_(system.stack().channel_count()) {
   const Graph& stack = system_.stack();
-  channels_ = ChannelsFor(stack);
+  channels_ = ChannelsFor(stack, opt_.world);
   for (size_t i = 0; i < channels_.size(); ++i) {
     const auto& c = channels_[i];
     const int id = static_cast<int>(i);
@@ -86,6 +94,9 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
     if (c.kind == "snapshot") snapshot_channel_ = id;
     if (c.kind == "drop") drop_channel_ = id;
     if (c.kind == "overrun") overrun_channel_ = id;
+    if (c.kind == "truth") {
+      truth_.push_back({&opt_.world->output_channel(opt_.world->OutputIndex(c.source)), id});
+    }
   }
   const Schedule& s = stack.schedule();
   int out_index = 0;
@@ -261,6 +272,11 @@ void Recorder::FlushBatches() {
 }
 
 void Recorder::OnTickEnd(int64_t tick, const Graph& stack) {
+  if (tick % opt_.truth_every_ticks == 0) {
+    for (const auto& [ch, log_channel] : truth_) {
+      if (ch->last_write_tick() == tick) AddToBatch(log_channel, tick, ch->type(), ch->data());
+    }
+  }
   frames_.AddTick(tick, stack);
   for (auto& r : recorded_) {
     const Channel& ch = stack.channel(r.stack_channel);

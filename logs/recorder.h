@@ -22,6 +22,10 @@ namespace roost::logs {
 
 struct RecorderOptions {
   std::string dir;                   // run directory (created)
+  // The simulated world, if any: its outputs that the stack does not consume (ground truth) are
+  // recorded on /roost/world/<name> for evaluation. They are never inputs in replay.
+  const Graph* world = nullptr;
+  int64_t truth_every_ticks = 10;  // 100 Hz of the 1 kHz truth (about 3 MB per hour)
   size_t queue_bytes = 32 << 20;     // ring between the tick and writer threads
   McapWriterOptions mcap;
 };
@@ -72,7 +76,7 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   void RecordOverrun(int64_t tick, int32_t rate_hz, int64_t exec_ns, int64_t budget_ns);
 
   const std::vector<LogChannelSpec>& channels() const { return channels_; }
-  static std::vector<LogChannelSpec> ChannelsFor(const Graph& stack);
+  static std::vector<LogChannelSpec> ChannelsFor(const Graph& stack, const Graph* world = nullptr);
 
  private:
   template <class T>
@@ -101,6 +105,7 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
     int64_t writes = 0;
   };
   std::vector<Recorded> recorded_;
+  std::vector<std::pair<const Channel*, int>> truth_;  // world output → log channel
   int digest_channel_ = -1, snapshot_channel_ = -1, drop_channel_ = -1, overrun_channel_ = -1;
   int meta_channel_ = -1;
 

@@ -31,6 +31,7 @@ std::string Record(const std::string& name, int64_t ticks, uint64_t seed = 5) {
   app::SimSystem s = app::BuildSimSystem("schedules/hover1d_stack.yaml", "", seed);
   logs::RecorderOptions o;
   o.dir = dir;
+  o.world = s.world.get();  // ground truth recorded beside the inputs, never replayed
   logs::Recorder rec(*s.system, app::MakeLogMeta(s, seed, name), o);
   std::string err;
   EXPECT_TRUE(rec.Start(0, &err)) << err;
@@ -64,6 +65,15 @@ TEST_F(ReplayTest, RecordThenReplayIsBitExactAcrossSortieFiles) {
   EXPECT_EQ(r.inputs, 60'000 + 1'200);  // accelerometer 1 kHz + altimeter 20 Hz
   EXPECT_EQ(r.digests, 1'200);
   EXPECT_GT(r.values_compared, 12'000);
+  // The world's truth is in the log, for evaluation.
+  logs::LogFile f;
+  std::string err;
+  ASSERT_TRUE(f.Open(files[0], &err)) << err;
+  const uint16_t truth = f.FindChannel("truth", "truth");
+  ASSERT_NE(truth, 0);
+  int64_t n = 0;
+  for (const auto& m : f.messages()) n += m.channel_id == truth;
+  EXPECT_EQ(n, (f.messages().back().tick - f.messages().front().tick + 1) / 10);  // 100 Hz
 }
 
 TEST_F(ReplayTest, ChangedParameterDivergesAtTheFirstAffectedTickAndModule) {

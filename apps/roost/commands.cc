@@ -48,6 +48,7 @@ std::unique_ptr<logs::Recorder> StartRecorder(SimSystem& s, const CommonOptions&
   const std::string run_id = MakeRunId(o.seed);
   logs::RecorderOptions ro;
   ro.dir = o.log_dir.empty() ? "out/runs/" + run_id : o.log_dir;
+  ro.world = s.world.get();
   auto rec = std::make_unique<logs::Recorder>(*s.system, MakeLogMeta(s, o.seed, run_id), ro);
   std::string err;
   if (!rec->Start(0, &err)) throw ConfigError(err);
