@@ -19,6 +19,7 @@ struct VehicleModuleParams {
   VehicleParams vehicle;
   Eigen::Vector3d initial_p_W_m{0, 0, 0};  // z 0: resting on its legs
   double initial_yaw_rad = 0.0;
+  Eigen::Vector3d initial_omega_B_radps{0, 0, 0};
   Eigen::Vector3d wind_mean_W_mps{0, 0, 0};
   double gust_sigma_mps = 0.0;  // Gauss–Markov gusts per axis, steady-state σ
   double gust_tau_s = 2.0;
@@ -36,6 +37,7 @@ struct VehicleModuleParams {
     v(6, "gust_tau_s", s.gust_tau_s, {.unit = "s", .min = 0.05, .max = 600});
     v(7, "crash_impact_mps", s.crash_impact_mps, {.unit = "m/s", .min = 0.1, .max = 20});
     v(8, "crash_tilt_rad", s.crash_tilt_rad, {.unit = "rad", .min = 0.1, .max = 1.6});
+    v(9, "initial_omega_B_radps", s.initial_omega_B_radps, {.unit = "rad/s", .min = -50, .max = 50});
   }
 };
 
@@ -77,6 +79,7 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
       state_.vehicle.body.p_WB_m.z() +=
           v.leg_height_m - v.mass_kg * v.gravity_mps2 / (4 * v.ground_stiffness_npm);
       state_.vehicle.body.q_WB = Eigen::AngleAxisd(p_.initial_yaw_rad, Eigen::Vector3d::UnitZ());
+      state_.vehicle.body.omega_B_radps = p_.initial_omega_B_radps;
       rng.Seed(seed_);
       state_.initialised = true;
     } else {
@@ -386,6 +389,7 @@ struct CameraModuleParams {
   double gain_walk_sigma = 0.02;  // frame-to-frame exposure/gain variation (Gauss–Markov)
   double gain_tau_s = 5.0;
   double pad_x_m = 0.0, pad_y_m = 0.0, pad_yaw_rad = 0.0;  // landing point in the site frame
+  int32_t blur_samples = 1;  // > 1: motion blur, averaging sub-exposures along the motion
   static constexpr std::string_view kTypeName = "roost.sim.CameraModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -396,6 +400,8 @@ struct CameraModuleParams {
     v(5, "pad_x_m", s.pad_x_m, {.unit = "m", .min = -1e4, .max = 1e4});
     v(6, "pad_y_m", s.pad_y_m, {.unit = "m", .min = -1e4, .max = 1e4});
     v(7, "pad_yaw_rad", s.pad_yaw_rad, {.unit = "rad", .min = -7, .max = 7});
+    v(8, "blur_samples", s.blur_samples, {.min = 1, .max = 16,
+                                          .doc = "1: no motion blur (each sample costs a render)"});
   }
 };
 
@@ -448,14 +454,43 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     const CameraModel& m = renderer_.model();
     const Eigen::Matrix3d R_WB = t.q_WB.toRotationMatrix();
     io::CameraFrame& f = frame_.Mutable();
+    const size_t npx = static_cast<size_t>(m.width) * m.height;
     if (f.pixels.bytes.empty()) {  // once: the channel's buffer is then rendered into in place
       f.width = static_cast<uint32_t>(m.width);
       f.height = static_cast<uint32_t>(m.height);
-      f.pixels.bytes.assign(static_cast<size_t>(f.width) * f.height, '\0');
+      f.pixels.bytes.assign(npx, '\0');
+      if (p_.blur_samples > 1) {
+        sub_.assign(npx, 0);
+        acc_.assign(npx, 0);
+      }
     }
-    renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, 1.0 + state_.gain_offset,
-                     static_cast<uint64_t>(state_.frames++),
-                     reinterpret_cast<uint8_t*>(f.pixels.bytes.data()), faults_.Get().tag_occlusion);
+    const uint64_t frame = static_cast<uint64_t>(state_.frames++);
+    uint8_t* px = reinterpret_cast<uint8_t*>(f.pixels.bytes.data());
+    const double gain = 1.0 + state_.gain_offset;
+    if (p_.blur_samples <= 1) {
+      renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, gain, frame, px,
+                       faults_.Get().tag_occlusion);
+    } else {
+      // Sub-exposures spread over the exposure time along the current velocity and body rate
+      // (noise once, on the average).
+      std::fill(acc_.begin(), acc_.end(), 0);
+      const double exposure_s = p_.exposure_ns * gain * 1e-9;
+      for (int32_t k = 0; k < p_.blur_samples; ++k) {
+        const double dt = exposure_s * ((k + 0.5) / p_.blur_samples - 0.5);
+        const Eigen::Vector3d w = t.omega_B_radps * dt;
+        const Eigen::Matrix3d R = R_WB * (w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
+                                                       : Eigen::Matrix3d::Identity());
+        renderer_.Render(t.p_WB_m + t.v_W_mps * dt + R * m.p_BC_m, R * m.R_BC, 0.0, gain, frame,
+                         sub_.data(), faults_.Get().tag_occlusion);
+        for (size_t i = 0; i < npx; ++i) acc_[i] += sub_[i];
+      }
+      // Sensor noise is added once, to the averaged exposure, as a real sensor would.
+      Rng noise(MixSeed(seed_, frame));
+      for (size_t i = 0; i < npx; ++i) {
+        const double v = static_cast<double>(acc_[i]) / p_.blur_samples + noise.Normal(p_.noise_dn);
+        px[i] = static_cast<uint8_t>(std::clamp(v + 0.5, 0.0, 255.0));
+      }
+    }
     f.t_ns = ctx.t_ns;
     f.exposure_ns = static_cast<int64_t>(p_.exposure_ns * (1.0 + state_.gain_offset));
     frame_.Commit(ctx);
@@ -465,6 +500,8 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
   CameraModuleParams p_;
   uint64_t seed_;
   GroundRenderer renderer_;
+  std::vector<uint8_t> sub_;   // blur scratch, sized once
+  std::vector<uint32_t> acc_;
   Input<Truth> truth_;
   Input<FaultState> faults_;
   Input<io::CameraControl> control_;

@@ -175,6 +175,37 @@ TEST(WorldTest, HardLandingIsACrash) {
   EXPECT_FALSE(soft.Out<Truth>("truth").crashed);
 }
 
+TEST(WorldTest, MotionBlurSmearsAFastRotatingView) {
+  // Vehicle spinning fast in yaw over the pad, long exposure: the blurred frame has less
+  // high-frequency content than the sharp one.
+  auto sharpness = [](const std::string& overrides) {
+    World w(overrides);
+    io::CameraControl on{0, true};
+    for (int64_t t = 0; t < 60; ++t) {
+      w.g->BeginTick(t);
+      w.g->WriteInput(w.g->InputIndex("camera_control"), &on, t);
+      w.g->Step(t);
+    }
+    const auto& f = w.Out<io::CameraFrame>("camera");
+    double s = 0;
+    for (size_t i = 1; i < f.pixels.bytes.size(); ++i) {
+      s += std::abs(static_cast<uint8_t>(f.pixels.bytes[i]) - static_cast<uint8_t>(f.pixels.bytes[i - 1]));
+    }
+    return s;
+  };
+  // Spinning at 10 rad/s in yaw; a 20 ms exposure sweeps 0.2 rad.
+  const std::string pose = "vehicle: {initial_p_W_m: [0, 0, 1.5], initial_omega_B_radps: [0, 0, 10]}\n";
+  const double sharp = sharpness(pose + "camera: {noise_dn: 0, exposure_ns: 2e7}");
+  const double blurred = sharpness(pose + "camera: {noise_dn: 0, exposure_ns: 2e7, blur_samples: 8}");
+  EXPECT_GT(sharp, 0);
+  // Without rotation (the vehicle only falls, 0.6 m/s) the same settings change the image far less.
+  const std::string still = "vehicle: {initial_p_W_m: [0, 0, 1.5]}\n";
+  const double s0 = sharpness(still + "camera: {noise_dn: 0, exposure_ns: 2e7}");
+  const double s1 = sharpness(still + "camera: {noise_dn: 0, exposure_ns: 2e7, blur_samples: 8}");
+  std::printf("sharpness ratio blurred/sharp: spinning %.3f, not spinning %.3f\n", blurred / sharp, s1 / s0);
+  EXPECT_LT(blurred / sharp, s1 / s0 - 0.15);
+}
+
 TEST(WorldTest, SameSeedSameBytesOtherSeedOtherNoise) {
   World a, b, c("", 2);
   const uint16_t thr = ThrottleFor(4.5);
