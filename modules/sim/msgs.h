@@ -23,6 +23,8 @@ struct Truth {
   std::array<double, 4> rotor_radps{};
   std::array<bool, 4> leg_contact{};
   Eigen::Vector3d wind_W_mps = Eigen::Vector3d::Zero();
+  double shaft_power_w = 0.0;       // rotors' mechanical power (the power module's load)
+  double leg_half_span_m = 0.0;     // for the pad contact test
   bool crashed = false;             // latched at the first crash
   double crash_impact_mps = 0.0;    // vertical speed when the legs hit
   double crash_tilt_rad = 0.0;      // tilt at the crash
@@ -38,6 +40,8 @@ struct Truth {
     v(7, "rotor_radps", s.rotor_radps, {.unit = "rad/s"});
     v(8, "leg_contact", s.leg_contact);
     v(9, "wind_W_mps", s.wind_W_mps, {.unit = "m/s"});
+    v(13, "shaft_power_w", s.shaft_power_w, {.unit = "W"});
+    v(14, "leg_half_span_m", s.leg_half_span_m, {.unit = "m"});
     v(10, "crashed", s.crashed, {.doc = "hard landing or tip-over (latched)"});
     v(11, "crash_impact_mps", s.crash_impact_mps, {.unit = "m/s"});
     v(12, "crash_tilt_rad", s.crash_tilt_rad, {.unit = "rad"});

@@ -123,6 +123,9 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
     t.rotor_radps = s.rotor_radps;
     t.leg_contact = s.leg_contact;
     t.wind_W_mps = in.wind_W_mps;
+    t.shaft_power_w = 0.0;
+    for (double w : s.rotor_radps) t.shaft_power_w += p_.vehicle.k_moment * p_.vehicle.k_thrust * w * w * w;
+    t.leg_half_span_m = p_.vehicle.leg_half_span_m;
     t.crashed = state_.crashed;
     t.crash_impact_mps = state_.crash_impact_mps;
     t.crash_tilt_rad = state_.crash_tilt_rad;
@@ -328,17 +331,16 @@ class PowerModule final : public StatefulModule<PowerModuleState> {
       state_.initialised = true;
     }
     const Truth& t = truth_.Get();
-    // Shaft power of the rotors: drag torque k_M T = k_M k_T ω² times ω.
-    double shaft_w = 0.0, rotor_sum = 0.0;
-    for (double w : t.rotor_radps) {
-      shaft_w += vehicle_.k_moment * vehicle_.k_thrust * w * w * w;
-      rotor_sum += w;
-    }
+    // Load: the rotors' shaft power (drag torque k_M k_T ω² times ω, from the vehicle's own
+    // constants) through the propulsion efficiency, plus the avionics.
+    const double shaft_w = t.shaft_power_w;
+    double rotor_sum = 0.0;
+    for (double w : t.rotor_radps) rotor_sum += w;
     const bool legs_down = std::all_of(t.leg_contact.begin(), t.leg_contact.end(), [](bool c) { return c; });
     // Vehicle position in the pad's axes (the pad square is aligned with its heading).
     const Eigen::Vector2d d =
         Eigen::Rotation2Dd(-p_.pad_yaw_rad) * (t.p_WB_m.head<2>() - p_.pad_center_W_m);
-    const double half = p_.pad_size_m / 2 - vehicle_.leg_half_span_m;  // every leg on the pad
+    const double half = p_.pad_size_m / 2 - t.leg_half_span_m;  // every leg on the pad
     const bool on_pad = legs_down && std::abs(d.x()) <= half && std::abs(d.y()) <= half &&
                         rotor_sum < 4 * p_.rotors_stopped_radps;
     const FaultState& f = faults_.Get();
@@ -373,7 +375,6 @@ class PowerModule final : public StatefulModule<PowerModuleState> {
 
  private:
   PowerModuleParams p_;
-  VehicleParams vehicle_;  // rotor constants and leg geometry (defaults; see README)
   Input<Truth> truth_;
   Input<FaultState> faults_;
   Output<io::PowerSample> power_;
