@@ -4,6 +4,7 @@
 #include "logs/mcap.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -21,7 +22,8 @@ struct Msg {
 };
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("roost_mcap_" + name)).string();
+  return (std::filesystem::temp_directory_path() /
+          ("roost_mcap_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
 // 12 chunks of 0.1 s, two channels, metadata between.

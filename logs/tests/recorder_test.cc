@@ -4,6 +4,7 @@
 #include "logs/recorder.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -84,7 +85,8 @@ struct Rig {
 };
 
 std::string Dir(const std::string& n) {
-  const auto d = std::filesystem::temp_directory_path() / ("roost_rec_" + n);
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("roost_rec_" + std::to_string(::getpid()) + "_" + n);
   std::filesystem::remove_all(d);
   return d.string();
 }
