@@ -1,6 +1,7 @@
 // The 6-DoF world schedule driven by scripted motor commands: it rests, charges on the pad,
 // climbs when the rotors exceed hover speed, and its sensors report what happened.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -115,7 +116,7 @@ TEST(WorldTest, CameraStreamsOnlyWhenAsked) {
 TEST(WorldTest, ScenarioFaultsReachTheSensors) {
   // GPS silent in [1, 2) s; the charger makes contact without current; motor 1 fails at 3 s.
   const std::string dir = ::testing::TempDir();
-  const std::string path = dir + "/roost_faults.yaml";
+  const std::string path = dir + "/roost_faults_" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(path) << "faults:\n"
                          "  - {type: gps_outage, start_s: 1, duration_s: 1}\n"
                          "  - {type: charger_no_current, start_s: 0, duration_s: 2.5}\n"
