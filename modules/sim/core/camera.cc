@@ -220,7 +220,14 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
         const bool on_pad = std::abs(px) <= scene.pad_size_m / 2 && std::abs(py) <= scene.pad_size_m / 2;
         value = on_pad ? 150 + rng.Normal(3.0) : -1;  // -1: ground shows through
       }
-      pad[j * w + i] = value < 0 ? 0 : static_cast<uint8_t>(std::clamp(value, 1.0, 255.0));
+      if (value < 0) {
+        // Ground shows through: bake the ground texture in, so a frame samples one texture here.
+        const Eigen::Vector2d w_xy = scene.pad_origin_W_m + Eigen::Rotation2Dd(scene.pad_yaw_rad) * Eigen::Vector2d(px, py);
+        const Level& g0 = ground_mips_[0];
+        value = BilinearWrap(g0.texels.data(), g0.w, g0.h, static_cast<float>(w_xy.x() / ground_res_m_),
+                             static_cast<float>(w_xy.y() / ground_res_m_));
+      }
+      pad[j * w + i] = static_cast<uint8_t>(std::clamp(value, 0.0, 255.0));
     }
   }
   for (auto* b : bitmaps) image_u8_destroy(b);
@@ -281,12 +288,10 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
       const float py = -static_cast<float>(sp) * rx + static_cast<float>(cp) * ry;
       const float u = (px - static_cast<float>(pad_x0_)) * pad_scale - 0.5f;
       const float v = (py - static_cast<float>(pad_y0_)) * pad_scale - 0.5f;
-      float padv = 0.0f;
-      if (u >= 0 && v >= 0 && u < pl.w - 1 && v < pl.h - 1) padv = BilinearInside(pl.texels.data(), pl.w, u, v);
       if (occluded && px >= occ_x0 && px < occ_x1 && py >= occ_y0 && py < occ_y1) {
         value = 60.0f;
-      } else if (padv >= 1.0f) {
-        value = padv;
+      } else if (u >= 0 && v >= 0 && u < pl.w - 1 && v < pl.h - 1) {
+        value = BilinearInside(pl.texels.data(), pl.w, u, v);  // pad, tags and baked ground
       } else {
         value = BilinearWrap(gl.texels.data(), gl.w, gl.h, wx * ground_scale, wy * ground_scale);
       }
