@@ -273,31 +273,83 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
   const uint32_t stride = static_cast<uint32_t>(rng.NextU64() | 1);
   const float noise_scale = static_cast<float>(noise_dn / 32.0);
   const float g = static_cast<float>(gain);
-  const size_t n = rays_C_.size();
-  for (size_t i = 0; i < n; ++i) {
+  // The ground point of a pixel's ray, in the site frame (wx, wy) and the pad frame (px, py);
+  // false for sky.
+  struct Coords {
+    float wx, wy, px, py;
+  };
+  auto exact = [&](size_t i, Coords* c) {
     const Eigen::Vector3f& r = rays_C_[i];
     const float dx = R(0, 0) * r.x() + R(0, 1) * r.y() + R(0, 2);
     const float dy = R(1, 0) * r.x() + R(1, 1) * r.y() + R(1, 2);
     const float dz = R(2, 0) * r.x() + R(2, 1) * r.y() + R(2, 2);
+    if (!(dz < -1e-6f)) return false;
+    const float t = -czw / dz;
+    c->wx = cxw + t * dx;
+    c->wy = cyw + t * dy;
+    const float rx = c->wx - ox, ry = c->wy - oy;
+    c->px = static_cast<float>(cp) * rx + static_cast<float>(sp) * ry;
+    c->py = -static_cast<float>(sp) * rx + static_cast<float>(cp) * ry;
+    return true;
+  };
+  auto shade = [&](size_t i, const Coords& c, bool sky) {
     float value = 200.0f;  // sky
-    if (dz < -1e-6f) {
-      const float t = -czw / dz;
-      const float wx = cxw + t * dx, wy = cyw + t * dy;
-      const float rx = wx - ox, ry = wy - oy;
-      const float px = static_cast<float>(cp) * rx + static_cast<float>(sp) * ry;
-      const float py = -static_cast<float>(sp) * rx + static_cast<float>(cp) * ry;
-      const float u = (px - static_cast<float>(pad_x0_)) * pad_scale - 0.5f;
-      const float v = (py - static_cast<float>(pad_y0_)) * pad_scale - 0.5f;
-      if (occluded && px >= occ_x0 && px < occ_x1 && py >= occ_y0 && py < occ_y1) {
+    if (!sky) {
+      const float u = (c.px - static_cast<float>(pad_x0_)) * pad_scale - 0.5f;
+      const float v = (c.py - static_cast<float>(pad_y0_)) * pad_scale - 0.5f;
+      if (occluded && c.px >= occ_x0 && c.px < occ_x1 && c.py >= occ_y0 && c.py < occ_y1) {
         value = 60.0f;
       } else if (u >= 0 && v >= 0 && u < pl.w - 1 && v < pl.h - 1) {
         value = BilinearInside(pl.texels.data(), pl.w, u, v);  // pad, tags and baked ground
       } else {
-        value = BilinearWrap(gl.texels.data(), gl.w, gl.h, wx * ground_scale, wy * ground_scale);
+        value = BilinearWrap(gl.texels.data(), gl.w, gl.h, c.wx * ground_scale, c.wy * ground_scale);
       }
     }
     value = value * g + noise_scale * noise_[(offset + stride * static_cast<uint32_t>(i)) & 0xffff];
     out[i] = static_cast<uint8_t>(std::clamp(value + 0.5f, 0.0f, 255.0f));
+  };
+  // Ground coordinates are exact at the corners of kBlock × kBlock pixel blocks and
+  // interpolated bilinearly inside (the map is smooth over 8 px; tests/camera_test checks the
+  // rendered corners against the projection); a block that
+  // sees the sky at a corner is computed pixel by pixel.
+  constexpr int32_t kBlock = 8;
+  const int32_t W = m.width, H = m.height;
+  for (int32_t y0 = 0; y0 < H; y0 += kBlock) {
+    const int32_t y1 = std::min(y0 + kBlock, H - 1);
+    for (int32_t x0 = 0; x0 < W; x0 += kBlock) {
+      const int32_t x1 = std::min(x0 + kBlock, W - 1);
+      Coords c00, c10, c01, c11;
+      const bool ok = exact(static_cast<size_t>(y0) * W + x0, &c00) &&
+                      exact(static_cast<size_t>(y0) * W + x1, &c10) &&
+                      exact(static_cast<size_t>(y1) * W + x0, &c01) &&
+                      exact(static_cast<size_t>(y1) * W + x1, &c11);
+      const int32_t ye = std::min(y0 + kBlock, H), xe = std::min(x0 + kBlock, W);
+      if (!ok || x1 == x0 || y1 == y0) {
+        for (int32_t y = y0; y < ye; ++y) {
+          for (int32_t x = x0; x < xe; ++x) {
+            Coords c;
+            const size_t i = static_cast<size_t>(y) * W + x;
+            const bool ground = exact(i, &c);
+            shade(i, c, !ground);
+          }
+        }
+        continue;
+      }
+      const float inv_w = 1.0f / static_cast<float>(x1 - x0), inv_h = 1.0f / static_cast<float>(y1 - y0);
+      for (int32_t y = y0; y < ye; ++y) {
+        const float ty = (y - y0) * inv_h;
+        const Coords l{c00.wx + ty * (c01.wx - c00.wx), c00.wy + ty * (c01.wy - c00.wy),
+                       c00.px + ty * (c01.px - c00.px), c00.py + ty * (c01.py - c00.py)};
+        const Coords r{c10.wx + ty * (c11.wx - c10.wx), c10.wy + ty * (c11.wy - c10.wy),
+                       c10.px + ty * (c11.px - c10.px), c10.py + ty * (c11.py - c10.py)};
+        for (int32_t x = x0; x < xe; ++x) {
+          const float tx = (x - x0) * inv_w;
+          const Coords c{l.wx + tx * (r.wx - l.wx), l.wy + tx * (r.wy - l.wy),
+                         l.px + tx * (r.px - l.px), l.py + tx * (r.py - l.py)};
+          shade(static_cast<size_t>(y) * W + x, c, false);
+        }
+      }
+    }
   }
 }
 
