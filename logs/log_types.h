@@ -117,6 +117,20 @@ struct LogDrop {
   }
 };
 
+// A boundary input with a non-finite field (delivered as it came; recorded so it is never silent).
+struct LogInvalidInput {
+  int64_t tick = 0;
+  uint32_t channel_id = 0;  // MCAP channel of the input stream
+  std::string field;        // "accel_scale=nan"
+  static constexpr std::string_view kTypeName = "roost.log.LogInvalidInput";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "tick", s.tick, {.unit = "tick"});
+    v(2, "channel_id", s.channel_id);
+    v(3, "field", s.field, {.doc = "first non-finite field and its value"});
+  }
+};
+
 // A rate group that ran longer than its budget (real-time runs only; observed, never acted on).
 struct LogOverrun {
   int64_t tick = 0;

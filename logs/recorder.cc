@@ -76,6 +76,7 @@ std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack, const Grap
   c.push_back(plain("/roost/snapshot", &MessageTypeOf<SnapshotRecord>(), "snapshot", ""));
   c.push_back(plain("/roost/log/drops", &MessageTypeOf<LogDrop>(), "drop", ""));
   c.push_back(plain("/roost/log/overruns", &MessageTypeOf<LogOverrun>(), "overrun", ""));
+  c.push_back(plain("/roost/log/invalid_inputs", &MessageTypeOf<LogInvalidInput>(), "invalid", ""));
   return c;
 }
 
@@ -94,6 +95,7 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
     if (c.kind == "snapshot") snapshot_channel_ = id;
     if (c.kind == "drop") drop_channel_ = id;
     if (c.kind == "overrun") overrun_channel_ = id;
+    if (c.kind == "invalid") invalid_channel_ = id;
     if (c.kind == "truth") {
       truth_.push_back({&opt_.world->output_channel(opt_.world->OutputIndex(c.source)), id});
     }
@@ -206,6 +208,11 @@ void Recorder::EnqueueValue(int channel, int64_t tick, const T& value) {
 
 void Recorder::OnInput(int64_t tick, int stream, const Channel& value) {
   AddToBatch(input_channel_[stream], tick, value.type(), value.data());
+}
+
+void Recorder::OnInvalidInput(int64_t tick, int stream, const std::string& field) {
+  const LogInvalidInput e{tick, static_cast<uint32_t>(input_channel_[stream] + 1), field};
+  EnqueueValue(invalid_channel_, tick, e);
 }
 
 void Recorder::OnOutput(int64_t tick, int sink, const Channel& value) {

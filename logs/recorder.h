@@ -71,6 +71,7 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   RecorderStats Finish();
 
   void OnInput(int64_t tick, int stream, const Channel& value) override;
+  void OnInvalidInput(int64_t tick, int stream, const std::string& field) override;
   void OnOutput(int64_t tick, int sink, const Channel& value) override;
   void OnTickEnd(int64_t tick, const Graph& stack) override;
   void RecordOverrun(int64_t tick, int32_t rate_hz, int64_t exec_ns, int64_t budget_ns);
@@ -108,6 +109,7 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   std::vector<std::pair<const Channel*, int>> truth_;  // world output → log channel
   int digest_channel_ = -1, snapshot_channel_ = -1, drop_channel_ = -1, overrun_channel_ = -1;
   int meta_channel_ = -1;
+  int invalid_channel_ = -1;
 
   FrameDigester frames_;
   std::vector<int64_t> pending_drops_;

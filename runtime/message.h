@@ -32,6 +32,8 @@ struct MessageType {
   std::string (*first_difference)(const void* a, const void* b);
   // Calls fn(ctx, path, text, number, is_numeric) per scalar leaf (CSV export, summaries).
   double (*leaf_value)(const void* value, int index);
+  bool (*all_finite)(const void* value);                  // allocation-free
+  std::string (*first_non_finite)(const void* value);     // "field=nan", for reports
   void (*for_each_leaf)(const void* value, void* ctx,
                         void (*fn)(void* ctx, const std::string& path, const std::string& text,
                                    double number, bool numeric));
@@ -124,6 +126,8 @@ const MessageType& MessageTypeOf() {
         return FirstDifference(*static_cast<const T*>(a), *static_cast<const T*>(b));
       },
       [](const void* v, int index) { return LeafValue(*static_cast<const T*>(v), index); },
+      [](const void* v) { return AllFinite(*static_cast<const T*>(v)); },
+      [](const void* v) { return FirstNonFinite(*static_cast<const T*>(v)); },
       [](const void* v, void* ctx,
          void (*fn)(void*, const std::string&, const std::string&, double, bool)) {
         ForEachLeaf(*static_cast<const T*>(v),

@@ -28,6 +28,16 @@ class InputObserver {
  public:
   virtual ~InputObserver() = default;
   virtual void OnInput(int64_t tick, int stream, const Channel& value) = 0;
+  // A value with a non-finite field crossed the boundary (it is still delivered: the stack's
+  // modules own the decision to reject it; this makes it visible, never silent).
+  virtual void OnInvalidInput(int64_t /*tick*/, int /*stream*/, const std::string& /*field*/) {}
+};
+
+// Non-finite samples seen on one boundary stream.
+struct InvalidInputStats {
+  int64_t count = 0;
+  int64_t first_tick = -1;
+  std::string first_field;  // "accel_scale=nan"
 };
 
 class OutputSink {
@@ -44,20 +54,45 @@ class TickObserver {
 
 class InputBoundary {
  public:
-  explicit InputBoundary(Graph* stack) : stack_(stack) {}
+  explicit InputBoundary(Graph* stack)
+      : stack_(stack), invalid_(stack->input_names().size()) {}
   void AddObserver(InputObserver* o) { observers_.push_back(o); }
 
-  // The only way a value enters the stack graph.
+  // The only way a value enters the stack graph. Every value is checked for non-finite fields
+  // (a NaN sensor sample is counted, reported to the observers with its tick and field, and
+  // delivered as it came).
   void Deliver(int64_t tick, int stream, const void* value) {
     stack_->WriteInput(stream, value, tick);
     const Channel& ch = stack_->input_channel(stream);
+    if (!ch.type().all_finite(ch.data())) {
+      InvalidInputStats& s = invalid_[stream];
+      const std::string field = ch.type().first_non_finite(ch.data());
+      if (s.count++ == 0) {
+        s.first_tick = tick;
+        s.first_field = field;
+      }
+      for (InputObserver* o : observers_) o->OnInvalidInput(tick, stream, field);
+    }
     for (InputObserver* o : observers_) o->OnInput(tick, stream, ch);
   }
   const Graph& stack() const { return *stack_; }
+  const std::vector<InvalidInputStats>& invalid() const { return invalid_; }
+  // "input 'imu': 3 non-finite samples, first at tick 46000 (accel_scale=nan)" per stream, or "".
+  std::string InvalidSummary() const {
+    std::string out;
+    for (size_t i = 0; i < invalid_.size(); ++i) {
+      if (invalid_[i].count == 0) continue;
+      out += "input '" + stack_->input_names()[i] + "': " + std::to_string(invalid_[i].count) +
+             " non-finite sample(s), first at tick " + std::to_string(invalid_[i].first_tick) +
+             " (" + invalid_[i].first_field + ")\n";
+    }
+    return out;
+  }
 
  private:
   Graph* stack_;
   std::vector<InputObserver*> observers_;
+  std::vector<InvalidInputStats> invalid_;
 };
 
 class InputSource {

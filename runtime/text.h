@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -112,6 +113,31 @@ double LeafValue(const T& v, int index) {
       if (i == index) out = static_cast<double>(x);
     }
     ++i;
+  });
+  return out;
+}
+
+// True when every floating-point leaf is finite. Allocation-free (the input boundary checks every
+// sample with it).
+template <Reflected T>
+bool AllFinite(const T& v) {
+  bool ok = true;
+  text_detail::WalkLeaves(v, [&](const auto& x) {
+    using X = std::decay_t<decltype(x)>;
+    if constexpr (std::is_floating_point_v<X>) ok = ok && std::isfinite(x);
+  });
+  return ok;
+}
+
+// The path of the first non-finite floating-point leaf ("" if none); allocates, for reports.
+template <Reflected T>
+std::string FirstNonFinite(const T& v) {
+  std::string out;
+  text_detail::Walk("", v, v, [&](const std::string& path, const auto& a, const auto&) {
+    using X = std::decay_t<decltype(a)>;
+    if constexpr (std::is_floating_point_v<X>) {
+      if (out.empty() && !std::isfinite(a)) out = path + "=" + text_detail::ScalarText(a);
+    }
   });
   return out;
 }

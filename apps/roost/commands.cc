@@ -107,6 +107,7 @@ void AddSimCommand(CLI::App& app) {
     std::printf("run: %" PRId64 " ticks in %.2f s wall, %.0fx real time\n", ticks, wall_s,
                 o->seconds / wall_s);
     FinishRecorder(rec, o->seconds);
+    std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
   });
 }
@@ -144,6 +145,7 @@ void AddRunCommand(CLI::App& app) {
     std::fputs(r.Format().c_str(), stdout);
     if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
     FinishRecorder(rec, o->seconds);
+    std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
   });
 }

@@ -80,7 +80,8 @@ std::map<std::string, std::string> ProtoFiles() {
   std::vector<SchemaDef> schemas = {
       SchemaOf<logs::LogMeta>(),        SchemaOf<logs::FrameDigest>(),
       SchemaOf<logs::SnapshotRecord>(), SchemaOf<logs::LogDrop>(),
-      SchemaOf<logs::LogOverrun>(),     SchemaOf<io::ImuSample>(),
+      SchemaOf<logs::LogOverrun>(),     SchemaOf<logs::LogInvalidInput>(),
+      SchemaOf<io::ImuSample>(),
       SchemaOf<io::GpsFix>(),           SchemaOf<io::BaroSample>(),
       SchemaOf<io::MagSample>(),        SchemaOf<io::CameraFrame>(),
       SchemaOf<io::ChargerStatus>(),    SchemaOf<io::MotorFeedback>(),

@@ -1,6 +1,9 @@
 // Graph execution semantics: call order, rate groups, delay edges, boundary, snapshots.
 #include "runtime/graph.h"
 
+#include <cmath>
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "runtime/system.h"
@@ -261,6 +264,63 @@ connections:
   RunLockstep(sys, 0, 4);
   EXPECT_EQ(obs.in, (std::vector<int64_t>{0, 2}));
   EXPECT_EQ(obs.out, (std::vector<int64_t>{1, 1, 21, 21}));  // held sample between deliveries
+}
+
+struct Reading {
+  double x = 0.0;
+  std::array<float, 2> f{};
+  static constexpr std::string_view kTypeName = "roost.test.Reading";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "x", s.x);
+    v(2, "f", s.f);
+  }
+};
+
+class ReadingSink final : public Module {
+ public:
+  explicit ReadingSink(ModuleInit& init) { init.Declare("in", &in_); }
+  void Step(const TickContext&) override { last_ = in_.Get().x; }
+  double last_ = 0;
+
+ private:
+  Input<Reading> in_;
+};
+
+TEST(InputBoundaryTest, NonFiniteSamplesAreCountedNamedAndStillDelivered) {
+  ModuleRegistry reg;
+  reg.Add({"test.reading_sink", "", &Make<ReadingSink>});
+  auto g = Graph::Build(ParseSchedule(R"(
+schedule: t
+inputs: [{name: sensor, type: roost.test.Reading}]
+instances: [{name: s, module: test.reading_sink, rate_hz: 1000}]
+connections: [{from: input.sensor, to: s.in}]
+)",
+                                      "t.yaml"),
+                        reg);
+  struct Obs : InputObserver {
+    std::vector<std::string> seen;
+    void OnInput(int64_t, int, const Channel&) override {}
+    void OnInvalidInput(int64_t tick, int, const std::string& field) override {
+      seen.push_back(std::to_string(tick) + " " + field);
+    }
+  } obs;
+  InputBoundary b(g.get());
+  b.AddObserver(&obs);
+  Reading ok{1.0, {2.0f, 3.0f}};
+  Reading bad{1.0, {2.0f, std::numeric_limits<float>::quiet_NaN()}};
+  Reading inf{std::numeric_limits<double>::infinity(), {0.0f, 0.0f}};
+  b.Deliver(0, 0, &ok);
+  b.Deliver(7, 0, &bad);
+  b.Deliver(9, 0, &inf);
+  ASSERT_EQ(obs.seen.size(), 2u);
+  EXPECT_EQ(obs.seen[0], "7 f[1]=nan");
+  EXPECT_EQ(obs.seen[1], "9 x=inf");
+  EXPECT_EQ(b.invalid()[0].count, 2);
+  EXPECT_EQ(b.invalid()[0].first_tick, 7);
+  EXPECT_EQ(b.InvalidSummary(), "input 'sensor': 2 non-finite sample(s), first at tick 7 (f[1]=nan)\n");
+  // Delivered as it came: the stack's modules decide what a NaN means.
+  EXPECT_TRUE(std::isinf(static_cast<const Reading*>(g->input_channel(0).data())->x));
 }
 
 }  // namespace
