@@ -4,21 +4,30 @@
 set -euo pipefail
 roost="$1"
 fail() { echo "cli_test: FAIL: $*"; exit 1; }
+# Runs a command to completion, then greps its output (grep -q on a pipe can close it early and
+# kill the writer with SIGPIPE, which pipefail reports as a failure).
+has() {
+  local pattern="$1"
+  shift
+  local out
+  out=$("$@") || return 1
+  grep -q -- "$pattern" <<< "$out"
+}
 
-"$roost" --help | grep -q "sim" || fail "top-level help lists no sim"
+has "sim" "$roost" --help || fail "top-level help lists no sim"
 for sub in sim run schedule modules bench replay log "schedule check" "schedule slots" "bench scheduler" \
     "bench log" "log info" "log export" "log recover" "log schema"; do
   # shellcheck disable=SC2086
   "$roost" $sub --help > /dev/null || fail "roost $sub --help"
 done
 for f in schedules/*.yaml; do
-  "$roost" schedule check "$f" | grep -q ": ok:" || fail "schedule check $f"
+  has ": ok:" "$roost" schedule check "$f" || fail "schedule check $f"
 done
-"$roost" schedule slots schedules/hover1d_stack.yaml | grep -q "^   4  1000Hz\[estimator\]  20Hz\[sequencer\]$" \
+has "^   4  1000Hz\[estimator\]  20Hz\[sequencer\]$" "$roost" schedule slots schedules/hover1d_stack.yaml \
   || fail "slot table: tick 4 should run 1 kHz and 20 Hz only"
-"$roost" modules hover1d.sequencer | grep -q "hover_altitude_m = 2 \[m\]" || fail "modules"
+has "hover_altitude_m = 2 \[m\]" "$roost" modules hover1d.sequencer || fail "modules"
 out=$("$roost" sim --seconds 20 --quiet --no-log)
-echo "$out" | grep -q "output digest chain:" || fail "sim prints no digest"
+grep -q "output digest chain:" <<< "$out" || fail "sim prints no digest"
 out2=$("$roost" sim --seconds 20 --quiet --no-log)
 [ "$(echo "$out" | grep chain)" = "$(echo "$out2" | grep chain)" ] || fail "two sims differ"
 # Paced by the wall clock or not, the same graph computes the same bits.
@@ -30,14 +39,14 @@ err=$("$roost" schedule check tests/data/bad_schedules/missing_delay.yaml 2>&1)
 rc=$?
 set -e
 [ "$rc" -eq 2 ] || fail "bad schedule exit code $rc, want 2"
-echo "$err" | grep -q "missing_delay.yaml:15: consumer 'controller' runs before producer" \
+grep -q "missing_delay.yaml:15: consumer 'controller' runs before producer" <<< "$err" \
   || fail "bad schedule message: $err"
 # Logs: record, info, replay, a cut file recovered, a divergence exits 1.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-"$roost" sim --seconds 25 --quiet --log "$tmp/run" | grep -q "log: 2 file(s)" || fail "sim --log"
-"$roost" log info "$tmp/run" | grep -q "/roost/input/accel" || fail "log info"
-"$roost" replay "$tmp/run" | grep -q "^bit-exact: 25000 ticks" || fail "replay"
+has "log: 2 file(s)" "$roost" sim --seconds 25 --quiet --log "$tmp/run" || fail "sim --log"
+has "/roost/input/accel" "$roost" log info "$tmp/run" || fail "log info"
+has "^bit-exact: 25000 ticks" "$roost" replay "$tmp/run" || fail "replay"
 set +e
 "$roost" replay "$tmp/run" --set controller.kd=4.5 > "$tmp/div.txt"
 rc=$?
@@ -45,8 +54,8 @@ set -e
 [ "$rc" -eq 1 ] || fail "diverging replay exit $rc, want 1"
 grep -q "module  controller" "$tmp/div.txt" || fail "divergence names the module"
 head -c 300000 "$tmp/run/log-000.mcap" > "$tmp/cut.mcap"
-"$roost" log recover "$tmp/cut.mcap" -o "$tmp/rec.mcap" | grep -q "recovered" || fail "recover"
-"$roost" log info "$tmp/rec.mcap" | grep -q "complete (summary and footer valid)" || fail "recovered file"
+has "recovered" "$roost" log recover "$tmp/cut.mcap" -o "$tmp/rec.mcap" || fail "recover"
+has "complete (summary and footer valid)" "$roost" log info "$tmp/rec.mcap" || fail "recovered file"
 "$roost" log export "$tmp/run/log-000.mcap" --channel estimator.estimate -o "$tmp/est.csv" 2>/dev/null
-head -1 "$tmp/est.csv" | grep -q "^tick,t_s,t_ns,z_m" || fail "export header"
+grep -q "^tick,t_s,t_ns,z_m" <<< "$(head -1 "$tmp/est.csv")" || fail "export header"
 echo "cli_test: ok"

@@ -14,7 +14,7 @@ trap 'rm -rf "$tmp"' EXIT
 log="$tmp/run/log-000.mcap"
 out=$(node "$here/read.mjs" "$log")
 echo "$out"
-echo "$out" | grep -q '"ok":true'
+grep -q '"ok":true' <<< "$out"
 # The 100th estimate as roost exports it (CSV row 101) and as protobufjs decoded it must agree.
 row=$("$roost" log export "$log" --channel estimator.estimate 2>/dev/null | sed -n 101p)
 for col in "z_m 4" "vz_mps 5" "sigma_z_m 7"; do
