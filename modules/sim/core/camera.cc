@@ -292,20 +292,28 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
     c->py = -static_cast<float>(sp) * rx + static_cast<float>(cp) * ry;
     return true;
   };
-  auto shade = [&](size_t i, const Coords& c, bool sky) {
+  // By value: the char-typed store into `out` may alias anything the lambda reads by
+  // reference, which would force every captured value to be reloaded after each pixel.
+  const uint8_t* const ptex = pl.texels.data();
+  const int32_t ptw = pl.w, pth = pl.h;
+  const uint8_t* const gtex = gl.texels.data();
+  const int32_t gtw = gl.w, gth = gl.h;
+  const float pad_x0f = static_cast<float>(pad_x0_), pad_y0f = static_cast<float>(pad_y0_);
+  const int8_t* const noise = noise_.data();
+  auto shade = [=](size_t i, const Coords& c, bool sky) {
     float value = 200.0f;  // sky
     if (!sky) {
-      const float u = (c.px - static_cast<float>(pad_x0_)) * pad_scale - 0.5f;
-      const float v = (c.py - static_cast<float>(pad_y0_)) * pad_scale - 0.5f;
+      const float u = (c.px - pad_x0f) * pad_scale - 0.5f;
+      const float v = (c.py - pad_y0f) * pad_scale - 0.5f;
       if (occluded && c.px >= occ_x0 && c.px < occ_x1 && c.py >= occ_y0 && c.py < occ_y1) {
         value = 60.0f;
-      } else if (u >= 0 && v >= 0 && u < pl.w - 1 && v < pl.h - 1) {
-        value = BilinearInside(pl.texels.data(), pl.w, u, v);  // pad, tags and baked ground
+      } else if (u >= 0 && v >= 0 && u < ptw - 1 && v < pth - 1) {
+        value = BilinearInside(ptex, ptw, u, v);  // pad, tags and baked ground
       } else {
-        value = BilinearWrap(gl.texels.data(), gl.w, gl.h, c.wx * ground_scale, c.wy * ground_scale);
+        value = BilinearWrap(gtex, gtw, gth, c.wx * ground_scale, c.wy * ground_scale);
       }
     }
-    value = value * g + noise_scale * noise_[(offset + stride * static_cast<uint32_t>(i)) & 0xffff];
+    value = value * g + noise_scale * noise[(offset + stride * static_cast<uint32_t>(i)) & 0xffff];
     out[i] = static_cast<uint8_t>(std::clamp(value + 0.5f, 0.0f, 255.0f));
   };
   // Ground coordinates are exact at the corners of kBlock × kBlock pixel blocks and
