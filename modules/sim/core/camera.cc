@@ -350,11 +350,17 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
                        c00.px + ty * (c01.px - c00.px), c00.py + ty * (c01.py - c00.py)};
         const Coords r{c10.wx + ty * (c11.wx - c10.wx), c10.wy + ty * (c11.wy - c10.wy),
                        c10.px + ty * (c11.px - c10.px), c10.py + ty * (c11.py - c10.py)};
-        for (int32_t x = x0; x < xe; ++x) {
-          const float tx = (x - x0) * inv_w;
-          const Coords c{l.wx + tx * (r.wx - l.wx), l.wy + tx * (r.wy - l.wy),
-                         l.px + tx * (r.px - l.px), l.py + tx * (r.py - l.py)};
-          shade(static_cast<size_t>(y) * W + x, c, false);
+        // Incremental along the row: the coordinates are linear in x inside the block.
+        const Coords d{(r.wx - l.wx) * inv_w, (r.wy - l.wy) * inv_w, (r.px - l.px) * inv_w,
+                       (r.py - l.py) * inv_w};
+        Coords c = l;
+        size_t i = static_cast<size_t>(y) * W + x0;
+        for (int32_t x = x0; x < xe; ++x, ++i) {
+          shade(i, c, false);
+          c.wx += d.wx;
+          c.wy += d.wy;
+          c.px += d.px;
+          c.py += d.py;
         }
       }
     }
