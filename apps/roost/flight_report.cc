@@ -37,6 +37,9 @@ void Hover1dReport::OnTickEnd(int64_t tick, const Graph&) {
       max_touchdown_speed_mps_ = std::max(max_touchdown_speed_mps_, std::abs(last_vz_));
       std::snprintf(line, sizeof line, "  t=%8.3f s  touch-down at %.2f m/s\n", tick * 1e-3,
                     std::abs(last_vz_));
+    } else if (sp.phase == 3) {  // descending: a bounce off the ground, not a take-off
+      std::snprintf(line, sizeof line, "  t=%8.3f s  bounce (left the ground while landing)\n",
+                    tick * 1e-3);
     } else {
       std::snprintf(line, sizeof line, "  t=%8.3f s  take-off (sortie %d)\n", tick * 1e-3,
                     sp.sorties_done + 1);
