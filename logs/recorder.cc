@@ -184,18 +184,21 @@ bool Recorder::Write(int channel, int64_t tick, uint8_t kind, const MessageType&
   return true;
 }
 
+bool Recorder::ReportDrops(int channel, int64_t tick) {
+  // Earlier drops on this channel are reported before anything else of it is logged, so the log
+  // says where its gap is; until that record fits, the channel's messages keep being dropped
+  // (the gap stays one interval).
+  if (pending_drops_[channel] == 0) return true;
+  const LogDrop d{first_drop_tick_[channel], tick - 1, static_cast<uint32_t>(channel + 1),
+                  static_cast<uint64_t>(pending_drops_[channel])};
+  if (!Write(drop_channel_, tick, kEntryMessage, MessageTypeOf<LogDrop>(), &d)) return false;
+  pending_drops_[channel] = 0;
+  return true;
+}
+
 bool Recorder::Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type,
                        const void* data) {
-  // Report earlier drops on this channel first, so the log says where its gap is; until that
-  // record fits, later messages of the channel are dropped too (the gap stays one interval).
-  if (pending_drops_[channel] > 0) {
-    const LogDrop d{first_drop_tick_[channel], tick - 1, static_cast<uint32_t>(channel + 1),
-                    static_cast<uint64_t>(pending_drops_[channel])};
-    if (Write(drop_channel_, tick, kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
-      pending_drops_[channel] = 0;
-    }
-  }
-  if (pending_drops_[channel] == 0 && Write(channel, tick, kind, type, data)) return true;
+  if (ReportDrops(channel, tick) && Write(channel, tick, kind, type, data)) return true;
   if (pending_drops_[channel]++ == 0) first_drop_tick_[channel] = tick;
   ++dropped_;
   return false;
@@ -246,7 +249,9 @@ void Recorder::FlushBatches() {
     wire::PutVarint(wire::Tag(1, 2), hs);
     wire::PutVarint(b.ticks.size(), hs);
     const size_t payload = hs.size() + b.ticks.size() + b.samples.size();
-    char* p = pending_drops_[c] > 0 ? nullptr : ring_.Reserve(sizeof(RingEntry) + payload);
+    char* p = ReportDrops(static_cast<int>(c), b.first_tick)
+                  ? ring_.Reserve(sizeof(RingEntry) + payload)
+                  : nullptr;
     if (p) {
       RingEntry h{static_cast<uint32_t>(sizeof(RingEntry) + payload), kEntryMessage, {0},
                   static_cast<uint16_t>(c), b.first_tick};
@@ -261,16 +266,6 @@ void Recorder::FlushBatches() {
       if (pending_drops_[c] == 0) first_drop_tick_[c] = b.first_tick;
       pending_drops_[c] += b.count;
       dropped_ += b.count;
-    }
-    // A drop record for this channel goes out with its next batch (or at Finish).
-    if (pending_drops_[c] > 0 && p == nullptr) {
-      // nothing more to do now
-    } else if (pending_drops_[c] > 0) {
-      const LogDrop d{first_drop_tick_[c], b.first_tick - 1, static_cast<uint32_t>(c + 1),
-                      static_cast<uint64_t>(pending_drops_[c])};
-      if (Write(drop_channel_, b.first_tick, kEntryMessage, MessageTypeOf<LogDrop>(), &d)) {
-        pending_drops_[c] = 0;
-      }
     }
     b.ticks.clear();
     b.samples.clear();

@@ -85,6 +85,8 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   // Enqueue: a message that is counted as dropped when the ring is full. Write: one attempt.
   bool Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type, const void* data);
   bool Write(int channel, int64_t tick, uint8_t kind, const MessageType& type, const void* data);
+  // Writes the pending LogDrop of `channel`, if any; false while it does not fit.
+  bool ReportDrops(int channel, int64_t tick);
   void Snapshot(int64_t next_tick, bool must_write);
   void AddToBatch(int channel, int64_t tick, const MessageType& type, const void* data);
   void FlushBatches();
