@@ -71,7 +71,7 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
     init.Declare("rotors", &rotors_);
   }
   void Step(const TickContext& ctx) override {
-    Rng rng;
+    Rng rng = ResumeRng(seed_, state_.initialised, state_.rng);
     if (!state_.initialised) {
       // Resting on the legs: the springs already carry the weight, so nothing bounces at t = 0.
       const VehicleParams& v = p_.vehicle;
@@ -80,10 +80,7 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
           v.leg_height_m - v.mass_kg * v.gravity_mps2 / (4 * v.ground_stiffness_npm);
       state_.vehicle.body.q_WB = Eigen::AngleAxisd(p_.initial_yaw_rad, Eigen::Vector3d::UnitZ());
       state_.vehicle.body.omega_B_radps = p_.initial_omega_B_radps;
-      rng.Seed(seed_);
       state_.initialised = true;
-    } else {
-      rng.set_state(state_.rng);
     }
     const double dt = ctx.dt_s();
     const double phi = std::exp(-dt / p_.gust_tau_s);
@@ -440,13 +437,8 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     init.Declare("frame", &frame_);
   }
   void Step(const TickContext& ctx) override {
-    Rng rng;
-    if (!state_.initialised) {
-      rng.Seed(seed_);
-      state_.initialised = true;
-    } else {
-      rng.set_state(state_.rng);
-    }
+    Rng rng = ResumeRng(seed_, state_.initialised, state_.rng);
+    state_.initialised = true;
     const double phi = std::exp(-ctx.dt_s() / p_.gain_tau_s);
     state_.gain_offset = phi * state_.gain_offset + rng.Normal(p_.gain_walk_sigma * std::sqrt(1 - phi * phi));
     state_.rng = rng.state();

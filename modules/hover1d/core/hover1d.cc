@@ -7,13 +7,10 @@ namespace roost::hover1d {
 
 AccelReading StepPlant(const PlantParams& p, double dt, double thrust_cmd_n, uint64_t seed,
                        PlantState* s) {
-  sim::Rng rng;
+  sim::Rng rng = sim::ResumeRng(seed, s->initialised, s->rng);
   if (!s->initialised) {
-    rng.Seed(seed);
     s->accel_bias_mps2 = rng.Normal(p.accel_turn_on_bias_sigma);
     s->initialised = true;
-  } else {
-    rng.set_state(s->rng);
   }
 
   const double cmd = std::clamp(thrust_cmd_n, 0.0, p.max_thrust_n);
@@ -53,13 +50,10 @@ AccelReading StepPlant(const PlantParams& p, double dt, double thrust_cmd_n, uin
 
 int32_t SampleAltimeter(const AltimeterParams& p, double dt, double z_true_m, uint64_t seed,
                         AltimeterState* s) {
-  sim::Rng rng;
+  sim::Rng rng = sim::ResumeRng(seed, s->initialised, s->rng);
   if (!s->initialised) {
-    rng.Seed(seed);
     s->drift_m = rng.Normal(p.drift_sigma_m);
     s->initialised = true;
-  } else {
-    rng.set_state(s->rng);
   }
   // First-order Gauss–Markov drift with steady-state σ drift_sigma_m.
   const double phi = std::exp(-dt / p.drift_tau_s);

@@ -82,4 +82,16 @@ class Rng {
   RngState st_;
 };
 
+// The generator of a model that keeps its RngState: seeded from `seed` until the model is
+// initialised, resumed from `state` after that. The caller stores r.state() back.
+inline Rng ResumeRng(uint64_t seed, bool initialised, const RngState& state) {
+  Rng r;
+  if (initialised) {
+    r.set_state(state);
+  } else {
+    r.Seed(seed);
+  }
+  return r;
+}
+
 }  // namespace roost::sim

@@ -8,16 +8,6 @@
 namespace roost::sim {
 namespace {
 
-Rng Resume(uint64_t seed, bool* initialised, RngState* st) {
-  Rng rng;
-  if (!*initialised) {
-    rng.Seed(seed);
-  } else {
-    rng.set_state(*st);
-  }
-  return rng;
-}
-
 Eigen::Vector3d Normal3(Rng& r, double sigma) {
   // Fixed evaluation order (x, y, z): no unspecified argument evaluation order.
   const double x = r.Normal(sigma);
@@ -41,7 +31,7 @@ int32_t Quantise(double v, double scale, int32_t bits) {
 
 ImuCounts SampleImu(const ImuParams& p, double dt, const Eigen::Vector3d& f_B,
                     const Eigen::Vector3d& w_B, uint64_t seed, ImuState* s) {
-  Rng r = Resume(seed, &s->initialised, &s->rng);
+  Rng r = ResumeRng(seed, s->initialised, s->rng);
   if (!s->initialised) {
     s->gyro_bias = Normal3(r, p.gyro_turn_on_sigma);
     s->accel_bias = Normal3(r, p.accel_turn_on_sigma);
@@ -69,7 +59,7 @@ double StandardPressure(double h) {
 }
 
 int32_t SampleBaro(const BaroParams& p, double dt, double h_site, uint64_t seed, BaroState* s) {
-  Rng r = Resume(seed, &s->initialised, &s->rng);
+  Rng r = ResumeRng(seed, s->initialised, s->rng);
   if (!s->initialised) {
     s->drift_pa = r.Normal(p.drift_sigma_pa);
     s->initialised = true;
@@ -90,7 +80,7 @@ Eigen::Vector3d MagFieldAt(const MagParams& p, const Eigen::Vector3d& x) {
 
 std::array<int32_t, 3> SampleMag(const MagParams& p, const Eigen::Quaterniond& q_WB,
                                  const Eigen::Vector3d& x, uint64_t seed, MagState* s) {
-  Rng r = Resume(seed, &s->initialised, &s->rng);
+  Rng r = ResumeRng(seed, s->initialised, s->rng);
   s->initialised = true;
   const Eigen::Matrix3d mis = (Eigen::AngleAxisd(p.misalignment_rpy_rad.z(), Eigen::Vector3d::UnitZ()) *
                                Eigen::AngleAxisd(p.misalignment_rpy_rad.y(), Eigen::Vector3d::UnitY()) *
@@ -110,7 +100,7 @@ void EnuToGeodetic(const GpsParams& p, const Eigen::Vector3d& enu, double* lat, 
 
 void MeasureGps(const GpsParams& p, double dt, int64_t t_ns, const Eigen::Vector3d& x,
                 const Eigen::Vector3d& v, bool outage, uint64_t seed, GpsState* s) {
-  Rng r = Resume(seed, &s->initialised, &s->rng);
+  Rng r = ResumeRng(seed, s->initialised, s->rng);
   if (!s->initialised) {
     s->gm_error_m = {r.Normal(p.gm_sigma_h_m), r.Normal(p.gm_sigma_h_m), r.Normal(p.gm_sigma_v_m)};
     s->initialised = true;
