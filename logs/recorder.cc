@@ -10,13 +10,6 @@
 namespace roost::logs {
 namespace {
 
-int FindChannel(const Graph& g, const std::string& name) {
-  for (size_t i = 0; i < g.channel_count(); ++i) {
-    if (g.channel_names()[i] == name) return static_cast<int>(i);
-  }
-  return -1;
-}
-
 struct LeafSearch {
   std::string want;
   int index = 0;
@@ -58,7 +51,7 @@ std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack, const Grap
   }
   const Schedule& s = stack.schedule();
   for (const auto& r : s.log.record) {
-    const int ch = FindChannel(stack, r.channel);
+    const int ch = stack.ChannelIndex(r.channel);
     if (ch < 0 || r.channel.rfind("input.", 0) == 0) {
       throw ConfigError(s.At(r.line) + "log.record: no module output channel '" + r.channel + "'");
     }
@@ -104,7 +97,7 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
   int out_index = 0;
   for (size_t i = 0; i < channels_.size(); ++i) {
     if (channels_[i].kind != "output") continue;
-    recorded_.push_back({FindChannel(stack, channels_[i].source), static_cast<int>(i),
+    recorded_.push_back({stack.ChannelIndex(channels_[i].source), static_cast<int>(i),
                          s.log.record[out_index++].every_ticks});
   }
   meta_.digest_period_ticks = 50;
@@ -124,7 +117,7 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
     const size_t dot = r.find('.', r.find('.') + 1);
     const std::string ch_name = dot == std::string::npos ? r : r.substr(0, dot);
     const std::string field = dot == std::string::npos ? "" : r.substr(dot + 1);
-    rotate_channel_ = FindChannel(stack, ch_name);
+    rotate_channel_ = stack.ChannelIndex(ch_name);
     if (rotate_channel_ < 0 || field.empty()) {
       throw ConfigError(s.At(s.log.rotate_line) + "log.rotate_on: '" + r +
                         "' must be instance.port.field of a module output");

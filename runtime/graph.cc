@@ -306,6 +306,13 @@ int Graph::InputIndex(const std::string& name) const {
   return -1;
 }
 
+int Graph::ChannelIndex(const std::string& name) const {
+  for (size_t i = 0; i < channel_names_.size(); ++i) {
+    if (channel_names_[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 int Graph::OutputIndex(const std::string& name) const {
   for (size_t i = 0; i < output_names_.size(); ++i) {
     if (output_names_[i] == name) return static_cast<int>(i);

@@ -91,6 +91,8 @@ class Graph {
   const std::vector<std::string>& channel_names() const { return channel_names_; }
   size_t channel_count() const { return channels_.size(); }
   const Channel& channel(size_t i) const { return *channels_[i]; }
+  // Index of the channel named "instance.port" (or "input.<stream>"), or -1.
+  int ChannelIndex(const std::string& name) const;
   // The full effective parameter set, YAML, one document keyed by instance.
   std::string EffectiveParamsYaml() const;
 

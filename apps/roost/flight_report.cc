@@ -9,10 +9,8 @@ namespace roost::app {
 namespace {
 
 const Channel* Find(const Graph& g, const std::string& name, std::string_view type) {
-  for (size_t i = 0; i < g.channel_count(); ++i) {
-    if (g.channel_names()[i] == name && g.channel(i).type().name == type) return &g.channel(i);
-  }
-  return nullptr;
+  const int i = g.ChannelIndex(name);
+  return i >= 0 && g.channel(i).type().name == type ? &g.channel(i) : nullptr;
 }
 
 template <class T>
