@@ -5,3 +5,4 @@ add_subdirectory(hover1d)
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)
 target_link_libraries(roost_modules PUBLIC roost_runtime roost_hover1d roost_sim)
+add_subdirectory(estimator)

@@ -166,6 +166,8 @@ struct Reflection<sim::GpsParams> {
     v(9, "vel_sigma_mps", s.vel_sigma_mps, {.unit = "m/s", .min = 0, .max = 10});
     v(10, "latency_ns", s.latency_ns, {.unit = "ns", .min = 0, .max = 2e9});
     v(11, "satellites", s.satellites, {.min = 0, .max = 64});
+    v(12, "antenna_B_m", s.antenna_B_m, {.unit = "m", .min = -2, .max = 2,
+                                         .doc = "antenna phase centre in the body frame (truth of p_ig)"});
   }
 };
 

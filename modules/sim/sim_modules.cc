@@ -246,7 +246,10 @@ class GpsModule final : public StatefulModule<GpsState> {
       GpsParams g = p_.gps;
       g.white_sigma_h_m *= f.gps_sigma_scale;
       g.white_sigma_v_m *= f.gps_sigma_scale;
-      MeasureGps(g, p_.period_ticks * 1e-3, ctx.t_ns, t.p_WB_m + f.gps_offset_m, t.v_W_mps,
+      // The antenna sits on a lever arm: it sees the rotation as extra velocity (ω × r).
+      const Eigen::Vector3d p_ant_W = t.p_WB_m + t.q_WB * g.antenna_B_m;
+      const Eigen::Vector3d v_ant_W = t.v_W_mps + t.q_WB * t.omega_B_radps.cross(g.antenna_B_m);
+      MeasureGps(g, p_.period_ticks * 1e-3, ctx.t_ns, p_ant_W + f.gps_offset_m, v_ant_W,
                  f.gps_outage, seed_, &state_);
     }
     GpsFixOut f;

@@ -112,6 +112,8 @@ struct GpsParams {
   double vel_sigma_mps = 0.1;
   int64_t latency_ns = 120'000'000;  // PX4 SITL
   uint32_t satellites = 12;
+  // Antenna phase centre in B (the estimator's p_ig): the receiver measures this point, not the CoM.
+  Eigen::Vector3d antenna_B_m{0.04, -0.03, 0.18};
 };
 
 struct GpsFixOut {

@@ -1,0 +1,7 @@
+# The GPS-inertial error-state EKF (paper §III-A): a pure core and its module adapter.
+add_library(roost_estimator_core core/eskf.cc)
+target_include_directories(roost_estimator_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(roost_estimator_core PUBLIC Eigen3::Eigen)
+
+roost_test(estimator_core_test SOURCES tests/jacobian_test.cc tests/filter_test.cc
+           LIBS roost_estimator_core roost_sim_core)

@@ -1,0 +1,303 @@
+// Error-state EKF for GPS-inertial navigation with sensor calibration states: the paper's
+// §III-A, state of Eq. (1), measurement models of Eq. (2a–d). Pure library (Eigen only).
+//
+// Frames and conventions
+//   W  site frame, ENU (x east, y north, z up), origin at the landing point.
+//   I  IMU frame = body frame B (FLU); the IMU sits at the centre of mass.
+//   M  magnetometer frame.  G: GPS antenna phase centre.  P: pressure port.
+//   Quaternions are Hamilton, Eigen storage; q_WI rotates I vectors into W (v_W = q_WI * v_I),
+//   C(q) is its rotation matrix. Exp(θ) maps a rotation vector to a unit quaternion.
+//
+// Nominal state x (Eq. 1, plus b_gps, see below)
+//   p_WI_m, v_W_mps, q_WI, b_g_radps, b_a_mps2, p_IG_m, q_IM, m_W_ut, b_p_m, p_IP_m, b_gps_W_m
+// Error state δx (31): additive for vectors; for the two rotations a right (local) perturbation,
+//   q_WI = q̂_WI ⊗ Exp(δθ),   q_IM = q̂_IM ⊗ Exp(δφ).
+//   layout: δp 0, δv 3, δθ 6, δb_g 9, δb_a 12, δp_IG 15, δφ 18, δm_W 21, δb_p 24, δp_IP 25,
+//           δb_gps 28.
+//
+// Process model (1 kHz nominal, covariance every 5 samples = 200 Hz on the mean rates)
+//   ṗ = v,  v̇ = C(q)(a_m − b_a − n_a) + g_W,  q̇ = ½ q ⊗ (ω_m − b_g − n_g),
+//   ḃ_g = n_bg, ḃ_a = n_ba, ṁ_W = n_m, ḃ_p = n_bp, ḃ_gps = −b_gps/τ + n_gps; calibrations constant.
+// Measurements
+//   (2a) z_gps_pos = p + C(q) p_IG + b_gps                       (W, m)
+//   (2b) z_gps_vel = v + C(q) (ω × p_IG),  ω = ω_m − b_g           (W, m/s)
+//   (2c) z_press   = e_z^T (p + C(q) p_IP) + b_p                   (m, ISA pressure height)
+//   (2d) z_mag     = C(q_IM)^T C(q_WI)^T m_W                       (M, µT, hard iron removed)
+// Deviations from the paper, with reasons (also in the module README):
+//   - b_gps: receivers' errors are correlated over a minute (Gauss–Markov, τ ≈ 60 s); fused as
+//     white noise at 20 Hz the filter would claim decimetres while truth is off by a metre, and
+//     fail any consistency (NEES) test. Three first-order Gauss–Markov states absorb it.
+//   - (2b) rotates the lever-arm velocity into W (the paper writes [ω]× p_ig without C(q)), and
+//     (2c) uses the pressure-port offset p_IP, which is in the state but not in the paper's 2c.
+//   - GPS latency: the filter runs on a delayed horizon (fusion_delay_ns behind the newest IMU
+//     sample), fuses every measurement at its own validity time in time order, and an output
+//     predictor re-integrates the buffered IMU samples to "now" after each correction.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace roost::estimator {
+
+inline constexpr int kN = 31;  // error-state dimension
+enum Idx : int {
+  kP = 0, kV = 3, kTh = 6, kBg = 9, kBa = 12, kPig = 15, kPhi = 18, kMw = 21, kBp = 24, kPip = 25,
+  kBgps = 28
+};
+using Cov = Eigen::Matrix<double, kN, kN>;
+using ErrVec = Eigen::Matrix<double, kN, 1>;
+
+// Calibration of the sensor extrinsics, as `roost calibrate extrinsics` writes it.
+struct Calibration {
+  Eigen::Vector3d p_IG_m{0.0, 0.0, 0.0};        // GPS antenna in I
+  Eigen::Vector3d rpy_IM_rad{0.0, 0.0, 0.0};    // magnetometer orientation (z-y-x), q_IM
+  Eigen::Vector3d m_W_ut{0.8, 21.5, -42.8};     // world field, ENU, µT
+  Eigen::Vector3d hard_iron_M_ut{0.0, 0.0, 0.0};  // removed from every sample
+  Eigen::Vector3d p_IP_m{0.0, 0.0, 0.0};        // pressure port in I
+};
+
+struct EskfParams {
+  Calibration calibration;
+  // IMU noise (continuous-time densities).
+  double gyro_noise_density = 3.4e-4;    // rad/s/√Hz
+  double gyro_bias_walk = 4.0e-5;        // rad/s²/√Hz
+  double accel_noise_density = 4.0e-3;   // m/s²/√Hz
+  double accel_bias_walk = 6.0e-3;       // m/s³/√Hz
+  double mag_field_walk = 0.01;          // µT/√s (slow field and soft-iron changes)
+  double baro_bias_walk = 0.04;          // m/√s (weather and thermal drift)
+  double calibration_walk = 0.0;         // m/√s and rad/√s for p_IG, φ, p_IP
+  double gps_bias_sigma_h_m = 0.8;       // receiver's correlated error, steady state
+  double gps_bias_sigma_v_m = 1.5;
+  double gps_bias_tau_s = 60.0;
+  // Measurement noise.
+  double gps_pos_sigma_h_m = 0.2;        // white part
+  double gps_pos_sigma_v_m = 0.3; 
+  double gps_vel_sigma_mps = 0.1; 
+  double baro_sigma_m = 0.09;
+  double mag_sigma_ut = 0.09;
+  // Gating: chi-square thresholds on the normalised innovation squared (99.9 %).
+  double gate_gps_pos = 16.27;           // 3 dof
+  double gate_gps_vel = 16.27;
+  double gate_baro = 10.83;              // 1 dof
+  double gate_mag = 16.27;
+  // Sustained rejection for this long resets the affected states.
+  int64_t reset_after_ns = 3'000'000'000;
+  // A magnetometer reading whose magnitude differs from |m_W| by more than this fraction is
+  // disturbed (metal pad, motors): it neither initialises nor resets yaw.
+  double mag_magnitude_tolerance = 0.15;
+  double mag_inclination_tolerance_rad = 0.15;
+  // Latency handling.
+  int64_t fusion_delay_ns = 150'000'000;  // ≥ the largest sensor latency (GPS 120 ms)
+  // Initialisation (paper: 10 s accelerometer averaging before take-off).
+  int64_t init_duration_ns = 10'000'000'000;
+  double init_max_gyro_radps = 0.05;      // 50 ms mean above this: moving, restart averaging
+  double init_max_accel_dev_mps2 = 1.0;   // 50 ms mean |a| − g beyond this: moving (≫ bias)
+  double init_level_sigma_rad = 0.035;    // prior: the pad is level to about 2°
+  double init_yaw_hint_sigma_rad = 0.1;   // yaw from the hint when the magnetometer is disturbed
+  double init_sigma_v_mps = 0.05;
+  double init_sigma_bg_radps = 5e-4;      // after the 10 s static average (noise 1e-4)
+  double init_sigma_ba_mps2 = 0.2;        // IMU turn-on bias
+  double init_sigma_yaw_rad = 0.05;
+  double init_sigma_p_IG_m = 0.02;
+  double init_sigma_phi_rad = 0.02;
+  double init_sigma_m_W_ut = 1.0;
+  double init_sigma_p_IP_m = 0.01;
+  bool init_gyro_bias_from_average = true;  // paper: zero; the static average is far better
+  // Health.
+  int64_t imu_timeout_ns = 20'000'000;
+  int64_t gps_timeout_ns = 500'000'000;
+  int64_t baro_timeout_ns = 500'000'000;
+  int64_t mag_timeout_ns = 500'000'000;
+  double fail_position_sigma_m = 50.0;
+  double gravity_mps2 = 9.80665;
+};
+
+enum class Status : int32_t {
+  kUninitialised = 0, kInitialising = 1, kOk = 2, kDegraded = 3, kFailed = 4
+};
+enum class Sensor : int32_t { kGpsPos = 0, kGpsVel = 1, kBaro = 2, kMag = 3 };
+inline constexpr int kSensors = 4;
+
+struct Nominal {
+  Eigen::Vector3d p_WI_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d b_g_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b_a_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_IG_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_IM = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d m_W_ut = Eigen::Vector3d::Zero();
+  double b_p_m = 0.0;
+  Eigen::Vector3d p_IP_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b_gps_W_m = Eigen::Vector3d::Zero();
+};
+
+struct ImuMeas {
+  int64_t t_ns = 0;
+  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  // specific force, I
+  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();
+};
+struct GpsMeas {
+  int64_t t_ns = 0;  // validity time
+  Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
+};
+struct BaroMeas {
+  int64_t t_ns = 0;
+  double height_m = 0.0;  // ISA pressure height
+};
+struct MagMeas {
+  int64_t t_ns = 0;
+  Eigen::Vector3d field_M_ut = Eigen::Vector3d::Zero();  // raw, hard iron not yet removed
+};
+
+// A measurement waiting for the delayed horizon to reach its time.
+struct Pending {
+  int32_t kind = 0;  // 0 GPS, 1 baro, 2 mag
+  int64_t t_ns = 0;
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  // GPS position, mag field, baro (x)
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();  // GPS velocity
+};
+
+struct SensorHealth {
+  int64_t accepted = 0;
+  int64_t rejected = 0;       // failed the chi-square gate
+  int64_t invalid = 0;        // non-finite or out of range: never fused
+  int64_t late = 0;           // arrived after the delayed horizon had passed its time
+  int64_t resets = 0;         // sustained rejection → states reset
+  double last_nis = 0.0;
+  int64_t last_t_ns = -1;     // last sample received
+  int64_t rejecting_since_ns = -1;  // -1: last sample accepted
+};
+
+// A step the filter made on purpose (reset), reported so consumers (controller) can absorb it.
+struct ResetEvent {
+  int32_t counter = 0;
+  Eigen::Vector3d dp_W_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dv_W_mps = Eigen::Vector3d::Zero();
+  double dyaw_rad = 0.0;
+  double db_p_m = 0.0;
+};
+
+// Hints for (re-)initialisation, e.g. the pad heading when the pad disturbs the magnetometer.
+// The position hint is the pad's surveyed position when the vehicle is known to sit on it
+// (charger contact): far better than a GPS fix, and it initialises b_gps to the receiver's error.
+struct InitHint {
+  bool yaw_valid = false;
+  double yaw_rad = 0.0;  // ENU, from east, counter-clockwise
+  bool position_valid = false;
+  Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();  // IMU position
+  double position_sigma_m = 0.05;
+};
+
+inline constexpr int kImuRing = 256;
+inline constexpr int kPendingCap = 32;
+
+struct EskfState {
+  Status status = Status::kUninitialised;
+  int32_t init_restarts = 0;        // averaging restarted because the vehicle moved
+  int32_t init_yaw_source = 0;      // 0 none, 1 magnetometer, 2 hint, 3 previous estimate
+  int64_t t_ns = 0;                 // filter (delayed horizon) time
+  Nominal x;
+  Cov P = Cov::Zero();
+  // Output predictor: the state at the newest IMU sample.
+  int64_t out_t_ns = 0;
+  Nominal out;
+  Eigen::Vector3d out_omega_I_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d out_accel_W_mps2 = Eigen::Vector3d::Zero();  // kinematic, gravity removed
+  // IMU samples not yet consumed by the delayed horizon, oldest first.
+  std::array<ImuMeas, kImuRing> ring{};
+  int32_t ring_head = 0, ring_count = 0;
+  int64_t imu_overflow = 0;         // ring full: oldest consumed early (horizon shortened)
+  int64_t imu_out_of_order = 0;
+  int64_t imu_invalid = 0;
+  int64_t last_imu_t_ns = -1;
+  Eigen::Vector3d horizon_gyro_radps = Eigen::Vector3d::Zero();  // raw rate at the horizon
+  // Covariance accumulation between 200 Hz propagations.
+  Eigen::Vector3d cov_acc_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d cov_gyro_sum = Eigen::Vector3d::Zero();
+  int32_t cov_n = 0;
+  int64_t cov_t_ns = 0;             // time the covariance refers to
+  std::array<Pending, kPendingCap> pending{};
+  int32_t pending_count = 0;
+  int64_t pending_overflow = 0;
+  std::array<SensorHealth, kSensors> health{};
+  ResetEvent reset;
+  // Initialisation accumulators.
+  int64_t init_start_ns = 0;
+  int64_t init_n = 0;
+  // Stillness is judged on 50-sample windows: single samples are too noisy to tell.
+  int32_t win_n = 0;
+  Eigen::Vector3d win_acc_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d win_gyro_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d init_acc_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d init_gyro_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d init_mag_sum = Eigen::Vector3d::Zero();
+  int64_t init_mag_n = 0;
+  Eigen::Vector3d init_gps_sum = Eigen::Vector3d::Zero();
+  int64_t init_gps_n = 0;
+  double init_baro_sum = 0.0;
+  int64_t init_baro_n = 0;
+  InitHint hint;
+  bool had_estimate = false;         // a previous run of the filter left a yaw estimate
+  double previous_yaw_rad = 0.0;
+};
+
+// ---- the filter's operations (time is the samples' own) -------------------------------------
+
+// Starts (or restarts) initialisation: the vehicle must be at rest for init_duration_ns.
+void RequestInit(const EskfParams& p, int64_t t_ns, const InitHint& hint, EskfState* s);
+// One IMU sample: during initialisation it is averaged; afterwards it advances the delayed
+// horizon (fusing every pending measurement whose time has come) and the output predictor.
+void AddImu(const EskfParams& p, const ImuMeas& m, EskfState* s);
+void AddGps(const EskfParams& p, const GpsMeas& m, EskfState* s);
+void AddBaro(const EskfParams& p, const BaroMeas& m, EskfState* s);
+void AddMag(const EskfParams& p, const MagMeas& m, EskfState* s);
+// Status from the sensors' ages and the covariance, at time now_ns.
+void UpdateHealth(const EskfParams& p, int64_t now_ns, EskfState* s);
+
+// ---- the mathematics, exposed for the Jacobian tests ------------------------------------------
+
+Eigen::Quaterniond ExpQ(const Eigen::Vector3d& theta);
+Eigen::Vector3d LogQ(const Eigen::Quaterniond& q);
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v);
+// x ⊕ δx and x ⊖ y under the error-state definition above.
+Nominal BoxPlus(const Nominal& x, const ErrVec& dx);
+ErrVec BoxMinus(const Nominal& x, const Nominal& y);
+
+// Nominal strapdown step over dt with one IMU sample (zero-order hold); b_gps decays.
+void PropagateNominal(const EskfParams& p, const ImuMeas& m, double dt_s, Nominal* x);
+
+// Error-state transition δx' = F δx over dt for the IMU values used by the nominal step. F
+// differs from the identity only in the δp, δv, δθ and δb_gps rows; these blocks are kept.
+struct Transition {
+  double dt_s = 0.0;
+  Eigen::Matrix3d p_th, p_ba, v_th, v_ba, th_th, th_bg;
+  double gps_phi = 1.0;
+};
+Transition MakeTransition(const EskfParams& p, const Nominal& x, const Eigen::Vector3d& accel_m,
+                          const Eigen::Vector3d& gyro_m, double dt_s);
+Cov DenseTransition(const Transition& t);
+// Diagonal of the discrete process noise over dt.
+ErrVec ProcessNoiseDiagonal(const EskfParams& p, double dt_s);
+// P ← F P F^T + Q on the blocks (about 40× fewer operations than the dense product).
+void PropagateCovariance(const Transition& t, const ErrVec& q_diag, Cov* P);
+
+// Predicted measurements h(x) and their Jacobians ∂h/∂δx.
+Eigen::Vector3d PredictGpsPos(const Nominal& x);
+Eigen::Matrix<double, 3, kN> JacobianGpsPos(const Nominal& x);
+Eigen::Vector3d PredictGpsVel(const Nominal& x, const Eigen::Vector3d& gyro_m);
+Eigen::Matrix<double, 3, kN> JacobianGpsVel(const Nominal& x, const Eigen::Vector3d& gyro_m);
+double PredictBaro(const Nominal& x);
+Eigen::Matrix<double, 1, kN> JacobianBaro(const Nominal& x);
+Eigen::Vector3d PredictMag(const Nominal& x);
+Eigen::Matrix<double, 3, kN> JacobianMag(const Nominal& x);
+
+// ISA pressure height (m) of a static pressure (Pa): the inverse of the standard atmosphere.
+double PressureHeight(double pressure_pa);
+double Yaw(const Eigen::Quaterniond& q_WI);
+
+}  // namespace roost::estimator

@@ -1,0 +1,231 @@
+// The filter on a kinematic flight through the simulator's sensor models: initialisation,
+// accuracy, consistency (NEES over seeded runs), GPS outage, resets, bad samples, latency.
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "modules/estimator/core/eskf.h"
+#include "modules/estimator/tests/synthetic.h"
+
+namespace roost::estimator {
+namespace {
+
+using testing::FlightProfile;
+using testing::SensorWorld;
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct Flight {
+  EskfParams p;
+  EskfState s;
+  SensorWorld w;
+  FlightProfile f;
+  int64_t tick = 0;
+  explicit Flight(uint64_t seed) {
+    w.seed = seed;
+    p.calibration = w.TrueCalibration();
+    RequestInit(p, 0, InitHint{}, &s);
+  }
+  void Until(double t_s) {
+    for (; tick <= static_cast<int64_t>(t_s * 1000); ++tick) w.Tick(f, tick, p, &s);
+  }
+};
+
+TEST(EskfFilter, InitialisesAtRestAsThePaperDoes) {
+  Flight r(1);
+  r.Until(9.9);
+  EXPECT_EQ(r.s.status, Status::kInitialising);
+  r.Until(10.5);
+  ASSERT_EQ(r.s.status, Status::kOk) << "imu " << r.s.init_n << " gps " << r.s.init_gps_n << " baro "
+                                     << r.s.init_baro_n << " mag " << r.s.init_mag_n << " restarts "
+                                     << r.s.init_restarts << " yaw source " << r.s.init_yaw_source;
+  EXPECT_EQ(r.s.init_yaw_source, 1);  // magnetometer
+  // Every navigation error inside 3σ of the filter's own covariance; tilt at rest shares the
+  // horizontal accelerometer bias with the level prior, so it is bounded, not exact.
+  const Eigen::Matrix<double, 9, 1> e = testing::NavError(r.f, r.s);
+  for (int i = 0; i < 9; ++i) EXPECT_LT(std::abs(e(i)), 3 * std::sqrt(r.s.P(i, i))) << i;
+  EXPECT_LT(e.segment<2>(6).norm(), 1.5 * kDeg) << e.transpose();
+  EXPECT_LT(std::abs(e(8)), 3.0 * kDeg);
+  EXPECT_LT((r.s.x.b_g_radps - r.w.imu_s.gyro_bias).norm(), 1e-3);
+  // Only the bias along gravity is separable from tilt at rest.
+  EXPECT_LT(std::abs(r.s.x.b_a_mps2.z() - r.w.imu_s.accel_bias.z()), 3 * std::sqrt(r.s.P(kBa + 2, kBa + 2)));
+  EXPECT_LT(e.segment<3>(3).norm(), 0.05);
+}
+
+TEST(EskfFilter, MovingDuringInitialisationRestartsTheAverage) {
+  Flight r(2);
+  r.f.rest_s = 3.0;  // moves at 3 s: ten still seconds never happen before
+  r.Until(12.0);
+  EXPECT_EQ(r.s.status, Status::kInitialising);
+  EXPECT_GT(r.s.init_restarts, 0);
+}
+
+TEST(EskfFilter, DisturbedMagnetometerNeedsAYawSource) {
+  Flight r(3);
+  r.w.mag.pad_disturbance_t = Eigen::Vector3d(8e-6, -5e-6, 15e-6);  // vehicle on the metal pad
+  r.Until(10.5);
+  EXPECT_EQ(r.s.status, Status::kInitialising) << "a disturbed field must not initialise yaw";
+  Flight h(3);
+  h.w.mag.pad_disturbance_t = Eigen::Vector3d(8e-6, -5e-6, 15e-6);
+  InitHint hint;
+  hint.yaw_valid = true;
+  hint.yaw_rad = 0.4;  // the pad heading the vehicle landed on
+  RequestInit(h.p, 0, hint, &h.s);
+  h.Until(10.5);
+  ASSERT_EQ(h.s.status, Status::kOk);
+  EXPECT_EQ(h.s.init_yaw_source, 2);
+}
+
+// Accuracy and consistency over 20 seeded flights (60 s of motion each).
+TEST(EskfFilter, NeesOverTwentyRunsIsInsideTheChiSquareBand) {
+  constexpr int kRuns = 20;
+  constexpr int kSamples = 56;  // one per second of flight from 15 s
+  std::array<double, kSamples> anees{};
+  std::array<double, 3> block_nees{};  // p, v, θ (3 dof each)
+  double sq_h = 0, sq_v = 0, sq_rp = 0, sq_yaw = 0;
+  int n = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    Flight r(100 + run);
+    r.Until(15.0);
+    ASSERT_EQ(r.s.status, Status::kOk);
+    for (int k = 0; k < kSamples; ++k) {
+      r.Until(15.0 + k + 1);
+      anees[k] += testing::NavNees(r.f, r.s) / kRuns;
+      const Eigen::Matrix<double, 9, 1> e9 = testing::NavError(r.f, r.s);
+      for (int b = 0; b < 3; ++b) {
+        const Eigen::Matrix3d Pb = r.s.P.block<3, 3>(3 * b, 3 * b);
+        block_nees[b] += e9.segment<3>(3 * b).dot(Pb.ldlt().solve(e9.segment<3>(3 * b))) / (kRuns * kSamples);
+      }
+      const Eigen::Matrix<double, 9, 1> e = testing::NavError(r.f, r.s);
+      sq_h += e.head<2>().squaredNorm();
+      sq_v += e.segment<3>(3).squaredNorm();
+      sq_rp += e.segment<2>(6).squaredNorm();
+      sq_yaw += e(8) * e(8);
+      ++n;
+    }
+  }
+  // 9 dof × 20 runs: the average is χ²(180)/20; its two-sided 95 % band is [7.24, 10.98].
+  int inside = 0;
+  double mean = 0;
+  for (double a : anees) {
+    inside += (a >= 7.24 && a <= 10.98);
+    mean += a / kSamples;
+  }
+  std::printf("ANEES mean %.2f, %d/%d seconds inside [7.24, 10.98]\n", mean, inside, kSamples);
+  std::printf("NEES by block (3 dof each): p %.2f v %.2f theta %.2f\n", block_nees[0], block_nees[1],
+              block_nees[2]);
+  std::printf("RMSE horizontal %.3f m, velocity %.3f m/s, roll/pitch %.3f deg, yaw %.3f deg\n",
+              std::sqrt(sq_h / n), std::sqrt(sq_v / n), std::sqrt(sq_rp / n) / kDeg,
+              std::sqrt(sq_yaw / n) / kDeg);
+  EXPECT_GT(mean, 7.24);
+  EXPECT_LT(mean, 10.98);
+  // Seconds of one run are not independent (the GPS error is correlated over a minute), so the
+  // per-second fraction is looser than 95 %; the band above is the criterion.
+  EXPECT_GE(inside, kSamples * 2 / 3);
+  EXPECT_LT(std::sqrt(sq_v / n), 0.1);
+  EXPECT_LT(std::sqrt(sq_rp / n), 0.5 * kDeg);
+  EXPECT_LT(std::sqrt(sq_yaw / n), 2.0 * kDeg);
+}
+
+TEST(EskfFilter, GpsOutageGrowsTheCovarianceAndRejoinsWithinThreeSigma) {
+  Flight r(5);
+  r.Until(30.0);
+  const double sigma_before = std::sqrt(r.s.P(kP, kP));
+  r.w.gps_outage = true;
+  r.Until(40.0);
+  r.w.gps_outage = false;
+  // Wait until the horizon (150 ms behind) has consumed the last outage sample.
+  r.Until(40.2);
+  const double sigma_after = std::sqrt(r.s.P(kP, kP));
+  const Eigen::Vector3d drift = testing::NavError(r.f, r.s).head<3>();
+  const Eigen::Vector3d p_before = r.s.x.p_WI_m;
+  const Eigen::Vector3d sig(std::sqrt(r.s.P(kP, kP)), std::sqrt(r.s.P(kP + 1, kP + 1)),
+                            std::sqrt(r.s.P(kP + 2, kP + 2)));
+  r.Until(40.4);
+  const Eigen::Vector3d step = r.s.x.p_WI_m - p_before;
+  std::printf("outage: σx %.3f → %.3f m, drift %.2f m, rejoin step %.3f m\n", sigma_before,
+              sigma_after, drift.norm(), step.norm());
+  EXPECT_GT(sigma_after, sigma_before);
+  EXPECT_LT(drift.head<2>().norm(), 5.0);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(step[i]), 3 * sig[i] + 0.05) << i;
+  EXPECT_EQ(r.s.health[0].resets, 0);
+}
+
+TEST(EskfFilter, SustainedGpsJumpResetsPositionAndReportsTheStep) {
+  Flight r(6);
+  r.Until(25.0);
+  const int32_t resets = r.s.reset.counter;
+  r.w.gps_offset_m = Eigen::Vector3d(25.0, 0, 0);
+  r.Until(32.0);
+  ASSERT_GT(r.s.reset.counter, resets);
+  EXPECT_GE(r.s.health[0].resets, 1);
+  EXPECT_NEAR(r.s.reset.dp_W_m.x(), 25.0, 3.0);
+  EXPECT_NE(r.s.status, Status::kFailed);
+}
+
+TEST(EskfFilter, NonFiniteAndOutOfRangeSamplesAreCountedNeverFused) {
+  Flight r(7);
+  r.Until(12.0);
+  ImuMeas bad;
+  bad.t_ns = r.tick * 1'000'000 - 500'000;
+  bad.accel_mps2 = Eigen::Vector3d(NAN, 0, 9.8);
+  AddImu(r.p, bad, &r.s);
+  bad.accel_mps2 = Eigen::Vector3d(0, 0, 1e6);
+  AddImu(r.p, bad, &r.s);
+  AddGps(r.p, {r.tick * 1'000'000, Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d::Zero()}, &r.s);
+  AddBaro(r.p, {r.tick * 1'000'000, INFINITY}, &r.s);
+  AddMag(r.p, {r.tick * 1'000'000, Eigen::Vector3d(0, NAN, 0)}, &r.s);
+  EXPECT_EQ(r.s.imu_invalid, 2);
+  EXPECT_EQ(r.s.health[0].invalid, 1);
+  EXPECT_EQ(r.s.health[2].invalid, 1);
+  EXPECT_EQ(r.s.health[3].invalid, 1);
+  r.Until(14.0);
+  EXPECT_TRUE(r.s.P.allFinite());
+  EXPECT_TRUE(r.s.x.p_WI_m.allFinite());
+  EXPECT_EQ(r.s.status, Status::kOk);
+}
+
+TEST(EskfFilter, LateAndOutOfOrderMeasurements) {
+  Flight r(8);
+  r.Until(12.0);
+  const int64_t now = r.tick * 1'000'000;
+  const int64_t late0 = r.s.health[2].late;
+  AddBaro(r.p, {now - 400'000'000, r.s.x.b_p_m + r.s.x.p_WI_m.z()}, &r.s);  // older than the horizon
+  EXPECT_EQ(r.s.health[2].late, late0 + 1);
+  // Two samples inside the window, newest first: fused in time order.
+  const int64_t accepted0 = r.s.health[2].accepted;
+  AddBaro(r.p, {now - 20'000'000, r.s.x.b_p_m + r.s.x.p_WI_m.z()}, &r.s);
+  AddBaro(r.p, {now - 60'000'000, r.s.x.b_p_m + r.s.x.p_WI_m.z()}, &r.s);
+  ASSERT_GE(r.s.pending_count, 2);
+  for (int i = 1; i < r.s.pending_count; ++i) {
+    EXPECT_LE(r.s.pending[i - 1].t_ns, r.s.pending[i].t_ns);
+  }
+  r.Until(12.3);
+  EXPECT_GE(r.s.health[2].accepted, accepted0 + 2);
+}
+
+TEST(EskfFilter, CalibrationStatesConvergeWhenTheMotionExcitesThem) {
+  Flight r(9);
+  Calibration c = r.w.TrueCalibration();
+  c.p_IG_m += Eigen::Vector3d(0.03, -0.03, 0.03);
+  c.rpy_IM_rad += Eigen::Vector3d(0.0, 0.0, 1.5 * kDeg);
+  r.p.calibration = c;
+  r.p.init_sigma_p_IG_m = 0.05;
+  r.p.init_sigma_phi_rad = 0.05;
+  RequestInit(r.p, 0, InitHint{}, &r.s);
+  r.Until(100.0);
+  const Eigen::Vector3d lever_err = r.s.x.p_IG_m - r.w.gps.antenna_B_m;
+  const Eigen::Quaterniond q_true(Eigen::AngleAxisd(r.w.mag.misalignment_rpy_rad.z(), Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(r.w.mag.misalignment_rpy_rad.y(), Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(r.w.mag.misalignment_rpy_rad.x(), Eigen::Vector3d::UnitX()));
+  const double phi_err = LogQ(r.s.x.q_IM.conjugate() * q_true).norm();
+  std::printf("lever arm error %.3f m (start 0.052), q_IM error %.2f deg (start 1.50)\n",
+              lever_err.norm(), phi_err / kDeg);
+  EXPECT_LT(lever_err.norm(), 0.8 * 0.052);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(lever_err[i]), 3 * std::sqrt(r.s.P(kPig + i, kPig + i)));
+  EXPECT_LT(phi_err, 0.5 * kDeg);
+}
+
+}  // namespace
+}  // namespace roost::estimator
