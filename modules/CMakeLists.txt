@@ -1,8 +1,10 @@
 # One folder per module: core/ (pure library), adapter, README, tests.
 add_subdirectory(sim)
 add_subdirectory(hover1d)
+add_subdirectory(estimator)
+add_subdirectory(trajectory)
+add_subdirectory(control)
 
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)
-target_link_libraries(roost_modules PUBLIC roost_runtime roost_hover1d roost_sim)
-add_subdirectory(estimator)
+target_link_libraries(roost_modules PUBLIC roost_runtime roost_hover1d roost_sim roost_estimator)

@@ -1,5 +1,6 @@
 #include "modules/registry.h"
 
+#include "modules/estimator/estimator_module.h"
 #include "modules/hover1d/hover1d_modules.h"
 #include "modules/sim/sim_modules.h"
 
@@ -10,6 +11,7 @@ const ModuleRegistry& AllModules() {
     ModuleRegistry r;
     hover1d::RegisterModules(&r);
     sim::RegisterModules(&r);
+    estimator::RegisterModules(&r);
     return r;
   }();
   return registry;

@@ -5,3 +5,6 @@ target_link_libraries(roost_estimator_core PUBLIC Eigen3::Eigen)
 
 roost_test(estimator_core_test SOURCES tests/jacobian_test.cc tests/filter_test.cc
            LIBS roost_estimator_core roost_sim_core)
+
+add_library(roost_estimator estimator_module.cc)
+target_link_libraries(roost_estimator PUBLIC roost_runtime roost_estimator_core PkgConfig::GEOGRAPHICLIB)

@@ -1,0 +1,116 @@
+// Three-stage cascaded flight control (paper §V): translation → attitude → body rates → rotor
+// thrusts → rotor speeds. Pure library (Eigen only).
+//
+// Frames: W site ENU, B body FLU; q_WB Hamilton (Eigen), rotates B into W. Rotors in +
+// configuration: 0 front (+x), 1 left (+y), 2 back (−x), 3 right (−y); 0 and 2 react +z.
+//
+// Position (200 Hz): a reference model with feed-forward smooths steps but passes a smooth
+//   trajectory unchanged,  p̈_f = a_r + ω_n²(p_r − p_f) + 2ζω_n(v_r − v_f);
+//   a_cmd = a_f + K_p (p_f − p̂) + K_d (v_f − v̂) + K_i ∫(p_f − p̂), clamped to the tilt and
+//   vertical limits; the integrator stops while the output saturates towards its error.
+// Attitude (1 kHz, tilt-prioritised, Brescianini & D'Andrea 2013/2018, Faessler 2015): q_des from
+//   z_des = (a_cmd + g e_z)/‖·‖ and the yaw reference; the error q_e = q̂⁻¹ ⊗ q_des = q_xy ⊗ q_z
+//   is split into tilt and yaw, ω_ref = 2 k_xy sgn(w)(q_xy,x, q_xy,y, 0) + 2 k_z sgn(w)(0, 0, q_z,z)
+//   + ω_ff; collective thrust T = m (a_cmd + g e_z)·z_B.
+// Body rates (1 kHz, feedback linearisation, Faessler 2016): τ = J K_ω (ω_ref − ω̂) + ω̂ × J ω̂.
+// Mixer: f = A⁻¹ (T, τ); saturation keeps roll and pitch first (collective shifted, then the
+//   roll/pitch torques scaled only if they alone exceed the range), yaw gets what is left.
+#pragma once
+
+#include <array>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace roost::control {
+
+struct VehicleModel {
+  double mass_kg = 1.6;
+  Eigen::Vector3d inertia_kgm2{0.016, 0.016, 0.030};
+  double arm_m = 0.21;
+  double k_thrust = 9.9865e-6;   // N/(rad/s)² (motor calibration map f = k ω²)
+  double k_moment = 1.6e-2;      // m
+  double rotor_max_radps = 838.0;
+  double rotor_idle_radps = 100.0;  // minimum while armed
+  double gravity_mps2 = 9.80665;
+};
+
+struct PositionGains {
+  Eigen::Vector3d kp{6.0, 6.0, 10.0};    // 1/s²
+  Eigen::Vector3d kd{4.0, 4.0, 6.0};     // 1/s
+  Eigen::Vector3d ki{1.0, 1.0, 2.0};     // 1/s³
+  double integral_limit_mps2 = 2.0;      // |K_i ∫e| per axis
+  double prefilter_omega_radps = 3.0;    // reference model natural frequency
+  double prefilter_zeta = 1.0;
+  double max_tilt_rad = 0.6;
+  double max_accel_up_mps2 = 6.0;
+  double max_accel_down_mps2 = 5.0;
+};
+
+struct AttitudeGains {
+  double k_xy = 8.0;                     // 1/s (tilt time constant 0.125 s)
+  double k_z = 3.0;                      // 1/s
+  Eigen::Vector3d k_rate{25.0, 25.0, 10.0};  // 1/s
+  double max_rate_xy_radps = 6.0;
+  double max_rate_z_radps = 2.0;
+  double min_thrust_ratio = 0.1;         // of hover thrust, keeps the rotors spinning
+};
+
+struct Reference {
+  Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a_W_mps2 = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  double yaw_rate_radps = 0.0;
+  Eigen::Vector3d omega_ff_B_radps = Eigen::Vector3d::Zero();
+};
+
+struct PositionState {
+  bool initialised = false;
+  Eigen::Vector3d p_f_W_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_f_W_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d integral_mps2 = Eigen::Vector3d::Zero();  // K_i ∫e, already scaled
+  bool saturated = false;
+};
+
+// Starts the reference model at the vehicle's current state (take-off, mode switch).
+void ResetPosition(const Eigen::Vector3d& p_W_m, const Eigen::Vector3d& v_W_mps, PositionState* s);
+// Shifts the reference model by an estimator reset step, so the error does not jump.
+void ShiftPosition(const Eigen::Vector3d& dp_W_m, PositionState* s);
+// Commanded kinematic acceleration in W.
+Eigen::Vector3d PositionControl(const PositionGains& g, double gravity, double dt_s,
+                                const Reference& ref, const Eigen::Vector3d& p_W_m,
+                                const Eigen::Vector3d& v_W_mps, PositionState* s);
+
+struct AttitudeCommand {
+  Eigen::Vector3d omega_ref_B_radps = Eigen::Vector3d::Zero();
+  double thrust_n = 0.0;
+  Eigen::Quaterniond q_des_WB = Eigen::Quaterniond::Identity();
+};
+// Desired attitude from a thrust direction and yaw (Mellinger's construction).
+Eigen::Quaterniond DesiredAttitude(const Eigen::Vector3d& z_des_W, double yaw_rad);
+AttitudeCommand AttitudeControl(const VehicleModel& m, const AttitudeGains& g,
+                                const Eigen::Vector3d& a_cmd_W, double yaw_ref_rad,
+                                const Eigen::Vector3d& omega_ff_B, const Eigen::Quaterniond& q_WB);
+// Collective thrust and desired attitude given directly (e.g. the emergency descent).
+AttitudeCommand AttitudeControlQ(const VehicleModel& m, const AttitudeGains& g,
+                                 const Eigen::Quaterniond& q_des_WB, double thrust_n,
+                                 const Eigen::Vector3d& omega_ff_B, const Eigen::Quaterniond& q_WB);
+Eigen::Vector3d RateControl(const VehicleModel& m, const AttitudeGains& g,
+                            const Eigen::Vector3d& omega_ref_B, const Eigen::Vector3d& omega_B);
+
+struct MixerOutput {
+  std::array<double, 4> thrust_n{};
+  std::array<double, 4> rotor_radps{};
+  Eigen::Vector3d torque_applied_B = Eigen::Vector3d::Zero();
+  double thrust_applied_n = 0.0;
+  bool saturated_rp = false;   // roll/pitch had to be scaled
+  bool saturated_yaw = false;  // yaw torque reduced
+  bool saturated_thrust = false;
+};
+// Rotor thrust bounds from the speed range, then mixing with roll/pitch priority.
+MixerOutput Mix(const VehicleModel& m, double thrust_n, const Eigen::Vector3d& torque_B);
+// The motor map: rotor speed (rad/s) → throttle (0..65535) as the ESC takes it.
+uint16_t ThrottleForSpeed(const VehicleModel& m, double radps);
+
+}  // namespace roost::control

@@ -1,0 +1,125 @@
+// Cascaded control: mixer allocation and saturation priority, the attitude loop recovering
+// from large errors on the simulator's rigid body, and the reference model passing a smooth
+// reference unchanged while smoothing a step.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "modules/control/core/control.h"
+#include "modules/sim/core/vehicle.h"
+
+namespace roost::control {
+namespace {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+TEST(Mixer, ReproducesThrustAndTorqueInsideTheRange) {
+  VehicleModel m;
+  const MixerOutput o = Mix(m, 16.0, Vector3d(0.3, -0.2, 0.05));
+  EXPECT_NEAR(o.thrust_applied_n, 16.0, 1e-9);
+  EXPECT_LT((o.torque_applied_B - Vector3d(0.3, -0.2, 0.05)).norm(), 1e-9);
+  EXPECT_FALSE(o.saturated_rp || o.saturated_yaw || o.saturated_thrust);
+  // The same wrench through the simulator's own rotor model.
+  sim::VehicleParams vp;
+  Vector3d f, tau;
+  sim::RotorWrench(vp, o.rotor_radps, {1, 1, 1, 1}, &f, &tau);
+  EXPECT_NEAR(f.z(), 16.0, 1e-6);
+  EXPECT_LT((tau - Vector3d(0.3, -0.2, 0.05)).norm(), 1e-6);
+}
+
+TEST(Mixer, YawSaturationKeepsRollAndPitch) {
+  VehicleModel m;
+  const Vector3d want(0.8, -0.6, 2.0);  // yaw far beyond what the rotors can react
+  const MixerOutput o = Mix(m, 16.0, want);
+  EXPECT_TRUE(o.saturated_yaw);
+  EXPECT_FALSE(o.saturated_rp);
+  EXPECT_NEAR(o.torque_applied_B.x(), want.x(), 1e-9);
+  EXPECT_NEAR(o.torque_applied_B.y(), want.y(), 1e-9);
+  EXPECT_LT(o.torque_applied_B.z(), want.z());
+  EXPECT_GE(o.torque_applied_B.z(), 0.0);
+  // Roll/pitch beyond the range is scaled, keeping its direction.
+  const MixerOutput big = Mix(m, 16.0, Vector3d(8.0, -6.0, 0.0));
+  EXPECT_TRUE(big.saturated_rp);
+  EXPECT_NEAR(big.torque_applied_B.x() / big.torque_applied_B.y(), 8.0 / -6.0, 1e-9);
+}
+
+// Attitude + rate loops + mixer at 1 kHz on the simulator's rigid body, from an initial error.
+double Recover(const Quaterniond& q0, double yaw_ref, double seconds, double* min_z) {
+  sim::VehicleParams vp;
+  sim::VehicleState s;
+  s.body.p_WB_m = Vector3d(0, 0, 20);
+  s.body.q_WB = q0;
+  VehicleModel m;
+  AttitudeGains g;
+  const double hover = std::sqrt(m.mass_kg * m.gravity_mps2 / 4 / m.k_thrust);
+  s.rotor_radps = {hover, hover, hover, hover};
+  *min_z = 20;
+  for (int i = 0; i < static_cast<int>(seconds * 1000); ++i) {
+    const AttitudeCommand c = AttitudeControl(m, g, Vector3d::Zero(), yaw_ref, Vector3d::Zero(), s.body.q_WB);
+    const Vector3d tau = RateControl(m, g, c.omega_ref_B_radps, s.body.omega_B_radps);
+    const MixerOutput o = Mix(m, c.thrust_n, tau);
+    sim::VehicleInputs in;
+    in.rotor_cmd_radps = o.rotor_radps;
+    sim::StepVehicle(vp, 0.001, in, &s);
+    *min_z = std::min(*min_z, s.body.p_WB_m.z());
+  }
+  const Quaterniond q_des = DesiredAttitude(Vector3d::UnitZ(), yaw_ref);
+  return Eigen::AngleAxisd(s.body.q_WB.conjugate() * q_des).angle();
+}
+
+TEST(AttitudeControl, RecoversFromLargeInitialErrors) {
+  double min_z = 0;
+  const Quaterniond roll90(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitX()));
+  EXPECT_LT(Recover(roll90, 0.0, 2.0, &min_z), 0.02);
+  EXPECT_GT(min_z, 15.0) << "lost too much height recovering";
+  const Quaterniond pitch_yaw(Eigen::AngleAxisd(2.0, Vector3d::UnitZ()) * Eigen::AngleAxisd(-M_PI / 2, Vector3d::UnitY()));
+  EXPECT_LT(Recover(pitch_yaw, 0.0, 4.0, &min_z), 0.02);
+  const Quaterniond almost_inverted(Eigen::AngleAxisd(3.0, Vector3d(1, 1, 0).normalized()));
+  EXPECT_LT(Recover(almost_inverted, 1.0, 4.0, &min_z), 0.02);
+}
+
+TEST(AttitudeControl, TiltIsCorrectedBeforeYaw) {
+  VehicleModel m;
+  AttitudeGains g;
+  // 30° roll and 90° yaw error: the commanded rate is mostly about x.
+  const Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ()) * Eigen::AngleAxisd(0.52, Vector3d::UnitX()));
+  const AttitudeCommand c = AttitudeControl(m, g, Vector3d::Zero(), 0.0, Vector3d::Zero(), q);
+  EXPECT_LT(c.omega_ref_B_radps.x(), -3.0);
+  EXPECT_LE(std::abs(c.omega_ref_B_radps.z()), g.max_rate_z_radps + 1e-12);
+}
+
+TEST(PositionControl, ReferenceModelPassesASmoothReferenceAndSmoothsAStep) {
+  PositionGains g;
+  PositionState s;
+  ResetPosition(Vector3d::Zero(), Vector3d(1, 0, 0), &s);
+  // Constant-velocity reference consistent with the state: no correction at all.
+  for (int i = 0; i < 200; ++i) {
+    Reference r;
+    r.p_W_m = Vector3d(i * 0.005, 0, 0);
+    r.v_W_mps = Vector3d(1, 0, 0);
+    const Vector3d a = PositionControl(g, 9.80665, 0.005, r, r.p_W_m, r.v_W_mps, &s);
+    EXPECT_LT(a.norm(), 1e-6);
+  }
+  // A 5 m step: the model's acceleration is bounded by the limits, not a spike of K_p × 5.
+  PositionState t;
+  ResetPosition(Vector3d::Zero(), Vector3d::Zero(), &t);
+  Reference step;
+  step.p_W_m = Vector3d(5, 0, 0);
+  const Vector3d a0 = PositionControl(g, 9.80665, 0.005, step, Vector3d::Zero(), Vector3d::Zero(), &t);
+  EXPECT_LT(a0.norm(), 9.80665 * std::tan(g.max_tilt_rad) + 1e-9);
+  EXPECT_LT(a0.x(), 0.25 * g.kp.x() * 5);
+}
+
+TEST(PositionControl, IntegratorDoesNotWindUpWhileSaturated) {
+  PositionGains g;
+  PositionState s;
+  ResetPosition(Vector3d::Zero(), Vector3d::Zero(), &s);
+  Reference far;
+  far.p_W_m = Vector3d(0, 0, -100);  // wants to go down hard: vertical limit holds it
+  for (int i = 0; i < 2000; ++i) PositionControl(g, 9.80665, 0.005, far, Vector3d::Zero(), Vector3d::Zero(), &s);
+  EXPECT_LT(std::abs(s.integral_mps2.z()), 0.5);
+}
+
+}  // namespace
+}  // namespace roost::control

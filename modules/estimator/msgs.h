@@ -1,0 +1,139 @@
+// The estimator's channels: the 1 kHz navigation state the controllers fly on, its 20 Hz
+// health and covariance, and the (re-)initialisation command. Schemas: logs/proto (generated).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "runtime/reflect.h"
+
+namespace roost::estimator {
+
+// A new init_counter value asks for (re-)initialisation: the vehicle must then rest 10 s.
+struct EstimatorCommand {
+  int64_t t_ns = 0;
+  int32_t init_counter = 0;
+  bool yaw_hint_valid = false;
+  double yaw_hint_rad = 0.0;
+  bool position_hint_valid = false;
+  Eigen::Vector3d p_hint_W_m = Eigen::Vector3d::Zero();
+  static constexpr std::string_view kTypeName = "roost.estimator.EstimatorCommand";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "init_counter", s.init_counter, {.doc = "a new value requests initialisation"});
+    v(3, "yaw_hint_valid", s.yaw_hint_valid);
+    v(4, "yaw_hint_rad", s.yaw_hint_rad, {.unit = "rad", .doc = "e.g. pad heading, ENU"});
+    v(5, "position_hint_valid", s.position_hint_valid, {.doc = "true when resting on the pad"});
+    v(6, "p_hint_W_m", s.p_hint_W_m, {.unit = "m", .doc = "IMU position on the pad, site ENU"});
+  }
+};
+
+// The state at the newest IMU sample (output predictor), for control. Resets are reported so a
+// consumer can shift its references instead of twitching.
+struct NavState {
+  int64_t t_ns = 0;
+  int32_t status = 0;  // estimator::Status
+  Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_B_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_W_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_p_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_v_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_theta_rad = Eigen::Vector3d::Zero();
+  int32_t reset_counter = 0;
+  Eigen::Vector3d reset_dp_W_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reset_dv_W_mps = Eigen::Vector3d::Zero();
+  double reset_dyaw_rad = 0.0;
+  static constexpr std::string_view kTypeName = "roost.estimator.NavState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "status", s.status, {.doc = "0 uninitialised, 1 initialising, 2 ok, 3 degraded, 4 failed"});
+    v(3, "p_WB_m", s.p_WB_m, {.unit = "m", .doc = "IMU (= body) position, site ENU"});
+    v(4, "v_W_mps", s.v_W_mps, {.unit = "m/s"});
+    v(5, "q_WB", s.q_WB, {.doc = "body FLU to ENU (x, y, z, w)"});
+    v(6, "omega_B_radps", s.omega_B_radps, {.unit = "rad/s", .doc = "bias-corrected rate"});
+    v(7, "accel_W_mps2", s.accel_W_mps2, {.unit = "m/s^2", .doc = "kinematic acceleration"});
+    v(8, "sigma_p_m", s.sigma_p_m, {.unit = "m", .doc = "1σ, at the delayed horizon"});
+    v(9, "sigma_v_mps", s.sigma_v_mps, {.unit = "m/s"});
+    v(10, "sigma_theta_rad", s.sigma_theta_rad, {.unit = "rad"});
+    v(11, "reset_counter", s.reset_counter, {.doc = "increments at every deliberate state reset"});
+    v(12, "reset_dp_W_m", s.reset_dp_W_m, {.unit = "m", .doc = "step of the last reset"});
+    v(13, "reset_dv_W_mps", s.reset_dv_W_mps, {.unit = "m/s"});
+    v(14, "reset_dyaw_rad", s.reset_dyaw_rad, {.unit = "rad"});
+  }
+};
+
+struct EstimatorHealth {
+  int64_t t_ns = 0;
+  int32_t status = 0;
+  double init_progress = 0.0;
+  int32_t init_restarts = 0;
+  int32_t init_yaw_source = 0;
+  // Per sensor: GPS position, GPS velocity, baro, magnetometer.
+  std::array<int64_t, 4> accepted{};
+  std::array<int64_t, 4> rejected{};
+  std::array<int64_t, 4> invalid{};
+  std::array<int64_t, 4> late{};
+  std::array<int64_t, 4> resets{};
+  std::array<double, 4> nis{};
+  int64_t imu_invalid = 0;
+  int64_t imu_out_of_order = 0;
+  int64_t imu_overflow = 0;
+  int64_t pending_overflow = 0;
+  int64_t input_invalid = 0;  // samples the adapter refused (non-finite scale, no fix, range)
+  Eigen::Vector3d b_g_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b_a_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_IG_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_IM = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d m_W_ut = Eigen::Vector3d::Zero();
+  double b_p_m = 0.0;
+  Eigen::Vector3d b_gps_W_m = Eigen::Vector3d::Zero();
+  static constexpr std::string_view kTypeName = "roost.estimator.EstimatorHealth";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "status", s.status);
+    v(3, "init_progress", s.init_progress, {.doc = "0..1 of the averaging window"});
+    v(4, "init_restarts", s.init_restarts);
+    v(5, "init_yaw_source", s.init_yaw_source, {.doc = "0 none, 1 magnetometer, 2 hint, 3 previous"});
+    v(6, "accepted", s.accepted, {.doc = "gps_pos, gps_vel, baro, mag"});
+    v(7, "rejected", s.rejected, {.doc = "failed the chi-square gate"});
+    v(8, "invalid", s.invalid);
+    v(9, "late", s.late, {.doc = "older than the delayed horizon"});
+    v(10, "resets", s.resets, {.doc = "sustained rejection resets"});
+    v(11, "nis", s.nis, {.doc = "last normalised innovation squared"});
+    v(12, "imu_invalid", s.imu_invalid);
+    v(13, "imu_out_of_order", s.imu_out_of_order);
+    v(14, "imu_overflow", s.imu_overflow);
+    v(15, "pending_overflow", s.pending_overflow);
+    v(16, "input_invalid", s.input_invalid);
+    v(17, "b_g_radps", s.b_g_radps, {.unit = "rad/s"});
+    v(18, "b_a_mps2", s.b_a_mps2, {.unit = "m/s^2"});
+    v(19, "p_IG_m", s.p_IG_m, {.unit = "m"});
+    v(20, "q_IM", s.q_IM);
+    v(21, "m_W_ut", s.m_W_ut, {.unit = "uT"});
+    v(22, "b_p_m", s.b_p_m, {.unit = "m"});
+    v(23, "b_gps_W_m", s.b_gps_W_m, {.unit = "m"});
+  }
+};
+
+// The full error-state covariance at the delayed horizon (layout in core/eskf.h), 20 Hz.
+struct EstimatorCovariance {
+  int64_t t_ns = 0;
+  std::array<double, 31 * 31> P{};
+  static constexpr std::string_view kTypeName = "roost.estimator.EstimatorCovariance";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns", .doc = "horizon time"});
+    v(2, "P", s.P, {.doc = "row-major 31×31; order p v θ b_g b_a p_IG φ m_W b_p p_IP b_gps"});
+  }
+};
+
+}  // namespace roost::estimator
