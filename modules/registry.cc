@@ -1,8 +1,11 @@
 #include "modules/registry.h"
 
+#include "modules/control/control_modules.h"
 #include "modules/estimator/estimator_module.h"
 #include "modules/hover1d/hover1d_modules.h"
+#include "modules/mission/sortie_module.h"
 #include "modules/sim/sim_modules.h"
+#include "modules/trajectory/trajectory_module.h"
 
 namespace roost {
 
@@ -12,6 +15,9 @@ const ModuleRegistry& AllModules() {
     hover1d::RegisterModules(&r);
     sim::RegisterModules(&r);
     estimator::RegisterModules(&r);
+    trajectory::RegisterModules(&r);
+    control::RegisterModules(&r);
+    mission::RegisterModules(&r);
     return r;
   }();
   return registry;

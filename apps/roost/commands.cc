@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include "apps/roost/flight_report.h"
+#include "apps/roost/sortie_report.h"
 #include "apps/roost/system_setup.h"
 #include "logs/recorder.h"
 #include "modules/registry.h"
@@ -90,6 +91,9 @@ void AddSimCommand(CLI::App& app) {
     Hover1dReport report(*s.world, *s.stack);
     if (report.enabled()) s.system->AddTickObserver(&report);
     report.set_trace_every(*trace_ms);
+    SortieReport sorties(*s.world, *s.stack);
+    if (sorties.enabled()) s.system->AddTickObserver(&sorties);
+    sorties.set_trace_every(*trace_ms);
     auto rec = StartRecorder(s, *o);
     const int64_t ticks = Ticks(o->seconds);
     std::printf("roost sim: %s in %s, seed %" PRIu64 ", %.1f s (%" PRId64 " ticks)\n",
@@ -98,12 +102,14 @@ void AddSimCommand(CLI::App& app) {
     const int64_t t0 = WallClockNs();
     for (int64_t t = 0; t < ticks; ++t) {
       s.system->Step(t);
-      if (!*quiet && report.enabled() && (t % 1000 == 999 || t + 1 == ticks)) {
-        std::fputs(report.TakeEvents().c_str(), stdout);
+      if (!*quiet && (t % 1000 == 999 || t + 1 == ticks)) {
+        if (report.enabled()) std::fputs(report.TakeEvents().c_str(), stdout);
+        if (sorties.enabled()) std::fputs(sorties.TakeEvents().c_str(), stdout);
       }
     }
     const double wall_s = static_cast<double>(WallClockNs() - t0) * 1e-9;
     if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
+    if (sorties.enabled()) std::fputs(sorties.Summary().c_str(), stdout);
     std::printf("run: %" PRId64 " ticks in %.2f s wall, %.0fx real time\n", ticks, wall_s,
                 o->seconds / wall_s);
     FinishRecorder(rec, o->seconds);

@@ -3,3 +3,6 @@ add_library(roost_control_core core/control.cc)
 target_include_directories(roost_control_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roost_control_core PUBLIC Eigen3::Eigen)
 roost_test(control_core_test SOURCES tests/control_test.cc LIBS roost_control_core roost_sim_core)
+
+add_library(roost_control control_modules.cc)
+target_link_libraries(roost_control PUBLIC roost_runtime roost_control_core roost_estimator_core)

@@ -4,3 +4,6 @@ add_library(roost_trajectory_core core/trajectory.cc)
 target_include_directories(roost_trajectory_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roost_trajectory_core PUBLIC Eigen3::Eigen)
 roost_test(trajectory_core_test SOURCES tests/trajectory_test.cc LIBS roost_trajectory_core)
+
+add_library(roost_trajectory trajectory_module.cc)
+target_link_libraries(roost_trajectory PUBLIC roost_runtime roost_trajectory_core roost_estimator_core)

@@ -1,0 +1,92 @@
+# The Roost flight stack (6-DoF) flown in the simulated world: GPS-inertial EKF, cascaded
+# control, minimum-snap trajectories and the sortie sequencer (GPS-only landing until vision
+# and the autonomy engine exist). Tick order: groups below, instances in list order per group.
+schedule: roost_stack
+description: EKF (paper §III-A), trajectories and cascaded control (§V), sortie sequencer.
+world: world_6dof.yaml
+
+defines:
+  - &site_lat_deg 47.3769   # the site frame's origin: the landing point (world_6dof.yaml)
+  - &site_lon_deg 8.5417
+  - &site_alt_m 408.0
+
+groups:
+  - {rate_hz: 1000, phase: 0}
+  - {rate_hz: 200, phase: 1}
+  - {rate_hz: 20, phase: 4, budget_us: 2000}
+
+inputs:    # the input boundary: every value that enters this graph, recorded with its tick
+  - {name: imu, type: roost.io.ImuSample}
+  - {name: gps, type: roost.io.GpsFix}
+  - {name: baro, type: roost.io.BaroSample}
+  - {name: mag, type: roost.io.MagSample}
+  - {name: rotors, type: roost.io.MotorFeedback}
+  - {name: charger, type: roost.io.ChargerStatus}
+
+outputs:   # output sinks: every value that leaves
+  - {name: motors, from: attitude.motors}
+  - {name: camera_control, from: sortie.camera_control}
+  - {name: payload_trigger, from: sortie.payload_trigger}
+
+instances:
+  - name: estimator
+    module: estimator.ekf
+    rate_hz: 1000
+    params:
+      origin_lat_deg: *site_lat_deg
+      origin_lon_deg: *site_lon_deg
+      origin_alt_m: *site_alt_m
+      filter:
+        calibration:   # what a calibration of this airframe states (sim truth, rounded)
+          p_IG_m: [0.04, -0.03, 0.18]
+          rpy_IM_rad: [0.01, -0.005, 0.02]
+          m_W_ut: [0.8, 21.5, -42.8]
+          hard_iron_M_ut: [3.0, -2.0, 1.0]
+  - name: attitude
+    module: control.attitude
+    rate_hz: 1000
+  - name: position
+    module: control.position
+    rate_hz: 200
+  - name: sortie
+    module: mission.sortie
+    rate_hz: 20
+    params:
+      origin_lat_deg: *site_lat_deg
+      origin_lon_deg: *site_lon_deg
+      origin_alt_m: *site_alt_m
+  - name: trajectory
+    module: trajectory.generator
+    rate_hz: 20
+
+connections:
+  - {from: input.imu, to: estimator.imu}
+  - {from: input.gps, to: estimator.gps}
+  - {from: input.baro, to: estimator.baro}
+  - {from: input.mag, to: estimator.mag}
+  - {from: sortie.estimator_command, to: estimator.command, delay: 1}   # 20 Hz -> 1 kHz
+  - {from: position.target, to: attitude.target, delay: 1}             # 200 Hz -> 1 kHz
+  - {from: estimator.nav, to: attitude.nav}
+  - {from: sortie.mode, to: attitude.mode, delay: 1}
+  - {from: trajectory.setpoint, to: position.setpoint, delay: 1}       # 20 Hz -> 200 Hz
+  - {from: estimator.nav, to: position.nav}
+  - {from: sortie.mode, to: position.mode, delay: 1}
+  - {from: estimator.nav, to: sortie.nav}
+  - {from: trajectory.status, to: sortie.trajectory_status, delay: 1}
+  - {from: attitude.status, to: sortie.control_status}
+  - {from: input.rotors, to: sortie.rotors}
+  - {from: input.charger, to: sortie.charger}
+  - {from: trajectory.setpoint, to: sortie.setpoint, delay: 1}
+  - {from: sortie.trajectory_request, to: trajectory.request}
+  - {from: estimator.nav, to: trajectory.nav}
+
+log:
+  record:
+    - {channel: estimator.nav, every_ticks: 20}       # 50 Hz of the 1 kHz state
+    - {channel: estimator.health}
+    - {channel: trajectory.setpoint}
+    - {channel: position.target, every_ticks: 4}      # 50 Hz
+    - {channel: attitude.status, every_ticks: 4}
+    - {channel: sortie.status}
+  rotate_on: sortie.status.sorties_done   # one file per sortie
+  snapshot_every_s: 10
