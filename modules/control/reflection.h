@@ -36,6 +36,8 @@ struct Reflection<control::PositionGains> {
     v(7, "max_tilt_rad", s.max_tilt_rad, {.unit = "rad", .min = 0.05, .max = 1.2});
     v(8, "max_accel_up_mps2", s.max_accel_up_mps2, {.unit = "m/s^2", .min = 0.1, .max = 30});
     v(9, "max_accel_down_mps2", s.max_accel_down_mps2, {.unit = "m/s^2", .min = 0.1, .max = 9.8});
+    v(10, "drag_per_mass_hz", s.drag_per_mass_hz, {.unit = "1/s", .min = 0, .max = 10,
+                                                   .doc = "rotor drag feed-forward on the reference velocity"});
   }
 };
 

@@ -47,7 +47,8 @@ Vector3d PositionControl(const PositionGains& g, double gravity, double dt, cons
   const Vector3d e_v = s->v_f_W_mps - v;
   s->v_f_W_mps += a_f * dt;
   s->p_f_W_m += s->v_f_W_mps * dt;
-  const Vector3d a_pd = a_f + g.kp.cwiseProduct(e_p) + g.kd.cwiseProduct(e_v);
+  const Vector3d drag_ff(g.drag_per_mass_hz * s->v_f_W_mps.x(), g.drag_per_mass_hz * s->v_f_W_mps.y(), 0.0);
+  const Vector3d a_pd = a_f + drag_ff + g.kp.cwiseProduct(e_p) + g.kd.cwiseProduct(e_v);
   const Vector3d a_unlimited = a_pd + s->integral_mps2;
   const Vector3d a_cmd = LimitAcceleration(g, gravity, a_unlimited);
   s->saturated = (a_cmd - a_unlimited).norm() > 1e-9;

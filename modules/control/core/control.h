@@ -6,7 +6,8 @@
 //
 // Position (200 Hz): a reference model with feed-forward smooths steps but passes a smooth
 //   trajectory unchanged,  p̈_f = a_r + ω_n²(p_r − p_f) + 2ζω_n(v_r − v_f);
-//   a_cmd = a_f + K_p (p_f − p̂) + K_d (v_f − v̂) + K_i ∫(p_f − p̂), clamped to the tilt and
+//   a_cmd = a_f + d v_f,xy + K_p (p_f − p̂) + K_d (v_f − v̂) + K_i ∫(p_f − p̂) (d: rotor drag
+//   feed-forward, Faessler 2018), clamped to the tilt and
 //   vertical limits; the integrator stops while the output saturates towards its error.
 // Attitude (1 kHz, tilt-prioritised, Brescianini & D'Andrea 2013/2018, Faessler 2015): q_des from
 //   z_des = (a_cmd + g e_z)/‖·‖ and the yaw reference; the error q_e = q̂⁻¹ ⊗ q_des = q_xy ⊗ q_z
@@ -45,6 +46,9 @@ struct PositionGains {
   double max_tilt_rad = 0.6;
   double max_accel_up_mps2 = 6.0;
   double max_accel_down_mps2 = 5.0;
+  // Rotor drag per unit mass at hover (Faessler 2018): a_drag ≈ −d v_horizontal; fed forward
+  // on the reference velocity. The simulated Pelican: c_d Σω_hover / m = 8e-4·2504/1.6.
+  double drag_per_mass_hz = 1.25;
 };
 
 struct AttitudeGains {

@@ -93,13 +93,14 @@ TEST(PositionControl, ReferenceModelPassesASmoothReferenceAndSmoothsAStep) {
   PositionGains g;
   PositionState s;
   ResetPosition(Vector3d::Zero(), Vector3d(1, 0, 0), &s);
-  // Constant-velocity reference consistent with the state: no correction at all.
+  // Constant-velocity reference consistent with the state: no feedback correction at all.
   for (int i = 0; i < 200; ++i) {
     Reference r;
     r.p_W_m = Vector3d(i * 0.005, 0, 0);
     r.v_W_mps = Vector3d(1, 0, 0);
     const Vector3d a = PositionControl(g, 9.80665, 0.005, r, r.p_W_m, r.v_W_mps, &s);
-    EXPECT_LT(a.norm(), 1e-6);
+    // Only the rotor-drag feed-forward remains: d · v.
+    EXPECT_LT((a - Vector3d(g.drag_per_mass_hz * 1.0, 0, 0)).norm(), 1e-6);
   }
   // A 5 m step: the model's acceleration is bounded by the limits, not a spike of K_p × 5.
   PositionState t;

@@ -56,14 +56,17 @@ double YawFromMag(const Nominal& x, const Quaterniond& q_rp, const Vector3d& mag
 
 // Whether a field reading looks like the earth's field (magnitude and inclination), given the
 // vehicle's current roll and pitch.
+// The reference is the calibrated field, not the estimated m_W: a state corrupted by one
+// disturbed sample must not become the yardstick for the next.
 bool MagConsistent(const EskfParams& p, const Nominal& x, const Quaterniond& q_rp,
                    const Vector3d& mag_M_ut) {
-  const double expected = x.m_W_ut.norm();
+  const Vector3d& m_ref = p.calibration.m_W_ut;
+  const double expected = m_ref.norm();
   if (expected <= 0.0) return false;
   if (std::abs(mag_M_ut.norm() - expected) > p.mag_magnitude_tolerance * expected) return false;
   const Vector3d m_level = q_rp * (x.q_IM * mag_M_ut);
   const double incl = std::atan2(-m_level.z(), m_level.head<2>().norm());
-  const double incl_w = std::atan2(-x.m_W_ut.z(), x.m_W_ut.head<2>().norm());
+  const double incl_w = std::atan2(-m_ref.z(), m_ref.head<2>().norm());
   return std::abs(incl - incl_w) <= p.mag_inclination_tolerance_rad;
 }
 
@@ -194,8 +197,12 @@ void FuseMag(const EskfParams& p, const Pending& m, EskfState* s) {
   if (!Fuse<3>(Vector3d(m.a - PredictMag(s->x)), JacobianMag(s->x), R, p.gate_mag, &h, m.t_ns,
                s) &&
       SustainedRejection(p, h, m.t_ns)) {
-    // The field looks like the earth's but disagrees with the heading: the heading is wrong.
+    // The field looks like the earth's but disagrees with the state: heading and world field
+    // are reset together (the field state may have absorbed a disturbance), from the
+    // calibrated field.
     const double yaw_old = Yaw(s->x.q_WI);
+    s->x.m_W_ut = p.calibration.m_W_ut;
+    SetBlockVariance(kMw, 3, p.init_sigma_m_W_ut * p.init_sigma_m_W_ut, &s->P);
     const double yaw_new = YawFromMag(s->x, q_rp, m.a);
     s->x.q_WI = Quaterniond(Eigen::AngleAxisd(yaw_new, Vector3d::UnitZ())) * q_rp;
     s->x.q_WI.normalize();

@@ -86,9 +86,9 @@ struct EskfParams {
   // Sustained rejection for this long resets the affected states.
   int64_t reset_after_ns = 3'000'000'000;
   // A magnetometer reading whose magnitude differs from |m_W| by more than this fraction is
-  // disturbed (metal pad, motors): it neither initialises nor resets yaw.
-  double mag_magnitude_tolerance = 0.15;
-  double mag_inclination_tolerance_rad = 0.15;
+  // disturbed (metal pad, motors): it is not fused, and neither initialises nor resets yaw.
+  double mag_magnitude_tolerance = 0.05;
+  double mag_inclination_tolerance_rad = 0.05;
   // Latency handling.
   int64_t fusion_delay_ns = 150'000'000;  // ≥ the largest sensor latency (GPS 120 ms)
   // Initialisation (paper: 10 s accelerometer averaging before take-off).
@@ -103,7 +103,7 @@ struct EskfParams {
   double init_sigma_yaw_rad = 0.05;
   double init_sigma_p_IG_m = 0.02;
   double init_sigma_phi_rad = 0.02;
-  double init_sigma_m_W_ut = 1.0;
+  double init_sigma_m_W_ut = 0.5;
   double init_sigma_p_IP_m = 0.01;
   bool init_gyro_bias_from_average = true;  // paper: zero; the static average is far better
   // Health.
