@@ -24,36 +24,6 @@ std::string ModuleOf(const std::string& channel) {
   return dot == std::string::npos ? channel : channel.substr(0, dot);
 }
 
-// Applies "instance.key[.key...]=value" to the schedule's parameter overrides.
-void ApplySet(Schedule* s, const std::string& set) {
-  const size_t eq = set.find('=');
-  const size_t dot = set.find('.');
-  if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
-    throw ConfigError("--set '" + set + "': expected instance.param=value");
-  }
-  const std::string inst = set.substr(0, dot);
-  std::string path = set.substr(dot + 1, eq - dot - 1);
-  const std::string value = set.substr(eq + 1);
-  for (auto& i : s->instances) {
-    if (i.name != inst) continue;
-    if (!i.params || !i.params.IsMap()) i.params = YAML::Node(YAML::NodeType::Map);
-    YAML::Node node = i.params;
-    std::vector<std::string> keys;
-    for (size_t p; (p = path.find('.')) != std::string::npos; path = path.substr(p + 1)) {
-      keys.push_back(path.substr(0, p));
-    }
-    keys.push_back(path);
-    std::vector<YAML::Node> chain{node};
-    for (size_t k = 0; k + 1 < keys.size(); ++k) {
-      if (!chain.back()[keys[k]]) chain.back()[keys[k]] = YAML::Node(YAML::NodeType::Map);
-      chain.push_back(chain.back()[keys[k]]);
-    }
-    chain.back()[keys.back()] = YAML::Load(value);
-    return;
-  }
-  throw ConfigError("--set '" + set + "': no instance '" + inst + "' in the recorded schedule");
-}
-
 struct Compared {
   bool equal;
   std::string field, recorded, replayed;
@@ -172,7 +142,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
     for (auto& inst : s.instances) {
       if (recorded && recorded.IsMap() && recorded[inst.name]) inst.params = YAML::Clone(recorded[inst.name]);
     }
-    for (const auto& set : opt.sets) ApplySet(&s, set);
+    for (const auto& set : opt.sets) ApplySet(&s, set, "the recorded schedule");
     stack = Graph::Build(s, registry, meta.seed);
   } catch (const ConfigError& e) {
     r.error = std::string("cannot rebuild the recorded graph: ") + e.what() +

@@ -258,4 +258,45 @@ Schedule LoadScheduleFile(const std::string& path) {
   return s;
 }
 
+void SetParam(Schedule* s, const std::string& inst, const std::string& dotted, const YAML::Node& value,
+              const std::string& where) {
+  for (auto& i : s->instances) {
+    if (i.name != inst) continue;
+    if (!i.params || !i.params.IsMap()) i.params = YAML::Node(YAML::NodeType::Map);
+    std::vector<std::string> keys;
+    std::string path = dotted;
+    for (size_t p; (p = path.find('.')) != std::string::npos; path = path.substr(p + 1)) {
+      keys.push_back(path.substr(0, p));
+    }
+    keys.push_back(path);
+    std::vector<YAML::Node> chain{i.params};
+    for (size_t k = 0; k + 1 < keys.size(); ++k) {
+      if (!chain.back()[keys[k]]) chain.back()[keys[k]] = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(chain.back()[keys[k]]);
+    }
+    chain.back()[keys.back()] = value;
+    return;
+  }
+  throw ConfigError("no instance '" + inst + "' in " + where);
+}
+
+void ApplySet(Schedule* s, const std::string& set, const std::string& where) {
+  const size_t eq = set.find('=');
+  const size_t dot = set.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
+    throw ConfigError("--set '" + set + "': expected instance.param=value");
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(set.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError("--set '" + set + "': value is not valid YAML: " + e.msg);
+  }
+  try {
+    SetParam(s, set.substr(0, dot), set.substr(dot + 1, eq - dot - 1), value, where);
+  } catch (const ConfigError& e) {
+    throw ConfigError("--set '" + set + "': " + e.what());
+  }
+}
+
 }  // namespace roost

@@ -93,6 +93,13 @@ inline constexpr const char* kInputInstance = "input";
 int32_t DefaultPhase(int32_t rate_hz);
 
 Schedule LoadScheduleFile(const std::string& path);
+
+// Sets instance `inst`'s parameter at a dotted path ("gains.kp") to `value`, creating maps on
+// the way; throws ConfigError naming `where` when the instance does not exist.
+void SetParam(Schedule* s, const std::string& inst, const std::string& path, const YAML::Node& value,
+              const std::string& where);
+// Applies "instance.key[.key...]=value" (value parsed as YAML), as --set takes it.
+void ApplySet(Schedule* s, const std::string& set, const std::string& where);
 Schedule ParseSchedule(const std::string& text, const std::string& file_for_messages);
 
 }  // namespace roost

@@ -29,6 +29,7 @@ struct CommonOptions {
   double seconds = 0;
   std::string log_dir;  // "" = out/runs/<run id>
   bool no_log = false;
+  SimOverrides overrides;
 };
 
 void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
@@ -41,6 +42,11 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
       ->check(CLI::Range(0.001, 1e7));
   cmd->add_option("--log", o->log_dir, "run directory for the MCAP logs (default out/runs/<run id>)");
   cmd->add_flag("--no-log", o->no_log, "do not record");
+  cmd->add_option("--mission", o->overrides.mission_file,
+                  "mission file (YAML, e.g. config/missions/survey.yaml) for the sortie sequencer");
+  cmd->add_option("--set", o->overrides.stack_sets, "stack parameter: instance.param=value (repeatable)");
+  cmd->add_option("--world-set", o->overrides.world_sets,
+                  "world parameter: instance.param=value, e.g. vehicle.wind_mean_W_mps=[5,0,0]");
 }
 
 // Starts a recorder on the system unless --no-log; prints where it writes.
@@ -85,7 +91,7 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
   cmd->callback([o, quiet, trace_ms] {
-    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed);
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides);
     DigestChain chain;
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);
@@ -129,7 +135,7 @@ void AddRunCommand(CLI::App& app) {
       ->check(CLI::Range(0, 99));
   cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
   cmd->callback([o, rt] {
-    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed);
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides);
     DigestChain chain;
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);

@@ -1,5 +1,10 @@
 #include "apps/roost/system_setup.h"
 
+#include <fstream>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
 #include "modules/registry.h"
 #include "runtime/config_error.h"
 
@@ -8,15 +13,27 @@
 namespace roost::app {
 
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
-                         uint64_t seed) {
+                         uint64_t seed, const SimOverrides& o) {
   SimSystem s;
-  const Schedule stack_sched = LoadScheduleFile(stack_schedule);
+  Schedule stack_sched = LoadScheduleFile(stack_schedule);
+  if (!o.mission_file.empty()) {
+    // The mission's text goes into the sequencer's parameters, so the log carries it and a
+    // replay needs nothing but the log.
+    std::ifstream in(o.mission_file);
+    if (!in) throw ConfigError(o.mission_file + ": cannot read the mission file");
+    std::stringstream text;
+    text << in.rdbuf();
+    SetParam(&stack_sched, "sortie", "mission_yaml", YAML::Node(text.str()), stack_schedule);
+    SetParam(&stack_sched, "sortie", "mission_file", YAML::Node(o.mission_file), stack_schedule);
+  }
+  for (const std::string& set : o.stack_sets) ApplySet(&stack_sched, set, stack_schedule);
   const std::string world_file = world_override.empty() ? stack_sched.world : world_override;
   if (world_file.empty()) {
     throw ConfigError(stack_schedule +
                       ": no world to fly in: give --world or a 'world:' key in the schedule");
   }
-  const Schedule world_sched = LoadScheduleFile(world_file);
+  Schedule world_sched = LoadScheduleFile(world_file);
+  for (const std::string& set : o.world_sets) ApplySet(&world_sched, set, world_file);
   s.stack = Graph::Build(stack_sched, AllModules(), seed);
   s.world = Graph::Build(world_sched, AllModules(), seed);
   s.source = std::make_unique<WorldSource>(s.world.get(), *s.stack);

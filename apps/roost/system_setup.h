@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "logs/log_types.h"
 #include "runtime/digest.h"
@@ -19,9 +20,16 @@ struct SimSystem {
   std::unique_ptr<System> system;
 };
 
+// Overrides applied to the schedules before they are built (so the log records them).
+struct SimOverrides {
+  std::vector<std::string> stack_sets;  // "instance.param=value"
+  std::vector<std::string> world_sets;
+  std::string mission_file;             // "" = the schedule's mission
+};
+
 // Throws ConfigError naming the file and key on any problem.
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
-                         uint64_t seed);
+                         uint64_t seed, const SimOverrides& overrides = {});
 
 // The log header of a run: build identity, both schedules with their effective parameters, seed.
 logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id);

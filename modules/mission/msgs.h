@@ -32,6 +32,7 @@ struct SortieStatus {
   int32_t events = 0;
   SortieEvent last_event = SortieEvent::kNone;
   int64_t last_event_t_ns = 0;
+  int32_t passes = 0;  // extra passes of a continuous mission in this sortie
   static constexpr std::string_view kTypeName = "roost.mission.SortieStatus";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -45,6 +46,7 @@ struct SortieStatus {
     v(8, "events", s.events);
     v(9, "last_event", s.last_event, {.doc = "1 spin-up failed, 2 mission rejected, 3 estimator lost, 4 touch-down, 5 sortie done"});
     v(10, "last_event_t_ns", s.last_event_t_ns, {.unit = "ns"});
+    v(11, "passes", s.passes);
   }
 };
 

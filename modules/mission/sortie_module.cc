@@ -37,6 +37,7 @@ struct SortieParams {
   double touchdown_thrust_ratio = 0.8;  // ... and the thrust under this fraction of hover
   double touchdown_hold_s = 0.5;
   trajectory::Limits vehicle;
+  double max_flight_s = 300.0;  // continuous missions end here (battery judgement: issue 8)
   static constexpr std::string_view kTypeName = "roost.mission.SortieParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -58,6 +59,8 @@ struct SortieParams {
     v(16, "touchdown_thrust_ratio", s.touchdown_thrust_ratio, {.min = 0.1, .max = 1});
     v(17, "touchdown_hold_s", s.touchdown_hold_s, {.unit = "s", .min = 0.05, .max = 10});
     v(18, "vehicle", s.vehicle);
+    v(19, "max_flight_s", s.max_flight_s, {.unit = "s", .min = 10, .max = 1e5,
+                                           .doc = "a continuous mission returns before this"});
   }
 };
 
@@ -151,17 +154,22 @@ class SortieModule final : public StatefulModule<SortieModuleState> {
       case SortieState::kTakeoff:
         motors = Motors::kFly;
         if (Done()) {
-          trajectory::TrajectoryRequest r = BaseRequest(ctx, RequestKind::kWaypoints);
-          for (const trajectory::Waypoint& w : plan_.waypoints) r.waypoints.push_back({w.p_W_m, w.yaw_rad, w.hover_s});
-          request_.Write(r, ctx);
+          RequestWaypoints(ctx);
           Enter(SortieState::kMission, ctx);
         }
         break;
-      case SortieState::kMission:
+      case SortieState::kMission: {
         motors = Motors::kFly;
         if (Rejected()) Event(SortieEvent::kMissionRejected, ctx);
-        if (Done() || Rejected()) StartReturn(ctx);
+        const double flown_s = static_cast<double>(ctx.t_ns - state_.takeoff_t_ns) * 1e-9;
+        if (Done() && plan_.continuous && flown_s + plan_.planned_duration_s <= p_.max_flight_s) {
+          ++state_.status.passes;  // continuous: fly the pattern again while time remains
+          RequestWaypoints(ctx);
+        } else if (Done() || Rejected()) {
+          StartReturn(ctx);
+        }
         break;
+      }
       case SortieState::kReturn:
         motors = Motors::kFly;
         if (Done() || Rejected()) {
@@ -233,6 +241,11 @@ class SortieModule final : public StatefulModule<SortieModuleState> {
     r.max_accel_mps2 = plan_.max_accel_mps2;
     r.max_vertical_speed_mps = plan_.max_vertical_speed_mps;
     return r;
+  }
+  void RequestWaypoints(const TickContext& ctx) {
+    trajectory::TrajectoryRequest r = BaseRequest(ctx, RequestKind::kWaypoints);
+    for (const trajectory::Waypoint& w : plan_.waypoints) r.waypoints.push_back({w.p_W_m, w.yaw_rad, w.hover_s});
+    request_.Write(r, ctx);
   }
   void StartReturn(const TickContext& ctx) {
     trajectory::TrajectoryRequest r = BaseRequest(ctx, RequestKind::kWaypoints);

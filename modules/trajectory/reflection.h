@@ -27,6 +27,7 @@ struct Reflection<trajectory::Trajectory> {
   static void Fields(S& s, V&& v) {
     v(1, "segments", s.segments);
     v(2, "duration_s", s.duration_s, {.unit = "s"});
+    v(3, "waypoint_done_s", s.waypoint_done_s, {.unit = "s"});
   }
 };
 
@@ -44,6 +45,8 @@ struct Reflection<trajectory::Limits> {
     v(7, "max_rate_xy_radps", s.max_rate_xy_radps, {.unit = "rad/s", .min = 0.1, .max = 20});
     v(8, "max_rate_z_radps", s.max_rate_z_radps, {.unit = "rad/s", .min = 0.1, .max = 10});
     v(9, "gravity_mps2", s.gravity_mps2, {.unit = "m/s^2", .min = 9.7, .max = 9.9});
+    v(10, "corridor_m", s.corridor_m, {.unit = "m", .min = 0.05, .max = 100,
+                                       .doc = "largest allowed deviation from the straight legs"});
   }
 };
 

@@ -157,14 +157,7 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
       state_.kind = RequestKind::kHold;
       return;
     }
-    // Waypoint i is done at the end of its segment (and of its hover segment).
-    const std::vector<Segment>& segs = state_.traj.segments;
-    size_t k = 0;
-    for (const Waypoint& w : wps) {
-      if (k < segs.size()) ++k;
-      if (w.hover_s > 0.0 && k < segs.size()) ++k;
-      state_.waypoint_end_s.push_back(k > 0 ? segs[k - 1].t0_s + segs[k - 1].T_s : 0.0);
-    }
+    state_.waypoint_end_s = state_.traj.waypoint_done_s;
     state_.state = TrajectoryState::kActive;
   }
 

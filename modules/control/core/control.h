@@ -47,8 +47,8 @@ struct PositionGains {
   double max_accel_up_mps2 = 6.0;
   double max_accel_down_mps2 = 5.0;
   // Rotor drag per unit mass at hover (Faessler 2018): a_drag ≈ −d v_horizontal; fed forward
-  // on the reference velocity. The simulated Pelican: c_d Σω_hover / m = 8e-4·2504/1.6.
-  double drag_per_mass_hz = 1.25;
+  // on the reference velocity. The simulated Pelican: c_d Σω_hover / m = 2.6e-4·2504/1.6.
+  double drag_per_mass_hz = 0.41;
 };
 
 struct AttitudeGains {

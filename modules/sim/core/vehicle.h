@@ -32,7 +32,8 @@ struct VehicleParams {
   double rotor_max_radps = 838.0;
   double rotor_tau_up_s = 0.0125;
   double rotor_tau_down_s = 0.025;
-  double rotor_drag = 8.0e-4;       // N s/m per rad/s of summed rotor speed
+  double rotor_drag = 2.6e-4;       // N s/m per rad/s of summed rotor speed: d = c Σω/m ≈ 0.4 1/s
+                                    // at hover (Faessler 2018 measured 0.3–0.5 1/s)
   double gravity_mps2 = 9.80665;
   // Legs: contact points in B, below the centre of mass.
   double leg_half_span_m = 0.16;

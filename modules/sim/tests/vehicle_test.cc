@@ -96,7 +96,9 @@ TEST(VehicleTest, RotorDragOpposesAirspeedAndWindPushes) {
   s.rotor_radps = in.rotor_cmd_radps;
   in.wind_W_mps = {3.0, 0, 0};  // wind from the west pushes east
   for (int k = 0; k < 5000; ++k) StepVehicle(p, 1e-3, in, &s);
-  EXPECT_GT(s.body.v_W_mps.x(), 2.9);  // drifts towards the wind speed
+  // Drifts towards the wind speed as a first-order response with rate d = c_d Σω / m.
+  const double d = p.rotor_drag * 4 * w / p.mass_kg;
+  EXPECT_NEAR(s.body.v_W_mps.x(), 3.0 * (1.0 - std::exp(-d * 5.0)), 0.02);
   EXPECT_LT(s.body.v_W_mps.x(), 3.0 + 1e-9);
 }
 

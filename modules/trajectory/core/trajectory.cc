@@ -122,7 +122,15 @@ struct Point {
   Vector3d p;
   double yaw;
   double hover_s;
+  int user_index;  // index of the requested waypoint, −1 for the start and corridor points
 };
+
+double DistanceToSegment(const Vector3d& x, const Vector3d& a, const Vector3d& b) {
+  const Vector3d ab = b - a;
+  const double L2 = ab.squaredNorm();
+  const double u = L2 > 0 ? std::clamp((x - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
+  return (x - (a + u * ab)).norm();
+}
 
 // Builds all segments for the given per-segment durations (hover segments included).
 void Build(const std::vector<Point>& pts, const std::vector<double>& T, Trajectory* out) {
@@ -155,6 +163,7 @@ void Build(const std::vector<Point>& pts, const std::vector<double>& T, Trajecto
       out->segments.push_back(seg);
       t += run_T[s];
     }
+    // (each run's last point; fly-through points are recorded below)
     if (pts[i].hover_s > 0.0) {
       Segment h;
       h.t0_s = t;
@@ -169,6 +178,34 @@ void Build(const std::vector<Point>& pts, const std::vector<double>& T, Trajecto
     run_start = i;
   }
   out->duration_s = t;
+  // When each requested waypoint is done: the end of the segment that reaches it, plus its
+  // hover segment.
+  out->waypoint_done_s.clear();
+  size_t seg = 0;
+  for (size_t i = 1; i < pts.size(); ++i) {
+    ++seg;  // the segment arriving at point i
+    if (pts[i].hover_s > 0.0) ++seg;
+    if (pts[i].user_index >= 0) {
+      const Segment& last = out->segments[std::min(seg, out->segments.size()) - 1];
+      out->waypoint_done_s.push_back(last.t0_s + last.T_s);
+    }
+  }
+}
+
+// Index of the first segment (by arrival point) that leaves the corridor, or 0 if none.
+size_t CorridorViolation(const std::vector<Point>& pts, const Trajectory& traj, double corridor,
+                         double g) {
+  size_t seg = 0;
+  for (size_t i = 1; i < pts.size(); ++i) {
+    const Segment& s = traj.segments[seg];
+    for (int k = 1; k < 20; ++k) {
+      const Vector3d x = Evaluate(traj, s.t0_s + s.T_s * k / 20.0, g).p_W_m;
+      if (DistanceToSegment(x, pts[i - 1].p, pts[i].p) > corridor) return i;
+    }
+    ++seg;
+    if (pts[i].hover_s > 0.0) ++seg;
+  }
+  return 0;
 }
 
 }  // namespace
@@ -271,21 +308,33 @@ bool Plan(const Waypoint& start, const std::vector<Waypoint>& wps, const Limits&
     return false;
   }
   std::vector<Point> pts;
-  pts.push_back({start.p_W_m, start.yaw_rad, 0.0});
-  for (const Waypoint& w : wps) {
+  pts.push_back({start.p_W_m, start.yaw_rad, 0.0, -1});
+  for (size_t k = 0; k < wps.size(); ++k) {
     // Yaw unwrapped so each turn takes the short way.
+    const Waypoint& w = wps[k];
     const double prev = pts.back().yaw;
     const double yaw = prev + std::remainder(w.yaw_rad - prev, 2 * M_PI);
-    pts.push_back({w.p_W_m, yaw, w.hover_s});
+    pts.push_back({w.p_W_m, yaw, w.hover_s, static_cast<int>(k)});
   }
-  std::vector<double> T;
-  for (size_t i = 1; i < pts.size(); ++i) {
-    const Vector3d d = pts[i].p - pts[i - 1].p;
+  auto allocate = [&l](const Point& a, const Point& b) {
+    const Vector3d d = b.p - a.p;
     const double dh = d.head<2>().norm(), dz = std::abs(d.z());
-    const double dyaw = std::abs(pts[i].yaw - pts[i - 1].yaw);
-    T.push_back(std::max({1.0, 1.9 * dh / l.max_speed_mps, 1.9 * dz / l.max_vertical_speed_mps,
-                          std::sqrt(6.0 * d.norm() / l.max_accel_mps2),
-                          1.9 * dyaw / l.max_rate_z_radps}));
+    const double dyaw = std::abs(b.yaw - a.yaw);
+    return std::max({1.0, 1.9 * dh / l.max_speed_mps, 1.9 * dz / l.max_vertical_speed_mps,
+                     std::sqrt(6.0 * d.norm() / l.max_accel_mps2), 1.9 * dyaw / l.max_rate_z_radps});
+  };
+  // Corridor: split straying segments at their middle and re-plan the shape.
+  std::vector<double> T;
+  for (size_t i = 1; i < pts.size(); ++i) T.push_back(allocate(pts[i - 1], pts[i]));
+  for (int added = 0; added < 64; ++added) {
+    Build(pts, T, out);
+    const size_t bad = CorridorViolation(pts, *out, l.corridor_m, l.gravity_mps2);
+    if (bad == 0) break;
+    const Point mid{0.5 * (pts[bad - 1].p + pts[bad].p), 0.5 * (pts[bad - 1].yaw + pts[bad].yaw), 0.0, -1};
+    pts.insert(pts.begin() + static_cast<long>(bad), mid);
+    T.erase(T.begin() + static_cast<long>(bad - 1));
+    T.insert(T.begin() + static_cast<long>(bad - 1), allocate(mid, pts[bad + 1]));
+    T.insert(T.begin() + static_cast<long>(bad - 1), allocate(pts[bad - 1], mid));
   }
   for (int iter = 0; iter < 12; ++iter) {
     Build(pts, T, out);

@@ -25,8 +25,8 @@ struct Waypoint {
 };
 
 struct Limits {
-  double max_speed_mps = 3.0;
-  double max_accel_mps2 = 2.0;
+  double max_speed_mps = 5.0;
+  double max_accel_mps2 = 3.0;
   double max_vertical_speed_mps = 1.5;
   // Feasibility (vehicle): collective thrust per mass, tilt, body rates.
   double min_thrust_accel_mps2 = 3.0;
@@ -35,6 +35,9 @@ struct Limits {
   double max_rate_xy_radps = 3.0;
   double max_rate_z_radps = 1.5;
   double gravity_mps2 = 9.80665;
+  // Corridor (Richter 2013, §IV): a segment that strays further than this from the straight
+  // line between its waypoints gets a waypoint at its middle, and the run is re-planned.
+  double corridor_m = 1.0;
 };
 
 struct Segment {
@@ -65,11 +68,13 @@ struct Feasibility {
 struct Trajectory {
   std::vector<Segment> segments;
   double duration_s = 0.0;
+  std::vector<double> waypoint_done_s;  // per requested waypoint: reached (and hovered) at
 };
 
 // Builds a trajectory from `start` through the waypoints (start is a stop). Times are allocated
-// from the limits and scaled until the sampled speed and acceleration respect them. Returns
-// false with the reason when the waypoints cannot be flown within the limits.
+// from the limits and scaled until the sampled speed and acceleration respect them; segments
+// that leave the corridor are split (at most 64 extra waypoints). Returns false with the reason
+// when the waypoints cannot be flown within the limits.
 bool Plan(const Waypoint& start, const std::vector<Waypoint>& waypoints, const Limits& limits,
           Trajectory* out, Feasibility* feasibility);
 
