@@ -171,6 +171,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
       h.resets[i] = f.health[i].resets;
       h.nis[i] = std::isfinite(f.health[i].last_nis) ? f.health[i].last_nis : -1.0;
     }
+    h.mag_excluded = f.health[static_cast<int>(Sensor::kMag)].excluded;
     h.imu_invalid = f.imu_invalid;
     h.imu_out_of_order = f.imu_out_of_order;
     h.imu_overflow = f.imu_overflow;

@@ -81,6 +81,7 @@ struct EstimatorHealth {
   std::array<int64_t, 4> rejected{};
   std::array<int64_t, 4> invalid{};
   std::array<int64_t, 4> late{};
+  int64_t mag_excluded = 0;  // magnetometer samples inside the pad's exclusion radius
   std::array<int64_t, 4> resets{};
   std::array<double, 4> nis{};
   int64_t imu_invalid = 0;
@@ -121,6 +122,7 @@ struct EstimatorHealth {
     v(21, "m_W_ut", s.m_W_ut, {.unit = "uT"});
     v(22, "b_p_m", s.b_p_m, {.unit = "m"});
     v(23, "b_gps_W_m", s.b_gps_W_m, {.unit = "m"});
+    v(24, "mag_excluded", s.mag_excluded, {.doc = "near the pad: not fused"});
   }
 };
 

@@ -71,6 +71,10 @@ struct Reflection<estimator::EskfParams> {
     v(42, "mag_timeout_ns", s.mag_timeout_ns, {.unit = "ns", .min = 5e7, .max = 1e11});
     v(43, "fail_position_sigma_m", s.fail_position_sigma_m, {.unit = "m", .min = 1, .max = 1e4});
     v(44, "gravity_mps2", s.gravity_mps2, {.unit = "m/s^2", .min = 9.7, .max = 9.9});
+    v(45, "mag_pad_W_m", s.mag_pad_W_m, {.unit = "m", .min = -1e4, .max = 1e4,
+                                         .doc = "the charging pad, a known magnetic source"});
+    v(46, "mag_pad_exclusion_m", s.mag_pad_exclusion_m, {.unit = "m", .min = 0, .max = 50,
+                                                         .doc = "no magnetometer fusion closer than this"});
   }
 };
 
@@ -129,6 +133,7 @@ struct Reflection<estimator::SensorHealth> {
     v(6, "last_nis", s.last_nis);
     v(7, "last_t_ns", s.last_t_ns, {.unit = "ns"});
     v(8, "rejecting_since_ns", s.rejecting_since_ns, {.unit = "ns"});
+    v(9, "excluded", s.excluded);
   }
 };
 

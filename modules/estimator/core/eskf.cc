@@ -185,6 +185,10 @@ void FuseBaro(const EskfParams& p, const Pending& m, EskfState* s) {
 
 void FuseMag(const EskfParams& p, const Pending& m, EskfState* s) {
   SensorHealth& h = H(s, Sensor::kMag);
+  if ((s->x.p_WI_m - p.mag_pad_W_m).norm() < p.mag_pad_exclusion_m) {
+    ++h.excluded;
+    return;
+  }
   const Quaterniond q_rp = RollPitchOnly(s->x.q_WI);
   if (!MagConsistent(p, s->x, q_rp, m.a)) {
     // A disturbed field (the metal pad, a motor): never fused, never a reason to reset yaw.

@@ -89,6 +89,10 @@ struct EskfParams {
   // disturbed (metal pad, motors): it is not fused, and neither initialises nor resets yaw.
   double mag_magnitude_tolerance = 0.05;
   double mag_inclination_tolerance_rad = 0.05;
+  // The metal charging pad is a known source at a known place: its field (≈ 18 µT·(0.3 m/d)³)
+  // falls below the sensor noise beyond ~1.7 m. Samples taken closer are counted, not fused.
+  Eigen::Vector3d mag_pad_W_m = Eigen::Vector3d::Zero();
+  double mag_pad_exclusion_m = 2.0;
   // Latency handling.
   int64_t fusion_delay_ns = 150'000'000;  // ≥ the largest sensor latency (GPS 120 ms)
   // Initialisation (paper: 10 s accelerometer averaging before take-off).
@@ -96,14 +100,14 @@ struct EskfParams {
   double init_max_gyro_radps = 0.05;      // 50 ms mean above this: moving, restart averaging
   double init_max_accel_dev_mps2 = 1.0;   // 50 ms mean |a| − g beyond this: moving (≫ bias)
   double init_level_sigma_rad = 0.035;    // prior: the pad is level to about 2°
-  double init_yaw_hint_sigma_rad = 0.1;   // yaw from the hint when the magnetometer is disturbed
+  double init_yaw_hint_sigma_rad = 0.035; // yaw from the hint (pad heading, sat on it within 2°)
   double init_sigma_v_mps = 0.05;
   double init_sigma_bg_radps = 5e-4;      // after the 10 s static average (noise 1e-4)
   double init_sigma_ba_mps2 = 0.2;        // IMU turn-on bias
   double init_sigma_yaw_rad = 0.05;
   double init_sigma_p_IG_m = 0.02;
   double init_sigma_phi_rad = 0.02;
-  double init_sigma_m_W_ut = 0.5;
+  double init_sigma_m_W_ut = 0.2;         // a declination model is good to ~0.5° (0.2 µT)
   double init_sigma_p_IP_m = 0.01;
   bool init_gyro_bias_from_average = true;  // paper: zero; the static average is far better
   // Health.
@@ -167,6 +171,7 @@ struct SensorHealth {
   int64_t rejected = 0;       // failed the chi-square gate
   int64_t invalid = 0;        // non-finite or out of range: never fused
   int64_t late = 0;           // arrived after the delayed horizon had passed its time
+  int64_t excluded = 0;       // magnetometer: taken inside the pad's exclusion radius
   int64_t resets = 0;         // sustained rejection → states reset
   double last_nis = 0.0;
   int64_t last_t_ns = -1;     // last sample received
