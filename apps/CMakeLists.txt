@@ -8,6 +8,7 @@ target_compile_definitions(roost_app PRIVATE ROOST_GIT_HASH="${ROOST_GIT_HASH}"
 add_executable(roost roost/main.cc)
 # The benchmarks register themselves statically; keep them all in the binary.
 target_link_libraries(roost PRIVATE roost_app
-  -Wl,--whole-archive roost_runtime_bench -Wl,--no-whole-archive)
+  -Wl,--whole-archive roost_runtime_bench roost_estimator_bench roost_control_bench
+  roost_trajectory_bench -Wl,--no-whole-archive)
 # `build/roost` next to the build root, so the README's commands are short.
 set_target_properties(roost PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -223,18 +223,25 @@ void AddModulesCommand(CLI::App& app) {
 void AddBenchCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("bench", "Benchmarks that print figures");
   cmd->require_subcommand(1);
-  auto* filter = new std::string(".*");
-  CLI::App* sched = cmd->add_subcommand(
-      "scheduler", "Dispatch overhead per module call and per tick (Google Benchmark)");
-  sched->add_option("--filter", *filter, "benchmark name regex");
-  sched->callback([filter] {
-    std::string f = "--benchmark_filter=" + *filter;
+  auto run = [](const std::string& filter) {
+    std::string f = "--benchmark_filter=" + filter;
     std::vector<char*> args = {const_cast<char*>("roost-bench"), f.data()};
     int argc = static_cast<int>(args.size());
     benchmark::Initialize(&argc, args.data());
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
-  });
+  };
+  auto* filter = new std::string("^BM_(ModuleCall|BaselineVirtualCall|EmptyTick4Groups|RelayChainTick)");
+  CLI::App* sched = cmd->add_subcommand(
+      "scheduler", "Dispatch overhead per module call and per tick (Google Benchmark)");
+  sched->add_option("--filter", *filter, "benchmark name regex")->capture_default_str();
+  sched->callback([filter, run] { run(*filter); });
+  auto* flight_filter = new std::string("^BM_Flight");
+  CLI::App* flight = cmd->add_subcommand(
+      "flight", "Estimator (propagation, updates, per simulated second vs a sensors-only baseline), "
+                "controller per tick, trajectory generation for 50 waypoints (Google Benchmark)");
+  flight->add_option("--filter", *flight_filter, "benchmark name regex")->capture_default_str();
+  flight->callback([flight_filter, run] { run(*flight_filter); });
   auto* seconds = new double(600.0);
   CLI::App* log = cmd->add_subcommand(
       "log", "Log writer throughput, MB per flight hour with and without frames, replay vs "

@@ -6,3 +6,6 @@ roost_test(control_core_test SOURCES tests/control_test.cc LIBS roost_control_co
 
 add_library(roost_control control_modules.cc)
 target_link_libraries(roost_control PUBLIC roost_runtime roost_control_core roost_estimator_core)
+
+add_library(roost_control_bench bench/control_bench.cc)
+target_link_libraries(roost_control_bench PUBLIC roost_control_core benchmark::benchmark)

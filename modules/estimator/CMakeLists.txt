@@ -8,3 +8,6 @@ roost_test(estimator_core_test SOURCES tests/jacobian_test.cc tests/filter_test.
 
 add_library(roost_estimator estimator_module.cc)
 target_link_libraries(roost_estimator PUBLIC roost_runtime roost_estimator_core PkgConfig::GEOGRAPHICLIB)
+
+add_library(roost_estimator_bench bench/eskf_bench.cc)
+target_link_libraries(roost_estimator_bench PUBLIC roost_estimator_core roost_sim_core benchmark::benchmark)

@@ -73,6 +73,8 @@ struct Reflection<estimator::EskfParams> {
     v(44, "gravity_mps2", s.gravity_mps2, {.unit = "m/s^2", .min = 9.7, .max = 9.9});
     v(45, "mag_pad_W_m", s.mag_pad_W_m, {.unit = "m", .min = -1e4, .max = 1e4,
                                          .doc = "the charging pad, a known magnetic source"});
+    v(47, "output_resync_ns", s.output_resync_ns, {.unit = "ns", .min = 0, .max = 1e9,
+                                                   .doc = "exact output re-integration period"});
     v(46, "mag_pad_exclusion_m", s.mag_pad_exclusion_m, {.unit = "m", .min = 0, .max = 50,
                                                          .doc = "no magnetometer fusion closer than this"});
   }
@@ -211,6 +213,7 @@ struct Reflection<estimator::EskfState> {
     v(41, "hint", s.hint);
     v(42, "had_estimate", s.had_estimate);
     v(43, "previous_yaw_rad", s.previous_yaw_rad, {.unit = "rad"});
+    v(44, "out_resync_t_ns", s.out_resync_t_ns, {.unit = "ns"});
   }
 };
 

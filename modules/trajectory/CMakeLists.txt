@@ -7,3 +7,6 @@ roost_test(trajectory_core_test SOURCES tests/trajectory_test.cc LIBS roost_traj
 
 add_library(roost_trajectory trajectory_module.cc)
 target_link_libraries(roost_trajectory PUBLIC roost_runtime roost_trajectory_core roost_estimator_core)
+
+add_library(roost_trajectory_bench bench/trajectory_bench.cc)
+target_link_libraries(roost_trajectory_bench PUBLIC roost_trajectory_core benchmark::benchmark)

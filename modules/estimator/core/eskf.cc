@@ -233,17 +233,20 @@ void FlushCovariance(const EskfParams& p, EskfState* s) {
   s->cov_t_ns = s->t_ns;
 }
 
-// Fuses every pending measurement whose time the horizon has reached, oldest first.
-bool FuseDue(const EskfParams& p, EskfState* s) {
+// Fuses every pending measurement whose time the horizon has reached, oldest first; the
+// corrections made (updates and resets) are accumulated in *dx for the output predictor.
+bool FuseDue(const EskfParams& p, EskfState* s, ErrVec* dx) {
   bool fused_any = false;
   while (s->pending_count > 0 && s->pending[0].t_ns <= s->t_ns) {
     FlushCovariance(p, s);
     const Pending m = s->pending[0];
     std::copy(s->pending.begin() + 1, s->pending.begin() + s->pending_count, s->pending.begin());
     --s->pending_count;
+    const Nominal before = s->x;
     if (m.kind == kKindGps) FuseGps(p, m, s);
     if (m.kind == kKindBaro) FuseBaro(p, m, s);
     if (m.kind == kKindMag) FuseMag(p, m, s);
+    *dx += BoxMinus(s->x, before);
     fused_any = true;
   }
   return fused_any;
@@ -254,7 +257,7 @@ const ImuMeas& RingAt(const EskfState& s, int i) {
 }
 
 // Consumes the oldest buffered IMU sample at the delayed horizon.
-bool ConsumeOldest(const EskfParams& p, EskfState* s) {
+bool ConsumeOldest(const EskfParams& p, EskfState* s, ErrVec* dx) {
   const ImuMeas m = RingAt(*s, 0);
   s->ring_head = (s->ring_head + 1) % kImuRing;
   --s->ring_count;
@@ -267,12 +270,26 @@ bool ConsumeOldest(const EskfParams& p, EskfState* s) {
     s->cov_gyro_sum += m.gyro_radps;
     if (++s->cov_n >= 5) FlushCovariance(p, s);
   }
-  return FuseDue(p, s);
+  return FuseDue(p, s, dx);
 }
 
 void SetOutputRates(const EskfParams& p, const ImuMeas& m, EskfState* s) {
   s->out_omega_I_radps = m.gyro_radps - s->out.b_g_radps;
   s->out_accel_W_mps2 = s->out.q_WI * (m.accel_mps2 - s->out.b_a_mps2) + GravityW(p);
+}
+
+// Carries a correction made at the horizon to the output predictor's "now": through the
+// error-state transition over the delay (to first order what re-integrating the buffered
+// samples would give, at a fraction of the cost); the other states are the filter's.
+void TransferCorrection(const EskfParams& p, const ErrVec& dx, const ImuMeas& newest, EskfState* s) {
+  const double D = static_cast<double>(s->out_t_ns - s->t_ns) * 1e-9;
+  const Transition t = MakeTransition(p, s->x, newest.accel_mps2, newest.gyro_radps, D);
+  const Vector3d dth = dx.segment<3>(kTh), dba = dx.segment<3>(kBa), dbg = dx.segment<3>(kBg);
+  Nominal out = s->x;  // biases, calibrations, b_gps: as the filter has them now
+  out.p_WI_m = s->out.p_WI_m + dx.segment<3>(kP) + D * dx.segment<3>(kV) + t.p_th * dth + t.p_ba * dba;
+  out.v_W_mps = s->out.v_W_mps + dx.segment<3>(kV) + t.v_th * dth + t.v_ba * dba;
+  out.q_WI = (s->out.q_WI * ExpQ(t.th_th * dth + t.th_bg * dbg)).normalized();
+  s->out = out;
 }
 
 void Repropagate(const EskfParams& p, EskfState* s) {
@@ -740,14 +757,19 @@ void AddImu(const EskfParams& p, const ImuMeas& m, EskfState* s) {
   }
   if (!Running(*s)) return;
   bool corrected = false;
+  ErrVec dx = ErrVec::Zero();
   while (s->ring_count > 0 && RingAt(*s, 0).t_ns <= m.t_ns - p.fusion_delay_ns) {
-    corrected |= ConsumeOldest(p, s);
+    corrected |= ConsumeOldest(p, s, &dx);
   }
-  if (corrected) {
+  if (corrected && s->t_ns - s->out_resync_t_ns >= p.output_resync_ns) {
+    // Exact resynchronisation: re-integrate the buffered samples from the corrected horizon,
+    // so the first-order transfers in between cannot accumulate.
     Repropagate(p, s);
+    s->out_resync_t_ns = s->t_ns;
   } else {
     PropagateNominal(p, m, static_cast<double>(m.t_ns - s->out_t_ns) * 1e-9, &s->out);
     s->out_t_ns = m.t_ns;
+    if (corrected) TransferCorrection(p, dx, m, s);
   }
   SetOutputRates(p, m, s);
 }
@@ -804,8 +826,10 @@ void AddMag(const EskfParams& p, const MagMeas& m, EskfState* s) {
 
 void UpdateHealth(const EskfParams& p, int64_t now_ns, EskfState* s) {
   if (!Running(*s)) return;
+  // A negative variance means the covariance lost positive definiteness: a filter failure,
+  // reported, never silently clamped.
   const bool finite = s->P.allFinite() && s->x.p_WI_m.allFinite() && s->x.v_W_mps.allFinite() &&
-                      s->x.q_WI.coeffs().allFinite();
+                      s->x.q_WI.coeffs().allFinite() && s->P.diagonal().minCoeff() >= 0.0;
   const double pos_sigma = std::sqrt(std::max(
       {s->P(kP, kP), s->P(kP + 1, kP + 1), s->P(kP + 2, kP + 2)}));
   if (!finite || pos_sigma > p.fail_position_sigma_m ||

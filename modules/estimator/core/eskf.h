@@ -30,8 +30,10 @@
 //   - (2b) rotates the lever-arm velocity into W (the paper writes [ω]× p_ig without C(q)), and
 //     (2c) uses the pressure-port offset p_IP, which is in the state but not in the paper's 2c.
 //   - GPS latency: the filter runs on a delayed horizon (fusion_delay_ns behind the newest IMU
-//     sample), fuses every measurement at its own validity time in time order, and an output
-//     predictor re-integrates the buffered IMU samples to "now" after each correction.
+//     sample), fuses every measurement at its own validity time in time order; an output
+//     predictor integrates every IMU sample to "now" and receives each correction through the
+//     error-state transition over the delay (first order), re-integrating the buffered samples
+//     exactly at most every output_resync_ns so the first-order residuals cannot accumulate.
 #pragma once
 
 #include <array>
@@ -95,6 +97,7 @@ struct EskfParams {
   double mag_pad_exclusion_m = 2.0;
   // Latency handling.
   int64_t fusion_delay_ns = 150'000'000;  // ≥ the largest sensor latency (GPS 120 ms)
+  int64_t output_resync_ns = 50'000'000;  // output predictor re-integrated at most this often
   // Initialisation (paper: 10 s accelerometer averaging before take-off).
   int64_t init_duration_ns = 10'000'000'000;
   double init_max_gyro_radps = 0.05;      // 50 ms mean above this: moving, restart averaging
@@ -210,6 +213,7 @@ struct EskfState {
   Cov P = Cov::Zero();
   // Output predictor: the state at the newest IMU sample.
   int64_t out_t_ns = 0;
+  int64_t out_resync_t_ns = 0;     // horizon time of the last exact re-integration
   Nominal out;
   Eigen::Vector3d out_omega_I_radps = Eigen::Vector3d::Zero();
   Eigen::Vector3d out_accel_W_mps2 = Eigen::Vector3d::Zero();  // kinematic, gravity removed

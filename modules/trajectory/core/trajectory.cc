@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 
 namespace roost::trajectory {
 namespace {
@@ -72,36 +73,43 @@ std::array<double, 10> Coefficients(const Matrix<double, 10, 1>& d_phys, double 
 MatrixXd SolveRun(const std::vector<double>& values, const std::vector<double>& T) {
   const int k = static_cast<int>(T.size());
   const int n = 5 * (k + 1);
-  MatrixXd R = MatrixXd::Zero(n, n);
-  for (int i = 0; i < k; ++i) {
-    const Mat10 c = SegmentCost(T[i]);
-    for (int a = 0; a < 10; ++a)
-      for (int b = 0; b < 10; ++b) {
-        const int ia = (a < 5) ? 5 * i + a : 5 * (i + 1) + (a - 5);
-        const int ib = (b < 5) ? 5 * i + b : 5 * (i + 1) + (b - 5);
-        R(ia, ib) += c(a, b);
-      }
-  }
-  // Fixed: every position, and derivatives 1..4 at both ends (stops). Free: the rest.
-  std::vector<int> fixed, free;
+  // Fixed: every position, and derivatives 1..4 at both ends (stops). Free: the rest. The cost
+  // is block-tridiagonal in the point derivatives, so the free system is banded: sparse LDLᵀ.
+  std::vector<int> slot(n, -1);  // free index of a variable, −1 if fixed
+  int n_free = 0;
   for (int j = 0; j <= k; ++j) {
     for (int o = 0; o < 5; ++o) {
       const bool is_fixed = (o == 0) || j == 0 || j == k;
-      (is_fixed ? fixed : free).push_back(5 * j + o);
+      if (!is_fixed) slot[5 * j + o] = n_free++;
     }
   }
   VectorXd d = VectorXd::Zero(n);
   for (int j = 0; j <= k; ++j) d(5 * j) = values[j];
-  if (!free.empty()) {
-    MatrixXd Rff(free.size(), free.size()), Rfp(free.size(), fixed.size());
-    VectorXd dp(fixed.size());
-    for (size_t a = 0; a < free.size(); ++a) {
-      for (size_t b = 0; b < free.size(); ++b) Rff(a, b) = R(free[a], free[b]);
-      for (size_t b = 0; b < fixed.size(); ++b) Rfp(a, b) = R(free[a], fixed[b]);
+  if (n_free > 0) {
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(static_cast<size_t>(k) * 100);
+    VectorXd rhs = VectorXd::Zero(n_free);
+    for (int i = 0; i < k; ++i) {
+      const Mat10 c = SegmentCost(T[i]);
+      for (int a = 0; a < 10; ++a) {
+        const int ia = (a < 5) ? 5 * i + a : 5 * (i + 1) + (a - 5);
+        if (slot[ia] < 0) continue;
+        for (int b = 0; b < 10; ++b) {
+          const int ib = (b < 5) ? 5 * i + b : 5 * (i + 1) + (b - 5);
+          if (slot[ib] >= 0) {
+            trip.emplace_back(slot[ia], slot[ib], c(a, b));
+          } else {
+            rhs(slot[ia]) -= c(a, b) * d(ib);
+          }
+        }
+      }
     }
-    for (size_t b = 0; b < fixed.size(); ++b) dp(b) = d(fixed[b]);
-    const VectorXd df = Rff.ldlt().solve(-Rfp * dp);
-    for (size_t a = 0; a < free.size(); ++a) d(free[a]) = df(a);
+    Eigen::SparseMatrix<double> Rff(n_free, n_free);
+    Rff.setFromTriplets(trip.begin(), trip.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(Rff);
+    const VectorXd df = ldlt.solve(rhs);
+    for (int v = 0; v < n; ++v)
+      if (slot[v] >= 0) d(v) = df(slot[v]);
   }
   MatrixXd out(k + 1, 5);
   for (int j = 0; j <= k; ++j)
