@@ -19,6 +19,7 @@
 #include "modules/registry.h"
 #include "modules/sim/msgs.h"
 #include "replay/replay.h"
+#include "runtime/testing/alloc_counter.h"
 
 namespace roost {
 namespace {
@@ -164,6 +165,40 @@ TEST(FlightSitl, PadMagneticDisturbanceDoesNotJumpTheHeading) {
   std::printf("worst yaw error climbing out of the pad's field: %.2f deg\n", worst_yaw / kDeg);
   EXPECT_GT(worst_yaw, 0.0);
   EXPECT_LT(worst_yaw, 2.0 * kDeg);
+}
+
+TEST(FlightSitl, NonFiniteImuSamplesInFlightAreCountedAndTheFlightGoesOn) {
+  app::SimOverrides o;
+  o.world_sets = {"faults.scenario=tests/data/scenarios/imu_faults_in_flight.yaml"};
+  Flight f(o, 6);
+  f.RunUntilDone(200);
+  const auto& h = Value<estimator::EstimatorHealth>(*f.s.stack, "estimator.health");
+  std::printf("IMU samples refused: %lld; boundary report: %s", static_cast<long long>(h.imu_invalid),
+              f.s.system->boundary().InvalidSummary().c_str());
+  EXPECT_EQ(h.imu_invalid, 20);
+  ASSERT_EQ(f.report->sorties().size(), 1u);
+  EXPECT_FALSE(f.report->crashed());
+  EXPECT_LT(f.report->est_horizontal_rmse_m(), kGpsHorizontalBound_m);
+}
+
+// The 1 kHz path (estimator, attitude and rate control, mixer, the world) allocates nothing:
+// only ticks where the 20 Hz group runs (trajectory planning) may.
+TEST(FlightSitl, NoAllocationOutsideTheTwentyHertzTicks) {
+  Flight f;
+  int64_t t = 0;
+  for (; t < 25'000; ++t) f.s.system->Step(t);  // initialised, airborne, flying the mission
+  int64_t worst = 0, ticks = 0;
+  for (; t < 35'000; ++t) {
+    const bool twenty_hz = t % 50 == 4;
+    testing::ScopedAllocCounter c;
+    f.s.system->Step(t);
+    if (!twenty_hz) {
+      worst = std::max(worst, c.count());
+      ++ticks;
+    }
+  }
+  EXPECT_EQ(f.report->state(), static_cast<int32_t>(mission::SortieState::kMission));
+  EXPECT_EQ(worst, 0) << "over " << ticks << " ticks";
 }
 
 TEST(FlightSitl, RecordedSortieReplaysBitExactly) {

@@ -103,7 +103,7 @@ MissionPlan ParseMission(const std::string& text, const std::string& file, const
   m.approach_altitude_m = c.Number(root, "approach_altitude_m", "approach_altitude_m", m.geofence_min_altitude_m,
                                    m.geofence_max_altitude_m, &m.approach_altitude_m);
   const YAML::Node wps = root["waypoints"];
-  if (!wps || !wps.IsSequence() || wps.size() == 0) c.Fail(root, "waypoints", "missing or empty");
+  if (!wps || !wps.IsSequence() || wps.size() == 0) c.Fail(wps ? wps : root, "waypoints", "missing or empty");
   const GeographicLib::LocalCartesian enu(site.lat_deg, site.lon_deg, site.alt_m);
   for (size_t i = 0; i < wps.size(); ++i) {
     const YAML::Node w = wps[i];
