@@ -80,6 +80,7 @@ struct SensorWorld {
   sim::MagState mag_s;
   uint64_t seed = 1;
   bool gps_outage = false;
+  bool feed_aiding = true;  // false: the filter gets only the IMU (benchmark baseline)
   Eigen::Vector3d gps_offset_m = Eigen::Vector3d::Zero();
   GeographicLib::LocalCartesian enu{47.3769, 8.5417, 408.0};
 
@@ -123,15 +124,15 @@ struct SensorWorld {
       g.p_W_m = {e, n, u};
       g.v_W_mps = {fix.vel_ned_mm_s[1] * 1e-3, fix.vel_ned_mm_s[0] * 1e-3,
                    -fix.vel_ned_mm_s[2] * 1e-3};
-      AddGps(p, g, s);
+      if (feed_aiding) AddGps(p, g, s);
     }
     if (tick % 50 == 4) {
       const int32_t counts = sim::SampleBaro(baro, 0.05, x.p_W_m.z(), seed * 11 + 3, &baro_s);
-      AddBaro(p, {t_ns, PressureHeight(counts * baro.scale_pa)}, s);
+      if (feed_aiding) AddBaro(p, {t_ns, PressureHeight(counts * baro.scale_pa)}, s);
     }
     if ((tick * 3) % 50 < 3) {  // 60 Hz
       const std::array<int32_t, 3> mc = sim::SampleMag(mag, x.q_WB, x.p_W_m, seed * 11 + 4, &mag_s);
-      AddMag(p, {t_ns, Eigen::Vector3d(mc[0], mc[1], mc[2]) * mag.scale_t * 1e6}, s);
+      if (feed_aiding) AddMag(p, {t_ns, Eigen::Vector3d(mc[0], mc[1], mc[2]) * mag.scale_t * 1e6}, s);
     }
     AddImu(p, m, s);
     if (tick % 50 == 0) UpdateHealth(p, t_ns, s);
