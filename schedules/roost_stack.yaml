@@ -52,6 +52,8 @@ instances:
     module: mission.sortie
     rate_hz: 20
     params:
+      sorties: 3          # the main job: three sorties, resting on the charging pad between
+      rest_s: 30
       origin_lat_deg: *site_lat_deg
       origin_lon_deg: *site_lon_deg
       origin_alt_m: *site_alt_m
@@ -82,11 +84,11 @@ connections:
 
 log:
   record:
-    - {channel: estimator.nav, every_ticks: 20}       # 50 Hz of the 1 kHz state
+    - {channel: estimator.nav, every_ticks: 50}       # 20 Hz of the 1 kHz state
     - {channel: estimator.health}
     - {channel: trajectory.setpoint}
-    - {channel: position.target, every_ticks: 4}      # 50 Hz
-    - {channel: attitude.status, every_ticks: 4}
+    - {channel: position.target, every_ticks: 10}     # 20 Hz of the 200 Hz loop
+    - {channel: attitude.status, every_ticks: 10}     # 20 Hz
     - {channel: sortie.status}
   rotate_on: sortie.status.sorties_done   # one file per sortie
   snapshot_every_s: 10

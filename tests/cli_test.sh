@@ -44,7 +44,7 @@ grep -q "missing_delay.yaml:15: consumer 'controller' runs before producer" <<< 
 # Logs: record, info, replay, a cut file recovered, a divergence exits 1.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-has "log: 2 file(s)" "$roost" sim --seconds 25 --quiet --log "$tmp/run" || fail "sim --log"
+has "log: 2 file(s)" "$roost" sim --schedule schedules/hover1d_stack.yaml --seconds 25 --quiet --log "$tmp/run" || fail "sim --log"
 has "/roost/input/accel" "$roost" log info "$tmp/run" || fail "log info"
 has "^bit-exact: 25000 ticks" "$roost" replay "$tmp/run" || fail "replay"
 set +e

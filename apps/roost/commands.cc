@@ -12,6 +12,7 @@
 #include "apps/roost/sortie_report.h"
 #include "apps/roost/system_setup.h"
 #include "logs/recorder.h"
+#include "modules/mission/msgs.h"
 #include "modules/registry.h"
 #include "runtime/config_error.h"
 #include "runtime/realtime.h"
@@ -23,7 +24,7 @@ namespace {
 int g_exit_code = 0;
 
 struct CommonOptions {
-  std::string schedule = "schedules/hover1d_stack.yaml";
+  std::string schedule = "schedules/roost_stack.yaml";
   std::string world;
   uint64_t seed = 1;
   double seconds = 0;
@@ -37,9 +38,12 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
   cmd->add_option("--schedule", o->schedule, "stack schedule (YAML)")->capture_default_str();
   cmd->add_option("--world", o->world, "world schedule (default: the schedule's world: key)");
   cmd->add_option("--seed", o->seed, "run seed for the simulated world")->capture_default_str();
-  cmd->add_option("--seconds", o->seconds, "simulated seconds to run")
+  cmd->add_option("--seconds", o->seconds,
+                  default_seconds == 0 ? "simulated seconds to run (0: until the sortie sequencer is "
+                                         "done, at most 3 h)"
+                                       : "simulated seconds to run")
       ->capture_default_str()
-      ->check(CLI::Range(0.001, 1e7));
+      ->check(CLI::Range(0.0, 1e7));
   cmd->add_option("--log", o->log_dir, "run directory for the MCAP logs (default out/runs/<run id>)");
   cmd->add_flag("--no-log", o->no_log, "do not record");
   cmd->add_option("--mission", o->overrides.mission_file,
@@ -87,7 +91,7 @@ void AddSimCommand(CLI::App& app) {
   auto* trace_ms = new int64_t(0);
   CLI::App* cmd = app.add_subcommand(
       "sim", "Fly the stack in the simulated world in lockstep, as fast as the machine allows");
-  AddCommon(cmd, o, 90.0);
+  AddCommon(cmd, o, 0.0);
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
   cmd->callback([o, quiet, trace_ms] {
@@ -101,12 +105,24 @@ void AddSimCommand(CLI::App& app) {
     if (sorties.enabled()) s.system->AddTickObserver(&sorties);
     sorties.set_trace_every(*trace_ms);
     auto rec = StartRecorder(s, *o);
-    const int64_t ticks = Ticks(o->seconds);
-    std::printf("roost sim: %s in %s, seed %" PRIu64 ", %.1f s (%" PRId64 " ticks)\n",
-                s.stack->schedule().file.c_str(), s.world->schedule().file.c_str(), o->seed,
-                o->seconds, ticks);
+    // --seconds 0: until the sequencer is done (3 h at most; 90 s for stacks without one).
+    const bool until_done = o->seconds == 0;
+    const int64_t ticks = until_done ? (sorties.enabled() ? Ticks(3 * 3600.0) : Ticks(90.0)) : Ticks(o->seconds);
+    if (until_done) {
+      std::printf("roost sim: %s in %s, seed %" PRIu64 ", until the sequencer is done\n",
+                  s.stack->schedule().file.c_str(), s.world->schedule().file.c_str(), o->seed);
+    } else {
+      std::printf("roost sim: %s in %s, seed %" PRIu64 ", %.1f s (%" PRId64 " ticks)\n",
+                  s.stack->schedule().file.c_str(), s.world->schedule().file.c_str(), o->seed,
+                  o->seconds, ticks);
+    }
     const int64_t t0 = WallClockNs();
-    for (int64_t t = 0; t < ticks; ++t) {
+    int64_t ran = 0;
+    for (int64_t t = 0; t < ticks; ++t, ran = t) {
+      if (until_done && sorties.enabled() &&
+          sorties.state() == static_cast<int32_t>(mission::SortieState::kDone)) {
+        break;
+      }
       s.system->Step(t);
       if (!*quiet && (t % 1000 == 999 || t + 1 == ticks)) {
         if (report.enabled()) std::fputs(report.TakeEvents().c_str(), stdout);
@@ -114,11 +130,13 @@ void AddSimCommand(CLI::App& app) {
       }
     }
     const double wall_s = static_cast<double>(WallClockNs() - t0) * 1e-9;
+    const double sim_s = static_cast<double>(ran) * 1e-3;
+    if (!*quiet && sorties.enabled()) std::fputs(sorties.TakeEvents().c_str(), stdout);
     if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
     if (sorties.enabled()) std::fputs(sorties.Summary().c_str(), stdout);
-    std::printf("run: %" PRId64 " ticks in %.2f s wall, %.0fx real time\n", ticks, wall_s,
-                o->seconds / wall_s);
-    FinishRecorder(rec, o->seconds);
+    std::printf("run: %" PRId64 " ticks (%.1f s simulated) in %.2f s wall, %.0fx real time\n", ran,
+                sim_s, wall_s, sim_s / wall_s);
+    FinishRecorder(rec, sim_s);
     std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
   });
