@@ -10,19 +10,22 @@ if [ ! -d "$here/node_modules/@mcap/core" ]; then
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-"$roost" sim --seconds 6 --quiet --log "$tmp/run" > /dev/null
+"$roost" sim --seconds 16 --quiet --log "$tmp/run" > /dev/null   # the 6-DoF stack, airborne at 12 s
 log="$tmp/run/log-000.mcap"
 out=$(node "$here/read.mjs" "$log")
 echo "$out"
 grep -q '"ok":true' <<< "$out"
-# The 100th estimate as roost exports it (CSV row 101) and as protobufjs decoded it must agree.
-row=$("$roost" log export "$log" --channel estimator.estimate 2>/dev/null | sed -n 101p)
-for col in "z_m 4" "vz_mps 5" "sigma_z_m 7"; do
-  set -- $col
-  ours=$(echo "$row" | cut -d, -f"$2")
-  theirs=$(echo "$out" | sed -E "s/.*\"estimate_100\":\{[^}]*\"$1\":([^,}]*).*/\1/")
-  echo "$1: roost export $ours, protobufjs $theirs"
-  node -e "process.exit(Number('$ours') === Number('$theirs') ? 0 : 1)"
+# The 300th controller status (15 s, climbing) as roost exports it (CSV row 301) and as
+# protobufjs decoded it must agree; columns found by their header names.
+csv=$("$roost" log export "$log" --channel attitude.status 2>/dev/null)
+header=$(sed -n 1p <<< "$csv")
+row=$(sed -n 301p <<< "$csv")
+for field in thrust_n hover_thrust_n t_ns; do
+  col=$(tr ',' '\n' <<< "$header" | grep -nx "$field" | cut -d: -f1)
+  ours=$(cut -d, -f"$col" <<< "$row")
+  theirs=$(sed -E "s/.*\"status_300\":\{[^}]*\"$field\":\"?([^,}\"]*).*/\1/" <<< "$out")
+  echo "$field: roost export $ours, protobufjs $theirs"
+  node -e "process.exit(Number('$ours') === Number('$theirs') && Number('$ours') !== 0 ? 0 : 1)"
 done
 # Statistics agree with roost log info.
 n_info=$("$roost" log info "$log" | sed -n 's/.* \([0-9]*\) messages in .*/\1/p')

@@ -37,8 +37,8 @@ for await (const msg of reader.readMessages()) {
   const obj = type.toObject(type.decode(msg.data), { longs: String, bytes: String });
   perTopic[ch.topic] = (perTopic[ch.topic] ?? 0) + 1;
   if (!(ch.topic in firsts)) firsts[ch.topic] = { log_time: String(msg.logTime), ...obj };
-  if (ch.topic === "/roost/output/estimator.estimate" && perTopic[ch.topic] === 100) {
-    firsts.estimate_100 = { log_time: String(msg.logTime), ...obj };
+  if (ch.topic === "/roost/output/attitude.status" && perTopic[ch.topic] === 300) {
+    firsts.status_300 = { log_time: String(msg.logTime), ...obj };
   }
   count++;
 }
@@ -69,5 +69,5 @@ console.log(JSON.stringify({
   channels: reader.channelsById.size,
   perTopic,
   git_hash: meta?.gitHash ?? meta?.git_hash,
-  estimate_100: firsts.estimate_100,
+  status_300: firsts.status_300,
 }));
