@@ -93,6 +93,14 @@ class Graph {
   const Channel& channel(size_t i) const { return *channels_[i]; }
   // Index of the channel named "instance.port" (or "input.<stream>"), or -1.
   int ChannelIndex(const std::string& name) const;
+  // The current value of channel `name` if it exists and carries T, else nullptr. For observers
+  // (reports, tests); modules read their declared inputs.
+  template <Reflected T>
+  const T* FindValue(const std::string& name) const {
+    const int i = ChannelIndex(name);
+    if (i < 0 || channel(static_cast<size_t>(i)).type().name != Reflection<T>::kTypeName) return nullptr;
+    return static_cast<const T*>(channel(static_cast<size_t>(i)).data());
+  }
   // The full effective parameter set, YAML, one document keyed by instance.
   std::string EffectiveParamsYaml() const;
 

@@ -29,9 +29,9 @@ constexpr double kDeg = M_PI / 180.0;
 
 template <class T>
 const T& Value(const Graph& g, const std::string& channel) {
-  const int i = g.ChannelIndex(channel);
-  EXPECT_GE(i, 0) << channel;
-  return *static_cast<const T*>(g.channel(i).data());
+  const T* v = g.FindValue<T>(channel);
+  EXPECT_NE(v, nullptr) << channel;
+  return *v;
 }
 
 // Calls `f` after every tick (observation only).

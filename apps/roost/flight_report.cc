@@ -6,29 +6,15 @@
 #include "modules/hover1d/msgs.h"
 
 namespace roost::app {
-namespace {
-
-const Channel* Find(const Graph& g, const std::string& name, std::string_view type) {
-  const int i = g.ChannelIndex(name);
-  return i >= 0 && g.channel(i).type().name == type ? &g.channel(i) : nullptr;
-}
-
-template <class T>
-const T& As(const Channel* c) {
-  return *static_cast<const T*>(c->data());
-}
-
-}  // namespace
-
 Hover1dReport::Hover1dReport(const Graph& world, const Graph& stack)
-    : truth_(Find(world, "plant.truth", hover1d::Truth::kTypeName)),
-      setpoint_(Find(stack, "sequencer.setpoint", hover1d::Setpoint::kTypeName)),
-      estimate_(Find(stack, "estimator.estimate", hover1d::HeightEstimate::kTypeName)) {}
+    : truth_(world.FindValue<hover1d::Truth>("plant.truth")),
+      setpoint_(stack.FindValue<hover1d::Setpoint>("sequencer.setpoint")),
+      estimate_(stack.FindValue<hover1d::HeightEstimate>("estimator.estimate")) {}
 
 void Hover1dReport::OnTickEnd(int64_t tick, const Graph&) {
-  const auto& truth = As<hover1d::Truth>(truth_);
-  const auto& sp = As<hover1d::Setpoint>(setpoint_);
-  const auto& est = As<hover1d::HeightEstimate>(estimate_);
+  const auto& truth = *truth_;
+  const auto& sp = *setpoint_;
+  const auto& est = *estimate_;
   char line[200];
   if (truth.on_ground != was_on_ground_) {
     if (truth.on_ground) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "modules/hover1d/msgs.h"
 #include "runtime/system.h"
 
 namespace roost::app {
@@ -26,9 +27,9 @@ class Hover1dReport final : public TickObserver {
   double estimate_error_rms_m() const;
 
  private:
-  const Channel* truth_ = nullptr;
-  const Channel* setpoint_ = nullptr;
-  const Channel* estimate_ = nullptr;
+  const hover1d::Truth* truth_ = nullptr;
+  const hover1d::Setpoint* setpoint_ = nullptr;
+  const hover1d::HeightEstimate* estimate_ = nullptr;
   int32_t sorties_ = 0;
   int32_t last_phase_ = 0;
   bool was_on_ground_ = true;

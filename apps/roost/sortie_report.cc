@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include "modules/control/msgs.h"
+#include "modules/estimator/core/eskf.h"
 #include "modules/estimator/msgs.h"
 #include "modules/mission/msgs.h"
 #include "modules/sim/msgs.h"
@@ -13,25 +14,10 @@
 namespace roost::app {
 namespace {
 
-const Channel* Find(const Graph& g, const std::string& name, std::string_view type) {
-  const int i = g.ChannelIndex(name);
-  return i >= 0 && g.channel(i).type().name == type ? &g.channel(i) : nullptr;
-}
-
-template <class T>
-const T& As(const Channel* c) {
-  return *static_cast<const T*>(c->data());
-}
-
 const char* StateName(int32_t s) {
   static const char* kNames[] = {"wait estimator", "spin-up", "take-off", "mission", "return",
                                  "descend", "landed", "done", "aborted"};
   return s >= 0 && s < 9 ? kNames[s] : "?";
-}
-
-double YawOf(const Eigen::Quaterniond& q) {
-  const Eigen::Matrix3d R = q.toRotationMatrix();
-  return std::atan2(R(1, 0), R(0, 0));
 }
 
 double Rms(double sq, int64_t n) { return n > 0 ? std::sqrt(sq / static_cast<double>(n)) : 0.0; }
@@ -39,17 +25,17 @@ double Rms(double sq, int64_t n) { return n > 0 ? std::sqrt(sq / static_cast<dou
 }  // namespace
 
 SortieReport::SortieReport(const Graph& world, const Graph& stack, Eigen::Vector2d pad)
-    : truth_(Find(world, "vehicle.truth", sim::Truth::kTypeName)),
-      status_(Find(stack, "sortie.status", mission::SortieStatus::kTypeName)),
-      nav_(Find(stack, "estimator.nav", estimator::NavState::kTypeName)),
-      target_(Find(stack, "position.target", control::AttitudeTarget::kTypeName)),
+    : truth_(world.FindValue<sim::Truth>("vehicle.truth")),
+      status_(stack.FindValue<mission::SortieStatus>("sortie.status")),
+      nav_(stack.FindValue<estimator::NavState>("estimator.nav")),
+      target_(stack.FindValue<control::AttitudeTarget>("position.target")),
       pad_(pad) {}
 
 void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
-  const auto& truth = As<sim::Truth>(truth_);
-  const auto& st = As<mission::SortieStatus>(status_);
-  const auto& nav = As<estimator::NavState>(nav_);
-  const auto& target = As<control::AttitudeTarget>(target_);
+  const auto& truth = *truth_;
+  const auto& st = *status_;
+  const auto& nav = *nav_;
+  const auto& target = *target_;
   const double t = static_cast<double>(tick) * 1e-3;
   const int32_t s = static_cast<int32_t>(st.state);
   char line[256];
@@ -91,7 +77,7 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
     const Eigen::Vector3d z_true = truth.q_WB * Eigen::Vector3d::UnitZ();
     const double tilt = std::acos(std::clamp(z_est.dot(z_true), -1.0, 1.0));
     sq_tilt_ += tilt * tilt;
-    const double dyaw = std::remainder(YawOf(nav.q_WB) - YawOf(truth.q_WB), 2 * M_PI);
+    const double dyaw = std::remainder(estimator::Yaw(nav.q_WB) - estimator::Yaw(truth.q_WB), 2 * M_PI);
     sq_yaw_ += dyaw * dyaw;
     ++n_est_;
   }

@@ -10,6 +10,10 @@
 
 #include <Eigen/Core>
 
+#include "modules/control/msgs.h"
+#include "modules/estimator/msgs.h"
+#include "modules/mission/msgs.h"
+#include "modules/sim/msgs.h"
 #include "runtime/system.h"
 
 namespace roost::app {
@@ -44,10 +48,10 @@ class SortieReport final : public TickObserver {
   int32_t state() const { return last_state_; }
 
  private:
-  const Channel* truth_ = nullptr;
-  const Channel* status_ = nullptr;
-  const Channel* nav_ = nullptr;
-  const Channel* target_ = nullptr;
+  const sim::Truth* truth_ = nullptr;
+  const mission::SortieStatus* status_ = nullptr;
+  const estimator::NavState* nav_ = nullptr;
+  const control::AttitudeTarget* target_ = nullptr;
   Eigen::Vector2d pad_;
   int32_t last_state_ = -1;
   bool crashed_ = false;
