@@ -41,6 +41,18 @@ set -e
 [ "$rc" -eq 2 ] || fail "bad schedule exit code $rc, want 2"
 grep -q "missing_delay.yaml:15: consumer 'controller' runs before producer" <<< "$err" \
   || fail "bad schedule message: $err"
+# A bad mission or calibration file: exit 2, the message names file, line and key.
+for bad in "--mission tests/data/bad_missions/nan_waypoint.yaml|nan_waypoint.yaml:4: waypoints[0].x: not a finite number" \
+           "--calibration tests/data/bad_calibration.yaml|bad_calibration.yaml:1: p_IG_m: expected a list of 3 values"; do
+  args=${bad%%|*}
+  want=${bad#*|}
+  set +e
+  err=$("$roost" sim $args --no-log --quiet 2>&1)
+  rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "sim $args: exit $rc, want 2"
+  grep -qF "$want" <<< "$err" || fail "sim $args: message '$err', want '$want'"
+done
 # Logs: record, info, replay, a cut file recovered, a divergence exits 1.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

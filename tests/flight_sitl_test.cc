@@ -44,11 +44,17 @@ class Probe final : public TickObserver {
   std::function<void(int64_t)> f_;
 };
 
+// The shipped schedule flies three sorties (the main job); these tests fly one unless told.
+app::SimOverrides OneSortie(app::SimOverrides o) {
+  o.stack_sets.insert(o.stack_sets.begin(), "sortie.sorties=1");
+  return o;
+}
+
 struct Flight {
   app::SimSystem s;
   std::unique_ptr<app::SortieReport> report;
   explicit Flight(const app::SimOverrides& o = {}, uint64_t seed = 1)
-      : s(app::BuildSimSystem("schedules/roost_stack.yaml", "", seed, o)) {
+      : s(app::BuildSimSystem("schedules/roost_stack.yaml", "", seed, OneSortie(o))) {
     report = std::make_unique<app::SortieReport>(*s.world, *s.stack);
     EXPECT_TRUE(report->enabled());
     s.system->AddTickObserver(report.get());
@@ -212,7 +218,8 @@ TEST(FlightSitl, RecordedSortieReplaysBitExactly) {
     logs::Recorder rec(*f.s.system, app::MakeLogMeta(f.s, 1, "sitl"), ro);
     std::string err;
     ASSERT_TRUE(rec.Start(0, &err)) << err;
-    f.RunUntilDone(45);  // initialisation, take-off and the first part of the mission
+    f.RunUntilDone(200);  // a whole sortie: initialisation to touch-down and rest
+    EXPECT_EQ(f.report->sorties().size(), 1u);
     EXPECT_EQ(rec.Finish().dropped, 0);
   }
   std::string err;

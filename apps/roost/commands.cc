@@ -48,6 +48,8 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
   cmd->add_flag("--no-log", o->no_log, "do not record");
   cmd->add_option("--mission", o->overrides.mission_file,
                   "mission file (YAML, e.g. config/missions/survey.yaml) for the sortie sequencer");
+  cmd->add_option("--calibration", o->overrides.calibration_file,
+                  "sensor calibration (YAML, e.g. config/calibration/pelican_sim.yaml) for the estimator");
   cmd->add_option("--set", o->overrides.stack_sets, "stack parameter: instance.param=value (repeatable)");
   cmd->add_option("--world-set", o->overrides.world_sets,
                   "world parameter: instance.param=value, e.g. vehicle.wind_mean_W_mps=[5,0,0]");

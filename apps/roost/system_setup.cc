@@ -5,7 +5,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "modules/estimator/reflection.h"
 #include "modules/registry.h"
+#include "runtime/params.h"
 #include "runtime/config_error.h"
 
 #include <ctime>
@@ -25,6 +27,19 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     text << in.rdbuf();
     SetParam(&stack_sched, "sortie", "mission_yaml", YAML::Node(text.str()), stack_schedule);
     SetParam(&stack_sched, "sortie", "mission_file", YAML::Node(o.mission_file), stack_schedule);
+  }
+  if (!o.calibration_file.empty()) {
+    // Validated like any parameters when the estimator is built (unknown keys, ranges, with
+    // the calibration file's keys in the messages); recorded in the log with the rest.
+    YAML::Node cal;
+    try {
+      cal = YAML::LoadFile(o.calibration_file);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(o.calibration_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    if (!cal.IsMap()) throw ConfigError(o.calibration_file + ": a calibration is a map (p_IG_m: ...)");
+    LoadParams<estimator::Calibration>(cal, ParamContext{o.calibration_file, ""});  // errors name the file
+    SetParam(&stack_sched, "estimator", "filter.calibration", cal, stack_schedule);
   }
   for (const std::string& set : o.stack_sets) ApplySet(&stack_sched, set, stack_schedule);
   const std::string world_file = world_override.empty() ? stack_sched.world : world_override;

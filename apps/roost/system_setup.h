@@ -25,6 +25,7 @@ struct SimOverrides {
   std::vector<std::string> stack_sets;  // "instance.param=value"
   std::vector<std::string> world_sets;
   std::string mission_file;             // "" = the schedule's mission
+  std::string calibration_file;         // "" = the schedule's estimator calibration
 };
 
 // Throws ConfigError naming the file and key on any problem.
