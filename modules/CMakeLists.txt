@@ -5,6 +5,7 @@ add_subdirectory(estimator)
 add_subdirectory(trajectory)
 add_subdirectory(control)
 add_subdirectory(mission)
+add_subdirectory(vision)
 
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)

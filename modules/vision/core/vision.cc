@@ -1,0 +1,354 @@
+#include "modules/vision/core/vision.h"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace roost::vision {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+Matrix3d Skew(const Vector3d& v) {
+  Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Matrix3d ExpSO3(const Vector3d& w) {
+  const double a = w.norm();
+  if (a < 1e-12) return Matrix3d::Identity() + Skew(w);
+  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+}
+
+Matrix3d RotZ(double yaw) { return Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix(); }
+
+struct Correspondences {
+  std::vector<Vector3d> p_P;
+  std::vector<Vector2d> uv;
+};
+
+Correspondences Collect(const std::vector<TagDetection>& dets, const BundleLayout& b, int32_t* tags) {
+  Correspondences c;
+  *tags = 0;
+  for (const TagDetection& d : dets) {
+    const BundleTag* t = b.Find(d.id);
+    if (!t) continue;
+    const auto corners = b.Corners(*t);
+    for (int i = 0; i < 4; ++i) {
+      c.p_P.push_back(corners[i]);
+      c.uv.push_back(d.corners_px[i]);
+    }
+    ++*tags;
+  }
+  return c;
+}
+
+double Rms(const Eigen::VectorXd& r) {
+  return r.size() > 0 ? std::sqrt(r.squaredNorm() / (static_cast<double>(r.size()) / 2.0)) : 0.0;
+}
+
+}  // namespace
+
+// ---- bundle -----------------------------------------------------------------------------------
+
+const BundleTag* BundleLayout::Find(int32_t id) const {
+  for (const BundleTag& t : tags)
+    if (t.id == id) return &t;
+  return nullptr;
+}
+
+std::array<Vector3d, 4> BundleLayout::Corners(const BundleTag& t) const {
+  const double h = t.size_m / 2;
+  const Vector2d local[4] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};  // libapriltag's order
+  const Eigen::Rotation2Dd r(t.yaw_rad);
+  std::array<Vector3d, 4> out;
+  for (int i = 0; i < 4; ++i) {
+    const Vector2d q = r * local[i] + Vector2d(t.x_m, t.y_m);
+    out[i] = {q.x(), q.y(), 0.0};
+  }
+  return out;
+}
+
+// ---- rectification ----------------------------------------------------------------------------
+
+struct Rectifier::Maps {
+  cv::Mat map1, map2;  // CV_16SC2 + CV_16UC1: fixed-point maps, the fast remap path
+};
+
+Rectifier::Rectifier(const Intrinsics& k) : maps_(std::make_unique<Maps>()), k_(k) {
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+  const cv::Mat D = (cv::Mat_<double>(1, 4) << k.k1, k.k2, k.p1, k.p2);
+  cv::initUndistortRectifyMap(K, D, cv::Mat(), K, cv::Size(k.width, k.height), CV_16SC2,
+                              maps_->map1, maps_->map2);
+}
+
+Rectifier::~Rectifier() = default;
+
+void Rectifier::Rectify(const uint8_t* image, int32_t x0, int32_t y0, int32_t w, int32_t h,
+                        uint8_t* out) const {
+  const cv::Mat src(k_.height, k_.width, CV_8UC1, const_cast<uint8_t*>(image));
+  cv::Mat dst(h, w, CV_8UC1, out);
+  const cv::Rect roi(x0, y0, w, h);
+  cv::remap(src, dst, maps_->map1(roi), maps_->map2(roi), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+            cv::Scalar(0));
+}
+
+// ---- detection --------------------------------------------------------------------------------
+
+struct TagDetector::Impl {
+  apriltag_family_t* family = nullptr;
+  apriltag_detector_t* detector = nullptr;
+};
+
+TagDetector::TagDetector(const DetectorParams& p, const BundleLayout& bundle)
+    : impl_(std::make_unique<Impl>()), p_(p), bundle_(bundle) {
+  impl_->family = tag36h11_create();
+  impl_->detector = apriltag_detector_create();
+  apriltag_detector_add_family_bits(impl_->detector, impl_->family, std::max(0, p.max_hamming));
+  impl_->detector->nthreads = 1;  // the tick is single-threaded; determinism too
+  impl_->detector->quad_sigma = 0.0f;
+  impl_->detector->refine_edges = p.refine_edges;
+  impl_->detector->decode_sharpening = 0.25;
+}
+
+TagDetector::~TagDetector() {
+  apriltag_detector_destroy(impl_->detector);
+  tag36h11_destroy(impl_->family);
+}
+
+std::vector<TagDetection> TagDetector::Detect(const uint8_t* region, int32_t w, int32_t h,
+                                              int32_t stride, int32_t x0, int32_t y0,
+                                              float decimate, DetectStats* stats) const {
+  std::vector<TagDetection> out;
+  DetectStats st;
+  if (!region || w < 16 || h < 16) {
+    if (stats) *stats = st;
+    return out;
+  }
+  impl_->detector->quad_decimate = std::max(1.0f, decimate);
+  image_u8_t im{w, h, stride, const_cast<uint8_t*>(region)};
+  zarray_t* found = apriltag_detector_detect(impl_->detector, &im);
+  st.raw = zarray_size(found);
+  for (int i = 0; i < zarray_size(found); ++i) {
+    apriltag_detection_t* d = nullptr;
+    zarray_get(found, i, &d);
+    if (!bundle_.Find(d->id)) {
+      ++st.not_in_bundle;
+      continue;
+    }
+    if (d->hamming > p_.max_hamming || d->decision_margin < p_.min_decision_margin) {
+      ++st.weak;
+      continue;
+    }
+    TagDetection t;
+    t.id = d->id;
+    t.hamming = d->hamming;
+    t.decision_margin = d->decision_margin;
+    bool clipped = false;
+    for (int c = 0; c < 4; ++c) {
+      const double u = d->p[c][0], v = d->p[c][1];
+      clipped = clipped || u < p_.edge_margin_px || v < p_.edge_margin_px ||
+                u > w - 1 - p_.edge_margin_px || v > h - 1 - p_.edge_margin_px;
+      // libapriltag's corners are +0.5 px off OpenCV's pixel-centre convention.
+      t.corners_px[c] = Vector2d(u - 0.5 + x0, v - 0.5 + y0);
+    }
+    if (clipped) {
+      ++st.clipped;
+      continue;
+    }
+    out.push_back(t);
+  }
+  apriltag_detections_destroy(found);
+  // Detection order from libapriltag depends on the image only; sort by id for a stable order.
+  std::sort(out.begin(), out.end(), [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
+  if (stats) *stats = st;
+  return out;
+}
+
+// ---- PnP ----------------------------------------------------------------------------------------
+
+void PnpResiduals(const std::vector<Vector3d>& p_P, const std::vector<Vector2d>& uv, const Intrinsics& k,
+                  const Matrix3d& R, const Vector3d& t, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+  const int n = static_cast<int>(p_P.size());
+  r->resize(2 * n);
+  if (J) J->resize(2 * n, 6);
+  for (int i = 0; i < n; ++i) {
+    const Vector3d Rp = R * p_P[i];
+    const Vector3d X = Rp + t;
+    const double iz = 1.0 / X.z();
+    (*r)(2 * i) = k.fx * X.x() * iz + k.cx - uv[i].x();
+    (*r)(2 * i + 1) = k.fy * X.y() * iz + k.cy - uv[i].y();
+    if (!J) continue;
+    Eigen::Matrix<double, 2, 3> dpi;
+    dpi << k.fx * iz, 0, -k.fx * X.x() * iz * iz, 0, k.fy * iz, -k.fy * X.y() * iz * iz;
+    J->block<2, 3>(2 * i, 0) = dpi * (-Skew(Rp));  // X = Exp(δθ) R p + t
+    J->block<2, 3>(2 * i, 3) = dpi;
+  }
+}
+
+PnpResult SolveBundlePnP(const std::vector<TagDetection>& dets, const BundleLayout& bundle,
+                         const Intrinsics& k, const Vector3d& up_C, const PnpParams& p) {
+  PnpResult res;
+  const Correspondences c = Collect(dets, bundle, &res.tags);
+  res.corners = static_cast<int32_t>(c.p_P.size());
+  if (res.tags == 0) return res;
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+  // Candidates: both IPPE solutions of every tag, expressed as the pad's pose.
+  struct Candidate {
+    Matrix3d R;
+    Vector3d t;
+    double rms;
+    bool upright;
+  };
+  std::vector<Candidate> cand;
+  Eigen::VectorXd r;
+  for (const TagDetection& d : dets) {
+    const BundleTag* tag = bundle.Find(d.id);
+    if (!tag) continue;
+    const double h = tag->size_m / 2;
+    const std::vector<cv::Point3d> obj = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
+    std::vector<cv::Point2d> img;
+    for (const Vector2d& q : d.corners_px) img.emplace_back(q.x(), q.y());
+    std::vector<cv::Mat> rvecs, tvecs;
+    cv::solvePnPGeneric(obj, img, K, cv::Mat(), rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
+    for (size_t s = 0; s < rvecs.size(); ++s) {
+      cv::Mat Rcv;
+      cv::Rodrigues(rvecs[s], Rcv);
+      Matrix3d R_CT;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) R_CT(i, j) = Rcv.at<double>(i, j);
+      // IPPE's square is (−h, h), (h, h), (h, −h), (−h, −h) in its own frame; against our corner
+      // order that frame is the tag frame turned 180° about x (y and z reversed).
+      R_CT = R_CT * Eigen::Vector3d(1, -1, -1).asDiagonal();
+      const Vector3d t_CT(tvecs[s].at<double>(0), tvecs[s].at<double>(1), tvecs[s].at<double>(2));
+      // T_CP = T_CT · T_TP, with T_PT = (Rz(yaw), (x, y, 0)).
+      const Matrix3d R_PT = RotZ(tag->yaw_rad);
+      const Vector3d p_PT(tag->x_m, tag->y_m, 0.0);
+      Candidate cd;
+      cd.R = R_CT * R_PT.transpose();
+      cd.t = t_CT - cd.R * p_PT;
+      PnpResiduals(c.p_P, c.uv, k, cd.R, cd.t, &r, nullptr);
+      cd.rms = Rms(r);
+      // The pad's normal must point back at the camera, near where the attitude says it is.
+      const Vector3d n = cd.R.col(2);
+      cd.upright = up_C.norm() < 0.5 || n.dot(up_C.normalized()) > std::cos(30.0 * M_PI / 180.0);
+      cand.push_back(cd);
+    }
+  }
+  if (cand.empty()) return res;
+  const auto best_any = std::min_element(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) { return a.rms < b.rms; });
+  const Candidate* best = nullptr;
+  for (const Candidate& cd : cand)
+    if (cd.upright && (!best || cd.rms < best->rms)) best = &cd;
+  if (!best) return res;  // every solution contradicts gravity: not the pad, or not upright
+  res.flip_resolved_by_prior = !best_any->upright;
+  Matrix3d R = best->R;
+  Vector3d t = best->t;
+  // Levenberg–Marquardt on all corners.
+  Eigen::MatrixXd J;
+  PnpResiduals(c.p_P, c.uv, k, R, t, &r, &J);
+  double cost = r.squaredNorm(), lambda = 1e-3;
+  for (int it = 0; it < p.max_iterations; ++it) {
+    res.iterations = it + 1;
+    const Eigen::Matrix<double, 6, 6> A = J.transpose() * J;
+    const Eigen::Matrix<double, 6, 1> g = J.transpose() * r;
+    Eigen::Matrix<double, 6, 6> Ad = A;
+    Ad.diagonal() += lambda * A.diagonal().cwiseMax(1e-9);
+    const Eigen::Matrix<double, 6, 1> dx = Ad.ldlt().solve(-g);
+    const Matrix3d R2 = ExpSO3(dx.head<3>()) * R;
+    const Vector3d t2 = t + dx.tail<3>();
+    Eigen::VectorXd r2;
+    PnpResiduals(c.p_P, c.uv, k, R2, t2, &r2, nullptr);
+    const double cost2 = r2.squaredNorm();
+    if (cost2 < cost) {
+      R = R2;
+      t = t2;
+      cost = cost2;
+      lambda = std::max(lambda * 0.3, 1e-9);
+      PnpResiduals(c.p_P, c.uv, k, R, t, &r, &J);
+      if (dx.norm() < 1e-10) break;
+    } else {
+      lambda *= 10;
+      if (lambda > 1e6) break;
+    }
+  }
+  Eigen::JacobiSVD<Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  R = svd.matrixU() * svd.matrixV().transpose();  // back onto SO(3)
+  res.R_CP = R;
+  res.t_CP_m = t;
+  res.rms_px = Rms(r);
+  const Eigen::Matrix<double, 6, 6> info = J.transpose() * J / (p.pixel_sigma * p.pixel_sigma);
+  res.cov = info.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  res.ok = res.rms_px <= p.max_rms_px && t.z() > 0 && res.cov.allFinite();
+  return res;
+}
+
+// ---- pad filter ---------------------------------------------------------------------------------
+
+bool StepPadFilter(const PadFilterParams& p, const PadMeasurement* m, PadFilterState* s) {
+  if (s->initialised) s->P /= p.forgetting;  // forget: the old information counts less
+  if (!m) return false;
+  Eigen::Matrix4d R = m->R;
+  R(0, 0) = std::max(R(0, 0), p.min_sigma_m * p.min_sigma_m);
+  R(1, 1) = std::max(R(1, 1), p.min_sigma_m * p.min_sigma_m);
+  R(2, 2) = std::max(R(2, 2), p.min_sigma_m * p.min_sigma_m);
+  R(3, 3) = std::max(R(3, 3), p.min_sigma_yaw_rad * p.min_sigma_yaw_rad);
+  const Eigen::Vector4d z(m->p_WP_m.x(), m->p_WP_m.y(), m->p_WP_m.z(), m->yaw_rad);
+  if (!s->initialised) {
+    s->theta = z;
+    s->P = R;
+    s->initialised = true;
+    s->last_t_ns = m->t_ns;
+    s->accepted = 1;
+    return true;
+  }
+  Eigen::Vector4d y = z - s->theta;
+  y(3) = std::remainder(y(3), 2 * M_PI);
+  const Eigen::Matrix4d S = s->P + R;
+  const Eigen::LDLT<Eigen::Matrix4d> ldlt(S);
+  s->last_nis = y.dot(ldlt.solve(y));
+  if (s->accepted >= p.min_measurements && s->last_nis > p.gate) {
+    ++s->rejected;
+    return false;
+  }
+  const Eigen::Matrix4d K = s->P * ldlt.solve(Eigen::Matrix4d::Identity());
+  s->theta += K * y;
+  s->theta(3) = std::remainder(s->theta(3), 2 * M_PI);
+  s->P = (Eigen::Matrix4d::Identity() - K) * s->P;
+  s->P = 0.5 * (s->P + s->P.transpose()).eval();
+  s->last_t_ns = m->t_ns;
+  ++s->accepted;
+  return true;
+}
+
+bool PadValid(const PadFilterParams& p, const PadFilterState& s, int64_t now_ns) {
+  return s.initialised && s.accepted >= p.min_measurements &&
+         std::sqrt(std::max(s.P(0, 0), s.P(1, 1))) < p.valid_sigma_m &&
+         now_ns - s.last_t_ns <= p.valid_age_ns;
+}
+
+PadMeasurement PadInWorld(const PnpResult& r, const Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
+                          const Vector3d& p_BC, const Matrix3d& R_BC, int64_t t_ns) {
+  PadMeasurement m;
+  m.t_ns = t_ns;
+  const Matrix3d R_WC = q_WB.toRotationMatrix() * R_BC;
+  const Vector3d p_WC = p_WB + q_WB * p_BC;
+  const Matrix3d R_WP = R_WC * r.R_CP;
+  m.p_WP_m = p_WC + R_WC * r.t_CP_m;
+  m.yaw_rad = std::atan2(R_WP(1, 0), R_WP(0, 0));
+  m.R.setZero();
+  m.R.topLeftCorner<3, 3>() = R_WC * r.cov.bottomRightCorner<3, 3>() * R_WC.transpose();
+  m.R(3, 3) = (R_WC * r.cov.topLeftCorner<3, 3>() * R_WC.transpose())(2, 2);
+  return m;
+}
+
+}  // namespace roost::vision

@@ -1,0 +1,175 @@
+// Vision-based precision landing (paper §III-B): rectification, AprilTag detection of the pad's
+// tag bundle, bundle PnP (IPPE initialisation, Levenberg–Marquardt refinement) and a recursive
+// least-squares pad filter with exponential forgetting. Pure library: Eigen, OpenCV (imgproc,
+// calib3d) and libapriltag; no runtime includes.
+//
+// Frames: C camera (OpenCV: x right, y down, z optical axis); P pad (origin at the landing point,
+// on the ground, x along the bundle's heading, z up); W site ENU; B body FLU.
+// Pixel convention: OpenCV's (integer coordinates at pixel centres). libapriltag reports corners
+// +0.5 px off that convention; the detector subtracts it.
+// Tag corner order (libapriltag's, and the bundle layout's): in the tag's own frame (x right,
+// y up, seen from above) (−s/2, −s/2), (+s/2, −s/2), (+s/2, +s/2), (−s/2, +s/2) — libapriltag
+// states its corners in a frame with y down in the image, hence the reversal against the
+// renderer's listing (found by projecting known poses).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace roost::vision {
+
+struct Intrinsics {
+  int32_t width = 752, height = 480;
+  double fx = 315.5, fy = 315.5, cx = 375.5, cy = 239.5;
+  double k1 = -0.25, k2 = 0.06, p1 = 0.0005, p2 = -0.0003;  // radial-tangential
+};
+
+struct BundleTag {
+  int32_t id = 0;
+  double size_m = 0.15;       // outer edge of the black border
+  double x_m = 0, y_m = 0;    // centre in the pad frame
+  double yaw_rad = 0;         // about the pad's z
+};
+
+struct BundleLayout {
+  std::vector<BundleTag> tags;
+  const BundleTag* Find(int32_t id) const;
+  std::array<Eigen::Vector3d, 4> Corners(const BundleTag& t) const;  // in P, z = 0
+};
+
+// ---- rectification ----------------------------------------------------------------------------
+
+// Undistortion maps built once for the whole image (to a pinhole with the same fx, fy, cx, cy);
+// each frame remaps only the region it needs.
+class Rectifier {
+ public:
+  explicit Rectifier(const Intrinsics& k);
+  ~Rectifier();
+  // Rectifies [x0, x0+w) × [y0, y0+h) of the distorted image into `out` (w × h, row-major).
+  void Rectify(const uint8_t* image, int32_t x0, int32_t y0, int32_t w, int32_t h, uint8_t* out) const;
+
+ private:
+  struct Maps;
+  std::unique_ptr<Maps> maps_;
+  Intrinsics k_;
+};
+
+// ---- detection --------------------------------------------------------------------------------
+
+struct DetectorParams {
+  double min_decision_margin = 30.0;
+  int32_t max_hamming = 1;
+  double edge_margin_px = 4.0;   // a corner this close to the searched region's edge: clipped tag
+  bool refine_edges = true;
+};
+
+struct TagDetection {
+  int32_t id = 0;
+  int32_t hamming = 0;
+  double decision_margin = 0;
+  std::array<Eigen::Vector2d, 4> corners_px{};  // rectified image, OpenCV convention
+};
+
+struct DetectStats {
+  int32_t raw = 0;            // what libapriltag returned
+  int32_t not_in_bundle = 0;  // tag36h11 ids the bundle does not have
+  int32_t weak = 0;           // decision margin or Hamming distance out of limits
+  int32_t clipped = 0;        // at the region's edge
+};
+
+class TagDetector {
+ public:
+  TagDetector(const DetectorParams& p, const BundleLayout& bundle);
+  ~TagDetector();
+  TagDetector(const TagDetector&) = delete;
+  TagDetector& operator=(const TagDetector&) = delete;
+  // Detects in a w × h mono8 region (row stride `stride`) whose top-left pixel is (x0, y0) of
+  // the rectified image; corners come back in full-image coordinates.
+  std::vector<TagDetection> Detect(const uint8_t* region, int32_t w, int32_t h, int32_t stride,
+                                   int32_t x0, int32_t y0, float decimate, DetectStats* stats) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  DetectorParams p_;
+  BundleLayout bundle_;
+};
+
+// ---- bundle PnP -------------------------------------------------------------------------------
+
+struct PnpParams {
+  double pixel_sigma = 0.4;      // corner noise for the covariance
+  int32_t max_iterations = 20;
+  double max_rms_px = 3.0;       // worse than this: rejected
+};
+
+struct PnpResult {
+  bool ok = false;
+  Eigen::Matrix3d R_CP = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_CP_m = Eigen::Vector3d::Zero();  // pad origin in C
+  Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();  // (δθ, δt), left perturbation
+  double rms_px = 0;
+  int32_t tags = 0, corners = 0, iterations = 0;
+  bool flip_resolved_by_prior = false;  // the two IPPE solutions were told apart by gravity
+};
+
+// Pose of the pad in the camera from every corner of every detected bundle tag (pinhole image,
+// already rectified). `up_C` is the expected direction of the pad's normal (W up) in C from the
+// vehicle's attitude, used to tell apart the two IPPE solutions of near fronto-parallel tags.
+PnpResult SolveBundlePnP(const std::vector<TagDetection>& dets, const BundleLayout& bundle,
+                         const Intrinsics& k, const Eigen::Vector3d& up_C, const PnpParams& p);
+
+// Reprojection residuals (pixels, 2 per corner) and their Jacobian in the left perturbation
+// (R ← Exp(δθ) R, t ← t + δt), exposed for the derivative test.
+void PnpResiduals(const std::vector<Eigen::Vector3d>& p_P, const std::vector<Eigen::Vector2d>& uv,
+                  const Intrinsics& k, const Eigen::Matrix3d& R_CP, const Eigen::Vector3d& t_CP,
+                  Eigen::VectorXd* r, Eigen::MatrixXd* J);
+
+// ---- pad filter -------------------------------------------------------------------------------
+
+// Recursive least squares with exponential forgetting over the pad's position and yaw in W
+// (roll and pitch zero): θ = (x, y, z, ψ). Between measurements the estimate holds and its
+// covariance grows by 1/λ per step.
+struct PadFilterParams {
+  double forgetting = 0.97;         // λ per 20 Hz step (memory ≈ 1.7 s)
+  double gate = 16.0;               // χ²(4) outlier threshold
+  double min_sigma_m = 0.003;       // floor of the measurement σ (model error)
+  double min_sigma_yaw_rad = 0.003;
+  double valid_sigma_m = 0.05;      // valid while the position σ is below this ...
+  int64_t valid_age_ns = 3'000'000'000;  // ... and the last accepted measurement is this recent
+  int32_t min_measurements = 3;
+};
+
+struct PadFilterState {
+  bool initialised = false;
+  Eigen::Vector4d theta = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
+  int64_t last_t_ns = -1;
+  int32_t accepted = 0, rejected = 0;
+  double last_nis = 0;
+};
+
+struct PadMeasurement {
+  int64_t t_ns = 0;
+  Eigen::Vector3d p_WP_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0;
+  Eigen::Matrix4d R = Eigen::Matrix4d::Identity();  // covariance of (x, y, z, ψ)
+};
+
+// One 20 Hz step: forgets (covariance grows), then fuses the measurement if any. Returns true
+// if a measurement was accepted.
+bool StepPadFilter(const PadFilterParams& p, const PadMeasurement* m, PadFilterState* s);
+bool PadValid(const PadFilterParams& p, const PadFilterState& s, int64_t now_ns);
+
+// The pad measurement from a PnP solution and the vehicle's pose: T_WP = T_WB T_BC T_CP,
+// with roll and pitch of the pad discarded; covariance from the PnP covariance and `extra_sigma_m`
+// (the estimator's own uncertainty, common to every measurement of one flight).
+PadMeasurement PadInWorld(const PnpResult& r, const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
+                          const Eigen::Vector3d& p_BC, const Eigen::Matrix3d& R_BC, int64_t t_ns);
+
+}  // namespace roost::vision

@@ -1,0 +1,214 @@
+// Vision core on frames rendered by the simulator at known poses: pose accuracy by height, only
+// the small tags, only the big tag, a fronto-parallel single tag without flip, partial
+// occlusion, no tags, an id outside the bundle; the PnP Jacobian against finite differences; the
+// RLS pad filter (convergence, hold with growing uncertainty, outlier rejection).
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "modules/sim/core/camera.h"
+#include "modules/vision/core/vision.h"
+
+namespace roost::vision {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+BundleLayout Layout() {
+  BundleLayout b;
+  for (const sim::TagPlacement& t : sim::DefaultPadBundle()) b.tags.push_back({t.id, t.size_m, t.x_m, t.y_m, t.yaw_rad});
+  return b;
+}
+
+struct Rig {
+  sim::CameraModel cam;
+  sim::PadScene scene;
+  sim::GroundRenderer renderer{cam, scene, 7};
+  Intrinsics k;
+  Rectifier rect{k};
+  std::vector<uint8_t> raw = std::vector<uint8_t>(752 * 480), rectified = std::vector<uint8_t>(752 * 480);
+
+  // Camera pose for the vehicle at (x, y, z) with heading yaw and a roll.
+  void Pose(const Vector3d& p_WB, double yaw, double roll, Matrix3d* R_WC, Vector3d* p_WC) const {
+    const Matrix3d R_WB = (Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(roll, Vector3d::UnitX())).toRotationMatrix();
+    *R_WC = R_WB * cam.R_BC;
+    *p_WC = p_WB + R_WB * cam.p_BC_m;
+  }
+  struct Out {
+    std::vector<TagDetection> dets;
+    DetectStats stats;
+    PnpResult pnp;
+    double dz = 0, dxy = 0, dyaw = 0;  // pad pose errors
+  };
+  Out Run(const Vector3d& p_WB, double yaw, const BundleLayout& layout, float decimate = 1.0f,
+          double occlusion = 0.0, double noise = 2.0, double roll = 0.0) {
+    Matrix3d R_WC;
+    Vector3d p_WC;
+    Pose(p_WB, yaw, roll, &R_WC, &p_WC);
+    renderer.Render(p_WC, R_WC, noise, 1.0, 1, raw.data(), occlusion);
+    rect.Rectify(raw.data(), 0, 0, 752, 480, rectified.data());
+    TagDetector det(DetectorParams{}, layout);
+    Out o;
+    o.dets = det.Detect(rectified.data(), 752, 480, 752, 0, 0, decimate, &o.stats);
+    o.pnp = SolveBundlePnP(o.dets, layout, k, R_WC.transpose() * Vector3d::UnitZ(), PnpParams{});
+    if (o.pnp.ok) {
+      // Truth: the pad at the origin with yaw 0: T_CP = T_CW.
+      const Vector3d t_true = R_WC.transpose() * (Vector3d::Zero() - p_WC);
+      const Matrix3d R_true = R_WC.transpose();
+      const Vector3d e = o.pnp.t_CP_m - t_true;
+      const Vector3d e_W = R_WC * e;
+      o.dz = std::abs(e_W.z());
+      o.dxy = e_W.head<2>().norm();
+      o.dyaw = Eigen::AngleAxisd(R_true.transpose() * o.pnp.R_CP).angle();
+    }
+    return o;
+  }
+};
+
+std::vector<int> Ids(const std::vector<TagDetection>& d) {
+  std::vector<int> ids;
+  for (const auto& t : d) ids.push_back(t.id);
+  return ids;
+}
+
+TEST(Vision, PnpJacobianMatchesFiniteDifferences) {
+  std::mt19937_64 g(3);
+  Intrinsics k;
+  std::vector<Vector3d> p;
+  std::vector<Eigen::Vector2d> uv;
+  for (int i = 0; i < 12; ++i) {
+    p.push_back(Vector3d((g() % 1000) * 1e-3, (g() % 1000) * 1e-3, 0));
+    uv.push_back(Eigen::Vector2d(300 + i, 200 - i));
+  }
+  const Matrix3d R = Eigen::AngleAxisd(2.8, Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix();
+  const Vector3d t(0.1, -0.2, 3.0);
+  Eigen::VectorXd r0, rp, rm;
+  Eigen::MatrixXd J;
+  PnpResiduals(p, uv, k, R, t, &r0, &J);
+  constexpr double e = 1e-6;
+  for (int j = 0; j < 6; ++j) {
+    Vector3d dth = Vector3d::Zero(), dt = Vector3d::Zero();
+    (j < 3 ? dth : dt)[j % 3] = e;
+    PnpResiduals(p, uv, k, Eigen::AngleAxisd(dth.norm(), dth.norm() > 0 ? dth.normalized() : Vector3d::UnitX()).toRotationMatrix() * R, t + dt, &rp, nullptr);
+    PnpResiduals(p, uv, k, Eigen::AngleAxisd(dth.norm(), dth.norm() > 0 ? dth.normalized() : Vector3d::UnitX()).toRotationMatrix().transpose() * R, t - dt, &rm, nullptr);
+    EXPECT_LT(((rp - rm) / (2 * e) - J.col(j)).cwiseAbs().maxCoeff(), 1e-4 * std::max(1.0, J.col(j).cwiseAbs().maxCoeff())) << j;
+  }
+}
+
+TEST(Vision, BundlePoseFromKnownRendersByHeight) {
+  Rig rig;
+  const BundleLayout b = Layout();
+  // Over the bundle's middle (the tags sit at y 0.49–0.90 m of the pad frame).
+  for (const auto& [h, bound_z] : std::vector<std::pair<double, double>>{{1.0, 0.005}, {2.0, 0.01}, {3.0, 0.03}, {4.0, 0.05}}) {
+    const auto o = rig.Run(Vector3d(0.05, 0.6, h), 0.3, b, 1.0f);
+    std::printf("h %.1f m: tags %zu, rms %.2f px, |dz| %.4f m, |dxy| %.4f m, rot %.3f deg\n", h, o.dets.size(),
+                o.pnp.rms_px, o.dz, o.dxy, o.dyaw * 180 / M_PI);
+    ASSERT_TRUE(o.pnp.ok) << h;
+    EXPECT_LT(o.dz, bound_z) << h;
+    EXPECT_LT(o.dxy, 2 * bound_z) << h;
+    EXPECT_LT(o.dyaw, 1.0 * M_PI / 180) << h;
+  }
+}
+
+TEST(Vision, OnlyTheSmallTagsCloseUp) {
+  Rig rig;
+  const auto o = rig.Run(Vector3d(0.03, 0.45, 0.55), 0.0, Layout());
+  const auto ids = Ids(o.dets);
+  EXPECT_TRUE(std::find(ids.begin(), ids.end(), 25) == ids.end()) << "the 48 cm tag should not fit in view";
+  EXPECT_GE(ids.size(), 2u);
+  ASSERT_TRUE(o.pnp.ok);
+  EXPECT_LT(o.dz, 0.005);
+}
+
+TEST(Vision, OnlyTheBigTagFromHigh) {
+  Rig rig;
+  const auto o = rig.Run(Vector3d(0.0, 0.9, 6.0), 0.0, Layout(), 2.0f);
+  EXPECT_EQ(Ids(o.dets), std::vector<int>{25});
+  ASSERT_TRUE(o.pnp.ok);
+  EXPECT_LT(o.dz, 0.15);
+}
+
+TEST(Vision, NearlyFrontoParallelSingleTagDoesNotFlip) {
+  Rig rig;
+  BundleLayout big_only;
+  big_only.tags = {Layout().tags[3]};
+  // One 48 cm tag seen almost face-on, the vehicle rolled a few degrees: the two IPPE solutions
+  // mirror the tilt, so a flip would show as twice the roll in the pad's normal.
+  int resolved = 0;
+  for (int i = 0; i < 8; ++i) {
+    const double roll = (i % 2 ? 1 : -1) * (2.0 + i) * M_PI / 180;
+    const auto o = rig.Run(Vector3d(0.0336 + 0.05 * i, 0.9046, 2.0 + 0.3 * i), 0.2 * i, big_only, 1.0f, 0.0, 3.0, roll);
+    ASSERT_TRUE(o.pnp.ok) << i;
+    EXPECT_LT(o.dyaw, 3.0 * M_PI / 180) << "flipped at " << i << " (roll " << roll * 180 / M_PI << " deg)";
+    resolved += o.pnp.flip_resolved_by_prior;
+  }
+  std::printf("lower-error IPPE solution contradicted gravity (flip prevented) in %d of 8 frames\n", resolved);
+}
+
+TEST(Vision, PartialOcclusionUsesWhatIsLeft) {
+  Rig rig;
+  const auto clear = rig.Run(Vector3d(0.05, 0.6, 2.0), 0.0, Layout());
+  const auto half = rig.Run(Vector3d(0.05, 0.6, 2.0), 0.0, Layout(), 1.0f, 0.5);
+  std::printf("occlusion: %zu of %zu tags left, |dz| %.4f m (clear %.4f m), rms %.2f px\n", half.dets.size(),
+              clear.dets.size(), half.dz, clear.dz, half.pnp.rms_px);
+  EXPECT_LT(half.dets.size(), clear.dets.size());
+  ASSERT_TRUE(half.pnp.ok);
+  EXPECT_LT(half.dz, 0.05);
+}
+
+TEST(Vision, NoTagsNoDetection) {
+  Rig rig;
+  const auto o = rig.Run(Vector3d(8.0, -6.0, 2.0), 0.0, Layout());
+  EXPECT_TRUE(o.dets.empty());
+  EXPECT_FALSE(o.pnp.ok);
+  TagDetector det(DetectorParams{}, Layout());
+  DetectStats st;
+  EXPECT_TRUE(det.Detect(nullptr, 752, 480, 752, 0, 0, 1.0f, &st).empty());  // an empty frame
+}
+
+TEST(Vision, TagIdsOutsideTheBundleAreIgnored) {
+  Rig rig;
+  BundleLayout without_11;
+  for (const BundleTag& t : Layout().tags)
+    if (t.id != 11) without_11.tags.push_back(t);
+  const auto o = rig.Run(Vector3d(0.05, 0.6, 2.0), 0.0, without_11);
+  const auto ids = Ids(o.dets);
+  EXPECT_TRUE(std::find(ids.begin(), ids.end(), 11) == ids.end());
+  EXPECT_GE(o.stats.not_in_bundle, 1);
+  ASSERT_TRUE(o.pnp.ok);
+}
+
+TEST(Vision, PadFilterConvergesHoldsAndRejects) {
+  PadFilterParams p;
+  PadFilterState s;
+  std::mt19937_64 g(1);
+  std::normal_distribution<double> n(0.0, 0.02);  // test-only noise
+  for (int i = 0; i < 40; ++i) {
+    PadMeasurement m;
+    m.t_ns = i * 50'000'000LL;
+    m.p_WP_m = Vector3d(1.0 + n(g), -2.0 + n(g), 0.0 + n(g));
+    m.yaw_rad = 0.5 + n(g);
+    m.R = Eigen::Matrix4d::Identity() * 0.02 * 0.02;
+    StepPadFilter(p, &m, &s);
+  }
+  EXPECT_LT((s.theta.head<3>() - Vector3d(1, -2, 0)).norm(), 0.02);
+  EXPECT_TRUE(PadValid(p, s, 40 * 50'000'000LL));
+  const double sigma_before = std::sqrt(s.P(0, 0));
+  for (int i = 0; i < 20; ++i) StepPadFilter(p, nullptr, &s);  // tags out of view: hold
+  EXPECT_GT(std::sqrt(s.P(0, 0)), sigma_before * 1.3);
+  EXPECT_LT((s.theta.head<3>() - Vector3d(1, -2, 0)).norm(), 0.02);
+  PadMeasurement outlier;
+  outlier.t_ns = 61 * 50'000'000LL;
+  outlier.p_WP_m = Vector3d(3.0, -2.0, 0.0);
+  outlier.yaw_rad = 0.5;
+  outlier.R = Eigen::Matrix4d::Identity() * 0.02 * 0.02;
+  EXPECT_FALSE(StepPadFilter(p, &outlier, &s));
+  EXPECT_EQ(s.rejected, 1);
+  EXPECT_FALSE(PadValid(p, s, 200 * 50'000'000LL));  // too old
+}
+
+}  // namespace
+}  // namespace roost::vision
