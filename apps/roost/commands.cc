@@ -1,6 +1,7 @@
 #include "apps/roost/commands.h"
 
 #include <cinttypes>
+#include <filesystem>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -270,6 +271,17 @@ void AddBenchCommand(CLI::App& app) {
   log->callback([seconds] { RunLogBench(*seconds); });
   CLI::App* world = cmd->add_subcommand("world", "Cost of one 1 kHz step of the 6-DoF world");
   world->callback([] { RunWorldBench(); });
+  auto* vframes = new int(40);
+  auto* vcsv = new std::string("out/bench/vision.csv");
+  CLI::App* vis = cmd->add_subcommand(
+      "vision", "The paper's Figs. 6-7: height error (2 sigma) and detection rate against altitude "
+                "per tag size and for the bundle, cost per frame full-frame and with a region of interest");
+  vis->add_option("--frames", *vframes, "frames per altitude")->capture_default_str()->check(CLI::Range(2, 10000));
+  vis->add_option("--csv", *vcsv, "CSV output")->capture_default_str();
+  vis->callback([vframes, vcsv] {
+    std::filesystem::create_directories(std::filesystem::path(*vcsv).parent_path());
+    RunVisionBench(*vframes, *vcsv);
+  });
 }
 
 }  // namespace roost::app

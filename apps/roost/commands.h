@@ -23,6 +23,7 @@ std::map<std::string, std::string> ProtoFiles();
 void RunLogBench(double seconds);
 // roost bench world: cost of one 1 kHz step of the 6-DoF world.
 void RunWorldBench();
+void RunVisionBench(int frames_per_altitude, const std::string& csv_path);
 
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();

@@ -174,6 +174,21 @@ std::vector<TagDetection> TagDetector::Detect(const uint8_t* region, int32_t w, 
   return out;
 }
 
+float ChooseDecimation(const BundleLayout& b, const Intrinsics& k, double height_m) {
+  const double h = std::max(height_m, 0.2);
+  double cell_px = 0.0;  // of the smallest decodable tag
+  for (const BundleTag& t : b.tags) {
+    const double px = k.fx * (t.size_m / 8.0) / h;  // tag36h11: 8 cells across the black border
+    if (px >= 1.2 && (cell_px == 0.0 || px < cell_px)) cell_px = px;
+  }
+  // libapriltag decimates by integer factors, and by 1.5 as its one special case (2.5 and 3.5
+  // lost every 48 cm tag in the bench).
+  float best = 1.0f;
+  for (const float d : {1.5f, 2.0f, 3.0f, 4.0f})
+    if (cell_px / d >= 3.0) best = d;
+  return best;
+}
+
 // ---- PnP ----------------------------------------------------------------------------------------
 
 void PnpResiduals(const std::vector<Vector3d>& p_P, const std::vector<Vector2d>& uv, const Intrinsics& k,

@@ -100,6 +100,11 @@ class TagDetector {
   BundleLayout bundle_;
 };
 
+// Decimation for the detector at a height above the pad: the smallest tag that can still be
+// decoded (≥ 1.2 px per tag36h11 cell) keeps ≥ 3 px per cell after decimation; one of 1, 1.5,
+// 2, 3, 4 (the factors libapriltag handles).
+float ChooseDecimation(const BundleLayout& bundle, const Intrinsics& k, double height_m);
+
 // ---- bundle PnP -------------------------------------------------------------------------------
 
 struct PnpParams {
