@@ -6,6 +6,7 @@
 #include "modules/mission/sortie_module.h"
 #include "modules/sim/sim_modules.h"
 #include "modules/trajectory/trajectory_module.h"
+#include "modules/vision/vision_module.h"
 
 namespace roost {
 
@@ -18,6 +19,7 @@ const ModuleRegistry& AllModules() {
     trajectory::RegisterModules(&r);
     control::RegisterModules(&r);
     mission::RegisterModules(&r);
+    vision::RegisterModules(&r);
     return r;
   }();
   return registry;

@@ -1,8 +1,9 @@
 # The Roost flight stack (6-DoF) flown in the simulated world: GPS-inertial EKF, cascaded
-# control, minimum-snap trajectories and the sortie sequencer (GPS-only landing until vision
-# and the autonomy engine exist). Tick order: groups below, instances in list order per group.
+# control, minimum-snap trajectories, vision landing on the pad's tag bundle and the sortie
+# sequencer (until the autonomy engine exists). Tick order: groups below, instances in list order
+# per group.
 schedule: roost_stack
-description: EKF (paper §III-A), trajectories and cascaded control (§V), sortie sequencer.
+description: EKF (§III-A), vision landing (§III-B), trajectories and cascaded control (§V), sortie sequencer.
 world: world_6dof.yaml
 
 defines:
@@ -22,6 +23,7 @@ inputs:    # the input boundary: every value that enters this graph, recorded wi
   - {name: mag, type: roost.io.MagSample}
   - {name: rotors, type: roost.io.MotorFeedback}
   - {name: charger, type: roost.io.ChargerStatus}
+  - {name: camera, type: roost.io.CameraFrame}      # only while the stack asks it to stream
 
 outputs:   # output sinks: every value that leaves
   - {name: motors, from: attitude.motors}
@@ -48,6 +50,9 @@ instances:
   - name: position
     module: control.position
     rate_hz: 200
+  - name: vision
+    module: vision.pad
+    rate_hz: 20
   - name: sortie
     module: mission.sortie
     rate_hz: 20
@@ -81,6 +86,9 @@ connections:
   - {from: trajectory.setpoint, to: sortie.setpoint, delay: 1}
   - {from: sortie.trajectory_request, to: trajectory.request}
   - {from: estimator.nav, to: trajectory.nav}
+  - {from: input.camera, to: vision.camera}
+  - {from: estimator.nav, to: vision.nav}
+  - {from: vision.pad, to: sortie.pad}
 
 log:
   record:
@@ -90,5 +98,7 @@ log:
     - {channel: position.target, every_ticks: 10}     # 20 Hz of the 200 Hz loop
     - {channel: attitude.status, every_ticks: 10}     # 20 Hz
     - {channel: sortie.status}
+    - {channel: vision.pad}
+    - {channel: vision.status}
   rotate_on: sortie.status.sorties_done   # one file per sortie
   snapshot_every_s: 10

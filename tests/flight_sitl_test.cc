@@ -18,6 +18,7 @@
 #include "modules/mission/msgs.h"
 #include "modules/registry.h"
 #include "modules/sim/msgs.h"
+#include "modules/vision/msgs.h"
 #include "replay/replay.h"
 #include "runtime/testing/alloc_counter.h"
 
@@ -78,7 +79,9 @@ struct Flight {
 constexpr double kGpsHorizontalBound_m = 1.13;
 
 TEST(FlightSitl, GpsOnlySortieInCalmAirLandsNearHome) {
-  Flight f;
+  app::SimOverrides o;
+  o.stack_sets = {"sortie.vision_landing=false"};
+  Flight f(o);
   f.RunUntilDone(200);
   f.Print("calm");
   ASSERT_EQ(f.report->sorties().size(), 1u);
@@ -89,6 +92,28 @@ TEST(FlightSitl, GpsOnlySortieInCalmAirLandsNearHome) {
   EXPECT_LT(f.report->est_velocity_rmse_mps(), 0.1);
   EXPECT_LT(f.report->est_tilt_rmse_rad(), 0.5 * kDeg);
   EXPECT_LT(f.report->est_yaw_rmse_rad(), 2.0 * kDeg);
+}
+
+// Vision landing (issue 7): approach, pad acquired, align, descend following the pad estimate;
+// the pad charges only with every leg on it (0.29 m of margin from its centre).
+TEST(FlightSitl, VisionLandingTouchesDownOnThePadAndCharges) {
+  Flight f;
+  bool charging = false;
+  Probe probe([&](int64_t) {
+    const auto* p = f.s.world->FindValue<sim::PowerTruth>("power.power_truth");
+    if (p && p->on_pad && p->current_a < -0.1) charging = true;  // current into the pack
+  });
+  f.s.system->AddTickObserver(&probe);
+  f.RunUntilDone(200);
+  f.Print("vision landing");
+  const auto& st = Value<mission::SortieStatus>(*f.s.stack, "sortie.status");
+  const auto& pad = Value<vision::PadEstimate>(*f.s.stack, "vision.pad");
+  std::printf("pad estimate: accepted %d, rejected %d, last σ %.3f m\n", pad.accepted, pad.rejected, pad.sigma_p_m.x());
+  ASSERT_EQ(f.report->sorties().size(), 1u);
+  EXPECT_TRUE(st.vision_landing);
+  EXPECT_LT(f.report->sorties()[0].touchdown_W_m.norm(), 0.1);
+  EXPECT_FALSE(f.report->crashed());
+  EXPECT_TRUE(charging);
 }
 
 TEST(FlightSitl, GustyFiveMetrePerSecondWind) {

@@ -16,8 +16,8 @@ namespace {
 
 const char* StateName(int32_t s) {
   static const char* kNames[] = {"wait estimator", "spin-up", "take-off", "mission", "return",
-                                 "descend", "landed", "done", "aborted"};
-  return s >= 0 && s < 9 ? kNames[s] : "?";
+                                 "descend", "landed", "done", "aborted", "approach", "align"};
+  return s >= 0 && s < 11 ? kNames[s] : "?";
 }
 
 double Rms(double sq, int64_t n) { return n > 0 ? std::sqrt(sq / static_cast<double>(n)) : 0.0; }
@@ -66,8 +66,7 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
                   truth.crash_impact_mps, truth.crash_tilt_rad);
     events_ += line;
   }
-  const bool airborne = s >= static_cast<int32_t>(mission::SortieState::kTakeoff) &&
-                        s <= static_cast<int32_t>(mission::SortieState::kDescend);
+  const bool airborne = mission::Airborne(st.state);
   if (airborne && (nav.status == 2 || nav.status == 3)) {
     const Eigen::Vector3d e = nav.p_WB_m - truth.p_WB_m;
     sq_h_ += e.head<2>().squaredNorm();

@@ -10,6 +10,7 @@
 #include "modules/mission/msgs.h"
 #include "modules/trajectory/msgs.h"
 #include "modules/trajectory/reflection.h"
+#include "modules/vision/msgs.h"
 
 namespace roost::mission {
 namespace {
@@ -38,6 +39,9 @@ struct SortieParams {
   double touchdown_hold_s = 0.5;
   trajectory::Limits vehicle;
   double max_flight_s = 300.0;  // continuous missions end here (battery judgement: issue 8)
+  bool vision_landing = true;     // land on the pad estimate (else on GPS alone)
+  double approach_timeout_s = 20.0;  // no valid pad estimate by then: land on GPS, report it
+  double align_tolerance_m = 0.05;
   static constexpr std::string_view kTypeName = "roost.mission.SortieParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -61,6 +65,9 @@ struct SortieParams {
     v(18, "vehicle", s.vehicle);
     v(19, "max_flight_s", s.max_flight_s, {.unit = "s", .min = 10, .max = 1e5,
                                            .doc = "a continuous mission returns before this"});
+    v(20, "vision_landing", s.vision_landing, {.doc = "false: descend on GPS alone"});
+    v(21, "approach_timeout_s", s.approach_timeout_s, {.unit = "s", .min = 1, .max = 600});
+    v(22, "align_tolerance_m", s.align_tolerance_m, {.unit = "m", .min = 0.005, .max = 2});
   }
 };
 
@@ -73,6 +80,8 @@ struct SortieModuleState {
   int64_t touchdown_since_ns = -1;
   bool spinup_ok = false;
   bool nav_lost = false;
+  Eigen::Vector2d descent_target_W_m = Eigen::Vector2d::Zero();
+  trajectory::TrajectoryRequest descent_request;
   static constexpr std::string_view kTypeName = "roost.mission.SortieModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -84,6 +93,8 @@ struct SortieModuleState {
     v(6, "touchdown_since_ns", s.touchdown_since_ns, {.unit = "ns"});
     v(7, "spinup_ok", s.spinup_ok);
     v(8, "nav_lost", s.nav_lost);
+    v(9, "descent_target_W_m", s.descent_target_W_m, {.unit = "m"});
+    v(10, "descent_request", s.descent_request);
   }
 };
 
@@ -99,6 +110,7 @@ class SortieModule final : public StatefulModule<SortieModuleState> {
     init.Declare("rotors", &rotors_);
     init.Declare("charger", &charger_);
     init.Declare("setpoint", &setpoint_);
+    init.Declare("pad", &pad_);
     init.Declare("estimator_command", &est_cmd_);
     init.Declare("trajectory_request", &request_);
     init.Declare("mode", &mode_);
@@ -173,16 +185,50 @@ class SortieModule final : public StatefulModule<SortieModuleState> {
       case SortieState::kReturn:
         motors = Motors::kFly;
         if (Done() || Rejected()) {
-          trajectory::TrajectoryRequest r = BaseRequest(ctx, RequestKind::kVertical);
-          r.v_z_mps = -plan_.descent_speed_mps;
-          r.z_stop_m = p_.pad_W_m.z() - 5.0;  // below the pad: only the ground stops it
+          if (p_.vision_landing) {
+            Enter(SortieState::kApproach, ctx);  // hover at the approach height, camera on
+          } else {
+            StartDescent(ctx, false);
+          }
+        }
+        break;
+      case SortieState::kApproach: {
+        motors = Motors::kFly;
+        const vision::PadEstimate& pad = pad_.Get();
+        if (pad.valid) {
+          // Align: over the landing point at the approach height, heading along the pad.
+          trajectory::TrajectoryRequest r = BaseRequest(ctx, RequestKind::kWaypoints);
+          r.waypoints.push_back({Eigen::Vector3d(pad.p_WP_m.x(), pad.p_WP_m.y(),
+                                                 p_.pad_W_m.z() + plan_.approach_altitude_m),
+                                 pad.yaw_rad, 1.0});
           request_.Write(r, ctx);
-          state_.touchdown_since_ns = -1;
-          Enter(SortieState::kDescend, ctx);
+          Enter(SortieState::kAlign, ctx);
+        } else if (in_state_s >= p_.approach_timeout_s) {
+          Event(SortieEvent::kPadNotFound, ctx);
+          StartDescent(ctx, false);
+        }
+        break;
+      }
+      case SortieState::kAlign:
+        motors = Motors::kFly;
+        if (Done() || Rejected()) {
+          Event(SortieEvent::kVisionLanding, ctx);
+          StartDescent(ctx, true);
         }
         break;
       case SortieState::kDescend: {
         motors = Motors::kFly;
+        const vision::PadEstimate& pad = pad_.Get();
+        if (st.vision_landing && pad.initialised &&
+            (pad.p_WP_m.head<2>() - state_.descent_target_W_m).norm() > 0.005) {
+          // The pad estimate moved (converging, or drifting with the GPS): follow it down.
+          state_.descent_target_W_m = pad.p_WP_m.head<2>();
+          trajectory::TrajectoryRequest r = state_.descent_request;
+          r.t_ns = ctx.t_ns;
+          r.hold_p_W_m.head<2>() = state_.descent_target_W_m;
+          r.hold_yaw_rad = pad.yaw_rad;
+          request_.Write(r, ctx);
+        }
         if (Touchdown(ctx)) {
           motors = Motors::kOff;
           st.touchdown_p_W_m = nav.p_WB_m;
@@ -214,12 +260,16 @@ class SortieModule final : public StatefulModule<SortieModuleState> {
     if (lost && !state_.nav_lost) Event(SortieEvent::kEstimatorLost, ctx);
     state_.nav_lost = lost;
     st.t_ns = ctx.t_ns;
-    st.flight_time_s = (st.state >= SortieState::kTakeoff && st.state <= SortieState::kDescend)
+    st.flight_time_s = Airborne(st.state)
                            ? static_cast<double>(ctx.t_ns - state_.takeoff_t_ns) * 1e-9
                            : 0.0;
     status_out_.Write(st, ctx);
     mode_.Write({ctx.t_ns, motors}, ctx);
-    camera_.Write({ctx.t_ns, false}, ctx);  // the downward camera is vision's (issue 7)
+    // The downward camera streams from the approach to touch-down (logs carry frames only then).
+    const bool stream = p_.vision_landing &&
+                        (st.state == SortieState::kApproach ||
+                         st.state == SortieState::kAlign || st.state == SortieState::kDescend);
+    camera_.Write({ctx.t_ns, stream}, ctx);
     if (ctx.tick == 0) payload_.Write({ctx.t_ns, 0}, ctx);  // no capture requested (issue 10)
   }
 
@@ -246,6 +296,24 @@ class SortieModule final : public StatefulModule<SortieModuleState> {
     trajectory::TrajectoryRequest r = BaseRequest(ctx, RequestKind::kWaypoints);
     for (const trajectory::Waypoint& w : plan_.waypoints) r.waypoints.push_back({w.p_W_m, w.yaw_rad, w.hover_s});
     request_.Write(r, ctx);
+  }
+  // Constant-speed descent, over the pad estimate (vision) or straight down (GPS alone).
+  void StartDescent(const TickContext& ctx, bool on_vision) {
+    trajectory::TrajectoryRequest r = BaseRequest(ctx, RequestKind::kVertical);
+    r.v_z_mps = -plan_.descent_speed_mps;
+    r.z_stop_m = p_.pad_W_m.z() - 5.0;  // below the pad: only the ground stops it
+    if (on_vision) {
+      const vision::PadEstimate& pad = pad_.Get();
+      r.track_xy = true;
+      r.hold_p_W_m = pad.p_WP_m;
+      r.hold_yaw_rad = pad.yaw_rad;
+      state_.descent_target_W_m = pad.p_WP_m.head<2>();
+    }
+    state_.descent_request = r;
+    state_.status.vision_landing = on_vision;
+    request_.Write(r, ctx);
+    state_.touchdown_since_ns = -1;
+    Enter(SortieState::kDescend, ctx);
   }
   void StartReturn(const TickContext& ctx) {
     trajectory::TrajectoryRequest r = BaseRequest(ctx, RequestKind::kWaypoints);
@@ -300,6 +368,7 @@ class SortieModule final : public StatefulModule<SortieModuleState> {
   Input<io::MotorFeedback> rotors_;
   Input<io::ChargerStatus> charger_;
   Input<trajectory::TrajectorySetpoint> setpoint_;
+  Input<vision::PadEstimate> pad_;
   Output<estimator::EstimatorCommand> est_cmd_;
   Output<trajectory::TrajectoryRequest> request_;
   Output<control::ControlMode> mode_;

@@ -42,6 +42,9 @@ struct TrajectoryRequest {
   double max_speed_mps = 3.0;
   double max_accel_mps2 = 2.0;
   double max_vertical_speed_mps = 1.5;
+  // Vertical only: fly the profile over hold_p_W_m's x, y and hold_yaw_rad; the same id written
+  // again moves that point without restarting the profile (a landing following the pad).
+  bool track_xy = false;
   static constexpr std::string_view kTypeName = "roost.trajectory.TrajectoryRequest";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -56,6 +59,7 @@ struct TrajectoryRequest {
     v(9, "max_speed_mps", s.max_speed_mps, {.unit = "m/s"});
     v(10, "max_accel_mps2", s.max_accel_mps2, {.unit = "m/s^2"});
     v(11, "max_vertical_speed_mps", s.max_vertical_speed_mps, {.unit = "m/s"});
+    v(12, "track_xy", s.track_xy, {.doc = "vertical: over hold_p_W_m (x, y), updatable"});
   }
 };
 

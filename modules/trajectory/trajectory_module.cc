@@ -72,7 +72,12 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
     if (request_.seq() != state_.request_seq) {
       state_.request_seq = request_.seq();
       const TrajectoryRequest& r = request_.Get();
-      if (r.id != state_.request_id) Start(r, ctx.t_ns);
+      if (r.id != state_.request_id) {
+        Start(r, ctx.t_ns);
+      } else if (r.kind == RequestKind::kVertical && r.track_xy && state_.kind == RequestKind::kVertical) {
+        state_.hold_p_W_m.head<2>() = r.hold_p_W_m.head<2>();  // the point moved: follow it
+        state_.hold_yaw_rad = r.hold_yaw_rad;
+      }
     }
     const double t = static_cast<double>(ctx.t_ns - state_.start_t_ns) * 1e-9;
     TrajectorySetpoint& sp = setpoint_.Mutable();
@@ -139,6 +144,10 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
     state_.hold_p_W_m = from_p;
     state_.hold_yaw_rad = from_yaw;
     if (r.kind == RequestKind::kVertical) {
+      if (r.track_xy) {
+        state_.hold_p_W_m.head<2>() = r.hold_p_W_m.head<2>();
+        state_.hold_yaw_rad = r.hold_yaw_rad;
+      }
       state_.v_z_mps = r.v_z_mps;
       state_.z_stop_m = r.z_stop_m;
       state_.state = TrajectoryState::kActive;

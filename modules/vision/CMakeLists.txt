@@ -5,3 +5,6 @@ target_include_directories(roost_vision_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roost_vision_core PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_calib3d
   apriltag::apriltag apriltag::apriltag-utils)
 roost_test(vision_core_test SOURCES tests/vision_test.cc LIBS roost_vision_core roost_sim_core)
+
+add_library(roost_vision vision_module.cc)
+target_link_libraries(roost_vision PUBLIC roost_runtime roost_vision_core)

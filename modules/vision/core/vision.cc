@@ -352,7 +352,8 @@ bool PadValid(const PadFilterParams& p, const PadFilterState& s, int64_t now_ns)
 }
 
 PadMeasurement PadInWorld(const PnpResult& r, const Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
-                          const Vector3d& p_BC, const Matrix3d& R_BC, int64_t t_ns) {
+                          const Vector3d& p_BC, const Matrix3d& R_BC, int64_t t_ns, double extra_sigma_m,
+                          double attitude_sigma_rad) {
   PadMeasurement m;
   m.t_ns = t_ns;
   const Matrix3d R_WC = q_WB.toRotationMatrix() * R_BC;
@@ -363,6 +364,10 @@ PadMeasurement PadInWorld(const PnpResult& r, const Vector3d& p_WB, const Eigen:
   m.R.setZero();
   m.R.topLeftCorner<3, 3>() = R_WC * r.cov.bottomRightCorner<3, 3>() * R_WC.transpose();
   m.R(3, 3) = (R_WC * r.cov.topLeftCorner<3, 3>() * R_WC.transpose())(2, 2);
+  const double range = r.t_CP_m.norm();
+  const double pose_var = extra_sigma_m * extra_sigma_m + std::pow(attitude_sigma_rad * range, 2);
+  m.R.topLeftCorner<3, 3>() += pose_var * Matrix3d::Identity();
+  m.R(3, 3) += attitude_sigma_rad * attitude_sigma_rad;
   return m;
 }
 

@@ -172,9 +172,11 @@ bool StepPadFilter(const PadFilterParams& p, const PadMeasurement* m, PadFilterS
 bool PadValid(const PadFilterParams& p, const PadFilterState& s, int64_t now_ns);
 
 // The pad measurement from a PnP solution and the vehicle's pose: T_WP = T_WB T_BC T_CP,
-// with roll and pitch of the pad discarded; covariance from the PnP covariance and `extra_sigma_m`
-// (the estimator's own uncertainty, common to every measurement of one flight).
+// with roll and pitch of the pad discarded; covariance from the PnP covariance plus the vehicle
+// pose's share: `extra_sigma_m` (the estimator's position jitter between frames) and the attitude
+// σ times the range (0.3° at 4 m is already 2 cm).
 PadMeasurement PadInWorld(const PnpResult& r, const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
-                          const Eigen::Vector3d& p_BC, const Eigen::Matrix3d& R_BC, int64_t t_ns);
+                          const Eigen::Vector3d& p_BC, const Eigen::Matrix3d& R_BC, int64_t t_ns,
+                          double extra_sigma_m, double attitude_sigma_rad);
 
 }  // namespace roost::vision

@@ -1,0 +1,265 @@
+#include "modules/vision/vision_module.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "modules/estimator/msgs.h"
+#include "modules/io/msgs.h"
+#include "modules/vision/core/vision.h"
+#include "modules/vision/msgs.h"
+
+namespace roost {
+
+template <>
+struct Reflection<vision::Intrinsics> {
+  static constexpr std::string_view kTypeName = "roost.vision.Intrinsics";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "width", s.width, {.unit = "px", .min = 16, .max = 8192});
+    v(2, "height", s.height, {.unit = "px", .min = 16, .max = 8192});
+    v(3, "fx", s.fx, {.unit = "px", .min = 1, .max = 1e5});
+    v(4, "fy", s.fy, {.unit = "px", .min = 1, .max = 1e5});
+    v(5, "cx", s.cx, {.unit = "px", .min = 0, .max = 8192});
+    v(6, "cy", s.cy, {.unit = "px", .min = 0, .max = 8192});
+    v(7, "k1", s.k1, {.min = -2, .max = 2});
+    v(8, "k2", s.k2, {.min = -2, .max = 2});
+    v(9, "p1", s.p1, {.min = -1, .max = 1});
+    v(10, "p2", s.p2, {.min = -1, .max = 1});
+  }
+};
+
+template <>
+struct Reflection<vision::BundleTag> {
+  static constexpr std::string_view kTypeName = "roost.vision.BundleTag";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "id", s.id, {.min = 0, .max = 586, .doc = "tag36h11 id"});
+    v(2, "size_m", s.size_m, {.unit = "m", .min = 0.01, .max = 5});
+    v(3, "x_m", s.x_m, {.unit = "m", .min = -10, .max = 10});
+    v(4, "y_m", s.y_m, {.unit = "m", .min = -10, .max = 10});
+    v(5, "yaw_rad", s.yaw_rad, {.unit = "rad", .min = -7, .max = 7});
+  }
+};
+
+template <>
+struct Reflection<vision::PadFilterState> {
+  static constexpr std::string_view kTypeName = "roost.vision.PadFilterState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "initialised", s.initialised);
+    v(2, "theta", s.theta);
+    v(3, "P", s.P);
+    v(4, "last_t_ns", s.last_t_ns, {.unit = "ns"});
+    v(5, "accepted", s.accepted);
+    v(6, "rejected", s.rejected);
+    v(7, "last_nis", s.last_nis);
+  }
+};
+
+namespace vision {
+namespace {
+
+struct PadModuleParams {
+  Intrinsics camera;
+  Eigen::Vector3d p_BC_m{0.0, 0.0, -0.06};  // camera in the body
+  Eigen::Vector3d rpy_BC_rad{M_PI, 0.0, -M_PI / 2};  // z-y-x: optical axis down, image up = forward
+  // The bundle (calibration file; the real pad's layout by default). The landing point is the
+  // pad frame's origin.
+  std::vector<BundleTag> bundle = {{5, 0.15, -0.2541, 0.4854, 0.0},
+                                   {11, 0.15, 0.0421, 0.4854, 0.0},
+                                   {16, 0.15, 0.3211, 0.4854, 0.0},
+                                   {25, 0.48, 0.0336, 0.9046, M_PI / 2}};
+  Eigen::Vector3d pad_prior_W_m{0.0, 0.0, 0.0};  // where the pad is expected before any fix
+  double roi_margin_px = 40.0;
+  double min_decision_margin = 30.0;
+  int32_t max_hamming = 1;
+  double pixel_sigma = 0.4;
+  double forgetting = 0.97;
+  double valid_sigma_m = 0.05;
+  double pose_jitter_sigma_m = 0.02;       // estimator position noise between frames
+  double min_attitude_sigma_rad = 0.003;   // floor under the estimator's reported attitude σ
+  static constexpr std::string_view kTypeName = "roost.vision.PadModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "camera", s.camera);
+    v(2, "p_BC_m", s.p_BC_m, {.unit = "m", .min = -2, .max = 2});
+    v(3, "rpy_BC_rad", s.rpy_BC_rad, {.unit = "rad", .min = -7, .max = 7, .doc = "camera rotation in the body, z-y-x"});
+    v(4, "bundle", s.bundle);
+    v(5, "pad_prior_W_m", s.pad_prior_W_m, {.unit = "m", .min = -1e4, .max = 1e4});
+    v(6, "roi_margin_px", s.roi_margin_px, {.unit = "px", .min = 0, .max = 1000});
+    v(7, "min_decision_margin", s.min_decision_margin, {.min = 0, .max = 500});
+    v(8, "max_hamming", s.max_hamming, {.min = 0, .max = 2});
+    v(9, "pixel_sigma", s.pixel_sigma, {.unit = "px", .min = 0.01, .max = 10});
+    v(10, "forgetting", s.forgetting, {.min = 0.5, .max = 1});
+    v(11, "valid_sigma_m", s.valid_sigma_m, {.unit = "m", .min = 0.001, .max = 10});
+    v(12, "pose_jitter_sigma_m", s.pose_jitter_sigma_m, {.unit = "m", .min = 0, .max = 10});
+    v(13, "min_attitude_sigma_rad", s.min_attitude_sigma_rad, {.unit = "rad", .min = 0, .max = 1});
+  }
+};
+
+struct PadModuleState {
+  PadFilterState filter;
+  VisionStatus status;
+  int64_t frame_seq = 0;
+  double last_rms_px = 0.0;
+  int32_t last_tags = 0;
+  static constexpr std::string_view kTypeName = "roost.vision.PadModuleState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "filter", s.filter);
+    v(2, "status", s.status);
+    v(3, "frame_seq", s.frame_seq);
+    v(4, "last_rms_px", s.last_rms_px, {.unit = "px"});
+    v(5, "last_tags", s.last_tags);
+  }
+};
+
+Eigen::Matrix3d FromRpy(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
+}
+
+class PadModule final : public StatefulModule<PadModuleState> {
+ public:
+  explicit PadModule(ModuleInit& init)
+      : p_(init.Params<PadModuleParams>()),
+        layout_{p_.bundle},
+        R_BC_(FromRpy(p_.rpy_BC_rad)),
+        rect_(p_.camera),
+        detector_(DetectorParams{p_.min_decision_margin, p_.max_hamming, 4.0, true}, layout_),
+        rectified_(static_cast<size_t>(p_.camera.width) * p_.camera.height) {  // once, not per frame
+    filter_params_.forgetting = p_.forgetting;
+    filter_params_.valid_sigma_m = p_.valid_sigma_m;
+    init.Declare("camera", &camera_);
+    init.Declare("nav", &nav_);
+    init.Declare("pad", &pad_);
+    init.Declare("status", &status_);
+  }
+
+  void Step(const TickContext& ctx) override {
+    const PadMeasurement* m = nullptr;
+    PadMeasurement meas;
+    if (camera_.seq() != state_.frame_seq) {
+      state_.frame_seq = camera_.seq();
+      if (Process(ctx, &meas)) m = &meas;
+    }
+    StepPadFilter(filter_params_, m, &state_.filter);
+    state_.status.t_ns = ctx.t_ns;
+    status_.Write(state_.status, ctx);
+    const PadFilterState& f = state_.filter;
+    PadEstimate& e = pad_.Mutable();
+    e.t_ns = ctx.t_ns;
+    e.initialised = f.initialised;
+    e.valid = PadValid(filter_params_, f, ctx.t_ns);
+    e.p_WP_m = f.theta.head<3>();
+    e.yaw_rad = f.theta(3);
+    e.sigma_p_m = f.P.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
+    e.sigma_yaw_rad = std::sqrt(std::max(0.0, f.P(3, 3)));
+    e.age_s = f.initialised ? static_cast<double>(ctx.t_ns - f.last_t_ns) * 1e-9 : 0.0;
+    e.quality_rms_px = state_.last_rms_px;
+    e.tags_seen = state_.last_tags;
+    e.accepted = f.accepted;
+    e.rejected = f.rejected;
+    pad_.Commit(ctx);
+  }
+
+ private:
+  bool Process(const TickContext& ctx, PadMeasurement* out) {
+    VisionStatus& st = state_.status;
+    ++st.frames;
+    const io::CameraFrame& fr = camera_.Get();
+    const Intrinsics& k = p_.camera;
+    if (static_cast<int32_t>(fr.width) != k.width || static_cast<int32_t>(fr.height) != k.height ||
+        fr.pixels.bytes.size() != static_cast<size_t>(k.width) * k.height) {
+      ++st.frames_rejected;  // wrong size or truncated: nothing in it can be trusted
+      return false;
+    }
+    const estimator::NavState& nav = nav_.Get();
+    if (nav.status != 2 && nav.status != 3) {
+      ++st.frames_without_nav;
+      return false;
+    }
+    const Eigen::Matrix3d R_WC = nav.q_WB.toRotationMatrix() * R_BC_;
+    const Eigen::Vector3d p_WC = nav.p_WB_m + nav.q_WB * p_.p_BC_m;
+    // Where to look: the pad filter's estimate while it is fresh, else search the whole frame.
+    const bool fresh = state_.filter.initialised && ctx.t_ns - state_.filter.last_t_ns < 1'000'000'000;
+    const Eigen::Vector3d pad_W = fresh ? Eigen::Vector3d(state_.filter.theta.head<3>()) : p_.pad_prior_W_m;
+    const double pad_yaw = fresh ? state_.filter.theta(3) : 0.0;
+    int x0 = 0, y0 = 0, w = k.width, h = k.height;
+    if (fresh && Roi(R_WC, p_WC, pad_W, pad_yaw, &x0, &y0, &w, &h)) {
+      ++st.roi_searches;
+    } else {
+      x0 = y0 = 0, w = k.width, h = k.height;
+      ++st.full_searches;
+    }
+    const double height = std::max(0.2, p_WC.z() - pad_W.z());
+    const float decimate = ChooseDecimation(layout_, k, height);
+    st.last_decimate = decimate;
+    rect_.Rectify(reinterpret_cast<const uint8_t*>(fr.pixels.bytes.data()), x0, y0, w, h, rectified_.data());
+    DetectStats ds;
+    const std::vector<TagDetection> dets = detector_.Detect(rectified_.data(), w, h, w, x0, y0, decimate, &ds);
+    st.detections += static_cast<int64_t>(dets.size());
+    st.not_in_bundle += ds.not_in_bundle;
+    st.weak += ds.weak;
+    st.clipped += ds.clipped;
+    state_.last_tags = static_cast<int32_t>(dets.size());
+    if (dets.empty()) return false;
+    PnpParams pp;
+    pp.pixel_sigma = p_.pixel_sigma;
+    const PnpResult r = SolveBundlePnP(dets, layout_, k, R_WC.transpose() * Eigen::Vector3d::UnitZ(), pp);
+    if (!r.ok) {
+      ++st.pnp_failures;
+      return false;
+    }
+    state_.last_rms_px = r.rms_px;
+    const double att_sigma = std::max(p_.min_attitude_sigma_rad, nav.sigma_theta_rad.maxCoeff());
+    *out = PadInWorld(r, nav.p_WB_m, nav.q_WB, p_.p_BC_m, R_BC_, fr.t_ns, p_.pose_jitter_sigma_m, att_sigma);
+    return true;
+  }
+
+  // The predicted bundle's bounding box in the (rectified) image plus a margin.
+  bool Roi(const Eigen::Matrix3d& R_WC, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& pad_W, double yaw,
+           int* x0, int* y0, int* w, int* h) const {
+    const Intrinsics& k = p_.camera;
+    const Eigen::Matrix3d R_WP = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    for (const BundleTag& t : layout_.tags) {
+      for (const Eigen::Vector3d& c : layout_.Corners(t)) {
+        const Eigen::Vector3d X = R_WC.transpose() * (pad_W + R_WP * c - p_WC);
+        if (X.z() <= 0.05) continue;
+        const double u = k.fx * X.x() / X.z() + k.cx, v = k.fy * X.y() / X.z() + k.cy;
+        u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+      }
+    }
+    if (u1 < u0 || u1 < 0 || v1 < 0 || u0 > k.width || v0 > k.height) return false;
+    const int m = static_cast<int>(p_.roi_margin_px);
+    *x0 = std::clamp(static_cast<int>(u0) - m, 0, k.width - 1);
+    *y0 = std::clamp(static_cast<int>(v0) - m, 0, k.height - 1);
+    *w = std::clamp(static_cast<int>(u1) + m, 0, k.width) - *x0;
+    *h = std::clamp(static_cast<int>(v1) + m, 0, k.height) - *y0;
+    return *w >= 32 && *h >= 32;
+  }
+
+  PadModuleParams p_;
+  BundleLayout layout_;
+  Eigen::Matrix3d R_BC_;
+  Rectifier rect_;
+  TagDetector detector_;
+  PadFilterParams filter_params_;
+  std::vector<uint8_t> rectified_;  // scratch, sized once
+  Input<io::CameraFrame> camera_;
+  Input<estimator::NavState> nav_;
+  Output<PadEstimate> pad_;
+  Output<VisionStatus> status_;
+};
+
+}  // namespace
+
+void RegisterModules(ModuleRegistry* r) {
+  r->Add({"vision.pad", "stack: AprilTag bundle → pad pose (bundle PnP, RLS with forgetting), 20 Hz",
+          &Make<PadModule>});
+}
+
+}  // namespace vision
+}  // namespace roost
