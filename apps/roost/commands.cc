@@ -278,6 +278,22 @@ void AddBenchCommand(CLI::App& app) {
                 "per tag size and for the bundle, cost per frame full-frame and with a region of interest");
   vis->add_option("--frames", *vframes, "frames per altitude")->capture_default_str()->check(CLI::Range(2, 10000));
   vis->add_option("--csv", *vcsv, "CSV output")->capture_default_str();
+  auto* landings = new int(25);
+  auto* wind = new double(0.0);
+  auto* lcsv = new std::string("out/bench/landing.csv");
+  CLI::App* land = cmd->add_subcommand(
+      "landing", "The paper's Fig. 9: seeded vision landings from the approach height; the 2 sigma "
+                 "touch-down ellipse about the pad centre, calm or in gusty wind");
+  land->add_option("--landings", *landings, "seeded landings")->capture_default_str()->check(CLI::Range(2, 10000));
+  land->add_option("--wind", *wind, "mean wind (m/s, from the west), gusts σ 0.3 × wind")
+      ->capture_default_str()->check(CLI::Range(0.0, 15.0));
+  land->add_option("--csv", *lcsv, "CSV output")->capture_default_str();
+  auto* lsets = new std::vector<std::string>();
+  land->add_option("--set", *lsets, "stack parameter for every landing: instance.param=value (repeatable)");
+  land->callback([landings, wind, lcsv, lsets] {
+    std::filesystem::create_directories(std::filesystem::path(*lcsv).parent_path());
+    RunLandingBench(*landings, *wind, *lcsv, *lsets);
+  });
   vis->callback([vframes, vcsv] {
     std::filesystem::create_directories(std::filesystem::path(*vcsv).parent_path());
     RunVisionBench(*vframes, *vcsv);

@@ -3,6 +3,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -24,6 +25,8 @@ void RunLogBench(double seconds);
 // roost bench world: cost of one 1 kHz step of the 6-DoF world.
 void RunWorldBench();
 void RunVisionBench(int frames_per_altitude, const std::string& csv_path);
+void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
+                     const std::vector<std::string>& extra_sets);
 
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();

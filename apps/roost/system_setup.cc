@@ -41,6 +41,10 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     LoadParams<estimator::Calibration>(cal, ParamContext{o.calibration_file, ""});  // errors name the file
     SetParam(&stack_sched, "estimator", "filter.calibration", cal, stack_schedule);
   }
+  if (!o.mission_text.empty()) {
+    SetParam(&stack_sched, "sortie", "mission_yaml", YAML::Node(o.mission_text), stack_schedule);
+    SetParam(&stack_sched, "sortie", "mission_file", YAML::Node("(mission text)"), stack_schedule);
+  }
   for (const std::string& set : o.stack_sets) ApplySet(&stack_sched, set, stack_schedule);
   const std::string world_file = world_override.empty() ? stack_sched.world : world_override;
   if (world_file.empty()) {

@@ -26,6 +26,7 @@ struct SimOverrides {
   std::vector<std::string> world_sets;
   std::string mission_file;             // "" = the schedule's mission
   std::string calibration_file;         // "" = the schedule's estimator calibration
+  std::string mission_text;             // a mission given as text (benchmarks), "" = none
 };
 
 // Throws ConfigError naming the file and key on any problem.
