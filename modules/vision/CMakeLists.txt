@@ -8,3 +8,4 @@ roost_test(vision_core_test SOURCES tests/vision_test.cc LIBS roost_vision_core 
 
 add_library(roost_vision vision_module.cc)
 target_link_libraries(roost_vision PUBLIC roost_runtime roost_vision_core)
+roost_test(vision_module_test SOURCES tests/vision_module_test.cc LIBS roost_vision roost_sim_core)
