@@ -192,6 +192,10 @@ bool Recorder::ReportDrops(int channel, int64_t tick) {
 bool Recorder::Enqueue(int channel, int64_t tick, uint8_t kind, const MessageType& type,
                        const void* data) {
   if (ReportDrops(channel, tick) && Write(channel, tick, kind, type, data)) return true;
+  if (opt_.lossless && sizeof(RingEntry) + type.encoded_size(data) <= ring_.capacity() / 2) {
+    while (!(ReportDrops(channel, tick) && Write(channel, tick, kind, type, data))) writer_->WaitForSpace();
+    return true;
+  }
   if (pending_drops_[channel]++ == 0) first_drop_tick_[channel] = tick;
   ++dropped_;
   return false;

@@ -27,6 +27,10 @@ struct RecorderOptions {
   const Graph* world = nullptr;
   int64_t truth_every_ticks = 10;  // 100 Hz of the 1 kHz truth (about 3 MB per hour)
   size_t queue_bytes = 32 << 20;     // ring between the tick and writer threads
+  // Lockstep simulation has no deadline: a full ring waits for the writer instead of dropping
+  // (camera frames at 20 Hz can outrun the compressor on a busy machine). Real time keeps the
+  // drop-and-record behaviour: the tick must never wait for the disk.
+  bool lossless = false;
   McapWriterOptions mcap;
 };
 

@@ -240,6 +240,7 @@ TEST(FlightSitl, RecordedSortieReplaysBitExactly) {
     logs::RecorderOptions ro;
     ro.dir = dir;
     ro.world = f.s.world.get();
+    ro.lossless = true;  // lockstep: wait for the writer rather than drop frames on a busy machine
     logs::Recorder rec(*f.s.system, app::MakeLogMeta(f.s, 1, "sitl"), ro);
     std::string err;
     ASSERT_TRUE(rec.Start(0, &err)) << err;

@@ -57,10 +57,11 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
 }
 
 // Starts a recorder on the system unless --no-log; prints where it writes.
-std::unique_ptr<logs::Recorder> StartRecorder(SimSystem& s, const CommonOptions& o) {
+std::unique_ptr<logs::Recorder> StartRecorder(SimSystem& s, const CommonOptions& o, bool lockstep) {
   if (o.no_log) return nullptr;
   const std::string run_id = MakeRunId(o.seed);
   logs::RecorderOptions ro;
+  ro.lossless = lockstep;  // sim waits for the disk; run (real time) drops and records the drop
   ro.dir = o.log_dir.empty() ? "out/runs/" + run_id : o.log_dir;
   ro.world = s.world.get();
   auto rec = std::make_unique<logs::Recorder>(*s.system, MakeLogMeta(s, o.seed, run_id), ro);
@@ -107,7 +108,7 @@ void AddSimCommand(CLI::App& app) {
     SortieReport sorties(*s.world, *s.stack);
     if (sorties.enabled()) s.system->AddTickObserver(&sorties);
     sorties.set_trace_every(*trace_ms);
-    auto rec = StartRecorder(s, *o);
+    auto rec = StartRecorder(s, *o, /*lockstep=*/true);
     // --seconds 0: until the sequencer is done (3 h at most; 90 s for stacks without one).
     const bool until_done = o->seconds == 0;
     const int64_t ticks = until_done ? (sorties.enabled() ? Ticks(3 * 3600.0) : Ticks(90.0)) : Ticks(o->seconds);
@@ -161,7 +162,7 @@ void AddRunCommand(CLI::App& app) {
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);
     if (report.enabled()) s.system->AddTickObserver(&report);
-    auto rec = StartRecorder(s, *o);
+    auto rec = StartRecorder(s, *o, /*lockstep=*/false);
     if (rec) {
       rt->on_overrun = [&rec](int64_t tick, int32_t rate, int64_t exec_ns, int64_t budget_ns) {
         rec->RecordOverrun(tick, rate, exec_ns, budget_ns);

@@ -7,7 +7,7 @@ max_speed_mps: 4.0
 max_accel_mps2: 2.5
 takeoff_altitude_m: 5.0
 approach_altitude_m: 4.0
-descent_speed_mps: 0.5
+descent_speed_mps: 0.7
 geofence: {radius_m: 80, min_altitude_m: 2.0, max_altitude_m: 40}
 waypoints:
   - {x: -15, y: -10, z: 8, yaw_deg: 0}

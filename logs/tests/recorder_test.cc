@@ -75,9 +75,10 @@ struct Rig {
   System sys{g.get(), &src};
   RecorderOptions o;
   std::unique_ptr<Recorder> rec;
-  Rig(const std::string& dir, size_t queue_bytes = 32 << 20) {
+  Rig(const std::string& dir, size_t queue_bytes = 32 << 20, bool lossless = false) {
     o.dir = dir;
     o.queue_bytes = queue_bytes;
+    o.lossless = lossless;
     rec = std::make_unique<Recorder>(sys, LogMeta{}, o);
     std::string err;
     EXPECT_TRUE(rec->Start(0, &err)) << err;
@@ -153,6 +154,25 @@ TEST(RecorderTest, FullQueueGivesDropRecordsNeverSilentGaps) {
     if (d.channel_id == in) dropped_inputs += d.count;
   }
   EXPECT_EQ(inputs + dropped_inputs, 20000u);
+}
+
+// Lockstep simulation: the same overflowing burst waits for the writer and loses nothing.
+TEST(RecorderTest, LosslessModeWaitsForTheWriterInsteadOfDropping) {
+  Rig rig(Dir("lossless"), 4096, /*lossless=*/true);
+  RunLockstep(rig.sys, 0, 20000);
+  const RecorderStats st = rig.rec->Finish();
+  EXPECT_EQ(st.dropped, 0);
+  std::string err;
+  LogFile f;
+  ASSERT_TRUE(f.Open(rig.o.dir + "/log-000.mcap", &err)) << err;
+  const uint16_t drop = f.FindChannel("drop"), in = f.FindChannel("input", "s");
+  uint64_t inputs = 0, drops = 0;
+  for (const auto& m : f.messages()) {
+    inputs += m.channel_id == in;
+    drops += m.channel_id == drop;
+  }
+  EXPECT_EQ(drops, 0u);
+  EXPECT_EQ(inputs, 20000u);
 }
 
 TEST(RecorderTest, TickPathDoesNotAllocate) {

@@ -18,7 +18,7 @@ max_speed_mps: 3.0
 max_accel_mps2: 2.0
 takeoff_altitude_m: 5.0
 approach_altitude_m: 4.0
-descent_speed_mps: 0.5
+descent_speed_mps: 0.7
 geofence: {radius_m: 60, min_altitude_m: 1.0, max_altitude_m: 30}
 waypoints:
   - {x: 10, y: -10, z: 6, yaw_deg: 0, hover_s: 0}

@@ -23,7 +23,9 @@ struct MissionPlan {
   double max_vertical_speed_mps = 1.0;
   double takeoff_altitude_m = 5.0;
   double approach_altitude_m = 4.0;
-  double descent_speed_mps = 0.5;
+  // PX4's MPC_LAND_SPEED default; slower descents spend longer blind below the tags (≈ 0.55 m)
+  // and the bench's 2σ touch-down ellipse grew from 0.056 m (0.8 m/s) to 0.10 m (0.5 m/s).
+  double descent_speed_mps = 0.7;
   double geofence_radius_m = 150.0;
   double geofence_min_altitude_m = 1.0;
   double geofence_max_altitude_m = 50.0;
