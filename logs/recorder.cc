@@ -249,6 +249,11 @@ void Recorder::FlushBatches() {
     char* p = ReportDrops(static_cast<int>(c), b.first_tick)
                   ? ring_.Reserve(sizeof(RingEntry) + payload)
                   : nullptr;
+    // Lossless (lockstep): wait for the writer while the batch can fit the ring at all.
+    while (!p && opt_.lossless && sizeof(RingEntry) + payload <= ring_.capacity() / 2) {
+      writer_->WaitForSpace();
+      p = ReportDrops(static_cast<int>(c), b.first_tick) ? ring_.Reserve(sizeof(RingEntry) + payload) : nullptr;
+    }
     if (p) {
       RingEntry h{static_cast<uint32_t>(sizeof(RingEntry) + payload), kEntryMessage, {0},
                   static_cast<uint16_t>(c), b.first_tick};
