@@ -37,26 +37,6 @@ vision::BundleLayout LayoutOf(const std::vector<int>& ids) {
   return b;
 }
 
-// Region of interest: the predicted bundle's bounding box in the image, plus a margin.
-bool PredictRoi(const vision::Intrinsics& k, const vision::BundleLayout& b, const Matrix3d& R_WC,
-                const Vector3d& p_WC, int margin, int* x0, int* y0, int* w, int* h) {
-  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-  for (const vision::BundleTag& t : b.tags) {
-    for (const Vector3d& c : b.Corners(t)) {
-      const Vector3d X = R_WC.transpose() * (c - p_WC);
-      if (X.z() <= 0.05) continue;
-      const double u = k.fx * X.x() / X.z() + k.cx, v = k.fy * X.y() / X.z() + k.cy;
-      u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
-    }
-  }
-  if (u1 < u0) return false;
-  *x0 = std::max(0, static_cast<int>(u0) - margin);
-  *y0 = std::max(0, static_cast<int>(v0) - margin);
-  *w = std::min(k.width, static_cast<int>(u1) + margin) - *x0;
-  *h = std::min(k.height, static_cast<int>(v1) + margin) - *y0;
-  return *w >= 32 && *h >= 32;
-}
-
 }  // namespace
 
 void RunVisionBench(int frames_per_altitude, const std::string& csv_path) {
@@ -117,7 +97,8 @@ void RunVisionBench(int frames_per_altitude, const std::string& csv_path) {
         full_ns += WallClockNs() - t0;
         // ROI from a prediction 0.2 m off (what the pad filter and the estimator give).
         int x0, y0, w, h;
-        if (PredictRoi(k, b, fr.R_WC, fr.p_WC + Vector3d(0.2, -0.1, 0.0), 40, &x0, &y0, &w, &h)) {
+        if (vision::BundleRoi(k, b, fr.R_WC, fr.p_WC + Vector3d(0.2, -0.1, 0.0), Vector3d::Zero(), 0.0, 40, &x0,
+                              &y0, &w, &h)) {
           t0 = WallClockNs();
           rect.Rectify(fr.px.data(), x0, y0, w, h, rectified.data());
           const auto d2 = det.Detect(rectified.data(), w, h, w, x0, y0, decimate, nullptr);

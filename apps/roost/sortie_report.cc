@@ -92,7 +92,6 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
                   target.p_ref_W_m.z());
     events_ += line;
   }
-  last_vz_ = truth.v_W_mps.z();
 }
 
 std::string SortieReport::TakeEvents() {

@@ -22,7 +22,6 @@ struct SortieRecord {
   int32_t sortie = 0;
   double takeoff_s = 0, touchdown_s = 0;
   Eigen::Vector2d touchdown_W_m = Eigen::Vector2d::Zero();  // truth, relative to the pad
-  double impact_mps = 0;
 };
 
 class SortieReport final : public TickObserver {
@@ -57,7 +56,6 @@ class SortieReport final : public TickObserver {
   bool crashed_ = false;
   std::vector<SortieRecord> sorties_;
   double takeoff_s_ = 0;
-  double last_vz_ = 0;
   double sq_h_ = 0, sq_v_ = 0, sq_vel_ = 0, sq_tilt_ = 0, sq_yaw_ = 0;
   int64_t n_est_ = 0;
   double sq_track_ = 0;

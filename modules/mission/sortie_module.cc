@@ -41,7 +41,6 @@ struct SortieParams {
   double max_flight_s = 300.0;  // continuous missions end here (battery judgement: issue 8)
   bool vision_landing = true;     // land on the pad estimate (else on GPS alone)
   double approach_timeout_s = 20.0;  // no valid pad estimate by then: land on GPS, report it
-  double align_tolerance_m = 0.05;
   static constexpr std::string_view kTypeName = "roost.mission.SortieParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -67,7 +66,6 @@ struct SortieParams {
                                            .doc = "a continuous mission returns before this"});
     v(20, "vision_landing", s.vision_landing, {.doc = "false: descend on GPS alone"});
     v(21, "approach_timeout_s", s.approach_timeout_s, {.unit = "s", .min = 1, .max = 600});
-    v(22, "align_tolerance_m", s.align_tolerance_m, {.unit = "m", .min = 0.005, .max = 2});
   }
 };
 

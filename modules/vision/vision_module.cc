@@ -187,7 +187,8 @@ class PadModule final : public StatefulModule<PadModuleState> {
     const Eigen::Vector3d pad_W = fresh ? Eigen::Vector3d(state_.filter.theta.head<3>()) : p_.pad_prior_W_m;
     const double pad_yaw = fresh ? state_.filter.theta(3) : 0.0;
     int x0 = 0, y0 = 0, w = k.width, h = k.height;
-    if (fresh && Roi(R_WC, p_WC, pad_W, pad_yaw, &x0, &y0, &w, &h)) {
+    if (fresh && BundleRoi(k, layout_, R_WC, p_WC, pad_W, pad_yaw, static_cast<int>(p_.roi_margin_px), &x0, &y0,
+                           &w, &h)) {
       ++st.roi_searches;
     } else {
       x0 = y0 = 0, w = k.width, h = k.height;
@@ -216,29 +217,6 @@ class PadModule final : public StatefulModule<PadModuleState> {
     const double att_sigma = std::max(p_.min_attitude_sigma_rad, nav.sigma_theta_rad.maxCoeff());
     *out = PadInWorld(r, nav.p_WB_m, nav.q_WB, p_.p_BC_m, R_BC_, fr.t_ns, p_.pose_jitter_sigma_m, att_sigma);
     return true;
-  }
-
-  // The predicted bundle's bounding box in the (rectified) image plus a margin.
-  bool Roi(const Eigen::Matrix3d& R_WC, const Eigen::Vector3d& p_WC, const Eigen::Vector3d& pad_W, double yaw,
-           int* x0, int* y0, int* w, int* h) const {
-    const Intrinsics& k = p_.camera;
-    const Eigen::Matrix3d R_WP = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-    for (const BundleTag& t : layout_.tags) {
-      for (const Eigen::Vector3d& c : layout_.Corners(t)) {
-        const Eigen::Vector3d X = R_WC.transpose() * (pad_W + R_WP * c - p_WC);
-        if (X.z() <= 0.05) continue;
-        const double u = k.fx * X.x() / X.z() + k.cx, v = k.fy * X.y() / X.z() + k.cy;
-        u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
-      }
-    }
-    if (u1 < u0 || u1 < 0 || v1 < 0 || u0 > k.width || v0 > k.height) return false;
-    const int m = static_cast<int>(p_.roi_margin_px);
-    *x0 = std::clamp(static_cast<int>(u0) - m, 0, k.width - 1);
-    *y0 = std::clamp(static_cast<int>(v0) - m, 0, k.height - 1);
-    *w = std::clamp(static_cast<int>(u1) + m, 0, k.width) - *x0;
-    *h = std::clamp(static_cast<int>(v1) + m, 0, k.height) - *y0;
-    return *w >= 32 && *h >= 32;
   }
 
   PadModuleParams p_;

@@ -174,6 +174,26 @@ std::vector<TagDetection> TagDetector::Detect(const uint8_t* region, int32_t w, 
   return out;
 }
 
+bool BundleRoi(const Intrinsics& k, const BundleLayout& b, const Matrix3d& R_WC, const Vector3d& p_WC,
+               const Vector3d& pad_W, double pad_yaw, int margin, int* x0, int* y0, int* w, int* h) {
+  const Matrix3d R_WP = RotZ(pad_yaw);
+  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+  for (const BundleTag& t : b.tags) {
+    for (const Vector3d& c : b.Corners(t)) {
+      const Vector3d X = R_WC.transpose() * (pad_W + R_WP * c - p_WC);
+      if (X.z() <= 0.05) continue;
+      const double u = k.fx * X.x() / X.z() + k.cx, v = k.fy * X.y() / X.z() + k.cy;
+      u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+    }
+  }
+  if (u1 < u0 || u1 < 0 || v1 < 0 || u0 > k.width || v0 > k.height) return false;
+  *x0 = std::clamp(static_cast<int>(u0) - margin, 0, k.width - 1);
+  *y0 = std::clamp(static_cast<int>(v0) - margin, 0, k.height - 1);
+  *w = std::clamp(static_cast<int>(u1) + margin, 0, k.width) - *x0;
+  *h = std::clamp(static_cast<int>(v1) + margin, 0, k.height) - *y0;
+  return *w >= 32 && *h >= 32;
+}
+
 float ChooseDecimation(const BundleLayout& b, const Intrinsics& k, double height_m) {
   const double h = std::max(height_m, 0.2);
   double cell_px = 0.0;  // of the smallest decodable tag

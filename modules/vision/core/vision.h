@@ -100,6 +100,13 @@ class TagDetector {
   BundleLayout bundle_;
 };
 
+// The region to search: the bounding box in the (rectified) image of the bundle placed at
+// pad_W with heading pad_yaw, seen from the camera pose (R_WC, p_WC), grown by margin_px and
+// clipped to the image. False when the bundle is not in view (or the box is under 32 px).
+bool BundleRoi(const Intrinsics& k, const BundleLayout& bundle, const Eigen::Matrix3d& R_WC,
+               const Eigen::Vector3d& p_WC, const Eigen::Vector3d& pad_W, double pad_yaw, int margin_px,
+               int* x0, int* y0, int* w, int* h);
+
 // Decimation for the detector at a height above the pad: the smallest tag that can still be
 // decoded (≥ 1.2 px per tag36h11 cell) keeps ≥ 3 px per cell after decimation; one of 1, 1.5,
 // 2, 3, 4 (the factors libapriltag handles).
