@@ -75,7 +75,9 @@ struct PadModuleParams {
   double min_decision_margin = 30.0;
   int32_t max_hamming = 1;
   double pixel_sigma = 0.4;
-  double forgetting = 0.97;
+  // Short memory (≈ 0.3 s): the pad is fixed, but the estimator's own position wanders with the
+  // GPS, and what the landing needs is the pad relative to the estimate now.
+  double forgetting = 0.85;
   double valid_sigma_m = 0.05;
   double pose_jitter_sigma_m = 0.02;       // estimator position noise between frames
   double min_attitude_sigma_rad = 0.003;   // floor under the estimator's reported attitude σ

@@ -37,9 +37,11 @@ struct VehicleModel {
 };
 
 struct PositionGains {
-  Eigen::Vector3d kp{6.0, 6.0, 10.0};    // 1/s²
-  Eigen::Vector3d kd{4.0, 4.0, 6.0};     // 1/s
-  Eigen::Vector3d ki{1.0, 1.0, 2.0};     // 1/s³
+  // Horizontal ω_n ≈ 3.5 rad/s, ζ ≈ 0.87: stiff enough that 5 m/s gusty wind moves a landing
+  // by < 0.1 m (kp 6 let it drift 0.2 m), still 2.3× below the tilt loop (k_xy).
+  Eigen::Vector3d kp{12.0, 12.0, 10.0};  // 1/s²
+  Eigen::Vector3d kd{6.0, 6.0, 6.0};     // 1/s
+  Eigen::Vector3d ki{3.0, 3.0, 2.0};     // 1/s³
   double integral_limit_mps2 = 2.0;      // |K_i ∫e| per axis
   double prefilter_omega_radps = 3.0;    // reference model natural frequency
   double prefilter_zeta = 1.0;

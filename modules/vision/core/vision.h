@@ -148,7 +148,7 @@ void PnpResiduals(const std::vector<Eigen::Vector3d>& p_P, const std::vector<Eig
 // (roll and pitch zero): θ = (x, y, z, ψ). Between measurements the estimate holds and its
 // covariance grows by 1/λ per step.
 struct PadFilterParams {
-  double forgetting = 0.97;         // λ per 20 Hz step (memory ≈ 1.7 s)
+  double forgetting = 0.85;         // λ per 20 Hz step (memory ≈ 0.33 s)
   double gate = 16.0;               // χ²(4) outlier threshold
   double min_sigma_m = 0.003;       // floor of the measurement σ (model error)
   double min_sigma_yaw_rad = 0.003;
