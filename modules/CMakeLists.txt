@@ -6,8 +6,9 @@ add_subdirectory(trajectory)
 add_subdirectory(control)
 add_subdirectory(mission)
 add_subdirectory(vision)
+add_subdirectory(autonomy)
 
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)
 target_link_libraries(roost_modules PUBLIC roost_runtime roost_hover1d roost_sim roost_estimator
-  roost_trajectory roost_control roost_mission roost_vision)
+  roost_trajectory roost_control roost_mission roost_vision roost_autonomy)

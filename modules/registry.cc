@@ -1,9 +1,9 @@
 #include "modules/registry.h"
 
+#include "modules/autonomy/autonomy_modules.h"
 #include "modules/control/control_modules.h"
 #include "modules/estimator/estimator_module.h"
 #include "modules/hover1d/hover1d_modules.h"
-#include "modules/mission/sortie_module.h"
 #include "modules/sim/sim_modules.h"
 #include "modules/trajectory/trajectory_module.h"
 #include "modules/vision/vision_module.h"
@@ -18,7 +18,7 @@ const ModuleRegistry& AllModules() {
     estimator::RegisterModules(&r);
     trajectory::RegisterModules(&r);
     control::RegisterModules(&r);
-    mission::RegisterModules(&r);
+    autonomy::RegisterModules(&r);
     vision::RegisterModules(&r);
     return r;
   }();

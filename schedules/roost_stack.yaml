@@ -1,9 +1,9 @@
 # The Roost flight stack (6-DoF) flown in the simulated world: GPS-inertial EKF, cascaded
-# control, minimum-snap trajectories, vision landing on the pad's tag bundle and the sortie
-# sequencer (until the autonomy engine exists). Tick order: groups below, instances in list order
-# per group.
+# control, minimum-snap trajectories, vision landing on the pad's tag bundle, and the autonomy
+# engine (health monitor, master state machine, autopilots) flying sortie after sortie with
+# recharging. Tick order: groups below, instances in list order per group.
 schedule: roost_stack
-description: EKF (§III-A), vision landing (§III-B), trajectories and cascaded control (§V), sortie sequencer.
+description: EKF (§III-A), vision landing (§III-B), autonomy and recharging (§II, §III-C), trajectories and cascaded control (§V).
 world: world_6dof.yaml
 
 defines:
@@ -24,11 +24,13 @@ inputs:    # the input boundary: every value that enters this graph, recorded wi
   - {name: rotors, type: roost.io.MotorFeedback}
   - {name: charger, type: roost.io.ChargerStatus}
   - {name: camera, type: roost.io.CameraFrame}      # only while the stack asks it to stream
+  - {name: power, type: roost.io.PowerSample}       # pack voltage and current
+  - {name: command, type: roost.io.Command}         # operator / base station (issue 10)
 
 outputs:   # output sinks: every value that leaves
   - {name: motors, from: attitude.motors}
-  - {name: camera_control, from: sortie.camera_control}
-  - {name: payload_trigger, from: sortie.payload_trigger}
+  - {name: camera_control, from: pilots.camera_control}
+  - {name: payload_trigger, from: pilots.payload_trigger}
 
 instances:
   - name: estimator
@@ -53,12 +55,17 @@ instances:
   - name: vision
     module: vision.pad
     rate_hz: 20
-  - name: sortie
-    module: mission.sortie
+  - name: health
+    module: autonomy.health
+    rate_hz: 20
+  - name: master
+    module: autonomy.master
+    rate_hz: 20
+    # sorties / campaign_s: set by roost sim --sorties / --hours (default 0: no limit)
+  - name: pilots
+    module: autonomy.pilots
     rate_hz: 20
     params:
-      sorties: 3          # the main job: three sorties, resting on the charging pad between
-      rest_s: 30
       origin_lat_deg: *site_lat_deg
       origin_lon_deg: *site_lon_deg
       origin_alt_m: *site_alt_m
@@ -71,24 +78,39 @@ connections:
   - {from: input.gps, to: estimator.gps}
   - {from: input.baro, to: estimator.baro}
   - {from: input.mag, to: estimator.mag}
-  - {from: sortie.estimator_command, to: estimator.command, delay: 1}   # 20 Hz -> 1 kHz
+  - {from: pilots.estimator_command, to: estimator.command, delay: 1}   # 20 Hz -> 1 kHz
   - {from: position.target, to: attitude.target, delay: 1}             # 200 Hz -> 1 kHz
   - {from: estimator.nav, to: attitude.nav}
-  - {from: sortie.mode, to: attitude.mode, delay: 1}
+  - {from: pilots.mode, to: attitude.mode, delay: 1}
   - {from: trajectory.setpoint, to: position.setpoint, delay: 1}       # 20 Hz -> 200 Hz
   - {from: estimator.nav, to: position.nav}
-  - {from: sortie.mode, to: position.mode, delay: 1}
-  - {from: estimator.nav, to: sortie.nav}
-  - {from: trajectory.status, to: sortie.trajectory_status, delay: 1}
-  - {from: attitude.status, to: sortie.control_status}
-  - {from: input.rotors, to: sortie.rotors}
-  - {from: input.charger, to: sortie.charger}
-  - {from: trajectory.setpoint, to: sortie.setpoint, delay: 1}
-  - {from: sortie.trajectory_request, to: trajectory.request}
+  - {from: pilots.mode, to: position.mode, delay: 1}
+  - {from: estimator.nav, to: pilots.nav}
+  - {from: trajectory.status, to: pilots.trajectory_status, delay: 1}
+  - {from: attitude.status, to: pilots.control_status}
+  - {from: input.rotors, to: pilots.rotors}
+  - {from: input.charger, to: pilots.charger}
+  - {from: trajectory.setpoint, to: pilots.setpoint, delay: 1}
+  - {from: pilots.trajectory_request, to: trajectory.request}
   - {from: estimator.nav, to: trajectory.nav}
   - {from: input.camera, to: vision.camera}
   - {from: estimator.nav, to: vision.nav}
-  - {from: vision.pad, to: sortie.pad}
+  - {from: vision.pad, to: pilots.pad}
+  - {from: input.imu, to: health.imu}
+  - {from: input.gps, to: health.gps}
+  - {from: input.baro, to: health.baro}
+  - {from: input.mag, to: health.mag}
+  - {from: input.power, to: health.power}
+  - {from: input.camera, to: health.camera}
+  - {from: input.charger, to: health.charger}
+  - {from: estimator.nav, to: health.nav}
+  - {from: vision.pad, to: health.pad}
+  - {from: pilots.status, to: health.pilot_status, delay: 1}
+  - {from: health.report, to: master.health}
+  - {from: input.command, to: master.command}
+  - {from: pilots.status, to: master.pilot_status, delay: 1}
+  - {from: master.request, to: pilots.request}
+  - {from: health.report, to: pilots.health}
 
 log:
   record:
@@ -97,8 +119,10 @@ log:
     - {channel: trajectory.setpoint}
     - {channel: position.target, every_ticks: 10}     # 20 Hz of the 200 Hz loop
     - {channel: attitude.status, every_ticks: 10}     # 20 Hz
-    - {channel: sortie.status}
+    - {channel: master.status}
+    - {channel: pilots.status}
+    - {channel: health.report}
     - {channel: vision.pad}
     - {channel: vision.status}
-  rotate_on: sortie.status.sorties_done   # one file per sortie
+  rotate_on: master.status.sorties_done   # one file per sortie
   snapshot_every_s: 10

@@ -31,6 +31,7 @@ outputs:
   - {name: rotors, from: vehicle.rotors}    # boundary, 200 Hz ESC telemetry
   - {name: power, from: power.power}        # boundary, 20 Hz
   - {name: charger, from: power.charger}    # boundary, 20 Hz
+  - {name: command, from: faults.command}   # boundary: operator commands of the scenario
   - {name: camera, from: camera.frame}      # boundary, 20 Hz while streaming
   - {name: payload, from: payload.image}    # boundary, one thermal image per trigger
   - {name: truth, from: vehicle.truth}      # evaluation only

@@ -15,7 +15,8 @@
 #include "apps/roost/system_setup.h"
 #include "logs/recorder.h"
 #include "modules/estimator/msgs.h"
-#include "modules/mission/msgs.h"
+#include "modules/autonomy/core/master.h"
+#include "modules/autonomy/msgs.h"
 #include "modules/registry.h"
 #include "modules/sim/msgs.h"
 #include "modules/vision/msgs.h"
@@ -45,9 +46,9 @@ class Probe final : public TickObserver {
   std::function<void(int64_t)> f_;
 };
 
-// The shipped schedule flies three sorties (the main job); these tests fly one unless told.
+// The shipped schedule flies until told to stop (the main job); these tests fly one sortie.
 app::SimOverrides OneSortie(app::SimOverrides o) {
-  o.stack_sets.insert(o.stack_sets.begin(), "sortie.sorties=1");
+  o.stack_sets.insert(o.stack_sets.begin(), "master.sorties=1");
   return o;
 }
 
@@ -65,7 +66,7 @@ struct Flight {
     int64_t t = 0;
     for (; t < static_cast<int64_t>(max_s * 1000); ++t) {
       s.system->Step(t);
-      if (report->state() == static_cast<int32_t>(mission::SortieState::kDone)) break;
+      if (report->finished()) break;
     }
     return t;
   }
@@ -80,7 +81,7 @@ constexpr double kGpsHorizontalBound_m = 1.13;
 
 TEST(FlightSitl, GpsOnlySortieInCalmAirLandsNearHome) {
   app::SimOverrides o;
-  o.stack_sets = {"sortie.vision_landing=false"};
+  o.stack_sets = {"pilots.pilot.vision_landing=false"};
   Flight f(o);
   f.RunUntilDone(200);
   f.Print("calm");
@@ -106,11 +107,12 @@ TEST(FlightSitl, VisionLandingTouchesDownOnThePadAndCharges) {
   f.s.system->AddTickObserver(&probe);
   f.RunUntilDone(200);
   f.Print("vision landing");
-  const auto& st = Value<mission::SortieStatus>(*f.s.stack, "sortie.status");
   const auto& pad = Value<vision::PadEstimate>(*f.s.stack, "vision.pad");
   std::printf("pad estimate: accepted %d, rejected %d, last σ %.3f m\n", pad.accepted, pad.rejected, pad.sigma_p_m.x());
   ASSERT_EQ(f.report->sorties().size(), 1u);
-  EXPECT_TRUE(st.vision_landing);
+  EXPECT_TRUE(f.report->sorties()[0].vision);
+  EXPECT_FALSE(f.report->sorties()[0].fallback);
+  EXPECT_TRUE(f.report->sorties()[0].on_pad);
   EXPECT_LT(f.report->sorties()[0].touchdown_W_m.norm(), 0.1);
   EXPECT_FALSE(f.report->crashed());
   EXPECT_TRUE(charging);
@@ -132,7 +134,7 @@ TEST(FlightSitl, GustyFiveMetrePerSecondWind) {
 TEST(FlightSitl, FiveMinuteSurveyEstimatorAgainstTruth) {
   app::SimOverrides o;
   o.mission_file = "config/missions/survey.yaml";
-  o.stack_sets = {"sortie.max_flight_s=360"};  // passes while one more fits in 6 min, then home
+  o.stack_sets = {"pilots.pilot.max_flight_s=360"};  // passes while one more fits in 6 min, then home
   Flight f(o, 3);
   f.RunUntilDone(480);
   f.Print("survey");
@@ -182,8 +184,8 @@ TEST(FlightSitl, PadMagneticDisturbanceDoesNotJumpTheHeading) {
   Flight f;
   double worst_yaw = 0;
   Probe probe([&](int64_t tick) {
-    const auto& st = Value<mission::SortieStatus>(*f.s.stack, "sortie.status");
-    if (st.state != mission::SortieState::kTakeoff) return;
+    const auto& st = Value<autonomy::AutonomyStatus>(*f.s.stack, "master.status");
+    if (st.state != static_cast<int32_t>(autonomy::MasterState::kTakeoff)) return;
     const auto& nav = Value<estimator::NavState>(*f.s.stack, "estimator.nav");
     const auto& truth = Value<sim::Truth>(*f.s.world, "vehicle.truth");
     const Eigen::Matrix3d Re = nav.q_WB.toRotationMatrix(), Rt = truth.q_WB.toRotationMatrix();
@@ -228,7 +230,7 @@ TEST(FlightSitl, NoAllocationOutsideTheTwentyHertzTicks) {
       ++ticks;
     }
   }
-  EXPECT_EQ(f.report->state(), static_cast<int32_t>(mission::SortieState::kMission));
+  EXPECT_EQ(f.report->state(), static_cast<int32_t>(autonomy::MasterState::kMission));
   EXPECT_EQ(worst, 0) << "over " << ticks << " ticks";
 }
 

@@ -14,7 +14,7 @@
 #include "apps/roost/commands.h"
 #include "apps/roost/sortie_report.h"
 #include "apps/roost/system_setup.h"
-#include "modules/mission/msgs.h"
+#include "modules/autonomy/msgs.h"
 #include "runtime/wall_clock.h"
 
 namespace roost::app {
@@ -42,7 +42,7 @@ void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
   for (int i = 0; i < landings; ++i) {
     SimOverrides o;
     o.mission_text = kLandingMission;
-    o.stack_sets = {"sortie.sorties=1", "sortie.rest_s=1"};
+    o.stack_sets = {"master.sorties=1"};
     o.stack_sets.insert(o.stack_sets.end(), extra_sets.begin(), extra_sets.end());
     if (wind_mps > 0) {
       o.world_sets = {"vehicle.wind_mean_W_mps=[" + std::to_string(wind_mps) + ",0,0]",
@@ -51,9 +51,8 @@ void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
     SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", static_cast<uint64_t>(i + 1), o);
     SortieReport report(*s.world, *s.stack);
     s.system->AddTickObserver(&report);
-    const auto* st = s.stack->FindValue<mission::SortieStatus>("sortie.status");
     int64_t t = 0;
-    for (; t < 300'000 && report.state() != static_cast<int32_t>(mission::SortieState::kDone); ++t) s.system->Step(t);
+    for (; t < 300'000 && !report.finished(); ++t) s.system->Step(t);
     sim_s += t * 1e-3;
     if (report.sorties().empty()) {
       std::printf("  seed %2d: no landing within 300 s\n", i + 1);
@@ -61,11 +60,11 @@ void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
     }
     const Eigen::Vector2d p = report.sorties()[0].touchdown_W_m;
     pts.push_back(p);
-    vision_count += st->vision_landing;
+    vision_count += report.sorties()[0].vision && !report.sorties()[0].fallback;
     crashed += report.crashed();
     std::printf("  seed %2d: touch-down (%+.3f, %+.3f) m, miss %.3f m%s%s\n", i + 1, p.x(), p.y(), p.norm(),
-                st->vision_landing ? "" : "  [GPS fallback]", report.crashed() ? "  CRASH" : "");
-    csv << i + 1 << "," << wind_mps << "," << st->vision_landing << "," << p.x() << "," << p.y() << "," << p.norm()
+                report.sorties()[0].vision ? "" : "  [GPS fallback]", report.crashed() ? "  CRASH" : "");
+    csv << i + 1 << "," << wind_mps << "," << report.sorties()[0].vision << "," << p.x() << "," << p.y() << "," << p.norm()
         << "," << report.crashed() << "\n";
   }
   if (pts.size() < 2) return;

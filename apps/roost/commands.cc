@@ -2,6 +2,8 @@
 
 #include <cinttypes>
 #include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -13,7 +15,6 @@
 #include "apps/roost/sortie_report.h"
 #include "apps/roost/system_setup.h"
 #include "logs/recorder.h"
-#include "modules/mission/msgs.h"
 #include "modules/registry.h"
 #include "runtime/config_error.h"
 #include "runtime/realtime.h"
@@ -84,6 +85,20 @@ void FinishRecorder(std::unique_ptr<logs::Recorder>& rec, double seconds) {
 
 int64_t Ticks(double seconds) { return static_cast<int64_t>(seconds * 1000.0 + 0.5); }
 
+bool HasInstance(const std::string& schedule_file, const std::string& name) {
+  const Schedule sched = LoadScheduleFile(schedule_file);
+  for (const auto& i : sched.instances) {
+    if (i.name == name) return true;
+  }
+  return false;
+}
+
+void WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw ConfigError(path + ": cannot write");
+}
+
 }  // namespace
 
 int ExitCode() { return g_exit_code; }
@@ -92,14 +107,35 @@ void SetExitCode(int code) { g_exit_code = code; }
 void AddSimCommand(CLI::App& app) {
   auto* o = new CommonOptions();
   auto* quiet = new bool(false);
+  auto* verbose = new bool(false);
   auto* trace_ms = new int64_t(0);
+  auto* hours = new double(2.0);
+  auto* sorties_max = new int(0);
+  auto* scenario = new std::string();
   CLI::App* cmd = app.add_subcommand(
-      "sim", "Fly the stack in the simulated world in lockstep, as fast as the machine allows");
+      "sim", "Fly the stack in the simulated world in lockstep, as fast as the machine allows: with "
+             "the default schedule, a multi-sortie campaign with recharging (the main job)");
   AddCommon(cmd, o, 0.0);
+  cmd->add_option("--hours", *hours, "campaign length in simulated hours: no take-off after it")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--sorties", *sorties_max, "stop after this many sorties (0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--scenario", *scenario, "fault and command scenario (YAML, e.g. tests/data/scenarios/...)");
+  cmd->add_option("--out", o->log_dir, "run directory: logs, summary.txt, summary.json (default out/runs/<run id>)");
   cmd->add_flag("--quiet", *quiet, "print only the summary");
+  cmd->add_flag("--verbose", *verbose, "print every master transition");
   cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
-  cmd->callback([o, quiet, trace_ms] {
-    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides);
+  cmd->callback([o, quiet, verbose, trace_ms, hours, sorties_max, scenario] {
+    SimOverrides ov = o->overrides;
+    const bool campaign = o->schedule == "schedules/roost_stack.yaml" || HasInstance(o->schedule, "master");
+    if (campaign) {
+      ov.stack_sets.insert(ov.stack_sets.begin(), {"master.campaign_s=" + std::to_string(*hours * 3600.0),
+                                                   "master.sorties=" + std::to_string(*sorties_max)});
+    }
+    if (!scenario->empty()) ov.world_sets.insert(ov.world_sets.begin(), "faults.scenario=" + *scenario);
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov);
     DigestChain chain;
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);
@@ -108,41 +144,72 @@ void AddSimCommand(CLI::App& app) {
     SortieReport sorties(*s.world, *s.stack);
     if (sorties.enabled()) s.system->AddTickObserver(&sorties);
     sorties.set_trace_every(*trace_ms);
+    sorties.set_verbose(*verbose);
+    const std::string run_id = MakeRunId(o->seed);
+    if (o->log_dir.empty()) o->log_dir = "out/runs/" + run_id;
     auto rec = StartRecorder(s, *o, /*lockstep=*/true);
-    // --seconds 0: until the sequencer is done (3 h at most; 90 s for stacks without one).
+    // --seconds 0: until the campaign is over (its hours plus an hour for the last landing), or
+    // 90 s for stacks without an autonomy engine.
     const bool until_done = o->seconds == 0;
-    const int64_t ticks = until_done ? (sorties.enabled() ? Ticks(3 * 3600.0) : Ticks(90.0)) : Ticks(o->seconds);
-    if (until_done) {
-      std::printf("roost sim: %s in %s, seed %" PRIu64 ", until the sequencer is done\n",
-                  s.stack->schedule().file.c_str(), s.world->schedule().file.c_str(), o->seed);
+    const int64_t ticks =
+        until_done ? (sorties.enabled() ? Ticks(*hours * 3600.0 + 3600.0) : Ticks(90.0)) : Ticks(o->seconds);
+    if (until_done && sorties.enabled()) {
+      std::printf("roost sim: %s in %s, seed %" PRIu64 ", campaign of %.2f h%s%s\n", s.stack->schedule().file.c_str(),
+                  s.world->schedule().file.c_str(), o->seed, *hours,
+                  *sorties_max ? (" or " + std::to_string(*sorties_max) + " sorties").c_str() : "",
+                  scenario->empty() ? "" : (", scenario " + *scenario).c_str());
     } else {
       std::printf("roost sim: %s in %s, seed %" PRIu64 ", %.1f s (%" PRId64 " ticks)\n",
                   s.stack->schedule().file.c_str(), s.world->schedule().file.c_str(), o->seed,
-                  o->seconds, ticks);
+                  until_done ? 90.0 : o->seconds, ticks);
     }
     const int64_t t0 = WallClockNs();
     int64_t ran = 0;
+    const bool tty = isatty(fileno(stdout));
     for (int64_t t = 0; t < ticks; ++t, ran = t) {
-      if (until_done && sorties.enabled() &&
-          sorties.state() == static_cast<int32_t>(mission::SortieState::kDone)) {
-        break;
-      }
+      if (until_done && sorties.enabled() && sorties.finished()) break;
       s.system->Step(t);
       if (!*quiet && (t % 1000 == 999 || t + 1 == ticks)) {
         if (report.enabled()) std::fputs(report.TakeEvents().c_str(), stdout);
-        if (sorties.enabled()) std::fputs(sorties.TakeEvents().c_str(), stdout);
+        if (sorties.enabled()) {
+          const std::string ev = sorties.TakeEvents();
+          if (tty && !ev.empty()) std::fputs("\r\033[K", stdout);
+          std::fputs(ev.c_str(), stdout);
+          // Progress: on a terminal one line rewritten in place, in a pipe every 10 simulated minutes.
+          if (tty || t % 600'000 == 599'999) {
+            const double wall = static_cast<double>(WallClockNs() - t0) * 1e-9;
+            std::printf("%s  [%6.1f min simulated, %5.1f s wall, %s]%s", tty ? "\r\033[K" : "", (t + 1) / 60000.0,
+                        wall, sorties.ProgressLine().c_str(), tty ? "" : "\n");
+            std::fflush(stdout);
+          }
+        }
       }
     }
+    if (tty && !*quiet && sorties.enabled()) std::fputs("\r\033[K", stdout);
     const double wall_s = static_cast<double>(WallClockNs() - t0) * 1e-9;
     const double sim_s = static_cast<double>(ran) * 1e-3;
     if (!*quiet && sorties.enabled()) std::fputs(sorties.TakeEvents().c_str(), stdout);
-    if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
-    if (sorties.enabled()) std::fputs(sorties.Summary().c_str(), stdout);
-    std::printf("run: %" PRId64 " ticks (%.1f s simulated) in %.2f s wall, %.0fx real time\n", ran,
-                sim_s, wall_s, sim_s / wall_s);
+    std::string summary;
+    if (report.enabled()) summary += report.Summary();
+    if (sorties.enabled()) summary += sorties.Summary();
+    char line[256];
+    std::snprintf(line, sizeof line, "run: %" PRId64 " ticks (%.1f s simulated) in %.2f s wall, %.0fx real time\n", ran,
+                  sim_s, wall_s, sim_s / wall_s);
+    summary += line;
+    std::fputs(summary.c_str(), stdout);
     FinishRecorder(rec, sim_s);
     std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
+    if (sorties.enabled()) {
+      std::filesystem::create_directories(o->log_dir);
+      char digest[32];
+      std::snprintf(digest, sizeof digest, "%016" PRIx64, chain.value());
+      const std::string text = sorties.SortieTable() + summary;
+      WriteTextFile(o->log_dir + "/summary.txt", text);
+      WriteTextFile(o->log_dir + "/summary.json", sorties.Json(sim_s, wall_s, o->seed, digest));
+      std::printf("summary: %s/summary.txt, %s/summary.json\n", o->log_dir.c_str(), o->log_dir.c_str());
+      if (sorties.crashed()) SetExitCode(4);
+    }
   });
 }
 

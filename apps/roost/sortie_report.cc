@@ -8,57 +8,116 @@
 #include "modules/control/msgs.h"
 #include "modules/estimator/core/eskf.h"
 #include "modules/estimator/msgs.h"
-#include "modules/mission/msgs.h"
+#include "modules/autonomy/core/autopilots.h"
+#include "modules/autonomy/core/master.h"
 #include "modules/sim/msgs.h"
 
 namespace roost::app {
 namespace {
 
-const char* StateName(int32_t s) {
-  static const char* kNames[] = {"wait estimator", "spin-up", "take-off", "mission", "return",
-                                 "descend", "landed", "done", "aborted", "approach", "align"};
-  return s >= 0 && s < 11 ? kNames[s] : "?";
-}
+using autonomy::MasterEvent;
+using autonomy::MasterState;
 
 double Rms(double sq, int64_t n) { return n > 0 ? std::sqrt(sq / static_cast<double>(n)) : 0.0; }
+
+// Events that belong on a sortie's line: everything but the nominal flow.
+bool Notable(MasterEvent e) {
+  switch (e) {
+    case MasterEvent::kBooted: case MasterEvent::kChargeReached: case MasterEvent::kTakeoffDone:
+    case MasterEvent::kMissionDone: case MasterEvent::kLandingDone: case MasterEvent::kCampaignComplete:
+      return false;
+    default:
+      return true;
+  }
+}
 
 }  // namespace
 
 SortieReport::SortieReport(const Graph& world, const Graph& stack, Eigen::Vector2d pad)
     : truth_(world.FindValue<sim::Truth>("vehicle.truth")),
-      status_(stack.FindValue<mission::SortieStatus>("sortie.status")),
+      status_(stack.FindValue<autonomy::AutonomyStatus>("master.status")),
+      pilots_(stack.FindValue<autonomy::AutopilotStatus>("pilots.status")),
+      power_(world.FindValue<sim::PowerTruth>("power.power_truth")),
       nav_(stack.FindValue<estimator::NavState>("estimator.nav")),
       target_(stack.FindValue<control::AttitudeTarget>("position.target")),
-      pad_(pad) {}
+      pad_(pad),
+      health_(stack.FindValue<autonomy::HealthReport>("health.report")) {}
+
+bool SortieReport::finished() const {
+  return last_state_ == static_cast<int32_t>(MasterState::kDone) ||
+         last_state_ == static_cast<int32_t>(MasterState::kAlert);
+}
+
+std::string SortieReport::SortieLine(const SortieRecord& r) {
+  char line[512];
+  std::string how = r.emergency ? "emergency landing" : r.fallback ? "GPS fallback" : r.vision ? "vision" : "GPS";
+  if (r.tag_retries) how += ", " + std::to_string(r.tag_retries) + " tag-loss retries";
+  if (r.relands) how += ", " + std::to_string(r.relands) + " re-landings";
+  if (!r.on_pad) how += ", OFF THE PAD";
+  if (r.reason) how += std::string(" (") + autonomy::ReasonName(static_cast<autonomy::Reason>(r.reason)) + ")";
+  char charge[64] = "charge -";
+  if (r.charge_s >= 0) std::snprintf(charge, sizeof charge, "charge %5.1f min", r.charge_s / 60.0);
+  std::snprintf(line, sizeof line,
+                "sortie %3d  flight %5.1f min  landing %.3f m (%+.3f, %+.3f) %s  battery %3.0f%% -> %3.0f%%  %s%s%s\n",
+                r.sortie, (r.touchdown_s - r.takeoff_s) / 60.0, r.touchdown_W_m.norm(), r.touchdown_W_m.x(),
+                r.touchdown_W_m.y(), charge, 100 * r.soc_takeoff, 100 * r.soc_landing, how.c_str(),
+                r.events.empty() ? "" : "; events: ", r.events.c_str());
+  return line;
+}
 
 void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
   const auto& truth = *truth_;
   const auto& st = *status_;
+  const auto& ps = *pilots_;
   const auto& nav = *nav_;
   const auto& target = *target_;
   const double t = static_cast<double>(tick) * 1e-3;
-  const int32_t s = static_cast<int32_t>(st.state);
-  char line[256];
+  const int32_t s = st.state;
+  char line[512];
+  if (ps.airborne && !airborne_ && !sortie_open_) {
+    sortie_open_ = true;
+    takeoff_s_ = t;
+    sortie_events_.clear();
+    if (!sorties_.empty() && sorties_.back().charge_s < 0) sorties_.back().charge_s = t - sorties_.back().touchdown_s;
+    PrintPending();
+  }
+  airborne_ = ps.airborne;
   if (s != last_state_) {
-    if (s == static_cast<int32_t>(mission::SortieState::kTakeoff)) takeoff_s_ = t;
-    if (s == static_cast<int32_t>(mission::SortieState::kLanded)) {
+    const auto to = static_cast<MasterState>(s);
+    const auto cause = static_cast<MasterEvent>(st.last_event);
+    if (last_state_ >= 0 && Notable(cause) && sortie_open_) {
+      if (!sortie_events_.empty()) sortie_events_ += ", ";
+      sortie_events_ += autonomy::MasterEventName(cause);
+    }
+    const bool landed = to == MasterState::kCharging || to == MasterState::kPaused || to == MasterState::kDone ||
+                        to == MasterState::kAlert;
+    if (landed && sortie_open_ && !ps.airborne) {
+      sortie_open_ = false;
       SortieRecord r;
       r.sortie = st.sortie;
       r.takeoff_s = takeoff_s_;
       r.touchdown_s = t;
       r.touchdown_W_m = truth.p_WB_m.head<2>() - pad_;
+      r.on_pad = power_ && power_->on_pad;
+      r.vision = ps.vision_landing;
+      r.fallback = ps.fallback;
+      r.emergency = cause == MasterEvent::kEmergencyDone;
+      r.tag_retries = ps.tag_retries;
+      r.relands = ps.relands;
+      r.reason = ps.landing_reason;
+      r.events = sortie_events_;
+      r.soc_landing = power_ ? power_->soc : 0;
       sorties_.push_back(r);
-      std::snprintf(line, sizeof line,
-                    "  t=%8.2f s  sortie %d touch-down: %.2f m from the pad centre (%.2f, %.2f), "
-                    "flight %.1f s\n",
-                    t, r.sortie, r.touchdown_W_m.norm(), r.touchdown_W_m.x(), r.touchdown_W_m.y(),
-                    t - takeoff_s_);
-    } else {
-      std::snprintf(line, sizeof line, "  t=%8.2f s  %s (truth %.2f %.2f %.2f m)\n", t, StateName(s),
-                    truth.p_WB_m.x(), truth.p_WB_m.y(), truth.p_WB_m.z());
     }
-    events_ += line;
+    if (to == MasterState::kTakeoff && power_) soc_takeoff_pending_ = power_->soc;
+    std::snprintf(line, sizeof line, "  t=%8.2f s  %-14s <- %-18s (truth %.2f %.2f %.2f m)\n", t,
+                  autonomy::MasterStateName(to), last_state_ < 0 ? "start" : autonomy::MasterEventName(cause),
+                  truth.p_WB_m.x(), truth.p_WB_m.y(), truth.p_WB_m.z());
+    const bool off_nominal = to == MasterState::kAlert || to == MasterState::kEmergency || to == MasterState::kHold;
+    if (verbose_ || off_nominal) events_ += line;
+    if (landed && !sorties_.empty() && sorties_.back().touchdown_s == t) sorties_.back().soc_takeoff = soc_takeoff_pending_;
     last_state_ = s;
+    if (finished()) PrintPending();
   }
   if (truth.crashed && !crashed_) {
     crashed_ = true;
@@ -66,8 +125,7 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
                   truth.crash_impact_mps, truth.crash_tilt_rad);
     events_ += line;
   }
-  const bool airborne = mission::Airborne(st.state);
-  if (airborne && (nav.status == 2 || nav.status == 3)) {
+  if (ps.airborne && (nav.status == 2 || nav.status == 3)) {
     const Eigen::Vector3d e = nav.p_WB_m - truth.p_WB_m;
     sq_h_ += e.head<2>().squaredNorm();
     sq_v_ += e.z() * e.z();
@@ -80,18 +138,22 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
     sq_yaw_ += dyaw * dyaw;
     ++n_est_;
   }
-  if (s == static_cast<int32_t>(mission::SortieState::kMission) && target.active) {
+  if (s == static_cast<int32_t>(MasterState::kMission) && target.active) {
     sq_track_ += (target.p_ref_W_m - nav.p_WB_m).squaredNorm();
     ++n_track_;
   }
   if (trace_every_ > 0 && tick % trace_every_ == 0) {
     std::snprintf(line, sizeof line,
                   "  t=%8.2f %-14s truth %7.2f %7.2f %6.2f  est %7.2f %7.2f %6.2f  ref %7.2f %7.2f %6.2f\n",
-                  t, StateName(s), truth.p_WB_m.x(), truth.p_WB_m.y(), truth.p_WB_m.z(), nav.p_WB_m.x(),
-                  nav.p_WB_m.y(), nav.p_WB_m.z(), target.p_ref_W_m.x(), target.p_ref_W_m.y(),
-                  target.p_ref_W_m.z());
+                  t, autonomy::MasterStateName(static_cast<MasterState>(s)), truth.p_WB_m.x(), truth.p_WB_m.y(),
+                  truth.p_WB_m.z(), nav.p_WB_m.x(), nav.p_WB_m.y(), nav.p_WB_m.z(), target.p_ref_W_m.x(),
+                  target.p_ref_W_m.y(), target.p_ref_W_m.z());
     events_ += line;
   }
+}
+
+void SortieReport::PrintPending() {
+  for (; printed_ < sorties_.size(); ++printed_) events_ += SortieLine(sorties_[printed_]);
 }
 
 std::string SortieReport::TakeEvents() {
@@ -107,13 +169,101 @@ double SortieReport::est_tilt_rmse_rad() const { return Rms(sq_tilt_, n_est_); }
 double SortieReport::est_yaw_rmse_rad() const { return Rms(sq_yaw_, n_est_); }
 double SortieReport::tracking_rmse_m() const { return Rms(sq_track_, n_track_); }
 
+std::string SortieReport::ProgressLine() const {
+  char line[160];
+  std::snprintf(line, sizeof line, "sortie %d, %s, battery %.0f%%", status_->sortie,
+                autonomy::MasterStateName(static_cast<MasterState>(status_->state)), health_ ? 100 * health_->soc : 0.0);
+  return line;
+}
+
+std::string SortieReport::SortieTable() const {
+  std::string out;
+  for (const SortieRecord& r : sorties_) out += SortieLine(r);
+  return out;
+}
+
+namespace {
+struct Ellipse {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  double major = 0, minor = 0;
+};
+Ellipse TwoSigma(const std::vector<SortieRecord>& rs) {
+  Ellipse e;
+  if (rs.empty()) return e;
+  for (const auto& r : rs) e.mean += r.touchdown_W_m / static_cast<double>(rs.size());
+  if (rs.size() < 2) return e;
+  Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+  for (const auto& r : rs) c += (r.touchdown_W_m - e.mean) * (r.touchdown_W_m - e.mean).transpose();
+  c /= static_cast<double>(rs.size() - 1);
+  const double tr = c.trace() / 2, det = c.determinant();
+  const double d = std::sqrt(std::max(0.0, tr * tr - det));
+  e.major = 2 * std::sqrt(std::max(0.0, tr + d));
+  e.minor = 2 * std::sqrt(std::max(0.0, tr - d));
+  return e;
+}
+}  // namespace
+
+std::string SortieReport::Json(double sim_s, double wall_s, uint64_t seed, const std::string& digest) const {
+  std::string j = "{\n";
+  char b[512];
+  int off_pad = 0, emergencies = 0, fallbacks = 0;
+  for (const auto& r : sorties_) {
+    off_pad += !r.on_pad;
+    emergencies += r.emergency;
+    fallbacks += r.fallback;
+  }
+  const Ellipse e = TwoSigma(sorties_);
+  std::snprintf(b, sizeof b,
+                "  \"seed\": %llu,\n  \"simulated_s\": %.3f,\n  \"wall_s\": %.3f,\n  \"speedup\": %.1f,\n"
+                "  \"sorties\": %zu,\n  \"landed_off_pad\": %d,\n  \"emergency_landings\": %d,\n"
+                "  \"gps_fallbacks\": %d,\n  \"crashed\": %s,\n  \"final_state\": \"%s\",\n"
+                "  \"touchdown_2sigma_m\": {\"major\": %.4f, \"minor\": %.4f, \"mean_x\": %.4f, \"mean_y\": %.4f},\n"
+                "  \"charge_cycles\": %d,\n  \"digest\": \"%s\",\n  \"sortie\": [\n",
+                static_cast<unsigned long long>(seed), sim_s, wall_s, sim_s / std::max(wall_s, 1e-9), sorties_.size(),
+                off_pad, emergencies, fallbacks, crashed_ ? "true" : "false",
+                autonomy::MasterStateName(static_cast<MasterState>(status_->state)), e.major, e.minor, e.mean.x(),
+                e.mean.y(), status_->charge_cycles, digest.c_str());
+  j += b;
+  for (size_t i = 0; i < sorties_.size(); ++i) {
+    const SortieRecord& r = sorties_[i];
+    std::snprintf(b, sizeof b,
+                  "    {\"sortie\": %d, \"takeoff_s\": %.2f, \"touchdown_s\": %.2f, \"flight_s\": %.2f, "
+                  "\"touchdown_x_m\": %.4f, \"touchdown_y_m\": %.4f, \"miss_m\": %.4f, \"charge_s\": %.1f, "
+                  "\"soc_takeoff\": %.4f, \"soc_landing\": %.4f, \"on_pad\": %s, \"vision\": %s, "
+                  "\"fallback\": %s, \"emergency\": %s, \"tag_retries\": %d, \"relands\": %d, \"events\": \"%s\"}%s\n",
+                  r.sortie, r.takeoff_s, r.touchdown_s, r.touchdown_s - r.takeoff_s, r.touchdown_W_m.x(),
+                  r.touchdown_W_m.y(), r.touchdown_W_m.norm(), r.charge_s, r.soc_takeoff, r.soc_landing,
+                  r.on_pad ? "true" : "false", r.vision ? "true" : "false", r.fallback ? "true" : "false",
+                  r.emergency ? "true" : "false", r.tag_retries, r.relands, r.events.c_str(),
+                  i + 1 < sorties_.size() ? "," : "");
+    j += b;
+  }
+  return j + "  ]\n}\n";
+}
+
 std::string SortieReport::Summary() const {
   std::string out;
-  char line[256];
-  double worst = 0;
-  for (const SortieRecord& r : sorties_) worst = std::max(worst, r.touchdown_W_m.norm());
-  std::snprintf(line, sizeof line, "sorties landed: %zu, worst touch-down %.2f m from the pad centre%s\n",
-                sorties_.size(), worst, crashed_ ? ", CRASHED" : "");
+  char line[512];
+  double worst = 0, flight_s = 0;
+  int off_pad = 0, emergencies = 0;
+  for (const SortieRecord& r : sorties_) {
+    worst = std::max(worst, r.touchdown_W_m.norm());
+    flight_s += r.touchdown_s - r.takeoff_s;
+    off_pad += !r.on_pad;
+    emergencies += r.emergency;
+  }
+  const Ellipse e = TwoSigma(sorties_);
+  std::snprintf(line, sizeof line,
+                "sorties landed: %zu (%.1f min in the air), off the pad %d, emergency landings %d, worst "
+                "touch-down %.2f m from the pad centre%s\n",
+                sorties_.size(), flight_s / 60.0, off_pad, emergencies, worst, crashed_ ? ", CRASHED" : "");
+  out += line;
+  if (sorties_.size() >= 2) {
+    std::snprintf(line, sizeof line, "touch-down 2σ ellipse: %.3f × %.3f m, mean (%+.3f, %+.3f) m; charge cycles %d\n",
+                  e.major, e.minor, e.mean.x(), e.mean.y(), status_->charge_cycles);
+    out += line;
+  }
+  std::snprintf(line, sizeof line, "final state: %s\n", autonomy::MasterStateName(static_cast<MasterState>(status_->state)));
   out += line;
   std::snprintf(line, sizeof line,
                 "estimator vs truth (airborne RMSE): horizontal %.3f m, vertical %.3f m, velocity %.3f m/s, "

@@ -1,7 +1,8 @@
-// What a 6-DoF flight did, read from the world's truth and the stack's channels after each tick
-// (observation only: nothing here feeds back into either graph): sortie events, the touch-down
-// point against the pad centre, the estimator's error against truth, and tracking on the
-// estimate. `roost report` (issue 8) draws the figures from the logs instead.
+// What a 6-DoF campaign did, read from the world's truth and the stack's channels after each
+// tick (observation only: nothing here feeds back into either graph): the master's transitions,
+// one record per sortie (flight and charge time, touch-down point against the pad centre, what
+// happened), the estimator's error against truth, and tracking on the estimate.
+// `roost report` draws the figures from the logs instead.
 #pragma once
 
 #include <cstdint>
@@ -12,7 +13,7 @@
 
 #include "modules/control/msgs.h"
 #include "modules/estimator/msgs.h"
-#include "modules/mission/msgs.h"
+#include "modules/autonomy/msgs.h"
 #include "modules/sim/msgs.h"
 #include "runtime/system.h"
 
@@ -22,16 +23,30 @@ struct SortieRecord {
   int32_t sortie = 0;
   double takeoff_s = 0, touchdown_s = 0;
   Eigen::Vector2d touchdown_W_m = Eigen::Vector2d::Zero();  // truth, relative to the pad
+  double charge_s = -1;          // on the charger after this sortie, until the next take-off
+  double soc_takeoff = 0, soc_landing = 0;  // truth
+  bool on_pad = false;           // the legs rest on the pad (the charger sees them)
+  bool vision = false, fallback = false, emergency = false;
+  int32_t tag_retries = 0, relands = 0;
+  int32_t reason = 0;            // the landing pilot's autonomy::Reason
+  std::string events;            // the master's off-nominal events in this sortie
 };
 
 class SortieReport final : public TickObserver {
  public:
   SortieReport(const Graph& world, const Graph& stack, Eigen::Vector2d pad_W_m = {0, 0});
-  bool enabled() const { return truth_ && status_ && nav_ && target_; }
+  bool enabled() const { return truth_ && status_ && nav_ && target_ && pilots_; }
   void OnTickEnd(int64_t tick, const Graph& stack) override;
   std::string TakeEvents();
   std::string Summary() const;
   void set_trace_every(int64_t every_ticks) { trace_every_ = every_ticks; }
+  void set_verbose(bool v) { verbose_ = v; }  // every master transition, not just sortie lines
+  // "sortie 3, mission, battery 71 %" for a progress display.
+  std::string ProgressLine() const;
+  // Every sortie's line, for summary.txt.
+  std::string SortieTable() const;
+  // The whole run as JSON for scripts (summary.json).
+  std::string Json(double sim_s, double wall_s, uint64_t seed, const std::string& digest) const;
 
   const std::vector<SortieRecord>& sorties() const { return sorties_; }
   bool crashed() const { return crashed_; }
@@ -43,12 +58,26 @@ class SortieReport final : public TickObserver {
   double est_yaw_rmse_rad() const;
   // Reference-model position against the estimate, while flying the mission.
   double tracking_rmse_m() const;
-  // Sortie state of the last tick (mission::SortieState).
+  // Master state of the last tick (autonomy::MasterState).
   int32_t state() const { return last_state_; }
+  // The campaign cannot go on without a command: done, or landed in alert.
+  bool finished() const;
+  // One line per sortie (flight time, landing error, charge time, events).
+  static std::string SortieLine(const SortieRecord& r);
 
  private:
   const sim::Truth* truth_ = nullptr;
-  const mission::SortieStatus* status_ = nullptr;
+  const autonomy::AutonomyStatus* status_ = nullptr;
+  const autonomy::AutopilotStatus* pilots_ = nullptr;
+  const sim::PowerTruth* power_ = nullptr;
+  bool airborne_ = false;
+  bool sortie_open_ = false;  // taken off, not yet landed
+  std::string sortie_events_;
+  double soc_takeoff_pending_ = 0;
+  size_t printed_ = 0;  // sortie lines already in events_
+  bool verbose_ = false;
+  const autonomy::HealthReport* health_ = nullptr;
+  void PrintPending();
   const estimator::NavState* nav_ = nullptr;
   const control::AttitudeTarget* target_ = nullptr;
   Eigen::Vector2d pad_;

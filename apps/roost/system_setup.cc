@@ -25,8 +25,8 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     if (!in) throw ConfigError(o.mission_file + ": cannot read the mission file");
     std::stringstream text;
     text << in.rdbuf();
-    SetParam(&stack_sched, "sortie", "mission_yaml", YAML::Node(text.str()), stack_schedule);
-    SetParam(&stack_sched, "sortie", "mission_file", YAML::Node(o.mission_file), stack_schedule);
+    SetParam(&stack_sched, "pilots", "mission_yaml", YAML::Node(text.str()), stack_schedule);
+    SetParam(&stack_sched, "pilots", "mission_file", YAML::Node(o.mission_file), stack_schedule);
   }
   if (!o.calibration_file.empty()) {
     // Validated like any parameters when the estimator is built (unknown keys, ranges, with
@@ -42,8 +42,8 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     SetParam(&stack_sched, "estimator", "filter.calibration", cal, stack_schedule);
   }
   if (!o.mission_text.empty()) {
-    SetParam(&stack_sched, "sortie", "mission_yaml", YAML::Node(o.mission_text), stack_schedule);
-    SetParam(&stack_sched, "sortie", "mission_file", YAML::Node("(mission text)"), stack_schedule);
+    SetParam(&stack_sched, "pilots", "mission_yaml", YAML::Node(o.mission_text), stack_schedule);
+    SetParam(&stack_sched, "pilots", "mission_file", YAML::Node("(mission text)"), stack_schedule);
   }
   for (const std::string& set : o.stack_sets) ApplySet(&stack_sched, set, stack_schedule);
   const std::string world_file = world_override.empty() ? stack_sched.world : world_override;

@@ -1,5 +1,6 @@
 #include "modules/control/control_modules.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "modules/control/core/control.h"
@@ -104,12 +105,16 @@ struct AttitudeModuleParams {
   VehicleModel vehicle;
   AttitudeGains gains;
   int64_t target_timeout_ns = 50'000'000;
+  double descend_speed_mps = 0.5;   // Motors::kDescend: sink rate held on the estimated v_z
+  double descend_gain_hz = 2.0;     // its proportional gain, (m/s²)/(m/s)
   static constexpr std::string_view kTypeName = "roost.control.AttitudeModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "vehicle", s.vehicle);
     v(2, "gains", s.gains);
     v(3, "target_timeout_ns", s.target_timeout_ns, {.unit = "ns", .min = 5e6, .max = 1e9});
+    v(4, "descend_speed_mps", s.descend_speed_mps, {.unit = "m/s", .min = 0.1, .max = 3});
+    v(5, "descend_gain_hz", s.descend_gain_hz, {.unit = "1/s", .min = 0.1, .max = 20});
   }
 };
 
@@ -160,7 +165,23 @@ class AttitudeModule final : public StatefulModule<AttitudeModuleState> {
       st.saturated_yaw = o.saturated_yaw;
       st.saturated_thrust = o.saturated_thrust;
       st.target_stale = stale;
-    } else if (mode == Motors::kIdle || mode == Motors::kFly) {
+    } else if (mode == Motors::kDescend && n.status != 0 && n.q_WB.coeffs().allFinite() &&
+               n.v_W_mps.allFinite()) {
+      // Emergency descent without a position solution: level at the current heading, thrust
+      // from the vertical speed error alone; the gyro-propagated attitude outlives the rest.
+      const double a_z = p_.descend_gain_hz * (-p_.descend_speed_mps - n.v_W_mps.z());
+      const double thrust = std::clamp(m.mass_kg * (m.gravity_mps2 + a_z), 0.3 * st.hover_thrust_n,
+                                       1.5 * st.hover_thrust_n);
+      const Eigen::Quaterniond q_level(Eigen::AngleAxisd(estimator::Yaw(n.q_WB), Eigen::Vector3d::UnitZ()));
+      const AttitudeCommand ac = AttitudeControlQ(m, p_.gains, q_level, thrust, Eigen::Vector3d::Zero(), n.q_WB);
+      const MixerOutput o = Mix(m, ac.thrust_n, RateControl(m, p_.gains, ac.omega_ref_B_radps, n.omega_B_radps));
+      for (int i = 0; i < 4; ++i) {
+        cmd.throttle[i] = ThrottleForSpeed(m, o.rotor_radps[i]);
+        st.rotor_cmd_radps[i] = o.rotor_radps[i];
+      }
+      st.thrust_n = o.thrust_applied_n;
+      st.torque_B_nm = o.torque_applied_B;
+    } else if (mode != Motors::kOff) {
       // Armed without a usable estimate, or at idle: rotors at idle, no control authority used.
       for (int i = 0; i < 4; ++i) {
         cmd.throttle[i] = ThrottleForSpeed(m, m.rotor_idle_radps);

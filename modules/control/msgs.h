@@ -12,7 +12,9 @@
 
 namespace roost::control {
 
-enum class Motors : int32_t { kOff = 0, kIdle = 1, kFly = 2 };
+// kDescend: the emergency descent without a position estimate - level attitude, thrust on the
+// vertical velocity only.
+enum class Motors : int32_t { kOff = 0, kIdle = 1, kFly = 2, kDescend = 3 };
 
 struct ControlMode {
   int64_t t_ns = 0;
@@ -21,7 +23,7 @@ struct ControlMode {
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "t_ns", s.t_ns, {.unit = "ns"});
-    v(2, "motors", s.motors, {.doc = "0 off, 1 armed at idle, 2 fly (track the setpoint)"});
+    v(2, "motors", s.motors, {.doc = "0 off, 1 armed at idle, 2 fly (track the setpoint), 3 emergency descent (level, vertical speed only)"});
   }
 };
 

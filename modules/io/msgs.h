@@ -203,7 +203,14 @@ struct MotorCommand {
   }
 };
 
-// A command from the operator or the base station, after the link layer checked it.
+// Command.kind values.
+enum class CommandKind : int32_t {
+  kNone = 0, kForceTakeoff = 1, kForceLand = 2, kReturnToHome = 3, kEmergencyLand = 4, kEndMission = 5,
+  kNewMission = 6
+};
+
+// A command from the operator or the base station, after the link layer checked it. A new
+// counter is a new command; the autonomy engine refuses (and counts) unauthenticated ones.
 struct Command {
   int64_t t_ns = 0;
   uint64_t counter = 0;

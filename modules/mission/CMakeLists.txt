@@ -1,5 +1,5 @@
-# Mission files and the sortie sequencer (flies on GPS alone until the autonomy engine exists).
-add_library(roost_mission mission_file.cc sortie_module.cc)
+# Mission files: parsing, validation and feasibility (flown by modules/autonomy).
+add_library(roost_mission mission_file.cc)
 target_link_libraries(roost_mission PUBLIC roost_runtime roost_trajectory_core roost_estimator_core
   yaml-cpp PkgConfig::GEOGRAPHICLIB)
 

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "modules/sim/faults.h"
 
 #include <cmath>
@@ -140,6 +141,12 @@ const std::vector<std::pair<std::string, Loader>>& Loaders() {
 
 }  // namespace
 
+const std::vector<std::string>& CommandNames() {
+  static const std::vector<std::string> k = {"none", "force_takeoff", "force_land", "return_to_home",
+                                             "emergency_land", "end_mission"};
+  return k;
+}
+
 std::vector<std::string> FaultTypes() {
   std::vector<std::string> t;
   for (const auto& [name, l] : Loaders()) t.push_back(name);
@@ -156,14 +163,49 @@ Scenario ParseScenario(const std::string& text, const std::string& file) {
   if (!root.IsMap()) throw ConfigError(file + ": a scenario must be a YAML map");
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
-    if (k != "scenario" && k != "faults" && k != "description") {
+    if (k != "scenario" && k != "faults" && k != "description" && k != "commands") {
       throw ConfigError(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" +
-                        k + "' (allowed: scenario, description, faults)");
+                        k + "' (allowed: scenario, description, faults, commands)");
     }
   }
   Scenario s;
   s.file = file;
   if (root["scenario"]) s.name = root["scenario"].as<std::string>();
+  if (const YAML::Node cmds = root["commands"]) {
+    if (!cmds.IsSequence()) {
+      throw ConfigError(file + ":" + std::to_string(cmds.Mark().line + 1) + ": commands: expected a list");
+    }
+    for (size_t i = 0; i < cmds.size(); ++i) {
+      const YAML::Node n = cmds[i];
+      const std::string where = file + ":" + std::to_string(n.Mark().line + 1) + ": commands[" + std::to_string(i) + "]";
+      if (!n.IsMap() || !n["at_s"] || !n["command"] || n.size() != 2) {
+        throw ConfigError(where + ": expected {at_s: seconds, command: name}");
+      }
+      ScheduledCommand c;
+      double at_s = -1;
+      try {
+        at_s = n["at_s"].as<double>();
+      } catch (const YAML::Exception&) {
+      }
+      if (!(at_s >= 0 && at_s < 1e7)) throw ConfigError(where + ".at_s: '" + n["at_s"].Scalar() + "' is not a time in [0, 1e7) s");
+      c.at_ns = static_cast<int64_t>(std::llround(at_s * 1e9));
+      const std::string name = n["command"].IsScalar() ? n["command"].Scalar() : "";
+      const auto& names = CommandNames();
+      c.command = -1;
+      for (size_t k = 1; k < names.size(); ++k) {
+        if (names[k] == name) c.command = static_cast<int32_t>(k);
+      }
+      if (c.command < 0) {
+        std::string known;
+        for (size_t k = 1; k < names.size(); ++k) known += (known.empty() ? "" : ", ") + names[k];
+        throw ConfigError(where + ".command: unknown command '" + name + "' (known: " + known + ")");
+      }
+      c.line = n.Mark().line + 1;
+      s.commands.push_back(c);
+    }
+    std::stable_sort(s.commands.begin(), s.commands.end(),
+                     [](const ScheduledCommand& a, const ScheduledCommand& b) { return a.at_ns < b.at_ns; });
+  }
   const YAML::Node faults = root["faults"];
   if (faults && !faults.IsSequence()) {
     throw ConfigError(file + ":" + std::to_string(faults.Mark().line + 1) + ": faults: expected a list");

@@ -5,6 +5,8 @@
 //     - {type: gps_outage, start_s: 60, duration_s: 10}
 //     - {type: wind_gust, start_s: 30, duration_s: 3, velocity_mps: [4, 0, 0]}
 //     - {type: motor_efficiency, start_s: 200, motor: 2, factor: 0.8}   # duration: forever
+//   commands:          # operator commands, entering the stack through its input boundary
+//     - {at_s: 400, command: return_to_home}
 //
 // Each fault type is a parameter struct with units and ranges, so a scenario is validated like
 // any parameters: unknown type or key, bad value or range, missing start — all refused with
@@ -70,11 +72,22 @@ struct ScheduledFault {
   int line = 0;
 };
 
+// An operator command at a time (io::CommandKind values), e.g. `- {at_s: 300, command: return_to_home}`.
+struct ScheduledCommand {
+  int64_t at_ns = 0;
+  int32_t command = 0;
+  int line = 0;
+};
+
 struct Scenario {
   std::string file;
   std::string name;
   std::vector<ScheduledFault> faults;
+  std::vector<ScheduledCommand> commands;  // sorted by time
 };
+
+// Names accepted for `command:` (index = io::CommandKind value).
+const std::vector<std::string>& CommandNames();
 
 // Throws ConfigError naming the file, line and key.
 Scenario LoadScenario(const std::string& path);

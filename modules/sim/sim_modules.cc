@@ -620,16 +620,28 @@ class FaultsModule final : public Module {
   explicit FaultsModule(ModuleInit& init) : p_(init.Params<FaultsModuleParams>()) {
     if (!p_.scenario.empty()) scenario_ = LoadScenario(p_.scenario);  // errors name file and key
     init.Declare("faults", &faults_);
+    init.Declare("command", &command_);
   }
   void Step(const TickContext& ctx) override {
     EvaluateFaults(scenario_, ctx.t_ns, &faults_.Mutable());
     faults_.Commit(ctx);
+    // A scheduled operator command goes out on the tick that reaches its time (counter = index + 1).
+    const int64_t prev_ns = ctx.t_ns - ctx.dt_ns;
+    for (size_t i = 0; i < scenario_.commands.size(); ++i) {
+      const ScheduledCommand& c = scenario_.commands[i];
+      if (c.at_ns <= ctx.t_ns && (c.at_ns > prev_ns || (ctx.tick == 0 && c.at_ns <= ctx.t_ns))) {
+        // The operator's console is trusted in the simulator; the base-station link (issue 10)
+        // authenticates its own.
+        command_.Write({ctx.t_ns, i + 1, c.command, true, ""}, ctx);
+      }
+    }
   }
 
  private:
   FaultsModuleParams p_;
   Scenario scenario_;
   Output<FaultState> faults_;
+  Output<io::Command> command_;
 };
 
 }  // namespace

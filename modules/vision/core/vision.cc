@@ -330,7 +330,13 @@ PnpResult SolveBundlePnP(const std::vector<TagDetection>& dets, const BundleLayo
 // ---- pad filter ---------------------------------------------------------------------------------
 
 bool StepPadFilter(const PadFilterParams& p, const PadMeasurement* m, PadFilterState* s) {
-  if (s->initialised) s->P /= p.forgetting;  // forget: the old information counts less
+  if (s->initialised) {
+    s->P /= p.forgetting;  // forget: the old information counts less
+    // ... but not without bound: between landings (minutes without a frame) 1/λ^n would
+    // overflow to inf and poison the next fix with NaN.
+    const double worst = s->P.diagonal().maxCoeff();
+    if (worst > p.max_sigma_m * p.max_sigma_m) s->P *= p.max_sigma_m * p.max_sigma_m / worst;
+  }
   if (!m) return false;
   Eigen::Matrix4d R = m->R;
   R(0, 0) = std::max(R(0, 0), p.min_sigma_m * p.min_sigma_m);

@@ -155,6 +155,7 @@ struct PadFilterParams {
   double valid_sigma_m = 0.05;      // valid while the position σ is below this ...
   int64_t valid_age_ns = 3'000'000'000;  // ... and the last accepted measurement is this recent
   int32_t min_measurements = 3;
+  double max_sigma_m = 100.0;       // forgetting stops growing the covariance here
 };
 
 struct PadFilterState {

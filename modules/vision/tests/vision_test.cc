@@ -210,5 +210,30 @@ TEST(Vision, PadFilterConvergesHoldsAndRejects) {
   EXPECT_FALSE(PadValid(p, s, 200 * 50'000'000LL));  // too old
 }
 
+// Between landings the filter sees no frame for many minutes; forgetting must not overflow the
+// covariance (it did at λ 0.85: inf after ≈ 4000 steps, then NaN and no pad at the next approach).
+TEST(Vision, PadFilterSurvivesHoursWithoutFrames) {
+  PadFilterParams p;
+  PadFilterState s;
+  PadMeasurement m;
+  m.p_WP_m = Vector3d(0.3, 0.2, 0.0);
+  m.R = Eigen::Matrix4d::Identity() * 1e-4;
+  for (int i = 0; i < 10; ++i) {
+    m.t_ns = i * 50'000'000LL;
+    StepPadFilter(p, &m, &s);
+  }
+  for (int i = 0; i < 20 * 3600; ++i) StepPadFilter(p, nullptr, &s);  // an hour at 20 Hz
+  EXPECT_TRUE(s.P.allFinite());
+  EXPECT_LE(s.P.diagonal().maxCoeff(), p.max_sigma_m * p.max_sigma_m * 1.0001);
+  for (int i = 0; i < 10; ++i) {
+    m.t_ns = (72010 + i) * 50'000'000LL;
+    m.p_WP_m = Vector3d(0.0, 0.0, 0.0);  // the estimator's frame moved 0.36 m meanwhile
+    EXPECT_TRUE(StepPadFilter(p, &m, &s));
+  }
+  EXPECT_TRUE(s.theta.allFinite());
+  EXPECT_LT(s.theta.head<3>().norm(), 0.01);
+  EXPECT_TRUE(PadValid(p, s, m.t_ns));
+}
+
 }  // namespace
 }  // namespace roost::vision

@@ -1,0 +1,496 @@
+#include "modules/autonomy/core/autopilots.h"
+
+#include <cmath>
+
+namespace roost::autonomy {
+namespace {
+
+double Since(int64_t since_ns, int64_t t_ns) { return static_cast<double>(t_ns - since_ns) * 1e-9; }
+
+// Takes a transition if the pilot's table has it; otherwise counts the defect and stays.
+template <class Phase, class State>
+bool Go(const MachineSpec& m, Phase to, int64_t t_ns, State* s) {
+  if (!Allowed(m, static_cast<int32_t>(s->phase), static_cast<int32_t>(to))) {
+    ++s->invalid_transitions;
+    return false;
+  }
+  s->phase = to;
+  s->since_ns = t_ns;
+  return true;
+}
+
+bool NavUsable(const PilotInputs& in) { return in.nav_status == 2 || in.nav_status == 3; }
+
+Motion Vertical(double v_z_mps, double z_stop_m) {
+  Motion m;
+  m.kind = Motion::kVertical;
+  m.v_z_mps = v_z_mps;
+  m.z_stop_m = z_stop_m;
+  return m;
+}
+
+Motion To(const Eigen::Vector3d& p_W_m, double yaw_rad, double hover_s) {
+  Motion m;
+  m.kind = Motion::kWaypoints;
+  m.waypoints.push_back({p_W_m, yaw_rad, hover_s});
+  return m;
+}
+
+void Emit(const Motion& m, PilotOutputs* out) {
+  out->motion = m;
+  out->new_motion = true;
+}
+
+constexpr const char* kTakeoffNames[] = {"preflight", "init_estimator", "spin_up", "climb", "done", "failed"};
+constexpr Transition kTakeoffTable[] = {
+    {0, 1, "battery ok"},         {0, 5, "battery low"},
+    {1, 2, "estimator ready"},    {1, 5, "init timeout"},
+    {2, 3, "rotors follow"},      {2, 5, "rotor mismatch"},
+    {3, 4, "at take-off height"}, {3, 5, "rejected / timeout"},
+};
+
+constexpr const char* kMissionNames[] = {"start", "flying", "holding", "done", "failed"};
+constexpr Transition kMissionTable[] = {
+    {0, 1, "plan sent"},       {0, 3, "no waypoints"},
+    {1, 1, "next pass (continuous)"}, {1, 2, "hold requested"}, {1, 3, "pattern flown"},
+    {1, 4, "rejected / timeout"},
+    {2, 1, "hold cleared"},    {2, 4, "hold expired"},
+};
+
+constexpr const char* kLandingNames[] = {"start", "return", "approach", "align", "descend", "retry_climb",
+                                         "wait_charge", "lift_off", "done", "failed"};
+constexpr Transition kLandingTable[] = {
+    {0, 1, "airborne"},           {0, 6, "already on the ground"},
+    {1, 2, "home reached, vision"}, {1, 4, "home reached, GPS only"},
+    {2, 3, "pad valid"},           {2, 4, "pad not found: GPS fallback"},
+    {3, 4, "over the pad"},
+    {4, 5, "tag loss above blind height"}, {4, 6, "touch-down"}, {4, 9, "timeout"},
+    {5, 2, "back at approach height"},
+    {6, 8, "charge current"},      {6, 7, "no current, re-land"}, {6, 9, "no current after re-lands"},
+    {7, 2, "lifted, vision"},      {7, 4, "lifted, GPS only"},
+    {1, 9, "timeout"}, {2, 9, "timeout"}, {3, 9, "timeout"}, {5, 9, "timeout"}, {7, 9, "timeout"},
+};
+
+constexpr const char* kEmergencyNames[] = {"start", "descend", "done"};
+constexpr Transition kEmergencyTable[] = {
+    {0, 1, "descend in place"}, {0, 2, "already on the ground"}, {1, 2, "touch-down (near-zero velocity)"},
+};
+
+template <size_t N, size_t M>
+constexpr MachineSpec Spec(const char* name, const char* const (&names)[N], const Transition (&t)[M]) {
+  return {name, names, static_cast<int32_t>(N), t, static_cast<int32_t>(M)};
+}
+
+}  // namespace
+
+const MachineSpec kTakeoffSpec = Spec("takeoff", kTakeoffNames, kTakeoffTable);
+const MachineSpec kMissionSpec = Spec("mission", kMissionNames, kMissionTable);
+const MachineSpec kLandingSpec = Spec("landing", kLandingNames, kLandingTable);
+const MachineSpec kEmergencySpec = Spec("emergency", kEmergencyNames, kEmergencyTable);
+
+const char* ReasonName(Reason r) {
+  switch (r) {
+    case Reason::kNone: return "none";
+    case Reason::kBatteryPreflight: return "battery below the pre-flight limit";
+    case Reason::kEstimatorInitTimeout: return "estimator did not initialise";
+    case Reason::kSpinUpFailed: return "rotor spin-up check failed";
+    case Reason::kTrajectoryRejected: return "trajectory rejected";
+    case Reason::kHoldExpired: return "hold expired";
+    case Reason::kNoChargeCurrent: return "no charge current after re-landing";
+    case Reason::kPadNotFound: return "pad not found, landed on GPS";
+    case Reason::kTagLossRetriesExhausted: return "tags lost in every retry, landed on the last estimate";
+    case Reason::kTimeout: return "phase timeout";
+  }
+  return "?";
+}
+
+bool TouchdownNow(double speed_mps, double ref_below_m, double thrust_ratio, const PilotInputs& in) {
+  const bool still = std::abs(in.v_W_mps.z()) < speed_mps;
+  const bool blocked = in.z_ref_m < in.p_W_m.z() - ref_below_m;
+  const bool light = in.thrust_n < thrust_ratio * in.hover_thrust_n;
+  return still && blocked && light;
+}
+
+// ---- take-off ---------------------------------------------------------------------------------
+
+PilotResult StepTakeoff(const PilotParams& p, const Route& r, const PilotInputs& in, bool battery_ok,
+                        TakeoffState* s, PilotOutputs* out) {
+  const MachineSpec& m = kTakeoffSpec;
+  if (s->since_ns < 0) s->since_ns = in.t_ns;
+  const double dt = Since(s->since_ns, in.t_ns);
+  switch (s->phase) {
+    case TakeoffPhase::kPreflight:
+      if (battery_ok) {
+        out->estimator_init = true;  // the paper re-initialises the filter before every take-off
+        out->init_on_pad = in.contact;
+        Go(m, TakeoffPhase::kInitEstimator, in.t_ns, s);
+      } else {
+        s->reason = Reason::kBatteryPreflight;
+        Go(m, TakeoffPhase::kFailed, in.t_ns, s);
+      }
+      break;
+    case TakeoffPhase::kInitEstimator:
+      // Ready only after the filter has left its old state (status 1) and come back: the
+      // command reaches it one tick later, so the first status seen may still be the old "ok".
+      if (in.nav_status == 1 || in.nav_status == 0) s->init_started = true;
+      if (s->init_started && in.nav_status == 2) {
+        Go(m, TakeoffPhase::kSpinUp, in.t_ns, s);
+      } else if (dt > p.estimator_init_timeout_s) {
+        s->reason = Reason::kEstimatorInitTimeout;
+        Go(m, TakeoffPhase::kFailed, in.t_ns, s);
+      }
+      break;
+    case TakeoffPhase::kSpinUp:
+      out->motors = MotorMode::kIdle;
+      if (dt > 0.75 * p.spinup_s) {
+        bool ok = true;
+        for (int i = 0; i < 4; ++i) {
+          const double want = in.rotor_cmd_radps[i];
+          ok = ok && want > 0 && std::abs(in.rotor_radps[i] - want) <= p.spinup_tolerance * want;
+        }
+        s->spinup_ok = ok;
+      }
+      if (dt >= p.spinup_s) {
+        if (s->spinup_ok && NavUsable(in)) {
+          out->motors = MotorMode::kFly;
+          out->store_home = true;
+          out->home_W_m = in.p_W_m;
+          Emit(Vertical(p.climb_speed_mps, r.home_W_m.z() + r.takeoff_altitude_m), out);
+          Go(m, TakeoffPhase::kClimb, in.t_ns, s);
+        } else {
+          s->reason = Reason::kSpinUpFailed;
+          out->motors = MotorMode::kOff;
+          Go(m, TakeoffPhase::kFailed, in.t_ns, s);
+        }
+      }
+      break;
+    case TakeoffPhase::kClimb:
+      out->motors = MotorMode::kFly;
+      if (in.traj_done) {
+        Go(m, TakeoffPhase::kDone, in.t_ns, s);
+      } else if (in.traj_rejected || dt > p.timeout_s) {
+        s->reason = in.traj_rejected ? Reason::kTrajectoryRejected : Reason::kTimeout;
+        Go(m, TakeoffPhase::kFailed, in.t_ns, s);
+      }
+      break;
+    case TakeoffPhase::kDone:
+      out->motors = MotorMode::kFly;
+      return PilotResult::kDone;
+    case TakeoffPhase::kFailed:
+      out->motors = in.airborne ? MotorMode::kFly : MotorMode::kOff;  // the master decides next
+      return PilotResult::kFailed;
+  }
+  if (s->phase == TakeoffPhase::kDone) return PilotResult::kDone;
+  if (s->phase == TakeoffPhase::kFailed) return PilotResult::kFailed;
+  return PilotResult::kRunning;
+}
+
+// ---- mission ------------------------------------------------------------------------------------
+
+namespace {
+Motion RouteFrom(const Route& r, int32_t first) {
+  Motion m;
+  m.kind = Motion::kWaypoints;
+  for (size_t i = static_cast<size_t>(first); i < r.waypoints.size(); ++i) m.waypoints.push_back(r.waypoints[i]);
+  return m;
+}
+}  // namespace
+
+PilotResult StepMission(const PilotParams& p, const Route& r, const PilotInputs& in, bool hold,
+                        MissionState* s, PilotOutputs* out) {
+  const MachineSpec& m = kMissionSpec;
+  if (s->since_ns < 0) s->since_ns = s->started_ns = in.t_ns;
+  const double dt = Since(s->since_ns, in.t_ns);
+  out->motors = MotorMode::kFly;
+  switch (s->phase) {
+    case MissionPhase::kStart:
+      s->next_waypoint = s->first_waypoint = 0;
+      if (r.waypoints.empty()) {
+        Go(m, MissionPhase::kDone, in.t_ns, s);
+      } else {
+        Emit(RouteFrom(r, 0), out);
+        Go(m, MissionPhase::kFlying, in.t_ns, s);
+      }
+      break;
+    case MissionPhase::kFlying: {
+      const int32_t reached = s->first_waypoint + in.traj_waypoint + 1;
+      if (in.traj_waypoint >= 0 && reached > s->next_waypoint) {
+        s->next_waypoint = reached;
+        out->capture = true;  // a waypoint reached
+      }
+      const double flown_s = Since(s->started_ns, in.t_ns);
+      if (hold) {
+        Motion h;
+        h.kind = Motion::kHold;
+        h.hold_p_W_m = in.p_W_m;
+        h.hold_yaw_rad = in.yaw_rad;
+        Emit(h, out);
+        Go(m, MissionPhase::kHolding, in.t_ns, s);
+      } else if (in.traj_done) {
+        ++s->passes;
+        if (r.continuous && flown_s + r.planned_duration_s <= p.max_flight_s) {
+          s->next_waypoint = s->first_waypoint = 0;
+          Emit(RouteFrom(r, 0), out);
+          Go(m, MissionPhase::kFlying, in.t_ns, s);
+        } else {
+          Go(m, MissionPhase::kDone, in.t_ns, s);
+        }
+      } else if (in.traj_rejected || flown_s > p.max_flight_s + r.planned_duration_s) {
+        s->reason = in.traj_rejected ? Reason::kTrajectoryRejected : Reason::kTimeout;
+        Go(m, MissionPhase::kFailed, in.t_ns, s);
+      }
+      break;
+    }
+    case MissionPhase::kHolding:
+      if (!hold) {
+        const int32_t from = s->next_waypoint < static_cast<int32_t>(r.waypoints.size()) ? s->next_waypoint : 0;
+        s->first_waypoint = from;
+        Emit(RouteFrom(r, from), out);
+        Go(m, MissionPhase::kFlying, in.t_ns, s);
+      } else if (dt > p.hold_timeout_s) {
+        s->reason = Reason::kHoldExpired;
+        Go(m, MissionPhase::kFailed, in.t_ns, s);
+      }
+      break;
+    case MissionPhase::kDone:
+    case MissionPhase::kFailed:
+      break;
+  }
+  if (s->phase == MissionPhase::kDone) return PilotResult::kDone;
+  if (s->phase == MissionPhase::kFailed) return PilotResult::kFailed;
+  return PilotResult::kRunning;
+}
+
+// ---- landing ------------------------------------------------------------------------------------
+
+namespace {
+
+void StartDescent(const PilotParams& p, const Route& r, const PilotInputs& in, bool on_vision, LandingState* s,
+                  PilotOutputs* out) {
+  Motion d = Vertical(-r.descent_speed_mps, r.home_W_m.z() - 5.0);  // only the ground stops it
+  d.track_xy = true;
+  if (on_vision) {
+    s->target_W_m = in.p_WP_m.head<2>();
+    s->target_yaw_rad = in.pad_yaw_rad;
+  } else if (!s->fallback || s->tag_retries == 0) {
+    s->target_W_m = r.home_W_m.head<2>();  // GPS only: straight down over home
+    s->target_yaw_rad = r.home_yaw_rad;
+  }  // (retries used up: keep the last pad estimate as the target)
+  d.hold_p_W_m << s->target_W_m, r.home_W_m.z();
+  d.hold_yaw_rad = s->target_yaw_rad;
+  s->on_vision = on_vision;
+  s->touchdown_since_ns = -1;
+  s->pad_lost_since_ns = -1;
+  Emit(d, out);
+  (void)p;
+}
+
+// Hover where the pad estimate (or home) is, at the approach height.
+void ClimbToApproach(const Route& r, const LandingState& s, PilotOutputs* out) {
+  Motion c;
+  c.kind = Motion::kVertical;
+  c.v_z_mps = 0.5 * r.descent_speed_mps + 0.5;
+  c.z_stop_m = r.home_W_m.z() + r.approach_altitude_m;
+  c.track_xy = true;
+  c.hold_p_W_m << s.target_W_m, r.home_W_m.z();
+  c.hold_yaw_rad = s.target_yaw_rad;
+  Emit(c, out);
+}
+
+}  // namespace
+
+PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs& in, LandingState* s,
+                        PilotOutputs* out) {
+  const MachineSpec& m = kLandingSpec;
+  if (s->since_ns < 0) s->since_ns = in.t_ns;
+  const double dt = Since(s->since_ns, in.t_ns);
+  out->motors = MotorMode::kFly;
+  const bool airborne_phase = s->phase != LandingPhase::kStart && s->phase != LandingPhase::kWaitCharge &&
+                              s->phase != LandingPhase::kDone && s->phase != LandingPhase::kFailed &&
+                              s->phase != LandingPhase::kLiftOff;
+  if (airborne_phase && dt > p.timeout_s) {
+    s->reason = Reason::kTimeout;
+    Go(m, LandingPhase::kFailed, in.t_ns, s);
+  }
+  switch (s->phase) {
+    case LandingPhase::kStart:
+      s->target_W_m = r.home_W_m.head<2>();
+      s->target_yaw_rad = r.home_yaw_rad;
+      if (!in.airborne) {
+        out->motors = MotorMode::kOff;
+        Go(m, LandingPhase::kWaitCharge, in.t_ns, s);
+      } else {
+        Emit(To(r.home_W_m + Eigen::Vector3d(0, 0, r.approach_altitude_m), r.home_yaw_rad, 2.0), out);
+        Go(m, LandingPhase::kReturn, in.t_ns, s);
+      }
+      break;
+    case LandingPhase::kReturn:
+      if (in.traj_done || in.traj_rejected) {
+        if (p.vision_landing) {
+          Go(m, LandingPhase::kApproach, in.t_ns, s);
+        } else {
+          StartDescent(p, r, in, false, s, out);
+          Go(m, LandingPhase::kDescend, in.t_ns, s);
+        }
+      }
+      break;
+    case LandingPhase::kApproach:
+      out->camera_on = true;
+      if (in.pad_valid) {
+        s->target_W_m = in.p_WP_m.head<2>();
+        s->target_yaw_rad = in.pad_yaw_rad;
+        Emit(To(Eigen::Vector3d(in.p_WP_m.x(), in.p_WP_m.y(), r.home_W_m.z() + r.approach_altitude_m),
+                in.pad_yaw_rad, 1.0),
+             out);
+        Go(m, LandingPhase::kAlign, in.t_ns, s);
+      } else if (dt >= p.approach_timeout_s) {
+        s->fallback = true;
+        s->reason = Reason::kPadNotFound;
+        StartDescent(p, r, in, false, s, out);
+        Go(m, LandingPhase::kDescend, in.t_ns, s);
+      }
+      break;
+    case LandingPhase::kAlign:
+      out->camera_on = true;
+      if (in.traj_done || in.traj_rejected) {
+        StartDescent(p, r, in, true, s, out);
+        Go(m, LandingPhase::kDescend, in.t_ns, s);
+      }
+      break;
+    case LandingPhase::kDescend: {
+      out->camera_on = s->on_vision;
+      const double height_m = in.p_W_m.z() - r.home_W_m.z();
+      if (s->on_vision && in.pad_initialised && (in.p_WP_m.head<2>() - s->target_W_m).norm() > 0.005) {
+        // The estimate moved (converging, or the vehicle's own position drifting): follow it.
+        s->target_W_m = in.p_WP_m.head<2>();
+        s->target_yaw_rad = in.pad_yaw_rad;
+        out->update_motion = true;
+        out->motion = Vertical(-r.descent_speed_mps, r.home_W_m.z() - 5.0);
+        out->motion.track_xy = true;
+        out->motion.hold_p_W_m << s->target_W_m, r.home_W_m.z();
+        out->motion.hold_yaw_rad = s->target_yaw_rad;
+      }
+      const bool tags_gone = in.pad_age_s > p.tag_loss_s;
+      if (s->on_vision && tags_gone && height_m > p.blind_height_m) {
+        if (s->tag_retries < p.max_tag_retries) {
+          ++s->tag_retries;
+          ClimbToApproach(r, *s, out);
+          Go(m, LandingPhase::kRetryClimb, in.t_ns, s);
+          break;
+        }
+        // Out of retries: the defined fallback lands on the last pad estimate, camera off.
+        s->fallback = true;
+        s->reason = Reason::kTagLossRetriesExhausted;
+        StartDescent(p, r, in, false, s, out);
+      }
+      if (TouchdownNow(p.touchdown_speed_mps, p.touchdown_ref_below_m, p.touchdown_thrust_ratio, in)) {
+        if (s->touchdown_since_ns < 0) s->touchdown_since_ns = in.t_ns;
+        if (Since(s->touchdown_since_ns, in.t_ns) >= p.touchdown_hold_s) {
+          out->motors = MotorMode::kOff;
+          s->touchdown_W_m = in.p_W_m;
+          s->charge_since_ns = -1;
+          Go(m, LandingPhase::kWaitCharge, in.t_ns, s);
+        }
+      } else {
+        s->touchdown_since_ns = -1;
+      }
+      break;
+    }
+    case LandingPhase::kRetryClimb:
+      out->camera_on = true;
+      if (in.traj_done || in.traj_rejected) Go(m, LandingPhase::kApproach, in.t_ns, s);
+      break;
+    case LandingPhase::kWaitCharge:
+      out->motors = MotorMode::kOff;
+      if (in.contact && in.charge_current_a > 0.3) {
+        if (s->charge_since_ns < 0) s->charge_since_ns = in.t_ns;
+        if (Since(s->charge_since_ns, in.t_ns) >= 1.0) Go(m, LandingPhase::kDone, in.t_ns, s);
+      } else {
+        s->charge_since_ns = -1;
+        if (dt > p.charge_wait_s) {
+          if (s->relands < p.max_relands) {
+            ++s->relands;
+            s->climb_sent = false;
+            Go(m, LandingPhase::kLiftOff, in.t_ns, s);
+          } else {
+            s->reason = Reason::kNoChargeCurrent;
+            Go(m, LandingPhase::kFailed, in.t_ns, s);
+          }
+        }
+      }
+      break;
+    case LandingPhase::kLiftOff:
+      // One second at idle (the rotors spin up), then climb off the contacts and land again.
+      if (dt < 1.0) {
+        out->motors = MotorMode::kIdle;
+      } else if (!s->climb_sent) {
+        s->climb_sent = true;
+        Emit(Vertical(p.climb_speed_mps, r.home_W_m.z() + p.reland_height_m), out);
+      } else if (in.traj_done || in.traj_rejected) {
+        if (p.vision_landing) {
+          Go(m, LandingPhase::kApproach, in.t_ns, s);
+        } else {
+          StartDescent(p, r, in, false, s, out);
+          Go(m, LandingPhase::kDescend, in.t_ns, s);
+        }
+      }
+      break;
+    case LandingPhase::kDone:
+    case LandingPhase::kFailed:
+      out->motors = MotorMode::kOff;
+      break;
+  }
+  if (s->phase == LandingPhase::kDone) return PilotResult::kDone;
+  if (s->phase == LandingPhase::kFailed) return PilotResult::kFailed;
+  return PilotResult::kRunning;
+}
+
+// ---- emergency landing ------------------------------------------------------------------------------
+
+PilotResult StepEmergency(const PilotParams& p, const PilotInputs& in, EmergencyState* s, PilotOutputs* out) {
+  const MachineSpec& m = kEmergencySpec;
+  if (s->since_ns < 0) s->since_ns = in.t_ns;
+  switch (s->phase) {
+    case EmergencyPhase::kStart:
+      if (!in.airborne) {
+        Go(m, EmergencyPhase::kDone, in.t_ns, s);
+        break;
+      }
+      s->on_nav = NavUsable(in);
+      if (s->on_nav) {
+        Motion d = Vertical(-p.emergency_descent_mps, in.p_W_m.z() - 1000.0);
+        d.track_xy = true;
+        d.hold_p_W_m = in.p_W_m;
+        d.hold_yaw_rad = in.yaw_rad;
+        Emit(d, out);
+      }
+      Go(m, EmergencyPhase::kDescend, in.t_ns, s);
+      [[fallthrough]];
+    case EmergencyPhase::kDescend: {
+      if (s->on_nav && !NavUsable(in)) s->on_nav = false;  // the estimate failed on the way down
+      out->motors = s->on_nav ? MotorMode::kFly : MotorMode::kDescend;
+      // Near-zero velocity with the thrust backed off: on the nav path the reference is also
+      // below (it cannot fire while hovering); the attitude-level descent has no reference.
+      const bool down = s->on_nav ? TouchdownNow(p.emergency_touchdown_speed_mps, p.touchdown_ref_below_m,
+                                                 p.touchdown_thrust_ratio, in)
+                                  : in.v_W_mps.norm() < p.emergency_touchdown_speed_mps &&
+                                        in.thrust_n < p.touchdown_thrust_ratio * in.hover_thrust_n;
+      if (down) {
+        if (s->touchdown_since_ns < 0) s->touchdown_since_ns = in.t_ns;
+        if (Since(s->touchdown_since_ns, in.t_ns) >= p.emergency_touchdown_hold_s) {
+          out->motors = MotorMode::kOff;
+          Go(m, EmergencyPhase::kDone, in.t_ns, s);
+        }
+      } else {
+        s->touchdown_since_ns = -1;
+      }
+      break;
+    }
+    case EmergencyPhase::kDone:
+      out->motors = MotorMode::kOff;
+      break;
+  }
+  return s->phase == EmergencyPhase::kDone ? PilotResult::kDone : PilotResult::kRunning;
+}
+
+}  // namespace roost::autonomy

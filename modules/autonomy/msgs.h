@@ -1,0 +1,140 @@
+// Autonomy channels (commands enter as io::Command, the home goes out as io::HomeRecord): the
+// health report, the master's requests to the autopilots and their status back, and the
+// master's status.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "runtime/reflect.h"
+
+namespace roost::autonomy {
+
+struct HealthReport {
+  int64_t t_ns = 0;
+  uint32_t flags = 0;       // HealthFlag bits
+  uint32_t timed_out = 0;   // bit per Sensor (imu, gps, baro, mag, power, camera)
+  double soc = 0, soc_voltage = 0, v_oc = 0, voltage_v = 0, current_a = 0, charged_ah = 0;
+  int32_t power_rejected = 0;
+  static constexpr std::string_view kTypeName = "roost.autonomy.HealthReport";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "flags", s.flags, {.doc = "bits: 0 return, 1 low, 2 critical, 3 estimator failed, 4 geofence, 5 tag lost, 6 charging, 7 charge reached, 8 hold, 9 land, 10 failure (sensor policies), 11 pre-flight battery ok"});
+    v(3, "timed_out", s.timed_out, {.doc = "bits: imu, gps, baro, mag, power, camera"});
+    v(4, "soc", s.soc, {.doc = "fused state of charge"});
+    v(5, "soc_voltage", s.soc_voltage, {.doc = "from the sag-compensated voltage alone"});
+    v(6, "v_oc", s.v_oc, {.unit = "V", .doc = "sag-compensated pack voltage"});
+    v(7, "voltage_v", s.voltage_v, {.unit = "V"});
+    v(8, "current_a", s.current_a, {.unit = "A", .doc = "+ discharging"});
+    v(9, "charged_ah", s.charged_ah, {.unit = "Ah", .doc = "lifetime charge put in"});
+    v(10, "power_rejected", s.power_rejected, {.doc = "power samples refused (non-finite)"});
+  }
+};
+
+// Master → pilots: a new seq wakes `pilot` (and aborts the previous one).
+struct AutopilotRequest {
+  int64_t t_ns = 0;
+  int32_t seq = 0;
+  int32_t pilot = 0;   // autonomy::Pilot
+  bool hold = false;   // mission pilot: hover in place
+  static constexpr std::string_view kTypeName = "roost.autonomy.AutopilotRequest";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "seq", s.seq);
+    v(3, "pilot", s.pilot, {.doc = "0 none, 1 take-off, 2 mission, 3 landing, 4 emergency"});
+    v(4, "hold", s.hold);
+  }
+};
+
+// Pilots → master: the awake pilot's phase and result for request `seq`.
+struct AutopilotStatus {
+  int64_t t_ns = 0;
+  int32_t seq = 0;
+  int32_t pilot = 0;
+  int32_t phase = 0;
+  int32_t result = 0;   // PilotResult: 0 running, 1 done, 2 failed
+  int32_t reason = 0;   // Reason
+  bool airborne = false;
+  int32_t invalid_transitions = 0;  // lifetime, every pilot
+  // landing
+  Eigen::Vector3d touchdown_W_m = Eigen::Vector3d::Zero();
+  bool vision_landing = false;
+  bool fallback = false;
+  int32_t tag_retries = 0, relands = 0;
+  int32_t landing_reason = 0;  // Reason of the last landing's fallback or failure
+  // mission
+  int32_t passes = 0, captures = 0;
+  bool camera_on = false;  // the pilot needs the pad camera (the health monitor watches it)
+  // from the mission file, for the health monitor's geofence
+  Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();
+  double fence_radius_m = 150.0, fence_max_alt_m = 50.0;
+  static constexpr std::string_view kTypeName = "roost.autonomy.AutopilotStatus";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "seq", s.seq);
+    v(3, "pilot", s.pilot);
+    v(4, "phase", s.phase, {.doc = "the pilot's own phase enum"});
+    v(5, "result", s.result, {.doc = "0 running, 1 done, 2 failed"});
+    v(6, "reason", s.reason);
+    v(7, "airborne", s.airborne);
+    v(8, "invalid_transitions", s.invalid_transitions);
+    v(9, "touchdown_W_m", s.touchdown_W_m, {.unit = "m", .doc = "estimate at touch-down"});
+    v(10, "vision_landing", s.vision_landing);
+    v(11, "fallback", s.fallback);
+    v(12, "tag_retries", s.tag_retries);
+    v(13, "relands", s.relands);
+    v(14, "passes", s.passes);
+    v(15, "captures", s.captures, {.doc = "waypoints reached (payload capture points)"});
+    v(16, "camera_on", s.camera_on);
+    v(17, "home_W_m", s.home_W_m, {.unit = "m"});
+    v(18, "fence_radius_m", s.fence_radius_m, {.unit = "m"});
+    v(19, "fence_max_alt_m", s.fence_max_alt_m, {.unit = "m"});
+    v(20, "landing_reason", s.landing_reason);
+  }
+};
+
+struct AutonomyStatus {
+  int64_t t_ns = 0;
+  int32_t state = 0;           // MasterState
+  int64_t state_since_ns = 0;
+  int32_t last_event = -1;     // MasterEvent that caused the last transition
+  int64_t last_event_t_ns = 0;
+  int32_t transitions = 0;
+  int32_t sortie = 0;          // the one in progress or last flown, 1-based
+  int32_t sorties_done = 0;    // landed on the pad and charging
+  int64_t takeoff_t_ns = -1;   // motors to flight, this sortie
+  double flight_time_s = 0, last_flight_s = 0;
+  double last_charge_s = 0;    // last stay on the charger
+  int32_t charge_cycles = 0;   // charges that reached the take-off level
+  int32_t alert_reason = 0;    // Reason of the failure that led to kAlert
+  int32_t commands = 0;        // authenticated commands received
+  int32_t commands_rejected = 0;  // unauthenticated or unknown
+  static constexpr std::string_view kTypeName = "roost.autonomy.AutonomyStatus";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "state", s.state, {.doc = "0 boot, 1 charging, 2 take-off, 3 mission, 4 hold, 5 landing, 6 landing (pause), 7 landing (final), 8 emergency, 9 paused, 10 alert, 11 done"});
+    v(3, "state_since_ns", s.state_since_ns, {.unit = "ns"});
+    v(4, "last_event", s.last_event);
+    v(5, "last_event_t_ns", s.last_event_t_ns, {.unit = "ns"});
+    v(6, "transitions", s.transitions);
+    v(7, "sortie", s.sortie);
+    v(8, "sorties_done", s.sorties_done);
+    v(9, "takeoff_t_ns", s.takeoff_t_ns, {.unit = "ns"});
+    v(10, "flight_time_s", s.flight_time_s, {.unit = "s"});
+    v(11, "last_flight_s", s.last_flight_s, {.unit = "s"});
+    v(12, "last_charge_s", s.last_charge_s, {.unit = "s"});
+    v(13, "charge_cycles", s.charge_cycles);
+    v(14, "alert_reason", s.alert_reason);
+    v(15, "commands", s.commands);
+    v(16, "commands_rejected", s.commands_rejected);
+  }
+};
+
+}  // namespace roost::autonomy

@@ -1,0 +1,155 @@
+// Field lists of the autonomy core's structs: parameters (loaded from the schedule) and the
+// pilots' and monitor's states (snapshots, digests, replay comparison).
+#pragma once
+
+#include "modules/autonomy/core/autopilots.h"
+#include "modules/autonomy/core/health.h"
+#include "runtime/reflect.h"
+
+namespace roost {
+
+template <>
+struct Reflection<autonomy::BatteryMonitorParams> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.BatteryMonitorParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "cells", s.cells, {.min = 1, .max = 14});
+    v(2, "capacity_ah", s.capacity_ah, {.unit = "Ah", .min = 0.05, .max = 100});
+    v(3, "r0_ohm", s.r0_ohm, {.unit = "ohm", .min = 0, .max = 2});
+    v(4, "r1_ohm", s.r1_ohm, {.unit = "ohm", .min = 0, .max = 2});
+    v(5, "tau_s", s.tau_s, {.unit = "s", .min = 0.01, .max = 600});
+    v(6, "ocv_soc", s.ocv_soc, {.min = 0, .max = 1.1, .doc = "OCV curve: state of charge, ascending"});
+    v(7, "ocv_v", s.ocv_v, {.unit = "V", .min = 1, .max = 5, .doc = "OCV curve: volts per cell"});
+    v(8, "fuse_tau_rest_s", s.fuse_tau_rest_s, {.unit = "s", .min = 0.1, .max = 1e6});
+    v(9, "fuse_tau_load_s", s.fuse_tau_load_s, {.unit = "s", .min = 0.1, .max = 1e6});
+    v(10, "rest_current_a", s.rest_current_a, {.unit = "A", .min = 0, .max = 100});
+  }
+};
+
+template <>
+struct Reflection<autonomy::BatteryEstimate> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.BatteryEstimate";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "initialised", s.initialised);
+    v(2, "soc", s.soc);
+    v(3, "soc_voltage", s.soc_voltage);
+    v(4, "v_oc", s.v_oc, {.unit = "V"});
+    v(5, "v_rc", s.v_rc, {.unit = "V"});
+    v(6, "voltage_v", s.voltage_v, {.unit = "V"});
+    v(7, "current_a", s.current_a, {.unit = "A"});
+    v(8, "charged_ah", s.charged_ah, {.unit = "Ah"});
+    v(9, "last_t_ns", s.last_t_ns, {.unit = "ns"});
+  }
+};
+
+template <>
+struct Reflection<autonomy::HealthState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.HealthState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "battery", s.battery);
+    v(2, "last_power_t_ns", s.last_power_t_ns, {.unit = "ns"});
+    v(3, "flags", s.flags);
+    v(4, "timed_out", s.timed_out);
+    v(5, "power_rejected", s.power_rejected);
+  }
+};
+
+template <>
+struct Reflection<autonomy::PilotParams> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.PilotParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "estimator_init_timeout_s", s.estimator_init_timeout_s, {.unit = "s", .min = 1, .max = 600});
+    v(2, "spinup_s", s.spinup_s, {.unit = "s", .min = 0.2, .max = 30});
+    v(3, "spinup_tolerance", s.spinup_tolerance, {.min = 0.01, .max = 1});
+    v(4, "climb_speed_mps", s.climb_speed_mps, {.unit = "m/s", .min = 0.1, .max = 5});
+    v(5, "max_flight_s", s.max_flight_s, {.unit = "s", .min = 10, .max = 1e5});
+    v(6, "hold_timeout_s", s.hold_timeout_s, {.unit = "s", .min = 1, .max = 3600});
+    v(7, "vision_landing", s.vision_landing, {.doc = "false: descend on GPS alone"});
+    v(8, "approach_timeout_s", s.approach_timeout_s, {.unit = "s", .min = 1, .max = 600});
+    v(9, "blind_height_m", s.blind_height_m, {.unit = "m", .min = 0, .max = 10});
+    v(10, "tag_loss_s", s.tag_loss_s, {.unit = "s", .min = 0.1, .max = 60});
+    v(11, "max_tag_retries", s.max_tag_retries, {.min = 0, .max = 20});
+    v(12, "charge_wait_s", s.charge_wait_s, {.unit = "s", .min = 1, .max = 600});
+    v(13, "max_relands", s.max_relands, {.min = 0, .max = 20});
+    v(14, "reland_height_m", s.reland_height_m, {.unit = "m", .min = 0.5, .max = 10});
+    v(15, "touchdown_speed_mps", s.touchdown_speed_mps, {.unit = "m/s", .min = 0.01, .max = 1});
+    v(16, "touchdown_ref_below_m", s.touchdown_ref_below_m, {.unit = "m", .min = 0.05, .max = 2});
+    v(17, "touchdown_thrust_ratio", s.touchdown_thrust_ratio, {.min = 0.1, .max = 1});
+    v(18, "touchdown_hold_s", s.touchdown_hold_s, {.unit = "s", .min = 0.05, .max = 10});
+    v(19, "emergency_descent_mps", s.emergency_descent_mps, {.unit = "m/s", .min = 0.1, .max = 3});
+    v(20, "emergency_touchdown_speed_mps", s.emergency_touchdown_speed_mps, {.unit = "m/s", .min = 0.01, .max = 1});
+    v(21, "emergency_touchdown_hold_s", s.emergency_touchdown_hold_s, {.unit = "s", .min = 0.05, .max = 10});
+    v(22, "timeout_s", s.timeout_s, {.unit = "s", .min = 10, .max = 1e5});
+  }
+};
+
+template <>
+struct Reflection<autonomy::TakeoffState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.TakeoffState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "phase", s.phase);
+    v(2, "since_ns", s.since_ns, {.unit = "ns"});
+    v(3, "init_started", s.init_started);
+    v(4, "spinup_ok", s.spinup_ok);
+    v(5, "reason", s.reason);
+    v(6, "invalid_transitions", s.invalid_transitions);
+  }
+};
+
+template <>
+struct Reflection<autonomy::MissionState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.MissionState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "phase", s.phase);
+    v(2, "since_ns", s.since_ns, {.unit = "ns"});
+    v(3, "started_ns", s.started_ns, {.unit = "ns"});
+    v(4, "passes", s.passes);
+    v(5, "next_waypoint", s.next_waypoint);
+    v(6, "first_waypoint", s.first_waypoint);
+    v(7, "reason", s.reason);
+    v(8, "invalid_transitions", s.invalid_transitions);
+  }
+};
+
+template <>
+struct Reflection<autonomy::LandingState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.LandingState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "phase", s.phase);
+    v(2, "since_ns", s.since_ns, {.unit = "ns"});
+    v(3, "touchdown_since_ns", s.touchdown_since_ns, {.unit = "ns"});
+    v(4, "pad_lost_since_ns", s.pad_lost_since_ns, {.unit = "ns"});
+    v(5, "charge_since_ns", s.charge_since_ns, {.unit = "ns"});
+    v(6, "tag_retries", s.tag_retries);
+    v(7, "relands", s.relands);
+    v(8, "on_vision", s.on_vision);
+    v(9, "fallback", s.fallback);
+    v(10, "climb_sent", s.climb_sent);
+    v(11, "target_W_m", s.target_W_m, {.unit = "m"});
+    v(12, "target_yaw_rad", s.target_yaw_rad, {.unit = "rad"});
+    v(13, "touchdown_W_m", s.touchdown_W_m, {.unit = "m"});
+    v(14, "reason", s.reason);
+    v(15, "invalid_transitions", s.invalid_transitions);
+  }
+};
+
+template <>
+struct Reflection<autonomy::EmergencyState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.EmergencyState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "phase", s.phase);
+    v(2, "since_ns", s.since_ns, {.unit = "ns"});
+    v(3, "touchdown_since_ns", s.touchdown_since_ns, {.unit = "ns"});
+    v(4, "on_nav", s.on_nav);
+    v(5, "invalid_transitions", s.invalid_transitions);
+  }
+};
+
+}  // namespace roost
