@@ -124,18 +124,17 @@ struct Reflection<autonomy::LandingState> {
     v(1, "phase", s.phase);
     v(2, "since_ns", s.since_ns, {.unit = "ns"});
     v(3, "touchdown_since_ns", s.touchdown_since_ns, {.unit = "ns"});
-    v(4, "pad_lost_since_ns", s.pad_lost_since_ns, {.unit = "ns"});
-    v(5, "charge_since_ns", s.charge_since_ns, {.unit = "ns"});
-    v(6, "tag_retries", s.tag_retries);
-    v(7, "relands", s.relands);
-    v(8, "on_vision", s.on_vision);
-    v(9, "fallback", s.fallback);
-    v(10, "climb_sent", s.climb_sent);
-    v(11, "target_W_m", s.target_W_m, {.unit = "m"});
-    v(12, "target_yaw_rad", s.target_yaw_rad, {.unit = "rad"});
-    v(13, "touchdown_W_m", s.touchdown_W_m, {.unit = "m"});
-    v(14, "reason", s.reason);
-    v(15, "invalid_transitions", s.invalid_transitions);
+    v(4, "charge_since_ns", s.charge_since_ns, {.unit = "ns"});
+    v(5, "tag_retries", s.tag_retries);
+    v(6, "relands", s.relands);
+    v(7, "on_vision", s.on_vision);
+    v(8, "fallback", s.fallback);
+    v(9, "climb_sent", s.climb_sent);
+    v(10, "target_W_m", s.target_W_m, {.unit = "m"});
+    v(11, "target_yaw_rad", s.target_yaw_rad, {.unit = "rad"});
+    v(12, "touchdown_W_m", s.touchdown_W_m, {.unit = "m"});
+    v(13, "reason", s.reason);
+    v(14, "invalid_transitions", s.invalid_transitions);
   }
 };
 

@@ -116,7 +116,7 @@ bool TouchdownNow(double speed_mps, double ref_below_m, double thrust_ratio, con
 PilotResult StepTakeoff(const PilotParams& p, const Route& r, const PilotInputs& in, bool battery_ok,
                         TakeoffState* s, PilotOutputs* out) {
   const MachineSpec& m = kTakeoffSpec;
-  if (s->since_ns < 0) s->since_ns = in.t_ns;
+  if (s->since_ns == kNotStepped) s->since_ns = in.t_ns;
   const double dt = Since(s->since_ns, in.t_ns);
   switch (s->phase) {
     case TakeoffPhase::kPreflight:
@@ -199,7 +199,7 @@ Motion RouteFrom(const Route& r, int32_t first) {
 PilotResult StepMission(const PilotParams& p, const Route& r, const PilotInputs& in, bool hold,
                         MissionState* s, PilotOutputs* out) {
   const MachineSpec& m = kMissionSpec;
-  if (s->since_ns < 0) s->since_ns = s->started_ns = in.t_ns;
+  if (s->since_ns == kNotStepped) s->since_ns = s->started_ns = in.t_ns;
   const double dt = Since(s->since_ns, in.t_ns);
   out->motors = MotorMode::kFly;
   switch (s->phase) {
@@ -280,7 +280,6 @@ void StartDescent(const PilotParams& p, const Route& r, const PilotInputs& in, b
   d.hold_yaw_rad = s->target_yaw_rad;
   s->on_vision = on_vision;
   s->touchdown_since_ns = -1;
-  s->pad_lost_since_ns = -1;
   Emit(d, out);
   (void)p;
 }
@@ -302,12 +301,11 @@ void ClimbToApproach(const Route& r, const LandingState& s, PilotOutputs* out) {
 PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs& in, LandingState* s,
                         PilotOutputs* out) {
   const MachineSpec& m = kLandingSpec;
-  if (s->since_ns < 0) s->since_ns = in.t_ns;
+  if (s->since_ns == kNotStepped) s->since_ns = in.t_ns;
   const double dt = Since(s->since_ns, in.t_ns);
   out->motors = MotorMode::kFly;
   const bool airborne_phase = s->phase != LandingPhase::kStart && s->phase != LandingPhase::kWaitCharge &&
-                              s->phase != LandingPhase::kDone && s->phase != LandingPhase::kFailed &&
-                              s->phase != LandingPhase::kLiftOff;
+                              s->phase != LandingPhase::kDone && s->phase != LandingPhase::kFailed;
   if (airborne_phase && dt > p.timeout_s) {
     s->reason = Reason::kTimeout;
     Go(m, LandingPhase::kFailed, in.t_ns, s);
@@ -449,7 +447,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
 
 PilotResult StepEmergency(const PilotParams& p, const PilotInputs& in, EmergencyState* s, PilotOutputs* out) {
   const MachineSpec& m = kEmergencySpec;
-  if (s->since_ns < 0) s->since_ns = in.t_ns;
+  if (s->since_ns == kNotStepped) s->since_ns = in.t_ns;
   switch (s->phase) {
     case EmergencyPhase::kStart:
       if (!in.airborne) {

@@ -20,6 +20,9 @@ namespace roost::autonomy {
 
 // ---- shared ------------------------------------------------------------------------------------
 
+// A pilot's phase clock before its first step after being woken.
+constexpr int64_t kNotStepped = INT64_MIN;
+
 enum class MotorMode : int32_t { kOff = 0, kIdle = 1, kFly = 2, kDescend = 3 };
 enum class PilotResult : int32_t { kRunning = 0, kDone = 1, kFailed = 2 };
 
@@ -121,7 +124,7 @@ struct PilotParams {
 enum class TakeoffPhase : int32_t { kPreflight = 0, kInitEstimator = 1, kSpinUp = 2, kClimb = 3, kDone = 4, kFailed = 5 };
 struct TakeoffState {
   TakeoffPhase phase = TakeoffPhase::kPreflight;
-  int64_t since_ns = -1;  // -1: woken, not stepped yet
+  int64_t since_ns = kNotStepped;
   bool init_started = false;  // the estimator has left its previous state
   bool spinup_ok = false;
   Reason reason = Reason::kNone;
@@ -136,7 +139,7 @@ PilotResult StepTakeoff(const PilotParams& p, const Route& r, const PilotInputs&
 enum class MissionPhase : int32_t { kStart = 0, kFlying = 1, kHolding = 2, kDone = 3, kFailed = 4 };
 struct MissionState {
   MissionPhase phase = MissionPhase::kStart;
-  int64_t since_ns = -1, started_ns = 0;
+  int64_t since_ns = kNotStepped, started_ns = 0;
   int32_t passes = 0;          // completed passes of the pattern
   int32_t next_waypoint = 0;   // first waypoint not yet reached in this pass
   int32_t first_waypoint = 0;  // route index of the current request's first waypoint
@@ -156,9 +159,8 @@ enum class LandingPhase : int32_t {
 };
 struct LandingState {
   LandingPhase phase = LandingPhase::kStart;
-  int64_t since_ns = -1;  // -1: woken, not stepped yet
+  int64_t since_ns = kNotStepped;
   int64_t touchdown_since_ns = -1;
-  int64_t pad_lost_since_ns = -1;
   int64_t charge_since_ns = -1;
   int32_t tag_retries = 0, relands = 0;
   bool on_vision = false;        // this descent follows the pad estimate
@@ -178,7 +180,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
 enum class EmergencyPhase : int32_t { kStart = 0, kDescend = 1, kDone = 2 };
 struct EmergencyState {
   EmergencyPhase phase = EmergencyPhase::kStart;
-  int64_t since_ns = -1;  // -1: woken, not stepped yet
+  int64_t since_ns = kNotStepped;
   int64_t touchdown_since_ns = -1;
   bool on_nav = false;  // descending on the position controller (else: attitude-level descent)
   int32_t invalid_transitions = 0;
