@@ -1,5 +1,5 @@
 # A continuous survey: a 30 m x 20 m lawn-mower pattern at 8 m, flown again and again until
-# the sequencer's flight-time limit (the battery judgement comes with the autonomy engine).
+# the battery reaches its return threshold (health.return_soc) or the flight-time limit.
 mission: survey-continuous
 frame: enu
 mode: continuous

@@ -54,6 +54,7 @@ struct HealthModuleParams {
   BatteryMonitorParams battery;
   double return_soc = 0.30, low_soc = 0.15, critical_soc = 0.07, takeoff_soc = 0.90;
   double preflight_min_soc = 0.5, preflight_min_cell_v = 3.7, charge_current_a = 0.3;
+  double critical_cell_v = 3.2, critical_cell_s = 1.0;
   SensorPolicyParams imu{0.05, "failure"};
   SensorPolicyParams gps{1.0, "continue"};   // the estimator coasts and resets; landing is by vision
   SensorPolicyParams baro{1.0, "land"};
@@ -77,6 +78,9 @@ struct HealthModuleParams {
     v(12, "mag", s.mag);
     v(13, "power", s.power);
     v(14, "camera", s.camera);
+    v(15, "critical_cell_v", s.critical_cell_v, {.unit = "V", .min = 2.5, .max = 4.2,
+                                                 .doc = "sag-compensated, per cell: critical below it"});
+    v(16, "critical_cell_s", s.critical_cell_s, {.unit = "s", .min = 0.05, .max = 60});
   }
   std::string Validate() const {
     if (const char* e = CheckBatteryMonitorParams(battery); e[0]) return std::string("battery: ") + e;
@@ -95,6 +99,8 @@ struct HealthModuleParams {
     h.preflight_min_soc = preflight_min_soc;
     h.preflight_min_cell_v = preflight_min_cell_v;
     h.charge_current_a = charge_current_a;
+    h.critical_cell_v = critical_cell_v;
+    h.critical_cell_s = critical_cell_s;
     const SensorPolicyParams* ps[kSensors] = {&imu, &gps, &baro, &mag, &power, &camera};
     for (int i = 0; i < kSensors; ++i) {
       h.timeout_s[i] = ps[i]->timeout_s;

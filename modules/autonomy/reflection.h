@@ -53,6 +53,7 @@ struct Reflection<autonomy::HealthState> {
     v(3, "flags", s.flags);
     v(4, "timed_out", s.timed_out);
     v(5, "power_rejected", s.power_rejected);
+    v(6, "undervoltage_since_ns", s.undervoltage_since_ns, {.unit = "ns"});
   }
 };
 

@@ -29,6 +29,12 @@ void StepHealth(const HealthParams& p, const HealthInputs& in, HealthState* s) {
     if (b.soc < p.return_soc) f |= kBatteryReturn;
     if (b.soc < p.low_soc) f |= kBatteryLow;
     if (b.soc < p.critical_soc) f |= kBatteryCritical;
+    if (b.v_oc < p.critical_cell_v * p.battery.cells) {
+      if (s->undervoltage_since_ns < 0) s->undervoltage_since_ns = in.t_ns;
+      if (static_cast<double>(in.t_ns - s->undervoltage_since_ns) * 1e-9 >= p.critical_cell_s) f |= kBatteryCritical;
+    } else {
+      s->undervoltage_since_ns = -1;
+    }
     if (b.soc >= p.preflight_min_soc && b.voltage_v >= p.preflight_min_cell_v * p.battery.cells) f |= kBatteryTakeoffOk;
   }
   if (in.estimator_status == 4) f |= kEstimatorFailed;

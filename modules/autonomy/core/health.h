@@ -40,6 +40,10 @@ struct HealthParams {
   double return_soc = 0.30;     // continuous missions end, the vehicle returns (≈ landing reserve)
   double low_soc = 0.15;        // PX4 BAT_LOW_THR
   double critical_soc = 0.07;   // PX4 BAT_CRIT_THR
+  // Also critical, whatever the state of charge says: the sag-compensated voltage per cell
+  // below this for critical_cell_s (a failed cell, or a charge count gone wrong).
+  double critical_cell_v = 3.2;
+  double critical_cell_s = 1.0;
   double takeoff_soc = 0.90;    // the next sortie starts at this level
   double preflight_min_soc = 0.5;      // the pre-flight check (a forced take-off included)
   double preflight_min_cell_v = 3.7;   // terminal voltage per cell at the pre-flight check
@@ -75,6 +79,7 @@ struct HealthState {
   uint32_t flags = 0;
   uint32_t timed_out = 0;         // bit per Sensor
   int32_t power_rejected = 0;     // non-finite or non-positive voltage samples
+  int64_t undervoltage_since_ns = -1;
 };
 
 // One 20 Hz step: updates the battery estimate and recomputes the flags.

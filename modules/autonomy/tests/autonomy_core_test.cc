@@ -1,6 +1,6 @@
 // The autonomy core alone: every row of the master's table, and every transition of every
 // autopilot, table-driven (each case: a prepared state, the inputs, the expected phase and
-// outputs). A coverage check at the end proves each pilot's table was exercised row by row.
+// outputs); each table test then checks that its pilot's table was exercised row by row.
 // Then the battery monitor (sag compensation) and the health monitor (flags, policies).
 #include <cmath>
 #include <functional>
@@ -102,6 +102,17 @@ TEST(Master, DiagramNamesEveryStateAndTransition) {
 std::set<std::pair<int32_t, int32_t>>& Taken(const char* machine) {
   static std::map<std::string, std::set<std::pair<int32_t, int32_t>>> m;
   return m[machine];
+}
+
+// Every row of a pilot's table was taken by some case of its table test (ctest runs each test
+// in its own process, so each table test checks its own machine).
+void ExpectCovered(const MachineSpec& m) {
+  const auto& taken = Taken(m.name);
+  for (int32_t i = 0; i < m.num_transitions; ++i) {
+    const Transition& t = m.transitions[i];
+    EXPECT_TRUE(taken.count({t.from, t.to})) << m.name << ": " << m.state_names[t.from] << " -> "
+                                             << m.state_names[t.to] << " (" << t.when << ") not covered";
+  }
 }
 
 PilotInputs Hovering() {
@@ -209,6 +220,7 @@ TEST(Autopilots, TakeoffTable) {
     if (c.check) c.check(out, s);
     if (c.from != c.to) Taken("takeoff").insert({static_cast<int32_t>(c.from), static_cast<int32_t>(c.to)});
   }
+  ExpectCovered(kTakeoffSpec);
 }
 
 struct MissionCase {
@@ -295,6 +307,7 @@ TEST(Autopilots, MissionTable) {
       Taken("mission").insert({static_cast<int32_t>(c.from), static_cast<int32_t>(c.to)});
     }
   }
+  ExpectCovered(kMissionSpec);
 }
 
 struct LandingCase {
@@ -531,6 +544,7 @@ TEST(Autopilots, LandingTable) {
     EXPECT_EQ(s.phase, LandingPhase::kFailed);
     Taken("landing").insert({static_cast<int32_t>(LandingPhase::kLiftOff), static_cast<int32_t>(LandingPhase::kFailed)});
   }
+  ExpectCovered(kLandingSpec);
 }
 
 TEST(Autopilots, EmergencyTable) {
@@ -614,19 +628,7 @@ TEST(Autopilots, EmergencyTable) {
     StepEmergency(p, in, &s, &out);
     EXPECT_EQ(s.phase, EmergencyPhase::kDescend);
   }
-}
-
-// Runs last in this file (gtest keeps definition order): every row of every pilot's table was
-// taken by some case above.
-TEST(Autopilots, ZZEveryTransitionOfEveryPilotIsCovered) {
-  for (const MachineSpec* m : {&kTakeoffSpec, &kMissionSpec, &kLandingSpec, &kEmergencySpec}) {
-    const auto& taken = Taken(m->name);
-    for (int32_t i = 0; i < m->num_transitions; ++i) {
-      const Transition& t = m->transitions[i];
-      EXPECT_TRUE(taken.count({t.from, t.to})) << m->name << ": " << m->state_names[t.from] << " -> "
-                                               << m->state_names[t.to] << " (" << t.when << ") not covered";
-    }
-  }
+  ExpectCovered(kEmergencySpec);
 }
 
 // ---- battery and health -------------------------------------------------------------------------

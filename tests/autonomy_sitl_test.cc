@@ -1,0 +1,304 @@
+// The autonomy engine flying the 6-DoF stack in the simulated world: a three-sortie campaign
+// with recharging, each operator command, low and critical battery, tag loss in the descent,
+// a charger without current and a GPS outage under each configured policy. Every flight is
+// recorded and replayed, and must replay bit-exactly. Truth is read here, never by the stack.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "apps/roost/sortie_report.h"
+#include "apps/roost/system_setup.h"
+#include "logs/recorder.h"
+#include "modules/autonomy/core/autopilots.h"
+#include "modules/autonomy/core/master.h"
+#include "modules/autonomy/msgs.h"
+#include "modules/registry.h"
+#include "modules/sim/msgs.h"
+#include "replay/replay.h"
+
+namespace roost {
+namespace {
+
+namespace fs = std::filesystem;
+using autonomy::MasterState;
+
+struct Outcome {
+  std::vector<app::SortieRecord> sorties;
+  std::vector<MasterState> states;  // every master state entered, in order
+  autonomy::AutonomyStatus status;
+  autonomy::AutopilotStatus pilots;
+  bool crashed = false;
+  int64_t ticks = 0;
+  bool replay_bit_exact = false;
+  std::string replay_report;
+};
+
+class StateTrace final : public TickObserver {
+ public:
+  explicit StateTrace(const Graph& stack) : st_(stack.FindValue<autonomy::AutonomyStatus>("master.status")) {}
+  void OnTickEnd(int64_t, const Graph&) override {
+    const auto s = static_cast<MasterState>(st_->state);
+    if (states.empty() || states.back() != s) states.push_back(s);
+  }
+  std::vector<MasterState> states;
+
+ private:
+  const autonomy::AutonomyStatus* st_;
+};
+
+bool Entered(const Outcome& o, MasterState s) {
+  for (MasterState x : o.states) {
+    if (x == s) return true;
+  }
+  return false;
+}
+
+// Flies until the campaign is finished or `max_s`, recording, then replays the log.
+Outcome Fly(const std::string& name, app::SimOverrides ov, double max_s, uint64_t seed = 1,
+            std::function<bool(const Outcome&, const app::SortieReport&)> stop = nullptr) {
+  const std::string dir = (fs::temp_directory_path() / ("roost_autonomy_" + name + "_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  Outcome o;
+  {
+    app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", seed, ov);
+    app::SortieReport report(*s.world, *s.stack);
+    s.system->AddTickObserver(&report);
+    StateTrace trace(*s.stack);
+    s.system->AddTickObserver(&trace);
+    logs::RecorderOptions ro;
+    ro.dir = dir;
+    ro.world = s.world.get();
+    ro.lossless = true;
+    logs::Recorder rec(*s.system, app::MakeLogMeta(s, seed, name), ro);
+    std::string err;
+    EXPECT_TRUE(rec.Start(0, &err)) << err;
+    int64_t t = 0;
+    for (; t < static_cast<int64_t>(max_s * 1000); ++t) {
+      s.system->Step(t);
+      if (report.finished()) break;
+      if (stop && t % 50 == 0) {
+        o.states = trace.states;
+        if (stop(o, report)) break;
+      }
+    }
+    EXPECT_EQ(rec.Finish().dropped, 0);
+    o.ticks = t;
+    o.sorties = report.sorties();
+    o.states = trace.states;
+    o.status = *s.stack->FindValue<autonomy::AutonomyStatus>("master.status");
+    o.pilots = *s.stack->FindValue<autonomy::AutopilotStatus>("pilots.status");
+    o.crashed = report.crashed();
+    std::printf("[%s] %.1f s simulated\n%s%s", name.c_str(), t * 1e-3, report.SortieTable().c_str(),
+                report.Summary().c_str());
+    std::string states;
+    for (MasterState x : o.states) states += std::string(autonomy::MasterStateName(x)) + " ";
+    std::printf("master: %s\n", states.c_str());
+  }
+  std::string err;
+  const auto files = replay::LogFilesOf(dir, &err);
+  EXPECT_FALSE(files.empty()) << err;
+  const replay::ReplayResult r = replay::Replay(files, AllModules(), {});
+  EXPECT_TRUE(r.ok) << r.error;
+  o.replay_bit_exact = r.bit_exact;
+  o.replay_report = r.Format();
+  fs::remove_all(dir);
+  return o;
+}
+
+app::SimOverrides Sets(std::vector<std::string> stack, std::vector<std::string> world = {}) {
+  app::SimOverrides o;
+  o.stack_sets = std::move(stack);
+  o.world_sets = std::move(world);
+  return o;
+}
+
+TEST(AutonomySitl, OneSortieEndToEnd) {
+  const Outcome o = Fly("one", Sets({"master.sorties=1"}), 300);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_TRUE(o.sorties[0].vision);
+  EXPECT_LT(o.sorties[0].touchdown_W_m.norm(), 0.1);
+  EXPECT_EQ(o.status.state, static_cast<int32_t>(MasterState::kDone));
+  EXPECT_EQ(o.pilots.invalid_transitions, 0);
+  const std::vector<MasterState> want = {MasterState::kBoot, MasterState::kCharging, MasterState::kTakeoff,
+                                         MasterState::kMission, MasterState::kLanding, MasterState::kCharging,
+                                         MasterState::kDone};
+  EXPECT_EQ(o.states, want);
+  EXPECT_FALSE(o.crashed);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+// Three sorties, recharging to 95 % between them: every landing on the pad, every charge
+// counted, and the battery is full again before each take-off.
+TEST(AutonomySitl, ThreeSortieCampaignWithRecharging) {
+  const Outcome o = Fly("campaign", Sets({"master.sorties=3", "health.takeoff_soc=0.95"}), 1800);
+  ASSERT_EQ(o.sorties.size(), 3u);
+  for (const auto& s : o.sorties) {
+    EXPECT_TRUE(s.on_pad) << s.sortie;
+    EXPECT_LT(s.touchdown_W_m.norm(), 0.1) << s.sortie;
+    EXPECT_GE(s.soc_takeoff, 0.94) << s.sortie;
+    EXPECT_LT(s.soc_landing, s.soc_takeoff) << s.sortie;
+  }
+  EXPECT_GT(o.sorties[0].charge_s, 60.0);
+  EXPECT_GT(o.sorties[1].charge_s, 60.0);
+  EXPECT_EQ(o.status.charge_cycles, 2);
+  EXPECT_EQ(o.status.sorties_done, 3);
+  EXPECT_EQ(o.pilots.invalid_transitions, 0);
+  EXPECT_FALSE(o.crashed);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+TEST(AutonomySitl, ReturnToHomeCommand) {
+  const Outcome o = Fly("rth", Sets({"master.sorties=1"}, {"faults.scenario=tests/data/scenarios/cmd_return_to_home.yaml"}), 300);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_NE(o.sorties[0].events.find("cmd_return_to_home"), std::string::npos) << o.sorties[0].events;
+  EXPECT_LT(o.sorties[0].touchdown_s, 80.0);  // the mission alone runs to ≈ 84 s before the return
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_EQ(o.status.commands, 1);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+TEST(AutonomySitl, ForceLandWaitsForForceTakeoff) {
+  const Outcome o = Fly("forceland", Sets({"master.sorties=2"}, {"faults.scenario=tests/data/scenarios/cmd_force_land_then_takeoff.yaml"}), 900);
+  ASSERT_EQ(o.sorties.size(), 2u);
+  EXPECT_TRUE(Entered(o, MasterState::kLandingPause));
+  EXPECT_TRUE(Entered(o, MasterState::kPaused));
+  // Paused on the pad (fully charged long before) until the command at 400 s.
+  EXPECT_GT(o.sorties[1].takeoff_s, 400.0);
+  EXPECT_LT(o.sorties[1].takeoff_s, 415.0);  // estimator initialisation (10 s) and spin-up first
+  EXPECT_EQ(o.status.commands, 2);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+TEST(AutonomySitl, EmergencyLandCommandDescendsInPlace) {
+  const Outcome o = Fly("emergency", Sets({}, {"faults.scenario=tests/data/scenarios/cmd_emergency_land.yaml"}), 300);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_TRUE(o.sorties[0].emergency);
+  EXPECT_FALSE(o.sorties[0].on_pad);                 // where it was, not home
+  EXPECT_GT(o.sorties[0].touchdown_W_m.norm(), 3.0);
+  EXPECT_EQ(o.status.state, static_cast<int32_t>(MasterState::kAlert));
+  EXPECT_FALSE(o.crashed);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+TEST(AutonomySitl, EndMissionFromTheAirLandsAndStops) {
+  const Outcome o = Fly("end", Sets({}, {"faults.scenario=tests/data/scenarios/cmd_end_mission.yaml"}), 400);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_TRUE(Entered(o, MasterState::kLandingFinal));
+  EXPECT_EQ(o.status.state, static_cast<int32_t>(MasterState::kDone));
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+// A continuous survey ends when the sag-compensated state of charge reaches the return level.
+TEST(AutonomySitl, LowBatteryReturnsHome) {
+  app::SimOverrides ov = Sets({"master.sorties=1", "health.return_soc=0.85"});
+  ov.mission_file = "config/missions/survey.yaml";
+  const Outcome o = Fly("lowbat", ov, 900);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_NE(o.sorties[0].events.find("battery_return"), std::string::npos) << o.sorties[0].events;
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_LT(o.sorties[0].soc_landing, 0.86);
+  EXPECT_GT(o.sorties[0].soc_landing, 0.75);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+// A cell fails in the mission: the sag-compensated voltage falls below 3.2 V per cell, which is
+// critical whatever the charge count says.
+TEST(AutonomySitl, CriticalBatteryLandsInPlace) {
+  const Outcome o = Fly("critical", Sets({}, {"faults.scenario=tests/data/scenarios/cell_failure_in_mission.yaml"}), 400);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_TRUE(o.sorties[0].emergency);
+  EXPECT_NE(o.sorties[0].events.find("battery_critical"), std::string::npos) << o.sorties[0].events;
+  EXPECT_EQ(o.status.state, static_cast<int32_t>(MasterState::kAlert));
+  EXPECT_FALSE(o.crashed);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+// Tags hidden a second into the descent: stop, climb back to the approach height, acquire
+// again and land.
+TEST(AutonomySitl, TagOcclusionInTheDescentRetries) {
+  // Find when the descent starts (deterministic for the seed), then hide the tags from 1.5 s
+  // after it for 4 s.
+  double descent_s = 0;
+  {
+    app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", 1, Sets({"master.sorties=1"}));
+    const auto* ps = s.stack->FindValue<autonomy::AutopilotStatus>("pilots.status");
+    for (int64_t t = 0; t < 200'000; ++t) {
+      s.system->Step(t);
+      if (ps->pilot == static_cast<int32_t>(autonomy::Pilot::kLanding) &&
+          ps->phase == static_cast<int32_t>(autonomy::LandingPhase::kDescend)) {
+        descent_s = t * 1e-3;
+        break;
+      }
+    }
+  }
+  ASSERT_GT(descent_s, 0);
+  const std::string scen = (fs::temp_directory_path() / ("roost_occlusion_" + std::to_string(::getpid()) + ".yaml")).string();
+  {
+    std::ofstream f(scen);
+    f << "scenario: tags-hidden-in-descent\nfaults:\n  - {type: tag_occlusion, start_s: " << descent_s + 1.5
+      << ", duration_s: 4, fraction: 1.0}\n";
+  }
+  const Outcome o = Fly("occlusion", Sets({"master.sorties=1"}, {"faults.scenario=" + scen}), 400);
+  fs::remove(scen);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_EQ(o.sorties[0].tag_retries, 1);
+  EXPECT_TRUE(o.sorties[0].vision);
+  EXPECT_FALSE(o.sorties[0].fallback);
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_LT(o.sorties[0].touchdown_W_m.norm(), 0.1);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+TEST(AutonomySitl, ChargerWithoutCurrentRelandsThenAlerts) {
+  const Outcome o = Fly("nocurrent", Sets({}, {"faults.scenario=tests/data/scenarios/charger_no_current.yaml"}), 600);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_EQ(o.sorties[0].relands, 2);
+  EXPECT_EQ(o.status.state, static_cast<int32_t>(MasterState::kAlert));
+  EXPECT_EQ(o.status.alert_reason, static_cast<int32_t>(autonomy::Reason::kNoChargeCurrent));
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_FALSE(o.crashed);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+// A GPS outage at 60–70 s, in the mission, under each policy.
+TEST(AutonomySitl, GpsOutagePolicyHoldThenResume) {
+  const Outcome o = Fly("gps_hold", Sets({"master.sorties=1", "health.gps.policy=hold"},
+                                         {"faults.scenario=config/scenarios/gps_outage.yaml"}), 400);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_TRUE(Entered(o, MasterState::kHold));
+  // Held, then back to the mission, which it finished.
+  bool resumed = false;
+  for (size_t i = 1; i < o.states.size(); ++i) resumed |= o.states[i - 1] == MasterState::kHold && o.states[i] == MasterState::kMission;
+  EXPECT_TRUE(resumed);
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+TEST(AutonomySitl, GpsOutagePolicyLand) {
+  const Outcome o = Fly("gps_land", Sets({"master.sorties=1", "health.gps.policy=land"},
+                                         {"faults.scenario=config/scenarios/gps_outage.yaml"}), 400);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_NE(o.sorties[0].events.find("policy_land"), std::string::npos) << o.sorties[0].events;
+  EXPECT_LT(o.sorties[0].touchdown_s, 84.0);
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+TEST(AutonomySitl, GpsOutagePolicyContinueFliesOn) {
+  const Outcome o = Fly("gps_continue", Sets({"master.sorties=1"}, {"faults.scenario=config/scenarios/gps_outage.yaml"}), 400);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_TRUE(o.sorties[0].events.empty()) << o.sorties[0].events;
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+}  // namespace
+}  // namespace roost
