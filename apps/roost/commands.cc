@@ -14,6 +14,7 @@
 #include "apps/roost/flight_report.h"
 #include "apps/roost/sortie_report.h"
 #include "apps/roost/system_setup.h"
+#include "modules/autonomy/core/master.h"
 #include "logs/recorder.h"
 #include "modules/registry.h"
 #include "runtime/config_error.h"
@@ -248,6 +249,24 @@ void AddRunCommand(CLI::App& app) {
     FinishRecorder(rec, o->seconds);
     std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
+  });
+}
+
+void AddAutonomyCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("autonomy", "The autonomy engine's state machines");
+  cmd->require_subcommand(1);
+  auto* out = new std::string("docs/autonomy.dot");
+  CLI::App* dot = cmd->add_subcommand(
+      "dot", "Write the master and autopilot state diagram (Graphviz) generated from the transition tables");
+  dot->add_option("--out", *out, "file to write ('-' for stdout)")->capture_default_str();
+  dot->callback([out] {
+    const std::string text = autonomy::AutonomyDot();
+    if (*out == "-") {
+      std::fputs(text.c_str(), stdout);
+    } else {
+      WriteTextFile(*out, text);
+      std::printf("wrote %s (render: dot -Tpng %s -o autonomy.png)\n", out->c_str(), out->c_str());
+    }
   });
 }
 

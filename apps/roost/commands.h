@@ -12,6 +12,7 @@ namespace roost::app {
 void AddSimCommand(CLI::App& app);       // roost sim
 void AddRunCommand(CLI::App& app);       // roost run
 void AddScheduleCommand(CLI::App& app);  // roost schedule check|slots
+void AddAutonomyCommand(CLI::App& app);  // roost autonomy dot
 void AddModulesCommand(CLI::App& app);   // roost modules
 void AddBenchCommand(CLI::App& app);     // roost bench scheduler|log
 void AddReplayCommand(CLI::App& app);    // roost replay

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   roost::app::AddSimCommand(app);
   roost::app::AddRunCommand(app);
   roost::app::AddScheduleCommand(app);
+  roost::app::AddAutonomyCommand(app);
   roost::app::AddModulesCommand(app);
   roost::app::AddBenchCommand(app);
   roost::app::AddReplayCommand(app);

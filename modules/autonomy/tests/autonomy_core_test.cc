@@ -3,7 +3,9 @@
 // outputs); each table test then checks that its pilot's table was exercised row by row.
 // Then the battery monitor (sag compensation) and the health monitor (flags, policies).
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <map>
 #include <string>
 #include <set>
@@ -727,6 +729,21 @@ TEST(Health, ChargeReachedAndPreflight) {
   in.charger_state = 4;  // the charger terminated (an aged pack): reached all the same
   StepHealth(p, in, &low);
   EXPECT_TRUE(low.flags & kChargeReached);
+}
+
+}  // namespace
+}  // namespace roost::autonomy
+
+namespace roost::autonomy {
+namespace {
+
+// docs/autonomy.dot is generated (`roost autonomy dot`); a table change must regenerate it.
+TEST(Master, CommittedDiagramIsCurrent) {
+  std::ifstream f("docs/autonomy.dot");
+  ASSERT_TRUE(f) << "docs/autonomy.dot missing: run ./build/roost autonomy dot";
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_EQ(ss.str(), AutonomyDot()) << "docs/autonomy.dot is stale: run ./build/roost autonomy dot";
 }
 
 }  // namespace
