@@ -18,6 +18,8 @@ PACKAGES=(
   libsqlite3-dev libyaml-cpp-dev libcli11-dev libsodium-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # `roost report`: figures (Debian's python3 with matplotlib) and the state diagram (dot)
+  python3-matplotlib python3-numpy graphviz
 )
 # Node.js runs the independent MCAP conformance reader (tests/mcap_conformance); use the
 # machine's own if it has one, else Debian's.

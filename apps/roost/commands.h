@@ -7,6 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "logs/log_file.h"
+
 namespace roost::app {
 
 void AddSimCommand(CLI::App& app);       // roost sim
@@ -17,6 +19,7 @@ void AddModulesCommand(CLI::App& app);   // roost modules
 void AddBenchCommand(CLI::App& app);     // roost bench scheduler|log
 void AddReplayCommand(CLI::App& app);    // roost replay
 void AddLogCommand(CLI::App& app);       // roost log info|export|recover|schema
+void AddReportCommand(CLI::App& app);    // roost report RUN_DIR
 
 // Generated .proto files (path → text) for every message type a log can carry.
 std::map<std::string, std::string> ProtoFiles();
@@ -28,6 +31,11 @@ void RunWorldBench();
 void RunVisionBench(int frames_per_altitude, const std::string& csv_path);
 void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
                      const std::vector<std::string>& extra_sets);
+
+// Writes one logged channel as CSV rows (with the header if `header`); returns the rows written.
+// Throws ConfigError naming `path` if the channel is not in the log.
+uint64_t ExportChannelCsv(const logs::LogFile& f, const std::string& path, const std::string& channel, FILE* out,
+                          bool header, std::string* topic = nullptr, uint64_t* bad = nullptr);
 
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();

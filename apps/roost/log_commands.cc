@@ -106,6 +106,43 @@ std::map<std::string, std::string> ProtoFiles() {
   return files;
 }
 
+uint64_t ExportChannelCsv(const logs::LogFile& f, const std::string& path, const std::string& channel, FILE* out,
+                          bool header, std::string* topic, uint64_t* bad) {
+  const logs::McapChannel* ch = nullptr;
+  const std::string suffix = "/" + channel;
+  for (const auto& [id, c] : f.mcap().channels()) {
+    const bool ends_with = c.topic.size() > suffix.size() &&
+                           c.topic.compare(c.topic.size() - suffix.size(), suffix.size(), suffix) == 0;
+    if (c.topic == channel || ends_with) ch = &c;
+  }
+  if (!ch) throw ConfigError(path + ": no channel '" + channel + "' (see roost log info)");
+  if (topic) *topic = ch->topic;
+  const auto& schema = f.mcap().schemas().at(ch->schema_id);
+  logs::SchemaDecoder dec;
+  std::string err;
+  if (!dec.Init(schema.data, schema.name, &err)) throw ConfigError(path + ": " + err);
+  std::vector<std::string> names, values;
+  uint64_t rows = 0;
+  for (const auto& m : f.messages()) {
+    if (m.channel_id != ch->id) continue;
+    if (!dec.Flatten(f.data(m), &names, &values)) {
+      if (bad) ++*bad;
+      continue;
+    }
+    if (header) {
+      std::fprintf(out, "tick,t_s");
+      for (const auto& n : names) std::fprintf(out, ",%s", n.c_str());
+      std::fprintf(out, "\n");
+      header = false;
+    }
+    std::fprintf(out, "%" PRId64 ",%.3f", m.tick, m.tick * 1e-3);
+    for (const auto& v : values) std::fprintf(out, ",%s", v.c_str());
+    std::fprintf(out, "\n");
+    ++rows;
+  }
+  return rows;
+}
+
 void AddReplayCommand(CLI::App& app) {
   auto* path = new std::string();
   auto* opt = new replay::ReplayOptions();
@@ -160,43 +197,14 @@ void AddLogCommand(CLI::App& app) {
   ex->add_option("-o,--out", *ex_out, "output file (default: standard output)");
   ex->callback([ex_path, ex_channel, ex_out] {
     const logs::LogFile f = OpenOrThrow(*ex_path);
-    const logs::McapChannel* ch = nullptr;
-    const std::string suffix = "/" + *ex_channel;
-    for (const auto& [id, c] : f.mcap().channels()) {
-      const bool ends_with = c.topic.size() > suffix.size() &&
-                             c.topic.compare(c.topic.size() - suffix.size(), suffix.size(), suffix) == 0;
-      if (c.topic == *ex_channel || ends_with) ch = &c;
-    }
-    if (!ch) throw ConfigError(*ex_path + ": no channel '" + *ex_channel + "' (see roost log info)");
-    const auto& schema = f.mcap().schemas().at(ch->schema_id);
-    logs::SchemaDecoder dec;
-    std::string err;
-    if (!dec.Init(schema.data, schema.name, &err)) throw ConfigError(*ex_path + ": " + err);
     FILE* out = ex_out->empty() ? stdout : std::fopen(ex_out->c_str(), "w");
     if (!out) throw ConfigError(*ex_out + ": cannot create");
-    std::vector<std::string> names, values;
-    bool header = false;
-    uint64_t rows = 0, bad = 0;
-    for (const auto& m : f.messages()) {
-      if (m.channel_id != ch->id) continue;
-      if (!dec.Flatten(f.data(m), &names, &values)) {
-        ++bad;
-        continue;
-      }
-      if (!header) {
-        std::fprintf(out, "tick,t_s");
-        for (const auto& n : names) std::fprintf(out, ",%s", n.c_str());
-        std::fprintf(out, "\n");
-        header = true;
-      }
-      std::fprintf(out, "%" PRId64 ",%.3f", m.tick, m.tick * 1e-3);
-      for (const auto& v : values) std::fprintf(out, ",%s", v.c_str());
-      std::fprintf(out, "\n");
-      ++rows;
-    }
+    std::string topic;
+    uint64_t bad = 0;
+    const uint64_t rows = ExportChannelCsv(f, *ex_path, *ex_channel, out, true, &topic, &bad);
     if (out != stdout) std::fclose(out);
-    std::fprintf(stderr, "exported %" PRIu64 " rows of %s (%s)%s\n", rows, ch->topic.c_str(),
-                 schema.name.c_str(), bad ? " -- some messages did not decode" : "");
+    std::fprintf(stderr, "exported %" PRIu64 " rows of %s%s\n", rows, topic.c_str(),
+                 bad ? " -- some messages did not decode" : "");
   });
 
   auto* rc_in = new std::string();

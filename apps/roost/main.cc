@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   roost::app::AddBenchCommand(app);
   roost::app::AddReplayCommand(app);
   roost::app::AddLogCommand(app);
+  roost::app::AddReportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,80 @@
+// `roost report RUN_DIR`: the paper's figures from a run's logs. The logged channels the figures
+// need are exported to CSV under RUN_DIR/report/, then Debian's python3 with matplotlib
+// (apps/report/report.py) draws them as PNG files with an HTML index.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "apps/roost/commands.h"
+#include "modules/autonomy/core/master.h"
+#include "replay/replay.h"
+#include "runtime/config_error.h"
+
+namespace roost::app {
+namespace {
+
+void WriteFileOrThrow(const std::string& path, const std::string& text) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (!f || std::fputs(text.c_str(), f) < 0 || std::fclose(f) != 0) throw ConfigError(path + ": cannot write");
+}
+
+}  // namespace
+
+void AddReportCommand(CLI::App& app) {
+  auto* dir = new std::string();
+  auto* python = new std::string("/usr/bin/python3");
+  CLI::App* cmd = app.add_subcommand(
+      "report", "Draw a run's figures (master timeline with battery, touch-down scatter with the 2 sigma "
+                "ellipse, trajectories, tag height error against altitude) as PNG with an HTML index");
+  cmd->add_option("run_dir", *dir, "run directory of roost sim (logs and summary.json)")->required();
+  cmd->add_option("--python", *python, "python3 with matplotlib (Debian's python3-matplotlib)")->capture_default_str();
+  cmd->callback([dir, python] {
+    namespace fs = std::filesystem;
+    std::string err;
+    const auto files = replay::LogFilesOf(*dir, &err);
+    if (files.empty()) throw ConfigError(*dir + ": no logs (" + err + ")");
+    if (!fs::exists(*dir + "/summary.json")) throw ConfigError(*dir + "/summary.json: missing (written by roost sim)");
+    const std::string out = *dir + "/report";
+    fs::create_directories(out);
+    const std::vector<std::string> channels = {"master.status", "health.report", "estimator.nav", "vision.pad",
+                                               "pilots.status"};
+    std::vector<FILE*> csv(channels.size(), nullptr);
+    std::vector<uint64_t> rows(channels.size(), 0);
+    for (size_t c = 0; c < channels.size(); ++c) {
+      csv[c] = std::fopen((out + "/" + channels[c] + ".csv").c_str(), "w");
+      if (!csv[c]) throw ConfigError(out + "/" + channels[c] + ".csv: cannot create");
+    }
+    // Each log file is read once (camera frames make them large) and all channels come out of it.
+    for (const std::string& path : files) {
+      logs::LogFile log;
+      if (!log.Open(path, &err)) throw ConfigError(err);
+      for (size_t c = 0; c < channels.size(); ++c) rows[c] += ExportChannelCsv(log, path, channels[c], csv[c], rows[c] == 0);
+    }
+    for (size_t c = 0; c < channels.size(); ++c) {
+      std::fclose(csv[c]);
+      std::printf("exported %llu rows of %s\n", static_cast<unsigned long long>(rows[c]), channels[c].c_str());
+    }
+    {
+      // The state names for the timeline's axis, from the master's own table.
+      std::string names = "{\"master_states\": [";
+      for (int i = 0; i < autonomy::kMasterStates; ++i) {
+        names += std::string(i ? ", " : "") + "\"" + autonomy::MasterStateName(static_cast<autonomy::MasterState>(i)) + "\"";
+      }
+      names += "]}\n";
+      WriteFileOrThrow(out + "/names.json", names);
+    }
+    std::string script = std::string(ROOST_SOURCE_DIR) + "/apps/report/report.py";
+    if (!fs::exists(script)) script = "apps/report/report.py";
+    const std::string command = *python + " '" + script + "' '" + *dir + "'";
+    const int rc = std::system(command.c_str());
+    if (rc != 0) {
+      throw ConfigError("report: '" + command + "' failed (exit " + std::to_string(rc) +
+                        "); is python3-matplotlib installed (scripts/setup.sh)?");
+    }
+    std::printf("report: %s/index.html\n", out.c_str());
+  });
+}
+
+}  // namespace roost::app
