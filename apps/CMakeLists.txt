@@ -1,6 +1,7 @@
 add_library(roost_app roost/commands.cc roost/log_commands.cc roost/bench_log.cc roost/system_setup.cc
   roost/flight_report.cc roost/sortie_report.cc
-  roost/bench_vision.cc roost/bench_landing.cc roost/report.cc)
+  roost/bench_vision.cc roost/bench_landing.cc roost/report.cc
+  roost/bench_campaign.cc)
 target_link_libraries(roost_app PUBLIC roost_modules roost_vision_core roost_runtime roost_logs roost_replay
   CLI11::CLI11 benchmark::benchmark)
 target_compile_definitions(roost_app PRIVATE ROOST_GIT_HASH="${ROOST_GIT_HASH}"

@@ -35,7 +35,9 @@ using StringMap = std::map<std::string, std::string>;
 struct McapWriterOptions {
   int64_t chunk_duration_ns = 1'000'000'000;  // roll the chunk after this much log time
   size_t chunk_max_bytes = 8 << 20;            // or this many uncompressed bytes
-  int zstd_level = 5;
+  // Camera frames are mostly sensor noise: level 5 wrote 2.5 % smaller logs than 1 (394 vs 404 MB
+  // for a half-hour campaign) and took 18 % more wall time in lockstep.
+  int zstd_level = 1;
   bool sync_each_chunk = false;                // fdatasync after each chunk (slow disks: off)
   // A channel with more messages than this in one chunk gets no MessageIndex record. The spec
   // allows it, but @mcap/core's indexed reader (and so Foxglove) then does not see those

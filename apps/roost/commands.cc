@@ -381,6 +381,16 @@ void AddBenchCommand(CLI::App& app) {
     std::filesystem::create_directories(std::filesystem::path(*lcsv).parent_path());
     RunLandingBench(*landings, *wind, *lcsv, *lsets);
   });
+  auto* chours = new double(10.6);
+  auto* cmission = new std::string();
+  auto* csets = new std::vector<std::string>();
+  CLI::App* camp = cmd->add_subcommand(
+      "campaign", "The paper's long-duration experiment: a multi-hour campaign with recharging, unrecorded; "
+                  "sorties, landings off the pad, wall time per simulated hour split by activity");
+  camp->add_option("--hours", *chours, "simulated hours")->capture_default_str()->check(CLI::Range(0.01, 1000.0));
+  camp->add_option("--mission", *cmission, "mission file (default: the built-in mission)");
+  camp->add_option("--set", *csets, "stack parameter: instance.param=value (repeatable)");
+  camp->callback([chours, cmission, csets] { RunCampaignBench(*chours, *cmission, *csets); });
   vis->callback([vframes, vcsv] {
     std::filesystem::create_directories(std::filesystem::path(*vcsv).parent_path());
     RunVisionBench(*vframes, *vcsv);

@@ -29,6 +29,7 @@ void RunLogBench(double seconds);
 // roost bench world: cost of one 1 kHz step of the 6-DoF world.
 void RunWorldBench();
 void RunVisionBench(int frames_per_altitude, const std::string& csv_path);
+void RunCampaignBench(double hours, const std::string& mission_file, const std::vector<std::string>& sets);
 void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
                      const std::vector<std::string>& extra_sets);
 

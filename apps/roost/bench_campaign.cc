@@ -1,0 +1,67 @@
+// `roost bench campaign`: the paper's long-duration experiments in the simulator (10.6 h with 48
+// sorties; 11 h with 16), without recording: simulated hours, sorties, landings off the pad,
+// and wall time per simulated hour on one core, with the wall time split by what the vehicle
+// was doing (landing with the camera streaming, flying otherwise, resting on the charger), so the
+// cost is seen where it is spent. Goal: ≥ 300× real time.
+#include <cinttypes>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "apps/roost/commands.h"
+#include "apps/roost/sortie_report.h"
+#include "apps/roost/system_setup.h"
+#include "modules/autonomy/core/master.h"
+#include "modules/autonomy/msgs.h"
+#include "runtime/wall_clock.h"
+
+namespace roost::app {
+
+void RunCampaignBench(double hours, const std::string& mission_file, const std::vector<std::string>& sets) {
+  SimOverrides o;
+  o.mission_file = mission_file;
+  o.stack_sets = {"master.campaign_s=" + std::to_string(hours * 3600.0)};
+  o.stack_sets.insert(o.stack_sets.end(), sets.begin(), sets.end());
+  SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", 1, o);
+  SortieReport report(*s.world, *s.stack);
+  s.system->AddTickObserver(&report);
+  const auto* ps = s.stack->FindValue<autonomy::AutopilotStatus>("pilots.status");
+  // Wall time by activity: 0 on the pad, 1 flying without the camera, 2 camera streaming.
+  double wall_by[3] = {0, 0, 0};
+  int64_t ticks_by[3] = {0, 0, 0};
+  const int64_t max_ticks = static_cast<int64_t>((hours + 1.0) * 3600.0 * 1000.0);
+  const int64_t t0 = WallClockNs();
+  int64_t t = 0;
+  int64_t block_t0 = t0;
+  int activity = 0;
+  for (; t < max_ticks && !report.finished(); ++t) {
+    s.system->Step(t);
+    // Timing in 50-tick blocks (one 20 Hz period) keeps the clock reads out of the figures.
+    if (t % 50 == 49) {
+      const int64_t now = WallClockNs();
+      wall_by[activity] += static_cast<double>(now - block_t0) * 1e-9;
+      ticks_by[activity] += 50;
+      block_t0 = now;
+      activity = ps->camera_on ? 2 : ps->airborne ? 1 : 0;
+    }
+  }
+  const double wall = static_cast<double>(WallClockNs() - t0) * 1e-9;
+  const double sim_h = t * 1e-3 / 3600.0;
+  int off_pad = 0;
+  for (const auto& r : report.sorties()) off_pad += !r.on_pad;
+  std::printf("campaign: %.2f simulated hours, %zu sorties, %d landed off the pad, %s, final state %s\n", sim_h,
+              report.sorties().size(), off_pad, report.crashed() ? "CRASHED" : "no crash",
+              autonomy::MasterStateName(static_cast<autonomy::MasterState>(report.state())));
+  std::printf("wall %.1f s: %.1f s per simulated hour, %.0fx real time (goal >= 300x)\n", wall, wall / sim_h,
+              t * 1e-3 / wall);
+  const char* names[3] = {"on the pad", "flying, camera off", "landing, camera streaming"};
+  for (int i = 0; i < 3; ++i) {
+    const double sim_s = ticks_by[i] * 1e-3;
+    std::printf("  %-26s %8.0f s simulated  %7.1f s wall  %6.0fx\n", names[i], sim_s, wall_by[i],
+                wall_by[i] > 0 ? sim_s / wall_by[i] : 0.0);
+  }
+  std::printf("paper: 10.6 h with 48 sorties (full system), 11 h with 16 (recharging)\n");
+  std::fputs(report.Summary().c_str(), stdout);
+}
+
+}  // namespace roost::app
