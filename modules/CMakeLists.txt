@@ -1,4 +1,5 @@
 # One folder per module: core/ (pure library), adapter, README, tests.
+add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(hover1d)
 add_subdirectory(estimator)
@@ -11,4 +12,4 @@ add_subdirectory(autonomy)
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)
 target_link_libraries(roost_modules PUBLIC roost_runtime roost_hover1d roost_sim roost_estimator
-  roost_trajectory roost_control roost_mission roost_vision roost_autonomy)
+  roost_trajectory roost_control roost_mission roost_vision roost_autonomy roost_io)

@@ -4,6 +4,7 @@
 #include "modules/control/control_modules.h"
 #include "modules/estimator/estimator_module.h"
 #include "modules/hover1d/hover1d_modules.h"
+#include "modules/io/home_store.h"
 #include "modules/sim/sim_modules.h"
 #include "modules/trajectory/trajectory_module.h"
 #include "modules/vision/vision_module.h"
@@ -19,6 +20,7 @@ const ModuleRegistry& AllModules() {
     trajectory::RegisterModules(&r);
     control::RegisterModules(&r);
     autonomy::RegisterModules(&r);
+    io::RegisterModules(&r);
     vision::RegisterModules(&r);
     return r;
   }();

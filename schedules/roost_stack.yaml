@@ -26,11 +26,13 @@ inputs:    # the input boundary: every value that enters this graph, recorded wi
   - {name: camera, type: roost.io.CameraFrame}      # only while the stack asks it to stream
   - {name: power, type: roost.io.PowerSample}       # pack voltage and current
   - {name: command, type: roost.io.Command}         # operator / base station (issue 10)
+  - {name: home, type: roost.io.HomeRecord}         # the home store's record, at start
 
 outputs:   # output sinks: every value that leaves
   - {name: motors, from: attitude.motors}
   - {name: camera_control, from: pilots.camera_control}
   - {name: payload_trigger, from: pilots.payload_trigger}
+  - {name: home, from: pilots.home}
 
 instances:
   - name: estimator
@@ -111,6 +113,7 @@ connections:
   - {from: pilots.status, to: master.pilot_status, delay: 1}
   - {from: master.request, to: pilots.request}
   - {from: health.report, to: pilots.health}
+  - {from: input.home, to: pilots.stored_home}
 
 log:
   record:

@@ -22,6 +22,7 @@ inputs:    # values from the stack's output sinks
   - {name: motors, type: roost.io.MotorCommand}
   - {name: camera_control, type: roost.io.CameraControl}
   - {name: payload_trigger, type: roost.io.PayloadTrigger}
+  - {name: home, type: roost.io.HomeRecord}       # the take-off point, to the home store
 
 outputs:
   - {name: imu, from: imu.imu}              # boundary, 1 kHz
@@ -32,6 +33,7 @@ outputs:
   - {name: power, from: power.power}        # boundary, 20 Hz
   - {name: charger, from: power.charger}    # boundary, 20 Hz
   - {name: command, from: faults.command}   # boundary: operator commands of the scenario
+  - {name: home, from: home_store.home}     # boundary: the stored home, once at start
   - {name: camera, from: camera.frame}      # boundary, 20 Hz while streaming
   - {name: payload, from: payload.image}    # boundary, one thermal image per trigger
   - {name: truth, from: vehicle.truth}      # evaluation only
@@ -70,6 +72,10 @@ instances:
   - name: payload
     module: sim.payload_camera
     rate_hz: 20
+  - name: home_store       # the onboard database (a driver): roost sim puts it in the run directory
+    module: io.home_store
+    rate_hz: 20
+    params: {path: ""}
 
 connections:
   - {from: input.motors, to: vehicle.motors}
@@ -88,3 +94,4 @@ connections:
   - {from: input.camera_control, to: camera.control}
   - {from: vehicle.truth, to: payload.truth}
   - {from: input.payload_trigger, to: payload.trigger}
+  - {from: input.home, to: home_store.save}

@@ -18,6 +18,7 @@
 #include "modules/autonomy/core/autopilots.h"
 #include "modules/autonomy/core/master.h"
 #include "modules/autonomy/msgs.h"
+#include "modules/io/home_store.h"
 #include "modules/registry.h"
 #include "modules/sim/msgs.h"
 #include "replay/replay.h"
@@ -298,6 +299,33 @@ TEST(AutonomySitl, GpsOutagePolicyContinueFliesOn) {
   EXPECT_TRUE(o.sorties[0].events.empty()) << o.sorties[0].events;
   EXPECT_TRUE(o.sorties[0].on_pad);
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+// The take-off point goes to the home store through the `home` sink; the next start reads it
+// through the input boundary (and its replay needs no database).
+TEST(AutonomySitl, HomeStoreKeepsTheTakeoffPointAcrossRestarts) {
+  const std::string db = (fs::temp_directory_path() / ("roost_home_" + std::to_string(::getpid()) + ".sqlite")).string();
+  fs::remove(db);
+  const Outcome first = Fly("home1", Sets({"master.sorties=1"}, {"home_store.path=" + db}), 300);
+  ASSERT_EQ(first.sorties.size(), 1u);
+  EXPECT_FALSE(first.pilots.home_from_store);
+  {
+    io::HomeStore store(db);
+    EXPECT_EQ(store.Count(), 1);
+    const io::HomeRecord h = store.Load();
+    EXPECT_TRUE(h.valid);
+    EXPECT_NEAR(h.lat_e7 * 1e-7, 47.3769, 1e-5);  // the pad, within a metre
+    EXPECT_NEAR(h.lon_e7 * 1e-7, 8.5417, 1.5e-5);
+  }
+  const Outcome second = Fly("home2", Sets({"master.sorties=1"}, {"home_store.path=" + db}), 300);
+  ASSERT_EQ(second.sorties.size(), 1u);
+  EXPECT_TRUE(second.pilots.home_from_store);
+  EXPECT_LT((second.pilots.home_W_m.head<2>()).norm(), 1.0);
+  EXPECT_TRUE(second.sorties[0].on_pad);
+  EXPECT_TRUE(second.replay_bit_exact) << second.replay_report;
+  fs::remove(db);
+  fs::remove(db + "-wal");
+  fs::remove(db + "-shm");
 }
 
 }  // namespace

@@ -136,6 +136,18 @@ void AddSimCommand(CLI::App& app) {
                                                    "master.sorties=" + std::to_string(*sorties_max)});
     }
     if (!scenario->empty()) ov.world_sets.insert(ov.world_sets.begin(), "faults.scenario=" + *scenario);
+    if (o->log_dir.empty()) {
+      // A new directory per run (two runs in the same second get -2, -3, ...).
+      const std::string base = "out/runs/" + MakeRunId(o->seed);
+      o->log_dir = base;
+      for (int k = 2; std::filesystem::exists(o->log_dir); ++k) o->log_dir = base + "-" + std::to_string(k);
+    }
+    if (campaign && !o->no_log) {
+      // The onboard home store lives with the run's logs (a second run into the same --out
+      // reads it, through the input boundary: the log records what it read).
+      std::filesystem::create_directories(o->log_dir);
+      ov.world_sets.insert(ov.world_sets.begin(), "home_store.path=" + o->log_dir + "/home.sqlite");
+    }
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov);
     DigestChain chain;
     s.system->AddTickObserver(&chain);
@@ -146,8 +158,6 @@ void AddSimCommand(CLI::App& app) {
     if (sorties.enabled()) s.system->AddTickObserver(&sorties);
     sorties.set_trace_every(*trace_ms);
     sorties.set_verbose(*verbose);
-    const std::string run_id = MakeRunId(o->seed);
-    if (o->log_dir.empty()) o->log_dir = "out/runs/" + run_id;
     auto rec = StartRecorder(s, *o, /*lockstep=*/true);
     // --seconds 0: until the campaign is over (its hours plus an hour for the last landing), or
     // 90 s for stacks without an autonomy engine.

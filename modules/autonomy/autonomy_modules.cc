@@ -336,6 +336,7 @@ struct PilotsModuleParams {
   double pad_yaw_rad = 0.0;
   double rest_height_m = 0.1187;  // IMU height above the pad when resting on the legs
   trajectory::Limits vehicle;
+  bool use_stored_home = true;
   static constexpr std::string_view kTypeName = "roost.autonomy.PilotsModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -349,6 +350,7 @@ struct PilotsModuleParams {
     v(8, "pad_yaw_rad", s.pad_yaw_rad, {.unit = "rad", .min = -7, .max = 7});
     v(9, "rest_height_m", s.rest_height_m, {.unit = "m", .min = 0, .max = 2});
     v(10, "vehicle", s.vehicle);
+    v(11, "use_stored_home", s.use_stored_home, {.doc = "land at the home store's take-off point when it has one"});
   }
 };
 
@@ -365,6 +367,10 @@ struct PilotsModuleState {
   int32_t result = 0;
   int32_t captures = 0;
   int32_t invalid_before = 0;  // invalid transitions of pilots already reset
+  bool home_checked = false;   // the home store's record has been looked at
+  bool home_from_store = false;
+  Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();
+  double home_yaw_rad = 0;
   static constexpr std::string_view kTypeName = "roost.autonomy.PilotsModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -380,6 +386,10 @@ struct PilotsModuleState {
     v(10, "result", s.result);
     v(11, "captures", s.captures);
     v(12, "invalid_before", s.invalid_before);
+    v(13, "home_checked", s.home_checked);
+    v(14, "home_from_store", s.home_from_store);
+    v(15, "home_W_m", s.home_W_m, {.unit = "m"});
+    v(16, "home_yaw_rad", s.home_yaw_rad, {.unit = "rad"});
   }
 };
 
@@ -396,8 +406,6 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     route_.approach_altitude_m = plan_.approach_altitude_m;
     route_.descent_speed_mps = plan_.descent_speed_mps;
     route_.planned_duration_s = plan_.planned_duration_s;
-    route_.home_W_m = p_.pad_W_m;
-    route_.home_yaw_rad = p_.pad_yaw_rad;
     init.Declare("request", &request_in_);
     init.Declare("health", &health_);
     init.Declare("nav", &nav_);
@@ -412,12 +420,28 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     init.Declare("mode", &mode_);
     init.Declare("camera_control", &camera_);
     init.Declare("payload_trigger", &payload_);
+    init.Declare("stored_home", &stored_home_);
     init.Declare("home", &home_);
     init.Declare("status", &status_);
   }
 
   void Step(const TickContext& ctx) override {
     PilotsModuleState& s = state_;
+    if (!s.home_checked) {
+      // Home: the last take-off point from the home store when it has one (a restart in the
+      // middle of a campaign), else the surveyed pad of the parameters.
+      s.home_checked = true;
+      s.home_W_m = p_.pad_W_m;
+      s.home_yaw_rad = p_.pad_yaw_rad;
+      const io::HomeRecord& h = stored_home_.Get();
+      if (p_.use_stored_home && h.valid) {
+        enu_.Forward(h.lat_e7 * 1e-7, h.lon_e7 * 1e-7, h.alt_mm * 1e-3, s.home_W_m.x(), s.home_W_m.y(), s.home_W_m.z());
+        s.home_yaw_rad = h.yaw_rad;
+        s.home_from_store = true;
+      }
+    }
+    route_.home_W_m = s.home_W_m;
+    route_.home_yaw_rad = s.home_yaw_rad;
     const AutopilotRequest& req = request_in_.Get();
     if (req.seq != s.seq) {
       // Waking a pilot resets it; the one that ran before is aborted (it simply is not stepped,
@@ -452,9 +476,9 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
       // On the pad the heading and position are known better than the sensors give them: the
       // pad is surveyed, and its metal disturbs the magnetometer.
       c.yaw_hint_valid = true;
-      c.yaw_hint_rad = p_.pad_yaw_rad;
       c.position_hint_valid = out.init_on_pad;
-      c.p_hint_W_m = p_.pad_W_m + Eigen::Vector3d(0, 0, p_.rest_height_m);
+      c.p_hint_W_m = s.home_W_m + Eigen::Vector3d(0, 0, p_.rest_height_m);
+      c.yaw_hint_rad = s.home_yaw_rad;
       est_cmd_.Write(c, ctx);
     }
     if (out.store_home) {
@@ -569,6 +593,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     st.home_W_m = route_.home_W_m;
     st.fence_radius_m = plan_.geofence_radius_m;
     st.fence_max_alt_m = plan_.geofence_max_altitude_m;
+    st.home_from_store = s.home_from_store;
     return st;
   }
 
@@ -585,6 +610,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
   Input<io::ChargerStatus> charger_;
   Input<trajectory::TrajectorySetpoint> setpoint_;
   Input<vision::PadEstimate> pad_;
+  Input<io::HomeRecord> stored_home_;
   Output<estimator::EstimatorCommand> est_cmd_;
   Output<trajectory::TrajectoryRequest> traj_request_;
   Output<control::ControlMode> mode_;

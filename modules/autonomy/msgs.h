@@ -73,6 +73,7 @@ struct AutopilotStatus {
   // from the mission file, for the health monitor's geofence
   Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();
   double fence_radius_m = 150.0, fence_max_alt_m = 50.0;
+  bool home_from_store = false;  // home is the home store's last take-off point
   static constexpr std::string_view kTypeName = "roost.autonomy.AutopilotStatus";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -96,6 +97,7 @@ struct AutopilotStatus {
     v(18, "fence_radius_m", s.fence_radius_m, {.unit = "m"});
     v(19, "fence_max_alt_m", s.fence_max_alt_m, {.unit = "m"});
     v(20, "landing_reason", s.landing_reason);
+    v(21, "home_from_store", s.home_from_store);
   }
 };
 

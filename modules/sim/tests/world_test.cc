@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "modules/io/msgs.h"
+#include "modules/io/home_store.h"
 #include "modules/sim/core/vehicle.h"
 #include "modules/sim/msgs.h"
 #include "modules/sim/sim_modules.h"
@@ -23,6 +24,7 @@ struct World {
     static ModuleRegistry reg = [] {
       ModuleRegistry r;
       RegisterModules(&r);
+      io::RegisterModules(&r);  // the home store driver is part of the world
       return r;
     }();
     Schedule s = LoadScheduleFile("schedules/world_6dof.yaml");
