@@ -8,6 +8,7 @@ add_subdirectory(control)
 add_subdirectory(mission)
 add_subdirectory(vision)
 add_subdirectory(autonomy)
+add_subdirectory(calibration)
 
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)
