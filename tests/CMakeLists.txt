@@ -30,3 +30,4 @@ roost_test(log_schema_test SOURCES log_schema_test.cc LIBS roost_app)
 # The 6-DoF stack in the simulated world: sorties, wind, survey, GPS outage, replay.
 roost_test(flight_sitl_test SOURCES flight_sitl_test.cc LIBS roost_app roost_alloc_counter LABELS sitl)
 roost_test(autonomy_sitl_test SOURCES autonomy_sitl_test.cc LIBS roost_app LABELS sitl)
+roost_test(calibration_sim_test SOURCES calibration_sim_test.cc LIBS roost_app)

@@ -123,12 +123,23 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_option("--sorties", *sorties_max, "stop after this many sorties (0: no limit)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--scenario", *scenario, "fault and command scenario (YAML, e.g. tests/data/scenarios/...)");
+  cmd->add_option("--scenario", *scenario,
+                  "fault and command scenario (YAML, e.g. tests/data/scenarios/...), or bundle-survey (views of the "
+                  "pad with a master tag for roost calibrate bundle)");
+  auto* survey_views = new int(200);
+  cmd->add_option("--survey-views", *survey_views, "bundle-survey: views to render")->check(CLI::Range(3, 100000));
+  cmd->add_option("--bundle", o->overrides.bundle_file, "tag bundle file (roost calibrate bundle) for the vision module");
   cmd->add_option("--out", o->log_dir, "run directory: logs, summary.txt, summary.json (default out/runs/<run id>)");
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_flag("--verbose", *verbose, "print every master transition");
   cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
-  cmd->callback([o, quiet, verbose, trace_ms, hours, sorties_max, scenario] {
+  cmd->callback([o, quiet, verbose, trace_ms, hours, sorties_max, scenario, survey_views] {
+    if (*scenario == "bundle-survey") {
+      // Not a flight: the camera carried over the pad by hand, as the bundle is calibrated.
+      if (o->log_dir.empty()) throw ConfigError("--scenario bundle-survey needs --out DIR");
+      WriteBundleSurvey(o->log_dir, *survey_views, o->seed);
+      return;
+    }
     SimOverrides ov = o->overrides;
     const bool campaign = o->schedule == "schedules/roost_stack.yaml" || HasInstance(o->schedule, "master");
     if (campaign) {

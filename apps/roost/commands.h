@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "logs/log_file.h"
+#include "modules/calibration/core/bundle_calibration.h"
 
 namespace roost::app {
 
@@ -20,6 +21,7 @@ void AddBenchCommand(CLI::App& app);     // roost bench scheduler|log
 void AddReplayCommand(CLI::App& app);    // roost replay
 void AddLogCommand(CLI::App& app);       // roost log info|export|recover|schema
 void AddReportCommand(CLI::App& app);    // roost report RUN_DIR
+void AddCalibrateCommand(CLI::App& app); // roost calibrate bundle
 
 // Generated .proto files (path → text) for every message type a log can carry.
 std::map<std::string, std::string> ProtoFiles();
@@ -37,6 +39,12 @@ void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
 // Throws ConfigError naming `path` if the channel is not in the log.
 uint64_t ExportChannelCsv(const logs::LogFile& f, const std::string& path, const std::string& channel, FILE* out,
                           bool header, std::string* topic = nullptr, uint64_t* bad = nullptr);
+
+// roost sim --scenario bundle-survey: rendered views of the pad with a master tag, and their truth.
+void WriteBundleSurvey(const std::string& dir, int views, uint64_t seed);
+// Reads a survey folder and detects every listed tag in every frame (throws ConfigError naming
+// the file or key).
+calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int* frames_read);
 
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   roost::app::AddReplayCommand(app);
   roost::app::AddLogCommand(app);
   roost::app::AddReportCommand(app);
+  roost::app::AddCalibrateCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -41,6 +41,19 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     LoadParams<estimator::Calibration>(cal, ParamContext{o.calibration_file, ""});  // errors name the file
     SetParam(&stack_sched, "estimator", "filter.calibration", cal, stack_schedule);
   }
+  if (!o.bundle_file.empty()) {
+    // `bundle:` of a roost calibrate bundle file; validated as the vision module's parameter.
+    YAML::Node b;
+    try {
+      b = YAML::LoadFile(o.bundle_file);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(o.bundle_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    if (!b.IsMap() || !b["bundle"] || !b["bundle"].IsSequence()) {
+      throw ConfigError(o.bundle_file + ": expected bundle: [{id, size_m, x_m, y_m, yaw_rad}, ...]");
+    }
+    SetParam(&stack_sched, "vision", "bundle", b["bundle"], o.bundle_file);
+  }
   if (!o.mission_text.empty()) {
     SetParam(&stack_sched, "pilots", "mission_yaml", YAML::Node(o.mission_text), stack_schedule);
     SetParam(&stack_sched, "pilots", "mission_file", YAML::Node("(mission text)"), stack_schedule);

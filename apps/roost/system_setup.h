@@ -27,6 +27,7 @@ struct SimOverrides {
   std::string mission_file;             // "" = the schedule's mission
   std::string calibration_file;         // "" = the schedule's estimator calibration
   std::string mission_text;             // a mission given as text (benchmarks), "" = none
+  std::string bundle_file;              // "" = the vision module's bundle (the real pad's layout)
 };
 
 // Throws ConfigError naming the file and key on any problem.

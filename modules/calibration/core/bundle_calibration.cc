@@ -302,7 +302,7 @@ BundleCalibrationResult CalibrateBundle(const BundleCalibrationInput& in) {
     res.error = "degenerate: " + std::to_string(m) + " residuals for " + std::to_string(n) + " unknowns";
     return res;
   }
-  const double s2 = sq / (m - n);  // residual variance per coordinate, px²
+  const double s2 = std::max(sq / (m - n), in.corner_sigma_floor_px * in.corner_sigma_floor_px);  // px²
 
   // ---- uncertainty ---------------------------------------------------------------------------------
   ceres::Covariance::Options copt;

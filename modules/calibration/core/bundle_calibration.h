@@ -48,6 +48,10 @@ struct BundleCalibrationInput {
   double huber_px = 1.0;
   double outlier_px = 3.0;   // a corner this far off after the first solve is dropped
   int32_t min_views_per_tag = 3;
+  // The covariance is scaled by the corner residual variance, but never below this σ: rendered
+  // or printed tags and rectification leave ≈ 0.1 px of model error that no residual shows
+  // (a survey of 200 rendered frames fits to 0.06 px RMS, yet its tags are 0.1–0.3 mm off).
+  double corner_sigma_floor_px = 0.15;
 };
 
 struct CalibratedTag {

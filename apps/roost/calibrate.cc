@@ -1,0 +1,212 @@
+// `roost calibrate bundle DIR`: the tag bundle from a folder of camera images (camera.yaml with
+// the intrinsics, tags.yaml with the ids, sizes and master, frames/*.png), and
+// `roost sim --scenario bundle-survey --out DIR`, which renders such a folder in the simulator
+// with its truth (truth.yaml) so the calibration can be scored.
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "apps/roost/commands.h"
+#include "modules/calibration/core/bundle_calibration.h"
+#include "modules/sim/core/camera.h"
+#include "modules/vision/core/vision.h"
+#include "runtime/config_error.h"
+#include "runtime/wall_clock.h"
+
+namespace roost::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+YAML::Node LoadYaml(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot read");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+template <class T>
+T Required(const YAML::Node& n, const std::string& key, const std::string& file) {
+  if (!n[key]) throw ConfigError(file + ": " + key + ": required");
+  try {
+    return n[key].as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(file + ":" + std::to_string(n[key].Mark().line + 1) + ": " + key + ": not a valid value");
+  }
+}
+
+}  // namespace
+
+// The survey: a hand-held camera over the pad with a 15 cm master tag (id 0) at the landing
+// point, as the paper calibrates it; poses seeded, heights 0.6–2.5 m, tilts up to 20°.
+void WriteBundleSurvey(const std::string& dir, int views, uint64_t seed) {
+  sim::CameraModel cam;
+  sim::PadScene scene;
+  scene.tags.insert(scene.tags.begin(), {0, 0.15, 0.0, 0.0, 0.0});
+  sim::GroundRenderer renderer(cam, scene, seed);
+  fs::create_directories(dir + "/frames");
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
+  for (int i = 0; i < views; ++i) {
+    const double h = 0.6 + 0.95 * (1 + u(g));
+    const Eigen::Vector3d p_WC(0.35 * u(g), 0.45 + 0.45 * u(g), h);
+    const Eigen::Matrix3d R_WC = (Eigen::AngleAxisd(M_PI * u(g), Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                                  Eigen::AngleAxisd(0.35 * u(g), Eigen::Vector3d::UnitX()) *
+                                  Eigen::AngleAxisd(0.35 * u(g), Eigen::Vector3d::UnitY()))
+                                     .toRotationMatrix();
+    renderer.Render(p_WC, R_WC, 2.0, 1.0, static_cast<uint64_t>(i), px.data());
+    char name[64];
+    std::snprintf(name, sizeof name, "/frames/%04d.png", i);
+    const cv::Mat img(cam.height, cam.width, CV_8UC1, px.data());
+    if (!cv::imwrite(dir + name, img)) throw ConfigError(dir + name + ": cannot write");
+  }
+  std::ofstream c(dir + "/camera.yaml");
+  c << "# Intrinsics of the simulated downward camera (radial-tangential distortion).\n"
+    << "width: " << cam.width << "\nheight: " << cam.height << "\nfx: " << cam.fx << "\nfy: " << cam.fy
+    << "\ncx: " << cam.cx << "\ncy: " << cam.cy << "\nk1: " << cam.k1 << "\nk2: " << cam.k2 << "\np1: " << cam.p1
+    << "\np2: " << cam.p2 << "\n";
+  std::ofstream t(dir + "/tags.yaml");
+  t << "# The tags to calibrate (tag36h11) and the master at the landing point (the gauge).\nmaster_id: 0\ntags:\n";
+  for (const auto& tag : scene.tags) t << "  - {id: " << tag.id << ", size_m: " << tag.size_m << "}\n";
+  std::ofstream tr(dir + "/truth.yaml");
+  tr.precision(9);
+  tr << "# Simulator truth: tag centres and yaw in the pad frame.\ntags:\n";
+  for (const auto& tag : scene.tags) {
+    tr << "  - {id: " << tag.id << ", size_m: " << tag.size_m << ", x_m: " << tag.x_m << ", y_m: " << tag.y_m
+       << ", z_m: 0, yaw_rad: " << tag.yaw_rad << "}\n";
+  }
+  if (!c || !t || !tr) throw ConfigError(dir + ": cannot write the survey files");
+  std::printf("bundle survey: %d views, camera.yaml, tags.yaml, truth.yaml in %s\n", views, dir.c_str());
+}
+
+// Detection of every listed tag in every frame of a folder, rectified.
+calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int* frames_read) {
+  const std::string cfile = dir + "/camera.yaml", tfile = dir + "/tags.yaml";
+  const YAML::Node c = LoadYaml(cfile), t = LoadYaml(tfile);
+  vision::Intrinsics k;
+  k.width = Required<int>(c, "width", cfile);
+  k.height = Required<int>(c, "height", cfile);
+  k.fx = Required<double>(c, "fx", cfile);
+  k.fy = Required<double>(c, "fy", cfile);
+  k.cx = Required<double>(c, "cx", cfile);
+  k.cy = Required<double>(c, "cy", cfile);
+  k.k1 = Required<double>(c, "k1", cfile);
+  k.k2 = Required<double>(c, "k2", cfile);
+  k.p1 = Required<double>(c, "p1", cfile);
+  k.p2 = Required<double>(c, "p2", cfile);
+  if (k.width < 16 || k.height < 16 || !(k.fx > 0) || !(k.fy > 0)) throw ConfigError(cfile + ": implausible intrinsics");
+  calibration::BundleCalibrationInput in;
+  in.camera = {k.fx, k.fy, k.cx, k.cy};
+  in.master_id = Required<int>(t, "master_id", tfile);
+  if (!t["tags"] || !t["tags"].IsSequence()) throw ConfigError(tfile + ": tags: expected a list of {id, size_m}");
+  vision::BundleLayout layout;
+  for (size_t i = 0; i < t["tags"].size(); ++i) {
+    const YAML::Node n = t["tags"][i];
+    const std::string where = tfile + ": tags[" + std::to_string(i) + "]";
+    const int id = Required<int>(n, "id", where);
+    const double size = Required<double>(n, "size_m", where);
+    if (id < 0 || id > 586 || !(size > 0.01 && size < 5)) throw ConfigError(where + ": id 0..586 and size_m 0.01..5 m");
+    in.tag_size_m[id] = size;
+    layout.tags.push_back({id, size, 0, 0, 0});
+  }
+  const vision::Rectifier rect(k);
+  vision::DetectorParams dp;
+  const vision::TagDetector det(dp, layout);
+  std::vector<fs::path> files;
+  if (fs::is_directory(dir + "/frames")) {
+    for (const auto& e : fs::directory_iterator(dir + "/frames")) {
+      if (e.path().extension() == ".png" || e.path().extension() == ".pgm") files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw ConfigError(dir + "/frames: no camera frames (*.png, *.pgm)");
+  std::vector<uint8_t> rectified(static_cast<size_t>(k.width) * k.height);
+  int frame = 0;
+  for (const fs::path& f : files) {
+    const cv::Mat img = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+    if (img.empty() || img.cols != k.width || img.rows != k.height || !img.isContinuous()) {
+      throw ConfigError(f.string() + ": not a " + std::to_string(k.width) + "x" + std::to_string(k.height) +
+                        " grey image (camera.yaml)");
+    }
+    rect.Rectify(img.data, 0, 0, k.width, k.height, rectified.data());
+    for (const vision::TagDetection& d : det.Detect(rectified.data(), k.width, k.height, k.width, 0, 0, 1.0f, nullptr)) {
+      in.observations.push_back({frame, d.id, d.corners_px});
+    }
+    ++frame;
+  }
+  *frames_read = frame;
+  return in;
+}
+
+void AddCalibrateCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("calibrate", "Offline calibration with Ceres: the tag bundle");
+  cmd->require_subcommand(1);
+  auto* dir = new std::string();
+  auto* out = new std::string();
+  auto* six = new bool(false);
+  CLI::App* b = cmd->add_subcommand(
+      "bundle", "Calibrate the pad's tag bundle from a folder of images (camera.yaml, tags.yaml, frames/*.png; "
+                "`roost sim --scenario bundle-survey --out DIR` renders one)");
+  b->add_option("dir", *dir, "survey folder")->required();
+  b->add_option("--out", *out, "bundle file to write (default DIR/bundle.yaml)");
+  b->add_flag("--full-6dof", *six, "tags also get roll and pitch (default: x, y, z, yaw)");
+  b->callback([dir, out, six] {
+    const int64_t t0 = WallClockNs();
+    int frames = 0;
+    calibration::BundleCalibrationInput in = ReadBundleSurvey(*dir, &frames);
+    in.full_6dof = *six;
+    const double detect_s = static_cast<double>(WallClockNs() - t0) * 1e-9;
+    std::printf("%d frames, %zu tag detections (%.1f s)\n", frames, in.observations.size(), detect_s);
+    const calibration::BundleCalibrationResult r = calibration::CalibrateBundle(in);
+    if (!r.ok) throw ConfigError(*dir + ": bundle calibration: " + r.error + "; no bundle file written");
+    const std::string path = out->empty() ? *dir + "/bundle.yaml" : *out;
+    std::ofstream f(path);
+    f.precision(6);
+    f << std::fixed;
+    f << "# roost calibrate bundle " << *dir << ": " << r.frames_used << " frames, " << r.corners_used
+      << " corners, reprojection RMS " << r.rms_px << " px, " << r.outliers << " outlier corners\n"
+      << "# Load with roost sim --bundle " << path << " (the vision module's bundle). 1σ per tag in comments.\n"
+      << "bundle:\n";
+    for (const auto& t : r.tags) {
+      f << "  - {id: " << t.id << ", size_m: " << t.size_m << ", x_m: " << t.p_PT_m.x() << ", y_m: " << t.p_PT_m.y()
+        << ", yaw_rad: " << t.yaw_rad << "}  # z " << t.p_PT_m.z() << " m; 1σ x " << t.sigma_p_m.x() << " y "
+        << t.sigma_p_m.y() << " z " << t.sigma_p_m.z() << " m, yaw " << t.sigma_yaw_rad << " rad; " << t.views
+        << " views\n";
+    }
+    if (!f) throw ConfigError(path + ": cannot write");
+    std::printf("reprojection RMS %.3f px over %d corners in %d frames; %d outlier corners; solved in %.2f s (%d iterations)\n",
+                r.rms_px, r.corners_used, r.frames_used, r.outliers, r.solve_s, r.iterations);
+    YAML::Node truth;
+    if (fs::exists(*dir + "/truth.yaml")) truth = LoadYaml(*dir + "/truth.yaml");
+    for (const auto& t : r.tags) {
+      std::printf("  tag %3d  x %+.4f  y %+.4f  z %+.4f m  yaw %+8.3f deg   1σ %.1f %.1f %.1f mm %.3f deg", t.id,
+                  t.p_PT_m.x(), t.p_PT_m.y(), t.p_PT_m.z(), t.yaw_rad * 180 / M_PI, 1e3 * t.sigma_p_m.x(),
+                  1e3 * t.sigma_p_m.y(), 1e3 * t.sigma_p_m.z(), t.sigma_yaw_rad * 180 / M_PI);
+      if (truth && truth["tags"]) {
+        for (const auto& n : truth["tags"]) {
+          if (n["id"].as<int>() != t.id) continue;
+          const double ex = t.p_PT_m.x() - n["x_m"].as<double>(), ey = t.p_PT_m.y() - n["y_m"].as<double>();
+          const double ez = t.p_PT_m.z() - n["z_m"].as<double>();
+          const double eyaw = std::remainder(t.yaw_rad - n["yaw_rad"].as<double>(), 2 * M_PI);
+          std::printf("   truth error %+.1f %+.1f %+.1f mm %+.3f deg", 1e3 * ex, 1e3 * ey, 1e3 * ez, eyaw * 180 / M_PI);
+        }
+      }
+      std::printf("\n");
+    }
+    std::printf("wrote %s\n", path.c_str());
+  });
+}
+
+}  // namespace roost::app
