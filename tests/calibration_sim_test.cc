@@ -12,6 +12,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/roost/commands.h"
+#include "apps/roost/system_setup.h"
+#include "logs/recorder.h"
 #include "modules/calibration/core/bundle_calibration.h"
 #include "runtime/config_error.h"
 
@@ -90,6 +92,69 @@ TEST(CalibrationSim, SurveyFoldersThatCannotBeCalibratedAreRefused) {
     EXPECT_NE(std::string(e.what()).find("camera.yaml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("fx"), std::string::npos) << e.what();
   }
+  fs::remove_all(dir);
+}
+
+// A recorded calibration flight (figure-eights, magnetometer fusion off) gives the
+// magnetometer's orientation, the world field and the hard iron against the world's truth.
+TEST(CalibrationSim, CalibrationFlightGivesTheMagnetometerExtrinsics) {
+  const std::string dir = TempDir("roost_calflight_");
+  {
+    app::SimOverrides o;
+    o.mission_file = "config/missions/calibration_flight.yaml";
+    o.stack_sets = {"master.sorties=1", "estimator.filter.mag_sigma_ut=100"};
+    app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", 1, o);
+    logs::RecorderOptions ro;
+    ro.dir = dir;
+    ro.world = s.world.get();
+    ro.lossless = true;
+    logs::Recorder rec(*s.system, app::MakeLogMeta(s, 1, "calflight"), ro);
+    std::string err;
+    ASSERT_TRUE(rec.Start(0, &err)) << err;
+    for (int64_t t = 0; t < 100'000; ++t) s.system->Step(t);  // take-off and the whole pattern
+    rec.Finish();
+  }
+  int nav = 0;
+  const auto samples = app::ReadMagFlight(dir, &nav);
+  const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(samples);
+  ASSERT_TRUE(r.ok) << r.error;
+  // Truth: the world's magnetometer (modules/sim/core/sensors.h defaults).
+  const Eigen::Vector3d rpy(0.01, -0.005, 0.02), m_W(0.8, 21.5, -42.8), hard(3.0, -2.0, 1.0);
+  std::printf("%d samples; rpy error (%+.3f, %+.3f, %+.3f) deg, 1σ (%.3f, %.3f, %.3f); m_W error (%+.3f, %+.3f, %+.3f) uT; "
+              "hard iron error (%+.3f, %+.3f, %+.3f) uT; residual correlated over %.0f samples\n",
+              r.samples, (r.rpy_IM_rad - rpy).x() / kDeg, (r.rpy_IM_rad - rpy).y() / kDeg, (r.rpy_IM_rad - rpy).z() / kDeg,
+              r.sigma_rpy_rad.x() / kDeg, r.sigma_rpy_rad.y() / kDeg, r.sigma_rpy_rad.z() / kDeg, (r.m_W_ut - m_W).x(),
+              (r.m_W_ut - m_W).y(), (r.m_W_ut - m_W).z(), (r.hard_iron_ut - hard).x(), (r.hard_iron_ut - hard).y(),
+              (r.hard_iron_ut - hard).z(), r.correlation_samples);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 0.5 * kDeg) << a;
+    EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 3 * r.sigma_rpy_rad(a)) << a;
+    EXPECT_LT(std::abs(r.m_W_ut(a) - m_W(a)), 3 * r.sigma_m_W_ut(a)) << a;
+    EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 3 * r.sigma_hard_iron_ut(a)) << a;
+    EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 0.5) << a;
+  }
+  fs::remove_all(dir);
+}
+
+// A log that never left the pad is refused: no calibration from no motion.
+TEST(CalibrationSim, ExtrinsicsFromALogWithoutAFlightAreRefused) {
+  const std::string dir = TempDir("roost_noflight_");
+  {
+    app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", 1, {});
+    logs::RecorderOptions ro;
+    ro.dir = dir;
+    ro.world = s.world.get();
+    ro.lossless = true;
+    logs::Recorder rec(*s.system, app::MakeLogMeta(s, 1, "noflight"), ro);
+    std::string err;
+    ASSERT_TRUE(rec.Start(0, &err)) << err;
+    for (int64_t t = 0; t < 8'000; ++t) s.system->Step(t);  // initialising on the pad
+    rec.Finish();
+  }
+  int nav = 0;
+  const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(app::ReadMagFlight(dir, &nav));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("too few magnetometer samples"), std::string::npos) << r.error;
   fs::remove_all(dir);
 }
 

@@ -14,7 +14,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/roost/commands.h"
+#include "logs/log_file.h"
 #include "modules/calibration/core/bundle_calibration.h"
+#include "modules/calibration/core/mag_calibration.h"
+#include "modules/estimator/msgs.h"
+#include "modules/io/msgs.h"
+#include "replay/replay.h"
+#include "runtime/wire.h"
 #include "modules/sim/core/camera.h"
 #include "modules/vision/core/vision.h"
 #include "runtime/config_error.h"
@@ -150,6 +156,54 @@ calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int
   return in;
 }
 
+// Magnetometer samples with the logged attitude, in flight and away from the pad's metal.
+std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string& path, int* nav_samples) {
+  std::string err;
+  const auto files = replay::LogFilesOf(path, &err);
+  if (files.empty()) throw ConfigError(path + ": no logs (" + err + ")");
+  std::vector<calibration::MagSampleWithAttitude> out;
+  *nav_samples = 0;
+  for (const std::string& file : files) {
+    logs::LogFile f;
+    if (!f.Open(file, &err)) throw ConfigError(err);
+    const uint16_t mag_id = f.FindChannel("input", "mag");
+    const uint16_t nav_id = f.FindChannel("output", "estimator.nav");
+    if (!mag_id) throw ConfigError(file + ": no magnetometer input in this log");
+    if (!nav_id) throw ConfigError(file + ": no estimator.nav in this log (record it: schedules/roost_stack.yaml log.record)");
+    std::vector<std::pair<int64_t, estimator::NavState>> nav;
+    std::vector<std::pair<int64_t, io::MagSample>> mag;
+    for (const auto& m : f.messages()) {
+      if (m.channel_id == nav_id) {
+        estimator::NavState n;
+        if (!wire::Decode(f.data(m), &n)) throw ConfigError(file + ": estimator.nav at tick " + std::to_string(m.tick) + " does not decode");
+        nav.emplace_back(m.tick, n);
+      } else if (m.channel_id == mag_id) {
+        io::MagSample s;
+        if (!wire::Decode(f.data(m), &s)) throw ConfigError(file + ": mag input at tick " + std::to_string(m.tick) + " does not decode");
+        mag.emplace_back(m.tick, s);
+      }
+    }
+    *nav_samples += static_cast<int>(nav.size());
+    size_t j = 0;
+    for (const auto& [tick, s] : mag) {
+      while (j + 1 < nav.size() && nav[j + 1].first <= tick) ++j;
+      if (j + 1 >= nav.size() || nav[j].first > tick) continue;
+      const estimator::NavState& a = nav[j].second;
+      const estimator::NavState& b = nav[j + 1].second;
+      if (a.status != 2 || b.status != 2) continue;
+      // Airborne and clear of the pad (its field decays with the cube of the distance).
+      if (a.p_WB_m.z() < 2.0 || a.p_WB_m.head<2>().norm() < 3.0) continue;
+      const double w = static_cast<double>(tick - nav[j].first) / static_cast<double>(nav[j + 1].first - nav[j].first);
+      calibration::MagSampleWithAttitude x;
+      x.q_WI = a.q_WB.slerp(w, b.q_WB);
+      for (int i = 0; i < 3; ++i) x.m_M_ut(i) = s.field_counts[i] * s.scale * 1e6;
+      if (!x.m_M_ut.allFinite()) continue;
+      out.push_back(x);
+    }
+  }
+  return out;
+}
+
 void AddCalibrateCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("calibrate", "Offline calibration with Ceres: the tag bundle");
   cmd->require_subcommand(1);
@@ -205,6 +259,48 @@ void AddCalibrateCommand(CLI::App& app) {
       }
       std::printf("\n");
     }
+    std::printf("wrote %s\n", path.c_str());
+  });
+
+  auto* edir = new std::string();
+  auto* eout = new std::string();
+  CLI::App* e = cmd->add_subcommand(
+      "extrinsics", "Magnetometer orientation, world field and hard iron from a calibration flight's log "
+                    "(`roost sim --scenario calibration-flight --out DIR`); writes a calibration file");
+  e->add_option("log", *edir, "run directory or MCAP file of the calibration flight")->required();
+  e->add_option("--out", *eout, "calibration file to write (default: beside the log, calibration.yaml)");
+  e->callback([edir, eout] {
+    int nav = 0;
+    const auto samples = ReadMagFlight(*edir, &nav);
+    std::printf("%zu magnetometer samples in flight (of %d estimator states)\n", samples.size(), nav);
+    const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(samples);
+    if (!r.ok) throw ConfigError(*edir + ": extrinsics: " + r.error + "; no calibration file written");
+    const std::string dir = fs::is_directory(*edir) ? *edir : fs::path(*edir).parent_path().string();
+    const std::string path = eout->empty() ? dir + "/calibration.yaml" : *eout;
+    std::ofstream f(path);
+    f.precision(6);
+    f << std::fixed;
+    f << "# roost calibrate extrinsics " << *edir << ": " << r.samples << " magnetometer samples, RMS " << r.rms_ut
+      << " uT.\n# 1σ: rpy_IM (" << r.sigma_rpy_rad.transpose() << ") rad, m_W (" << r.sigma_m_W_ut.transpose()
+      << ") uT, hard iron (" << r.sigma_hard_iron_ut.transpose() << ") uT.\n"
+      << "# NOT ESTIMATED by this version: the GPS lever arm p_IG_m and the pressure port p_IP_m keep the\n"
+      << "# nominal values below (config/calibration/pelican_sim.yaml); check them before flying.\n"
+      << "p_IG_m: [0.04, -0.03, 0.18]\n"
+      << "rpy_IM_rad: [" << r.rpy_IM_rad.x() << ", " << r.rpy_IM_rad.y() << ", " << r.rpy_IM_rad.z() << "]\n"
+      << "m_W_ut: [" << r.m_W_ut.x() << ", " << r.m_W_ut.y() << ", " << r.m_W_ut.z() << "]\n"
+      << "hard_iron_M_ut: [" << r.hard_iron_ut.x() << ", " << r.hard_iron_ut.y() << ", " << r.hard_iron_ut.z() << "]\n"
+      << "p_IP_m: [0.0, 0.0, 0.0]\n";
+    if (!f) throw ConfigError(path + ": cannot write");
+    std::printf("rpy_IM %+.3f %+.3f %+.3f deg (1σ %.3f %.3f %.3f)\n", r.rpy_IM_rad.x() * 180 / M_PI,
+                r.rpy_IM_rad.y() * 180 / M_PI, r.rpy_IM_rad.z() * 180 / M_PI, r.sigma_rpy_rad.x() * 180 / M_PI,
+                r.sigma_rpy_rad.y() * 180 / M_PI, r.sigma_rpy_rad.z() * 180 / M_PI);
+    std::printf("m_W    %+.3f %+.3f %+.3f uT (1σ %.3f %.3f %.3f)\n", r.m_W_ut.x(), r.m_W_ut.y(), r.m_W_ut.z(),
+                r.sigma_m_W_ut.x(), r.sigma_m_W_ut.y(), r.sigma_m_W_ut.z());
+    std::printf("hard   %+.3f %+.3f %+.3f uT (1σ %.3f %.3f %.3f); residual RMS %.3f uT, correlated over %.0f samples\n",
+                r.hard_iron_ut.x(), r.hard_iron_ut.y(), r.hard_iron_ut.z(), r.sigma_hard_iron_ut.x(),
+                r.sigma_hard_iron_ut.y(), r.sigma_hard_iron_ut.z(), r.rms_ut, r.correlation_samples);
+    for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
+    std::printf("warning: the GPS lever arm and the pressure-port offset are not estimated by this version\n");
     std::printf("wrote %s\n", path.c_str());
   });
 }

@@ -124,8 +124,9 @@ void AddSimCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--scenario", *scenario,
-                  "fault and command scenario (YAML, e.g. tests/data/scenarios/...), or bundle-survey (views of the "
-                  "pad with a master tag for roost calibrate bundle)");
+                  "fault and command scenario (YAML, e.g. tests/data/scenarios/...), bundle-survey (views of the "
+                  "pad with a master tag for roost calibrate bundle) or calibration-flight (for roost calibrate "
+                  "extrinsics)");
   auto* survey_views = new int(200);
   cmd->add_option("--survey-views", *survey_views, "bundle-survey: views to render")->check(CLI::Range(3, 100000));
   cmd->add_option("--bundle", o->overrides.bundle_file, "tag bundle file (roost calibrate bundle) for the vision module");
@@ -141,6 +142,17 @@ void AddSimCommand(CLI::App& app) {
       return;
     }
     SimOverrides ov = o->overrides;
+    const bool calibration_flight = *scenario == "calibration-flight";
+    if (calibration_flight) {
+      // Figure-eights turning through every heading, one sortie, with magnetometer fusion off so
+      // that the logged attitude does not depend on the calibration being estimated.
+      if (o->log_dir.empty()) throw ConfigError("--scenario calibration-flight needs --out DIR");
+      if (o->no_log) throw ConfigError("--scenario calibration-flight records the log it is for; drop --no-log");
+      if (ov.mission_file.empty()) ov.mission_file = "config/missions/calibration_flight.yaml";
+      ov.stack_sets.push_back("estimator.filter.mag_sigma_ut=100");
+      *sorties_max = 1;
+      scenario->clear();
+    }
     const bool campaign = o->schedule == "schedules/roost_stack.yaml" || HasInstance(o->schedule, "master");
     if (campaign) {
       ov.stack_sets.insert(ov.stack_sets.begin(), {"master.campaign_s=" + std::to_string(*hours * 3600.0),
@@ -231,6 +243,14 @@ void AddSimCommand(CLI::App& app) {
       WriteTextFile(o->log_dir + "/summary.json", sorties.Json(sim_s, wall_s, o->seed, digest));
       std::printf("summary: %s/summary.txt, %s/summary.json\n", o->log_dir.c_str(), o->log_dir.c_str());
       if (sorties.crashed()) SetExitCode(4);
+      if (calibration_flight) {
+        // The world's own sensor parameters, for scoring roost calibrate extrinsics.
+        WriteTextFile(o->log_dir + "/truth.yaml",
+                      "# Simulator truth of the calibration flight: the world's effective parameters.\n" +
+                          s.world->EffectiveParamsYaml());
+        std::printf("calibration flight: logs and truth.yaml in %s (roost calibrate extrinsics %s)\n",
+                    o->log_dir.c_str(), o->log_dir.c_str());
+      }
     }
   });
 }

@@ -9,6 +9,7 @@
 
 #include "logs/log_file.h"
 #include "modules/calibration/core/bundle_calibration.h"
+#include "modules/calibration/core/mag_calibration.h"
 
 namespace roost::app {
 
@@ -45,6 +46,9 @@ void WriteBundleSurvey(const std::string& dir, int views, uint64_t seed);
 // Reads a survey folder and detects every listed tag in every frame (throws ConfigError naming
 // the file or key).
 calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int* frames_read);
+// Magnetometer samples with the logged attitude, in flight and clear of the pad (roost calibrate
+// extrinsics); throws ConfigError naming the file on a log without them.
+std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string& path, int* nav_samples);
 
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();
