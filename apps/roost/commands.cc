@@ -94,13 +94,13 @@ bool HasInstance(const std::string& schedule_file, const std::string& name) {
   return false;
 }
 
+}  // namespace
+
 void WriteTextFile(const std::string& path, const std::string& text) {
   std::ofstream f(path);
   f << text;
   if (!f) throw ConfigError(path + ": cannot write");
 }
-
-}  // namespace
 
 int ExitCode() { return g_exit_code; }
 void SetExitCode(int code) { g_exit_code = code; }

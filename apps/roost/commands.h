@@ -50,6 +50,9 @@ calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int
 // extrinsics); throws ConfigError naming the file on a log without them.
 std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string& path, int* nav_samples);
 
+// Writes a whole text file; throws ConfigError naming it when it cannot.
+void WriteTextFile(const std::string& path, const std::string& text);
+
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();
 void SetExitCode(int code);

@@ -13,14 +13,6 @@
 #include "runtime/config_error.h"
 
 namespace roost::app {
-namespace {
-
-void WriteFileOrThrow(const std::string& path, const std::string& text) {
-  FILE* f = std::fopen(path.c_str(), "w");
-  if (!f || std::fputs(text.c_str(), f) < 0 || std::fclose(f) != 0) throw ConfigError(path + ": cannot write");
-}
-
-}  // namespace
 
 void AddReportCommand(CLI::App& app) {
   auto* dir = new std::string();
@@ -63,7 +55,7 @@ void AddReportCommand(CLI::App& app) {
         names += std::string(i ? ", " : "") + "\"" + autonomy::MasterStateName(static_cast<autonomy::MasterState>(i)) + "\"";
       }
       names += "]}\n";
-      WriteFileOrThrow(out + "/names.json", names);
+      WriteTextFile(out + "/names.json", names);
     }
     std::string script = std::string(ROOST_SOURCE_DIR) + "/apps/report/report.py";
     if (!fs::exists(script)) script = "apps/report/report.py";

@@ -265,10 +265,16 @@ PilotResult StepMission(const PilotParams& p, const Route& r, const PilotInputs&
 
 namespace {
 
-void StartDescent(const PilotParams& p, const Route& r, const PilotInputs& in, bool on_vision, LandingState* s,
-                  PilotOutputs* out) {
-  Motion d = Vertical(-r.descent_speed_mps, r.home_W_m.z() - 5.0);  // only the ground stops it
+// Constant-speed descent over `target` (only the ground stops it), updatable as the target moves.
+Motion DescentMotion(const Route& r, const Eigen::Vector2d& target_W_m, double yaw_rad) {
+  Motion d = Vertical(-r.descent_speed_mps, r.home_W_m.z() - 5.0);
   d.track_xy = true;
+  d.hold_p_W_m << target_W_m, r.home_W_m.z();
+  d.hold_yaw_rad = yaw_rad;
+  return d;
+}
+
+void StartDescent(const Route& r, const PilotInputs& in, bool on_vision, LandingState* s, PilotOutputs* out) {
   if (on_vision) {
     s->target_W_m = in.p_WP_m.head<2>();
     s->target_yaw_rad = in.pad_yaw_rad;
@@ -276,12 +282,9 @@ void StartDescent(const PilotParams& p, const Route& r, const PilotInputs& in, b
     s->target_W_m = r.home_W_m.head<2>();  // GPS only: straight down over home
     s->target_yaw_rad = r.home_yaw_rad;
   }  // (retries used up: keep the last pad estimate as the target)
-  d.hold_p_W_m << s->target_W_m, r.home_W_m.z();
-  d.hold_yaw_rad = s->target_yaw_rad;
   s->on_vision = on_vision;
   s->touchdown_since_ns = -1;
-  Emit(d, out);
-  (void)p;
+  Emit(DescentMotion(r, s->target_W_m, s->target_yaw_rad), out);
 }
 
 // Hover where the pad estimate (or home) is, at the approach height.
@@ -327,7 +330,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
         if (p.vision_landing) {
           Go(m, LandingPhase::kApproach, in.t_ns, s);
         } else {
-          StartDescent(p, r, in, false, s, out);
+          StartDescent(r, in, false, s, out);
           Go(m, LandingPhase::kDescend, in.t_ns, s);
         }
       }
@@ -344,14 +347,14 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
       } else if (dt >= p.approach_timeout_s) {
         s->fallback = true;
         s->reason = Reason::kPadNotFound;
-        StartDescent(p, r, in, false, s, out);
+        StartDescent(r, in, false, s, out);
         Go(m, LandingPhase::kDescend, in.t_ns, s);
       }
       break;
     case LandingPhase::kAlign:
       out->camera_on = true;
       if (in.traj_done || in.traj_rejected) {
-        StartDescent(p, r, in, true, s, out);
+        StartDescent(r, in, true, s, out);
         Go(m, LandingPhase::kDescend, in.t_ns, s);
       }
       break;
@@ -363,10 +366,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
         s->target_W_m = in.p_WP_m.head<2>();
         s->target_yaw_rad = in.pad_yaw_rad;
         out->update_motion = true;
-        out->motion = Vertical(-r.descent_speed_mps, r.home_W_m.z() - 5.0);
-        out->motion.track_xy = true;
-        out->motion.hold_p_W_m << s->target_W_m, r.home_W_m.z();
-        out->motion.hold_yaw_rad = s->target_yaw_rad;
+        out->motion = DescentMotion(r, s->target_W_m, s->target_yaw_rad);
       }
       const bool tags_gone = in.pad_age_s > p.tag_loss_s;
       if (s->on_vision && tags_gone && height_m > p.blind_height_m) {
@@ -379,7 +379,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
         // Out of retries: the defined fallback lands on the last pad estimate, camera off.
         s->fallback = true;
         s->reason = Reason::kTagLossRetriesExhausted;
-        StartDescent(p, r, in, false, s, out);
+        StartDescent(r, in, false, s, out);
       }
       if (TouchdownNow(p.touchdown_speed_mps, p.touchdown_ref_below_m, p.touchdown_thrust_ratio, in)) {
         if (s->touchdown_since_ns < 0) s->touchdown_since_ns = in.t_ns;
@@ -428,7 +428,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
         if (p.vision_landing) {
           Go(m, LandingPhase::kApproach, in.t_ns, s);
         } else {
-          StartDescent(p, r, in, false, s, out);
+          StartDescent(r, in, false, s, out);
           Go(m, LandingPhase::kDescend, in.t_ns, s);
         }
       }
