@@ -48,6 +48,7 @@ instances:
           rpy_IM_rad: [0.01, -0.005, 0.02]
           m_W_ut: [0.8, 21.5, -42.8]
           hard_iron_M_ut: [3.0, -2.0, 1.0]
+          p_IP_m: [0.03, 0.05, 0.04]
   - name: attitude
     module: control.attitude
     rate_hz: 1000

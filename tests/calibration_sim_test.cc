@@ -95,14 +95,15 @@ TEST(CalibrationSim, SurveyFoldersThatCannotBeCalibratedAreRefused) {
   fs::remove_all(dir);
 }
 
-// A recorded calibration flight (figure-eights, magnetometer fusion off) gives the
-// magnetometer's orientation, the world field and the hard iron against the world's truth.
-TEST(CalibrationSim, CalibrationFlightGivesTheMagnetometerExtrinsics) {
+// A recorded calibration flight (figure-eights, yaw spins and dashes, magnetometer fusion off)
+// gives the magnetometer's orientation, the world field and the hard iron, the GPS lever arm and
+// the pressure port's horizontal offset against the world's truth.
+TEST(CalibrationSim, CalibrationFlightGivesTheExtrinsics) {
   const std::string dir = TempDir("roost_calflight_");
   {
     app::SimOverrides o;
-    o.mission_file = "config/missions/calibration_flight.yaml";
-    o.stack_sets = {"master.sorties=1", "estimator.filter.mag_sigma_ut=100"};
+    app::ApplyCalibrationFlight(&o);
+    o.stack_sets.push_back("master.sorties=1");
     app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", 1, o);
     logs::RecorderOptions ro;
     ro.dir = dir;
@@ -111,7 +112,7 @@ TEST(CalibrationSim, CalibrationFlightGivesTheMagnetometerExtrinsics) {
     logs::Recorder rec(*s.system, app::MakeLogMeta(s, 1, "calflight"), ro);
     std::string err;
     ASSERT_TRUE(rec.Start(0, &err)) << err;
-    for (int64_t t = 0; t < 100'000; ++t) s.system->Step(t);  // take-off and the whole pattern
+    for (int64_t t = 0; t < 360'000; ++t) s.system->Step(t);  // take-off and the whole pattern
     rec.Finish();
   }
   int nav = 0;
@@ -133,6 +134,27 @@ TEST(CalibrationSim, CalibrationFlightGivesTheMagnetometerExtrinsics) {
     EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 3 * r.sigma_hard_iron_ut(a)) << a;
     EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 0.5) << a;
   }
+  // GPS lever arm and pressure port (modules/sim/core/sensors.h defaults).
+  const calibration::LeverArmResult l = calibration::CalibrateLeverArms(app::ReadLeverArmFlight(dir));
+  ASSERT_TRUE(l.ok) << l.error;
+  const Eigen::Vector3d p_IG(0.04, -0.03, 0.18), p_IP(0.03, 0.05, 0.04);
+  const Eigen::Vector3d e = l.p_IG_m - p_IG, ep = l.p_IP_m - p_IP;
+  std::printf("%d windows, %d GPS velocities; p_IG error (%+.1f, %+.1f, %+.1f) mm, 1σ (%.1f, %.1f, %.1f); p_IP error "
+              "(%+.1f, %+.1f) mm, 1σ (%.1f, %.1f); b_p %.3f m (1σ %.3f)\n",
+              l.windows, l.gps_used, 1e3 * e.x(), 1e3 * e.y(), 1e3 * e.z(), 1e3 * l.sigma_p_IG_m.x(),
+              1e3 * l.sigma_p_IG_m.y(), 1e3 * l.sigma_p_IG_m.z(), 1e3 * ep.x(), 1e3 * ep.y(), 1e3 * l.sigma_p_IP_m.x(),
+              1e3 * l.sigma_p_IP_m.y(), l.b_p_m, l.sigma_b_p_m);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_TRUE(l.p_IG_observable[a]) << a;
+    EXPECT_LT(std::abs(e(a)), 0.01) << a;  // issue 9: ≤ 1 cm per axis
+    EXPECT_LT(std::abs(e(a)), 3 * l.sigma_p_IG_m(a)) << a;
+  }
+  // This flight tilts too little for the port's horizontal offset (1σ ≈ 2 cm): the tool must say
+  // so rather than write it. A port height offset is the baro bias: never claimed.
+  for (int a = 0; a < 3; ++a) EXPECT_FALSE(l.p_IP_observable[a]) << a;
+  EXPECT_GT(l.sigma_p_IP_m.x(), 0.01);
+  EXPECT_EQ(l.sigma_p_IP_m.z(), 0.0);
+  EXPECT_EQ(l.p_IP_m.z(), 0.04);  // held at the log's nominal value
   fs::remove_all(dir);
 }
 
@@ -155,6 +177,9 @@ TEST(CalibrationSim, ExtrinsicsFromALogWithoutAFlightAreRefused) {
   const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(app::ReadMagFlight(dir, &nav));
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.error.find("too few magnetometer samples"), std::string::npos) << r.error;
+  const calibration::LeverArmResult l = calibration::CalibrateLeverArms(app::ReadLeverArmFlight(dir));
+  EXPECT_FALSE(l.ok);
+  EXPECT_NE(l.error.find("too few flight windows"), std::string::npos) << l.error;
   fs::remove_all(dir);
 }
 

@@ -16,7 +16,9 @@
 #include "apps/roost/commands.h"
 #include "logs/log_file.h"
 #include "modules/calibration/core/bundle_calibration.h"
+#include "modules/calibration/core/lever_arm_calibration.h"
 #include "modules/calibration/core/mag_calibration.h"
+#include "modules/estimator/core/eskf.h"
 #include "modules/estimator/msgs.h"
 #include "modules/io/msgs.h"
 #include "replay/replay.h"
@@ -204,6 +206,92 @@ std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string&
   return out;
 }
 
+// Raw IMU, GPS velocity and pressure height of a calibration flight, with the estimator's
+// attitude and biases, cut into airborne spans (estimator ok, ≥ 2 m above the pad).
+calibration::LeverArmInput ReadLeverArmFlight(const std::string& path) {
+  std::string err;
+  const auto files = replay::LogFilesOf(path, &err);
+  if (files.empty()) throw ConfigError(path + ": no logs (" + err + ")");
+  calibration::LeverArmInput in;
+  double origin_alt_m = 0;
+  bool have_health = false;
+  int64_t span_begin = -1, last_nav = -1;
+  for (const std::string& file : files) {
+    logs::LogFile f;
+    if (!f.Open(file, &err)) throw ConfigError(err);
+    try {
+      const YAML::Node params = YAML::Load(f.meta().stack_params_yaml);
+      origin_alt_m = params["estimator"]["origin_alt_m"].as<double>();
+      const YAML::Node cal = params["estimator"]["filter"]["calibration"];
+      for (int i = 0; cal && i < 3; ++i) {
+        if (cal["p_IP_m"]) in.p_IP_nominal_m(i) = cal["p_IP_m"][i].as<double>();
+        if (cal["p_IG_m"]) in.p_IG_nominal_m(i) = cal["p_IG_m"][i].as<double>();
+      }
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(file + ": the log's stack parameters lack estimator.origin_alt_m (" + e.msg + ")");
+    }
+    const uint16_t imu_id = f.FindChannel("input", "imu"), gps_id = f.FindChannel("input", "gps");
+    const uint16_t baro_id = f.FindChannel("input", "baro"), nav_id = f.FindChannel("output", "estimator.nav");
+    const uint16_t health_id = f.FindChannel("output", "estimator.health");
+    if (!imu_id || !gps_id || !baro_id) throw ConfigError(file + ": the log lacks the imu, gps or baro input");
+    if (!nav_id || !health_id) throw ConfigError(file + ": no estimator.nav / estimator.health in this log");
+    auto bad = [&](const char* what, int64_t tick) {
+      return ConfigError(file + ": " + what + " at tick " + std::to_string(tick) + " does not decode");
+    };
+    for (const auto& m : f.messages()) {
+      if (m.channel_id == imu_id) {
+        io::ImuSample s;
+        if (!wire::Decode(f.data(m), &s)) throw bad("imu input", m.tick);
+        calibration::ImuSampleSi x;
+        x.t_ns = s.t_ns;
+        for (int i = 0; i < 3; ++i) {
+          x.a_I_mps2(i) = s.accel_counts[i] * s.accel_scale;
+          x.omega_I_radps(i) = s.gyro_counts[i] * s.gyro_scale;
+        }
+        if (x.a_I_mps2.allFinite() && x.omega_I_radps.allFinite()) in.imu.push_back(x);
+      } else if (m.channel_id == gps_id) {
+        io::GpsFix g;
+        if (!wire::Decode(f.data(m), &g)) throw bad("gps input", m.tick);
+        if (g.fix_type < 3) continue;
+        calibration::GpsSampleW x;
+        x.t_ns = g.fix_t_ns;
+        x.v_W_mps = {g.vel_ned_mm_s[1] * 1e-3, g.vel_ned_mm_s[0] * 1e-3, -g.vel_ned_mm_s[2] * 1e-3};
+        x.h_W_m = g.alt_mm * 1e-3 - origin_alt_m;
+        in.gps.push_back(x);
+      } else if (m.channel_id == baro_id) {
+        io::BaroSample b;
+        if (!wire::Decode(f.data(m), &b)) throw bad("baro input", m.tick);
+        in.baro.push_back({b.t_ns, estimator::PressureHeight(b.pressure_counts * b.pressure_scale)});
+      } else if (m.channel_id == nav_id) {
+        estimator::NavState n;
+        if (!wire::Decode(f.data(m), &n)) throw bad("estimator.nav", m.tick);
+        in.attitude.push_back({n.t_ns, n.q_WB});
+        const bool airborne = n.status == 2 && n.p_WB_m.z() > 2.0;
+        if (airborne && span_begin < 0) span_begin = n.t_ns;
+        if ((!airborne || n.t_ns - last_nav > 100'000'000) && span_begin >= 0 && last_nav > span_begin) {
+          in.spans_ns.emplace_back(span_begin, last_nav);
+          span_begin = airborne ? n.t_ns : -1;
+        }
+        last_nav = n.t_ns;
+      } else if (m.channel_id == health_id) {
+        estimator::EstimatorHealth h;
+        if (!wire::Decode(f.data(m), &h)) throw bad("estimator.health", m.tick);
+        // The biases as the filter had them mid-flight (the last ones while airborne).
+        if (span_begin >= 0 && h.status == 2) {
+          in.b_g_radps = h.b_g_radps;
+          in.b_a_mps2 = h.b_a_mps2;
+          have_health = true;
+        }
+      }
+    }
+  }
+  if (span_begin >= 0 && last_nav > span_begin) in.spans_ns.emplace_back(span_begin, last_nav);
+  if (!have_health && !in.spans_ns.empty()) throw ConfigError(path + ": no estimator health while airborne");
+  auto by_time = [](const auto& a, const auto& b) { return a.t_ns < b.t_ns; };
+  std::stable_sort(in.gps.begin(), in.gps.end(), by_time);  // fixes arrive late, in order
+  return in;
+}
+
 void AddCalibrateCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("calibrate", "Offline calibration with Ceres: the tag bundle");
   cmd->require_subcommand(1);
@@ -265,31 +353,49 @@ void AddCalibrateCommand(CLI::App& app) {
   auto* edir = new std::string();
   auto* eout = new std::string();
   CLI::App* e = cmd->add_subcommand(
-      "extrinsics", "Magnetometer orientation, world field and hard iron from a calibration flight's log "
+      "extrinsics", "GPS lever arm, magnetometer orientation, world field, hard iron and pressure port from a calibration flight's log "
                     "(`roost sim --scenario calibration-flight --out DIR`); writes a calibration file");
   e->add_option("log", *edir, "run directory or MCAP file of the calibration flight")->required();
   e->add_option("--out", *eout, "calibration file to write (default: beside the log, calibration.yaml)");
-  e->callback([edir, eout] {
+  auto* window_s = new double(6.0);
+  e->add_option("--window-s", *window_s, "IMU pre-integration window (s); longer windows carry more rotation each, "
+                                         "shorter ones less IMU drift")->check(CLI::Range(1.0, 30.0));
+  e->callback([edir, eout, window_s] {
     int nav = 0;
     const auto samples = ReadMagFlight(*edir, &nav);
     std::printf("%zu magnetometer samples in flight (of %d estimator states)\n", samples.size(), nav);
     const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(samples);
     if (!r.ok) throw ConfigError(*edir + ": extrinsics: " + r.error + "; no calibration file written");
+    calibration::LeverArmInput lin = ReadLeverArmFlight(*edir);
+    lin.window_s = *window_s;
+    const calibration::LeverArmResult l = calibration::CalibrateLeverArms(lin);
+    if (!l.ok) throw ConfigError(*edir + ": extrinsics: " + l.error + "; no calibration file written");
+    // A parameter the motion did not observe keeps its nominal value (the log's calibration).
+    Eigen::Vector3d p_IG = l.p_IG_m, p_IP = l.p_IP_m;
+    for (int i = 0; i < 3; ++i) {
+      if (!l.p_IG_observable[i]) p_IG(i) = lin.p_IG_nominal_m(i);
+      if (!l.p_IP_observable[i]) p_IP(i) = lin.p_IP_nominal_m(i);
+    }
     const std::string dir = fs::is_directory(*edir) ? *edir : fs::path(*edir).parent_path().string();
     const std::string path = eout->empty() ? dir + "/calibration.yaml" : *eout;
     std::ofstream f(path);
     f.precision(6);
     f << std::fixed;
-    f << "# roost calibrate extrinsics " << *edir << ": " << r.samples << " magnetometer samples, RMS " << r.rms_ut
-      << " uT.\n# 1σ: rpy_IM (" << r.sigma_rpy_rad.transpose() << ") rad, m_W (" << r.sigma_m_W_ut.transpose()
+    f << "# roost calibrate extrinsics " << *edir << "\n# magnetometer: " << r.samples << " samples, RMS " << r.rms_ut
+      << " uT; 1σ rpy_IM (" << r.sigma_rpy_rad.transpose() << ") rad, m_W (" << r.sigma_m_W_ut.transpose()
       << ") uT, hard iron (" << r.sigma_hard_iron_ut.transpose() << ") uT.\n"
-      << "# NOT ESTIMATED by this version: the GPS lever arm p_IG_m and the pressure port p_IP_m keep the\n"
-      << "# nominal values below (config/calibration/pelican_sim.yaml); check them before flying.\n"
-      << "p_IG_m: [0.04, -0.03, 0.18]\n"
+      << "# GPS and baro: " << l.windows << " pre-integrated windows, " << l.gps_used << " GPS velocities (RMS "
+      << l.rms_vel_mps << " m/s), " << l.baro_used << " pressure heights (RMS " << l.rms_baro_m << " m);\n"
+      << "# 1σ p_IG (" << l.sigma_p_IG_m.transpose() << ") m, p_IP (" << l.sigma_p_IP_m.transpose() << ") m.\n"
+      << "# baro bias b_p " << l.b_p_m << " m (1σ " << l.sigma_b_p_m
+      << "): not a calibration, it drifts; the estimator re-aligns it at every initialisation.\n";
+    for (const std::string& w : r.warnings) f << "# warning: " << w << "\n";
+    for (const std::string& w : l.warnings) f << "# warning: " << w << "\n";
+    f << "p_IG_m: [" << p_IG.x() << ", " << p_IG.y() << ", " << p_IG.z() << "]\n"
       << "rpy_IM_rad: [" << r.rpy_IM_rad.x() << ", " << r.rpy_IM_rad.y() << ", " << r.rpy_IM_rad.z() << "]\n"
       << "m_W_ut: [" << r.m_W_ut.x() << ", " << r.m_W_ut.y() << ", " << r.m_W_ut.z() << "]\n"
       << "hard_iron_M_ut: [" << r.hard_iron_ut.x() << ", " << r.hard_iron_ut.y() << ", " << r.hard_iron_ut.z() << "]\n"
-      << "p_IP_m: [0.0, 0.0, 0.0]\n";
+      << "p_IP_m: [" << p_IP.x() << ", " << p_IP.y() << ", " << p_IP.z() << "]\n";
     if (!f) throw ConfigError(path + ": cannot write");
     std::printf("rpy_IM %+.3f %+.3f %+.3f deg (1σ %.3f %.3f %.3f)\n", r.rpy_IM_rad.x() * 180 / M_PI,
                 r.rpy_IM_rad.y() * 180 / M_PI, r.rpy_IM_rad.z() * 180 / M_PI, r.sigma_rpy_rad.x() * 180 / M_PI,
@@ -299,8 +405,18 @@ void AddCalibrateCommand(CLI::App& app) {
     std::printf("hard   %+.3f %+.3f %+.3f uT (1σ %.3f %.3f %.3f); residual RMS %.3f uT, correlated over %.0f samples\n",
                 r.hard_iron_ut.x(), r.hard_iron_ut.y(), r.hard_iron_ut.z(), r.sigma_hard_iron_ut.x(),
                 r.sigma_hard_iron_ut.y(), r.sigma_hard_iron_ut.z(), r.rms_ut, r.correlation_samples);
+    std::printf("p_IG   %+.4f %+.4f %+.4f m (1σ %.4f %.4f %.4f); %d windows, %d GPS velocities, RMS %.3f m/s\n",
+                l.p_IG_m.x(), l.p_IG_m.y(), l.p_IG_m.z(), l.sigma_p_IG_m.x(), l.sigma_p_IG_m.y(), l.sigma_p_IG_m.z(),
+                l.windows, l.gps_used, l.rms_vel_mps);
+    std::printf("       rotation rate RMS %.2f %.2f %.2f rad/s about x y z; start-tilt corrections RMS %.3f deg; "
+                "residuals correlated over %.1f samples\n", l.rms_rate_radps.x(), l.rms_rate_radps.y(),
+                l.rms_rate_radps.z(), l.rms_tilt_correction_rad * 180 / M_PI, l.correlation_samples);
+    std::printf("p_IP   %+.4f %+.4f (z held %+.4f) m (1σ %.4f %.4f); %d pressure heights, RMS %.3f m\n", l.p_IP_m.x(),
+                l.p_IP_m.y(), l.p_IP_m.z(), l.sigma_p_IP_m.x(), l.sigma_p_IP_m.y(), l.baro_used, l.rms_baro_m);
+    std::printf("b_p    %+.3f m (1σ %.3f), reported only; accel bias %+.3f %+.3f %+.3f m/s^2; solved in %.2f s\n",
+                l.b_p_m, l.sigma_b_p_m, l.b_a_mps2.x(), l.b_a_mps2.y(), l.b_a_mps2.z(), l.solve_s);
     for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
-    std::printf("warning: the GPS lever arm and the pressure-port offset are not estimated by this version\n");
+    for (const std::string& w : l.warnings) std::printf("warning: %s\n", w.c_str());
     std::printf("wrote %s\n", path.c_str());
   });
 }

@@ -105,6 +105,17 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 int ExitCode() { return g_exit_code; }
 void SetExitCode(int code) { g_exit_code = code; }
 
+void ApplyCalibrationFlight(SimOverrides* ov) {
+  // Figure-eights turning through every heading, yaw spins and dashes, one sortie, with
+  // magnetometer fusion off so that the logged attitude does not depend on the calibration being
+  // estimated, and yaw rates up to 2.5 rad/s (the spins are what observes the lever arm).
+  if (ov->mission_file.empty()) ov->mission_file = "config/missions/calibration_flight.yaml";
+  // First, so that the user's own --set still wins.
+  ov->stack_sets.insert(ov->stack_sets.begin(), {"estimator.filter.mag_sigma_ut=100",
+                                                 "trajectory.vehicle.max_rate_z_radps=2.5",
+                                                 "pilots.vehicle.max_rate_z_radps=2.5"});
+}
+
 void AddSimCommand(CLI::App& app) {
   auto* o = new CommonOptions();
   auto* quiet = new bool(false);
@@ -144,12 +155,9 @@ void AddSimCommand(CLI::App& app) {
     SimOverrides ov = o->overrides;
     const bool calibration_flight = *scenario == "calibration-flight";
     if (calibration_flight) {
-      // Figure-eights turning through every heading, one sortie, with magnetometer fusion off so
-      // that the logged attitude does not depend on the calibration being estimated.
       if (o->log_dir.empty()) throw ConfigError("--scenario calibration-flight needs --out DIR");
       if (o->no_log) throw ConfigError("--scenario calibration-flight records the log it is for; drop --no-log");
-      if (ov.mission_file.empty()) ov.mission_file = "config/missions/calibration_flight.yaml";
-      ov.stack_sets.push_back("estimator.filter.mag_sigma_ut=100");
+      ApplyCalibrationFlight(&ov);
       *sorties_max = 1;
       scenario->clear();
     }

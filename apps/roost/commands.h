@@ -9,6 +9,7 @@
 
 #include "logs/log_file.h"
 #include "modules/calibration/core/bundle_calibration.h"
+#include "modules/calibration/core/lever_arm_calibration.h"
 #include "modules/calibration/core/mag_calibration.h"
 
 namespace roost::app {
@@ -49,6 +50,10 @@ calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int
 // Magnetometer samples with the logged attitude, in flight and clear of the pad (roost calibrate
 // extrinsics); throws ConfigError naming the file on a log without them.
 std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string& path, int* nav_samples);
+calibration::LeverArmInput ReadLeverArmFlight(const std::string& path);
+// The calibration flight's mission and stack settings (`roost sim --scenario calibration-flight`).
+struct SimOverrides;
+void ApplyCalibrationFlight(SimOverrides* ov);
 
 // Writes a whole text file; throws ConfigError naming it when it cannot.
 void WriteTextFile(const std::string& path, const std::string& text);

@@ -109,6 +109,8 @@ struct Reflection<sim::BaroParams> {
     v(4, "drift_sigma_pa", s.drift_sigma_pa, {.unit = "Pa", .min = 0, .max = 1000});
     v(5, "drift_tau_s", s.drift_tau_s, {.unit = "s", .min = 1, .max = 1e6});
     v(6, "scale_pa", s.scale_pa, {.unit = "Pa/count", .min = 1e-4, .max = 100});
+    v(7, "port_B_m", s.port_B_m, {.unit = "m", .min = -2, .max = 2,
+                                  .doc = "static pressure port in the body frame (truth of p_ip)"});
   }
 };
 

@@ -186,7 +186,9 @@ class BaroModule final : public StatefulModule<BaroState> {
     init.Declare("baro", &baro_);
   }
   void Step(const TickContext& ctx) override {
-    const int32_t counts = SampleBaro(p_, ctx.dt_s(), truth_.Get().p_WB_m.z(), seed_, &state_);
+    const Truth& t = truth_.Get();
+    const double port_z_m = t.p_WB_m.z() + (t.q_WB * p_.port_B_m).z();
+    const int32_t counts = SampleBaro(p_, ctx.dt_s(), port_z_m, seed_, &state_);
     baro_.Write({ctx.t_ns, counts, p_.scale_pa, 2500}, ctx);
   }
 

@@ -61,6 +61,8 @@ struct BaroParams {
   double drift_sigma_pa = 8.0;           // slow weather / thermal drift, steady-state σ
   double drift_tau_s = 600.0;
   double scale_pa = 0.01;                // output LSB
+  // Static port in B (the estimator's p_ip): the sensor measures the pressure at this point.
+  Eigen::Vector3d port_B_m{0.03, 0.05, 0.04};
 };
 
 struct BaroState {
