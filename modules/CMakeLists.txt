@@ -9,6 +9,7 @@ add_subdirectory(mission)
 add_subdirectory(vision)
 add_subdirectory(autonomy)
 add_subdirectory(calibration)
+add_subdirectory(link)
 
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)

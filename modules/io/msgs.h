@@ -124,11 +124,50 @@ struct CameraControl {
 struct PayloadTrigger {
   int64_t t_ns = 0;
   uint32_t capture_id = 0;  // increments per request
+  int32_t sortie = 0;       // metadata the store keeps with the image
+  int32_t waypoint = -1;
+  Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
   static constexpr std::string_view kTypeName = "roost.io.PayloadTrigger";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "t_ns", s.t_ns, {.unit = "ns"});
     v(2, "capture_id", s.capture_id, {.doc = "a new value requests a capture"});
+    v(3, "sortie", s.sortie, {.doc = "1-based sortie of the campaign"});
+    v(4, "waypoint", s.waypoint, {.doc = "mission waypoint index reached"});
+    v(5, "p_WB_m", s.p_WB_m, {.unit = "m", .doc = "estimated position at the trigger, site ENU"});
+    v(6, "q_WB", s.q_WB, {.doc = "estimated attitude at the trigger"});
+  }
+};
+
+// One stored capture: the image with its metadata, as the onboard store keeps it and the link
+// carries it to the base (record_id is the onboard store's id, unique per vehicle).
+struct PayloadRecord {
+  uint64_t record_id = 0;
+  uint32_t vehicle_id = 0;
+  int64_t t_ns = 0;
+  uint32_t capture_id = 0;
+  int32_t sortie = 0;
+  int32_t waypoint = -1;
+  Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
+  uint32_t width = 0;
+  uint32_t height = 0;
+  Blob pixels;
+  static constexpr std::string_view kTypeName = "roost.io.PayloadRecord";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "record_id", s.record_id);
+    v(2, "vehicle_id", s.vehicle_id);
+    v(3, "t_ns", s.t_ns, {.unit = "ns", .doc = "capture time"});
+    v(4, "capture_id", s.capture_id);
+    v(5, "sortie", s.sortie);
+    v(6, "waypoint", s.waypoint);
+    v(7, "p_WB_m", s.p_WB_m, {.unit = "m"});
+    v(8, "q_WB", s.q_WB);
+    v(9, "width", s.width, {.unit = "px"});
+    v(10, "height", s.height, {.unit = "px"});
+    v(11, "pixels", s.pixels, {.unit = "0.01 K", .doc = "uint16 little-endian, row-major"});
   }
 };
 
