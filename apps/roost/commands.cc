@@ -444,6 +444,7 @@ void AddBenchCommand(CLI::App& app) {
     std::filesystem::create_directories(std::filesystem::path(*vcsv).parent_path());
     RunVisionBench(*vframes, *vcsv);
   });
+  AddLinkBench(cmd);
 }
 
 }  // namespace roost::app

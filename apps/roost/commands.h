@@ -23,7 +23,30 @@ void AddBenchCommand(CLI::App& app);     // roost bench scheduler|log
 void AddReplayCommand(CLI::App& app);    // roost replay
 void AddLogCommand(CLI::App& app);       // roost log info|export|recover|schema
 void AddReportCommand(CLI::App& app);    // roost report RUN_DIR
-void AddCalibrateCommand(CLI::App& app); // roost calibrate bundle
+void AddCalibrateCommand(CLI::App& app); // roost calibrate bundle|extrinsics
+void AddBaseCommand(CLI::App& app);      // roost base serve|export|keygen|end-mission|send-mission|status
+void AddLinkCommand(CLI::App& app);      // roost link downlink|status
+// Writes a base store's records as PNG with a CSV index.
+void ExportBase(const std::string& db, const std::string& out_dir);
+
+// The payload link under random kill -9 of both sides (apps/roost/bench_link.cc).
+struct LinkKillOptions {
+  std::string dir;
+  int records = 200;       // per batch; another batch is added whenever one is through
+  int width = 160, height = 120;  // a Lepton-class thermal frame, 38.4 kB
+  int kills = 50;          // kills in total (each picks the base or the vehicle at random)
+  int min_interval_us = 2000, max_interval_us = 40000;
+  int window = 8;
+  uint64_t seed = 1;
+};
+struct LinkKillResult {
+  int added = 0, kills_base = 0, kills_vehicle = 0;
+  int64_t at_base = 0, lost = 0, duplicated = 0, corrupt = 0, pending_onboard = 0, bytes = 0;
+  double wall_s = 0;
+  std::string error;
+};
+LinkKillResult RunLinkKillCampaign(const LinkKillOptions& opt);
+void AddLinkBench(CLI::App* bench);
 
 // Generated .proto files (path → text) for every message type a log can carry.
 std::map<std::string, std::string> ProtoFiles();

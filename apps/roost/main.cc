@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   roost::app::AddLogCommand(app);
   roost::app::AddReportCommand(app);
   roost::app::AddCalibrateCommand(app);
+  roost::app::AddBaseCommand(app);
+  roost::app::AddLinkCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
