@@ -14,4 +14,4 @@ add_subdirectory(link)
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)
 target_link_libraries(roost_modules PUBLIC roost_runtime roost_hover1d roost_sim roost_estimator
-  roost_trajectory roost_control roost_mission roost_vision roost_autonomy roost_io)
+  roost_trajectory roost_control roost_mission roost_vision roost_autonomy roost_io roost_link)

@@ -5,6 +5,7 @@
 #include "modules/estimator/estimator_module.h"
 #include "modules/hover1d/hover1d_modules.h"
 #include "modules/io/home_store.h"
+#include "modules/link/onboard_module.h"
 #include "modules/sim/sim_modules.h"
 #include "modules/trajectory/trajectory_module.h"
 #include "modules/vision/vision_module.h"
@@ -21,6 +22,7 @@ const ModuleRegistry& AllModules() {
     control::RegisterModules(&r);
     autonomy::RegisterModules(&r);
     io::RegisterModules(&r);
+    link::RegisterModules(&r);
     vision::RegisterModules(&r);
     return r;
   }();

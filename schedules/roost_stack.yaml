@@ -33,6 +33,7 @@ outputs:   # output sinks: every value that leaves
   - {name: camera_control, from: pilots.camera_control}
   - {name: payload_trigger, from: pilots.payload_trigger}
   - {name: home, from: pilots.home}
+  - {name: status, from: master.status}            # to the payload link (downlink while landed)
 
 instances:
   - name: estimator

@@ -23,6 +23,7 @@ inputs:    # values from the stack's output sinks
   - {name: camera_control, type: roost.io.CameraControl}
   - {name: payload_trigger, type: roost.io.PayloadTrigger}
   - {name: home, type: roost.io.HomeRecord}       # the take-off point, to the home store
+  - {name: status, type: roost.autonomy.AutonomyStatus}  # landed or flying, for the payload link
 
 outputs:
   - {name: imu, from: imu.imu}              # boundary, 1 kHz
@@ -32,7 +33,7 @@ outputs:
   - {name: rotors, from: vehicle.rotors}    # boundary, 200 Hz ESC telemetry
   - {name: power, from: power.power}        # boundary, 20 Hz
   - {name: charger, from: power.charger}    # boundary, 20 Hz
-  - {name: command, from: faults.command}   # boundary: operator commands of the scenario
+  - {name: command, from: link.command}     # boundary: the scenario's and the base station's commands
   - {name: home, from: home_store.home}     # boundary: the stored home, once at start
   - {name: camera, from: camera.frame}      # boundary, 20 Hz while streaming
   - {name: payload, from: payload.image}    # boundary, one thermal image per trigger
@@ -76,6 +77,10 @@ instances:
     module: io.home_store
     rate_hz: 20
     params: {path: ""}
+  - name: link             # onboard payload store and base-station link (a driver); roost sim sets path
+    module: link.onboard
+    rate_hz: 20
+    params: {path: ""}
 
 connections:
   - {from: input.motors, to: vehicle.motors}
@@ -95,3 +100,7 @@ connections:
   - {from: vehicle.truth, to: payload.truth}
   - {from: input.payload_trigger, to: payload.trigger}
   - {from: input.home, to: home_store.save}
+  - {from: input.payload_trigger, to: link.trigger}
+  - {from: payload.image, to: link.image}
+  - {from: input.status, to: link.status}
+  - {from: faults.command, to: link.scenario_command}

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -19,6 +20,8 @@
 #include "modules/autonomy/core/master.h"
 #include "modules/autonomy/msgs.h"
 #include "modules/io/home_store.h"
+#include "modules/link/session.h"
+#include "modules/link/stores.h"
 #include "modules/registry.h"
 #include "modules/sim/msgs.h"
 #include "replay/replay.h"
@@ -326,6 +329,64 @@ TEST(AutonomySitl, HomeStoreKeepsTheTakeoffPointAcrossRestarts) {
   fs::remove(db);
   fs::remove(db + "-wal");
   fs::remove(db + "-shm");
+}
+
+// The payload link in a campaign (issue 10): captures at every waypoint go to the onboard
+// store, are downlinked while landed to a base station (served here in a thread), and a
+// mission end queued at the base after the second sortie arrives through the link and the
+// input boundary: the vehicle stays landed, done. The flight replays bit-exactly without the
+// base station.
+TEST(AutonomySitl, PayloadCapturesReachTheBaseOnceAndMissionEndComesByLink) {
+  const std::string dir = (fs::temp_directory_path() / ("roost_link_campaign_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  link::WriteNewKeyFile(dir + "/link.key");
+  const link::Key key = link::LoadKeyFile(dir + "/link.key");
+  int port = 0;
+  const int fd = link::OpenListener(0, &port);
+  std::atomic<bool> stop{false};
+  link::LinkCounters base_counters;
+  std::thread base([&] {
+    link::BaseStore b(dir + "/base.db");
+    base_counters = link::RunBaseServer(&b, key, 1, fd, &stop);
+  });
+  bool queued = false;
+  const Outcome o = Fly("link", Sets({}, {"link.path=" + dir + "/payload.sqlite", "link.port=" + std::to_string(port),
+                                          "link.key_file=" + dir + "/link.key", "link.downlink_period_s=20"}),
+                        4000, 1, [&](const Outcome&, const app::SortieReport& r) {
+                          if (!queued && r.sorties().size() >= 2 && r.sorties()[1].touchdown_s > 0) {
+                            link::BaseStore b(dir + "/base.db");
+                            b.QueueCommand(link::FrameType::kMissionEnd, "");
+                            queued = true;
+                          }
+                          return false;
+                        });
+  stop = true;
+  base.join();
+  ::close(fd);
+  EXPECT_TRUE(queued);
+  EXPECT_FALSE(o.crashed);
+  EXPECT_EQ(o.sorties.size(), 2u);
+  EXPECT_EQ(static_cast<MasterState>(o.status.state), MasterState::kDone);
+  EXPECT_GT(o.pilots.captures, 0);
+  link::BaseStore b(dir + "/base.db");
+  link::VehicleStore v(dir + "/payload.sqlite");
+  std::printf("captures %d, at the base %lld (new %lld, duplicate %lld), pending onboard %lld\n", o.pilots.captures,
+              static_cast<long long>(b.Count()), static_cast<long long>(base_counters.records_new),
+              static_cast<long long>(base_counters.records_duplicate), static_cast<long long>(v.PendingCount()));
+  EXPECT_EQ(b.Count(), o.pilots.captures);  // every capture, once
+  EXPECT_EQ(base_counters.records_new, o.pilots.captures);
+  EXPECT_EQ(v.PendingCount(), 0);
+  EXPECT_TRUE(b.Undelivered().empty());
+  int sortie1 = 0;
+  for (const link::StoredRecord& s : b.All()) {
+    EXPECT_EQ(s.record.width * s.record.height * 2, s.record.pixels.bytes.size());
+    EXPECT_GE(s.record.waypoint, 0);
+    sortie1 += s.record.sortie == 1;
+  }
+  EXPECT_EQ(sortie1 * 2, o.pilots.captures);  // the same waypoints in both sorties
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+  fs::remove_all(dir);
 }
 
 }  // namespace

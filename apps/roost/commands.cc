@@ -124,6 +124,8 @@ void AddSimCommand(CLI::App& app) {
   auto* hours = new double(2.0);
   auto* sorties_max = new int(0);
   auto* scenario = new std::string();
+  auto* base_port = new int(0);
+  auto* link_key = new std::string("link.key");
   CLI::App* cmd = app.add_subcommand(
       "sim", "Fly the stack in the simulated world in lockstep, as fast as the machine allows: with "
              "the default schedule, a multi-sortie campaign with recharging (the main job)");
@@ -134,6 +136,10 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_option("--sorties", *sorties_max, "stop after this many sorties (0: no limit)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--base-port", *base_port,
+                  "downlink captures to a base station on 127.0.0.1:PORT while landed (roost base serve)")
+      ->check(CLI::Range(1, 65535));
+  cmd->add_option("--link-key", *link_key, "pre-shared key file of the link (mode 0600)")->capture_default_str();
   cmd->add_option("--scenario", *scenario,
                   "fault and command scenario (YAML, e.g. tests/data/scenarios/...), bundle-survey (views of the "
                   "pad with a master tag for roost calibrate bundle) or calibration-flight (for roost calibrate "
@@ -145,7 +151,7 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_flag("--verbose", *verbose, "print every master transition");
   cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
-  cmd->callback([o, quiet, verbose, trace_ms, hours, sorties_max, scenario, survey_views] {
+  cmd->callback([o, quiet, verbose, trace_ms, hours, sorties_max, scenario, survey_views, base_port, link_key] {
     if (*scenario == "bundle-survey") {
       // Not a flight: the camera carried over the pad by hand, as the bundle is calibrated.
       if (o->log_dir.empty()) throw ConfigError("--scenario bundle-survey needs --out DIR");
@@ -178,6 +184,13 @@ void AddSimCommand(CLI::App& app) {
       // reads it, through the input boundary: the log records what it read).
       std::filesystem::create_directories(o->log_dir);
       ov.world_sets.insert(ov.world_sets.begin(), "home_store.path=" + o->log_dir + "/home.sqlite");
+      // So does the onboard payload store: captures wait there for the base station.
+      ov.world_sets.insert(ov.world_sets.begin(), "link.path=" + o->log_dir + "/payload.sqlite");
+    }
+    if (*base_port > 0) {
+      if (o->no_log) throw ConfigError("--base-port needs the onboard payload store: drop --no-log");
+      ov.world_sets.push_back("link.port=" + std::to_string(*base_port));
+      ov.world_sets.push_back("link.key_file=" + *link_key);
     }
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov);
     DigestChain chain;

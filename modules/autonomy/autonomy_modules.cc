@@ -279,6 +279,7 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
     st.t_ns = ctx.t_ns;
     st.flight_time_s = st.takeoff_t_ns >= 0 && airborne ? static_cast<double>(ctx.t_ns - st.takeoff_t_ns) * 1e-9 : 0.0;
     state_.request.t_ns = ctx.t_ns;
+    state_.request.sortie = st.sortie;
     request_.Write(state_.request, ctx);
     status_.Write(st, ctx);
   }
@@ -402,6 +403,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
         enu_(p_.origin_lat_deg, p_.origin_lon_deg, p_.origin_alt_m) {
     route_.waypoints = plan_.waypoints;
     route_.continuous = plan_.continuous;
+    route_.capture = plan_.capture;
     route_.takeoff_altitude_m = plan_.takeoff_altitude_m;
     route_.approach_altitude_m = plan_.approach_altitude_m;
     route_.descent_speed_mps = plan_.descent_speed_mps;
@@ -491,7 +493,21 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
                    static_cast<float>(p_.pad_yaw_rad)},
                   ctx);
     }
-    if (out.capture) ++s.captures;
+    const bool capture = out.capture && out.capture_waypoint >= 0 &&
+                         out.capture_waypoint < static_cast<int32_t>(route_.capture.size()) &&
+                         route_.capture[static_cast<size_t>(out.capture_waypoint)];
+    if (capture) {
+      // The trigger carries the metadata the onboard store keeps with the image.
+      const estimator::NavState& n = nav_.Get();
+      io::PayloadTrigger t;
+      t.t_ns = ctx.t_ns;
+      t.capture_id = static_cast<uint32_t>(++s.captures);
+      t.sortie = req.sortie;
+      t.waypoint = out.capture_waypoint;
+      t.p_WB_m = n.p_WB_m;
+      t.q_WB = n.q_WB;
+      payload_.Write(t, ctx);
+    }
     s.motors = static_cast<int32_t>(out.motors);
     control::Motors m = control::Motors::kOff;
     switch (out.motors) {
@@ -502,7 +518,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     }
     mode_.Write({ctx.t_ns, m}, ctx);
     camera_.Write({ctx.t_ns, out.camera_on}, ctx);
-    if (ctx.tick == 0) payload_.Write({ctx.t_ns, 0}, ctx);  // captures: issue 10
+    if (ctx.tick == 0) payload_.Write({ctx.t_ns, 0}, ctx);  // capture id 0: none requested yet
     status_.Write(Status(ctx, out), ctx);
   }
 

@@ -41,6 +41,7 @@ struct AutopilotRequest {
   int32_t seq = 0;
   int32_t pilot = 0;   // autonomy::Pilot
   bool hold = false;   // mission pilot: hover in place
+  int32_t sortie = 0;  // of the campaign, 1-based (payload metadata)
   static constexpr std::string_view kTypeName = "roost.autonomy.AutopilotRequest";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -48,6 +49,7 @@ struct AutopilotRequest {
     v(2, "seq", s.seq);
     v(3, "pilot", s.pilot, {.doc = "0 none, 1 take-off, 2 mission, 3 landing, 4 emergency"});
     v(4, "hold", s.hold);
+    v(5, "sortie", s.sortie);
   }
 };
 
@@ -91,7 +93,7 @@ struct AutopilotStatus {
     v(12, "tag_retries", s.tag_retries);
     v(13, "relands", s.relands);
     v(14, "passes", s.passes);
-    v(15, "captures", s.captures, {.doc = "waypoints reached (payload capture points)"});
+    v(15, "captures", s.captures, {.doc = "payload captures triggered"});
     v(16, "camera_on", s.camera_on);
     v(17, "home_W_m", s.home_W_m, {.unit = "m"});
     v(18, "fence_radius_m", s.fence_radius_m, {.unit = "m"});

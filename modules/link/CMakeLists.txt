@@ -4,7 +4,7 @@ add_library(roost_link_core core/frame.cc)
 target_include_directories(roost_link_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roost_link_core PUBLIC PkgConfig::SODIUM)
 
-add_library(roost_link stores.cc session.cc)
+add_library(roost_link stores.cc session.cc onboard_module.cc)
 target_link_libraries(roost_link PUBLIC roost_link_core roost_io roost_runtime SQLite::SQLite3)
 
 roost_test(link_frame_test SOURCES tests/link_frame_test.cc LIBS roost_link_core)

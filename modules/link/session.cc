@@ -316,9 +316,9 @@ LinkCounters RunBaseServer(BaseStore* store, const Key& key, uint32_t base_id, i
             ++c.commands;
           }
         } else if (f.type == FrameType::kDone) {
+          // Answered, but the vehicle closes: its command acknowledgements may still be coming.
           store->SaveGuard(f.sender, f.counter);
-          send(FrameType::kDone, "");
-          open = false;
+          if (!send(FrameType::kDone, "")) open = false;
         }
       }
     }

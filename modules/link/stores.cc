@@ -81,16 +81,22 @@ void LinkDb::Exec(const char* sql) {
 void LinkDb::Begin() { Exec("BEGIN IMMEDIATE;"); }
 void LinkDb::Commit() { Exec("COMMIT;"); }
 
+int64_t LinkDb::GetValue(const char* key, int64_t otherwise) {
+  Stmt q(this, "SELECT value FROM link_kv WHERE key = ?;");
+  q.Bind(1, std::string(key));
+  return q.Row() ? q.Int(0) : otherwise;
+}
+
+void LinkDb::SetValue(const char* key, int64_t value) {
+  Stmt w(this, "INSERT OR REPLACE INTO link_kv (key, value) VALUES (?, ?);");
+  w.Bind(1, std::string(key)).Bind(2, value).Run();
+}
+
 uint64_t LinkDb::NextCounter() {
   if (next_ >= block_end_) {
     // Reserve the next block before using any of it: after a crash the unused rest is skipped.
-    int64_t base = 1;
-    {
-      Stmt q(this, "SELECT value FROM link_kv WHERE key = 'counter_next';");
-      if (q.Row()) base = q.Int(0);
-    }
-    Stmt w(this, "INSERT OR REPLACE INTO link_kv (key, value) VALUES ('counter_next', ?);");
-    w.Bind(1, base + static_cast<int64_t>(kCounterBlock)).Run();
+    const int64_t base = GetValue("counter_next", 1);
+    SetValue("counter_next", base + static_cast<int64_t>(kCounterBlock));
     next_ = static_cast<uint64_t>(base);
     block_end_ = next_ + kCounterBlock;
   }

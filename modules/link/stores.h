@@ -36,6 +36,8 @@ class LinkDb {
   uint64_t NextCounter();
   ReplayGuard LoadGuard() const;
   void SaveGuard(uint32_t sender, uint64_t counter);  // in the caller's transaction if one is open
+  int64_t GetValue(const char* key, int64_t otherwise);
+  void SetValue(const char* key, int64_t value);
   void Begin();
   void Commit();
   void Exec(const char* sql);
@@ -66,6 +68,9 @@ class VehicleStore : public LinkDb {
   // A command from the base, kept once by its id; false if it was already there.
   bool AddCommand(const Command& c, uint32_t base_sender, uint64_t counter);
   std::vector<Command> Commands(uint64_t after_id = 0);
+  // The last command passed on to the stack, kept so a restart does not pass it again.
+  uint64_t ForwardedCommand() { return static_cast<uint64_t>(GetValue("forwarded_command", 0)); }
+  void SetForwardedCommand(uint64_t id) { SetValue("forwarded_command", static_cast<int64_t>(id)); }
 };
 
 struct StoredRecord {

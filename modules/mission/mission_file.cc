@@ -75,7 +75,7 @@ MissionPlan ParseMission(const std::string& text, const std::string& file, const
   }
   if (!root.IsMap()) throw ConfigError(file + ":1: a mission is a map (mission:, waypoints:, ...)");
   c.Keys(root, {"mission", "frame", "mode", "max_speed_mps", "max_accel_mps2", "max_vertical_speed_mps",
-                "takeoff_altitude_m", "approach_altitude_m", "descent_speed_mps", "geofence", "waypoints"},
+                "takeoff_altitude_m", "approach_altitude_m", "descent_speed_mps", "geofence", "waypoints", "capture"},
          "");
   MissionPlan m;
   m.name = root["mission"] ? root["mission"].as<std::string>() : file;
@@ -84,6 +84,12 @@ MissionPlan ParseMission(const std::string& text, const std::string& file, const
   const std::string mode = root["mode"] ? root["mode"].as<std::string>() : "single";
   if (mode != "single" && mode != "continuous") c.Fail(root["mode"], "mode", "expected single or continuous");
   m.continuous = mode == "continuous";
+  // Payload captures (issue 10): at every waypoint reached, unless `capture: none` or a
+  // waypoint's own `capture: false`.
+  const std::string capture = root["capture"] ? root["capture"].as<std::string>() : "waypoints";
+  if (capture != "waypoints" && capture != "none") {
+    c.Fail(root["capture"], "capture", "expected waypoints or none, got '" + capture + "'");
+  }
   m.max_speed_mps = c.Number(root, "max_speed_mps", "max_speed_mps", 0.1, vehicle.max_speed_mps, &m.max_speed_mps);
   m.max_accel_mps2 = c.Number(root, "max_accel_mps2", "max_accel_mps2", 0.1, vehicle.max_accel_mps2, &m.max_accel_mps2);
   m.max_vertical_speed_mps = c.Number(root, "max_vertical_speed_mps", "max_vertical_speed_mps", 0.1,
@@ -111,11 +117,11 @@ MissionPlan ParseMission(const std::string& text, const std::string& file, const
     if (!w.IsMap()) c.Fail(w, k, "expected a map");
     trajectory::Waypoint wp;
     if (frame == "enu") {
-      c.Keys(w, {"x", "y", "z", "yaw_deg", "hover_s"}, k);
+      c.Keys(w, {"x", "y", "z", "yaw_deg", "hover_s", "capture"}, k);
       wp.p_W_m = {c.Number(w, "x", k + ".x", -1e5, 1e5, nullptr), c.Number(w, "y", k + ".y", -1e5, 1e5, nullptr),
                   c.Number(w, "z", k + ".z", -1e4, 1e4, nullptr)};
     } else {
-      c.Keys(w, {"lat", "lon", "alt", "yaw_deg", "hover_s"}, k);
+      c.Keys(w, {"lat", "lon", "alt", "yaw_deg", "hover_s", "capture"}, k);
       const double lat = c.Number(w, "lat", k + ".lat", -90, 90, nullptr);
       const double lon = c.Number(w, "lon", k + ".lon", -180, 180, nullptr);
       const double alt = c.Number(w, "alt", k + ".alt", -500, 9000, nullptr);
@@ -126,6 +132,15 @@ MissionPlan ParseMission(const std::string& text, const std::string& file, const
     const double zero = 0.0;
     wp.yaw_rad = c.Number(w, "yaw_deg", k + ".yaw_deg", -720, 720, &zero) * M_PI / 180.0;
     wp.hover_s = c.Number(w, "hover_s", k + ".hover_s", 0, 3600, &zero);
+    bool cap = capture == "waypoints";
+    if (w["capture"]) {
+      try {
+        cap = w["capture"].as<bool>();
+      } catch (const YAML::Exception&) {
+        c.Fail(w["capture"], k + ".capture", "expected true or false");
+      }
+    }
+    m.capture.push_back(cap);
     if (wp.p_W_m.head<2>().norm() > m.geofence_radius_m) {
       c.Fail(w, k, "outside the geofence: " + std::to_string(wp.p_W_m.head<2>().norm()) + " m from home > radius " +
                        std::to_string(m.geofence_radius_m));

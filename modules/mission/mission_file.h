@@ -30,6 +30,7 @@ struct MissionPlan {
   double geofence_min_altitude_m = 1.0;
   double geofence_max_altitude_m = 50.0;
   std::vector<trajectory::Waypoint> waypoints;
+  std::vector<bool> capture;  // per waypoint: a payload capture when it is reached
   double planned_duration_s = 0.0;  // one pass, from the take-off height back to it
 };
 

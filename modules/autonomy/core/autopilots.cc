@@ -217,6 +217,7 @@ PilotResult StepMission(const PilotParams& p, const Route& r, const PilotInputs&
       if (in.traj_waypoint >= 0 && reached > s->next_waypoint) {
         s->next_waypoint = reached;
         out->capture = true;  // a waypoint reached
+        out->capture_waypoint = reached - 1;
       }
       const double flown_s = Since(s->started_ns, in.t_ns);
       if (hold) {

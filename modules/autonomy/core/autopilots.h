@@ -76,12 +76,14 @@ struct PilotOutputs {
   bool init_on_pad = false;    // ... resting on the pad: position and heading hints apply
   bool store_home = false;     // the take-off point, for the home store
   Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();
-  bool capture = false;        // payload capture at this waypoint (issue 10)
+  bool capture = false;        // a waypoint reached: payload capture if the route asks (issue 10)
+  int32_t capture_waypoint = -1;
 };
 
 // The parts of the mission and the site every pilot may need.
 struct Route {
   std::vector<trajectory::Waypoint> waypoints;
+  std::vector<bool> capture;  // per waypoint (empty: none)
   bool continuous = false;
   double takeoff_altitude_m = 5.0, approach_altitude_m = 4.0;
   double descent_speed_mps = 0.7;

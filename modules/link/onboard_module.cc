@@ -1,0 +1,130 @@
+#include "modules/link/onboard_module.h"
+
+#include <memory>
+
+#include "modules/autonomy/msgs.h"
+#include "modules/io/msgs.h"
+#include "modules/link/session.h"
+#include "modules/link/stores.h"
+
+namespace roost::link {
+namespace {
+
+struct OnboardParams {
+  std::string path;       // "" = no store (captures are not kept, nothing is downlinked)
+  std::string key_file;   // "" = no link
+  int32_t port = 0;       // base station on 127.0.0.1; 0 = no link
+  int32_t vehicle_id = 100;
+  double downlink_period_s = 30.0;
+  int32_t timeout_ms = 2000;
+  static constexpr std::string_view kTypeName = "roost.link.OnboardParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "path", s.path, {.doc = "onboard payload store (SQLite); empty: none"});
+    v(2, "key_file", s.key_file, {.doc = "pre-shared key file, mode 0600; empty: no link"});
+    v(3, "port", s.port, {.min = 0, .max = 65535, .doc = "base station TCP port on 127.0.0.1; 0: no link"});
+    v(4, "vehicle_id", s.vehicle_id, {.min = 2, .max = 1e9, .doc = "this vehicle's sender id (the base is 1)"});
+    v(5, "downlink_period_s", s.downlink_period_s, {.unit = "s", .min = 1, .max = 86400,
+                                                    .doc = "while landed, one downlink session this often"});
+    v(6, "timeout_ms", s.timeout_ms, {.unit = "ms", .min = 100, .max = 60000});
+  }
+};
+
+bool Landed(int32_t master_state) {
+  // MasterState: charging 1, paused 9, alert 10, done 11.
+  return master_state == 1 || master_state == 9 || master_state == 10 || master_state == 11;
+}
+
+class OnboardModule final : public Module {
+ public:
+  explicit OnboardModule(ModuleInit& init) : p_(init.Params<OnboardParams>()) {
+    if (!p_.path.empty()) {
+      store_ = std::make_unique<VehicleStore>(p_.path);
+      forwarded_ = store_->ForwardedCommand();
+    }
+    if (store_ && !p_.key_file.empty() && p_.port > 0) {
+      key_ = LoadKeyFile(p_.key_file);
+      link_ = true;
+    }
+    init.Declare("trigger", &trigger_);
+    init.Declare("image", &image_);
+    init.Declare("status", &status_);
+    init.Declare("scenario_command", &scenario_);
+    init.Declare("command", &command_);
+  }
+  void Step(const TickContext& ctx) override {
+    if (store_ && image_.seq() != image_seq_) {
+      image_seq_ = image_.seq();
+      const io::ThermalImage& img = image_.Get();
+      const io::PayloadTrigger& t = trigger_.Get();
+      io::PayloadRecord r;
+      r.vehicle_id = static_cast<uint32_t>(p_.vehicle_id);
+      r.t_ns = img.t_ns;
+      r.capture_id = img.capture_id;
+      if (t.capture_id == img.capture_id) {
+        r.sortie = t.sortie;
+        r.waypoint = t.waypoint;
+        r.p_WB_m = t.p_WB_m;
+        r.q_WB = t.q_WB;
+      }
+      r.width = img.width;
+      r.height = img.height;
+      r.pixels = img.pixels;
+      store_->Add(std::move(r));
+      ++stored_;
+    }
+    // The scenario's commands pass through under this driver's own counter.
+    if (scenario_.seq() != scenario_seq_) {
+      scenario_seq_ = scenario_.seq();
+      if (scenario_.Get().counter != 0) Emit(scenario_.Get(), ctx);
+    }
+    if (link_ && status_.ever_written() && Landed(status_.Get().state) &&
+        ctx.t_ns - last_downlink_ns_ >= static_cast<int64_t>(p_.downlink_period_s * 1e9)) {
+      last_downlink_ns_ = ctx.t_ns;
+      const LinkCounters c = RunDownlink(store_.get(), key_, static_cast<uint32_t>(p_.vehicle_id), p_.port, 8,
+                                         p_.timeout_ms);
+      ++sessions_;
+      if (!c.error.empty()) ++failed_sessions_;
+      for (const Command& cmd : store_->Commands(forwarded_)) {
+        forwarded_ = cmd.id;
+        store_->SetForwardedCommand(cmd.id);
+        io::Command out;
+        out.kind = static_cast<int32_t>(cmd.type == FrameType::kMissionEnd ? io::CommandKind::kEndMission
+                                                                           : io::CommandKind::kNewMission);
+        out.authenticated = true;
+        out.payload = cmd.payload;
+        Emit(out, ctx);
+      }
+    }
+  }
+
+ private:
+  void Emit(io::Command c, const TickContext& ctx) {
+    c.t_ns = ctx.t_ns;
+    c.counter = ++counter_;
+    command_.Write(c, ctx);
+  }
+  OnboardParams p_;
+  std::unique_ptr<VehicleStore> store_;
+  Key key_{};
+  bool link_ = false;
+  int64_t image_seq_ = 0, scenario_seq_ = 0, last_downlink_ns_ = INT64_MIN / 2;
+  uint64_t forwarded_ = 0, counter_ = 0;
+  int64_t stored_ = 0, sessions_ = 0, failed_sessions_ = 0;
+  Input<io::PayloadTrigger> trigger_;
+  Input<io::ThermalImage> image_;
+  Input<autonomy::AutonomyStatus> status_;
+  Input<io::Command> scenario_;
+  Output<io::Command> command_;
+};
+
+}  // namespace
+
+void RegisterModules(ModuleRegistry* r) {
+  r->Add({"link.onboard",
+          "world/driver: the onboard payload store (SQLite) and the downlink to the base station while landed; "
+          "the base's commands into the input boundary",
+          &Make<OnboardModule>});
+}
+
+}  // namespace roost::link
