@@ -112,6 +112,7 @@ connections:
   - {from: pilots.status, to: health.pilot_status, delay: 1}
   - {from: health.report, to: master.health}
   - {from: input.command, to: master.command}
+  - {from: input.command, to: pilots.command}       # new missions, applied between sorties
   - {from: pilots.status, to: master.pilot_status, delay: 1}
   - {from: master.request, to: pilots.request}
   - {from: health.report, to: pilots.health}

@@ -389,5 +389,61 @@ TEST(AutonomySitl, PayloadCapturesReachTheBaseOnceAndMissionEndComesByLink) {
   fs::remove_all(dir);
 }
 
+
+// Mission updates by link (issue 10): after the first sortie the base sends a malformed plan
+// (rejected, the current mission stays) and then a valid two-waypoint plan, which the vehicle
+// takes up at the next take-off, not before; then mission end.
+TEST(AutonomySitl, NewMissionFromTheBaseIsValidatedAndAppliedBetweenSorties) {
+  const std::string dir = (fs::temp_directory_path() / ("roost_link_mission_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  link::WriteNewKeyFile(dir + "/link.key");
+  const link::Key key = link::LoadKeyFile(dir + "/link.key");
+  int port = 0;
+  const int fd = link::OpenListener(0, &port);
+  std::atomic<bool> stop{false};
+  std::thread base([&] {
+    link::BaseStore b(dir + "/base.db");
+    link::RunBaseServer(&b, key, 1, fd, &stop);
+  });
+  const std::string bad = "mission: broken\nwaypoints: []\n";
+  const std::string good =
+      "mission: two-point\nmode: single\ngeofence: {radius_m: 60, min_altitude_m: 1, max_altitude_m: 30}\n"
+      "waypoints:\n  - {x: 6, y: 0, z: 5}\n  - {x: 6, y: 6, z: 5, hover_s: 1}\n";
+  int step = 0;
+  // Charging to 95 % takes minutes: the plan arrives while the vehicle is on the pad.
+  const Outcome o = Fly("link_mission", Sets({"health.takeoff_soc=0.95"},
+                                             {"link.path=" + dir + "/payload.sqlite", "link.port=" + std::to_string(port),
+                                              "link.key_file=" + dir + "/link.key", "link.downlink_period_s=5"}),
+                        4000, 1, [&](const Outcome&, const app::SortieReport& r) {
+                          if (step == 0 && r.sorties().size() >= 1 && r.sorties()[0].touchdown_s > 0) {
+                            link::BaseStore b(dir + "/base.db");
+                            b.QueueCommand(link::FrameType::kMissionPlan, bad);
+                            b.QueueCommand(link::FrameType::kMissionPlan, good);
+                            step = 1;
+                          } else if (step == 1 && r.sorties().size() >= 2 && r.sorties()[1].touchdown_s > 0) {
+                            link::BaseStore b(dir + "/base.db");
+                            b.QueueCommand(link::FrameType::kMissionEnd, "");
+                            step = 2;
+                          }
+                          return false;
+                        });
+  stop = true;
+  base.join();
+  ::close(fd);
+  EXPECT_EQ(step, 2);
+  ASSERT_EQ(o.sorties.size(), 2u);
+  EXPECT_EQ(static_cast<MasterState>(o.status.state), MasterState::kDone);
+  EXPECT_EQ(o.pilots.missions_received, 2);
+  EXPECT_EQ(o.pilots.missions_rejected, 1);
+  EXPECT_EQ(o.pilots.missions_applied, 1);
+  EXPECT_FALSE(o.pilots.mission_pending);
+  EXPECT_FLOAT_EQ(o.pilots.fence_radius_m, 60.0);  // the new mission's geofence is the one in force
+  // The default mission has four waypoints, the new one two: 4 + 2 captures.
+  EXPECT_EQ(o.pilots.captures, 6);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace roost

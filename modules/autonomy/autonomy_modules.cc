@@ -21,6 +21,7 @@
 #include "modules/trajectory/msgs.h"
 #include "modules/trajectory/reflection.h"
 #include "modules/vision/msgs.h"
+#include "runtime/config_error.h"
 
 namespace roost::autonomy {
 namespace {
@@ -254,7 +255,8 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
           case io::CommandKind::kReturnToHome: ev |= Bit(MasterEvent::kCmdReturnToHome); break;
           case io::CommandKind::kEmergencyLand: ev |= Bit(MasterEvent::kCmdEmergencyLand); break;
           case io::CommandKind::kEndMission: ev |= Bit(MasterEvent::kCmdMissionEnd); break;
-          default: ++st.commands_rejected; break;  // new missions: issue 10
+          case io::CommandKind::kNewMission: break;  // the pilots validate it and apply it between sorties
+          default: ++st.commands_rejected; break;
         }
       }
     }
@@ -372,6 +374,14 @@ struct PilotsModuleState {
   bool home_from_store = false;
   Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();
   double home_yaw_rad = 0;
+  // Mission updates (issue 10): the flown mission's text ("" = the parameters'), a validated
+  // one waiting for the next take-off, and the counters. Text in the state, so a replay from a
+  // snapshot flies the mission that was active then.
+  std::string mission_yaml;
+  std::string pending_yaml;
+  int32_t mission_generation = 0;
+  uint64_t command_counter = 0;
+  int32_t missions_received = 0, missions_applied = 0, missions_rejected = 0;
   static constexpr std::string_view kTypeName = "roost.autonomy.PilotsModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -391,6 +401,13 @@ struct PilotsModuleState {
     v(14, "home_from_store", s.home_from_store);
     v(15, "home_W_m", s.home_W_m, {.unit = "m"});
     v(16, "home_yaw_rad", s.home_yaw_rad, {.unit = "rad"});
+    v(17, "mission_yaml", s.mission_yaml);
+    v(18, "pending_yaml", s.pending_yaml);
+    v(19, "mission_generation", s.mission_generation);
+    v(20, "command_counter", s.command_counter);
+    v(21, "missions_received", s.missions_received);
+    v(22, "missions_applied", s.missions_applied);
+    v(23, "missions_rejected", s.missions_rejected);
   }
 };
 
@@ -401,14 +418,9 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
         plan_(mission::ParseMission(p_.mission_yaml, p_.mission_file,
                                     {p_.origin_lat_deg, p_.origin_lon_deg, p_.origin_alt_m}, p_.vehicle)),
         enu_(p_.origin_lat_deg, p_.origin_lon_deg, p_.origin_alt_m) {
-    route_.waypoints = plan_.waypoints;
-    route_.continuous = plan_.continuous;
-    route_.capture = plan_.capture;
-    route_.takeoff_altitude_m = plan_.takeoff_altitude_m;
-    route_.approach_altitude_m = plan_.approach_altitude_m;
-    route_.descent_speed_mps = plan_.descent_speed_mps;
-    route_.planned_duration_s = plan_.planned_duration_s;
+    BuildRoute();
     init.Declare("request", &request_in_);
+    init.Declare("command", &command_);
     init.Declare("health", &health_);
     init.Declare("nav", &nav_);
     init.Declare("trajectory_status", &traj_status_);
@@ -429,6 +441,13 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
 
   void Step(const TickContext& ctx) override {
     PilotsModuleState& s = state_;
+    TakeMissionUpdate(ctx);
+    if (s.mission_generation != built_generation_) {
+      // The active mission changed (applied at a take-off, or a snapshot was restored).
+      plan_ = s.mission_yaml.empty() ? ParsePlan(p_.mission_yaml, p_.mission_file) : ParsePlan(s.mission_yaml, "base station mission");
+      built_generation_ = s.mission_generation;
+      BuildRoute();
+    }
     if (!s.home_checked) {
       // Home: the last take-off point from the home store when it has one (a restart in the
       // middle of a campaign), else the surveyed pad of the parameters.
@@ -452,7 +471,20 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
       s.pilot = req.pilot;
       switch (static_cast<Pilot>(s.pilot)) {
         case Pilot::kNone: break;
-        case Pilot::kTakeoff: s.invalid_before += s.takeoff.invalid_transitions; s.takeoff = {}; break;
+        case Pilot::kTakeoff:
+          s.invalid_before += s.takeoff.invalid_transitions;
+          s.takeoff = {};
+          if (!s.pending_yaml.empty()) {
+            // Between sorties: a new mission is taken up when the next take-off starts.
+            s.mission_yaml = std::move(s.pending_yaml);
+            s.pending_yaml.clear();
+            ++s.mission_generation;
+            ++s.missions_applied;
+            plan_ = ParsePlan(s.mission_yaml, "base station mission");
+            built_generation_ = s.mission_generation;
+            BuildRoute();
+          }
+          break;
         case Pilot::kMission: s.invalid_before += s.mission.invalid_transitions; s.mission = {}; break;
         case Pilot::kLanding: s.invalid_before += s.landing.invalid_transitions; s.landing = {}; break;
         case Pilot::kEmergency: s.invalid_before += s.emergency.invalid_transitions; s.emergency = {}; break;
@@ -581,6 +613,40 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     r.max_vertical_speed_mps = plan_.max_vertical_speed_mps;
     traj_request_.Write(r, ctx);
   }
+  mission::MissionPlan ParsePlan(const std::string& text, const std::string& name) const {
+    return mission::ParseMission(text, name, {p_.origin_lat_deg, p_.origin_lon_deg, p_.origin_alt_m}, p_.vehicle);
+  }
+  void BuildRoute() {
+    const Eigen::Vector3d home = route_.home_W_m;
+    const double home_yaw = route_.home_yaw_rad;
+    route_ = Route{};
+    route_.waypoints = plan_.waypoints;
+    route_.continuous = plan_.continuous;
+    route_.capture = plan_.capture;
+    route_.takeoff_altitude_m = plan_.takeoff_altitude_m;
+    route_.approach_altitude_m = plan_.approach_altitude_m;
+    route_.descent_speed_mps = plan_.descent_speed_mps;
+    route_.planned_duration_s = plan_.planned_duration_s;
+    route_.home_W_m = home;
+    route_.home_yaw_rad = home_yaw;
+  }
+  // An authenticated NewMission command: validated now against this vehicle's site and limits,
+  // kept until the next take-off. Anything else on the command input is the master's.
+  void TakeMissionUpdate(const TickContext&) {
+    PilotsModuleState& s = state_;
+    const io::Command& c = command_.Get();
+    if (!command_.ever_written() || c.counter == s.command_counter) return;
+    s.command_counter = c.counter;
+    if (static_cast<io::CommandKind>(c.kind) != io::CommandKind::kNewMission || !c.authenticated) return;
+    ++s.missions_received;
+    try {
+      ParsePlan(c.payload, "base station mission");
+      s.pending_yaml = c.payload;
+    } catch (const ConfigError&) {
+      ++s.missions_rejected;  // the current mission stays
+    }
+  }
+
   AutopilotStatus Status(const TickContext& ctx, const PilotOutputs& out) const {
     const PilotsModuleState& s = state_;
     AutopilotStatus st;
@@ -607,6 +673,10 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     st.passes = s.mission.passes;
     st.captures = s.captures;
     st.home_W_m = route_.home_W_m;
+    st.missions_received = s.missions_received;
+    st.missions_applied = s.missions_applied;
+    st.missions_rejected = s.missions_rejected;
+    st.mission_pending = !s.pending_yaml.empty();
     st.fence_radius_m = plan_.geofence_radius_m;
     st.fence_max_alt_m = plan_.geofence_max_altitude_m;
     st.home_from_store = s.home_from_store;
@@ -632,6 +702,8 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
   Output<control::ControlMode> mode_;
   Output<io::CameraControl> camera_;
   Output<io::PayloadTrigger> payload_;
+  Input<io::Command> command_;
+  int32_t built_generation_ = 0;
   Output<io::HomeRecord> home_;
   Output<AutopilotStatus> status_;
 };

@@ -76,6 +76,9 @@ struct AutopilotStatus {
   Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();
   double fence_radius_m = 150.0, fence_max_alt_m = 50.0;
   bool home_from_store = false;  // home is the home store's last take-off point
+  // mission updates from the base station (issue 10), applied between sorties
+  int32_t missions_received = 0, missions_applied = 0, missions_rejected = 0;
+  bool mission_pending = false;
   static constexpr std::string_view kTypeName = "roost.autonomy.AutopilotStatus";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -100,6 +103,10 @@ struct AutopilotStatus {
     v(19, "fence_max_alt_m", s.fence_max_alt_m, {.unit = "m"});
     v(20, "landing_reason", s.landing_reason);
     v(21, "home_from_store", s.home_from_store);
+    v(22, "missions_received", s.missions_received, {.doc = "authenticated NewMission commands"});
+    v(23, "missions_applied", s.missions_applied, {.doc = "taken up at a take-off"});
+    v(24, "missions_rejected", s.missions_rejected, {.doc = "failed validation (not flown)"});
+    v(25, "mission_pending", s.mission_pending, {.doc = "a valid new mission waits for the next take-off"});
   }
 };
 

@@ -1,5 +1,6 @@
 #include "modules/link/onboard_module.h"
 
+#include <deque>
 #include <memory>
 
 #include "modules/autonomy/msgs.h"
@@ -40,7 +41,7 @@ class OnboardModule final : public Module {
   explicit OnboardModule(ModuleInit& init) : p_(init.Params<OnboardParams>()) {
     if (!p_.path.empty()) {
       store_ = std::make_unique<VehicleStore>(p_.path);
-      forwarded_ = store_->ForwardedCommand();
+      queued_ = store_->ForwardedCommand();  // commands passed on before a restart are not passed again
     }
     if (store_ && !p_.key_file.empty() && p_.port > 0) {
       key_ = LoadKeyFile(p_.key_file);
@@ -85,17 +86,24 @@ class OnboardModule final : public Module {
                                          p_.timeout_ms);
       ++sessions_;
       if (!c.error.empty()) ++failed_sessions_;
-      for (const Command& cmd : store_->Commands(forwarded_)) {
-        forwarded_ = cmd.id;
-        store_->SetForwardedCommand(cmd.id);
-        io::Command out;
-        out.kind = static_cast<int32_t>(cmd.type == FrameType::kMissionEnd ? io::CommandKind::kEndMission
-                                                                           : io::CommandKind::kNewMission);
-        out.authenticated = true;
-        out.payload = cmd.payload;
-        Emit(out, ctx);
+      for (Command& cmd : store_->Commands(queued_)) {
+        queued_ = cmd.id;
+        queue_.push_back(std::move(cmd));
       }
     }
+    // One command per tick (the input carries one value per tick); the scenario's first.
+    if (!emitted_this_tick_ && !queue_.empty()) {
+      const Command cmd = std::move(queue_.front());
+      queue_.pop_front();
+      store_->SetForwardedCommand(cmd.id);
+      io::Command out;
+      out.kind = static_cast<int32_t>(cmd.type == FrameType::kMissionEnd ? io::CommandKind::kEndMission
+                                                                         : io::CommandKind::kNewMission);
+      out.authenticated = true;
+      out.payload = cmd.payload;
+      Emit(out, ctx);
+    }
+    emitted_this_tick_ = false;
   }
 
  private:
@@ -103,13 +111,16 @@ class OnboardModule final : public Module {
     c.t_ns = ctx.t_ns;
     c.counter = ++counter_;
     command_.Write(c, ctx);
+    emitted_this_tick_ = true;
   }
   OnboardParams p_;
   std::unique_ptr<VehicleStore> store_;
   Key key_{};
   bool link_ = false;
   int64_t image_seq_ = 0, scenario_seq_ = 0, last_downlink_ns_ = INT64_MIN / 2;
-  uint64_t forwarded_ = 0, counter_ = 0;
+  uint64_t queued_ = 0, counter_ = 0;  // the newest command taken from the store, and ours
+  std::deque<Command> queue_;
+  bool emitted_this_tick_ = false;
   int64_t stored_ = 0, sessions_ = 0, failed_sessions_ = 0;
   Input<io::PayloadTrigger> trigger_;
   Input<io::ThermalImage> image_;
