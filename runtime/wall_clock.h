@@ -14,4 +14,11 @@ inline int64_t WallClockNs() {
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+// Calendar time (UTC seconds since 1970), for stamping what a tool received.
+inline int64_t UnixTimeS() {
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec);
+}
+
 }  // namespace roost

@@ -25,6 +25,7 @@
 #include "modules/registry.h"
 #include "modules/sim/msgs.h"
 #include "replay/replay.h"
+#include "runtime/wall_clock.h"
 
 namespace roost {
 namespace {
@@ -348,7 +349,7 @@ TEST(AutonomySitl, PayloadCapturesReachTheBaseOnceAndMissionEndComesByLink) {
   link::LinkCounters base_counters;
   std::thread base([&] {
     link::BaseStore b(dir + "/base.db");
-    base_counters = link::RunBaseServer(&b, key, 1, fd, &stop);
+    base_counters = link::RunBaseServer(&b, key, 1, fd, &stop, &UnixTimeS);
   });
   bool queued = false;
   const Outcome o = Fly("link", Sets({}, {"link.path=" + dir + "/payload.sqlite", "link.port=" + std::to_string(port),
@@ -404,7 +405,7 @@ TEST(AutonomySitl, NewMissionFromTheBaseIsValidatedAndAppliedBetweenSorties) {
   std::atomic<bool> stop{false};
   std::thread base([&] {
     link::BaseStore b(dir + "/base.db");
-    link::RunBaseServer(&b, key, 1, fd, &stop);
+    link::RunBaseServer(&b, key, 1, fd, &stop, &UnixTimeS);
   });
   const std::string bad = "mission: broken\nwaypoints: []\n";
   const std::string good =

@@ -15,6 +15,7 @@
 #include "modules/link/stores.h"
 #include "modules/mission/mission_file.h"
 #include "runtime/config_error.h"
+#include "runtime/wall_clock.h"
 
 namespace roost::app {
 namespace {
@@ -98,7 +99,7 @@ void AddBaseCommand(CLI::App& app) {
     std::printf("base: listening on 127.0.0.1:%d, store %s (%lld records)\n", port, o->db.c_str(),
                 static_cast<long long>(store.Count()));
     std::fflush(stdout);
-    const link::LinkCounters c = link::RunBaseServer(&store, key, o->id, fd, &g_stop, o->sessions);
+    const link::LinkCounters c = link::RunBaseServer(&store, key, o->id, fd, &g_stop, &UnixTimeS, o->sessions);
     PrintCounters("base", c);
     std::printf("base: %lld records stored\n", static_cast<long long>(store.Count()));
   });

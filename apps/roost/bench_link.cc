@@ -79,7 +79,7 @@ LinkKillResult RunLinkKillCampaign(const LinkKillOptions& opt) {
   auto start_base = [&] {
     return Spawn([&] {
       link::BaseStore b(bdb);
-      link::RunBaseServer(&b, key, kBaseId, listen_fd, &never);
+      link::RunBaseServer(&b, key, kBaseId, listen_fd, &never, &UnixTimeS);
     });
   };
   auto start_vehicle = [&] {

@@ -11,7 +11,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 #include <fstream>
 #include <set>
 
@@ -260,7 +259,7 @@ int OpenListener(int port, int* bound_port) {
 }
 
 LinkCounters RunBaseServer(BaseStore* store, const Key& key, uint32_t base_id, int listen_fd,
-                           const std::atomic<bool>* stop, int max_sessions) {
+                           const std::atomic<bool>* stop, int64_t (*now_unix_s)(), int max_sessions) {
   LinkCounters c;
   int sessions = 0;
   while (!stop->load() && (max_sessions == 0 || sessions < max_sessions)) {
@@ -302,7 +301,7 @@ LinkCounters RunBaseServer(BaseStore* store, const Key& key, uint32_t base_id, i
             ++c.parse.malformed;  // authenticated but not a record of this sender
             continue;
           }
-          if (store->Add(rec, f.sender, f.counter, static_cast<int64_t>(std::time(nullptr)))) {
+          if (store->Add(rec, f.sender, f.counter, now_unix_s())) {
             ++c.records_new;
           } else {
             ++c.records_duplicate;

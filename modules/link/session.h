@@ -42,7 +42,9 @@ LinkCounters RunDownlink(VehicleStore* store, const Key& key, uint32_t vehicle_i
 int OpenListener(int port, int* bound_port);
 // Base side: serves connections on the listener one at a time until *stop is set or
 // max_sessions have ended (0: no limit). Returns the counters summed over sessions.
+// now_unix_s stamps each record's arrival (the runtime's clock, passed in: no clock is read
+// outside runtime/).
 LinkCounters RunBaseServer(BaseStore* store, const Key& key, uint32_t base_id, int listen_fd,
-                           const std::atomic<bool>* stop, int max_sessions = 0);
+                           const std::atomic<bool>* stop, int64_t (*now_unix_s)(), int max_sessions = 0);
 
 }  // namespace roost::link

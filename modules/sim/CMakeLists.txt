@@ -9,4 +9,4 @@ roost_test(sim_core_test SOURCES tests/battery_test.cc tests/vehicle_test.cc tes
 
 add_library(roost_sim sim_modules.cc faults.cc)
 target_link_libraries(roost_sim PUBLIC roost_runtime roost_sim_core)
-roost_test(sim_world_test SOURCES tests/world_test.cc tests/faults_test.cc LIBS roost_sim roost_alloc_counter roost_io)
+roost_test(sim_world_test SOURCES tests/world_test.cc tests/faults_test.cc LIBS roost_sim roost_alloc_counter roost_io roost_link)

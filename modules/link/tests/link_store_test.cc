@@ -14,6 +14,7 @@
 #include "modules/link/session.h"
 #include "modules/link/stores.h"
 #include "runtime/config_error.h"
+#include "runtime/wall_clock.h"
 
 namespace roost::link {
 namespace {
@@ -124,7 +125,7 @@ TEST(LinkStore, DownlinkMovesEveryRecordOnceAndTakesTheBaseCommands) {
   const int fd = OpenListener(0, &port);
   std::atomic<bool> stop{false};
   LinkCounters base;
-  std::thread server([&] { base = RunBaseServer(&b, key, 1, fd, &stop, 2); });
+  std::thread server([&] { base = RunBaseServer(&b, key, 1, fd, &stop, &UnixTimeS, 2); });
   const LinkCounters first = RunDownlink(&v, key, 7, port);
   EXPECT_EQ(first.error, "");
   EXPECT_EQ(first.records_acked, 30);

@@ -8,6 +8,7 @@
 
 #include "modules/io/msgs.h"
 #include "modules/io/home_store.h"
+#include "modules/link/onboard_module.h"
 #include "modules/sim/core/vehicle.h"
 #include "modules/sim/msgs.h"
 #include "modules/sim/sim_modules.h"
@@ -25,6 +26,7 @@ struct World {
       ModuleRegistry r;
       RegisterModules(&r);
       io::RegisterModules(&r);  // the home store driver is part of the world
+      link::RegisterModules(&r);  // so is the payload link's onboard driver
       return r;
     }();
     Schedule s = LoadScheduleFile("schedules/world_6dof.yaml");
