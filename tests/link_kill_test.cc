@@ -5,10 +5,14 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <string>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "apps/roost/commands.h"
+#include "modules/link/stores.h"
 
 namespace roost {
 namespace {
@@ -35,6 +39,32 @@ TEST(LinkKill, HundredRandomKillsOfEitherSideLoseAndDuplicateNothing) {
   EXPECT_EQ(r.corrupt, 0);
   EXPECT_EQ(r.pending_onboard, 0);
   EXPECT_GE(r.added, 200);  // the kills spanned more than one batch
+  // roost base export: one PNG per record with the same pixels, and a CSV row for each.
+  app::ExportBase(o.dir + "/base.db", o.dir + "/export");
+  std::ifstream csv(o.dir + "/export/index.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("vehicle,record_id,capture_id,sortie,waypoint,t_s", 0), 0u) << line;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, r.added);
+  link::BaseStore b(o.dir + "/base.db");
+  const auto all = b.All();
+  ASSERT_FALSE(all.empty());
+  const io::PayloadRecord& first = all.front().record;
+  char name[96];
+  std::snprintf(name, sizeof name, "/export/images/v%u_r%06llu_s%03d_w%03d.png", first.vehicle_id,
+                static_cast<unsigned long long>(first.record_id), first.sortie, first.waypoint);
+  const cv::Mat img = cv::imread(o.dir + name, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(img.type(), CV_16UC1) << name;
+  ASSERT_EQ(img.cols, static_cast<int>(first.width));
+  int differ = 0;
+  for (int i = 0; i < img.rows * img.cols; ++i) {
+    const uint16_t want = static_cast<uint16_t>(static_cast<uint8_t>(first.pixels.bytes[2 * i]) |
+                                                (static_cast<uint8_t>(first.pixels.bytes[2 * i + 1]) << 8));
+    differ += img.at<uint16_t>(i / img.cols, i % img.cols) != want;
+  }
+  EXPECT_EQ(differ, 0);
   std::filesystem::remove_all(o.dir);
 }
 
