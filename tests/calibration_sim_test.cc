@@ -15,6 +15,7 @@
 #include "apps/roost/system_setup.h"
 #include "logs/recorder.h"
 #include "modules/calibration/core/bundle_calibration.h"
+#include "modules/sim/core/camera.h"
 #include "runtime/config_error.h"
 
 namespace roost {
@@ -180,6 +181,77 @@ TEST(CalibrationSim, ExtrinsicsFromALogWithoutAFlightAreRefused) {
   const calibration::LeverArmResult l = calibration::CalibrateLeverArms(app::ReadLeverArmFlight(dir));
   EXPECT_FALSE(l.ok);
   EXPECT_NE(l.error.find("too few flight windows"), std::string::npos) << l.error;
+  fs::remove_all(dir);
+}
+
+// The bundle from a flight's own log: the downward camera's frames of two landings, the
+// intrinsics and tag list from the log's parameters, the first tag as the gauge at its logged
+// pose. Scored against the world's pad (modules/sim/core/camera.h).
+TEST(CalibrationSim, BundleFromTheLandingsOfAFlightLog) {
+  const std::string dir = TempDir("roost_bundle_log_");
+  {
+    app::SimOverrides o;
+    o.stack_sets = {"master.sorties=2"};
+    app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", 1, o);
+    logs::RecorderOptions ro;
+    ro.dir = dir;
+    ro.world = s.world.get();
+    ro.lossless = true;
+    logs::Recorder rec(*s.system, app::MakeLogMeta(s, 1, "bundlelog"), ro);
+    std::string err;
+    ASSERT_TRUE(rec.Start(0, &err)) << err;
+    for (int64_t t = 0; t < 260'000; ++t) s.system->Step(t);  // two sorties and their landings
+    rec.Finish();
+  }
+  std::vector<vision::BundleTag> nominal;
+  int frames = 0;
+  const calibration::BundleCalibrationInput in = app::ReadBundleLog(dir, -1, 5, &nominal, &frames);
+  const calibration::BundleCalibrationResult r = calibration::CalibrateBundle(in);
+  ASSERT_TRUE(r.ok) << r.error;
+  std::printf("%d frames read, %d used, %d corners, rms %.3f px\n", frames, r.frames_used, r.corners_used, r.rms_px);
+  EXPECT_GT(r.frames_used, 30);
+  const sim::PadScene scene;
+  const sim::TagPlacement* master = nullptr;
+  for (const auto& t : scene.tags) master = t.id == in.master_id ? &t : master;
+  ASSERT_NE(master, nullptr);
+  for (const auto& t : r.tags) {
+    for (const auto& w : scene.tags) {
+      if (w.id != t.id || w.id == in.master_id) continue;
+      // Truth relative to the master, in the master's frame (the gauge of this calibration).
+      const Eigen::Vector2d d = Eigen::Rotation2Dd(-master->yaw_rad) *
+                                (Eigen::Vector2d(w.x_m, w.y_m) - Eigen::Vector2d(master->x_m, master->y_m));
+      const Eigen::Vector2d e = t.p_PT_m.head<2>() - d;
+      const double eyaw = std::remainder(t.yaw_rad - (w.yaw_rad - master->yaw_rad), 2 * M_PI);
+      std::printf("tag %2d: error (%+.2f, %+.2f) mm, yaw %+.3f deg; 1σ (%.2f, %.2f) mm\n", t.id, 1e3 * e.x(), 1e3 * e.y(),
+                  eyaw / kDeg, 1e3 * t.sigma_p_m.x(), 1e3 * t.sigma_p_m.y());
+      EXPECT_LT(e.norm(), 0.002) << t.id;
+      EXPECT_LT(std::abs(eyaw), 0.2 * kDeg) << t.id;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CalibrationSim, BundleFromALogWithoutCameraFramesIsRefused) {
+  const std::string dir = TempDir("roost_bundle_nolog_");
+  {
+    app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", 1, {});
+    logs::RecorderOptions ro;
+    ro.dir = dir;
+    ro.world = s.world.get();
+    logs::Recorder rec(*s.system, app::MakeLogMeta(s, 1, "nocamera"), ro);
+    std::string err;
+    ASSERT_TRUE(rec.Start(0, &err)) << err;
+    for (int64_t t = 0; t < 2'000; ++t) s.system->Step(t);  // on the pad: the camera never streams
+    rec.Finish();
+  }
+  std::vector<vision::BundleTag> nominal;
+  int frames = 0;
+  try {
+    app::ReadBundleLog(dir, -1, 5, &nominal, &frames);
+    FAIL() << "calibrated from a log without camera frames";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no camera frames"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }
 

@@ -5,6 +5,8 @@
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <fstream>
 #include <random>
 #include <string>
@@ -99,6 +101,37 @@ void WriteBundleSurvey(const std::string& dir, int views, uint64_t seed) {
   std::printf("bundle survey: %d views, camera.yaml, tags.yaml, truth.yaml in %s\n", views, dir.c_str());
 }
 
+namespace {
+
+// Rectifies and detects every listed tag in each frame `next` yields (false: no more frames).
+calibration::BundleCalibrationInput DetectBundle(const vision::Intrinsics& k, const std::map<int32_t, double>& tags,
+                                                 int32_t master_id,
+                                                 const std::function<bool(std::vector<uint8_t>*)>& next,
+                                                 int* frames_read) {
+  calibration::BundleCalibrationInput in;
+  in.camera = {k.fx, k.fy, k.cx, k.cy};
+  in.master_id = master_id;
+  in.tag_size_m = tags;
+  vision::BundleLayout layout;
+  for (const auto& [id, size] : tags) layout.tags.push_back({id, size, 0, 0, 0});
+  const vision::Rectifier rect(k);
+  vision::DetectorParams dp;
+  const vision::TagDetector det(dp, layout);
+  std::vector<uint8_t> raw, rectified(static_cast<size_t>(k.width) * k.height);
+  int frame = 0;
+  while (next(&raw)) {
+    rect.Rectify(raw.data(), 0, 0, k.width, k.height, rectified.data());
+    for (const vision::TagDetection& d : det.Detect(rectified.data(), k.width, k.height, k.width, 0, 0, 1.0f, nullptr)) {
+      in.observations.push_back({frame, d.id, d.corners_px});
+    }
+    ++frame;
+  }
+  *frames_read = frame;
+  return in;
+}
+
+}  // namespace
+
 // Detection of every listed tag in every frame of a folder, rectified.
 calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int* frames_read) {
   const std::string cfile = dir + "/camera.yaml", tfile = dir + "/tags.yaml";
@@ -115,23 +148,17 @@ calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int
   k.p1 = Required<double>(c, "p1", cfile);
   k.p2 = Required<double>(c, "p2", cfile);
   if (k.width < 16 || k.height < 16 || !(k.fx > 0) || !(k.fy > 0)) throw ConfigError(cfile + ": implausible intrinsics");
-  calibration::BundleCalibrationInput in;
-  in.camera = {k.fx, k.fy, k.cx, k.cy};
-  in.master_id = Required<int>(t, "master_id", tfile);
+  const int32_t master_id = Required<int>(t, "master_id", tfile);
   if (!t["tags"] || !t["tags"].IsSequence()) throw ConfigError(tfile + ": tags: expected a list of {id, size_m}");
-  vision::BundleLayout layout;
+  std::map<int32_t, double> tags;
   for (size_t i = 0; i < t["tags"].size(); ++i) {
     const YAML::Node n = t["tags"][i];
     const std::string where = tfile + ": tags[" + std::to_string(i) + "]";
     const int id = Required<int>(n, "id", where);
     const double size = Required<double>(n, "size_m", where);
     if (id < 0 || id > 586 || !(size > 0.01 && size < 5)) throw ConfigError(where + ": id 0..586 and size_m 0.01..5 m");
-    in.tag_size_m[id] = size;
-    layout.tags.push_back({id, size, 0, 0, 0});
+    tags[id] = size;
   }
-  const vision::Rectifier rect(k);
-  vision::DetectorParams dp;
-  const vision::TagDetector det(dp, layout);
   std::vector<fs::path> files;
   if (fs::is_directory(dir + "/frames")) {
     for (const auto& e : fs::directory_iterator(dir + "/frames")) {
@@ -140,22 +167,96 @@ calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) throw ConfigError(dir + "/frames: no camera frames (*.png, *.pgm)");
-  std::vector<uint8_t> rectified(static_cast<size_t>(k.width) * k.height);
-  int frame = 0;
-  for (const fs::path& f : files) {
-    const cv::Mat img = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
-    if (img.empty() || img.cols != k.width || img.rows != k.height || !img.isContinuous()) {
-      throw ConfigError(f.string() + ": not a " + std::to_string(k.width) + "x" + std::to_string(k.height) +
-                        " grey image (camera.yaml)");
+  size_t i = 0;
+  return DetectBundle(
+      k, tags, master_id,
+      [&](std::vector<uint8_t>* px) {
+        if (i >= files.size()) return false;
+        const fs::path& f = files[i++];
+        const cv::Mat img = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+        if (img.empty() || img.cols != k.width || img.rows != k.height || !img.isContinuous()) {
+          throw ConfigError(f.string() + ": not a " + std::to_string(k.width) + "x" + std::to_string(k.height) +
+                            " grey image (camera.yaml)");
+        }
+        px->assign(img.data, img.data + img.total());
+        return true;
+      },
+      frames_read);
+}
+
+// The downward camera's frames recorded in a flight's log (`input.camera`), with the intrinsics
+// and the bundle's tag list from the log's own parameters (the vision instance). Every
+// `every`-th frame is used: consecutive frames at 20 Hz add little geometry.
+calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32_t master_id, int every,
+                                                  std::vector<vision::BundleTag>* nominal, int* frames_read) {
+  std::string err;
+  const auto files = replay::LogFilesOf(path, &err);
+  if (files.empty()) throw ConfigError(path + ": no logs (" + err + ")");
+  vision::Intrinsics k;
+  std::map<int32_t, double> tags;
+  std::vector<std::vector<uint8_t>> frames;
+  int64_t n = 0;
+  for (const std::string& file : files) {
+    logs::LogFile f;
+    if (!f.Open(file, &err)) throw ConfigError(err);
+    if (tags.empty()) {
+      try {
+        const YAML::Node v = YAML::Load(f.meta().stack_params_yaml)["vision"];
+        const YAML::Node c = v["camera"];
+        k.width = c["width"].as<int>();
+        k.height = c["height"].as<int>();
+        k.fx = c["fx"].as<double>();
+        k.fy = c["fy"].as<double>();
+        k.cx = c["cx"].as<double>();
+        k.cy = c["cy"].as<double>();
+        k.k1 = c["k1"].as<double>();
+        k.k2 = c["k2"].as<double>();
+        k.p1 = c["p1"].as<double>();
+        k.p2 = c["p2"].as<double>();
+        for (const YAML::Node& t : v["bundle"]) {
+          vision::BundleTag b;
+          b.id = t["id"].as<int>();
+          b.size_m = t["size_m"].as<double>();
+          b.x_m = t["x_m"].as<double>();
+          b.y_m = t["y_m"].as<double>();
+          b.yaw_rad = t["yaw_rad"].as<double>();
+          tags[b.id] = b.size_m;
+          nominal->push_back(b);
+        }
+      } catch (const YAML::Exception& e) {
+        throw ConfigError(file + ": the log's parameters lack the vision instance's camera and bundle (" + e.msg + ")");
+      }
     }
-    rect.Rectify(img.data, 0, 0, k.width, k.height, rectified.data());
-    for (const vision::TagDetection& d : det.Detect(rectified.data(), k.width, k.height, k.width, 0, 0, 1.0f, nullptr)) {
-      in.observations.push_back({frame, d.id, d.corners_px});
+    const uint16_t cam = f.FindChannel("input", "camera");
+    if (!cam) continue;
+    for (const auto& m : f.messages()) {
+      if (m.channel_id != cam) continue;
+      if (n++ % every != 0) continue;
+      io::CameraFrame fr;
+      if (!wire::Decode(f.data(m), &fr)) {
+        throw ConfigError(file + ": camera input at tick " + std::to_string(m.tick) + " does not decode");
+      }
+      if (static_cast<int>(fr.width) != k.width || static_cast<int>(fr.height) != k.height ||
+          fr.pixels.bytes.size() != static_cast<size_t>(k.width) * k.height) {
+        throw ConfigError(file + ": camera frame at tick " + std::to_string(m.tick) + " is " + std::to_string(fr.width) +
+                          "x" + std::to_string(fr.height) + ", the vision camera " + std::to_string(k.width) + "x" +
+                          std::to_string(k.height));
+      }
+      frames.emplace_back(fr.pixels.bytes.begin(), fr.pixels.bytes.end());
     }
-    ++frame;
   }
-  *frames_read = frame;
-  return in;
+  if (frames.empty()) throw ConfigError(path + ": no camera frames in this log (input.camera)");
+  if (master_id < 0) master_id = nominal->front().id;
+  if (!tags.count(master_id)) throw ConfigError(path + ": master tag " + std::to_string(master_id) + " is not in the bundle");
+  size_t i = 0;
+  return DetectBundle(
+      k, tags, master_id,
+      [&](std::vector<uint8_t>* px) {
+        if (i >= frames.size()) return false;
+        *px = std::move(frames[i++]);
+        return true;
+      },
+      frames_read);
 }
 
 // Magnetometer samples with the logged attitude, in flight and away from the pad's metal.
@@ -293,27 +394,53 @@ calibration::LeverArmInput ReadLeverArmFlight(const std::string& path) {
 }
 
 void AddCalibrateCommand(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("calibrate", "Offline calibration with Ceres: the tag bundle");
+  CLI::App* cmd = app.add_subcommand("calibrate", "Offline calibration with Ceres: the tag bundle and the sensor extrinsics");
   cmd->require_subcommand(1);
   auto* dir = new std::string();
   auto* out = new std::string();
   auto* six = new bool(false);
   CLI::App* b = cmd->add_subcommand(
       "bundle", "Calibrate the pad's tag bundle from a folder of images (camera.yaml, tags.yaml, frames/*.png; "
-                "`roost sim --scenario bundle-survey --out DIR` renders one)");
-  b->add_option("dir", *dir, "survey folder")->required();
+                "`roost sim --scenario bundle-survey --out DIR` renders one) or from the camera frames of a flight's log");
+  auto* master = new int(-1);
+  auto* every = new int(5);
+  b->add_option("dir", *dir, "survey folder (camera.yaml, tags.yaml, frames/), or a flight's run directory or log")
+      ->required();
   b->add_option("--out", *out, "bundle file to write (default DIR/bundle.yaml)");
   b->add_flag("--full-6dof", *six, "tags also get roll and pitch (default: x, y, z, yaw)");
-  b->callback([dir, out, six] {
+  b->add_option("--master", *master, "from a log: the tag that fixes the gauge, kept at its pose in the log's bundle "
+                                     "(default: the bundle's first)");
+  b->add_option("--every", *every, "from a log: use every N-th camera frame")->check(CLI::Range(1, 1000));
+  b->callback([dir, out, six, master, every] {
     const int64_t t0 = WallClockNs();
     int frames = 0;
-    calibration::BundleCalibrationInput in = ReadBundleSurvey(*dir, &frames);
+    const bool from_log = !fs::exists(*dir + "/camera.yaml");
+    std::vector<vision::BundleTag> nominal;
+    calibration::BundleCalibrationInput in =
+        from_log ? ReadBundleLog(*dir, *master, *every, &nominal, &frames) : ReadBundleSurvey(*dir, &frames);
     in.full_6dof = *six;
     const double detect_s = static_cast<double>(WallClockNs() - t0) * 1e-9;
     std::printf("%d frames, %zu tag detections (%.1f s)\n", frames, in.observations.size(), detect_s);
-    const calibration::BundleCalibrationResult r = calibration::CalibrateBundle(in);
+    calibration::BundleCalibrationResult r = calibration::CalibrateBundle(in);
     if (!r.ok) throw ConfigError(*dir + ": bundle calibration: " + r.error + "; no bundle file written");
-    const std::string path = out->empty() ? *dir + "/bundle.yaml" : *out;
+    if (from_log) {
+      // The gauge: the master keeps its pose in the log's bundle, so the landing point stays
+      // where the vehicle has been landing (a survey puts a master tag on it instead).
+      for (const vision::BundleTag& m : nominal) {
+        if (m.id != in.master_id) continue;
+        const Eigen::Rotation2Dd R(m.yaw_rad);
+        for (auto& t : r.tags) {
+          const Eigen::Vector2d xy = R * t.p_PT_m.head<2>() + Eigen::Vector2d(m.x_m, m.y_m);
+          t.p_PT_m.head<2>() = xy;
+          t.yaw_rad = std::remainder(t.yaw_rad + m.yaw_rad, 2 * M_PI);
+          const Eigen::Matrix2d C = R.toRotationMatrix() * t.sigma_p_m.head<2>().cwiseAbs2().asDiagonal() *
+                                    R.toRotationMatrix().transpose();
+          t.sigma_p_m.head<2>() = C.diagonal().cwiseSqrt();
+        }
+      }
+    }
+    const std::string out_dir = fs::is_directory(*dir) ? *dir : fs::path(*dir).parent_path().string();
+    const std::string path = out->empty() ? out_dir + "/bundle.yaml" : *out;
     std::ofstream f(path);
     f.precision(6);
     f << std::fixed;
@@ -331,11 +458,16 @@ void AddCalibrateCommand(CLI::App& app) {
     std::printf("reprojection RMS %.3f px over %d corners in %d frames; %d outlier corners; solved in %.2f s (%d iterations)\n",
                 r.rms_px, r.corners_used, r.frames_used, r.outliers, r.solve_s, r.iterations);
     YAML::Node truth;
-    if (fs::exists(*dir + "/truth.yaml")) truth = LoadYaml(*dir + "/truth.yaml");
+    if (!from_log && fs::exists(*dir + "/truth.yaml")) truth = LoadYaml(*dir + "/truth.yaml");
     for (const auto& t : r.tags) {
       std::printf("  tag %3d  x %+.4f  y %+.4f  z %+.4f m  yaw %+8.3f deg   1σ %.1f %.1f %.1f mm %.3f deg", t.id,
                   t.p_PT_m.x(), t.p_PT_m.y(), t.p_PT_m.z(), t.yaw_rad * 180 / M_PI, 1e3 * t.sigma_p_m.x(),
                   1e3 * t.sigma_p_m.y(), 1e3 * t.sigma_p_m.z(), t.sigma_yaw_rad * 180 / M_PI);
+      for (const vision::BundleTag& n : nominal) {
+        if (n.id != t.id) continue;
+        std::printf("   change from the log's bundle %+.1f %+.1f mm %+.3f deg", 1e3 * (t.p_PT_m.x() - n.x_m),
+                    1e3 * (t.p_PT_m.y() - n.y_m), std::remainder(t.yaw_rad - n.yaw_rad, 2 * M_PI) * 180 / M_PI);
+      }
       if (truth && truth["tags"]) {
         for (const auto& n : truth["tags"]) {
           if (n["id"].as<int>() != t.id) continue;

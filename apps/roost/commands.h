@@ -11,6 +11,7 @@
 #include "modules/calibration/core/bundle_calibration.h"
 #include "modules/calibration/core/lever_arm_calibration.h"
 #include "modules/calibration/core/mag_calibration.h"
+#include "modules/vision/core/vision.h"
 
 namespace roost::app {
 
@@ -70,6 +71,10 @@ void WriteBundleSurvey(const std::string& dir, int views, uint64_t seed);
 // Reads a survey folder and detects every listed tag in every frame (throws ConfigError naming
 // the file or key).
 calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int* frames_read);
+// The downward camera's frames of a flight's log, intrinsics and tag list from the log's
+// vision parameters; master_id < 0: the bundle's first tag. *nominal: the log's bundle.
+calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32_t master_id, int every,
+                                                  std::vector<vision::BundleTag>* nominal, int* frames_read);
 // Magnetometer samples with the logged attitude, in flight and clear of the pad (roost calibrate
 // extrinsics); throws ConfigError naming the file on a log without them.
 std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string& path, int* nav_samples);
