@@ -76,11 +76,11 @@ class SortieReport final : public TickObserver {
   double soc_takeoff_pending_ = 0;
   size_t printed_ = 0;  // sortie lines already in events_
   bool verbose_ = false;
-  const autonomy::HealthReport* health_ = nullptr;
   void PrintPending();
   const estimator::NavState* nav_ = nullptr;
   const control::AttitudeTarget* target_ = nullptr;
   Eigen::Vector2d pad_;
+  const autonomy::HealthReport* health_ = nullptr;
   int32_t last_state_ = -1;
   bool crashed_ = false;
   std::vector<SortieRecord> sorties_;
