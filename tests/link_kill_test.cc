@@ -24,9 +24,9 @@ TEST(LinkKill, HundredRandomKillsOfEitherSideLoseAndDuplicateNothing) {
   o.kills = 100;
   o.seed = 20261214;
   const app::LinkKillResult r = app::RunLinkKillCampaign(o);
-  std::printf("%d records in %.2f s; kills: base %d, vehicle %d; at base %lld, lost %lld, duplicated %lld, corrupt %lld, "
+  std::printf("%d records in %.2f s; kills: base %d, vehicle %d, %d mid-transfer; at base %lld, lost %lld, duplicated %lld, corrupt %lld, "
               "pending %lld\n",
-              r.added, r.wall_s, r.kills_base, r.kills_vehicle, static_cast<long long>(r.at_base),
+              r.added, r.wall_s, r.kills_base, r.kills_vehicle, r.kills_mid_transfer, static_cast<long long>(r.at_base),
               static_cast<long long>(r.lost), static_cast<long long>(r.duplicated), static_cast<long long>(r.corrupt),
               static_cast<long long>(r.pending_onboard));
   EXPECT_EQ(r.error, "");
@@ -38,7 +38,9 @@ TEST(LinkKill, HundredRandomKillsOfEitherSideLoseAndDuplicateNothing) {
   EXPECT_EQ(r.duplicated, 0);
   EXPECT_EQ(r.corrupt, 0);
   EXPECT_EQ(r.pending_onboard, 0);
-  EXPECT_GE(r.added, 200);  // the kills spanned more than one batch
+  // The kills landed while records were on their way (how many batches that spans depends on
+  // the machine's load, so it is not checked).
+  EXPECT_GE(r.kills_mid_transfer, 75);
   // roost base export: one PNG per record with the same pixels, and a CSV row for each.
   app::ExportBase(o.dir + "/base.db", o.dir + "/export");
   std::ifstream csv(o.dir + "/export/index.csv");

@@ -118,6 +118,11 @@ LinkKillResult RunLinkKillCampaign(const LinkKillOptions& opt) {
       break;
     }
     if (!killing) continue;
+    {
+      // Was a transfer under way? (Opened and closed here: never carried across fork.)
+      link::VehicleStore v(vdb);
+      if (v.PendingCount() > 0) ++res.kills_mid_transfer;
+    }
     if (rng() % 2 == 0) {
       ::kill(base, SIGKILL);
       ::waitpid(base, &status, 0);
@@ -179,10 +184,10 @@ void AddLinkBench(CLI::App* bench) {
       LinkKillOptions r = run;
       if (r.kills > 0) r.dir = o->dir + "/kills";
       const LinkKillResult x = RunLinkKillCampaign(r);
-      std::printf("%-7s %5" PRId64 " records (%.1f MB) in %.2f s: %.0f records/s, %.1f MB/s; kills base %d, vehicle %d; "
+      std::printf("%-7s %5" PRId64 " records (%.1f MB) in %.2f s: %.0f records/s, %.1f MB/s; kills base %d, vehicle %d (%d mid-transfer); "
                   "at base %" PRId64 ", lost %" PRId64 ", duplicated %" PRId64 ", corrupt %" PRId64 ", pending %" PRId64 "%s%s\n",
                   r.kills ? "killed" : "calm", x.added, x.bytes * 1e-6, x.wall_s, x.added / x.wall_s,
-                  x.bytes * 1e-6 / x.wall_s, x.kills_base, x.kills_vehicle, x.at_base, x.lost, x.duplicated, x.corrupt,
+                  x.bytes * 1e-6 / x.wall_s, x.kills_base, x.kills_vehicle, x.kills_mid_transfer, x.at_base, x.lost, x.duplicated, x.corrupt,
                   x.pending_onboard, x.error.empty() ? "" : "; error: ", x.error.c_str());
       if (!x.error.empty() || x.lost || x.duplicated || x.corrupt || x.pending_onboard) SetExitCode(5);
     }

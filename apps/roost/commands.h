@@ -42,6 +42,7 @@ struct LinkKillOptions {
 };
 struct LinkKillResult {
   int added = 0, kills_base = 0, kills_vehicle = 0;
+  int kills_mid_transfer = 0;  // with records still pending onboard
   int64_t at_base = 0, lost = 0, duplicated = 0, corrupt = 0, pending_onboard = 0, bytes = 0;
   double wall_s = 0;
   std::string error;
