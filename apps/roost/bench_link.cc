@@ -184,7 +184,7 @@ void AddLinkBench(CLI::App* bench) {
       LinkKillOptions r = run;
       if (r.kills > 0) r.dir = o->dir + "/kills";
       const LinkKillResult x = RunLinkKillCampaign(r);
-      std::printf("%-7s %5" PRId64 " records (%.1f MB) in %.2f s: %.0f records/s, %.1f MB/s; kills base %d, vehicle %d (%d mid-transfer); "
+      std::printf("%-7s %5d records (%.1f MB) in %.2f s: %.0f records/s, %.1f MB/s; kills base %d, vehicle %d (%d mid-transfer); "
                   "at base %" PRId64 ", lost %" PRId64 ", duplicated %" PRId64 ", corrupt %" PRId64 ", pending %" PRId64 "%s%s\n",
                   r.kills ? "killed" : "calm", x.added, x.bytes * 1e-6, x.wall_s, x.added / x.wall_s,
                   x.bytes * 1e-6 / x.wall_s, x.kills_base, x.kills_vehicle, x.kills_mid_transfer, x.at_base, x.lost, x.duplicated, x.corrupt,

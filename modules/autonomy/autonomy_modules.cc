@@ -442,12 +442,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
   void Step(const TickContext& ctx) override {
     PilotsModuleState& s = state_;
     TakeMissionUpdate(ctx);
-    if (s.mission_generation != built_generation_) {
-      // The active mission changed (applied at a take-off, or a snapshot was restored).
-      plan_ = s.mission_yaml.empty() ? ParsePlan(p_.mission_yaml, p_.mission_file) : ParsePlan(s.mission_yaml, "base station mission");
-      built_generation_ = s.mission_generation;
-      BuildRoute();
-    }
+    SyncPlan();  // a restored snapshot may carry another mission
     if (!s.home_checked) {
       // Home: the last take-off point from the home store when it has one (a restart in the
       // middle of a campaign), else the surveyed pad of the parameters.
@@ -480,9 +475,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
             s.pending_yaml.clear();
             ++s.mission_generation;
             ++s.missions_applied;
-            plan_ = ParsePlan(s.mission_yaml, "base station mission");
-            built_generation_ = s.mission_generation;
-            BuildRoute();
+            SyncPlan();
           }
           break;
         case Pilot::kMission: s.invalid_before += s.mission.invalid_transitions; s.mission = {}; break;
@@ -615,6 +608,16 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
   }
   mission::MissionPlan ParsePlan(const std::string& text, const std::string& name) const {
     return mission::ParseMission(text, name, {p_.origin_lat_deg, p_.origin_lon_deg, p_.origin_alt_m}, p_.vehicle);
+  }
+  // The plan and route of the state's active mission ("" = the parameters'), rebuilt only when
+  // its generation changed.
+  void SyncPlan() {
+    const PilotsModuleState& s = state_;
+    if (s.mission_generation == built_generation_) return;
+    plan_ = s.mission_yaml.empty() ? ParsePlan(p_.mission_yaml, p_.mission_file)
+                                   : ParsePlan(s.mission_yaml, "base station mission");
+    built_generation_ = s.mission_generation;
+    BuildRoute();
   }
   void BuildRoute() {
     const Eigen::Vector3d home = route_.home_W_m;

@@ -6,6 +6,8 @@
 
 #include <ceres/ceres.h>
 
+#include "modules/calibration/core/statistics.h"
+
 namespace roost::calibration {
 namespace {
 
@@ -98,22 +100,6 @@ struct BiasWalkResidual {
   }
   double w_;
 };
-
-// Integrated autocorrelation time, in samples, of a residual sequence (summed until ρ < 0.05).
-double CorrelationSamples(const std::vector<double>& x) {
-  double var = 0;
-  for (double v : x) var += v * v;
-  if (var <= 0) return 1.0;
-  double t = 1.0;
-  for (size_t lag = 1; lag < std::min<size_t>(x.size() / 4, 2000); ++lag) {
-    double c = 0;
-    for (size_t i = lag; i < x.size(); ++i) c += x[i] * x[i - lag];
-    const double rho = c / var;
-    if (rho < 0.05) break;
-    t += 2 * rho;
-  }
-  return t;
-}
 
 Eigen::Quaterniond AttitudeAt(const std::vector<AttitudeSample>& att, int64_t t, bool* ok) {
   auto it = std::upper_bound(att.begin(), att.end(), t, [](int64_t v, const AttitudeSample& a) { return v < a.t_ns; });
@@ -310,8 +296,8 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
     res.rms_vel_mps = std::sqrt(sv / (3.0 * res.gps_used));
     res.rms_baro_m = std::sqrt(sb / res.baro_used);
     double tau_v = 1;
-    for (const auto& r : rv) tau_v = std::max(tau_v, CorrelationSamples(r));
-    const double tau_b = CorrelationSamples(rb);
+    for (const auto& r : rv) tau_v = std::max(tau_v, IntegratedAutocorrelation(r));
+    const double tau_b = IntegratedAutocorrelation(rb);
     res.correlation_samples = std::max(tau_v, tau_b);
     sigma_v = res.rms_vel_mps * std::sqrt(tau_v);
     sigma_b = res.rms_baro_m * std::sqrt(tau_b);
@@ -372,7 +358,7 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
       var += (x - mean) * (x - mean) / static_cast<double>(d.size());
     }
     res.b_p_m = mean;
-    res.sigma_b_p_m = std::sqrt(var * CorrelationSamples(centred) / static_cast<double>(d.size()));
+    res.sigma_b_p_m = std::sqrt(var * IntegratedAutocorrelation(centred) / static_cast<double>(d.size()));
   }
 
   const char* axes = "xyz";

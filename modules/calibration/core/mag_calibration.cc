@@ -6,6 +6,8 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "modules/calibration/core/statistics.h"
+
 namespace roost::calibration {
 namespace {
 
@@ -100,18 +102,10 @@ MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitu
   // so it is scaled by it (summed until the autocorrelation first drops below 0.05).
   double tau = 1.0;
   for (int a = 0; a < 3; ++a) {
-    double var = 0;
-    for (const auto& r : resid) var += r(a) * r(a);
-    if (var <= 0) continue;
-    double t = 1.0;
-    for (size_t lag = 1; lag < std::min<size_t>(resid.size() / 4, 2000); ++lag) {
-      double c = 0;
-      for (size_t i = lag; i < resid.size(); ++i) c += resid[i](a) * resid[i - lag](a);
-      const double rho = c / var;
-      if (rho < 0.05) break;
-      t += 2 * rho;
-    }
-    tau = std::max(tau, t);
+    std::vector<double> axis;
+    axis.reserve(resid.size());
+    for (const auto& r : resid) axis.push_back(r(a));
+    tau = std::max(tau, IntegratedAutocorrelation(axis));
   }
   res.correlation_samples = tau;
   const double s2 = sq / (m - 9) * tau;
