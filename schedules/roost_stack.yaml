@@ -31,6 +31,7 @@ inputs:    # the input boundary: every value that enters this graph, recorded wi
 outputs:   # output sinks: every value that leaves
   - {name: motors, from: attitude.motors}
   - {name: camera_control, from: pilots.camera_control}
+  - {name: camera_window, from: vision.window}     # readout window while tracking the pad
   - {name: payload_trigger, from: pilots.payload_trigger}
   - {name: home, from: pilots.home}
   - {name: status, from: master.status}            # to the payload link (downlink while landed)

@@ -21,6 +21,7 @@ groups:
 inputs:    # values from the stack's output sinks
   - {name: motors, type: roost.io.MotorCommand}
   - {name: camera_control, type: roost.io.CameraControl}
+  - {name: camera_window, type: roost.io.CameraWindow}   # readout window (vision), full frame if unset
   - {name: payload_trigger, type: roost.io.PayloadTrigger}
   - {name: home, type: roost.io.HomeRecord}       # the take-off point, to the home store
   - {name: status, type: roost.autonomy.AutonomyStatus}  # landed or flying, for the payload link
@@ -97,6 +98,7 @@ connections:
   - {from: vehicle.truth, to: baro.truth}
   - {from: vehicle.truth, to: camera.truth}
   - {from: input.camera_control, to: camera.control}
+  - {from: input.camera_window, to: camera.window}
   - {from: vehicle.truth, to: payload.truth}
   - {from: input.payload_trigger, to: payload.trigger}
   - {from: input.home, to: home_store.save}

@@ -2,6 +2,7 @@
 // the intrinsics, tags.yaml with the ids, sizes and master, frames/*.png), and
 // `roost sim --scenario bundle-survey --out DIR`, which renders such a folder in the simulator
 // with its truth (truth.yaml) so the calibration can be scored.
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
@@ -236,13 +237,18 @@ calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32
       if (!wire::Decode(f.data(m), &fr)) {
         throw ConfigError(file + ": camera input at tick " + std::to_string(m.tick) + " does not decode");
       }
-      if (static_cast<int>(fr.width) != k.width || static_cast<int>(fr.height) != k.height ||
-          fr.pixels.bytes.size() != static_cast<size_t>(k.width) * k.height) {
-        throw ConfigError(file + ": camera frame at tick " + std::to_string(m.tick) + " is " + std::to_string(fr.width) +
-                          "x" + std::to_string(fr.height) + ", the vision camera " + std::to_string(k.width) + "x" +
-                          std::to_string(k.height));
+      const int64_t fw = fr.width, fh = fr.height, fx0 = fr.x0, fy0 = fr.y0;
+      if (fw < 1 || fh < 1 || fx0 + fw > k.width || fy0 + fh > k.height ||
+          fr.pixels.bytes.size() != static_cast<size_t>(fw * fh)) {
+        throw ConfigError(file + ": camera frame at tick " + std::to_string(m.tick) + " is " + std::to_string(fw) +
+                          "x" + std::to_string(fh) + " at (" + std::to_string(fx0) + ", " + std::to_string(fy0) +
+                          ") with " + std::to_string(fr.pixels.bytes.size()) + " bytes, not a window of the vision camera " +
+                          std::to_string(k.width) + "x" + std::to_string(k.height));
       }
-      frames.emplace_back(fr.pixels.bytes.begin(), fr.pixels.bytes.end());
+      // A readout window goes back onto the sensor; what it did not read out stays black.
+      std::vector<uint8_t>& px = frames.emplace_back(static_cast<size_t>(k.width) * k.height, 0);
+      for (int64_t r = 0; r < fh; ++r)
+        std::copy_n(fr.pixels.bytes.data() + r * fw, fw, px.data() + (fy0 + r) * k.width + fx0);
     }
   }
   if (frames.empty()) throw ConfigError(path + ": no camera frames in this log (input.camera)");

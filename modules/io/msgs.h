@@ -89,13 +89,17 @@ struct MagSample {
   }
 };
 
-// A downward camera frame, mono8, stored losslessly (the log's zstd chunks compress it).
+// A downward camera frame, mono8, stored losslessly (the log's zstd chunks compress it). A
+// sensor reading out a window (CameraWindow) delivers only that window: width × height pixels
+// whose top-left is (x0, y0) on the full sensor.
 struct CameraFrame {
   int64_t t_ns = 0;
   int64_t exposure_ns = 0;
   uint32_t width = 0;
   uint32_t height = 0;
   Blob pixels;
+  uint32_t x0 = 0;
+  uint32_t y0 = 0;
   static constexpr std::string_view kTypeName = "roost.io.CameraFrame";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -104,6 +108,27 @@ struct CameraFrame {
     v(3, "width", s.width, {.unit = "px"});
     v(4, "height", s.height, {.unit = "px"});
     v(5, "pixels", s.pixels, {.doc = "mono8, row-major, width*height bytes"});
+    v(6, "x0", s.x0, {.unit = "px", .doc = "readout window's left column on the sensor"});
+    v(7, "y0", s.y0, {.unit = "px", .doc = "readout window's top row on the sensor"});
+  }
+};
+
+// Leaves the stack through an output sink: the readout window (area of interest) the downward
+// camera should deliver from its next frame on, as global-shutter sensors of this class (MT9V034)
+// do through their window registers. width or height 0: the full frame. Reading out only where
+// the pad is expected cuts readout, transfer and the log; vision asks for the full frame again
+// whenever it is not tracking.
+struct CameraWindow {
+  int64_t t_ns = 0;
+  uint32_t x0 = 0, y0 = 0, width = 0, height = 0;
+  static constexpr std::string_view kTypeName = "roost.io.CameraWindow";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "x0", s.x0, {.unit = "px"});
+    v(3, "y0", s.y0, {.unit = "px"});
+    v(4, "width", s.width, {.unit = "px", .doc = "0: full frame"});
+    v(5, "height", s.height, {.unit = "px", .doc = "0: full frame"});
   }
 };
 

@@ -408,6 +408,10 @@ struct CameraModuleParams {
   }
 };
 
+// The smallest window the sensor reads out (MT9V034: a few rows and columns; kept at the size
+// below which a tag bundle cannot be tracked anyway).
+constexpr int32_t kMinWindowPx = 32;
+
 struct CameraModuleState {
   double gain_offset = 0.0;
   int64_t frames = 0;
@@ -431,6 +435,7 @@ PadScene SceneOf(const CameraModuleParams& p) {
 }
 
 // Renders at its group rate (20 Hz) while the stack asks for frames; otherwise emits nothing.
+// Reads out the window the stack last asked for (CameraWindow), the full frame by default.
 class CameraModule final : public StatefulModule<CameraModuleState> {
  public:
   explicit CameraModule(ModuleInit& init)
@@ -439,6 +444,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     init.Declare("truth", &truth_);
     init.Declare("faults", &faults_);
     init.Declare("control", &control_);
+    init.Declare("window", &window_);
     init.Declare("frame", &frame_);
   }
   void Step(const TickContext& ctx) override {
@@ -452,37 +458,48 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     const CameraModel& m = renderer_.model();
     const Eigen::Matrix3d R_WB = t.q_WB.toRotationMatrix();
     io::CameraFrame& f = frame_.Mutable();
-    const size_t npx = static_cast<size_t>(m.width) * m.height;
-    if (f.pixels.bytes.empty()) {  // once: the channel's buffer is then rendered into in place
-      f.width = static_cast<uint32_t>(m.width);
-      f.height = static_cast<uint32_t>(m.height);
-      f.pixels.bytes.assign(npx, '\0');
+    const size_t full_px = static_cast<size_t>(m.width) * m.height;
+    if (f.pixels.bytes.capacity() < full_px) {  // once: later windows fit without allocating
+      f.pixels.bytes.reserve(full_px);
       if (p_.blur_samples > 1) {
-        sub_.assign(npx, 0);
-        acc_.assign(npx, 0);
+        sub_.assign(full_px, 0);
+        acc_.assign(full_px, 0);
       }
     }
+    const io::CameraWindow& req = window_.Get();
+    const PixelWindow win = ClampWindow(m, {static_cast<int32_t>(std::min<uint32_t>(req.x0, m.width)),
+                                            static_cast<int32_t>(std::min<uint32_t>(req.y0, m.height)),
+                                            static_cast<int32_t>(std::min<uint32_t>(req.width, m.width)),
+                                            static_cast<int32_t>(std::min<uint32_t>(req.height, m.height))},
+                                        kMinWindowPx);
+    const size_t npx = static_cast<size_t>(win.w) * win.h;
+    f.x0 = static_cast<uint32_t>(win.x0);
+    f.y0 = static_cast<uint32_t>(win.y0);
+    f.width = static_cast<uint32_t>(win.w);
+    f.height = static_cast<uint32_t>(win.h);
+    f.pixels.bytes.resize(npx);
     const uint64_t frame = static_cast<uint64_t>(state_.frames++);
     uint8_t* px = reinterpret_cast<uint8_t*>(f.pixels.bytes.data());
     const double gain = 1.0 + state_.gain_offset;
     if (p_.blur_samples <= 1) {
-      renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, gain, frame, px,
+      renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, gain, frame, win, px,
                        faults_.Get().tag_occlusion);
     } else {
       // Sub-exposures spread over the exposure time along the current velocity and body rate
       // (noise once, on the average).
-      std::fill(acc_.begin(), acc_.end(), 0);
+      std::fill(acc_.begin(), acc_.begin() + static_cast<std::ptrdiff_t>(npx), 0);
       const double exposure_s = p_.exposure_ns * gain * 1e-9;
       for (int32_t k = 0; k < p_.blur_samples; ++k) {
         const double dt = exposure_s * ((k + 0.5) / p_.blur_samples - 0.5);
         const Eigen::Vector3d w = t.omega_B_radps * dt;
         const Eigen::Matrix3d R = R_WB * (w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
                                                        : Eigen::Matrix3d::Identity());
-        renderer_.Render(t.p_WB_m + t.v_W_mps * dt + R * m.p_BC_m, R * m.R_BC, 0.0, gain, frame,
+        renderer_.Render(t.p_WB_m + t.v_W_mps * dt + R * m.p_BC_m, R * m.R_BC, 0.0, gain, frame, win,
                          sub_.data(), faults_.Get().tag_occlusion);
         for (size_t i = 0; i < npx; ++i) acc_[i] += sub_[i];
       }
-      // Sensor noise is added once, to the averaged exposure, as a real sensor would.
+      // Sensor noise is added once, to the averaged exposure, as a real sensor would (drawn in
+      // window order: a window's noise is not the full frame's crop here).
       Rng noise(MixSeed(seed_, frame));
       for (size_t i = 0; i < npx; ++i) {
         const double v = static_cast<double>(acc_[i]) / p_.blur_samples + noise.Normal(p_.noise_dn);
@@ -503,6 +520,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
   Input<Truth> truth_;
   Input<FaultState> faults_;
   Input<io::CameraControl> control_;
+  Input<io::CameraWindow> window_;
   Output<io::CameraFrame> frame_;
 };
 

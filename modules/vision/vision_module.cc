@@ -81,6 +81,12 @@ struct PadModuleParams {
   double valid_sigma_m = 0.05;
   double pose_jitter_sigma_m = 0.02;       // estimator position noise between frames
   double min_attitude_sigma_rad = 0.003;   // floor under the estimator's reported attitude σ
+  // Readout window (area of interest): while tracking, ask the camera for only the region where
+  // the bundle will be in the next frame, grown by what the view can move in a frame and by the
+  // pad estimate's error (the search region is cut to it).
+  bool readout_window = true;
+  double window_margin_px = 32.0;
+  double window_lead_s = 0.05;  // one frame at 20 Hz: where the camera will be at the next frame
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -97,6 +103,10 @@ struct PadModuleParams {
     v(11, "valid_sigma_m", s.valid_sigma_m, {.unit = "m", .min = 0.001, .max = 10});
     v(12, "pose_jitter_sigma_m", s.pose_jitter_sigma_m, {.unit = "m", .min = 0, .max = 10});
     v(13, "min_attitude_sigma_rad", s.min_attitude_sigma_rad, {.unit = "rad", .min = 0, .max = 1});
+    v(14, "readout_window", s.readout_window, {.doc = "ask the camera for the bundle's window while tracking"});
+    v(15, "window_margin_px", s.window_margin_px, {.unit = "px", .min = 0, .max = 1000,
+                                                    .doc = "around the bundle's predicted box"});
+    v(16, "window_lead_s", s.window_lead_s, {.unit = "s", .min = 0, .max = 1, .doc = "frame interval"});
   }
 };
 
@@ -106,6 +116,7 @@ struct PadModuleState {
   int64_t frame_seq = 0;
   double last_rms_px = 0.0;
   int32_t last_tags = 0;
+  io::CameraWindow window;  // the readout window last asked for
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -114,6 +125,7 @@ struct PadModuleState {
     v(3, "frame_seq", s.frame_seq);
     v(4, "last_rms_px", s.last_rms_px, {.unit = "px"});
     v(5, "last_tags", s.last_tags);
+    v(6, "window", s.window);
   }
 };
 
@@ -130,13 +142,15 @@ class PadModule final : public StatefulModule<PadModuleState> {
         R_BC_(FromRpy(p_.rpy_BC_rad)),
         rect_(p_.camera),
         detector_(DetectorParams{p_.min_decision_margin, p_.max_hamming, 4.0, true}, layout_),
-        rectified_(static_cast<size_t>(p_.camera.width) * p_.camera.height) {  // once, not per frame
+        rectified_(static_cast<size_t>(p_.camera.width) * p_.camera.height),  // once, not per frame
+        sensor_(rectified_.size()) {
     filter_params_.forgetting = p_.forgetting;
     filter_params_.valid_sigma_m = p_.valid_sigma_m;
     init.Declare("camera", &camera_);
     init.Declare("nav", &nav_);
     init.Declare("pad", &pad_);
     init.Declare("status", &status_);
+    init.Declare("window", &window_);
   }
 
   void Step(const TickContext& ctx) override {
@@ -147,6 +161,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
       if (Process(ctx, &meas)) m = &meas;
     }
     StepPadFilter(filter_params_, m, &state_.filter);
+    RequestWindow(ctx);
     state_.status.t_ns = ctx.t_ns;
     status_.Write(state_.status, ctx);
     const PadFilterState& f = state_.filter;
@@ -172,9 +187,10 @@ class PadModule final : public StatefulModule<PadModuleState> {
     ++st.frames;
     const io::CameraFrame& fr = camera_.Get();
     const Intrinsics& k = p_.camera;
-    if (static_cast<int32_t>(fr.width) != k.width || static_cast<int32_t>(fr.height) != k.height ||
-        fr.pixels.bytes.size() != static_cast<size_t>(k.width) * k.height) {
-      ++st.frames_rejected;  // wrong size or truncated: nothing in it can be trusted
+    const int64_t fw = fr.width, fh = fr.height, fx0 = fr.x0, fy0 = fr.y0;
+    if (fw < 1 || fh < 1 || fx0 + fw > k.width || fy0 + fh > k.height ||
+        fr.pixels.bytes.size() != static_cast<size_t>(fw * fh)) {
+      ++st.frames_rejected;  // off the sensor or truncated: nothing in it can be trusted
       return false;
     }
     const estimator::NavState& nav = nav_.Get();
@@ -185,7 +201,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
     const Eigen::Matrix3d R_WC = nav.q_WB.toRotationMatrix() * R_BC_;
     const Eigen::Vector3d p_WC = nav.p_WB_m + nav.q_WB * p_.p_BC_m;
     // Where to look: the pad filter's estimate while it is fresh, else search the whole frame.
-    const bool fresh = state_.filter.initialised && ctx.t_ns - state_.filter.last_t_ns < 1'000'000'000;
+    const bool fresh = Fresh(ctx);
     const Eigen::Vector3d pad_W = fresh ? Eigen::Vector3d(state_.filter.theta.head<3>()) : p_.pad_prior_W_m;
     const double pad_yaw = fresh ? state_.filter.theta(3) : 0.0;
     int x0 = 0, y0 = 0, w = k.width, h = k.height;
@@ -196,10 +212,26 @@ class PadModule final : public StatefulModule<PadModuleState> {
       x0 = y0 = 0, w = k.width, h = k.height;
       ++st.full_searches;
     }
+    // A windowed frame: search only what it covers, placed on the sensor (the rest is black,
+    // where the rectifier's taps near the window's border may land).
+    const uint8_t* image = reinterpret_cast<const uint8_t*>(fr.pixels.bytes.data());
+    if (fw != k.width || fh != k.height) {
+      std::fill(sensor_.begin(), sensor_.end(), 0);
+      for (int64_t r = 0; r < fh; ++r)
+        std::copy_n(image + r * fw, fw, sensor_.data() + (fy0 + r) * k.width + fx0);
+      image = sensor_.data();
+      const int ix0 = std::max<int>(x0, static_cast<int>(fx0)), iy0 = std::max<int>(y0, static_cast<int>(fy0));
+      const int ix1 = std::min<int>(x0 + w, static_cast<int>(fx0 + fw)), iy1 = std::min<int>(y0 + h, static_cast<int>(fy0 + fh));
+      if (ix1 - ix0 < 32 || iy1 - iy0 < 32) {
+        state_.last_tags = 0;
+        return false;  // the window missed where the pad is now expected
+      }
+      x0 = ix0, y0 = iy0, w = ix1 - ix0, h = iy1 - iy0;
+    }
     const double height = std::max(0.2, p_WC.z() - pad_W.z());
     const float decimate = ChooseDecimation(layout_, k, height);
     st.last_decimate = decimate;
-    rect_.Rectify(reinterpret_cast<const uint8_t*>(fr.pixels.bytes.data()), x0, y0, w, h, rectified_.data());
+    rect_.Rectify(image, x0, y0, w, h, rectified_.data());
     DetectStats ds;
     const std::vector<TagDetection> dets = detector_.Detect(rectified_.data(), w, h, w, x0, y0, decimate, &ds);
     st.detections += static_cast<int64_t>(dets.size());
@@ -221,6 +253,40 @@ class PadModule final : public StatefulModule<PadModuleState> {
     return true;
   }
 
+  bool Fresh(const TickContext& ctx) const {
+    return state_.filter.initialised && ctx.t_ns - state_.filter.last_t_ns < 1'000'000'000;
+  }
+
+  // The window for the next frame: around where the bundle will be while the last frame saw
+  // tags and the pad estimate is fresh, else the full frame (searching, or a window that lost
+  // the bundle). Sent only when it changes.
+  void RequestWindow(const TickContext& ctx) {
+    io::CameraWindow want;  // full frame
+    const estimator::NavState& nav = nav_.Get();
+    if (p_.readout_window && state_.last_tags > 0 && Fresh(ctx) && (nav.status == 2 || nav.status == 3)) {
+      const Intrinsics& k = p_.camera;
+      const Eigen::Matrix3d R_WC = nav.q_WB.toRotationMatrix() * R_BC_;
+      const Eigen::Vector3d p_WC = nav.p_WB_m + nav.q_WB * p_.p_BC_m + nav.v_W_mps * p_.window_lead_s;
+      int x0, y0, w, h;
+      if (BundleRoi(k, layout_, R_WC, p_WC, state_.filter.theta.head<3>(), state_.filter.theta(3),
+                    static_cast<int>(p_.window_margin_px), &x0, &y0, &w, &h)) {
+        int rx0, ry0, rw, rh;
+        RawWindowFor(k, x0, y0, w, h, 2, &rx0, &ry0, &rw, &rh);
+        if (static_cast<int64_t>(rw) * rh < static_cast<int64_t>(k.width) * k.height) {
+          want.x0 = static_cast<uint32_t>(rx0);
+          want.y0 = static_cast<uint32_t>(ry0);
+          want.width = static_cast<uint32_t>(rw);
+          want.height = static_cast<uint32_t>(rh);
+        }
+      }
+    }
+    io::CameraWindow& last = state_.window;
+    if (want.x0 == last.x0 && want.y0 == last.y0 && want.width == last.width && want.height == last.height) return;
+    want.t_ns = ctx.t_ns;
+    last = want;
+    window_.Write(want, ctx);
+  }
+
   PadModuleParams p_;
   BundleLayout layout_;
   Eigen::Matrix3d R_BC_;
@@ -228,10 +294,12 @@ class PadModule final : public StatefulModule<PadModuleState> {
   TagDetector detector_;
   PadFilterParams filter_params_;
   std::vector<uint8_t> rectified_;  // scratch, sized once
+  std::vector<uint8_t> sensor_;     // a windowed frame placed on the full sensor, sized once
   Input<io::CameraFrame> camera_;
   Input<estimator::NavState> nav_;
   Output<PadEstimate> pad_;
   Output<VisionStatus> status_;
+  Output<io::CameraWindow> window_;
 };
 
 }  // namespace

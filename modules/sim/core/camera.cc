@@ -245,6 +245,24 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
 void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& R_WC,
                             double noise_dn, double gain, uint64_t frame_index,
                             uint8_t* out, double occlusion) const {
+  Render(p_WC, R_WC, noise_dn, gain, frame_index, FullWindow(model_), out, occlusion);
+}
+
+PixelWindow FullWindow(const CameraModel& m) { return {0, 0, m.width, m.height}; }
+
+PixelWindow ClampWindow(const CameraModel& m, PixelWindow w, int32_t min_size) {
+  if (w.w <= 0 || w.h <= 0) return FullWindow(m);
+  min_size = std::min({min_size, m.width, m.height});
+  w.x0 = std::clamp(w.x0, 0, m.width - min_size);
+  w.y0 = std::clamp(w.y0, 0, m.height - min_size);
+  w.w = std::clamp(w.w, min_size, m.width - w.x0);
+  w.h = std::clamp(w.h, min_size, m.height - w.y0);
+  return w;
+}
+
+void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& R_WC,
+                            double noise_dn, double gain, uint64_t frame_index,
+                            const PixelWindow& win, uint8_t* out, double occlusion) const {
   const float occ_x1 = static_cast<float>(bundle_x0_ + std::clamp(occlusion, 0.0, 1.0) * (bundle_x1_ - bundle_x0_));
   const float occ_x0 = static_cast<float>(bundle_x0_), occ_y0 = static_cast<float>(bundle_y0_),
               occ_y1 = static_cast<float>(bundle_y1_);
@@ -300,7 +318,8 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
   const int32_t gtw = gl.w, gth = gl.h;
   const float pad_x0f = static_cast<float>(pad_x0_), pad_y0f = static_cast<float>(pad_y0_);
   const int8_t* const noise = noise_.data();
-  auto shade = [=](size_t i, const Coords& c, bool sky) {
+  // i: the pixel on the full sensor (its ray and its noise), o: its place in the window.
+  auto shade = [=](size_t i, size_t o, const Coords& c, bool sky) {
     float value = 200.0f;  // sky
     if (!sky) {
       const float u = (c.px - pad_x0f) * pad_scale - 0.5f;
@@ -314,49 +333,57 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
       }
     }
     value = value * g + noise_scale * noise[(offset + stride * static_cast<uint32_t>(i)) & 0xffff];
-    out[i] = static_cast<uint8_t>(std::clamp(value + 0.5f, 0.0f, 255.0f));
+    out[o] = static_cast<uint8_t>(std::clamp(value + 0.5f, 0.0f, 255.0f));
   };
   // Ground coordinates are exact at the corners of kBlock × kBlock pixel blocks and
   // interpolated bilinearly inside (the map is smooth over 8 px; tests/camera_test checks the
   // rendered corners against the projection); a block that
   // sees the sky at a corner is computed pixel by pixel.
+  // A window walks the same block grid as the full frame (blocks cut by its edge are
+  // interpolated from the same corners), so its pixels equal the full frame's, bit for bit.
   constexpr int32_t kBlock = 8;
   const int32_t W = m.width, H = m.height;
-  for (int32_t y0 = 0; y0 < H; y0 += kBlock) {
+  const int32_t wx0 = win.x0, wy0 = win.y0, wx1 = win.x0 + win.w, wy1 = win.y0 + win.h, ww = win.w;
+  auto out_index = [=](int32_t x, int32_t y) {
+    return static_cast<size_t>(y - wy0) * ww + static_cast<size_t>(x - wx0);
+  };
+  for (int32_t y0 = wy0 / kBlock * kBlock; y0 < wy1; y0 += kBlock) {
     const int32_t y1 = std::min(y0 + kBlock, H - 1);
-    for (int32_t x0 = 0; x0 < W; x0 += kBlock) {
+    const int32_t ys = std::max(y0, wy0), ye = std::min(y0 + kBlock, wy1);
+    for (int32_t x0 = wx0 / kBlock * kBlock; x0 < wx1; x0 += kBlock) {
       const int32_t x1 = std::min(x0 + kBlock, W - 1);
+      const int32_t xs = std::max(x0, wx0), xe = std::min(x0 + kBlock, wx1);
       Coords c00, c10, c01, c11;
       const bool ok = exact(static_cast<size_t>(y0) * W + x0, &c00) &&
                       exact(static_cast<size_t>(y0) * W + x1, &c10) &&
                       exact(static_cast<size_t>(y1) * W + x0, &c01) &&
                       exact(static_cast<size_t>(y1) * W + x1, &c11);
-      const int32_t ye = std::min(y0 + kBlock, H), xe = std::min(x0 + kBlock, W);
       if (!ok || x1 == x0 || y1 == y0) {
-        for (int32_t y = y0; y < ye; ++y) {
-          for (int32_t x = x0; x < xe; ++x) {
+        for (int32_t y = ys; y < ye; ++y) {
+          for (int32_t x = xs; x < xe; ++x) {
             Coords c;
             const size_t i = static_cast<size_t>(y) * W + x;
             const bool ground = exact(i, &c);
-            shade(i, c, !ground);
+            shade(i, out_index(x, y), c, !ground);
           }
         }
         continue;
       }
       const float inv_w = 1.0f / static_cast<float>(x1 - x0), inv_h = 1.0f / static_cast<float>(y1 - y0);
-      for (int32_t y = y0; y < ye; ++y) {
+      for (int32_t y = ys; y < ye; ++y) {
         const float ty = (y - y0) * inv_h;
         const Coords l{c00.wx + ty * (c01.wx - c00.wx), c00.wy + ty * (c01.wy - c00.wy),
                        c00.px + ty * (c01.px - c00.px), c00.py + ty * (c01.py - c00.py)};
         const Coords r{c10.wx + ty * (c11.wx - c10.wx), c10.wy + ty * (c11.wy - c10.wy),
                        c10.px + ty * (c11.px - c10.px), c10.py + ty * (c11.py - c10.py)};
-        // Incremental along the row: the coordinates are linear in x inside the block.
+        // Incremental along the row: the coordinates are linear in x inside the block. A block
+        // cut by the window's left edge is stepped from its own left edge all the same.
         const Coords d{(r.wx - l.wx) * inv_w, (r.wy - l.wy) * inv_w, (r.px - l.px) * inv_w,
                        (r.py - l.py) * inv_w};
         Coords c = l;
         size_t i = static_cast<size_t>(y) * W + x0;
         for (int32_t x = x0; x < xe; ++x, ++i) {
-          shade(i, c, false);
+          if (x >= xs) shade(i, out_index(x, y), c, false);
           c.wx += d.wx;
           c.wy += d.wy;
           c.px += d.px;

@@ -59,6 +59,15 @@ struct PadScene {
 // (−s/2, −s/2) in the tag's own frame with x right, y up as seen from above.
 std::array<Eigen::Vector3d, 4> TagCornersW(const PadScene& scene, const TagPlacement& t);
 
+// A readout window on the sensor: top-left pixel and size.
+struct PixelWindow {
+  int32_t x0 = 0, y0 = 0, w = 0, h = 0;
+};
+PixelWindow FullWindow(const CameraModel& m);
+// A requested window made valid for the sensor: w or h ≤ 0 means the full frame; otherwise moved
+// and cut to lie on the sensor and made at least min_size on each side.
+PixelWindow ClampWindow(const CameraModel& m, PixelWindow w, int32_t min_size);
+
 class GroundRenderer {
  public:
   GroundRenderer(const CameraModel& model, const PadScene& scene, uint64_t seed);
@@ -69,6 +78,11 @@ class GroundRenderer {
   // edge) under a dark occluder (a fault: leaves, shadow, a person).
   void Render(const Eigen::Vector3d& p_WC_m, const Eigen::Matrix3d& R_WC, double noise_dn,
               double gain, uint64_t frame_index, uint8_t* pixels, double occlusion = 0.0) const;
+  // The same view read out through a window: win.w × win.h pixels into `pixels`, each equal to
+  // the full frame's pixel at (win.x0 + x, win.y0 + y).
+  void Render(const Eigen::Vector3d& p_WC_m, const Eigen::Matrix3d& R_WC, double noise_dn,
+              double gain, uint64_t frame_index, const PixelWindow& win, uint8_t* pixels,
+              double occlusion = 0.0) const;
 
   const CameraModel& model() const { return model_; }
 

@@ -131,5 +131,44 @@ TEST(CameraModelTest, SameSeedAndFrameGiveTheSameImage) {
   EXPECT_NE(x, z);  // noise differs per frame
 }
 
+TEST(CameraModelTest, AWindowReadsOutExactlyTheFullFramesPixels) {
+  CameraModel m;
+  PadScene scene;
+  GroundRenderer r(m, scene, 5);
+  Eigen::Vector3d p;
+  Eigen::Matrix3d R;
+  // Tilted so part of the frame sees the sky: those blocks take the per-pixel path.
+  Pose(m, 1.5, 0.4, 0.9, &p, &R);
+  std::vector<uint8_t> full(m.width * m.height);
+  r.Render(p, R, 2.0, 1.0, 3, full.data());
+  int sky = 0;
+  for (uint8_t v : full) sky += v >= 190 && v <= 210;
+  ASSERT_GT(sky, 1000);
+  // Edges on and off the 8-px block grid, at the sensor's borders, and a single-block window.
+  const PixelWindow windows[] = {{0, 0, 752, 480}, {8, 16, 64, 40}, {13, 7, 101, 77},
+                                 {700, 430, 52, 50}, {0, 451, 752, 29}, {745, 0, 7, 480}, {3, 5, 1, 1}};
+  for (const PixelWindow& w : windows) {
+    std::vector<uint8_t> win(static_cast<size_t>(w.w) * w.h, 0);
+    r.Render(p, R, 2.0, 1.0, 3, w, win.data());
+    int diff = 0;
+    for (int y = 0; y < w.h; ++y)
+      for (int x = 0; x < w.w; ++x) diff += win[y * w.w + x] != full[(w.y0 + y) * m.width + w.x0 + x];
+    EXPECT_EQ(diff, 0) << w.x0 << "," << w.y0 << " " << w.w << "x" << w.h;
+  }
+}
+
+TEST(CameraModelTest, RequestedWindowsAreMadeValidForTheSensor) {
+  CameraModel m;
+  auto eq = [](const PixelWindow& a, const PixelWindow& b) {
+    return a.x0 == b.x0 && a.y0 == b.y0 && a.w == b.w && a.h == b.h;
+  };
+  EXPECT_TRUE(eq(ClampWindow(m, {0, 0, 0, 0}, 32), {0, 0, 752, 480}));      // unset: full frame
+  EXPECT_TRUE(eq(ClampWindow(m, {10, 10, 0, 50}, 32), {0, 0, 752, 480}));
+  EXPECT_TRUE(eq(ClampWindow(m, {100, 50, 200, 100}, 32), {100, 50, 200, 100}));
+  EXPECT_TRUE(eq(ClampWindow(m, {700, 470, 200, 100}, 32), {700, 448, 52, 32}));  // cut at the edge
+  EXPECT_TRUE(eq(ClampWindow(m, {5, 5, 4, 4}, 32), {5, 5, 32, 32}));              // grown to the minimum
+  EXPECT_TRUE(eq(ClampWindow(m, {-5, -9, 900, 900}, 32), {0, 0, 752, 480}));
+}
+
 }  // namespace
 }  // namespace roost::sim

@@ -194,6 +194,38 @@ bool BundleRoi(const Intrinsics& k, const BundleLayout& b, const Matrix3d& R_WC,
   return *w >= 32 && *h >= 32;
 }
 
+Vector2d DistortPixel(const Intrinsics& k, const Vector2d& uv) {
+  const double x = (uv.x() - k.cx) / k.fx, y = (uv.y() - k.cy) / k.fy;
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + k.k1 * r2 + k.k2 * r2 * r2;
+  const double xd = x * radial + 2 * k.p1 * x * y + k.p2 * (r2 + 2 * x * x);
+  const double yd = y * radial + k.p1 * (r2 + 2 * y * y) + 2 * k.p2 * x * y;
+  return {k.fx * xd + k.cx, k.fy * yd + k.cy};
+}
+
+void RawWindowFor(const Intrinsics& k, int x0, int y0, int w, int h, int margin, int* rx0, int* ry0,
+                  int* rw, int* rh) {
+  // The distortion bends straight edges, so the border is sampled, not just its corners.
+  constexpr int kSamples = 8;
+  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+  auto add = [&](double u, double v) {
+    const Vector2d d = DistortPixel(k, {u, v});
+    u0 = std::min(u0, d.x()), v0 = std::min(v0, d.y()), u1 = std::max(u1, d.x()), v1 = std::max(v1, d.y());
+  };
+  const double xa = x0, xb = x0 + w - 1, ya = y0, yb = y0 + h - 1;
+  for (int i = 0; i <= kSamples; ++i) {
+    const double f = static_cast<double>(i) / kSamples;
+    add(xa + f * (xb - xa), ya);
+    add(xa + f * (xb - xa), yb);
+    add(xa, ya + f * (yb - ya));
+    add(xb, ya + f * (yb - ya));
+  }
+  *rx0 = std::clamp(static_cast<int>(std::floor(u0)) - margin, 0, k.width - 1);
+  *ry0 = std::clamp(static_cast<int>(std::floor(v0)) - margin, 0, k.height - 1);
+  *rw = std::clamp(static_cast<int>(std::ceil(u1)) + 1 + margin, *rx0 + 1, k.width) - *rx0;
+  *rh = std::clamp(static_cast<int>(std::ceil(v1)) + 1 + margin, *ry0 + 1, k.height) - *ry0;
+}
+
 float ChooseDecimation(const BundleLayout& b, const Intrinsics& k, double height_m) {
   const double h = std::max(height_m, 0.2);
   double cell_px = 0.0;  // of the smallest decodable tag

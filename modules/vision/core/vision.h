@@ -107,6 +107,16 @@ bool BundleRoi(const Intrinsics& k, const BundleLayout& bundle, const Eigen::Mat
                const Eigen::Vector3d& p_WC, const Eigen::Vector3d& pad_W, double pad_yaw, int margin_px,
                int* x0, int* y0, int* w, int* h);
 
+// Pixel coordinates in the distorted (raw) image of a point of the rectified image: the camera's
+// radial-tangential model applied to its normalised coordinates.
+Eigen::Vector2d DistortPixel(const Intrinsics& k, const Eigen::Vector2d& uv_rect);
+
+// The raw-image rectangle a readout window must cover so that rectifying the rectified region
+// [x0, x0+w) × [y0, y0+h) reads only pixels inside it: the bounding box of its border's
+// distorted image, grown by margin_px (the rectifier's bilinear taps) and clipped to the sensor.
+void RawWindowFor(const Intrinsics& k, int x0, int y0, int w, int h, int margin_px, int* rx0,
+                  int* ry0, int* rw, int* rh);
+
 // Decimation for the detector at a height above the pad: the smallest tag that can still be
 // decoded (≥ 1.2 px per tag36h11 cell) keeps ≥ 3 px per cell after decimation; one of 1, 1.5,
 // 2, 3, 4 (the factors libapriltag handles).

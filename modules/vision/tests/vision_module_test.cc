@@ -39,7 +39,9 @@ connections:
   renderer.Render(nav.p_WB_m + cam.p_BC_m, cam.R_BC, 2.0, 1.0, 1,
                   reinterpret_cast<uint8_t*>(good.pixels.bytes.data()));
   io::CameraFrame small = good;
-  small.width = 640;  // does not match the intrinsics
+  small.width = 640;  // a window that runs off the sensor
+  small.x0 = 200;
+  small.pixels.bytes.resize(640 * 480);
   io::CameraFrame truncated = good;
   truncated.pixels.bytes.resize(1000);
   estimator::NavState lost = nav;
@@ -68,6 +70,84 @@ connections:
   EXPECT_EQ(pad->accepted, 1);
   EXPECT_GE(pad->tags_seen, 3);
   EXPECT_LT(pad->p_WP_m.head<2>().norm(), 0.02);  // the landing point is the site origin
+}
+
+// Tracking through a readout window: after a full frame with the bundle, vision asks for a
+// window around it (containing every tag corner of the next frame, smaller than the sensor),
+// measures from the windowed frame, and asks for the full frame again once a window shows no tag.
+TEST(VisionModule, TracksThroughAReadoutWindowAndFallsBackToTheFullFrame) {
+  ModuleRegistry r;
+  RegisterModules(&r);
+  auto g = Graph::Build(ParseSchedule(R"(
+schedule: t
+inputs: [{name: camera, type: roost.io.CameraFrame}, {name: nav, type: roost.estimator.NavState}]
+instances:
+  - {name: vision, module: vision.pad, rate_hz: 20}
+connections:
+  - {from: input.camera, to: vision.camera}
+  - {from: input.nav, to: vision.nav}
+)", "t.yaml"), r, 1);
+  estimator::NavState nav;
+  nav.status = 2;
+  nav.p_WB_m = Eigen::Vector3d(0.05, 0.6, 2.0);
+  nav.v_W_mps = Eigen::Vector3d(0.0, 0.0, -0.4);  // descending
+  sim::CameraModel cam;
+  sim::PadScene scene;
+  sim::GroundRenderer renderer(cam, scene, 3);
+  int64_t tick = 0;
+  uint64_t frame_index = 0;
+  // Renders the true view through a window (full frame if w = 0) and runs one 20 Hz period.
+  auto feed = [&](sim::PixelWindow w) {
+    if (w.w == 0) w = sim::FullWindow(cam);
+    io::CameraFrame fr;
+    fr.t_ns = tick * 1'000'000;
+    fr.x0 = static_cast<uint32_t>(w.x0);
+    fr.y0 = static_cast<uint32_t>(w.y0);
+    fr.width = static_cast<uint32_t>(w.w);
+    fr.height = static_cast<uint32_t>(w.h);
+    fr.pixels.bytes.resize(static_cast<size_t>(w.w) * w.h);
+    renderer.Render(nav.p_WB_m + cam.p_BC_m, cam.R_BC, 2.0, 1.0, ++frame_index, w,
+                    reinterpret_cast<uint8_t*>(fr.pixels.bytes.data()));
+    for (int k = 0; k < 50; ++k, ++tick) {
+      g->BeginTick(tick);
+      if (k == 0) g->WriteInput(0, &fr, tick);
+      g->WriteInput(1, &nav, tick);
+      g->Step(tick);
+      if (k == 0) nav.p_WB_m += nav.v_W_mps * 0.05;  // the vehicle moves before the next frame
+    }
+  };
+  const auto* pad = g->FindValue<PadEstimate>("vision.pad");
+  const auto* win = g->FindValue<io::CameraWindow>("vision.window");
+  ASSERT_TRUE(pad && win);
+  feed({});
+  ASSERT_EQ(pad->accepted, 1);
+  ASSERT_GT(win->width, 0u);
+  const sim::PixelWindow w{static_cast<int32_t>(win->x0), static_cast<int32_t>(win->y0),
+                           static_cast<int32_t>(win->width), static_cast<int32_t>(win->height)};
+  EXPECT_LT(w.w * w.h, cam.width * cam.height / 2);
+  // Every tag corner of the next frame's true view falls inside the window.
+  const Eigen::Vector3d p_WC = nav.p_WB_m + cam.p_BC_m;
+  for (const sim::TagPlacement& t : scene.tags) {
+    for (const Eigen::Vector3d& c : sim::TagCornersW(scene, t)) {
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(sim::ProjectPoint(cam, cam.R_BC.transpose() * (c - p_WC), &uv));
+      EXPECT_GE(uv.x(), w.x0);
+      EXPECT_LT(uv.x(), w.x0 + w.w);
+      EXPECT_GE(uv.y(), w.y0);
+      EXPECT_LT(uv.y(), w.y0 + w.h);
+    }
+  }
+  feed(w);
+  EXPECT_EQ(pad->accepted, 2);
+  EXPECT_GE(pad->tags_seen, 3);
+  EXPECT_LT(pad->p_WP_m.head<2>().norm(), 0.02);
+  EXPECT_GT(win->width, 0u);
+  feed({0, 0, 64, 64});  // a window on bare ground: nothing seen
+  EXPECT_EQ(pad->tags_seen, 0);
+  EXPECT_EQ(win->width, 0u);  // next: the full frame
+  EXPECT_EQ(win->height, 0u);
+  feed({});
+  EXPECT_EQ(pad->accepted, 3);
 }
 
 }  // namespace
