@@ -53,6 +53,31 @@ TEST(EskfFilter, InitialisesAtRestAsThePaperDoes) {
   EXPECT_LT(e.segment<3>(3).norm(), 0.05);
 }
 
+// One non-finite covariance entry anywhere, off the diagonal too, or a negative variance, is a
+// filter failure.
+TEST(EskfFilter, ANonFiniteCovarianceEntryOrNegativeVarianceFailsTheFilter) {
+  Flight r(1);
+  r.Until(10.5);
+  ASSERT_EQ(r.s.status, Status::kOk);
+  const int64_t now = r.s.last_imu_t_ns;
+  const double bad[] = {std::nan(""), INFINITY, -INFINITY};
+  for (double v : bad) {
+    for (const auto& [i, j] : {std::pair{3, 17}, std::pair{30, 0}, std::pair{12, 12}}) {
+      EskfState s = r.s;
+      s.P(i, j) = v;
+      UpdateHealth(r.p, now, &s);
+      EXPECT_EQ(s.status, Status::kFailed) << v << " at " << i << "," << j;
+    }
+  }
+  EskfState s = r.s;
+  s.P(20, 20) = -1e-9;
+  UpdateHealth(r.p, now, &s);
+  EXPECT_EQ(s.status, Status::kFailed);
+  s = r.s;
+  UpdateHealth(r.p, now, &s);
+  EXPECT_NE(s.status, Status::kFailed);
+}
+
 TEST(EskfFilter, MovingDuringInitialisationRestartsTheAverage) {
   Flight r(2);
   r.f.rest_s = 3.0;  // moves at 3 s: ten still seconds never happen before
