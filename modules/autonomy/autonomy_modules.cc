@@ -340,6 +340,10 @@ struct PilotsModuleParams {
   double rest_height_m = 0.1187;  // IMU height above the pad when resting on the legs
   trajectory::Limits vehicle;
   bool use_stored_home = true;
+  // On the ground with the motors off (charging, paused, alert, done) the estimator is stopped:
+  // every take-off re-initialises it from rest (paper §III-A), so filtering the hours between
+  // sorties only spends power and CPU on the pad.
+  bool estimator_standby_landed = true;
   static constexpr std::string_view kTypeName = "roost.autonomy.PilotsModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -354,6 +358,8 @@ struct PilotsModuleParams {
     v(9, "rest_height_m", s.rest_height_m, {.unit = "m", .min = 0, .max = 2});
     v(10, "vehicle", s.vehicle);
     v(11, "use_stored_home", s.use_stored_home, {.doc = "land at the home store's take-off point when it has one"});
+    v(12, "estimator_standby_landed", s.estimator_standby_landed,
+      {.doc = "stop the estimator while no pilot runs (landed, motors off); take-off re-initialises it"});
   }
 };
 
@@ -382,6 +388,7 @@ struct PilotsModuleState {
   int32_t mission_generation = 0;
   uint64_t command_counter = 0;
   int32_t missions_received = 0, missions_applied = 0, missions_rejected = 0;
+  bool estimator_standby = false;  // the estimator was last told to stop
   static constexpr std::string_view kTypeName = "roost.autonomy.PilotsModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -408,6 +415,7 @@ struct PilotsModuleState {
     v(21, "missions_received", s.missions_received);
     v(22, "missions_applied", s.missions_applied);
     v(23, "missions_rejected", s.missions_rejected);
+    v(24, "estimator_standby", s.estimator_standby);
   }
 };
 
@@ -496,7 +504,16 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     }
     s.result = static_cast<int32_t>(result);
     if (out.new_motion || out.update_motion) WriteMotion(out, ctx);
+    if (p_.estimator_standby_landed && static_cast<Pilot>(s.pilot) == Pilot::kNone && !s.estimator_standby) {
+      estimator::EstimatorCommand c;
+      c.t_ns = ctx.t_ns;
+      c.init_counter = s.init_counter;
+      c.standby = true;
+      est_cmd_.Write(c, ctx);
+      s.estimator_standby = true;
+    }
     if (out.estimator_init) {
+      s.estimator_standby = false;
       estimator::EstimatorCommand c;
       c.t_ns = ctx.t_ns;
       c.init_counter = ++s.init_counter;

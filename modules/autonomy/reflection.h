@@ -84,6 +84,8 @@ struct Reflection<autonomy::PilotParams> {
     v(20, "emergency_touchdown_speed_mps", s.emergency_touchdown_speed_mps, {.unit = "m/s", .min = 0.01, .max = 1});
     v(21, "emergency_touchdown_hold_s", s.emergency_touchdown_hold_s, {.unit = "s", .min = 0.05, .max = 10});
     v(22, "timeout_s", s.timeout_s, {.unit = "s", .min = 10, .max = 1e5});
+    v(23, "camera_off_height_m", s.camera_off_height_m,
+      {.unit = "m", .min = 0, .max = 10, .doc = "descent below this: camera off, on the last pad estimate"});
   }
 };
 

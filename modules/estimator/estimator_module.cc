@@ -33,6 +33,8 @@ struct EkfModuleState {
   int64_t imu_seq = 0, gps_seq = 0, baro_seq = 0, mag_seq = 0, cmd_seq = 0;
   int32_t init_counter = 0;
   int64_t input_invalid = 0;
+  bool standby = false;     // stopped by command until the next initialisation
+  int32_t standbys = 0;
   static constexpr std::string_view kTypeName = "roost.estimator.EkfModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -44,6 +46,8 @@ struct EkfModuleState {
     v(6, "cmd_seq", s.cmd_seq);
     v(7, "init_counter", s.init_counter);
     v(8, "input_invalid", s.input_invalid);
+    v(9, "standby", s.standby);
+    v(10, "standbys", s.standbys);
   }
 };
 
@@ -76,7 +80,22 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
         hint.position_valid = c.position_hint_valid && c.p_hint_W_m.allFinite();
         hint.p_W_m = c.p_hint_W_m;
         RequestInit(fp, ctx.t_ns, hint, &f);
+        state_.standby = false;
+      } else if (c.standby && !state_.standby) {
+        Standby(&f);
+        state_.standby = true;
+        ++state_.standbys;
       }
+    }
+    if (state_.standby) {
+      // Stopped: the samples are taken (their sequence numbers) and left alone.
+      state_.gps_seq = gps_.seq();
+      state_.baro_seq = baro_.seq();
+      state_.mag_seq = mag_.seq();
+      state_.imu_seq = imu_.seq();
+      PublishNav(ctx);
+      if (ctx.tick % 50 == 0) PublishHealth(ctx);
+      return;
     }
     // Aiding sensors first: a sample that arrived this tick is queued before the IMU sample
     // moves the horizon.

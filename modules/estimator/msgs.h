@@ -21,6 +21,7 @@ struct EstimatorCommand {
   double yaw_hint_rad = 0.0;
   bool position_hint_valid = false;
   Eigen::Vector3d p_hint_W_m = Eigen::Vector3d::Zero();
+  bool standby = false;
   static constexpr std::string_view kTypeName = "roost.estimator.EstimatorCommand";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -30,6 +31,7 @@ struct EstimatorCommand {
     v(4, "yaw_hint_rad", s.yaw_hint_rad, {.unit = "rad", .doc = "e.g. pad heading, ENU"});
     v(5, "position_hint_valid", s.position_hint_valid, {.doc = "true when resting on the pad"});
     v(6, "p_hint_W_m", s.p_hint_W_m, {.unit = "m", .doc = "IMU position on the pad, site ENU"});
+    v(7, "standby", s.standby, {.doc = "true: stop filtering until the next initialisation (landed, motors off)"});
   }
 };
 

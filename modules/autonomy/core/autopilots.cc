@@ -360,8 +360,8 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
       }
       break;
     case LandingPhase::kDescend: {
-      out->camera_on = s->on_vision;
       const double height_m = in.p_W_m.z() - r.home_W_m.z();
+      out->camera_on = s->on_vision && height_m > p.camera_off_height_m;
       if (s->on_vision && in.pad_initialised && (in.p_WP_m.head<2>() - s->target_W_m).norm() > 0.005) {
         // The estimate moved (converging, or the vehicle's own position drifting): follow it.
         s->target_W_m = in.p_WP_m.head<2>();

@@ -105,6 +105,10 @@ struct PilotParams {
   bool vision_landing = true;
   double approach_timeout_s = 20.0;   // no pad estimate by then: land on GPS, report it
   double blind_height_m = 0.8;        // below this the bundle leaves the view by design
+  // Below this the camera sees no whole tag of the bundle (one sortie of `roost sim`: the last
+  // detection at 0.47 m above the pad, none below 0.44 m): the descent ends on the last pad
+  // estimate with the camera off, rather than streaming frames nobody can use.
+  double camera_off_height_m = 0.4;
   double tag_loss_s = 1.0;            // pad invalid this long above the blind height: climb, retry
   int32_t max_tag_retries = 2;        // then land on the last estimate (GPS fallback)
   double charge_wait_s = 5.0;         // after touch-down, for charge current to flow

@@ -407,7 +407,24 @@ TEST(Autopilots, LandingTable) {
          in->p_W_m.z() = 0.5;
          s->on_vision = true;
        },
-       LandingPhase::kDescend, [](const PilotOutputs&, const LandingState& s) { EXPECT_EQ(s.tag_retries, 0); }},
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_EQ(s.tag_retries, 0);
+         EXPECT_TRUE(o.camera_on);  // 0.5 m: above camera_off_height_m
+       }},
+      {"below the camera's last useful height: camera off, on the last estimate", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         in->pad_age_s = 0.6;
+         in->p_W_m.z() = 0.35;
+         s->on_vision = true;
+         s->target_W_m = {0.3, -0.2};
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_FALSE(o.camera_on);
+         EXPECT_TRUE(s.on_vision);
+         EXPECT_FALSE(s.fallback);
+         EXPECT_FALSE(o.new_motion);
+       }},
       {"retries used up: land on the last estimate", LandingPhase::kDescend,
        [&](PilotInputs* in, LandingState* s, PilotParams*) {
          pad_seen(in);

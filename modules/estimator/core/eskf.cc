@@ -757,6 +757,13 @@ void RequestInit(const EskfParams& /*p*/, int64_t t_ns, const InitHint& hint, Es
   RestartAveraging(t_ns, s);
 }
 
+void Standby(EskfState* s) {
+  s->status = Status::kUninitialised;
+  s->pending_count = 0;
+  s->ring_count = 0;
+  s->cov_n = 0;
+}
+
 void AddImu(const EskfParams& p, const ImuMeas& m, EskfState* s) {
   if (!Finite(m.accel_mps2) || !Finite(m.gyro_radps) || m.accel_mps2.norm() > 400.0 ||
       m.gyro_radps.norm() > 100.0) {
@@ -768,6 +775,7 @@ void AddImu(const EskfParams& p, const ImuMeas& m, EskfState* s) {
     return;
   }
   s->last_imu_t_ns = m.t_ns;
+  if (s->status == Status::kUninitialised) return;  // not started, or in standby
   PushRing(m, s);
   if (s->status == Status::kInitialising) {
     // Keep only the delay window buffered: it becomes the output predictor's history.

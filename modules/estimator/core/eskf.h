@@ -261,6 +261,10 @@ struct EskfState {
 void RequestInit(const EskfParams& p, int64_t t_ns, const InitHint& hint, EskfState* s);
 // One IMU sample: during initialisation it is averaged; afterwards it advances the delayed
 // horizon (fusing every pending measurement whose time has come) and the output predictor.
+// Stops the filter (status kUninitialised) until the next RequestInit: what it has learnt of
+// the biases and calibrations stays in the state, queued measurements are dropped. For a vehicle
+// landed with its motors off, whose estimate the next take-off re-initialises anyway.
+void Standby(EskfState* s);
 void AddImu(const EskfParams& p, const ImuMeas& m, EskfState* s);
 void AddGps(const EskfParams& p, const GpsMeas& m, EskfState* s);
 void AddBaro(const EskfParams& p, const BaroMeas& m, EskfState* s);

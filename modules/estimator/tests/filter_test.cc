@@ -78,6 +78,31 @@ TEST(EskfFilter, ANonFiniteCovarianceEntryOrNegativeVarianceFailsTheFilter) {
   EXPECT_NE(s.status, Status::kFailed);
 }
 
+// Standby (landed, motors off): the filter stops, keeps what it learnt of the biases, takes no
+// sample; the next initialisation brings it back to kOk from rest.
+TEST(EskfFilter, StandbyStopsTheFilterAndTheNextInitialisationRestartsIt) {
+  Flight r(1);
+  r.f.rest_s = 1000.0;  // on the pad throughout
+  r.Until(10.5);
+  ASSERT_EQ(r.s.status, Status::kOk);
+  const Eigen::Vector3d b_g = r.s.x.b_g_radps;
+  Standby(&r.s);
+  EXPECT_EQ(r.s.status, Status::kUninitialised);
+  EXPECT_EQ(r.s.ring_count, 0);
+  EXPECT_EQ(r.s.pending_count, 0);
+  const Nominal x = r.s.x;
+  const int64_t overflow = r.s.imu_overflow;
+  r.Until(20.0);
+  EXPECT_EQ(r.s.status, Status::kUninitialised);
+  EXPECT_EQ(r.s.x.p_WI_m, x.p_WI_m);  // nothing propagated
+  EXPECT_EQ(r.s.x.b_g_radps, b_g);
+  RequestInit(r.p, r.tick * 1'000'000, InitHint{}, &r.s);
+  r.Until(31.0);
+  EXPECT_EQ(r.s.status, Status::kOk);
+  EXPECT_LT((r.s.x.b_g_radps - r.w.imu_s.gyro_bias).norm(), 1e-3);
+  EXPECT_EQ(r.s.imu_overflow, overflow);  // a stopped filter buffers nothing
+}
+
 TEST(EskfFilter, MovingDuringInitialisationRestartsTheAverage) {
   Flight r(2);
   r.f.rest_s = 3.0;  // moves at 3 s: ten still seconds never happen before
