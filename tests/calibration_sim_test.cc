@@ -113,7 +113,7 @@ TEST(CalibrationSim, CalibrationFlightGivesTheExtrinsics) {
     logs::Recorder rec(*s.system, app::MakeLogMeta(s, 1, "calflight"), ro);
     std::string err;
     ASSERT_TRUE(rec.Start(0, &err)) << err;
-    for (int64_t t = 0; t < 360'000; ++t) s.system->Step(t);  // take-off and the whole pattern
+    for (int64_t t = 0; t < 650'000; ++t) s.system->Step(t);  // take-off and the whole pattern
     rec.Finish();
   }
   int nav = 0;
@@ -150,10 +150,11 @@ TEST(CalibrationSim, CalibrationFlightGivesTheExtrinsics) {
     EXPECT_LT(std::abs(e(a)), 0.01) << a;  // issue 9: ≤ 1 cm per axis
     EXPECT_LT(std::abs(e(a)), 3 * l.sigma_p_IG_m(a)) << a;
   }
-  // This flight tilts too little for the port's horizontal offset (1σ ≈ 2 cm): the tool must say
-  // so rather than write it. A port height offset is the baro bias: never claimed.
+  // This flight tilts too little for the port's horizontal offset (1σ ≈ 1 cm, its errors
+  // 1.5× that): the tool must say so rather than write it. A port height offset is the baro
+  // bias: never claimed.
   for (int a = 0; a < 3; ++a) EXPECT_FALSE(l.p_IP_observable[a]) << a;
-  EXPECT_GT(l.sigma_p_IP_m.x(), 0.01);
+  EXPECT_GT(l.sigma_p_IP_m.x(), 0.004);
   EXPECT_EQ(l.sigma_p_IP_m.z(), 0.0);
   EXPECT_EQ(l.p_IP_m.z(), 0.04);  // held at the log's nominal value
   fs::remove_all(dir);

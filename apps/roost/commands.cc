@@ -108,12 +108,13 @@ void SetExitCode(int code) { g_exit_code = code; }
 void ApplyCalibrationFlight(SimOverrides* ov) {
   // Figure-eights turning through every heading, yaw spins and dashes, one sortie, with
   // magnetometer fusion off so that the logged attitude does not depend on the calibration being
-  // estimated, and yaw rates up to 2.5 rad/s (the spins are what observes the lever arm).
+  // estimated, and yaw rates up to 3.5 rad/s (200 deg/s, PX4's MC_YAWRATE_MAX default; the spins
+  // are what observes the lever arm, its information growing with the rate squared).
   if (ov->mission_file.empty()) ov->mission_file = "config/missions/calibration_flight.yaml";
   // First, so that the user's own --set still wins.
   ov->stack_sets.insert(ov->stack_sets.begin(), {"estimator.filter.mag_sigma_ut=100",
-                                                 "trajectory.vehicle.max_rate_z_radps=2.5",
-                                                 "pilots.vehicle.max_rate_z_radps=2.5"});
+                                                 "trajectory.vehicle.max_rate_z_radps=3.5",
+                                                 "pilots.vehicle.max_rate_z_radps=3.5"});
 }
 
 void AddSimCommand(CLI::App& app) {

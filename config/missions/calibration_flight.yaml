@@ -2,7 +2,11 @@
 # through every direction, climbs and descents, so the magnetometer sees the field from all
 # sides and the filter's heading stays observable from the GPS-aided accelerations; then yaw
 # spins in place (the GPS antenna's lever arm x and y show as velocity ω × p_IG) and short hard
-# lateral dashes (roll and pitch rates for its z, tilt for the pressure port).
+# lateral dashes (roll and pitch rates for its z, tilt for the pressure port), each block flown
+# at two or three heights. The lever arm's 1σ goes as the GPS velocity noise over the rotation
+# rate times the square root of the time spent rotating: one block of each left it at ≈ 5 mm
+# per axis (1 cm missed on 3 of 8 seeds); two spin blocks at 3.5 rad/s and three dash blocks
+# bring it to ≈ 3.5 mm (8 seeds: every axis within 1 cm). About 10 minutes in the air.
 mission: calibration-flight
 frame: enu
 mode: single
@@ -25,7 +29,7 @@ waypoints:
   - {x: 14, y: 0, z: 8, yaw_deg: 270}
   - {x: 8, y: -4, z: 11, yaw_deg: 90}
   - {x: 0, y: 0, z: 9, yaw_deg: 270, hover_s: 2}
-  # yaw spins in place, eight turns each way (each leg a third of a turn: the planner takes the short way)
+  # yaw spins in place at 8 m, eight turns each way (each leg a third of a turn: the planner takes the short way)
   - {x: 0, y: 8, z: 8, yaw_deg: 120}
   - {x: 0, y: 8, z: 8, yaw_deg: 240}
   - {x: 0, y: 8, z: 8, yaw_deg: 0}
@@ -74,7 +78,7 @@ waypoints:
   - {x: 0, y: 8, z: 8, yaw_deg: 240}
   - {x: 0, y: 8, z: 8, yaw_deg: 120}
   - {x: 0, y: 8, z: 8, yaw_deg: 0}
-  # short hard dashes (tilting to ≈ 15° and back within a second): along x, along y, diagonally
+  # short hard dashes at 8 m (tilting to ≈ 15° and back within a second): along x, along y, diagonally
   - {x: 1.5, y: 8, z: 8, yaw_deg: 0}
   - {x: -1.5, y: 8, z: 8, yaw_deg: 0}
   - {x: 1.5, y: 8, z: 8, yaw_deg: 0}
@@ -123,3 +127,149 @@ waypoints:
   - {x: -1.1, y: 6.9, z: 8, yaw_deg: 45}
   - {x: 1.1, y: 9.1, z: 8, yaw_deg: 45}
   - {x: -1.1, y: 6.9, z: 8, yaw_deg: 45}
+  # the spins again at 6 m
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 8, z: 6, yaw_deg: 240}
+  - {x: 0, y: 8, z: 6, yaw_deg: 120}
+  - {x: 0, y: 8, z: 6, yaw_deg: 0}
+  # the dashes again at 6 m and at 7 m
+  - {x: 1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 6, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 6, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 6, yaw_deg: 0}
+  - {x: 1.1, y: 9.1, z: 6, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 6, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 6, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 6, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 6, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 6, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 6, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 6, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 6, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 6, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 6, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 6, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 6, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 6, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 6, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 6, yaw_deg: 45}
+  - {x: 1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: 1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: -1.5, y: 8, z: 7, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 9.5, z: 7, yaw_deg: 0}
+  - {x: 0, y: 6.5, z: 7, yaw_deg: 0}
+  - {x: 1.1, y: 9.1, z: 7, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 7, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 7, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 7, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 7, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 7, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 7, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 7, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 7, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 7, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 7, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 7, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 7, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 7, yaw_deg: 45}
+  - {x: 1.1, y: 9.1, z: 7, yaw_deg: 45}
+  - {x: -1.1, y: 6.9, z: 7, yaw_deg: 45}

@@ -303,9 +303,11 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
     sigma_b = res.rms_baro_m * std::sqrt(tau_b);
   }
 
+  // Sparse QR: the Jacobian has 12 columns per window and a 10-minute flight has a hundred
+  // windows; the dense SVD of it took 85 s and 2 GB (36 000 × 1 200), this takes about a second.
+  // A rank-deficient problem makes Compute fail, which is reported below.
   ceres::Covariance::Options copt;
-  copt.algorithm_type = ceres::DENSE_SVD;
-  copt.null_space_rank = -1;  // report, do not fail, on a rank-deficient problem
+  copt.algorithm_type = ceres::SPARSE_QR;
   ceres::Covariance cov(copt);
   const std::vector<std::pair<const double*, const double*>> blocks = {{p_IG, p_IG}, {p_IP, p_IP}};
   if (!cov.Compute(blocks, problem.get())) {

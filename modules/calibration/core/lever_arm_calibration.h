@@ -77,7 +77,10 @@ struct LeverArmInput {
   double accel_bias_walk = 6.0e-3;  // m/s³/√Hz, the IMU's bias random walks (facts.md)
   double gyro_bias_walk = 3.88e-5;  // rad/s²/√Hz
   double max_sigma_p_IG_m = 0.01;   // 1σ above this: not observable (a taped lever arm is this good)
-  double max_sigma_p_IP_m = 0.01;  // over 8 seeds the errors reached 3-4σ at 1σ ≈ 2 cm: not trusted
+  // The port's horizontal offset is accepted only far below the 1 cm limit: over 8 seeds of the
+  // calibration flight its errors ran 1.5× its reported 1σ (≈ 1 cm: errors −15 to +24 mm), so
+  // at 1σ ≈ 1 cm it would be written worse than a measured nominal.
+  double max_sigma_p_IP_m = 0.004;
 };
 
 struct LeverArmResult {
