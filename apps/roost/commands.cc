@@ -454,6 +454,14 @@ void AddBenchCommand(CLI::App& app) {
   camp->add_option("--mission", *cmission, "mission file (default: the built-in mission)");
   camp->add_option("--set", *csets, "stack parameter: instance.param=value (repeatable)");
   camp->callback([chours, cmission, csets] { RunCampaignBench(*chours, *cmission, *csets); });
+  auto* cviews = new int(200);  // as roost sim --scenario bundle-survey
+  auto* cseed = new uint64_t(1);
+  CLI::App* calb = cmd->add_subcommand(
+      "calibration", "Solve time of each calibration on its scenario: the tag bundle on a rendered survey, the "
+                     "magnetometer and lever arms on a recorded calibration flight, with the errors against truth");
+  calb->add_option("--views", *cviews, "survey views")->capture_default_str()->check(CLI::Range(3, 100000));
+  calb->add_option("--seed", *cseed, "scenario seed")->capture_default_str();
+  calb->callback([cviews, cseed] { RunCalibrationBench(*cviews, *cseed); });
   vis->callback([vframes, vcsv] {
     std::filesystem::create_directories(std::filesystem::path(*vcsv).parent_path());
     RunVisionBench(*vframes, *vcsv);
