@@ -618,6 +618,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     r.v_z_mps = out.motion.v_z_mps;
     r.z_stop_m = out.motion.z_stop_m;
     r.track_xy = out.motion.track_xy;
+    r.from_estimate = out.motion.from_estimate;
     r.max_speed_mps = plan_.max_speed_mps;
     r.max_accel_mps2 = plan_.max_accel_mps2;
     r.max_vertical_speed_mps = plan_.max_vertical_speed_mps;

@@ -10,3 +10,4 @@ target_link_libraries(roost_trajectory PUBLIC roost_runtime roost_trajectory_cor
 
 add_library(roost_trajectory_bench bench/trajectory_bench.cc)
 target_link_libraries(roost_trajectory_bench PUBLIC roost_trajectory_core benchmark::benchmark)
+roost_test(trajectory_module_test SOURCES tests/generator_module_test.cc LIBS roost_trajectory)

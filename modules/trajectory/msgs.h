@@ -45,6 +45,10 @@ struct TrajectoryRequest {
   // Vertical only: fly the profile over hold_p_W_m's x, y and hold_yaw_rad; the same id written
   // again moves that point without restarting the profile (a landing following the pad).
   bool track_xy = false;
+  // Start at the current estimate, not where the last reference ended: a take-off from the
+  // ground, where the last reference is the previous landing's (it ran below the ground, and in
+  // the frame of an estimate that has since been re-initialised).
+  bool from_estimate = false;
   static constexpr std::string_view kTypeName = "roost.trajectory.TrajectoryRequest";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -60,6 +64,7 @@ struct TrajectoryRequest {
     v(10, "max_accel_mps2", s.max_accel_mps2, {.unit = "m/s^2"});
     v(11, "max_vertical_speed_mps", s.max_vertical_speed_mps, {.unit = "m/s"});
     v(12, "track_xy", s.track_xy, {.doc = "vertical: over hold_p_W_m (x, y), updatable"});
+    v(13, "from_estimate", s.from_estimate, {.doc = "start at the estimate, not the last reference (take-off)"});
   }
 };
 

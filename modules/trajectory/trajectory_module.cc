@@ -127,10 +127,12 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
     state_.request_id = r.id;
     state_.start_t_ns = t_ns;
     state_.reject_code = 0;
-    // Continue from where the reference is, or from the estimate when there is none yet.
+    // Continue from where the reference is, or from the estimate when there is none yet or the
+    // request says so (a take-off: the last reference belongs to the previous landing).
     const estimator::NavState& n = nav_.Get();
-    const Eigen::Vector3d from_p = state_.have_setpoint ? state_.last_p_W_m : n.p_WB_m;
-    const double from_yaw = state_.have_setpoint ? state_.last_yaw_rad : estimator::Yaw(n.q_WB);
+    const bool continue_reference = state_.have_setpoint && !r.from_estimate;
+    const Eigen::Vector3d from_p = continue_reference ? state_.last_p_W_m : n.p_WB_m;
+    const double from_yaw = continue_reference ? state_.last_yaw_rad : estimator::Yaw(n.q_WB);
     state_.have_setpoint = true;
     state_.traj = Trajectory{};
     state_.waypoint_end_s.clear();

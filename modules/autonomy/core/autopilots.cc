@@ -29,6 +29,11 @@ Motion Vertical(double v_z_mps, double z_stop_m) {
   return m;
 }
 
+Motion FromGround(Motion m) {
+  m.from_estimate = true;
+  return m;
+}
+
 Motion To(const Eigen::Vector3d& p_W_m, double yaw_rad, double hover_s) {
   Motion m;
   m.kind = Motion::kWaypoints;
@@ -155,7 +160,10 @@ PilotResult StepTakeoff(const PilotParams& p, const Route& r, const PilotInputs&
           out->motors = MotorMode::kFly;
           out->store_home = true;
           out->home_W_m = in.p_W_m;
-          Emit(Vertical(p.climb_speed_mps, r.home_W_m.z() + r.takeoff_altitude_m), out);
+          // From the estimate: the last reference is the previous landing's, below the ground
+          // and in the frame of the estimate before this take-off re-initialised it (an 11 h
+          // survey campaign tipped over on a 0.73 m jump between the two).
+          Emit(FromGround(Vertical(p.climb_speed_mps, r.home_W_m.z() + r.takeoff_altitude_m)), out);
           Go(m, TakeoffPhase::kClimb, in.t_ns, s);
         } else {
           s->reason = Reason::kSpinUpFailed;
@@ -424,7 +432,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
         out->motors = MotorMode::kIdle;
       } else if (!s->climb_sent) {
         s->climb_sent = true;
-        Emit(Vertical(p.climb_speed_mps, r.home_W_m.z() + p.reland_height_m), out);
+        Emit(FromGround(Vertical(p.climb_speed_mps, r.home_W_m.z() + p.reland_height_m)), out);
       } else if (in.traj_done || in.traj_rejected) {
         if (p.vision_landing) {
           Go(m, LandingPhase::kApproach, in.t_ns, s);

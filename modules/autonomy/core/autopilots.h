@@ -62,6 +62,7 @@ struct Motion {
   std::vector<trajectory::Waypoint> waypoints;
   double v_z_mps = 0, z_stop_m = 0;
   bool track_xy = false;
+  bool from_estimate = false;  // start at the estimate (leaving the ground), not the last reference
   Eigen::Vector3d hold_p_W_m = Eigen::Vector3d::Zero();
   double hold_yaw_rad = 0;
 };

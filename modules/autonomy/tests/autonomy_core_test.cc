@@ -185,6 +185,7 @@ TEST(Autopilots, TakeoffTable) {
          ASSERT_TRUE(o.new_motion);
          EXPECT_EQ(o.motion.kind, Motion::kVertical);
          EXPECT_DOUBLE_EQ(o.motion.z_stop_m, 5.0);
+         EXPECT_TRUE(o.motion.from_estimate);  // not the previous landing's reference
          EXPECT_TRUE(o.store_home);
          EXPECT_NEAR(o.home_W_m.x(), 0.1, 1e-12);
        }},
@@ -504,6 +505,7 @@ TEST(Autopilots, LandingTable) {
          EXPECT_EQ(o.motors, MotorMode::kFly);
          ASSERT_TRUE(o.new_motion);
          EXPECT_DOUBLE_EQ(o.motion.z_stop_m, 1.5);
+         EXPECT_TRUE(o.motion.from_estimate);
          EXPECT_TRUE(s.climb_sent);
        }},
       {"lifted, vision", LandingPhase::kLiftOff,
