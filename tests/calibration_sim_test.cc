@@ -101,21 +101,7 @@ TEST(CalibrationSim, SurveyFoldersThatCannotBeCalibratedAreRefused) {
 // the pressure port's horizontal offset against the world's truth.
 TEST(CalibrationSim, CalibrationFlightGivesTheExtrinsics) {
   const std::string dir = TempDir("roost_calflight_");
-  {
-    app::SimOverrides o;
-    app::ApplyCalibrationFlight(&o);
-    o.stack_sets.push_back("master.sorties=1");
-    app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", 1, o);
-    logs::RecorderOptions ro;
-    ro.dir = dir;
-    ro.world = s.world.get();
-    ro.lossless = true;
-    logs::Recorder rec(*s.system, app::MakeLogMeta(s, 1, "calflight"), ro);
-    std::string err;
-    ASSERT_TRUE(rec.Start(0, &err)) << err;
-    for (int64_t t = 0; t < 650'000; ++t) s.system->Step(t);  // take-off and the whole pattern
-    rec.Finish();
-  }
+  app::RecordCalibrationFlight(dir, 1);  // take-off and the whole pattern
   int nav = 0;
   const auto samples = app::ReadMagFlight(dir, &nav);
   const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(samples);

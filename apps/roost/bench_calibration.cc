@@ -9,8 +9,6 @@
 #include <string>
 
 #include "apps/roost/commands.h"
-#include "apps/roost/system_setup.h"
-#include "logs/recorder.h"
 #include "modules/calibration/core/bundle_calibration.h"
 #include "modules/calibration/core/lever_arm_calibration.h"
 #include "modules/calibration/core/mag_calibration.h"
@@ -55,21 +53,7 @@ void BundleBench(const std::string& dir, int views, uint64_t seed) {
 
 void ExtrinsicsBench(const std::string& dir, uint64_t seed) {
   int64_t t0 = WallClockNs();
-  {
-    SimOverrides o;
-    ApplyCalibrationFlight(&o);
-    o.stack_sets.push_back("master.sorties=1");
-    SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", seed, o);
-    logs::RecorderOptions ro;
-    ro.dir = dir;
-    ro.world = s.world.get();
-    ro.lossless = true;
-    logs::Recorder rec(*s.system, MakeLogMeta(s, seed, "bench-calibration"), ro);
-    std::string err;
-    if (!rec.Start(0, &err)) throw ConfigError(err);
-    for (int64_t t = 0; t < 650'000; ++t) s.system->Step(t);  // take-off and the whole pattern
-    rec.Finish();
-  }
+  RecordCalibrationFlight(dir, seed);
   const double fly_s = Since(t0);
   t0 = WallClockNs();
   int nav = 0;

@@ -238,17 +238,15 @@ calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32
         throw ConfigError(file + ": camera input at tick " + std::to_string(m.tick) + " does not decode");
       }
       const int64_t fw = fr.width, fh = fr.height, fx0 = fr.x0, fy0 = fr.y0;
-      if (fw < 1 || fh < 1 || fx0 + fw > k.width || fy0 + fh > k.height ||
-          fr.pixels.bytes.size() != static_cast<size_t>(fw * fh)) {
+      if (!vision::WindowOnSensor(k, fx0, fy0, fw, fh, fr.pixels.bytes.size())) {
         throw ConfigError(file + ": camera frame at tick " + std::to_string(m.tick) + " is " + std::to_string(fw) +
                           "x" + std::to_string(fh) + " at (" + std::to_string(fx0) + ", " + std::to_string(fy0) +
                           ") with " + std::to_string(fr.pixels.bytes.size()) + " bytes, not a window of the vision camera " +
                           std::to_string(k.width) + "x" + std::to_string(k.height));
       }
       // A readout window goes back onto the sensor; what it did not read out stays black.
-      std::vector<uint8_t>& px = frames.emplace_back(static_cast<size_t>(k.width) * k.height, 0);
-      for (int64_t r = 0; r < fh; ++r)
-        std::copy_n(fr.pixels.bytes.data() + r * fw, fw, px.data() + (fy0 + r) * k.width + fx0);
+      std::vector<uint8_t>& px = frames.emplace_back(static_cast<size_t>(k.width) * k.height);
+      vision::PlaceWindow(k, reinterpret_cast<const uint8_t*>(fr.pixels.bytes.data()), fx0, fy0, fw, fh, px.data());
     }
   }
   if (frames.empty()) throw ConfigError(path + ": no camera frames in this log (input.camera)");

@@ -117,6 +117,22 @@ void ApplyCalibrationFlight(SimOverrides* ov) {
                                                  "pilots.vehicle.max_rate_z_radps=3.5"});
 }
 
+void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks) {
+  SimOverrides o;
+  ApplyCalibrationFlight(&o);
+  o.stack_sets.push_back("master.sorties=1");
+  SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", seed, o);
+  logs::RecorderOptions ro;
+  ro.dir = dir;
+  ro.world = s.world.get();
+  ro.lossless = true;
+  logs::Recorder rec(*s.system, MakeLogMeta(s, seed, "calflight"), ro);
+  std::string err;
+  if (!rec.Start(0, &err)) throw ConfigError(err);
+  for (int64_t t = 0; t < ticks; ++t) s.system->Step(t);
+  rec.Finish();
+}
+
 void AddSimCommand(CLI::App& app) {
   auto* o = new CommonOptions();
   auto* quiet = new bool(false);

@@ -188,8 +188,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
     const io::CameraFrame& fr = camera_.Get();
     const Intrinsics& k = p_.camera;
     const int64_t fw = fr.width, fh = fr.height, fx0 = fr.x0, fy0 = fr.y0;
-    if (fw < 1 || fh < 1 || fx0 + fw > k.width || fy0 + fh > k.height ||
-        fr.pixels.bytes.size() != static_cast<size_t>(fw * fh)) {
+    if (!WindowOnSensor(k, fx0, fy0, fw, fh, fr.pixels.bytes.size())) {
       ++st.frames_rejected;  // off the sensor or truncated: nothing in it can be trusted
       return false;
     }
@@ -216,9 +215,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
     // where the rectifier's taps near the window's border may land).
     const uint8_t* image = reinterpret_cast<const uint8_t*>(fr.pixels.bytes.data());
     if (fw != k.width || fh != k.height) {
-      std::fill(sensor_.begin(), sensor_.end(), 0);
-      for (int64_t r = 0; r < fh; ++r)
-        std::copy_n(image + r * fw, fw, sensor_.data() + (fy0 + r) * k.width + fx0);
+      PlaceWindow(k, image, fx0, fy0, fw, fh, sensor_.data());
       image = sensor_.data();
       const int ix0 = std::max<int>(x0, static_cast<int>(fx0)), iy0 = std::max<int>(y0, static_cast<int>(fy0));
       const int ix1 = std::min<int>(x0 + w, static_cast<int>(fx0 + fw)), iy1 = std::min<int>(y0 + h, static_cast<int>(fy0 + fh));

@@ -102,6 +102,17 @@ void Rectifier::Rectify(const uint8_t* image, int32_t x0, int32_t y0, int32_t w,
             cv::Scalar(0));
 }
 
+bool WindowOnSensor(const Intrinsics& k, int64_t x0, int64_t y0, int64_t w, int64_t h, size_t bytes) {
+  return w >= 1 && h >= 1 && x0 >= 0 && y0 >= 0 && x0 + w <= k.width && y0 + h <= k.height &&
+         bytes == static_cast<size_t>(w * h);
+}
+
+void PlaceWindow(const Intrinsics& k, const uint8_t* window, int64_t x0, int64_t y0, int64_t w, int64_t h,
+                 uint8_t* sensor) {
+  std::fill(sensor, sensor + static_cast<size_t>(k.width) * k.height, 0);
+  for (int64_t r = 0; r < h; ++r) std::copy_n(window + r * w, w, sensor + (y0 + r) * k.width + x0);
+}
+
 // ---- detection --------------------------------------------------------------------------------
 
 struct TagDetector::Impl {

@@ -59,6 +59,14 @@ class Rectifier {
   Intrinsics k_;
 };
 
+// A readout window of the sensor (CameraFrame's x0, y0, width, height): true when it lies on a
+// sensor of the intrinsics' size and `bytes` is exactly its pixel count.
+bool WindowOnSensor(const Intrinsics& k, int64_t x0, int64_t y0, int64_t w, int64_t h, size_t bytes);
+// Places a window's w × h pixels at (x0, y0) of a sensor-sized image (k.width wide); what the
+// window did not read out is black.
+void PlaceWindow(const Intrinsics& k, const uint8_t* window, int64_t x0, int64_t y0, int64_t w, int64_t h,
+                 uint8_t* sensor);
+
 // ---- detection --------------------------------------------------------------------------------
 
 struct DetectorParams {

@@ -13,7 +13,8 @@
 namespace roost::vision {
 namespace {
 
-TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
+// vision.pad alone, fed through inputs 0 (camera) and 1 (nav).
+std::unique_ptr<Graph> VisionGraph() {
   ModuleRegistry r;
   RegisterModules(&r);
   auto g = Graph::Build(ParseSchedule(R"(
@@ -25,6 +26,11 @@ connections:
   - {from: input.camera, to: vision.camera}
   - {from: input.nav, to: vision.nav}
 )", "t.yaml"), r, 1);
+  return g;
+}
+
+TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
+  auto g = VisionGraph();
   // A level vehicle 2 m above the bundle's middle, estimate ok.
   estimator::NavState nav;
   nav.status = 2;
@@ -76,17 +82,7 @@ connections:
 // window around it (containing every tag corner of the next frame, smaller than the sensor),
 // measures from the windowed frame, and asks for the full frame again once a window shows no tag.
 TEST(VisionModule, TracksThroughAReadoutWindowAndFallsBackToTheFullFrame) {
-  ModuleRegistry r;
-  RegisterModules(&r);
-  auto g = Graph::Build(ParseSchedule(R"(
-schedule: t
-inputs: [{name: camera, type: roost.io.CameraFrame}, {name: nav, type: roost.estimator.NavState}]
-instances:
-  - {name: vision, module: vision.pad, rate_hz: 20}
-connections:
-  - {from: input.camera, to: vision.camera}
-  - {from: input.nav, to: vision.nav}
-)", "t.yaml"), r, 1);
+  auto g = VisionGraph();
   estimator::NavState nav;
   nav.status = 2;
   nav.p_WB_m = Eigen::Vector3d(0.05, 0.6, 2.0);
