@@ -51,6 +51,9 @@ instances:
           m_W_ut: [0.8, 21.5, -42.8]
           hard_iron_M_ut: [3.0, -2.0, 1.0]
           p_IP_m: [0.03, 0.05, 0.04]
+  - name: failure          # crash and flip detection: cuts the motors before the mixer runs
+    module: autonomy.failure
+    rate_hz: 1000
   - name: attitude
     module: control.attitude
     rate_hz: 1000
@@ -86,6 +89,11 @@ connections:
   - {from: pilots.estimator_command, to: estimator.command, delay: 1}   # 20 Hz -> 1 kHz
   - {from: position.target, to: attitude.target, delay: 1}             # 200 Hz -> 1 kHz
   - {from: estimator.nav, to: attitude.nav}
+  - {from: estimator.nav, to: failure.nav}
+  - {from: input.imu, to: failure.imu}
+  - {from: pilots.mode, to: failure.mode, delay: 1}
+  - {from: failure.report, to: attitude.failure}
+  - {from: failure.report, to: master.failure}
   - {from: pilots.mode, to: attitude.mode, delay: 1}
   - {from: trajectory.setpoint, to: position.setpoint, delay: 1}       # 20 Hz -> 200 Hz
   - {from: estimator.nav, to: position.nav}
@@ -127,6 +135,7 @@ log:
     - {channel: position.target, every_ticks: 10}     # 20 Hz of the 200 Hz loop
     - {channel: attitude.status, every_ticks: 10}     # 20 Hz
     - {channel: master.status}
+    - {channel: failure.report, every_ticks: 50}      # 20 Hz
     - {channel: pilots.status}
     - {channel: health.report}
     - {channel: vision.pad}

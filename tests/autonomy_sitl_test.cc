@@ -4,6 +4,8 @@
 // recorded and replayed, and must replay bit-exactly. Truth is read here, never by the stack.
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +22,7 @@
 #include "modules/autonomy/core/master.h"
 #include "modules/autonomy/msgs.h"
 #include "modules/io/home_store.h"
+#include "modules/io/msgs.h"
 #include "modules/link/session.h"
 #include "modules/link/stores.h"
 #include "modules/registry.h"
@@ -444,6 +447,45 @@ TEST(AutonomySitl, NewMissionFromTheBaseIsValidatedAndAppliedBetweenSorties) {
   EXPECT_EQ(o.pilots.captures, 6);
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
   fs::remove_all(dir);
+}
+
+// A rotor lost in the mission: the vehicle flips. The failure detector must cut every motor
+// within 100 ms of the true tilt passing 100°, and the master must go to alert with the crash
+// as its reason; the flight before the loss must not trigger it.
+TEST(AutonomySitl, MotorLossFlipCutsTheMotorsWithinATenthOfASecond) {
+  const std::string scen = (fs::temp_directory_path() / ("roost_motor_loss_" + std::to_string(::getpid()) + ".yaml")).string();
+  {
+    std::ofstream f(scen);
+    f << "scenario: motor-loss\nfaults:\n  - {type: motor_failure, start_s: 45, motor: 1}\n";
+  }
+  app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", 3,
+                                         Sets({"master.sorties=1"}, {"faults.scenario=" + scen}));
+  const auto* truth = s.world->FindValue<sim::Truth>("vehicle.truth");
+  const auto* motors = s.stack->FindValue<io::MotorCommand>("attitude.motors");
+  const auto* status = s.stack->FindValue<autonomy::AutonomyStatus>("master.status");
+  const auto* failure = s.stack->FindValue<autonomy::FailureReport>("failure.report");
+  ASSERT_TRUE(truth && motors && status && failure);
+  int64_t flipped = -1, cut = -1, detected_before_fault = 0;
+  for (int64_t t = 0; t < 60'000; ++t) {
+    s.system->Step(t);
+    if (t < 45'000 && failure->reason != 0) ++detected_before_fault;
+    const Eigen::Vector3d z = truth->q_WB * Eigen::Vector3d::UnitZ();
+    if (flipped < 0 && std::acos(std::clamp(z.z(), -1.0, 1.0)) > 100.0 * M_PI / 180.0) flipped = t;
+    const bool off = motors->throttle[0] == 0 && motors->throttle[1] == 0 && motors->throttle[2] == 0 &&
+                     motors->throttle[3] == 0;
+    if (cut < 0 && t > 45'000 && off) cut = t;
+    if (cut >= 0 && t > cut + 500) break;
+  }
+  fs::remove(scen);
+  EXPECT_EQ(detected_before_fault, 0);
+  ASSERT_GE(flipped, 0) << "the vehicle did not flip";
+  ASSERT_GE(cut, 0) << "the motors were never cut";
+  std::printf("flip (truth tilt > 100 deg) at %.3f s, motors cut at %.3f s (%+lld ms), master failure_reason %d\n",
+              flipped * 1e-3, cut * 1e-3, static_cast<long long>(cut - flipped), status->failure_reason);
+  EXPECT_LE(cut - flipped, 100);
+  EXPECT_EQ(static_cast<MasterState>(status->state), MasterState::kAlert);
+  EXPECT_EQ(status->alert_reason, static_cast<int32_t>(autonomy::Reason::kCrashDetected));
+  EXPECT_NE(status->failure_reason, 0);
 }
 
 }  // namespace

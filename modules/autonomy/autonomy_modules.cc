@@ -9,6 +9,7 @@
 #include <GeographicLib/LocalCartesian.hpp>
 
 #include "modules/autonomy/core/autopilots.h"
+#include "modules/autonomy/core/failure_detector.h"
 #include "modules/autonomy/core/health.h"
 #include "modules/autonomy/core/master.h"
 #include "modules/autonomy/msgs.h"
@@ -182,6 +183,65 @@ class HealthModule final : public StatefulModule<HealthState> {
   Output<HealthReport> report_;
 };
 
+// ---- autonomy.failure --------------------------------------------------------------------------
+
+struct FailureModuleParams {
+  FailureDetectorParams d;
+  static constexpr std::string_view kTypeName = "roost.autonomy.FailureModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "flip_tilt_rad", s.d.flip_tilt_rad, {.unit = "rad", .min = 1.2, .max = 3.1, .doc = "upside down beyond this"});
+    v(2, "tip_tilt_rad", s.d.tip_tilt_rad, {.unit = "rad", .min = 0.5, .max = 2.0, .doc = "tipped over near the ground beyond this"});
+    v(3, "near_ground_m", s.d.near_ground_m, {.unit = "m", .min = 0.1, .max = 20, .doc = "height above the landing point"});
+    v(4, "persist_s", s.d.persist_s, {.unit = "s", .min = 0.005, .max = 0.09, .doc = "a tilt condition holds this long"});
+    v(5, "impact_mps2", s.d.impact_mps2, {.unit = "m/s^2", .min = 20, .max = 1000});
+    v(6, "impact_tilt_rad", s.d.impact_tilt_rad, {.unit = "rad", .min = 0.1, .max = 2.0});
+    v(7, "impact_window_s", s.d.impact_window_s, {.unit = "s", .min = 0.01, .max = 2});
+  }
+  std::string Validate() const { return CheckFailureDetectorParams(d); }
+};
+
+// Runs after the estimator, before the attitude controller, so the motors stop on the tick of
+// detection.
+class FailureModule final : public StatefulModule<FailureDetectorState> {
+ public:
+  explicit FailureModule(ModuleInit& init) : p_(init.Params<FailureModuleParams>().d) {
+    init.Declare("nav", &nav_);
+    init.Declare("imu", &imu_);
+    init.Declare("mode", &mode_);
+    init.Declare("report", &report_);
+  }
+  void Step(const TickContext& ctx) override {
+    FailureInputs in;
+    in.t_ns = ctx.t_ns;
+    in.armed = mode_.Get().motors != control::Motors::kOff;
+    const estimator::NavState& n = nav_.Get();
+    in.attitude_valid = n.status >= 2 && n.status <= 3;
+    in.q_WB = n.q_WB;
+    in.height_m = n.p_WB_m.z();
+    const io::ImuSample& imu = imu_.Get();
+    const double ax = imu.accel_counts[0] * imu.accel_scale, ay = imu.accel_counts[1] * imu.accel_scale,
+                 az = imu.accel_counts[2] * imu.accel_scale;
+    in.specific_force_mps2 = std::sqrt(ax * ax + ay * ay + az * az);
+    StepFailureDetector(p_, in, &state_);
+    FailureReport& r = report_.Mutable();
+    r.t_ns = ctx.t_ns;
+    r.reason = state_.reason;
+    r.detected_t_ns = state_.detected_t_ns;
+    r.tilt_rad = state_.tilt_rad;
+    r.peak_force_mps2 = state_.peak_force_mps2;
+    r.detections = state_.detections;
+    report_.Commit(ctx);
+  }
+
+ private:
+  FailureDetectorParams p_;
+  Input<estimator::NavState> nav_;
+  Input<io::ImuSample> imu_;
+  Input<control::ControlMode> mode_;
+  Output<FailureReport> report_;
+};
+
 // ---- autonomy.master ---------------------------------------------------------------------------
 
 struct MasterParams {
@@ -217,6 +277,7 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
     init.Declare("health", &health_);
     init.Declare("command", &command_);
     init.Declare("pilot_status", &pilot_);
+    init.Declare("failure", &failure_);
     init.Declare("request", &request_);
     init.Declare("status", &status_);
   }
@@ -225,6 +286,7 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
     const MasterState s = static_cast<MasterState>(st.state);
     EventSet ev = 0;
     if (s == MasterState::kBoot) ev |= Bit(MasterEvent::kBooted);
+    if (failure_.Get().reason != 0) ev |= Bit(MasterEvent::kCrashDetected);
     const uint32_t f = health_.Get().flags;
     const AutopilotStatus& ps = pilot_.Get();
     const bool airborne = ps.airborne;
@@ -304,7 +366,10 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
     if (to == MasterState::kCharging || to == MasterState::kPaused || to == MasterState::kAlert) {
       state_.charging_since_ns = ctx.t_ns;
     }
-    if (to == MasterState::kAlert) st.alert_reason = ps.reason;
+    if (to == MasterState::kAlert) {
+      st.alert_reason = cause == MasterEvent::kCrashDetected ? static_cast<int32_t>(Reason::kCrashDetected) : ps.reason;
+      st.failure_reason = cause == MasterEvent::kCrashDetected ? failure_.Get().reason : 0;
+    }
     st.state = static_cast<int32_t>(to);
     st.state_since_ns = ctx.t_ns;
     st.last_event = static_cast<int32_t>(cause);
@@ -324,6 +389,7 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
   Input<HealthReport> health_;
   Input<io::Command> command_;
   Input<AutopilotStatus> pilot_;
+  Input<FailureReport> failure_;
   Output<AutopilotRequest> request_;
   Output<AutonomyStatus> status_;
 };
@@ -734,6 +800,8 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
 void RegisterModules(ModuleRegistry* r) {
   r->Add({"autonomy.health", "stack: health monitor - battery state of charge, sensor timeouts and policies, geofence, charging (20 Hz)",
           &Make<HealthModule>});
+  r->Add({"autonomy.failure", "stack: failure detector - flip, tip-over near the ground, impact; cuts the motors (1 kHz)",
+          &Make<FailureModule>});
   r->Add({"autonomy.master", "stack: master state machine - event-driven transitions, wakes the autopilots (20 Hz)",
           &Make<MasterModule>});
   r->Add({"autonomy.pilots", "stack: take-off, mission, landing and emergency-landing autopilots (20 Hz)",

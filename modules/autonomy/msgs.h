@@ -13,6 +13,26 @@
 
 namespace roost::autonomy {
 
+// The failure detector's verdict (1 kHz): a latched crash or flip cuts the motors.
+struct FailureReport {
+  int64_t t_ns = 0;
+  int32_t reason = 0;            // FailureReason latched: 0 none, 1 flip, 2 tip-over, 3 impact
+  int64_t detected_t_ns = -1;
+  double tilt_rad = 0;
+  double peak_force_mps2 = 0;    // largest specific force seen while armed
+  int32_t detections = 0;
+  static constexpr std::string_view kTypeName = "roost.autonomy.FailureReport";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "reason", s.reason, {.doc = "0 none, 1 flip, 2 tip-over, 3 impact (latched until motors off)"});
+    v(3, "detected_t_ns", s.detected_t_ns, {.unit = "ns"});
+    v(4, "tilt_rad", s.tilt_rad, {.unit = "rad"});
+    v(5, "peak_force_mps2", s.peak_force_mps2, {.unit = "m/s^2"});
+    v(6, "detections", s.detections);
+  }
+};
+
 struct HealthReport {
   int64_t t_ns = 0;
   uint32_t flags = 0;       // HealthFlag bits
@@ -126,6 +146,7 @@ struct AutonomyStatus {
   int32_t alert_reason = 0;    // Reason of the failure that led to kAlert
   int32_t commands = 0;        // authenticated commands received
   int32_t commands_rejected = 0;  // unauthenticated or unknown
+  int32_t failure_reason = 0;  // FailureReason of a crash that led to kAlert
   static constexpr std::string_view kTypeName = "roost.autonomy.AutonomyStatus";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -145,6 +166,7 @@ struct AutonomyStatus {
     v(14, "alert_reason", s.alert_reason);
     v(15, "commands", s.commands);
     v(16, "commands_rejected", s.commands_rejected);
+    v(17, "failure_reason", s.failure_reason, {.doc = "crash that led to alert: 1 flip, 2 tip-over, 3 impact"});
   }
 };
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "modules/autonomy/core/autopilots.h"
+#include "modules/autonomy/core/failure_detector.h"
 #include "modules/autonomy/core/health.h"
 #include "runtime/reflect.h"
 
@@ -40,6 +41,22 @@ struct Reflection<autonomy::BatteryEstimate> {
     v(7, "current_a", s.current_a, {.unit = "A"});
     v(8, "charged_ah", s.charged_ah, {.unit = "Ah"});
     v(9, "last_t_ns", s.last_t_ns, {.unit = "ns"});
+  }
+};
+
+template <>
+struct Reflection<autonomy::FailureDetectorState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.FailureDetectorState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "reason", s.reason);
+    v(2, "detected_t_ns", s.detected_t_ns, {.unit = "ns"});
+    v(3, "flip_since_ns", s.flip_since_ns, {.unit = "ns"});
+    v(4, "tip_since_ns", s.tip_since_ns, {.unit = "ns"});
+    v(5, "impact_t_ns", s.impact_t_ns, {.unit = "ns"});
+    v(6, "tilt_rad", s.tilt_rad, {.unit = "rad"});
+    v(7, "peak_force_mps2", s.peak_force_mps2, {.unit = "m/s^2"});
+    v(8, "detections", s.detections);
   }
 };
 

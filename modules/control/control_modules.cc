@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "modules/autonomy/msgs.h"
 #include "modules/control/core/control.h"
 #include "modules/control/msgs.h"
 #include "modules/control/reflection.h"
@@ -131,12 +132,15 @@ class AttitudeModule final : public StatefulModule<AttitudeModuleState> {
     init.Declare("target", &target_);
     init.Declare("nav", &nav_);
     init.Declare("mode", &mode_);
+    init.Declare("failure", &failure_);
     init.Declare("motors", &motors_);
     init.Declare("status", &status_);
   }
   void Step(const TickContext& ctx) override {
     const VehicleModel& m = p_.vehicle;
-    const Motors mode = mode_.Get().motors;
+    // A latched crash or flip overrides whatever the pilots command, on the tick it is found.
+    const bool cut = failure_.Get().reason != 0;
+    const Motors mode = cut ? Motors::kOff : mode_.Get().motors;
     const estimator::NavState& n = nav_.Get();
     io::MotorCommand& cmd = motors_.Mutable();
     cmd.t_ns = ctx.t_ns;
@@ -200,6 +204,7 @@ class AttitudeModule final : public StatefulModule<AttitudeModuleState> {
   Input<AttitudeTarget> target_;
   Input<estimator::NavState> nav_;
   Input<ControlMode> mode_;
+  Input<autonomy::FailureReport> failure_;
   Output<io::MotorCommand> motors_;
   Output<ControlStatus> status_;
 };

@@ -105,6 +105,7 @@ const char* ReasonName(Reason r) {
     case Reason::kPadNotFound: return "pad not found, landed on GPS";
     case Reason::kTagLossRetriesExhausted: return "tags lost in every retry, landed on the last estimate";
     case Reason::kTimeout: return "phase timeout";
+    case Reason::kCrashDetected: return "crash detected, motors cut";
   }
   return "?";
 }

@@ -30,6 +30,7 @@ enum class PilotResult : int32_t { kRunning = 0, kDone = 1, kFailed = 2 };
 enum class Reason : int32_t {
   kNone = 0, kBatteryPreflight = 1, kEstimatorInitTimeout = 2, kSpinUpFailed = 3, kTrajectoryRejected = 4,
   kHoldExpired = 5, kNoChargeCurrent = 6, kPadNotFound = 7, kTagLossRetriesExhausted = 8, kTimeout = 9,
+  kCrashDetected = 10,  // the failure detector cut the motors (AutonomyStatus.failure_reason says why)
 };
 const char* ReasonName(Reason r);
 

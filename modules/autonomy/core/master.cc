@@ -13,7 +13,7 @@ constexpr const char* kStateNames[kMasterStates] = {
     "emergency", "paused", "alert", "done"};
 
 constexpr const char* kEventNames[static_cast<int>(E::kCount)] = {
-    "cmd_emergency_land", "battery_critical", "estimator_failed", "policy_failure", "emergency_done",
+    "crash_detected", "cmd_emergency_land", "battery_critical", "estimator_failed", "policy_failure", "emergency_done",
     "takeoff_failed", "takeoff_aborted", "landing_failed", "landing_done", "cmd_mission_end",
     "cmd_force_land", "battery_low", "policy_land", "geofence", "cmd_return_to_home", "battery_return",
     "mission_done", "mission_failed", "policy_hold", "policy_clear", "takeoff_done", "campaign_complete",
@@ -22,7 +22,7 @@ constexpr const char* kEventNames[static_cast<int>(E::kCount)] = {
 // The emergency triggers apply to every airborne state but the landings already under way:
 // a critical battery on final approach to the pad is better spent finishing it.
 #define ROOST_EMERGENCY_FROM(st)                                                              \
-  {st, E::kCmdEmergencyLand, S::kEmergency}, {st, E::kBatteryCritical, S::kEmergency},        \
+  {st, E::kCrashDetected, S::kAlert}, {st, E::kCmdEmergencyLand, S::kEmergency}, {st, E::kBatteryCritical, S::kEmergency},        \
       {st, E::kEstimatorFailed, S::kEmergency}, {st, E::kPolicyFailure, S::kEmergency}
 #define ROOST_RETURN_FROM(st)                                                                 \
   {st, E::kCmdMissionEnd, S::kLandingFinal}, {st, E::kCmdForceLand, S::kLandingPause},        \
@@ -54,6 +54,7 @@ const MasterTransition kMasterTable[] = {
     {S::kHold, E::kBatteryReturn, S::kLanding},
     {S::kHold, E::kMissionFailed, S::kLanding},
     {S::kHold, E::kPolicyClear, S::kMission},
+    {S::kLanding, E::kCrashDetected, S::kAlert},
     {S::kLanding, E::kCmdEmergencyLand, S::kEmergency},
     {S::kLanding, E::kEstimatorFailed, S::kEmergency},
     {S::kLanding, E::kPolicyFailure, S::kEmergency},
@@ -61,17 +62,20 @@ const MasterTransition kMasterTable[] = {
     {S::kLanding, E::kLandingDone, S::kCharging},
     {S::kLanding, E::kCmdMissionEnd, S::kLandingFinal},
     {S::kLanding, E::kCmdForceLand, S::kLandingPause},
+    {S::kLandingPause, E::kCrashDetected, S::kAlert},
     {S::kLandingPause, E::kCmdEmergencyLand, S::kEmergency},
     {S::kLandingPause, E::kEstimatorFailed, S::kEmergency},
     {S::kLandingPause, E::kPolicyFailure, S::kEmergency},
     {S::kLandingPause, E::kLandingFailed, S::kAlert},
     {S::kLandingPause, E::kLandingDone, S::kPaused},
     {S::kLandingPause, E::kCmdMissionEnd, S::kLandingFinal},
+    {S::kLandingFinal, E::kCrashDetected, S::kAlert},
     {S::kLandingFinal, E::kCmdEmergencyLand, S::kEmergency},
     {S::kLandingFinal, E::kEstimatorFailed, S::kEmergency},
     {S::kLandingFinal, E::kPolicyFailure, S::kEmergency},
     {S::kLandingFinal, E::kLandingFailed, S::kAlert},
     {S::kLandingFinal, E::kLandingDone, S::kDone},
+    {S::kEmergency, E::kCrashDetected, S::kAlert},
     {S::kEmergency, E::kEmergencyDone, S::kAlert},
     {S::kPaused, E::kCmdForceTakeoff, S::kTakeoff},
     {S::kPaused, E::kCmdMissionEnd, S::kDone},

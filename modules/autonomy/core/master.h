@@ -31,7 +31,8 @@ const char* MasterStateName(MasterState s);
 
 // In priority order: a lower value wins when several arrive in one tick.
 enum class MasterEvent : int32_t {
-  kCmdEmergencyLand = 0,
+  kCrashDetected = 0,  // the failure detector cut the motors (flip, tip-over, impact)
+  kCmdEmergencyLand,
   kBatteryCritical,
   kEstimatorFailed,
   kPolicyFailure,

@@ -1,0 +1,71 @@
+#include "modules/autonomy/core/failure_detector.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace roost::autonomy {
+
+const char* FailureReasonName(FailureReason r) {
+  switch (r) {
+    case FailureReason::kNone: return "none";
+    case FailureReason::kFlip: return "flip";
+    case FailureReason::kTipOver: return "tip_over";
+    case FailureReason::kImpact: return "impact";
+  }
+  return "?";
+}
+
+const char* CheckFailureDetectorParams(const FailureDetectorParams& p) {
+  if (!(p.tip_tilt_rad < p.flip_tilt_rad)) return "need tip_tilt_rad < flip_tilt_rad";
+  if (!(p.impact_tilt_rad <= p.tip_tilt_rad)) return "need impact_tilt_rad <= tip_tilt_rad";
+  return "";
+}
+
+bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in, FailureDetectorState* s) {
+  if (!in.armed) {
+    // Disarmed: the pilots acknowledged (or never armed); a latched failure clears here.
+    s->reason = 0;
+    s->flip_since_ns = s->tip_since_ns = s->impact_t_ns = -1;
+    return false;
+  }
+  if (s->reason != 0) return false;
+  if (std::isfinite(in.specific_force_mps2)) {
+    s->peak_force_mps2 = std::max(s->peak_force_mps2, in.specific_force_mps2);
+    if (in.specific_force_mps2 > p.impact_mps2) s->impact_t_ns = in.t_ns;
+  }
+  if (!in.attitude_valid || !in.q_WB.coeffs().allFinite()) {
+    s->flip_since_ns = s->tip_since_ns = -1;
+    return false;
+  }
+  // The body z axis against the world's: R_WB(2,2) = 1 - 2(x² + y²) for a unit quaternion.
+  const Eigen::Quaterniond q = in.q_WB.normalized();
+  const double cos_tilt = std::clamp(1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y()), -1.0, 1.0);
+  s->tilt_rad = std::acos(cos_tilt);
+  const bool near_ground = std::isfinite(in.height_m) && in.height_m < p.near_ground_m;
+  const int64_t persist_ns = static_cast<int64_t>(std::llround(p.persist_s * 1e9));
+  auto held = [&](bool cond, int64_t* since) {
+    if (!cond) {
+      *since = -1;
+      return false;
+    }
+    if (*since < 0) *since = in.t_ns;
+    return in.t_ns - *since >= persist_ns;
+  };
+  FailureReason r = FailureReason::kNone;
+  if (held(s->tilt_rad > p.flip_tilt_rad, &s->flip_since_ns)) r = FailureReason::kFlip;
+  if (held(near_ground && s->tilt_rad > p.tip_tilt_rad, &s->tip_since_ns) && r == FailureReason::kNone) {
+    r = FailureReason::kTipOver;
+  }
+  const int64_t window_ns = static_cast<int64_t>(std::llround(p.impact_window_s * 1e9));
+  if (r == FailureReason::kNone && s->impact_t_ns >= 0 && in.t_ns - s->impact_t_ns <= window_ns && near_ground &&
+      s->tilt_rad > p.impact_tilt_rad) {
+    r = FailureReason::kImpact;
+  }
+  if (r == FailureReason::kNone) return false;
+  s->reason = static_cast<int32_t>(r);
+  s->detected_t_ns = in.t_ns;
+  ++s->detections;
+  return true;
+}
+
+}  // namespace roost::autonomy

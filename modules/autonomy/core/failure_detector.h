@@ -1,0 +1,61 @@
+// Crash and flip detection (the stack's failure detector; PX4's FailureDetector and land
+// detector are the reference). Runs at 1 kHz on the estimator's attitude and the raw specific
+// force, and latches the first failure it sees while the motors are armed:
+//   - flip: tilt beyond `flip_tilt_rad` (upside down) for `persist_s`, at any height — no
+//     attitude controller recovers from that close to the ground, and at height a vehicle that
+//     flips is one that lost a rotor (motors off is then the only safe state);
+//   - tip-over: tilt beyond `tip_tilt_rad` for `persist_s` while below `near_ground_m` above the
+//     landing point (legs caught, dragged on touch-down);
+//   - impact: a specific-force peak above `impact_mps2` followed within `impact_window_s` by a
+//     tilt beyond `impact_tilt_rad` below `near_ground_m` (a 2 ms IMU spike in level flight is
+//     not a crash).
+// The latch forces the rotors off in the attitude controller (within one tick of detection) and
+// raises a health flag on which the master goes to alert. It clears only once the pilots have
+// commanded the motors off, so a vehicle that was put back on its legs can be re-armed.
+#pragma once
+
+#include <cstdint>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace roost::autonomy {
+
+enum class FailureReason : int32_t { kNone = 0, kFlip = 1, kTipOver = 2, kImpact = 3 };
+const char* FailureReasonName(FailureReason r);
+
+struct FailureDetectorParams {
+  double flip_tilt_rad = 1.745;    // 100°
+  double tip_tilt_rad = 1.047;     // 60° (PX4 FD_FAIL_R / FD_FAIL_P default)
+  double near_ground_m = 2.0;      // height above the landing point counted as near the ground
+  double persist_s = 0.05;         // a tilt condition must hold this long
+  double impact_mps2 = 50.0;       // ≈ 5 g; hover is 1 g, the Pelican's thrust tops out near 2 g
+  double impact_tilt_rad = 0.61;   // 35°
+  double impact_window_s = 0.3;
+};
+// "" when the parameters are consistent, else the problem.
+const char* CheckFailureDetectorParams(const FailureDetectorParams& p);
+
+struct FailureInputs {
+  int64_t t_ns = 0;
+  bool armed = false;              // the pilots command the motors (idle, fly or descend)
+  bool attitude_valid = false;     // the estimator's attitude is usable
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
+  double height_m = 0;             // estimated height above the landing point
+  double specific_force_mps2 = 0;  // magnitude of the IMU's specific force
+};
+
+struct FailureDetectorState {
+  int32_t reason = 0;              // FailureReason latched; 0 none
+  int64_t detected_t_ns = -1;
+  int64_t flip_since_ns = -1, tip_since_ns = -1;
+  int64_t impact_t_ns = -1;        // last specific-force peak
+  double tilt_rad = 0;             // last evaluated tilt
+  double peak_force_mps2 = 0;      // largest specific force while armed (information)
+  int32_t detections = 0;          // failures latched since start
+};
+
+// One step; returns true on the tick a failure is latched.
+bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in, FailureDetectorState* s);
+
+}  // namespace roost::autonomy
