@@ -54,8 +54,23 @@ struct Ctx {
     }
     return v;
   }
+  // The key itself (yaml-cpp marks some flow values at the line of their parent).
+  YAML::Node KeyNode(const YAML::Node& map, const std::string& key) const {
+    for (const auto& kv : map) {
+      if (kv.first.IsScalar() && kv.first.Scalar() == key) return kv.first;
+    }
+    return map;
+  }
+  // A scalar text value (a list or a map where text belongs is refused with its key).
+  std::string Text(const YAML::Node& map, const std::string& key, const std::string& fallback) const {
+    const YAML::Node n = map[key];
+    if (!n) return fallback;
+    if (!n.IsScalar()) Fail(n, key, "expected a text value");
+    return n.Scalar();
+  }
   void Keys(const YAML::Node& map, const std::set<std::string>& allowed, const std::string& path) const {
     for (const auto& kv : map) {
+      if (!kv.first.IsScalar()) Fail(kv.first, path.empty() ? "(key)" : path, "a key must be text");
       const std::string k = kv.first.as<std::string>();
       if (!allowed.count(k)) Fail(kv.first, path.empty() ? k : path + "." + k, "unknown key");
     }
@@ -64,8 +79,9 @@ struct Ctx {
 
 }  // namespace
 
-MissionPlan ParseMission(const std::string& text, const std::string& file, const SiteOrigin& site,
-                         const trajectory::Limits& vehicle) {
+namespace {
+MissionPlan ParseMissionChecked(const std::string& text, const std::string& file, const SiteOrigin& site,
+                                const trajectory::Limits& vehicle) {
   const Ctx c{file};
   YAML::Node root;
   try {
@@ -78,15 +94,15 @@ MissionPlan ParseMission(const std::string& text, const std::string& file, const
                 "takeoff_altitude_m", "approach_altitude_m", "descent_speed_mps", "geofence", "waypoints", "capture"},
          "");
   MissionPlan m;
-  m.name = root["mission"] ? root["mission"].as<std::string>() : file;
-  const std::string frame = root["frame"] ? root["frame"].as<std::string>() : "enu";
+  m.name = c.Text(root, "mission", file);
+  const std::string frame = c.Text(root, "frame", "enu");
   if (frame != "enu" && frame != "wgs84") c.Fail(root["frame"], "frame", "expected enu or wgs84, got '" + frame + "'");
-  const std::string mode = root["mode"] ? root["mode"].as<std::string>() : "single";
+  const std::string mode = c.Text(root, "mode", "single");
   if (mode != "single" && mode != "continuous") c.Fail(root["mode"], "mode", "expected single or continuous");
   m.continuous = mode == "continuous";
   // Payload captures (issue 10): at every waypoint reached, unless `capture: none` or a
   // waypoint's own `capture: false`.
-  const std::string capture = root["capture"] ? root["capture"].as<std::string>() : "waypoints";
+  const std::string capture = c.Text(root, "capture", "waypoints");
   if (capture != "waypoints" && capture != "none") {
     c.Fail(root["capture"], "capture", "expected waypoints or none, got '" + capture + "'");
   }
@@ -96,7 +112,8 @@ MissionPlan ParseMission(const std::string& text, const std::string& file, const
                                       vehicle.max_vertical_speed_mps, &m.max_vertical_speed_mps);
   m.descent_speed_mps = c.Number(root, "descent_speed_mps", "descent_speed_mps", 0.1, 1.5, &m.descent_speed_mps);
   const YAML::Node fence = root["geofence"];
-  if (!fence || !fence.IsMap()) c.Fail(root, "geofence", "missing (radius_m, min_altitude_m, max_altitude_m)");
+  if (!fence) c.Fail(root, "geofence", "missing (radius_m, min_altitude_m, max_altitude_m)");
+  if (!fence.IsMap()) c.Fail(c.KeyNode(root, "geofence"), "geofence", "expected a map (radius_m, min_altitude_m, max_altitude_m)");
   c.Keys(fence, {"radius_m", "min_altitude_m", "max_altitude_m"}, "geofence");
   m.geofence_radius_m = c.Number(fence, "radius_m", "geofence.radius_m", 1, 5000, nullptr);
   m.geofence_min_altitude_m = c.Number(fence, "min_altitude_m", "geofence.min_altitude_m", 0.5, 500, nullptr);
@@ -165,6 +182,18 @@ MissionPlan ParseMission(const std::string& text, const std::string& file, const
   }
   m.planned_duration_s = t.duration_s;
   return m;
+}
+}  // namespace
+
+MissionPlan ParseMission(const std::string& text, const std::string& file, const SiteOrigin& site,
+                         const trajectory::Limits& vehicle) {
+  try {
+    return ParseMissionChecked(text, file, site, vehicle);
+  } catch (const YAML::Exception& e) {
+    // A conversion the checks above did not foresee: still an error naming the file and line,
+    // never an exception of the YAML library escaping to the caller (a tick, for link plans).
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
 }
 
 }  // namespace roost::mission

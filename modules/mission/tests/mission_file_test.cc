@@ -65,6 +65,19 @@ TEST(MissionFile, BadMissionsNameFileLineAndKey) {
       {head + "mode: forever\nwaypoints:\n  - {x: 1, y: 0, z: 5}\n", "m.yaml:3: mode: expected single or continuous"},
       {head + "frame: wgs84\nwaypoints:\n  - {x: 1, y: 0, z: 5}\n", "m.yaml:5: waypoints[0].x: unknown key"},
       {"mission: [unclosed\n", "m.yaml:"},
+      // Values of the wrong YAML kind (issue 17: `mission: [1, 2]` aborted roost base send-mission).
+      {"mission: [1, 2]\n" + head.substr(11) + "waypoints:\n  - {x: 1, y: 0, z: 5}\n", "m.yaml:1: mission: expected a text value"},
+      {head + "mode: {a: 1}\nwaypoints:\n  - {x: 1, y: 0, z: 5}\n", "m.yaml:3: mode: expected a text value"},
+      {head + "capture: [x]\nwaypoints:\n  - {x: 1, y: 0, z: 5}\n", "m.yaml:3: capture: expected a text value"},
+      {head + "frame: [enu]\nwaypoints:\n  - {x: 1, y: 0, z: 5}\n", "m.yaml:3: frame: expected a text value"},
+      {head + "waypoints: 5\n", "m.yaml:3: waypoints"},
+      {head + "waypoints: {x: 1}\n", "m.yaml:3: waypoints"},
+      {head + "waypoints:\n  - [1, 2, 3]\n", "m.yaml:4: waypoints[0]"},
+      {head + "waypoints:\n  - {x: {a: 1}, y: 0, z: 5}\n", "m.yaml:4: waypoints[0].x: not a number"},
+      {head + "waypoints:\n  - {x: 1, y: 0, z: 5, capture: [1]}\n", "m.yaml:4: waypoints[0].capture"},
+      {"mission: t\ngeofence: [1, 2]\nwaypoints:\n  - {x: 1, y: 0, z: 5}\n", "m.yaml:2: geofence"},
+      {"[a]: 1\n", "m.yaml:1:"},
+      {"- 1\n- 2\n", "m.yaml:1: a mission is a map"},
   };
   for (const Case& c : cases) {
     const std::string e = ErrorOf(c.text);
