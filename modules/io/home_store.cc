@@ -25,10 +25,17 @@ HomeStore::HomeStore(const std::string& path) : path_(path) {
     db_ = nullptr;
     throw ConfigError(path + ": home store: " + e);
   }
-  Exec(db_, path_, "PRAGMA journal_mode=WAL;");
-  Exec(db_, path_,
-       "CREATE TABLE IF NOT EXISTS home (id INTEGER PRIMARY KEY, t_ns INTEGER NOT NULL, lat_e7 INTEGER NOT NULL, "
-       "lon_e7 INTEGER NOT NULL, alt_mm INTEGER NOT NULL, yaw_rad REAL NOT NULL);");
+  try {
+    Exec(db_, path_, "PRAGMA journal_mode=WAL;");
+    Exec(db_, path_,
+         "CREATE TABLE IF NOT EXISTS home (id INTEGER PRIMARY KEY, t_ns INTEGER NOT NULL, lat_e7 INTEGER NOT NULL, "
+         "lon_e7 INTEGER NOT NULL, alt_mm INTEGER NOT NULL, yaw_rad REAL NOT NULL);");
+  } catch (...) {
+    // A foreign or unreadable file: refused, and the handle closed (the destructor will not run).
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
 }
 
 HomeStore::~HomeStore() { sqlite3_close(db_); }
@@ -98,6 +105,7 @@ class HomeStoreModule final : public Module {
     }
     init.Declare("save", &save_);
     init.Declare("home", &home_);
+    init.Declare("status", &status_);
   }
   void Step(const TickContext& ctx) override {
     if (!sent_) {  // the first step of its group (not tick 0: the group has a phase)
@@ -109,7 +117,21 @@ class HomeStoreModule final : public Module {
     // A new record from the stack's sink: stored as it arrives (one per take-off).
     if (store_ && save_.seq() != saved_seq_) {
       saved_seq_ = save_.seq();
-      if (save_.Get().valid) store_->Save(save_.Get());
+      if (save_.Get().valid) {
+        // A failed write (disk full, a locked or corrupted file) is counted and named in the
+        // driver's status; the vehicle flies on with the home it has.
+        io::DriverStatus& st = status_.Mutable();
+        ++st.operations;
+        try {
+          store_->Save(save_.Get());
+        } catch (const std::exception& e) {
+          ++st.errors;
+          ++st.lost;
+          st.last_error = e.what();
+        }
+        st.t_ns = ctx.t_ns;
+        status_.Commit(ctx);
+      }
     }
   }
 
@@ -121,6 +143,7 @@ class HomeStoreModule final : public Module {
   bool sent_ = false;
   Input<HomeRecord> save_;
   Output<HomeRecord> home_;
+  Output<DriverStatus> status_;
 };
 
 }  // namespace

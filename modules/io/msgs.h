@@ -312,4 +312,23 @@ struct HomeRecord {
   }
 };
 
+// A driver's own health (database, socket): what failed, counted, so the vehicle flies on and
+// the failure is visible. Written on every change.
+struct DriverStatus {
+  int64_t t_ns = 0;
+  int64_t operations = 0;   // writes and reads attempted
+  int64_t errors = 0;       // of which failed
+  int64_t lost = 0;         // records that could not be stored (data lost)
+  std::string last_error;   // the newest failure, naming the file
+  static constexpr std::string_view kTypeName = "roost.io.DriverStatus";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "operations", s.operations);
+    v(3, "errors", s.errors);
+    v(4, "lost", s.lost, {.doc = "records that could not be stored"});
+    v(5, "last_error", s.last_error);
+  }
+};
+
 }  // namespace roost::io

@@ -52,6 +52,7 @@ class OnboardModule final : public Module {
     init.Declare("status", &status_);
     init.Declare("scenario_command", &scenario_);
     init.Declare("command", &command_);
+    init.Declare("driver_status", &driver_);
   }
   void Step(const TickContext& ctx) override {
     if (store_ && image_.seq() != image_seq_) {
@@ -71,8 +72,12 @@ class OnboardModule final : public Module {
       r.width = img.width;
       r.height = img.height;
       r.pixels = img.pixels;
-      store_->Add(std::move(r));
-      ++stored_;
+      // A capture the store cannot take (disk full, a broken file) is lost: counted and named.
+      if (Guard(ctx, [&] { store_->Add(std::move(r)); })) {
+        ++stored_;
+      } else {
+        ++driver_.Mutable().lost;
+      }
     }
     // The scenario's commands pass through under this driver's own counter.
     if (scenario_.seq() != scenario_seq_) {
@@ -82,20 +87,26 @@ class OnboardModule final : public Module {
     if (link_ && status_.ever_written() && Landed(status_.Get().state) &&
         ctx.t_ns - last_downlink_ns_ >= static_cast<int64_t>(p_.downlink_period_s * 1e9)) {
       last_downlink_ns_ = ctx.t_ns;
-      const LinkCounters c = RunDownlink(store_.get(), key_, static_cast<uint32_t>(p_.vehicle_id), p_.port, 8,
-                                         p_.timeout_ms);
+      LinkCounters c;
+      Guard(ctx, [&] {
+        c = RunDownlink(store_.get(), key_, static_cast<uint32_t>(p_.vehicle_id), p_.port, 8, p_.timeout_ms);
+      });
       ++sessions_;
       if (!c.error.empty()) ++failed_sessions_;
-      for (Command& cmd : store_->Commands(queued_)) {
-        queued_ = cmd.id;
-        queue_.push_back(std::move(cmd));
-      }
+      Guard(ctx, [&] {
+        for (Command& cmd : store_->Commands(queued_)) {
+          queued_ = cmd.id;
+          queue_.push_back(std::move(cmd));
+        }
+      });
     }
     // One command per tick (the input carries one value per tick); the scenario's first.
     if (!emitted_this_tick_ && !queue_.empty()) {
       const Command cmd = std::move(queue_.front());
       queue_.pop_front();
-      store_->SetForwardedCommand(cmd.id);
+      // Not remembered if the store fails: after a restart the command may pass again, which the
+      // pilots and master tolerate (a mission end twice, a plan validated twice).
+      Guard(ctx, [&] { store_->SetForwardedCommand(cmd.id); });
       io::Command out;
       out.kind = static_cast<int32_t>(cmd.type == FrameType::kMissionEnd ? io::CommandKind::kEndMission
                                                                          : io::CommandKind::kNewMission);
@@ -107,6 +118,24 @@ class OnboardModule final : public Module {
   }
 
  private:
+  // Runs one store operation; a failure is counted in the driver's status, never thrown out of
+  // the tick.
+  template <class F>
+  bool Guard(const TickContext& ctx, F&& op) {
+    io::DriverStatus& st = driver_.Mutable();
+    ++st.operations;
+    st.t_ns = ctx.t_ns;
+    bool ok = true;
+    try {
+      op();
+    } catch (const std::exception& e) {
+      ++st.errors;
+      st.last_error = e.what();
+      ok = false;
+    }
+    driver_.Commit(ctx);
+    return ok;
+  }
   void Emit(io::Command c, const TickContext& ctx) {
     c.t_ns = ctx.t_ns;
     c.counter = ++counter_;
@@ -127,6 +156,7 @@ class OnboardModule final : public Module {
   Input<autonomy::AutonomyStatus> status_;
   Input<io::Command> scenario_;
   Output<io::Command> command_;
+  Output<io::DriverStatus> driver_;
 };
 
 }  // namespace

@@ -57,10 +57,16 @@ LinkDb::LinkDb(const std::string& path, const char* what, const char* schema_sql
     throw ConfigError(path + ": " + what + ": " + e);
   }
   sqlite3_busy_timeout(db_, 5000);
-  Exec("PRAGMA journal_mode=WAL;");
-  Exec("PRAGMA synchronous=FULL;");  // an acknowledged record must survive a power cut
-  Exec(kLinkSchema);
-  Exec(schema_sql);
+  try {
+    Exec("PRAGMA journal_mode=WAL;");
+    Exec("PRAGMA synchronous=FULL;");  // an acknowledged record must survive a power cut
+    Exec(kLinkSchema);
+    Exec(schema_sql);
+  } catch (...) {
+    sqlite3_close(db_);  // refused (a foreign file): the destructor will not run
+    db_ = nullptr;
+    throw;
+  }
 }
 
 LinkDb::~LinkDb() { sqlite3_close(db_); }
