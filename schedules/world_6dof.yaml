@@ -45,7 +45,7 @@ instances:
   - name: faults           # first: every world module reads this tick's fault state
     module: sim.faults
     rate_hz: 1000
-    params: {scenario: ""}   # e.g. scenarios/gps_outage.yaml
+    params: {scenario: "", pad_W_m: [*pad_x_m, *pad_y_m, 0.0]}   # e.g. config/scenarios/gps_outage.yaml
   - name: vehicle
     module: sim.vehicle
     rate_hz: 1000
@@ -85,6 +85,8 @@ instances:
 
 connections:
   - {from: input.motors, to: vehicle.motors}
+  - {from: input.status, to: faults.status}     # the sortie's phase, for phase-relative faults
+  - {from: vehicle.truth, to: faults.truth, delay: 1}
   - {from: faults.faults, to: vehicle.faults}
   - {from: faults.faults, to: imu.faults}
   - {from: faults.faults, to: gps.faults}

@@ -17,19 +17,24 @@ namespace {
 // The parameter struct of each fault type: timing plus the type's own values.
 #define ROOST_FAULT_TIMING(v, s) \
   v(1, "type", s.type); \
-  v(2, "start_s", s.start_s, {.unit = "s", .min = 0, .max = 1e7, .doc = "required"}); \
-  v(3, "duration_s", s.duration_s, {.unit = "s", .min = 0.001, .max = 1e9, .doc = "default: forever"})
+  v(2, "start_s", s.start_s, {.unit = "s", .min = 0, .max = 1e7, .doc = "required; after the phase began if phase is set"}); \
+  v(3, "duration_s", s.duration_s, {.unit = "s", .min = 0.001, .max = 1e9, .doc = "default: forever"}); \
+  v(20, "phase", s.phase, {.doc = "pad | takeoff | mission | return | approach | descent | emergency; empty: absolute time"}); \
+  v(21, "sortie", s.sortie, {.min = 0, .max = 1000000, .doc = "with phase: the sortie (1-based; 0 the pad before the first)"})
 
-struct PlainFault {
+struct FaultTiming {
   std::string type;
   double start_s = -1, duration_s = 1e9;
+  std::string phase;
+  int32_t sortie = 1;
+};
+
+struct PlainFault : FaultTiming {
   static constexpr std::string_view kTypeName = "roost.sim.fault.Plain";
   template <class S, class V>
   static void Fields(S& s, V&& v) { ROOST_FAULT_TIMING(v, s); }
 };
-struct VectorFault {
-  std::string type;
-  double start_s = -1, duration_s = 1e9;
+struct VectorFault : FaultTiming {
   Eigen::Vector3d vec = Eigen::Vector3d::Zero();
   static constexpr std::string_view kTypeName = "roost.sim.fault.Vector";
 };
@@ -61,9 +66,7 @@ struct ImuSpike : VectorFault {
     v(4, "accel_mps2", s.vec, {.unit = "m/s^2", .min = -1000, .max = 1000});
   }
 };
-struct ScalarFault {
-  std::string type;
-  double start_s = -1, duration_s = 1e9;
+struct ScalarFault : FaultTiming {
   double value = 0;
   int32_t motor = 0;
   static constexpr std::string_view kTypeName = "roost.sim.fault.Scalar";
@@ -114,6 +117,21 @@ ScheduledFault Load(const YAML::Node& n, const std::string& file, const std::str
   }
   ScheduledFault s;
   s.type = f.type;
+  if (!f.phase.empty()) {
+    const auto& names = PhaseNames();
+    for (size_t k = 0; k < names.size(); ++k) {
+      if (names[k] == f.phase) s.phase = static_cast<int32_t>(k);
+    }
+    if (s.phase < 0) {
+      std::string known;
+      for (const auto& nm : names) known += (known.empty() ? "" : ", ") + nm;
+      throw ConfigError(params_detail::Where({file, prefix}, n, "phase") + ": unknown phase '" + f.phase +
+                        "' (known: " + known + ")");
+    }
+    s.sortie = f.sortie;
+  } else if (n["sortie"]) {
+    throw ConfigError(params_detail::Where({file, prefix}, n, "sortie") + ": needs a phase");
+  }
   s.start_ns = static_cast<int64_t>(std::llround(f.start_s * 1e9));
   s.end_ns = f.duration_s >= 1e9 ? std::numeric_limits<int64_t>::max()
                                  : s.start_ns + static_cast<int64_t>(std::llround(f.duration_s * 1e9));
@@ -140,6 +158,28 @@ const std::vector<std::pair<std::string, Loader>>& Loaders() {
 }
 
 }  // namespace
+
+const std::vector<std::string>& PhaseNames() {
+  static const std::vector<std::string> k = {"pad", "takeoff", "mission", "return", "approach", "descent",
+                                             "emergency"};
+  return k;
+}
+
+SortiePhase ClassifyPhase(int32_t master_state, double horizontal_m, double height_m, const PhaseParams& p) {
+  // autonomy::MasterState values (the world reads the stack's status sink as plain numbers).
+  switch (master_state) {
+    case 2: return SortiePhase::kTakeoff;
+    case 3:
+    case 4: return SortiePhase::kMission;
+    case 5:
+    case 6:
+    case 7:
+      if (horizontal_m > p.approach_radius_m) return SortiePhase::kReturn;
+      return height_m > p.descent_below_m ? SortiePhase::kApproach : SortiePhase::kDescent;
+    case 8: return SortiePhase::kEmergency;
+    default: return SortiePhase::kPad;
+  }
+}
 
 const std::vector<std::string>& CommandNames() {
   static const std::vector<std::string> k = {"none", "force_takeoff", "force_land", "return_to_home",
@@ -229,6 +269,10 @@ Scenario ParseScenario(const std::string& text, const std::string& file) {
       throw ConfigError(file + ":" + std::to_string(n["type"].Mark().line + 1) + ": " + prefix +
                         ".type: unknown fault type '" + type + "' (known: " + known + ")");
     }
+    if (static_cast<int>(s.faults.size()) >= kMaxScenarioFaults) {
+      throw ConfigError(file + ":" + std::to_string(n.Mark().line + 1) + ": " + prefix + ": more than " +
+                        std::to_string(kMaxScenarioFaults) + " faults");
+    }
     s.faults.push_back(loader(n, file, prefix));
     for (size_t k = 0; k < Loaders().size(); ++k) {
       if (Loaders()[k].first == type) s.faults.back().kind = static_cast<int32_t>(k);
@@ -245,14 +289,34 @@ Scenario LoadScenario(const std::string& path) {
   return ParseScenario(ss.str(), path);
 }
 
-void EvaluateFaults(const Scenario& s, int64_t t_ns, FaultState* o) {
+void UpdateTriggers(const Scenario& s, int64_t t_ns, SortiePhase phase, int32_t sortie, FaultTriggers* trig) {
+  trig->phase = static_cast<int32_t>(phase);
+  trig->sortie = sortie;
+  for (size_t i = 0; i < s.faults.size(); ++i) {
+    const ScheduledFault& f = s.faults[i];
+    if (f.phase >= 0 && trig->phase_t_ns[i] < 0 && f.phase == static_cast<int32_t>(phase) && f.sortie == sortie) {
+      trig->phase_t_ns[i] = t_ns;
+    }
+  }
+}
+
+void EvaluateFaults(const Scenario& s, int64_t t_ns, FaultTriggers* trig, FaultState* o) {
   *o = FaultState{};
   o->t_ns = t_ns;
+  o->phase = trig->phase;
+  o->sortie = trig->sortie;
   // Kinds in Loaders() order.
   enum Kind { kGpsOutage, kGpsJump, kGpsDegraded, kMag, kTags, kGust, kSag, kCell, kCharger,
               kMotorEff, kMotorFail, kSpike, kNan };
-  for (const auto& f : s.faults) {
-    if (t_ns < f.start_ns || t_ns >= f.end_ns) continue;
+  for (size_t i = 0; i < s.faults.size(); ++i) {
+    const ScheduledFault& f = s.faults[i];
+    int64_t t_rel = t_ns;
+    if (f.phase >= 0) {
+      if (trig->phase_t_ns[i] < 0) continue;
+      t_rel = t_ns - trig->phase_t_ns[i];
+    }
+    if (t_rel < f.start_ns || t_rel >= f.end_ns) continue;
+    o->active_mask |= uint64_t{1} << i;
     switch (f.kind) {
       case kGpsOutage: o->gps_outage = true; break;
       case kGpsJump: o->gps_offset_m += f.vector; break;
@@ -270,6 +334,8 @@ void EvaluateFaults(const Scenario& s, int64_t t_ns, FaultState* o) {
       default: break;
     }
   }
+  trig->fired_mask |= o->active_mask;
+  o->fired_mask = trig->fired_mask;
 }
 
 }  // namespace roost::sim

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "modules/autonomy/msgs.h"
 #include "modules/io/msgs.h"
 #include "modules/sim/core/camera.h"
 #include "modules/sim/faults.h"
@@ -628,22 +629,45 @@ class PayloadCameraModule final : public StatefulModule<PayloadCameraState> {
 
 struct FaultsModuleParams {
   std::string scenario;  // path of the scenario file; "" for none
+  Eigen::Vector3d pad_W_m = Eigen::Vector3d::Zero();
+  PhaseParams phases;
   static constexpr std::string_view kTypeName = "roost.sim.FaultsModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "scenario", s.scenario, {.doc = "scenario file (YAML); empty: no faults"});
+    v(2, "pad_W_m", s.pad_W_m, {.unit = "m", .doc = "landing point, site ENU (for the sortie phases)"});
+    v(3, "approach_radius_m", s.phases.approach_radius_m, {.unit = "m", .min = 0.1, .max = 100});
+    v(4, "descent_below_m", s.phases.descent_below_m, {.unit = "m", .min = 0.1, .max = 100});
   }
 };
 
-class FaultsModule final : public Module {
+struct FaultsModuleState {
+  FaultTriggers trig;
+  static constexpr std::string_view kTypeName = "roost.sim.FaultsModuleState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "phase_t_ns", s.trig.phase_t_ns, {.unit = "ns"});
+    v(2, "fired_mask", s.trig.fired_mask);
+    v(3, "phase", s.trig.phase);
+    v(4, "sortie", s.trig.sortie);
+  }
+};
+
+class FaultsModule final : public StatefulModule<FaultsModuleState> {
  public:
   explicit FaultsModule(ModuleInit& init) : p_(init.Params<FaultsModuleParams>()) {
     if (!p_.scenario.empty()) scenario_ = LoadScenario(p_.scenario);  // errors name file and key
+    init.Declare("status", &status_);
+    init.Declare("truth", &truth_);
     init.Declare("faults", &faults_);
     init.Declare("command", &command_);
   }
   void Step(const TickContext& ctx) override {
-    EvaluateFaults(scenario_, ctx.t_ns, &faults_.Mutable());
+    const Truth& tr = truth_.Get();
+    const Eigen::Vector3d d = tr.p_WB_m - p_.pad_W_m;
+    const SortiePhase phase = ClassifyPhase(status_.Get().state, d.head<2>().norm(), d.z(), p_.phases);
+    UpdateTriggers(scenario_, ctx.t_ns, phase, status_.Get().sortie, &state_.trig);
+    EvaluateFaults(scenario_, ctx.t_ns, &state_.trig, &faults_.Mutable());
     faults_.Commit(ctx);
     // A scheduled operator command goes out on the tick that reaches its time (counter = index + 1).
     const int64_t prev_ns = ctx.t_ns - ctx.dt_ns;
@@ -660,6 +684,8 @@ class FaultsModule final : public Module {
  private:
   FaultsModuleParams p_;
   Scenario scenario_;
+  Input<autonomy::AutonomyStatus> status_;
+  Input<Truth> truth_;
   Output<FaultState> faults_;
   Output<io::Command> command_;
 };

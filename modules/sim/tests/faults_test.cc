@@ -25,7 +25,7 @@ TEST(ScenarioTest, ShippedScenariosLoad) {
 TEST(ScenarioTest, BadScenariosNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("bad_key.yaml"),
             "modules/sim/tests/data/bad_key.yaml:4: faults[1].velocity: unknown parameter "
-            "(known: duration_s, start_s, type, velocity_mps)");
+            "(known: duration_s, phase, sortie, start_s, type, velocity_mps)");
   EXPECT_EQ(ErrorOf("bad_value.yaml"),
             "modules/sim/tests/data/bad_value.yaml:5: faults[0].motor: value 7 outside [0, 3]");
   EXPECT_NE(ErrorOf("bad_type.yaml").find("bad_type.yaml:3: faults[0].type: unknown fault type "
@@ -48,6 +48,8 @@ faults:
 )",
                                    "inline.yaml");
   FaultState f;
+  FaultTriggers trig;
+  auto EvaluateFaults = [&trig](const Scenario& sc, int64_t t, FaultState* o) { sim::EvaluateFaults(sc, t, &trig, o); };
   EvaluateFaults(s, 999'999'999, &f);
   EXPECT_FALSE(f.gps_outage);
   EvaluateFaults(s, 1'000'000'000, &f);
@@ -61,6 +63,69 @@ faults:
   EvaluateFaults(s, 9'000'000'000'000, &f);  // "forever"
   EXPECT_EQ(f.motor_efficiency[3], 0.25);
   EXPECT_EQ(f.motor_efficiency[0], 1.0);
+  EXPECT_EQ(f.fired_mask, 0b111u);
+  EXPECT_EQ(f.active_mask, 0b110u);
+}
+
+// A fault tied to a phase starts its clock when the world first sees that sortie in that
+// phase, and never fires if the phase never comes.
+TEST(ScenarioTest, PhaseRelativeFaultsStartWhenTheirPhaseBegins) {
+  const Scenario s = ParseScenario(R"(
+faults:
+  - {type: gps_outage, phase: descent, sortie: 2, start_s: 1, duration_s: 2}
+  - {type: tag_occlusion, phase: approach, sortie: 5, start_s: 0, fraction: 1}
+)",
+                                   "inline.yaml");
+  ASSERT_EQ(s.faults[0].phase, static_cast<int32_t>(SortiePhase::kDescent));
+  FaultTriggers trig;
+  FaultState f;
+  auto at = [&](double t_s, SortiePhase ph, int32_t sortie) {
+    const int64_t t = static_cast<int64_t>(t_s * 1e9);
+    UpdateTriggers(s, t, ph, sortie, &trig);
+    EvaluateFaults(s, t, &trig, &f);
+  };
+  at(10, SortiePhase::kDescent, 1);  // the first sortie's descent: not this fault's
+  EXPECT_FALSE(f.gps_outage);
+  at(100, SortiePhase::kMission, 2);
+  at(200, SortiePhase::kDescent, 2);  // clock starts here
+  EXPECT_FALSE(f.gps_outage);
+  EXPECT_EQ(f.phase, static_cast<int32_t>(SortiePhase::kDescent));
+  EXPECT_EQ(f.sortie, 2);
+  at(201, SortiePhase::kDescent, 2);
+  EXPECT_TRUE(f.gps_outage);
+  at(202.5, SortiePhase::kPad, 2);  // the window holds whatever the phase is now
+  EXPECT_TRUE(f.gps_outage);
+  at(203, SortiePhase::kPad, 2);
+  EXPECT_FALSE(f.gps_outage);
+  EXPECT_EQ(f.fired_mask, 1u);
+  EXPECT_EQ(f.tag_occlusion, 0.0);
+}
+
+TEST(ScenarioTest, PhaseClassificationFromMasterStateAndGeometry) {
+  const PhaseParams p;
+  EXPECT_EQ(ClassifyPhase(1, 0, 0, p), SortiePhase::kPad);
+  EXPECT_EQ(ClassifyPhase(2, 0, 2, p), SortiePhase::kTakeoff);
+  EXPECT_EQ(ClassifyPhase(4, 20, 6, p), SortiePhase::kMission);
+  EXPECT_EQ(ClassifyPhase(5, 20, 6, p), SortiePhase::kReturn);
+  EXPECT_EQ(ClassifyPhase(5, 1, 4, p), SortiePhase::kApproach);
+  EXPECT_EQ(ClassifyPhase(7, 1, 2, p), SortiePhase::kDescent);
+  EXPECT_EQ(ClassifyPhase(8, 1, 2, p), SortiePhase::kEmergency);
+  EXPECT_EQ(ClassifyPhase(10, 1, 0, p), SortiePhase::kPad);
+}
+
+TEST(ScenarioTest, PhaseErrorsNameTheKey) {
+  auto err = [](const std::string& text) {
+    try {
+      ParseScenario(text, "p.yaml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("faults:\n  - {type: gps_outage, phase: landing, start_s: 1}\n").find("p.yaml:2: faults[0].phase: unknown phase 'landing'"),
+            std::string::npos);
+  EXPECT_NE(err("faults:\n  - {type: gps_outage, sortie: 2, start_s: 1}\n").find("faults[0].sortie: needs a phase"),
+            std::string::npos);
 }
 
 }  // namespace
