@@ -1,5 +1,7 @@
 #include "apps/roost/commands.h"
 
+#include "modules/sim/campaign.h"
+
 #include <cinttypes>
 #include <filesystem>
 #include <fstream>
@@ -168,7 +170,42 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_flag("--verbose", *verbose, "print every master transition");
   cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
-  cmd->callback([o, quiet, verbose, trace_ms, hours, sorties_max, scenario, survey_views, base_port, link_key] {
+  auto* campaign_file = new std::string();
+  auto* campaign_run = new int32_t(-1);
+  auto* campaign_seed_base = new int64_t(-1);
+  cmd->add_option("--campaign", *campaign_file,
+                  "fly one run of a campaign file (roost campaign): its seed, wind, mission, sorties and drawn faults");
+  cmd->add_option("--run", *campaign_run, "with --campaign: the run index")->check(CLI::Range(0, 10000000));
+  cmd->add_option("--seed-base", *campaign_seed_base, "with --campaign: the seed base (default: the file's)")
+      ->check(CLI::Range(int64_t{0}, int64_t{9'000'000'000'000'000}));
+  cmd->callback([o, quiet, verbose, trace_ms, hours, sorties_max, scenario, survey_views, base_port, link_key,
+                 campaign_file, campaign_run, campaign_seed_base] {
+    if (!campaign_file->empty()) {
+      if (*campaign_run < 0) throw ConfigError("--campaign needs --run INDEX");
+      if (!scenario->empty()) throw ConfigError("--campaign draws its own scenario: drop --scenario");
+      sim::CampaignSpec spec = sim::LoadCampaign(*campaign_file);
+      if (*campaign_seed_base >= 0) spec.seed_base = static_cast<uint64_t>(*campaign_seed_base);
+      if (*campaign_run >= spec.runs) {
+        throw ConfigError(*campaign_file + ": run " + std::to_string(*campaign_run) + " is past its " +
+                          std::to_string(spec.runs) + " runs");
+      }
+      const sim::RunDraw d = sim::DrawRun(spec, *campaign_run);
+      o->seed = d.seed;
+      *sorties_max = spec.sorties;
+      *hours = spec.hours;
+      if (!d.mission.empty()) o->overrides.mission_file = d.mission;
+      char wind[160];
+      std::snprintf(wind, sizeof wind, "vehicle.wind_mean_W_mps=[%s, %s, 0]", sim::ExactNumber(d.wind_W_mps.x()).c_str(),
+                    sim::ExactNumber(d.wind_W_mps.y()).c_str());
+      o->overrides.world_sets.insert(o->overrides.world_sets.begin(),
+                                     {wind, "vehicle.gust_sigma_mps=" + sim::ExactNumber(d.gust_sigma_mps)});
+      o->overrides.stack_sets.insert(o->overrides.stack_sets.begin(), spec.stack_sets.begin(), spec.stack_sets.end());
+      o->overrides.world_sets.insert(o->overrides.world_sets.begin(), spec.world_sets.begin(), spec.world_sets.end());
+      if (o->log_dir.empty()) o->log_dir = "out/runs/campaign-" + std::to_string(*campaign_run);
+      std::filesystem::create_directories(o->log_dir);
+      *scenario = o->log_dir + "/scenario.yaml";
+      WriteTextFile(*scenario, sim::ScenarioYaml(spec, d));
+    }
     if (*scenario == "bundle-survey") {
       // Not a flight: the camera carried over the pad by hand, as the bundle is calibrated.
       if (o->log_dir.empty()) throw ConfigError("--scenario bundle-survey needs --out DIR");

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/roost/campaign.h"
 #include "apps/roost/commands.h"
 #include "runtime/config_error.h"
 
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   roost::app::AddCalibrateCommand(app);
   roost::app::AddBaseCommand(app);
   roost::app::AddLinkCommand(app);
+  roost::app::AddCampaignCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

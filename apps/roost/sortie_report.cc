@@ -41,7 +41,17 @@ SortieReport::SortieReport(const Graph& world, const Graph& stack, Eigen::Vector
       nav_(stack.FindValue<estimator::NavState>("estimator.nav")),
       target_(stack.FindValue<control::AttitudeTarget>("position.target")),
       pad_(pad),
-      health_(stack.FindValue<autonomy::HealthReport>("health.report")) {}
+      health_(stack.FindValue<autonomy::HealthReport>("health.report")),
+      faults_(world.FindValue<sim::FaultState>("faults.faults")),
+      link_status_(world.FindValue<io::DriverStatus>("link.driver_status")),
+      home_status_(world.FindValue<io::DriverStatus>("home_store.status")) {}
+
+int64_t SortieReport::data_lost() const {
+  return (link_status_ ? link_status_->lost : 0) + (home_status_ ? home_status_->lost : 0);
+}
+int64_t SortieReport::driver_errors() const {
+  return (link_status_ ? link_status_->errors : 0) + (home_status_ ? home_status_->errors : 0);
+}
 
 bool SortieReport::finished() const {
   return last_state_ == static_cast<int32_t>(MasterState::kDone) ||
@@ -118,6 +128,19 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
     if (landed && !sorties_.empty() && sorties_.back().touchdown_s == t) sorties_.back().soc_takeoff = soc_takeoff_pending_;
     last_state_ = s;
     if (finished()) PrintPending();
+  }
+  if (faults_ && faults_->fired_mask != fired_mask_) {
+    const uint64_t fresh = faults_->fired_mask & ~fired_mask_;
+    for (int32_t i = 0; i < 64; ++i) {
+      if (fresh & (uint64_t{1} << i)) fired_.push_back({i, t, faults_->phase, faults_->sortie});
+    }
+    fired_mask_ = faults_->fired_mask;
+  }
+  max_distance_m_ = std::max(max_distance_m_, (truth.p_WB_m.head<2>() - pad_).norm());
+  if (crashed_) {
+    double fastest = 0;
+    for (double w : truth.rotor_radps) fastest = std::max(fastest, std::abs(w));
+    if (fastest > 100.0) motors_after_crash_s_ += 1e-3;  // well above a stopped rotor's coast
   }
   if (truth.crashed && !crashed_) {
     crashed_ = true;
@@ -218,12 +241,28 @@ std::string SortieReport::Json(double sim_s, double wall_s, uint64_t seed, const
                 "  \"sorties\": %zu,\n  \"landed_off_pad\": %d,\n  \"emergency_landings\": %d,\n"
                 "  \"gps_fallbacks\": %d,\n  \"crashed\": %s,\n  \"final_state\": \"%s\",\n"
                 "  \"touchdown_2sigma_m\": {\"major\": %.4f, \"minor\": %.4f, \"mean_x\": %.4f, \"mean_y\": %.4f},\n"
-                "  \"charge_cycles\": %d,\n  \"digest\": \"%s\",\n  \"sortie\": [\n",
+                "  \"charge_cycles\": %d,\n  \"digest\": \"%s\",\n",
                 static_cast<unsigned long long>(seed), sim_s, wall_s, sim_s / std::max(wall_s, 1e-9), sorties_.size(),
                 off_pad, emergencies, fallbacks, crashed_ ? "true" : "false",
                 autonomy::MasterStateName(static_cast<MasterState>(status_->state)), e.major, e.minor, e.mean.x(),
                 e.mean.y(), status_->charge_cycles, digest.c_str());
   j += b;
+  std::snprintf(b, sizeof b,
+                "  \"alert_reason\": \"%s\",\n  \"failure_reason\": %d,\n  \"max_distance_m\": %.3f,\n"
+                "  \"motors_after_crash_s\": %.3f,\n  \"data_lost\": %lld,\n  \"driver_errors\": %lld,\n"
+                "  \"fence_radius_m\": %.1f,\n  \"faults_fired\": [",
+                status_->state == static_cast<int32_t>(MasterState::kAlert)
+                    ? autonomy::ReasonName(static_cast<autonomy::Reason>(status_->alert_reason))
+                    : "",
+                status_->failure_reason, max_distance_m_, motors_after_crash_s_, static_cast<long long>(data_lost()),
+                static_cast<long long>(driver_errors()), pilots_->fence_radius_m);
+  j += b;
+  for (size_t i = 0; i < fired_.size(); ++i) {
+    std::snprintf(b, sizeof b, "%s{\"index\": %d, \"t_s\": %.3f, \"phase\": \"%s\", \"sortie\": %d}", i ? ", " : "",
+                  fired_[i].index, fired_[i].t_s, sim::PhaseNames()[fired_[i].phase].c_str(), fired_[i].sortie);
+    j += b;
+  }
+  j += "],\n  \"sortie\": [\n";
   for (size_t i = 0; i < sorties_.size(); ++i) {
     const SortieRecord& r = sorties_[i];
     std::snprintf(b, sizeof b,

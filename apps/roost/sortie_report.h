@@ -14,6 +14,8 @@
 #include "modules/control/msgs.h"
 #include "modules/estimator/msgs.h"
 #include "modules/autonomy/msgs.h"
+#include "modules/io/msgs.h"
+#include "modules/sim/faults.h"
 #include "modules/sim/msgs.h"
 #include "runtime/system.h"
 
@@ -49,6 +51,18 @@ class SortieReport final : public TickObserver {
   std::string Json(double sim_s, double wall_s, uint64_t seed, const std::string& digest) const;
 
   const std::vector<SortieRecord>& sorties() const { return sorties_; }
+  // What a campaign's outcome classes need (docs/CAMPAIGNS.md).
+  struct FiredFault {
+    int32_t index = 0;   // in the scenario
+    double t_s = 0;
+    int32_t phase = 0;   // sim::SortiePhase when it first became active
+    int32_t sortie = 0;
+  };
+  const std::vector<FiredFault>& fired_faults() const { return fired_; }
+  double max_distance_m() const { return max_distance_m_; }      // truth, horizontally from the pad
+  double motors_after_crash_s() const { return motors_after_crash_s_; }  // rotors spinning after the crash
+  int64_t data_lost() const;   // captures or home records the onboard stores could not keep
+  int64_t driver_errors() const;
   bool crashed() const { return crashed_; }
   // Airborne (take-off to touch-down) root-mean-square errors of the estimate against truth.
   double est_horizontal_rmse_m() const;
@@ -81,6 +95,12 @@ class SortieReport final : public TickObserver {
   const control::AttitudeTarget* target_ = nullptr;
   Eigen::Vector2d pad_;
   const autonomy::HealthReport* health_ = nullptr;
+  const sim::FaultState* faults_ = nullptr;
+  const io::DriverStatus* link_status_ = nullptr;
+  const io::DriverStatus* home_status_ = nullptr;
+  uint64_t fired_mask_ = 0;
+  std::vector<FiredFault> fired_;
+  double max_distance_m_ = 0, motors_after_crash_s_ = 0;
   int32_t last_state_ = -1;
   bool crashed_ = false;
   std::vector<SortieRecord> sorties_;
