@@ -16,6 +16,9 @@ set_tests_properties(determinism_lint_catches_violations PROPERTIES LABELS lint)
 # The CLI as a user meets it.
 add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# Campaigns: local, sharded and indexed-job runs give byte-identical outcomes (about 40 s).
+add_test(NAME campaign_shards_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_help PROPERTIES LABELS cli)
 
 # An independent MCAP + protobuf implementation reads our logs (npm @mcap/core, protobufjs).
