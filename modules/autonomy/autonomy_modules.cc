@@ -197,6 +197,9 @@ struct FailureModuleParams {
     v(5, "impact_mps2", s.d.impact_mps2, {.unit = "m/s^2", .min = 20, .max = 1000});
     v(6, "impact_tilt_rad", s.d.impact_tilt_rad, {.unit = "rad", .min = 0.1, .max = 2.0});
     v(7, "impact_window_s", s.d.impact_window_s, {.unit = "s", .min = 0.01, .max = 2});
+    v(8, "raw_flip_g", s.d.raw_flip_g, {.unit = "g", .min = 0.1, .max = 1, .doc = "body-z specific force below -this: upside down"});
+    v(9, "rest_band_g", s.d.rest_band_g, {.unit = "g", .min = 0.05, .max = 0.5, .doc = "|f| within 1 g ± this: at rest"});
+    v(10, "raw_tip_persist_s", s.d.raw_tip_persist_s, {.unit = "s", .min = 0.05, .max = 2});
   }
   std::string Validate() const { return CheckFailureDetectorParams(d); }
 };
@@ -220,9 +223,9 @@ class FailureModule final : public StatefulModule<FailureDetectorState> {
     in.q_WB = n.q_WB;
     in.height_m = n.p_WB_m.z();
     const io::ImuSample& imu = imu_.Get();
-    const double ax = imu.accel_counts[0] * imu.accel_scale, ay = imu.accel_counts[1] * imu.accel_scale,
-                 az = imu.accel_counts[2] * imu.accel_scale;
-    in.specific_force_mps2 = std::sqrt(ax * ax + ay * ay + az * az);
+    // IMU axes as body axes: the mount's few degrees do not matter at these thresholds.
+    in.f_B_mps2 = {imu.accel_counts[0] * imu.accel_scale, imu.accel_counts[1] * imu.accel_scale,
+                   imu.accel_counts[2] * imu.accel_scale};
     StepFailureDetector(p_, in, &state_);
     FailureReport& r = report_.Mutable();
     r.t_ns = ctx.t_ns;

@@ -57,6 +57,8 @@ struct Reflection<autonomy::FailureDetectorState> {
     v(6, "tilt_rad", s.tilt_rad, {.unit = "rad"});
     v(7, "peak_force_mps2", s.peak_force_mps2, {.unit = "m/s^2"});
     v(8, "detections", s.detections);
+    v(9, "raw_flip_since_ns", s.raw_flip_since_ns, {.unit = "ns"});
+    v(10, "raw_tip_since_ns", s.raw_tip_since_ns, {.unit = "ns"});
   }
 };
 
@@ -100,6 +102,8 @@ struct Reflection<autonomy::PilotParams> {
     v(19, "emergency_descent_mps", s.emergency_descent_mps, {.unit = "m/s", .min = 0.1, .max = 3});
     v(20, "emergency_touchdown_speed_mps", s.emergency_touchdown_speed_mps, {.unit = "m/s", .min = 0.01, .max = 1});
     v(21, "emergency_touchdown_hold_s", s.emergency_touchdown_hold_s, {.unit = "s", .min = 0.05, .max = 10});
+    v(40, "emergency_blind_max_s", s.emergency_blind_max_s, {.unit = "s", .min = 5, .max = 3600,
+                                                            .doc = "blind emergency descent: motors off after this"});
     v(22, "timeout_s", s.timeout_s, {.unit = "s", .min = 10, .max = 1e5});
     v(23, "camera_off_height_m", s.camera_off_height_m,
       {.unit = "m", .min = 0, .max = 10, .doc = "descent below this: camera off, on the last pad estimate"});

@@ -483,6 +483,11 @@ PilotResult StepEmergency(const PilotParams& p, const PilotInputs& in, Emergency
                                                  p.touchdown_thrust_ratio, in)
                                   : in.v_W_mps.norm() < p.emergency_touchdown_speed_mps &&
                                         in.thrust_n < p.touchdown_thrust_ratio * in.hover_thrust_n;
+      if (!s->on_nav && Since(s->since_ns, in.t_ns) >= p.emergency_blind_max_s) {
+        out->motors = MotorMode::kOff;  // the blind descent has had time to reach the ground
+        Go(m, EmergencyPhase::kDone, in.t_ns, s);
+        break;
+      }
       if (down) {
         if (s->touchdown_since_ns < 0) s->touchdown_since_ns = in.t_ns;
         if (Since(s->touchdown_since_ns, in.t_ns) >= p.emergency_touchdown_hold_s) {

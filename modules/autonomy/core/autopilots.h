@@ -125,6 +125,9 @@ struct PilotParams {
   double emergency_descent_mps = 0.5;
   double emergency_touchdown_speed_mps = 0.1;  // |v| near zero ...
   double emergency_touchdown_hold_s = 1.0;     // ... for this long, with thrust backed off
+  // Without a usable estimate the touch-down cannot be sensed from the velocity: the motors stop
+  // after this long in the blind descent, which covers the geofence's ceiling at the sink rate.
+  double emergency_blind_max_s = 120.0;
   double timeout_s = 600.0;                     // any airborne pilot phase
 };
 

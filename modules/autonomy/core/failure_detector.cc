@@ -25,13 +25,39 @@ bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in
   if (!in.armed) {
     // Disarmed: the pilots acknowledged (or never armed); a latched failure clears here.
     s->reason = 0;
-    s->flip_since_ns = s->tip_since_ns = s->impact_t_ns = -1;
+    s->flip_since_ns = s->tip_since_ns = s->impact_t_ns = s->raw_flip_since_ns = s->raw_tip_since_ns = -1;
     return false;
   }
   if (s->reason != 0) return false;
-  if (std::isfinite(in.specific_force_mps2)) {
-    s->peak_force_mps2 = std::max(s->peak_force_mps2, in.specific_force_mps2);
-    if (in.specific_force_mps2 > p.impact_mps2) s->impact_t_ns = in.t_ns;
+  const int64_t persist_ns = static_cast<int64_t>(std::llround(p.persist_s * 1e9));
+  auto held_for = [&](bool cond, int64_t* since, int64_t ns) {
+    if (!cond) {
+      *since = -1;
+      return false;
+    }
+    if (*since < 0) *since = in.t_ns;
+    return in.t_ns - *since >= ns;
+  };
+  constexpr double kG = 9.80665;
+  if (in.f_B_mps2.allFinite()) {
+    const double f = in.f_B_mps2.norm();
+    s->peak_force_mps2 = std::max(s->peak_force_mps2, f);
+    if (f > p.impact_mps2) s->impact_t_ns = in.t_ns;
+    const bool inverted = in.f_B_mps2.z() < -p.raw_flip_g * kG;
+    const bool at_rest = std::abs(f - kG) < p.rest_band_g * kG;
+    const bool tilted = f > 0 && in.f_B_mps2.z() < std::cos(p.tip_tilt_rad) * f;
+    FailureReason raw = FailureReason::kNone;
+    if (held_for(inverted, &s->raw_flip_since_ns, persist_ns)) raw = FailureReason::kFlip;
+    const int64_t tip_ns = static_cast<int64_t>(std::llround(p.raw_tip_persist_s * 1e9));
+    if (held_for(at_rest && tilted, &s->raw_tip_since_ns, tip_ns) && raw == FailureReason::kNone) {
+      raw = FailureReason::kTipOver;
+    }
+    if (raw != FailureReason::kNone) {
+      s->reason = static_cast<int32_t>(raw);
+      s->detected_t_ns = in.t_ns;
+      ++s->detections;
+      return true;
+    }
   }
   if (!in.attitude_valid || !in.q_WB.coeffs().allFinite()) {
     s->flip_since_ns = s->tip_since_ns = -1;
@@ -42,15 +68,7 @@ bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in
   const double cos_tilt = std::clamp(1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y()), -1.0, 1.0);
   s->tilt_rad = std::acos(cos_tilt);
   const bool near_ground = std::isfinite(in.height_m) && in.height_m < p.near_ground_m;
-  const int64_t persist_ns = static_cast<int64_t>(std::llround(p.persist_s * 1e9));
-  auto held = [&](bool cond, int64_t* since) {
-    if (!cond) {
-      *since = -1;
-      return false;
-    }
-    if (*since < 0) *since = in.t_ns;
-    return in.t_ns - *since >= persist_ns;
-  };
+  auto held = [&](bool cond, int64_t* since) { return held_for(cond, since, persist_ns); };
   FailureReason r = FailureReason::kNone;
   if (held(s->tilt_rad > p.flip_tilt_rad, &s->flip_since_ns)) r = FailureReason::kFlip;
   if (held(near_ground && s->tilt_rad > p.tip_tilt_rad, &s->tip_since_ns) && r == FailureReason::kNone) {

@@ -9,6 +9,12 @@
 //   - impact: a specific-force peak above `impact_mps2` followed within `impact_window_s` by a
 //     tilt beyond `impact_tilt_rad` below `near_ground_m` (a 2 ms IMU spike in level flight is
 //     not a crash).
+// Two more need no estimate at all (a failed filter freezes its attitude), from the raw
+// specific force in the IMU frame, which in flight points along the body z axis (thrust):
+//   - flip (raw): the specific force's body-z component below -`raw_flip_g` g for `persist_s`
+//     (resting or falling upside down);
+//   - tip-over (raw): at rest (|f| within `rest_band_g` of 1 g) with f more than `tip_tilt_rad`
+//     off the body z axis for `raw_tip_persist_s`.
 // The latch forces the rotors off in the attitude controller (within one tick of detection) and
 // raises a health flag on which the master goes to alert. It clears only once the pilots have
 // commanded the motors off, so a vehicle that was put back on its legs can be re-armed.
@@ -32,6 +38,9 @@ struct FailureDetectorParams {
   double impact_mps2 = 50.0;       // ≈ 5 g; hover is 1 g, the Pelican's thrust tops out near 2 g
   double impact_tilt_rad = 0.61;   // 35°
   double impact_window_s = 0.3;
+  double raw_flip_g = 0.5;
+  double rest_band_g = 0.2;
+  double raw_tip_persist_s = 0.2;
 };
 // "" when the parameters are consistent, else the problem.
 const char* CheckFailureDetectorParams(const FailureDetectorParams& p);
@@ -42,7 +51,7 @@ struct FailureInputs {
   bool attitude_valid = false;     // the estimator's attitude is usable
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
   double height_m = 0;             // estimated height above the landing point
-  double specific_force_mps2 = 0;  // magnitude of the IMU's specific force
+  Eigen::Vector3d f_B_mps2 = Eigen::Vector3d::Zero();  // the IMU's specific force, body axes
 };
 
 struct FailureDetectorState {
@@ -50,6 +59,7 @@ struct FailureDetectorState {
   int64_t detected_t_ns = -1;
   int64_t flip_since_ns = -1, tip_since_ns = -1;
   int64_t impact_t_ns = -1;        // last specific-force peak
+  int64_t raw_flip_since_ns = -1, raw_tip_since_ns = -1;
   double tilt_rad = 0;             // last evaluated tilt
   double peak_force_mps2 = 0;      // largest specific force while armed (information)
   int32_t detections = 0;          // failures latched since start

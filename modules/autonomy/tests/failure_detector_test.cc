@@ -16,7 +16,7 @@ FailureInputs Level(int64_t t_ns, double height_m) {
   in.armed = true;
   in.attitude_valid = true;
   in.height_m = height_m;
-  in.specific_force_mps2 = 9.81;
+  in.f_B_mps2 = {0, 0, 9.81};
   return in;
 }
 
@@ -39,10 +39,10 @@ TEST(FailureDetector, LevelFlightAndAggressiveManoeuvresAtHeightNeverTrigger) {
   in.q_WB = Roll(1.3);  // 75°: a hard manoeuvre, recoverable at height
   EXPECT_EQ(Feed(p, in, 1000, 1000, &s), -1);
   in.q_WB = Roll(0.2);
-  in.specific_force_mps2 = 80.0;  // an IMU spike in level flight, near the ground too
+  in.f_B_mps2 = {0, 0, 80.0};  // an IMU spike in level flight, near the ground too
   in.height_m = 0.5;
   EXPECT_EQ(Feed(p, in, 2000, 2, &s), -1);
-  in.specific_force_mps2 = 9.81;
+  in.f_B_mps2 = {0, 0, 9.81};
   EXPECT_EQ(Feed(p, in, 2002, 1000, &s), -1);
   EXPECT_EQ(s.reason, 0);
 }
@@ -94,9 +94,9 @@ TEST(FailureDetector, ImpactFollowedByTiltNearTheGround) {
   FailureDetectorParams p;
   FailureDetectorState s;
   FailureInputs in = Level(0, 0.3);
-  in.specific_force_mps2 = 90.0;
+  in.f_B_mps2 = {0, 0, 90.0};
   EXPECT_EQ(Feed(p, in, 0, 3, &s), -1);  // upright: no verdict yet
-  in.specific_force_mps2 = 9.81;
+  in.f_B_mps2 = {0, 0, 9.81};
   in.q_WB = Roll(0.8);                   // 46°, below the tip-over limit
   EXPECT_EQ(Feed(p, in, 3, 20, &s), 0);
   EXPECT_EQ(s.reason, static_cast<int32_t>(FailureReason::kImpact));
@@ -116,6 +116,26 @@ TEST(FailureDetector, DisarmedOrWithoutAttitudeNeverTriggers) {
   in.q_WB.coeffs().setConstant(std::nan(""));
   EXPECT_EQ(Feed(p, in, 1000, 500, &s), -1);
   EXPECT_EQ(s.reason, 0);
+}
+
+// A failed estimator freezes its attitude: the raw specific force still tells a vehicle resting
+// upside down or on its side, and never one flying (thrust along body z, drag sideways).
+TEST(FailureDetector, RawSpecificForceCatchesFlipAndTipOverWithoutAnEstimate) {
+  FailureDetectorParams p;
+  FailureDetectorState s;
+  FailureInputs in = Level(0, 10.0);
+  in.attitude_valid = false;
+  in.f_B_mps2 = {4.0, 3.0, 12.0};  // a hard dash: drag sideways, thrust above 1 g
+  EXPECT_EQ(Feed(p, in, 0, 1000, &s), -1);
+  in.f_B_mps2 = {0.5, 0.0, -9.7};   // on its back
+  EXPECT_EQ(Feed(p, in, 1000, 100, &s), 50);
+  EXPECT_EQ(s.reason, static_cast<int32_t>(FailureReason::kFlip));
+  in.armed = false;
+  Feed(p, in, 1100, 1, &s);
+  in.armed = true;
+  in.f_B_mps2 = {9.5, 0.0, 2.0};    // on its side, at rest
+  EXPECT_EQ(Feed(p, in, 1200, 400, &s), 200);
+  EXPECT_EQ(s.reason, static_cast<int32_t>(FailureReason::kTipOver));
 }
 
 TEST(FailureDetector, ParameterChecks) {

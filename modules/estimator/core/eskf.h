@@ -114,7 +114,10 @@ struct EskfParams {
   double init_sigma_p_IP_m = 0.01;
   bool init_gyro_bias_from_average = true;  // paper: zero; the static average is far better
   // Health.
-  int64_t imu_timeout_ns = 20'000'000;
+  // IMU silence that fails the filter (latched). Shorter gaps are integrated across (the
+  // propagation uses the samples' own stamps); a 29 ms driver glitch once failed it at 20 ms
+  // and sent a campaign run into a blind emergency descent (issue 17).
+  int64_t imu_timeout_ns = 100'000'000;
   int64_t gps_timeout_ns = 500'000'000;
   int64_t baro_timeout_ns = 500'000'000;
   int64_t mag_timeout_ns = 500'000'000;
