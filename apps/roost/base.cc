@@ -81,7 +81,7 @@ void AddBaseCommand(CLI::App& app) {
     uint32_t id = 1;
     int sessions = 0;
   };
-  auto* o = new Opts();
+  auto* o = Keep<Opts>();
   CLI::App* serve = cmd->add_subcommand("serve", "Listen on 127.0.0.1:PORT, store what vehicles downlink, acknowledge, "
                                                  "send queued commands; until SIGINT/SIGTERM");
   serve->add_option("--db", o->db, "base store (SQLite)");
@@ -150,7 +150,7 @@ void AddLinkCommand(CLI::App& app) {
     int port = 14650, window = 8;
     uint32_t id = 100;
   };
-  auto* o = new Opts();
+  auto* o = Keep<Opts>();
   CLI::App* dl = cmd->add_subcommand("downlink", "Send every pending record to the base now and take its commands");
   dl->add_option("--db", o->db, "onboard payload store (SQLite)");
   dl->add_option("--key", o->key, "pre-shared key file (mode 0600)");

@@ -168,7 +168,7 @@ LinkKillResult RunLinkKillCampaign(const LinkKillOptions& opt) {
 }
 
 void AddLinkBench(CLI::App* bench) {
-  auto* o = new LinkKillOptions();
+  auto* o = Keep<LinkKillOptions>();
   o->dir = "out/bench/link";
   CLI::App* c = bench->add_subcommand(
       "link", "Payload downlink throughput, then under random kill -9 of the base and the vehicle (exactly once)");

@@ -400,14 +400,14 @@ calibration::LeverArmInput ReadLeverArmFlight(const std::string& path) {
 void AddCalibrateCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("calibrate", "Offline calibration with Ceres: the tag bundle and the sensor extrinsics");
   cmd->require_subcommand(1);
-  auto* dir = new std::string();
-  auto* out = new std::string();
-  auto* six = new bool(false);
+  auto* dir = Keep<std::string>();
+  auto* out = Keep<std::string>();
+  auto* six = Keep<bool>(false);
   CLI::App* b = cmd->add_subcommand(
       "bundle", "Calibrate the pad's tag bundle from a folder of images (camera.yaml, tags.yaml, frames/*.png; "
                 "`roost sim --scenario bundle-survey --out DIR` renders one) or from the camera frames of a flight's log");
-  auto* master = new int(-1);
-  auto* every = new int(5);
+  auto* master = Keep<int>(-1);
+  auto* every = Keep<int>(5);
   b->add_option("dir", *dir, "survey folder (camera.yaml, tags.yaml, frames/), or a flight's run directory or log")
       ->required();
   b->add_option("--out", *out, "bundle file to write (default DIR/bundle.yaml)");
@@ -486,14 +486,14 @@ void AddCalibrateCommand(CLI::App& app) {
     std::printf("wrote %s\n", path.c_str());
   });
 
-  auto* edir = new std::string();
-  auto* eout = new std::string();
+  auto* edir = Keep<std::string>();
+  auto* eout = Keep<std::string>();
   CLI::App* e = cmd->add_subcommand(
       "extrinsics", "GPS lever arm, magnetometer orientation, world field, hard iron and pressure port from a calibration flight's log "
                     "(`roost sim --scenario calibration-flight --out DIR`); writes a calibration file");
   e->add_option("log", *edir, "run directory or MCAP file of the calibration flight")->required();
   e->add_option("--out", *eout, "calibration file to write (default: beside the log, calibration.yaml)");
-  auto* window_s = new double(6.0);
+  auto* window_s = Keep<double>(6.0);
   e->add_option("--window-s", *window_s, "IMU pre-integration window (s); longer windows carry more rotation each, "
                                          "shorter ones less IMU drift")->check(CLI::Range(1.0, 30.0));
   e->callback([edir, eout, window_s] {

@@ -136,15 +136,15 @@ void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t tick
 }
 
 void AddSimCommand(CLI::App& app) {
-  auto* o = new CommonOptions();
-  auto* quiet = new bool(false);
-  auto* verbose = new bool(false);
-  auto* trace_ms = new int64_t(0);
-  auto* hours = new double(2.0);
-  auto* sorties_max = new int(0);
-  auto* scenario = new std::string();
-  auto* base_port = new int(0);
-  auto* link_key = new std::string("link.key");
+  auto* o = Keep<CommonOptions>();
+  auto* quiet = Keep<bool>(false);
+  auto* verbose = Keep<bool>(false);
+  auto* trace_ms = Keep<int64_t>(0);
+  auto* hours = Keep<double>(2.0);
+  auto* sorties_max = Keep<int>(0);
+  auto* scenario = Keep<std::string>();
+  auto* base_port = Keep<int>(0);
+  auto* link_key = Keep<std::string>("link.key");
   CLI::App* cmd = app.add_subcommand(
       "sim", "Fly the stack in the simulated world in lockstep, as fast as the machine allows: with "
              "the default schedule, a multi-sortie campaign with recharging (the main job)");
@@ -163,16 +163,16 @@ void AddSimCommand(CLI::App& app) {
                   "fault and command scenario (YAML, e.g. tests/data/scenarios/...), bundle-survey (views of the "
                   "pad with a master tag for roost calibrate bundle) or calibration-flight (for roost calibrate "
                   "extrinsics)");
-  auto* survey_views = new int(200);
+  auto* survey_views = Keep<int>(200);
   cmd->add_option("--survey-views", *survey_views, "bundle-survey: views to render")->check(CLI::Range(3, 100000));
   cmd->add_option("--bundle", o->overrides.bundle_file, "tag bundle file (roost calibrate bundle) for the vision module");
   cmd->add_option("--out", o->log_dir, "run directory: logs, summary.txt, summary.json (default out/runs/<run id>)");
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_flag("--verbose", *verbose, "print every master transition");
   cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
-  auto* campaign_file = new std::string();
-  auto* campaign_run = new int32_t(-1);
-  auto* campaign_seed_base = new int64_t(-1);
+  auto* campaign_file = Keep<std::string>();
+  auto* campaign_run = Keep<int32_t>(-1);
+  auto* campaign_seed_base = Keep<int64_t>(-1);
   cmd->add_option("--campaign", *campaign_file,
                   "fly one run of a campaign file (roost campaign): its seed, wind, mission, sorties and drawn faults");
   cmd->add_option("--run", *campaign_run, "with --campaign: the run index")->check(CLI::Range(0, 10000000));
@@ -331,8 +331,8 @@ void AddSimCommand(CLI::App& app) {
 }
 
 void AddRunCommand(CLI::App& app) {
-  auto* o = new CommonOptions();
-  auto* rt = new RealtimeOptions();
+  auto* o = Keep<CommonOptions>();
+  auto* rt = Keep<RealtimeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "run", "Onboard execution paced by the wall clock (the world is the simulator until drivers "
              "exist); prints live status and the lateness and overrun report");
@@ -371,7 +371,7 @@ void AddRunCommand(CLI::App& app) {
 void AddAutonomyCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("autonomy", "The autonomy engine's state machines");
   cmd->require_subcommand(1);
-  auto* out = new std::string("docs/autonomy.dot");
+  auto* out = Keep<std::string>("docs/autonomy.dot");
   CLI::App* dot = cmd->add_subcommand(
       "dot", "Write the master and autopilot state diagram (Graphviz) generated from the transition tables");
   dot->add_option("--out", *out, "file to write ('-' for stdout)")->capture_default_str();
@@ -389,7 +389,7 @@ void AddAutonomyCommand(CLI::App& app) {
 void AddScheduleCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("schedule", "Check a schedule or print its slot table");
   cmd->require_subcommand(1);
-  auto* file = new std::string();
+  auto* file = Keep<std::string>();
   CLI::App* check = cmd->add_subcommand("check", "Validate a schedule against the module registry");
   check->add_option("file", *file, "schedule YAML")->required();
   check->callback([file] {
@@ -399,7 +399,7 @@ void AddScheduleCommand(CLI::App& app) {
                 g->instances().size(), g->channel_count(), g->input_names().size(),
                 g->output_names().size());
   });
-  auto* file2 = new std::string();
+  auto* file2 = Keep<std::string>();
   CLI::App* slots = cmd->add_subcommand(
       "slots", "Print which groups and instances run on each tick of the 50-tick hyperperiod");
   slots->add_option("file", *file2, "schedule YAML")->required();
@@ -423,7 +423,7 @@ void AddScheduleCommand(CLI::App& app) {
 }
 
 void AddModulesCommand(CLI::App& app) {
-  auto* type = new std::string();
+  auto* type = Keep<std::string>();
   CLI::App* cmd = app.add_subcommand("modules", "List module types, their ports and parameters");
   cmd->add_option("type", *type, "show only this module type");
   cmd->callback([type] {
@@ -455,18 +455,18 @@ void AddBenchCommand(CLI::App& app) {
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
   };
-  auto* filter = new std::string("^BM_(ModuleCall|BaselineVirtualCall|EmptyTick4Groups|RelayChainTick)");
+  auto* filter = Keep<std::string>("^BM_(ModuleCall|BaselineVirtualCall|EmptyTick4Groups|RelayChainTick)");
   CLI::App* sched = cmd->add_subcommand(
       "scheduler", "Dispatch overhead per module call and per tick (Google Benchmark)");
   sched->add_option("--filter", *filter, "benchmark name regex")->capture_default_str();
   sched->callback([filter, run] { run(*filter); });
-  auto* flight_filter = new std::string("^BM_Flight");
+  auto* flight_filter = Keep<std::string>("^BM_Flight");
   CLI::App* flight = cmd->add_subcommand(
       "flight", "Estimator (propagation, updates, per simulated second vs a sensors-only baseline), "
                 "controller per tick, trajectory generation for 50 waypoints (Google Benchmark)");
   flight->add_option("--filter", *flight_filter, "benchmark name regex")->capture_default_str();
   flight->callback([flight_filter, run] { run(*flight_filter); });
-  auto* seconds = new double(600.0);
+  auto* seconds = Keep<double>(600.0);
   CLI::App* log = cmd->add_subcommand(
       "log", "Log writer throughput, MB per flight hour with and without frames, replay vs "
              "simulation speed");
@@ -474,16 +474,16 @@ void AddBenchCommand(CLI::App& app) {
   log->callback([seconds] { RunLogBench(*seconds); });
   CLI::App* world = cmd->add_subcommand("world", "Cost of one 1 kHz step of the 6-DoF world");
   world->callback([] { RunWorldBench(); });
-  auto* vframes = new int(40);
-  auto* vcsv = new std::string("out/bench/vision.csv");
+  auto* vframes = Keep<int>(40);
+  auto* vcsv = Keep<std::string>("out/bench/vision.csv");
   CLI::App* vis = cmd->add_subcommand(
       "vision", "The paper's Figs. 6-7: height error (2 sigma) and detection rate against altitude "
                 "per tag size and for the bundle, cost per frame full-frame and with a region of interest");
   vis->add_option("--frames", *vframes, "frames per altitude")->capture_default_str()->check(CLI::Range(2, 10000));
   vis->add_option("--csv", *vcsv, "CSV output")->capture_default_str();
-  auto* landings = new int(25);
-  auto* wind = new double(0.0);
-  auto* lcsv = new std::string("out/bench/landing.csv");
+  auto* landings = Keep<int>(25);
+  auto* wind = Keep<double>(0.0);
+  auto* lcsv = Keep<std::string>("out/bench/landing.csv");
   CLI::App* land = cmd->add_subcommand(
       "landing", "The paper's Fig. 9: seeded vision landings from the approach height; the 2 sigma "
                  "touch-down ellipse about the pad centre, calm or in gusty wind");
@@ -491,15 +491,15 @@ void AddBenchCommand(CLI::App& app) {
   land->add_option("--wind", *wind, "mean wind (m/s, from the west), gusts σ 0.3 × wind")
       ->capture_default_str()->check(CLI::Range(0.0, 15.0));
   land->add_option("--csv", *lcsv, "CSV output")->capture_default_str();
-  auto* lsets = new std::vector<std::string>();
+  auto* lsets = Keep<std::vector<std::string>>();
   land->add_option("--set", *lsets, "stack parameter for every landing: instance.param=value (repeatable)");
   land->callback([landings, wind, lcsv, lsets] {
     std::filesystem::create_directories(std::filesystem::path(*lcsv).parent_path());
     RunLandingBench(*landings, *wind, *lcsv, *lsets);
   });
-  auto* chours = new double(10.6);
-  auto* cmission = new std::string();
-  auto* csets = new std::vector<std::string>();
+  auto* chours = Keep<double>(10.6);
+  auto* cmission = Keep<std::string>();
+  auto* csets = Keep<std::vector<std::string>>();
   CLI::App* camp = cmd->add_subcommand(
       "campaign", "The paper's long-duration experiment: a multi-hour campaign with recharging, unrecorded; "
                   "sorties, landings off the pad, wall time per simulated hour split by activity");
@@ -507,8 +507,8 @@ void AddBenchCommand(CLI::App& app) {
   camp->add_option("--mission", *cmission, "mission file (default: the built-in mission)");
   camp->add_option("--set", *csets, "stack parameter: instance.param=value (repeatable)");
   camp->callback([chours, cmission, csets] { RunCampaignBench(*chours, *cmission, *csets); });
-  auto* cviews = new int(200);  // as roost sim --scenario bundle-survey
-  auto* cseed = new uint64_t(1);
+  auto* cviews = Keep<int>(200);  // as roost sim --scenario bundle-survey
+  auto* cseed = Keep<uint64_t>(1);
   CLI::App* calb = cmd->add_subcommand(
       "calibration", "Solve time of each calibration on its scenario: the tag bundle on a rendered survey, the "
                      "magnetometer and lever arms on a recorded calibration flight, with the errors against truth");

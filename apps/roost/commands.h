@@ -2,6 +2,8 @@
 #pragma once
 
 #include <map>
+#include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,15 @@
 #include "modules/vision/core/vision.h"
 
 namespace roost::app {
+
+// Storage for the options a subcommand's callback reads: CLI11 binds to addresses that must live
+// as long as the App, and these live until exit, when they are freed (no leak at exit).
+template <class T, class... A>
+T* Keep(A&&... args) {
+  static std::vector<std::unique_ptr<T>> store;
+  store.push_back(std::make_unique<T>(std::forward<A>(args)...));
+  return store.back().get();
+}
 
 void AddSimCommand(CLI::App& app);       // roost sim
 void AddRunCommand(CLI::App& app);       // roost run

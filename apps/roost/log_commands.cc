@@ -144,8 +144,8 @@ uint64_t ExportChannelCsv(const logs::LogFile& f, const std::string& path, const
 }
 
 void AddReplayCommand(CLI::App& app) {
-  auto* path = new std::string();
-  auto* opt = new replay::ReplayOptions();
+  auto* path = Keep<std::string>();
+  auto* opt = Keep<replay::ReplayOptions>();
   CLI::App* cmd = app.add_subcommand(
       "replay", "Replay a log (a file or a run directory) from its own metadata and compare every "
                 "output bit for bit; or, with --set, show where a change makes outputs diverge");
@@ -175,7 +175,7 @@ void AddLogCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("log", "Inspect, export and recover logs");
   cmd->require_subcommand(1);
 
-  auto* info_path = new std::string();
+  auto* info_path = Keep<std::string>();
   CLI::App* info = cmd->add_subcommand("info", "Channels, counts, rates, duration, drops, build, config");
   info->add_option("log", *info_path, "MCAP file or run directory")->required();
   info->callback([info_path] {
@@ -184,10 +184,10 @@ void AddLogCommand(CLI::App& app) {
     if (!err.empty()) throw ConfigError(err);
   });
 
-  auto* ex_path = new std::string();
-  auto* ex_channel = new std::string();
-  auto* ex_out = new std::string();
-  auto* ex_csv = new bool(true);
+  auto* ex_path = Keep<std::string>();
+  auto* ex_channel = Keep<std::string>();
+  auto* ex_out = Keep<std::string>();
+  auto* ex_csv = Keep<bool>(true);
   CLI::App* ex = cmd->add_subcommand(
       "export", "Write one channel as CSV, decoded through the schema embedded in the log");
   ex->add_option("log", *ex_path, "MCAP file")->required();
@@ -207,8 +207,8 @@ void AddLogCommand(CLI::App& app) {
                  bad ? " -- some messages did not decode" : "");
   });
 
-  auto* rc_in = new std::string();
-  auto* rc_out = new std::string();
+  auto* rc_in = Keep<std::string>();
+  auto* rc_out = Keep<std::string>();
   CLI::App* rc = cmd->add_subcommand(
       "recover", "Rebuild a truncated or damaged log: every complete chunk, a fresh summary");
   rc->add_option("log", *rc_in, "damaged MCAP file")->required();
@@ -225,7 +225,7 @@ void AddLogCommand(CLI::App& app) {
                 static_cast<uint64_t>(std::filesystem::file_size(*rc_in)), out.c_str());
   });
 
-  auto* sc_dir = new std::string("logs/proto");
+  auto* sc_dir = Keep<std::string>("logs/proto");
   CLI::App* sc = cmd->add_subcommand(
       "schema", "Write the .proto files of every logged message type, generated from the C++ field lists");
   sc->add_option("--out", *sc_dir, "directory")->capture_default_str();

@@ -15,8 +15,8 @@
 namespace roost::app {
 
 void AddReportCommand(CLI::App& app) {
-  auto* dir = new std::string();
-  auto* python = new std::string("/usr/bin/python3");
+  auto* dir = Keep<std::string>();
+  auto* python = Keep<std::string>("/usr/bin/python3");
   CLI::App* cmd = app.add_subcommand(
       "report", "Draw a run's figures (master timeline with battery, touch-down scatter with the 2 sigma "
                 "ellipse, trajectories, tag height error against altitude) as PNG with an HTML index");
