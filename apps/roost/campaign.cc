@@ -132,10 +132,27 @@ void Wilson(int64_t k, int64_t n, double* lo, double* hi) {
 // ---- JSON fields of our own files (summary.json, outcome lines) ------------------------------
 
 std::string JsonRaw(const std::string& text, const std::string& key) {
-  const std::string pat = "\"" + key + "\":";
-  size_t at = text.find(pat);
+  // The key of the outermost object only: records nested in arrays have keys of the same names
+  // (faults_fired's "sortie" beside the sortie table).
+  size_t at = std::string::npos;
+  int depth = 0;
+  for (size_t i = 0; i < text.size() && at == std::string::npos; ++i) {
+    const char c = text[i];
+    if (c == '{' || c == '[') ++depth;
+    if (c == '}' || c == ']') --depth;
+    if (c != '"') continue;
+    size_t end = i + 1;
+    for (; end < text.size() && text[end] != '"'; ++end) {
+      if (text[end] == '\\') ++end;
+    }
+    size_t colon = end + 1;
+    while (colon < text.size() && text[colon] == ' ') ++colon;
+    if (depth == 1 && colon < text.size() && text[colon] == ':' && text.compare(i + 1, end - i - 1, key) == 0) {
+      at = colon + 1;
+    }
+    i = end;
+  }
   if (at == std::string::npos) return "";
-  at += pat.size();
   while (at < text.size() && text[at] == ' ') ++at;
   if (at >= text.size()) return "";
   size_t end = at;
@@ -146,7 +163,7 @@ std::string JsonRaw(const std::string& text, const std::string& key) {
     return text.substr(at, end + 1 - at);
   }
   if (text[at] == '[' || text[at] == '{') {
-    int depth = 0;
+    int d = 0;
     bool in_str = false;
     for (end = at; end < text.size(); ++end) {
       const char c = text[end];
@@ -156,9 +173,9 @@ std::string JsonRaw(const std::string& text, const std::string& key) {
         continue;
       }
       if (c == '"') in_str = true;
-      if (c == '[' || c == '{') ++depth;
+      if (c == '[' || c == '{') ++d;
       if (c == ']' || c == '}') {
-        if (--depth == 0) break;
+        if (--d == 0) break;
       }
     }
     return text.substr(at, end + 1 - at);
@@ -209,9 +226,7 @@ RunOutcome ClassifyRun(const sim::CampaignSpec& spec, const sim::RunDraw& d, con
   o.fired = JsonRaw(j, "faults_fired");
   if (o.fired.empty()) o.fired = "[]";
   // Touch-downs, with where they came down.
-  // The per-sortie table ("sortie": [ ... ]), not the "sortie" keys of faults_fired.
-  const size_t table_at = j.find("\"sortie\": [");
-  const std::string table = table_at == std::string::npos ? "" : JsonRaw(j.substr(table_at), "sortie");
+  const std::string table = JsonRaw(j, "sortie");
   o.touchdowns = "[";
   for (size_t at = table.find('{'); at != std::string::npos; at = table.find('{', at + 1)) {
     const size_t end = table.find('}', at);
@@ -228,12 +243,10 @@ RunOutcome ClassifyRun(const sim::CampaignSpec& spec, const sim::RunDraw& d, con
   const double fence = JsonNumber(j, "fence_radius_m", 60);
   const int64_t lost = static_cast<int64_t>(JsonNumber(j, "data_lost", 0));
   bool motor_lost = false;
-  for (const sim::DrawnFault& f : d.faults) {
-    // Fired? faults_fired lists scenario indices, which are the draw's order.
-    const size_t k = static_cast<size_t>(&f - d.faults.data());
-    if (f.type == "motor_failure" && o.fired.find("\"index\": " + std::to_string(k) + ",") != std::string::npos) {
-      motor_lost = true;
-    }
+  // faults_fired lists scenario indices, which are the draw's order.
+  for (size_t k = 0; k < d.faults.size(); ++k) {
+    motor_lost |= d.faults[k].type == "motor_failure" &&
+                  o.fired.find("\"index\": " + std::to_string(k) + ",") != std::string::npos;
   }
   std::vector<std::string> fail, degraded;
   if (!o.reason.empty()) fail.push_back(o.reason);

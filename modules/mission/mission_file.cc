@@ -7,6 +7,7 @@
 #include <set>
 
 #include "runtime/config_error.h"
+#include "runtime/yaml_check.h"
 
 namespace roost::mission {
 
@@ -29,12 +30,11 @@ waypoints:
 
 namespace {
 
-struct Ctx {
-  const std::string& file;
-  [[noreturn]] void Fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
-    const int line = n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
-    throw ConfigError(file + ":" + std::to_string(line) + ": " + key + ": " + msg);
-  }
+// The mission's own reading helpers on top of the shared checks.
+struct Ctx : YamlChecker {
+  using YamlChecker::YamlChecker;
+  using YamlChecker::Number;
+  using YamlChecker::Text;
   double Number(const YAML::Node& map, const std::string& key, const std::string& path, double lo,
                 double hi, const double* fallback) const {
     const YAML::Node n = map[key];
@@ -42,38 +42,15 @@ struct Ctx {
       if (fallback) return *fallback;
       Fail(map, path, "missing");
     }
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(n, path, "not a number");
-    }
-    if (!std::isfinite(v)) Fail(n, path, "not a finite number");
+    const double v = Number(n, path);
     if (v < lo || v > hi) {
       Fail(n, path, "out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]: " + std::to_string(v));
     }
     return v;
   }
-  // The key itself (yaml-cpp marks some flow values at the line of their parent).
-  YAML::Node KeyNode(const YAML::Node& map, const std::string& key) const {
-    for (const auto& kv : map) {
-      if (kv.first.IsScalar() && kv.first.Scalar() == key) return kv.first;
-    }
-    return map;
-  }
-  // A scalar text value (a list or a map where text belongs is refused with its key).
   std::string Text(const YAML::Node& map, const std::string& key, const std::string& fallback) const {
     const YAML::Node n = map[key];
-    if (!n) return fallback;
-    if (!n.IsScalar()) Fail(n, key, "expected a text value");
-    return n.Scalar();
-  }
-  void Keys(const YAML::Node& map, const std::set<std::string>& allowed, const std::string& path) const {
-    for (const auto& kv : map) {
-      if (!kv.first.IsScalar()) Fail(kv.first, path.empty() ? "(key)" : path, "a key must be text");
-      const std::string k = kv.first.as<std::string>();
-      if (!allowed.count(k)) Fail(kv.first, path.empty() ? k : path + "." + k, "unknown key");
-    }
+    return n ? Text(n, key) : fallback;
   }
 };
 
@@ -82,7 +59,7 @@ struct Ctx {
 namespace {
 MissionPlan ParseMissionChecked(const std::string& text, const std::string& file, const SiteOrigin& site,
                                 const trajectory::Limits& vehicle) {
-  const Ctx c{file};
+  const Ctx c(file);
   YAML::Node root;
   try {
     root = YAML::Load(text);

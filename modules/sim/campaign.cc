@@ -11,27 +11,14 @@
 #include "modules/sim/core/random.h"
 #include "modules/sim/faults.h"
 #include "runtime/config_error.h"
+#include "runtime/yaml_check.h"
 
 namespace roost::sim {
 namespace {
 
-struct Ctx {
-  const std::string& file;
-  [[noreturn]] void Fail(const YAML::Node& n, const std::string& key, const std::string& msg) const {
-    const int line = n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
-    throw ConfigError(file + ":" + std::to_string(line) + ": " + key + ": " + msg);
-  }
-  double Number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) Fail(n, key, "expected a number");
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(n, key, "'" + n.Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(v)) Fail(n, key, "not a finite number");
-    return v;
-  }
+// The campaign's value shapes (ranges, vectors, name lists) on top of the shared checks.
+struct Ctx : YamlChecker {
+  using YamlChecker::YamlChecker;
   static bool IsInteger(const YAML::Node& n) {
     const std::string& s = n.Scalar();
     if (s.empty()) return false;
@@ -66,10 +53,6 @@ struct Ctx {
     if (!n.IsSequence() || n.size() != 3) Fail(n, key, "expected [x, y, z]");
     return {Number(n[0], key), Number(n[1], key), Number(n[2], key)};
   }
-  std::string Text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) Fail(n, key, "expected a text value");
-    return n.Scalar();
-  }
   std::vector<std::string> Texts(const YAML::Node& n, const std::string& key) const {
     std::vector<std::string> out;
     if (n.IsScalar()) {
@@ -80,17 +63,6 @@ struct Ctx {
       Fail(n, key, "expected a name or a non-empty list of names");
     }
     return out;
-  }
-  void Keys(const YAML::Node& map, const std::set<std::string>& allowed, const std::string& path) const {
-    for (const auto& kv : map) {
-      if (!kv.first.IsScalar()) Fail(kv.first, path, "a key must be text");
-      const std::string k = kv.first.Scalar();
-      if (!allowed.count(k)) {
-        std::string known;
-        for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
-        Fail(kv.first, path.empty() ? k : path + "." + k, "unknown key (allowed: " + known + ")");
-      }
-    }
   }
 };
 
@@ -171,7 +143,7 @@ std::string ExactNumber(double v) {
 }
 
 CampaignSpec ParseCampaign(const std::string& text, const std::string& file) {
-  const Ctx c{file};
+  const Ctx c(file);
   YAML::Node root;
   try {
     root = YAML::Load(text);
