@@ -87,6 +87,7 @@ connections:
   - {from: input.baro, to: estimator.baro}
   - {from: input.mag, to: estimator.mag}
   - {from: pilots.estimator_command, to: estimator.command, delay: 1}   # 20 Hz -> 1 kHz
+  - {from: vision.fix, to: estimator.pad_fix, delay: 1}   # GPS lost: the tags fix the vehicle against the held pad
   - {from: position.target, to: attitude.target, delay: 1}             # 200 Hz -> 1 kHz
   - {from: estimator.nav, to: attitude.nav}
   - {from: estimator.nav, to: failure.nav}
@@ -140,5 +141,6 @@ log:
     - {channel: health.report}
     - {channel: vision.pad}
     - {channel: vision.status}
+    - {channel: vision.fix}
   rotate_on: master.status.sorties_done   # one file per sortie
   snapshot_every_s: 10

@@ -30,7 +30,7 @@ struct EkfModuleParams {
 
 struct EkfModuleState {
   EskfState filter;
-  int64_t imu_seq = 0, gps_seq = 0, baro_seq = 0, mag_seq = 0, cmd_seq = 0;
+  int64_t imu_seq = 0, gps_seq = 0, baro_seq = 0, mag_seq = 0, cmd_seq = 0, pad_seq = 0;
   int32_t init_counter = 0;
   int64_t input_invalid = 0;
   bool standby = false;     // stopped by command until the next initialisation
@@ -48,6 +48,7 @@ struct EkfModuleState {
     v(8, "input_invalid", s.input_invalid);
     v(9, "standby", s.standby);
     v(10, "standbys", s.standbys);
+    v(11, "pad_seq", s.pad_seq);
   }
 };
 
@@ -61,6 +62,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
     init.Declare("baro", &baro_);
     init.Declare("mag", &mag_);
     init.Declare("command", &command_);
+    init.Declare("pad_fix", &pad_fix_);
     init.Declare("nav", &nav_);
     init.Declare("health", &health_);
     init.Declare("covariance", &covariance_);
@@ -93,6 +95,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
       state_.baro_seq = baro_.seq();
       state_.mag_seq = mag_.seq();
       state_.imu_seq = imu_.seq();
+      state_.pad_seq = pad_fix_.seq();
       PublishNav(ctx);
       if (ctx.tick % 50 == 0) PublishHealth(ctx);
       return;
@@ -131,6 +134,11 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
       AddMag(fp, {m.t_ns, Eigen::Vector3d(m.field_counts[0], m.field_counts[1], m.field_counts[2]) * k},
              &f);
     }
+    if (pad_fix_.seq() != state_.pad_seq) {
+      state_.pad_seq = pad_fix_.seq();
+      const PadFix& pf = pad_fix_.Get();
+      AddPadFix(fp, {pf.t_ns, pf.p_WB_m, pf.sigma_m}, &f);  // the IMU is the body origin
+    }
     if (imu_.seq() != state_.imu_seq) {
       state_.imu_seq = imu_.seq();
       const io::ImuSample& s = imu_.Get();
@@ -167,6 +175,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
     n.reset_dp_W_m = f.reset.dp_W_m;
     n.reset_dv_W_mps = f.reset.dv_W_mps;
     n.reset_dyaw_rad = f.reset.dyaw_rad;
+    n.gps_aiding = GpsAiding(p_.filter, f, ctx.t_ns);
     nav_.Commit(ctx);
   }
 
@@ -218,6 +227,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
   Input<io::BaroSample> baro_;
   Input<io::MagSample> mag_;
   Input<EstimatorCommand> command_;
+  Input<PadFix> pad_fix_;
   Output<NavState> nav_;
   Output<EstimatorHealth> health_;
   Output<EstimatorCovariance> covariance_;

@@ -52,6 +52,7 @@ struct NavState {
   Eigen::Vector3d reset_dp_W_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d reset_dv_W_mps = Eigen::Vector3d::Zero();
   double reset_dyaw_rad = 0.0;
+  bool gps_aiding = false;  // GPS position fused recently (vision anchors on the pad without it)
   static constexpr std::string_view kTypeName = "roost.estimator.NavState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -69,6 +70,22 @@ struct NavState {
     v(12, "reset_dp_W_m", s.reset_dp_W_m, {.unit = "m", .doc = "step of the last reset"});
     v(13, "reset_dv_W_mps", s.reset_dv_W_mps, {.unit = "m/s"});
     v(14, "reset_dyaw_rad", s.reset_dyaw_rad, {.unit = "rad"});
+    v(15, "gps_aiding", s.gps_aiding, {.doc = "GPS position fused recently"});
+  }
+};
+
+// A position fix of the vehicle from the pad's tags while GPS is lost (vision.pad → estimator):
+// the pad's position held from the last GPS-aided sighting, minus the tags' measured offset.
+struct PadFix {
+  int64_t t_ns = 0;        // the camera frame's time (the fix's validity)
+  Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_m = Eigen::Vector3d::Zero();
+  static constexpr std::string_view kTypeName = "roost.estimator.PadFix";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns", .doc = "camera frame time"});
+    v(2, "p_WB_m", s.p_WB_m, {.unit = "m", .doc = "body position, site ENU"});
+    v(3, "sigma_m", s.sigma_m, {.unit = "m", .doc = "1σ per axis"});
   }
 };
 
@@ -79,13 +96,13 @@ struct EstimatorHealth {
   int32_t init_restarts = 0;
   int32_t init_yaw_source = 0;
   // Per sensor: GPS position, GPS velocity, baro, magnetometer.
-  std::array<int64_t, 4> accepted{};
-  std::array<int64_t, 4> rejected{};
-  std::array<int64_t, 4> invalid{};
-  std::array<int64_t, 4> late{};
+  std::array<int64_t, 5> accepted{};
+  std::array<int64_t, 5> rejected{};
+  std::array<int64_t, 5> invalid{};
+  std::array<int64_t, 5> late{};
   int64_t mag_excluded = 0;  // magnetometer samples inside the pad's exclusion radius
-  std::array<int64_t, 4> resets{};
-  std::array<double, 4> nis{};
+  std::array<int64_t, 5> resets{};
+  std::array<double, 5> nis{};
   int64_t imu_invalid = 0;
   int64_t imu_out_of_order = 0;
   int64_t imu_overflow = 0;
@@ -106,7 +123,7 @@ struct EstimatorHealth {
     v(3, "init_progress", s.init_progress, {.doc = "0..1 of the averaging window"});
     v(4, "init_restarts", s.init_restarts);
     v(5, "init_yaw_source", s.init_yaw_source, {.doc = "0 none, 1 magnetometer, 2 hint, 3 previous"});
-    v(6, "accepted", s.accepted, {.doc = "gps_pos, gps_vel, baro, mag"});
+    v(6, "accepted", s.accepted, {.doc = "gps_pos, gps_vel, baro, mag, pad fix"});
     v(7, "rejected", s.rejected, {.doc = "failed the chi-square gate"});
     v(8, "invalid", s.invalid);
     v(9, "late", s.late, {.doc = "older than the delayed horizon"});

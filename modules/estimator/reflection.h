@@ -46,6 +46,7 @@ struct Reflection<estimator::EskfParams> {
     v(18, "gate_gps_vel", s.gate_gps_vel, {.min = 1, .max = 1e6});
     v(19, "gate_baro", s.gate_baro, {.min = 1, .max = 1e6});
     v(20, "gate_mag", s.gate_mag, {.min = 1, .max = 1e6});
+    v(48, "gate_pad", s.gate_pad, {.min = 1, .max = 1e6, .doc = "pad fixes (vision while GPS is lost), 3 dof"});
     v(21, "reset_after_ns", s.reset_after_ns, {.unit = "ns", .min = 1e8, .max = 1e11});
     v(22, "mag_magnitude_tolerance", s.mag_magnitude_tolerance, {.min = 0.001, .max = 1});
     v(23, "mag_inclination_tolerance_rad", s.mag_inclination_tolerance_rad, {.unit = "rad", .min = 0.001, .max = 1.6});

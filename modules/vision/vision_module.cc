@@ -43,6 +43,22 @@ struct Reflection<vision::BundleTag> {
 };
 
 template <>
+struct Reflection<vision::PadAnchor> {
+  static constexpr std::string_view kTypeName = "roost.vision.PadAnchor";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "have", s.have);
+    v(2, "theta", s.theta);
+    v(3, "sigma_m", s.sigma_m, {.unit = "m"});
+    v(4, "t_ns", s.t_ns, {.unit = "ns"});
+    v(5, "active", s.active);
+    v(6, "fixes", s.fixes);
+    v(7, "activations", s.activations);
+    v(8, "gps_aided", s.gps_aided);
+  }
+};
+
+template <>
 struct Reflection<vision::PadFilterState> {
   static constexpr std::string_view kTypeName = "roost.vision.PadFilterState";
   template <class S, class V>
@@ -87,6 +103,7 @@ struct PadModuleParams {
   bool readout_window = true;
   double window_margin_px = 32.0;
   double window_lead_s = 0.05;  // one frame at 20 Hz: where the camera will be at the next frame
+  PadAnchorParams anchor;
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -107,6 +124,10 @@ struct PadModuleParams {
     v(15, "window_margin_px", s.window_margin_px, {.unit = "px", .min = 0, .max = 1000,
                                                     .doc = "around the bundle's predicted box"});
     v(16, "window_lead_s", s.window_lead_s, {.unit = "s", .min = 0, .max = 1, .doc = "frame interval"});
+    v(17, "anchor_extra_sigma_m", s.anchor.anchor_extra_sigma_m, {.unit = "m", .min = 0, .max = 10,
+        .doc = "GPS lost: the held pad's σ beyond its filter σ (the receiver's error between sorties)"});
+    v(18, "anchor_max_age_ns", s.anchor.max_age_ns, {.unit = "ns", .min = 1e9, .max = 1e14,
+        .doc = "GPS lost: a held pad older than this is not used"});
   }
 };
 
@@ -117,6 +138,7 @@ struct PadModuleState {
   double last_rms_px = 0.0;
   int32_t last_tags = 0;
   io::CameraWindow window;  // the readout window last asked for
+  PadAnchor anchor;
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -126,6 +148,7 @@ struct PadModuleState {
     v(4, "last_rms_px", s.last_rms_px, {.unit = "px"});
     v(5, "last_tags", s.last_tags);
     v(6, "window", s.window);
+    v(7, "anchor", s.anchor);
   }
 };
 
@@ -151,6 +174,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
     init.Declare("pad", &pad_);
     init.Declare("status", &status_);
     init.Declare("window", &window_);
+    init.Declare("fix", &fix_);
   }
 
   void Step(const TickContext& ctx) override {
@@ -160,7 +184,20 @@ class PadModule final : public StatefulModule<PadModuleState> {
       state_.frame_seq = camera_.seq();
       if (Process(ctx, &meas)) m = &meas;
     }
-    StepPadFilter(filter_params_, m, &state_.filter);
+    const estimator::NavState& nav = nav_.Get();
+    if (PadAnchorStep(p_.anchor, filter_params_, nav.gps_aiding, ctx.t_ns, &state_.filter, &state_.anchor)) {
+      // GPS lost: the pad holds still and the sighting fixes the vehicle instead.
+      if (m) {
+        estimator::PadFix& fx = fix_.Mutable();
+        fx.t_ns = m->t_ns;
+        PadFixFromAnchor(p_.anchor, state_.anchor, *m, meas_p_WB_, &fx.p_WB_m, &fx.sigma_m);
+        fix_.Commit(ctx);
+        state_.filter.last_t_ns = m->t_ns;  // seen: the held pad stays valid
+        ++state_.anchor.fixes;
+      }
+    } else if (StepPadFilter(filter_params_, m, &state_.filter)) {
+      NotePadEstimate(p_.anchor, filter_params_, state_.filter, nav.gps_aiding, ctx.t_ns, &state_.anchor);
+    }
     RequestWindow(ctx);
     state_.status.t_ns = ctx.t_ns;
     status_.Write(state_.status, ctx);
@@ -247,6 +284,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
     state_.last_rms_px = r.rms_px;
     const double att_sigma = std::max(p_.min_attitude_sigma_rad, nav.sigma_theta_rad.maxCoeff());
     *out = PadInWorld(r, nav.p_WB_m, nav.q_WB, p_.p_BC_m, R_BC_, fr.t_ns, p_.pose_jitter_sigma_m, att_sigma);
+    meas_p_WB_ = nav.p_WB_m;
     return true;
   }
 
@@ -297,6 +335,8 @@ class PadModule final : public StatefulModule<PadModuleState> {
   Output<PadEstimate> pad_;
   Output<VisionStatus> status_;
   Output<io::CameraWindow> window_;
+  Output<estimator::PadFix> fix_;
+  Eigen::Vector3d meas_p_WB_ = Eigen::Vector3d::Zero();  // the estimate the last measurement used (set before use)
 };
 
 }  // namespace

@@ -18,7 +18,7 @@ using Eigen::Matrix3d;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 
-constexpr int kKindGps = 0, kKindBaro = 1, kKindMag = 2;
+constexpr int kKindGps = 0, kKindBaro = 1, kKindMag = 2, kKindPad = 3;
 
 Vector3d GravityW(const EskfParams& p) { return {0.0, 0.0, -p.gravity_mps2}; }
 
@@ -175,6 +175,23 @@ void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
   }
 }
 
+void FusePad(const EskfParams& p, const Pending& m, EskfState* s) {
+  SensorHealth& h = H(s, Sensor::kPad);
+  const Vector3d r = m.a - PredictPadFix(s->x);
+  const Eigen::Matrix3d R = m.b.cwiseProduct(m.b).asDiagonal();
+  if (!Fuse<3>(r, JacobianPadFix(s->x), R, p.gate_pad, &h, m.t_ns, s) && SustainedRejection(p, h, m.t_ns)) {
+    // The tags keep disagreeing with a drifted estimate: the pad is where it was, the vehicle
+    // is not where the filter thinks.
+    const Vector3d p_old = s->x.p_WI_m;
+    s->x.p_WI_m = m.a;
+    ZeroCrossCovariance(kP, 3, &s->P);
+    for (int i = 0; i < 3; ++i) s->P(kP + i, kP + i) = m.b[i] * m.b[i];
+    ++h.resets;
+    h.rejecting_since_ns = -1;
+    ReportReset(s, s->x.p_WI_m - p_old, Vector3d::Zero(), 0.0, 0.0);
+  }
+}
+
 void FuseBaro(const EskfParams& p, const Pending& m, EskfState* s) {
   SensorHealth& h = H(s, Sensor::kBaro);
   const Eigen::Matrix<double, 1, 1> r(m.a.x() - PredictBaro(s->x));
@@ -253,6 +270,7 @@ bool FuseDue(const EskfParams& p, EskfState* s, ErrVec* dx) {
     if (m.kind == kKindGps) FuseGps(p, m, s);
     if (m.kind == kKindBaro) FuseBaro(p, m, s);
     if (m.kind == kKindMag) FuseMag(p, m, s);
+    if (m.kind == kKindPad) FusePad(p, m, s);
     *dx += BoxMinus(s->x, before);
     fused_any = true;
   }
@@ -711,6 +729,14 @@ Eigen::Matrix<double, 3, kN> JacobianGpsVel(const Nominal& x, const Vector3d& gy
   return Hm;
 }
 
+Vector3d PredictPadFix(const Nominal& x) { return x.p_WI_m; }
+
+Eigen::Matrix<double, 3, kN> JacobianPadFix(const Nominal& /*x*/) {
+  Eigen::Matrix<double, 3, kN> Hm = Eigen::Matrix<double, 3, kN>::Zero();
+  Hm.block<3, 3>(0, kP).setIdentity();
+  return Hm;
+}
+
 double PredictBaro(const Nominal& x) { return x.p_WI_m.z() + (x.q_WI * x.p_IP_m).z() + x.b_p_m; }
 
 Eigen::Matrix<double, 1, kN> JacobianBaro(const Nominal& x) {
@@ -867,6 +893,22 @@ void AddMag(const EskfParams& p, const MagMeas& m, EskfState* s) {
     return;
   }
   if (Running(*s)) QueueMeasurement({kKindMag, m.t_ns, field, Vector3d::Zero()}, Sensor::kMag, s);
+}
+
+void AddPadFix(const EskfParams& /*p*/, const PadFixMeas& m, EskfState* s) {
+  SensorHealth& h = H(s, Sensor::kPad);
+  if (!Finite(m.p_WI_m) || !Finite(m.sigma_m) || m.sigma_m.minCoeff() <= 0.0 || m.p_WI_m.norm() > 1e6) {
+    ++h.invalid;
+    return;
+  }
+  h.last_t_ns = m.t_ns;
+  if (Running(*s)) QueueMeasurement({kKindPad, m.t_ns, m.p_WI_m, m.sigma_m}, Sensor::kPad, s);
+}
+
+bool GpsAiding(const EskfParams& p, const EskfState& s, int64_t now_ns) {
+  const SensorHealth& h = s.health[static_cast<int>(Sensor::kGpsPos)];
+  return h.last_t_ns >= 0 && now_ns - h.last_t_ns <= p.gps_timeout_ns &&
+         (h.rejecting_since_ns < 0 || now_ns - h.rejecting_since_ns <= 1'000'000'000);
 }
 
 void UpdateHealth(const EskfParams& p, int64_t now_ns, EskfState* s) {

@@ -23,12 +23,17 @@
 //   (2b) z_gps_vel = v + C(q) (ω × p_IG),  ω = ω_m − b_g           (W, m/s)
 //   (2c) z_press   = e_z^T (p + C(q) p_IP) + b_p                   (m, ISA pressure height)
 //   (2d) z_mag     = C(q_IM)^T C(q_WI)^T m_W                       (M, µT, hard iron removed)
+//   (pad) z_pad    = p                                               (W, m; not in the paper)
 // Deviations from the paper, with reasons (also in the module README):
 //   - b_gps: receivers' errors are correlated over a minute (Gauss–Markov, τ ≈ 60 s); fused as
 //     white noise at 20 Hz the filter would claim decimetres while truth is off by a metre, and
 //     fail any consistency (NEES) test. Three first-order Gauss–Markov states absorb it.
 //   - (2b) rotates the lever-arm velocity into W (the paper writes [ω]× p_ig without C(q)), and
 //     (2c) uses the pressure-port offset p_IP, which is in the state but not in the paper's 2c.
+//   - the pad fix: while GPS is lost, vision.pad turns each sighting of the tag bundle into a
+//     position of the IMU against the pad's position held from the last GPS-aided sighting
+//     (the tags' offset rotated by the estimated attitude). Without it the IMU-only drift
+//     (1–2 m/s after 30 s) walked the vehicle off the pad in the descent (issue 17).
 //   - GPS latency: the filter runs on a delayed horizon (fusion_delay_ns behind the newest IMU
 //     sample), fuses every measurement at its own validity time in time order; an output
 //     predictor integrates every IMU sample to "now" and receives each correction through the
@@ -85,6 +90,7 @@ struct EskfParams {
   double gate_gps_vel = 16.27;
   double gate_baro = 10.83;              // 1 dof
   double gate_mag = 16.27;
+  double gate_pad = 16.27;
   // Sustained rejection for this long resets the affected states.
   int64_t reset_after_ns = 3'000'000'000;
   // A magnetometer reading whose magnitude differs from |m_W| by more than this fraction is
@@ -128,8 +134,8 @@ struct EskfParams {
 enum class Status : int32_t {
   kUninitialised = 0, kInitialising = 1, kOk = 2, kDegraded = 3, kFailed = 4
 };
-enum class Sensor : int32_t { kGpsPos = 0, kGpsVel = 1, kBaro = 2, kMag = 3 };
-inline constexpr int kSensors = 4;
+enum class Sensor : int32_t { kGpsPos = 0, kGpsVel = 1, kBaro = 2, kMag = 3, kPad = 4 };
+inline constexpr int kSensors = 5;
 
 struct Nominal {
   Eigen::Vector3d p_WI_m = Eigen::Vector3d::Zero();
@@ -164,9 +170,17 @@ struct MagMeas {
   Eigen::Vector3d field_M_ut = Eigen::Vector3d::Zero();  // raw, hard iron not yet removed
 };
 
+// A position fix of the IMU from the pad's tags (validity time: the camera frame's), with its
+// 1σ per axis.
+struct PadFixMeas {
+  int64_t t_ns = 0;
+  Eigen::Vector3d p_WI_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_m = Eigen::Vector3d::Constant(0.1);
+};
+
 // A measurement waiting for the delayed horizon to reach its time.
 struct Pending {
-  int32_t kind = 0;  // 0 GPS, 1 baro, 2 mag
+  int32_t kind = 0;  // 0 GPS, 1 baro, 2 mag, 3 pad fix (b: its σ)
   int64_t t_ns = 0;
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  // GPS position, mag field, baro (x)
   Eigen::Vector3d b = Eigen::Vector3d::Zero();  // GPS velocity
@@ -272,6 +286,9 @@ void AddImu(const EskfParams& p, const ImuMeas& m, EskfState* s);
 void AddGps(const EskfParams& p, const GpsMeas& m, EskfState* s);
 void AddBaro(const EskfParams& p, const BaroMeas& m, EskfState* s);
 void AddMag(const EskfParams& p, const MagMeas& m, EskfState* s);
+void AddPadFix(const EskfParams& p, const PadFixMeas& m, EskfState* s);
+// GPS position is aiding the filter: received within gps_timeout_ns and not rejected for long.
+bool GpsAiding(const EskfParams& p, const EskfState& s, int64_t now_ns);
 // Status from the sensors' ages and the covariance, at time now_ns.
 void UpdateHealth(const EskfParams& p, int64_t now_ns, EskfState* s);
 
@@ -309,6 +326,8 @@ Eigen::Vector3d PredictGpsVel(const Nominal& x, const Eigen::Vector3d& gyro_m);
 Eigen::Matrix<double, 3, kN> JacobianGpsVel(const Nominal& x, const Eigen::Vector3d& gyro_m);
 double PredictBaro(const Nominal& x);
 Eigen::Matrix<double, 1, kN> JacobianBaro(const Nominal& x);
+Eigen::Vector3d PredictPadFix(const Nominal& x);
+Eigen::Matrix<double, 3, kN> JacobianPadFix(const Nominal& x);
 Eigen::Vector3d PredictMag(const Nominal& x);
 Eigen::Matrix<double, 3, kN> JacobianMag(const Nominal& x);
 

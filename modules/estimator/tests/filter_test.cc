@@ -202,6 +202,40 @@ TEST(EskfFilter, GpsOutageGrowsTheCovarianceAndRejoinsWithinThreeSigma) {
   EXPECT_EQ(r.s.health[0].resets, 0);
 }
 
+// While GPS is lost, pad fixes (a position of the IMU at the camera frame's time, 20 Hz, 5 cm
+// plus an anchor offset common to all of them) hold the drift to the fixes' error; the same
+// outage without them drifts metres (the same seed, side by side).
+TEST(EskfFilter, PadFixesDuringAGpsOutageBoundTheDrift) {
+  double drift[2];
+  for (int with_fixes = 0; with_fixes < 2; ++with_fixes) {
+    Flight r(8);
+    r.Until(30.0);
+    r.w.gps_outage = true;
+    const Eigen::Vector3d anchor_error(0.08, -0.05, 0.02);
+    uint64_t k = 0;
+    for (; r.tick <= 70'000; ++r.tick) {
+      r.w.Tick(r.f, r.tick, r.p, &r.s);
+      if (with_fixes && r.tick % 50 == 20) {
+        // The frame was taken 40 ms ago; its fix arrives now.
+        const int64_t t_frame = (r.tick - 40) * 1'000'000;
+        const Eigen::Vector3d noise(0.05 * std::sin(0.7 * k), 0.05 * std::cos(1.3 * k), 0.05 * std::sin(2.1 * k));
+        ++k;
+        AddPadFix(r.p, {t_frame, testing::Truth(r.f, t_frame * 1e-9).p_W_m + anchor_error + noise,
+                        Eigen::Vector3d::Constant(0.1)}, &r.s);
+      }
+    }
+    drift[with_fixes] = testing::NavError(r.f, r.s).head<2>().norm();
+    EXPECT_FALSE(GpsAiding(r.p, r.s, r.tick * 1'000'000));
+    if (with_fixes) {
+      EXPECT_GT(r.s.health[static_cast<int>(Sensor::kPad)].accepted, 700);
+      EXPECT_EQ(r.s.health[static_cast<int>(Sensor::kPad)].resets, 0);
+    }
+  }
+  std::printf("40 s GPS outage: horizontal error %.2f m without pad fixes, %.3f m with\n", drift[0], drift[1]);
+  EXPECT_LT(drift[1], 0.3);
+  EXPECT_GT(drift[0], 3 * drift[1]);
+}
+
 TEST(EskfFilter, SustainedGpsJumpResetsPositionAndReportsTheStep) {
   Flight r(6);
   r.Until(25.0);

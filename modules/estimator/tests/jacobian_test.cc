@@ -88,6 +88,9 @@ TEST(EskfJacobian, MeasurementModelsMatchFiniteDifferences) {
       ExpectClose(JacobianMag(x),
                   NumericJacobian<3>(x, [](const Nominal& y) { return PredictMag(y); }), 1e-7,
                   "magnetometer (2d)", id);
+      ExpectClose(JacobianPadFix(x),
+                  NumericJacobian<3>(x, [](const Nominal& y) { return PredictPadFix(y); }), 1e-7,
+                  "pad fix", id);
     }
   }
 }

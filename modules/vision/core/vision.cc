@@ -440,4 +440,45 @@ PadMeasurement PadInWorld(const PnpResult& r, const Vector3d& p_WB, const Eigen:
   return m;
 }
 
+bool PadAnchorStep(const PadAnchorParams& p, const PadFilterParams& fp, bool gps_aiding, int64_t now_ns,
+                   PadFilterState* f, PadAnchor* a) {
+  if (gps_aiding) {
+    a->active = false;
+    if (!a->gps_aided) a->have = false;  // held in a drifted frame: of no use once GPS is back
+    return false;
+  }
+  if (!a->active) {
+    if (!a->have || now_ns - a->t_ns > p.max_age_ns) return false;
+    a->active = true;
+    ++a->activations;
+    f->initialised = true;
+    f->theta = a->theta;
+    f->P.setZero();
+    for (int i = 0; i < 3; ++i) f->P(i, i) = a->sigma_m[i] * a->sigma_m[i];
+    f->P(3, 3) = 1e-4;
+    f->accepted = std::max(f->accepted, fp.min_measurements);
+  }
+  return true;
+}
+
+void NotePadEstimate(const PadAnchorParams& p, const PadFilterParams& fp, const PadFilterState& f, bool gps_aiding,
+                     int64_t now_ns, PadAnchor* a) {
+  if (!PadValid(fp, f, now_ns)) return;
+  if (!gps_aiding && a->have && now_ns - a->t_ns <= p.max_age_ns) return;  // a usable anchor is held
+  a->have = true;
+  a->gps_aided = gps_aiding;
+  a->theta = f.theta;
+  a->sigma_m = f.P.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
+  a->t_ns = now_ns;
+}
+
+void PadFixFromAnchor(const PadAnchorParams& p, const PadAnchor& a, const PadMeasurement& m,
+                      const Vector3d& p_WB_m, Vector3d* fix_p_WB_m, Vector3d* fix_sigma_m) {
+  *fix_p_WB_m = a.theta.head<3>() - (m.p_WP_m - p_WB_m);
+  for (int i = 0; i < 3; ++i) {
+    const double s = a.sigma_m[i] * a.sigma_m[i] + p.anchor_extra_sigma_m * p.anchor_extra_sigma_m + m.R(i, i);
+    (*fix_sigma_m)[i] = std::sqrt(s);
+  }
+}
+
 }  // namespace roost::vision

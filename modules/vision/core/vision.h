@@ -205,4 +205,46 @@ PadMeasurement PadInWorld(const PnpResult& r, const Eigen::Vector3d& p_WB, const
                           const Eigen::Vector3d& p_BC, const Eigen::Matrix3d& R_BC, int64_t t_ns,
                           double extra_sigma_m, double attitude_sigma_rad);
 
+// ---- the pad as an anchor while GPS is lost -------------------------------------------------
+
+// While GPS aids the estimator, the pad filter tracks the pad in the estimator's frame, and its
+// last GPS-aided estimate is kept. When GPS is lost, the estimate drifts with the IMU (1–2 m/s
+// after half a minute), and a pad that followed it would walk the vehicle off the real pad. So
+// the pad is held at that estimate (the anchor; without one, at the first valid estimate of the
+// outage), and each sighting instead becomes a fix of the
+// vehicle for the estimator: p_WB = anchor − (p_WP_measured − p_WB_estimated). Only the measured
+// offset enters; it is rotated by the estimated attitude. The fix's σ is the measurement's plus
+// the anchor's. The anchor's σ is its filter σ plus `anchor_extra_sigma_m`, because the
+// GPS-aligned frame moves by the receiver's correlated error between sorties.
+struct PadAnchorParams {
+  double anchor_extra_sigma_m = 0.5;
+  int64_t max_age_ns = 3'600'000'000'000;  // an anchor older than an hour is not used
+};
+
+struct PadAnchor {
+  bool have = false;                 // a pad estimate to hold exists
+  bool gps_aided = false;            // ... made while GPS aided (else: in this outage's frame)
+  Eigen::Vector4d theta = Eigen::Vector4d::Zero();  // (x, y, z, ψ) then
+  Eigen::Vector3d sigma_m = Eigen::Vector3d::Zero();
+  int64_t t_ns = -1;
+  bool active = false;               // GPS lost: the pad is held, sightings fix the vehicle
+  int64_t fixes = 0;
+  int32_t activations = 0;
+};
+
+// Before the pad filter's step: switches to anchored when GPS stops aiding and a recent anchor
+// exists (the filter is then set to the anchor, so the pad the landing follows is the held
+// one), back when GPS aids again. Returns whether this step is anchored (no filter step then).
+bool PadAnchorStep(const PadAnchorParams& p, const PadFilterParams& fp, bool gps_aiding, int64_t now_ns,
+                   PadFilterState* f, PadAnchor* a);
+// After a filter step that accepted a measurement: a valid estimate becomes the anchor if GPS
+// aids, or if GPS is lost and no usable anchor exists (the pad seen first in the outage: held
+// from then on, the drift relative to the pad stops; the absolute offset is the drift so far, and
+// such an anchor is dropped when GPS returns).
+void NotePadEstimate(const PadAnchorParams& p, const PadFilterParams& fp, const PadFilterState& f, bool gps_aiding,
+                     int64_t now_ns, PadAnchor* a);
+// The vehicle fix from a measurement while anchored (p_WB_m the estimate the measurement used).
+void PadFixFromAnchor(const PadAnchorParams& p, const PadAnchor& a, const PadMeasurement& m,
+                      const Eigen::Vector3d& p_WB_m, Eigen::Vector3d* fix_p_WB_m, Eigen::Vector3d* fix_sigma_m);
+
 }  // namespace roost::vision
