@@ -210,6 +210,71 @@ TEST(Vision, PadFilterConvergesHoldsAndRejects) {
   EXPECT_FALSE(PadValid(p, s, 200 * 50'000'000LL));  // too old
 }
 
+// GPS lost: the pad is held at its last GPS-aided estimate, however the estimate drifts, and
+// each sighting fixes the vehicle instead: the fix is the held pad minus the measured offset.
+TEST(Vision, PadAnchorHoldsThePadAndFixesTheVehicleWhileGpsIsLost) {
+  PadFilterParams fp;
+  PadAnchorParams ap;
+  PadFilterState f;
+  PadAnchor a;
+  const Vector3d pad(1.0, -2.0, 0.0), offset(0.4, 0.3, -3.5);  // pad seen 3.5 m below
+  auto meas = [&](int i, const Vector3d& nav_error) {
+    PadMeasurement m;
+    m.t_ns = i * 50'000'000LL;
+    m.p_WP_m = pad + nav_error;  // the estimate's error moves the measured pad with it
+    m.R = Eigen::Matrix4d::Identity() * 0.01 * 0.01;
+    return m;
+  };
+  int i = 0;
+  for (; i < 20; ++i) {  // GPS aids: the filter tracks, the anchor follows it
+    const PadMeasurement m = meas(i, Vector3d::Zero());
+    ASSERT_FALSE(PadAnchorStep(ap, fp, true, m.t_ns, &f, &a));
+    if (StepPadFilter(fp, &m, &f)) NotePadEstimate(ap, fp, f, true, m.t_ns, &a);
+  }
+  ASSERT_TRUE(a.have && a.gps_aided);
+  EXPECT_LT((a.theta.head<3>() - pad).norm(), 0.01);
+  for (; i < 100; ++i) {  // GPS lost, the estimate drifts 0.05 m per frame
+    const Vector3d err(0.05 * (i - 20), 0.0, 0.0);
+    const PadMeasurement m = meas(i, err);
+    ASSERT_TRUE(PadAnchorStep(ap, fp, false, m.t_ns, &f, &a));
+    Vector3d fix, sigma;
+    const Vector3d p_WB_est = pad + offset + err;  // where the drifting estimate puts the vehicle
+    PadFixFromAnchor(ap, a, m, p_WB_est, &fix, &sigma);
+    EXPECT_LT((fix - (pad + offset)).norm(), 0.02) << i;  // the true position, not the drifted one
+    EXPECT_GT(sigma.minCoeff(), ap.anchor_extra_sigma_m);
+    f.last_t_ns = m.t_ns;
+  }
+  EXPECT_LT((f.theta.head<3>() - pad).norm(), 0.01);  // the held pad did not follow the drift
+  EXPECT_TRUE(PadValid(fp, f, i * 50'000'000LL));
+  EXPECT_EQ(a.activations, 1);
+  EXPECT_FALSE(PadAnchorStep(ap, fp, true, i * 50'000'000LL, &f, &a));  // GPS back
+  EXPECT_TRUE(a.have);
+}
+
+// Lost before the pad was ever seen with GPS: the first valid estimate of the outage is held
+// (drift relative to the pad stops there), and it is dropped when GPS returns.
+TEST(Vision, PadAnchorFromTheFirstSightingOfAnOutage) {
+  PadFilterParams fp;
+  PadAnchorParams ap;
+  PadFilterState f;
+  PadAnchor a;
+  int i = 0;
+  for (; i < 10; ++i) {
+    PadMeasurement m;
+    m.t_ns = i * 50'000'000LL;
+    m.p_WP_m = Vector3d(3.0 + 0.01 * i, 0.0, 0.0);
+    m.R = Eigen::Matrix4d::Identity() * 0.01 * 0.01;
+    if (!PadAnchorStep(ap, fp, false, m.t_ns, &f, &a) && StepPadFilter(fp, &m, &f)) {
+      NotePadEstimate(ap, fp, f, false, m.t_ns, &a);
+    }
+  }
+  ASSERT_TRUE(a.have);
+  EXPECT_FALSE(a.gps_aided);
+  EXPECT_TRUE(a.active);
+  EXPECT_FALSE(PadAnchorStep(ap, fp, true, i * 50'000'000LL, &f, &a));
+  EXPECT_FALSE(a.have);  // held in a drifted frame: no use once GPS is back
+}
+
 // Between landings the filter sees no frame for many minutes; forgetting must not overflow the
 // covariance (it did at λ 0.85: inf after ≈ 4000 steps, then NaN and no pad at the next approach).
 TEST(Vision, PadFilterSurvivesHoursWithoutFrames) {
