@@ -488,5 +488,28 @@ TEST(AutonomySitl, MotorLossFlipCutsTheMotorsWithinATenthOfASecond) {
   EXPECT_NE(status->failure_reason, 0);
 }
 
+// GPS lost on the pad at the first take-off: the estimator cannot initialise; the take-off is
+// deferred (back to the pad, the same sortie), retried, and flown once GPS is back. No alert.
+TEST(AutonomySitl, GpsOutageOnThePadDefersTheTakeoffInsteadOfAnAlert) {
+  const std::string scen = (fs::temp_directory_path() / ("roost_pad_outage_" + std::to_string(::getpid()) + ".yaml")).string();
+  {
+    std::ofstream f(scen);
+    f << "scenario: gps-lost-on-the-pad\nfaults:\n  - {type: gps_outage, start_s: 0, duration_s: 45}\n";
+  }
+  const Outcome o = Fly("pad_outage", Sets({"master.sorties=1"}, {"faults.scenario=" + scen}), 400);
+  fs::remove(scen);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_TRUE(o.sorties[0].on_pad);
+  EXPECT_GT(o.sorties[0].takeoff_s, 45.0);  // flown after GPS came back
+  EXPECT_EQ(static_cast<MasterState>(o.status.state), MasterState::kDone);
+  EXPECT_FALSE(Entered(o, MasterState::kAlert));
+  EXPECT_EQ(o.status.sortie, 1);
+  EXPECT_EQ(o.status.charge_cycles, 0);
+  int takeoffs = 0;
+  for (MasterState x : o.states) takeoffs += x == MasterState::kTakeoff;
+  EXPECT_GE(takeoffs, 2);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
 }  // namespace
 }  // namespace roost

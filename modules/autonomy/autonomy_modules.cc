@@ -250,12 +250,17 @@ class FailureModule final : public StatefulModule<FailureDetectorState> {
 struct MasterParams {
   int32_t sorties = 0;      // 0: no limit
   double campaign_s = 0;    // 0: no limit; after it no new sortie starts
+  // A take-off refused on the ground because the estimator did not initialise (GPS lost on the
+  // pad) goes back to the pad and tries again, this many times in a row, before an alert.
+  int32_t takeoff_deferrals = 30;
   static constexpr std::string_view kTypeName = "roost.autonomy.MasterParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "sorties", s.sorties, {.min = 0, .max = 1000000, .doc = "campaign length in sorties; 0 = no limit"});
     v(2, "campaign_s", s.campaign_s, {.unit = "s", .min = 0, .max = 1e8,
                                        .doc = "campaign length in time (no take-off after it); 0 = no limit"});
+    v(3, "takeoff_deferrals", s.takeoff_deferrals, {.min = 0, .max = 100000,
+        .doc = "take-offs refused for an uninitialised estimator retried in a row before an alert"});
   }
 };
 
@@ -264,6 +269,7 @@ struct MasterModuleState {
   AutopilotRequest request;
   uint64_t command_counter = 0;
   int64_t charging_since_ns = -1;
+  int32_t takeoff_deferrals = 0;  // in a row, since the last take-off that flew
   static constexpr std::string_view kTypeName = "roost.autonomy.MasterModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -271,6 +277,7 @@ struct MasterModuleState {
     v(2, "request", s.request);
     v(3, "command_counter", s.command_counter);
     v(4, "charging_since_ns", s.charging_since_ns, {.unit = "ns"});
+    v(5, "takeoff_deferrals", s.takeoff_deferrals);
   }
 };
 
@@ -334,7 +341,12 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
         if (awake == Pilot::kLanding) ev |= Bit(MasterEvent::kLandingDone);
         if (awake == Pilot::kEmergency) ev |= Bit(MasterEvent::kEmergencyDone);
       } else if (result == PilotResult::kFailed) {
-        if (awake == Pilot::kTakeoff) ev |= Bit(airborne ? MasterEvent::kTakeoffAborted : MasterEvent::kTakeoffFailed);
+        if (awake == Pilot::kTakeoff) {
+          const bool retry = !airborne && ps.reason == static_cast<int32_t>(Reason::kEstimatorInitTimeout) &&
+                             state_.takeoff_deferrals < p_.takeoff_deferrals;
+          ev |= Bit(airborne ? MasterEvent::kTakeoffAborted
+                             : retry ? MasterEvent::kTakeoffDeferred : MasterEvent::kTakeoffFailed);
+        }
         if (awake == Pilot::kMission) ev |= Bit(MasterEvent::kMissionFailed);
         if (awake == Pilot::kLanding) ev |= Bit(MasterEvent::kLandingFailed);
       }
@@ -356,10 +368,17 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
     AutonomyStatus& st = state_.status;
     if (from == MasterState::kCharging || from == MasterState::kPaused || from == MasterState::kAlert) {
       if (state_.charging_since_ns >= 0) st.last_charge_s = static_cast<double>(ctx.t_ns - state_.charging_since_ns) * 1e-9;
-      if (cause == MasterEvent::kChargeReached && st.sorties_done > 0) ++st.charge_cycles;
+      // A charge cycle is a stay that began with a landing (not a deferred take-off's return).
+      if (cause == MasterEvent::kChargeReached && st.sorties_done > 0 &&
+          st.last_event == static_cast<int32_t>(MasterEvent::kLandingDone)) {
+        ++st.charge_cycles;
+      }
     }
+    if (cause == MasterEvent::kTakeoffDeferred) ++state_.takeoff_deferrals;
+    if (cause == MasterEvent::kTakeoffDone) state_.takeoff_deferrals = 0;
     if (to == MasterState::kTakeoff) {
-      ++st.sortie;
+      // The retry of a deferred take-off is the same sortie (last_event entered the state we leave).
+      if (st.last_event != static_cast<int32_t>(MasterEvent::kTakeoffDeferred)) ++st.sortie;
       st.takeoff_t_ns = -1;
     }
     if (cause == MasterEvent::kLandingDone || cause == MasterEvent::kEmergencyDone) {

@@ -14,7 +14,7 @@ constexpr const char* kStateNames[kMasterStates] = {
 
 constexpr const char* kEventNames[static_cast<int>(E::kCount)] = {
     "crash_detected", "cmd_emergency_land", "battery_critical", "estimator_failed", "policy_failure", "emergency_done",
-    "takeoff_failed", "takeoff_aborted", "landing_failed", "landing_done", "cmd_mission_end",
+    "takeoff_failed", "takeoff_aborted", "takeoff_deferred", "landing_failed", "landing_done", "cmd_mission_end",
     "cmd_force_land", "battery_low", "policy_land", "geofence", "cmd_return_to_home", "battery_return",
     "mission_done", "mission_failed", "policy_hold", "policy_clear", "takeoff_done", "campaign_complete",
     "cmd_force_takeoff", "charge_reached", "booted"};
@@ -40,6 +40,7 @@ const MasterTransition kMasterTable[] = {
     {S::kCharging, E::kChargeReached, S::kTakeoff},
     ROOST_EMERGENCY_FROM(S::kTakeoff),
     {S::kTakeoff, E::kTakeoffFailed, S::kAlert},
+    {S::kTakeoff, E::kTakeoffDeferred, S::kCharging},
     {S::kTakeoff, E::kTakeoffAborted, S::kLanding},
     ROOST_RETURN_FROM(S::kTakeoff),
     {S::kTakeoff, E::kTakeoffDone, S::kMission},

@@ -39,6 +39,7 @@ enum class MasterEvent : int32_t {
   kEmergencyDone,
   kTakeoffFailed,     // on the ground (pre-flight, estimator, spin-up)
   kTakeoffAborted,    // in the air (climb rejected)
+  kTakeoffDeferred,   // on the ground, the estimator did not initialise (no GPS): wait and retry
   kLandingFailed,
   kLandingDone,
   kCmdMissionEnd,
