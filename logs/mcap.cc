@@ -131,6 +131,11 @@ McapWriter::~McapWriter() {
 
 void McapWriter::Append(const std::string& bytes) {
   if (!file_) return;
+  if (opt_.fail_after_bytes > 0 && offset_ + bytes.size() > opt_.fail_after_bytes) {
+    io_error_ = true;  // as ENOSPC: nothing more reaches the file
+    return;
+  }
+  if (io_error_) return;  // a short write leaves the file unusable past it
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) io_error_ = true;
   data_crc_ = Crc(data_crc_, bytes.data(), bytes.size());
   offset_ += bytes.size();

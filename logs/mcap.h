@@ -45,6 +45,9 @@ struct McapWriterOptions {
   size_t max_indexed_per_chunk = SIZE_MAX;
   std::string profile = "roost";
   std::string library = "roost";
+  // Fault injection (tests): writes that would take a file past this many bytes fail as on a
+  // full disk. 0: never.
+  uint64_t fail_after_bytes = 0;
 };
 
 class McapWriter {

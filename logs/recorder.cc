@@ -1,5 +1,8 @@
 #include "logs/recorder.h"
 
+#include <algorithm>
+#include <tuple>
+
 #include <cmath>
 #include <filesystem>
 
@@ -15,6 +18,31 @@ struct LeafSearch {
   int index = 0;
   int found = -1;
 };
+
+// "instance.port.field" of a stack output → (channel, numeric leaf index); errors name the key.
+std::pair<int, int> ResolveLeaf(const Schedule& s, const Graph& stack, const std::string& spec, int line,
+                                const std::string& key) {
+  const size_t dot = spec.find('.', spec.find('.') + 1);
+  const std::string ch_name = dot == std::string::npos ? spec : spec.substr(0, dot);
+  const std::string field = dot == std::string::npos ? "" : spec.substr(dot + 1);
+  const int channel = stack.ChannelIndex(ch_name);
+  if (channel < 0 || field.empty()) {
+    throw ConfigError(s.At(line) + key + ": '" + spec + "' must be instance.port.field of a module output");
+  }
+  const Channel& ch = stack.channel(channel);
+  LeafSearch search{field};
+  ch.type().for_each_leaf(ch.data(), &search,
+                          [](void* ctx, const std::string& path, const std::string&, double, bool numeric) {
+                            auto* ls = static_cast<LeafSearch*>(ctx);
+                            if (numeric && path == ls->want && ls->found < 0) ls->found = ls->index;
+                            ++ls->index;
+                          });
+  if (search.found < 0) {
+    throw ConfigError(s.At(line) + key + ": " + ch_name + " (" + std::string(ch.type().name) +
+                      ") has no numeric field '" + field + "'");
+  }
+  return {channel, search.found};
+}
 
 }  // namespace
 
@@ -113,30 +141,12 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
   first_drop_tick_.assign(channels_.size(), 0);
 
   if (!s.log.rotate_on.empty()) {
-    const std::string& r = s.log.rotate_on;
-    const size_t dot = r.find('.', r.find('.') + 1);
-    const std::string ch_name = dot == std::string::npos ? r : r.substr(0, dot);
-    const std::string field = dot == std::string::npos ? "" : r.substr(dot + 1);
-    rotate_channel_ = stack.ChannelIndex(ch_name);
-    if (rotate_channel_ < 0 || field.empty()) {
-      throw ConfigError(s.At(s.log.rotate_line) + "log.rotate_on: '" + r +
-                        "' must be instance.port.field of a module output");
-    }
+    std::tie(rotate_channel_, rotate_leaf_) = ResolveLeaf(s, stack, s.log.rotate_on, s.log.rotate_line, "log.rotate_on");
     const Channel& ch = stack.channel(rotate_channel_);
-    LeafSearch search{field};
-    ch.type().for_each_leaf(ch.data(), &search,
-                            [](void* ctx, const std::string& path, const std::string&, double,
-                               bool numeric) {
-                              auto* ls = static_cast<LeafSearch*>(ctx);
-                              if (numeric && path == ls->want && ls->found < 0) ls->found = ls->index;
-                              ++ls->index;
-                            });
-    if (search.found < 0) {
-      throw ConfigError(s.At(s.log.rotate_line) + "log.rotate_on: " + ch_name + " (" +
-                        std::string(ch.type().name) + ") has no numeric field '" + field + "'");
-    }
-    rotate_leaf_ = search.found;
     rotate_last_ = ch.type().leaf_value(ch.data(), rotate_leaf_);
+  }
+  if (!s.log.keep_if.empty()) {
+    std::tie(keep_channel_, keep_leaf_) = ResolveLeaf(s, stack, s.log.keep_if, s.log.keep_if_line, "log.keep_if.field");
   }
   system_.boundary().AddObserver(this);
   system_.AddSink(this);
@@ -299,6 +309,7 @@ void Recorder::OnTickEnd(int64_t tick, const Graph& stack) {
       }
     }
   }
+  if (keep_channel_ >= 0 && !keep_sent_) CheckKeep(tick, stack);
   if (FrameDigester::IsFrameEnd(tick, meta_.digest_period_ticks)) {
     FlushBatches();
     EnqueueValue(digest_channel_, tick, frames_.Close(tick, meta_.digest_period_ticks));
@@ -336,7 +347,20 @@ void Recorder::Snapshot(int64_t next_tick, bool must_write) {
   }
 }
 
+void Recorder::CheckKeep(int64_t tick, const Graph& stack) {
+  const Channel& ch = stack.channel(keep_channel_);
+  if (ch.last_write_tick() != tick) return;
+  const double v = ch.type().leaf_value(ch.data(), keep_leaf_);
+  const auto& want = system_.stack().schedule().log.keep_if_values;
+  if (std::find(want.begin(), want.end(), v) == want.end()) return;
+  keep_sent_ = true;
+  // Rare (once per flagged file) and must not be lost: wait for room like a rotation.
+  const LogMeta empty;
+  while (!Write(meta_channel_, tick, kEntryKeep, MessageTypeOf<LogMeta>(), &empty)) writer_->WaitForSpace();
+}
+
 void Recorder::Rotate(int64_t next_tick) {
+  keep_sent_ = false;
   meta_.file_index = file_index_++;
   meta_.first_tick = next_tick;
   // The rotate entry must not be dropped: wait for room (a full ring here means the disk is
@@ -370,6 +394,9 @@ RecorderStats Recorder::Finish() {
   st.bytes = ws.bytes;
   st.messages = ws.messages;
   st.error = ws.error;
+  st.files_deleted = ws.files_deleted;
+  st.bytes_deleted = ws.bytes_deleted;
+  st.messages_lost_io = ws.messages_lost_io;
   return st;
 }
 

@@ -32,6 +32,12 @@ struct RecorderOptions {
   // drop-and-record behaviour: the tick must never wait for the disk.
   bool lossless = false;
   McapWriterOptions mcap;
+  // Retention, applied by the writer after each file closes (a week of sorties must fit onboard
+  // storage): keep the newest `keep_files` files (0: all) and every file the schedule's
+  // log.keep_if flagged; above `budget_bytes` (0: none) delete the oldest unflagged files, then
+  // the oldest flagged ones. The open file is never deleted. Deletions stay in run_index.yaml.
+  int32_t keep_files = 0;
+  uint64_t budget_bytes = 0;
 };
 
 // A channel of the log: topic, type and role; index + 1 is its MCAP channel id in every file.
@@ -59,6 +65,9 @@ struct RecorderStats {
   uint64_t bytes = 0;
   uint64_t messages = 0;
   std::string error;  // first writer error, if any
+  int files_deleted = 0;            // by the retention policy
+  uint64_t bytes_deleted = 0;
+  uint64_t messages_lost_io = 0;    // drained while the file could not be written (disk full)
 };
 
 class WriterThread;
@@ -95,6 +104,7 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   void AddToBatch(int channel, int64_t tick, const MessageType& type, const void* data);
   void FlushBatches();
   void Rotate(int64_t next_tick);
+  void CheckKeep(int64_t tick, const Graph& stack);
 
   System& system_;
   LogMeta meta_;
@@ -124,6 +134,8 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   int rotate_leaf_ = -1;
   double rotate_last_ = 0.0;
   bool rotate_pending_ = false;
+  int keep_channel_ = -1, keep_leaf_ = -1;
+  bool keep_sent_ = false;  // this file is already flagged
   int32_t file_index_ = 0;
   struct Batch {
     std::string ticks;    // packed zigzag varints (capacity reserved: no allocation per tick)
@@ -145,6 +157,7 @@ struct RingEntry {
 };
 inline constexpr uint8_t kEntryMessage = 1;
 inline constexpr uint8_t kEntryRotate = 2;  // payload: the new file's LogMeta
+inline constexpr uint8_t kEntryKeep = 3;    // the open file is kept by the retention policy
 inline constexpr uint8_t kEntryStop = 3;
 
 }  // namespace roost::logs

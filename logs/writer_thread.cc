@@ -50,6 +50,7 @@ void WriterThread::Run() {
     }
   }
   CloseFile();
+  ApplyRetention();
   WriteIndex(true);
 }
 
@@ -64,8 +65,11 @@ bool WriterThread::Drain() {
       LogMeta meta;
       wire::Decode(std::string_view(payload, n), &meta);
       CloseFile();
+      ApplyRetention();  // before the new file: a full disk gets its space back first
       OpenFile(meta, h.tick);
     }
+    if (h.kind == kEntryKeep && !files_.empty()) files_.back().keep = true;
+    if (writer_ && writer_->io_error() && h.kind == kEntryMessage) ++stats_.messages_lost_io;
     if (writer_ && writer_->is_open() && (h.kind == kEntryMessage || h.kind == kEntryRotate)) {
       const uint64_t t = static_cast<uint64_t>(h.tick) * 1'000'000ULL;
       writer_->WriteMessage(static_cast<uint16_t>(h.channel + 1), sequence_[h.channel]++, t, t,
@@ -75,7 +79,7 @@ bool WriterThread::Drain() {
     ring_->Release();
     any = true;
   }
-  if (writer_ && writer_->io_error() && stats_.error.empty()) stats_.error = "write error on the log file";
+  if (writer_ && writer_->io_error()) NoteIoError();
   return any;
 }
 
@@ -107,7 +111,7 @@ void WriterThread::OpenFile(const LogMeta& meta, int64_t tick) {
                                 {"schedule", meta.stack_schedule_file},
                                 {"seed", std::to_string(meta.seed)}});
   std::fill(sequence_.begin(), sequence_.end(), 0);
-  files_.push_back({name, meta.file_index, tick, tick, 0, 0, false});
+  files_.push_back({name, meta.file_index, tick, tick, 0, 0, false, false, false});
   last_tick_ = tick;
   ++stats_.files;
   WriteIndex(false);
@@ -117,7 +121,7 @@ void WriterThread::CloseFile() {
   if (!writer_ || !writer_->is_open()) return;
   const uint64_t messages = writer_->message_count();
   std::string err;
-  if (!writer_->Close(&err) && stats_.error.empty()) stats_.error = err;
+  if (!writer_->Close(&err)) NoteIoError();
   writer_.reset();
   FileEntry& f = files_.back();
   f.last_tick = last_tick_;
@@ -139,13 +143,62 @@ void WriterThread::WriteIndex(bool complete) {
   for (const auto& e : files_) {
     std::fprintf(f,
                  "  - {file: %s, index: %d, first_tick: %lld, last_tick: %lld, messages: %llu, "
-                 "bytes: %llu, closed: %s}\n",
+                 "bytes: %llu, closed: %s%s%s}\n",
                  e.file.c_str(), e.index, static_cast<long long>(e.first_tick),
                  static_cast<long long>(e.last_tick), static_cast<unsigned long long>(e.messages),
-                 static_cast<unsigned long long>(e.bytes), e.complete ? "true" : "false");
+                 static_cast<unsigned long long>(e.bytes), e.complete ? "true" : "false",
+                 e.keep ? ", kept: true" : "", e.deleted ? ", deleted: true" : "");
   }
   std::fclose(f);
   std::filesystem::rename(tmp, dir / "run_index.yaml");
+}
+
+void WriterThread::NoteIoError() {
+  if (!stats_.error.empty()) return;
+  stats_.error = "write error on " + (files_.empty() ? std::string("the log file") : files_.back().file) +
+                 " (disk full?): the rest of that file is lost, the flight goes on";
+}
+
+void WriterThread::ApplyRetention() {
+  if (opt_.keep_files <= 0 && opt_.budget_bytes == 0) return;
+  auto remove = [&](FileEntry& e) {
+    std::error_code ec;
+    std::filesystem::remove(std::filesystem::path(opt_.dir) / e.file, ec);
+    e.deleted = true;
+    ++stats_.files_deleted;
+    stats_.bytes_deleted += e.bytes;
+  };
+  // Closed, present files, oldest first (the open one is never a candidate).
+  auto present = [&](bool flagged) {
+    std::vector<FileEntry*> v;
+    for (auto& e : files_) {
+      if (e.complete && !e.deleted && e.keep == flagged) v.push_back(&e);
+    }
+    return v;
+  };
+  if (opt_.keep_files > 0) {
+    // The newest keep_files files are kept whatever they are; flagged ones are kept anyway.
+    int newer = 0;
+    for (auto it = files_.rbegin(); it != files_.rend(); ++it) {
+      if (!it->complete || it->deleted) continue;
+      if (++newer > opt_.keep_files && !it->keep) remove(*it);
+    }
+  }
+  if (opt_.budget_bytes > 0) {
+    auto used = [&] {
+      uint64_t b = 0;
+      for (const auto& e : files_) {
+        if (e.complete && !e.deleted) b += e.bytes;
+      }
+      return b;
+    };
+    for (bool flagged : {false, true}) {
+      for (FileEntry* e : present(flagged)) {
+        if (used() <= opt_.budget_bytes) return;
+        remove(*e);
+      }
+    }
+  }
 }
 
 WriterStats WriterThread::Stop() {

@@ -22,6 +22,9 @@ struct WriterStats {
   uint64_t bytes = 0;
   uint64_t messages = 0;
   std::string error;
+  int files_deleted = 0;
+  uint64_t bytes_deleted = 0;
+  uint64_t messages_lost_io = 0;
 };
 
 class WriterThread {
@@ -42,12 +45,17 @@ class WriterThread {
     int64_t first_tick, last_tick;
     uint64_t messages, bytes;
     bool complete;
+    bool keep = false;     // flagged by log.keep_if
+    bool deleted = false;  // removed by the retention policy
   };
   void Run();
   bool Drain();  // returns true if it processed anything
   void OpenFile(const LogMeta& meta, int64_t tick);
   void CloseFile();
   void WriteIndex(bool complete);
+  // Deletes closed files beyond the retention policy (RecorderOptions::keep_files, budget_bytes).
+  void ApplyRetention();
+  void NoteIoError();  // the first write error, named, once
 
   ByteRing* ring_;
   std::vector<LogChannelSpec> channels_;

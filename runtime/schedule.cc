@@ -173,7 +173,7 @@ class Parser {
     }
 
     if (const YAML::Node lg = root["log"]) {
-      CheckKeys(lg, {"record", "rotate_on", "snapshot_every_s"}, "log");
+      CheckKeys(lg, {"record", "rotate_on", "keep_if", "snapshot_every_s"}, "log");
       if (const YAML::Node rec = lg["record"]) {
         if (!rec.IsSequence()) Fail(rec, "log.record: expected a list");
         for (const auto& n : rec) {
@@ -188,6 +188,22 @@ class Parser {
       if (lg["rotate_on"]) {
         s_->log.rotate_on = Str(lg, "rotate_on", "log");
         s_->log.rotate_line = LineOf(lg["rotate_on"]);
+      }
+      if (const YAML::Node k = lg["keep_if"]) {
+        CheckKeys(k, {"field", "values"}, "log.keep_if");
+        s_->log.keep_if = Str(k, "field", "log.keep_if");
+        s_->log.keep_if_line = LineOf(k);
+        const YAML::Node v = k["values"];
+        if (!v || !v.IsSequence() || v.size() == 0) Fail(k, "log.keep_if.values: expected a non-empty list of numbers");
+        for (const auto& x : v) {
+          double d = 0;
+          try {
+            d = x.as<double>();
+          } catch (const YAML::Exception&) {
+            Fail(x, "log.keep_if.values: '" + (x.IsScalar() ? x.Scalar() : std::string("?")) + "' is not a number");
+          }
+          s_->log.keep_if_values.push_back(d);
+        }
       }
       const int64_t snap = Int(lg, "snapshot_every_s", "log", false, 10);
       if (snap < 1 || snap > 3600) Fail(lg["snapshot_every_s"], "log: snapshot_every_s must be in [1, 3600]");

@@ -65,6 +65,11 @@ struct ScheduleLog {
   std::vector<ScheduleRecord> record;
   std::string rotate_on;              // "instance.port.field": new file when it changes
   int rotate_line = 0;
+  // "instance.port.field" and values: a file during which the field took one of them is kept
+  // by the retention policy (e.g. the master in emergency or alert: a failed sortie).
+  std::string keep_if;
+  std::vector<double> keep_if_values;
+  int keep_if_line = 0;
   int64_t snapshot_every_ticks = 10'000;
 };
 

@@ -143,4 +143,5 @@ log:
     - {channel: vision.status}
     - {channel: vision.fix}
   rotate_on: master.status.sorties_done   # one file per sortie
+  keep_if: {field: master.status.state, values: [8, 10]}   # emergency or alert: kept by --log-keep
   snapshot_every_s: 10

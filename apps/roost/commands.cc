@@ -35,6 +35,8 @@ struct CommonOptions {
   double seconds = 0;
   std::string log_dir;  // "" = out/runs/<run id>
   bool no_log = false;
+  int32_t log_keep = 0;       // retention: newest files kept (0: all), flagged ones always
+  double log_budget_mb = 0;   // retention: disk budget of the run's logs (0: none)
   SimOverrides overrides;
 };
 
@@ -51,6 +53,12 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_option("--log", o->log_dir, "run directory for the MCAP logs (default out/runs/<run id>)");
   cmd->add_flag("--no-log", o->no_log, "do not record");
+  cmd->add_option("--log-keep", o->log_keep,
+                  "keep the newest N log files (one per sortie) and every failed sortie's (log.keep_if); 0: all")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--log-budget-mb", o->log_budget_mb,
+                  "disk budget of the run's logs: the oldest files beyond it are deleted (0: none)")
+      ->check(CLI::Range(0.0, 1e9));
   cmd->add_option("--mission", o->overrides.mission_file,
                   "mission file (YAML, e.g. config/missions/survey.yaml) for the sortie sequencer");
   cmd->add_option("--calibration", o->overrides.calibration_file,
@@ -68,6 +76,8 @@ std::unique_ptr<logs::Recorder> StartRecorder(SimSystem& s, const CommonOptions&
   ro.lossless = lockstep;  // sim waits for the disk; run (real time) drops and records the drop
   ro.dir = o.log_dir.empty() ? "out/runs/" + run_id : o.log_dir;
   ro.world = s.world.get();
+  ro.keep_files = o.log_keep;
+  ro.budget_bytes = static_cast<uint64_t>(o.log_budget_mb * 1e6);
   auto rec = std::make_unique<logs::Recorder>(*s.system, MakeLogMeta(s, o.seed, run_id), ro);
   std::string err;
   if (!rec->Start(0, &err)) throw ConfigError(err);
@@ -83,6 +93,13 @@ void FinishRecorder(std::unique_ptr<logs::Recorder>& rec, double seconds) {
               st.files, static_cast<unsigned long long>(st.messages), st.bytes / 1e6,
               st.bytes / 1e6 * 3600.0 / seconds, static_cast<long long>(st.dropped),
               st.queue_high_water / 1e6, st.error.empty() ? "" : "; ERROR: ", st.error.c_str());
+  if (st.files_deleted > 0) {
+    std::printf("log retention: %d file(s) deleted (%.2f MB), listed in run_index.yaml\n", st.files_deleted,
+                st.bytes_deleted / 1e6);
+  }
+  if (st.messages_lost_io > 0) {
+    std::printf("log: %llu messages lost to write errors\n", static_cast<unsigned long long>(st.messages_lost_io));
+  }
   if (!st.error.empty() || st.dropped > 0) SetExitCode(st.error.empty() ? 0 : 3);
 }
 

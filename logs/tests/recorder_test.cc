@@ -7,6 +7,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
 
 #include "logs/log_file.h"
 #include "runtime/testing/alloc_counter.h"
@@ -39,6 +42,16 @@ class Doubler final : public Module {
   Output<Sample> out_;
 };
 
+// A "sortie counter": the value changes every 500 ticks (a file each with log.rotate_on).
+class Counter final : public Module {
+ public:
+  explicit Counter(ModuleInit& init) { init.Declare("out", &out_); }
+  void Step(const TickContext& ctx) override { out_.Write({ctx.t_ns, static_cast<int32_t>(ctx.tick / 500)}, ctx); }
+
+ private:
+  Output<Sample> out_;
+};
+
 // A seeded source standing in for the world.
 struct Source final : InputSource {
   uint64_t x = 42;
@@ -53,6 +66,7 @@ std::unique_ptr<Graph> Build() {
   static ModuleRegistry reg = [] {
     ModuleRegistry r;
     r.Add({"test.doubler", "", &Make<Doubler>});
+    r.Add({"test.counter", "", &Make<Counter>});
     return r;
   }();
   return Graph::Build(ParseSchedule(R"(
@@ -90,6 +104,118 @@ std::string Dir(const std::string& n) {
                  ("roost_rec_" + std::to_string(::getpid()) + "_" + n);
   std::filesystem::remove_all(d);
   return d.string();
+}
+
+std::unique_ptr<Graph> BuildRotating() {
+  static ModuleRegistry reg = [] {
+    ModuleRegistry r;
+    r.Add({"test.doubler", "", &Make<Doubler>});
+    r.Add({"test.counter", "", &Make<Counter>});
+    return r;
+  }();
+  return Graph::Build(ParseSchedule(R"(
+schedule: rot
+inputs: [{name: s, type: roost.test.RecSample}]
+outputs: [{name: out, from: d.out}]
+instances:
+  - {name: d, module: test.doubler, rate_hz: 1000}
+  - {name: c, module: test.counter, rate_hz: 1000}
+connections: [{from: input.s, to: d.in}]
+log:
+  record: [{channel: d.out, every_ticks: 10}]
+  rotate_on: c.out.counts
+  keep_if: {field: c.out.counts, values: [3]}
+)",
+                                    "rot.yaml"),
+                      reg);
+}
+
+std::set<std::string> LogFilesIn(const std::string& dir) {
+  std::set<std::string> s;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() == ".mcap") s.insert(e.path().filename().string());
+  }
+  return s;
+}
+
+// A week of sorties must fit onboard: the newest files and every flagged one stay, the rest go,
+// and the run index still lists them all.
+TEST(RecorderTest, RetentionKeepsTheNewestAndEveryFlaggedFile) {
+  auto g = BuildRotating();
+  Source src;
+  System sys{g.get(), &src};
+  RecorderOptions o;
+  o.dir = Dir("retention");
+  o.keep_files = 3;
+  Recorder rec(sys, LogMeta{}, o);
+  std::string err;
+  ASSERT_TRUE(rec.Start(0, &err)) << err;
+  RunLockstep(sys, 0, 5000);  // files 0 … 9
+  const RecorderStats st = rec.Finish();
+  EXPECT_TRUE(st.error.empty()) << st.error;
+  EXPECT_EQ(st.files, 10);
+  EXPECT_EQ(st.files_deleted, 5);
+  // counts = 3 from tick 1500; file 3 starts at the frame boundary after it (1550), so both
+  // files that saw the value are flagged.
+  const std::set<std::string> want = {"log-002.mcap", "log-003.mcap", "log-007.mcap", "log-008.mcap",
+                                      "log-009.mcap"};
+  EXPECT_EQ(LogFilesIn(o.dir), want);
+  std::ifstream idx(o.dir + "/run_index.yaml");
+  std::stringstream ss;
+  ss << idx.rdbuf();
+  EXPECT_NE(ss.str().find("log-000.mcap"), std::string::npos);
+  EXPECT_NE(ss.str().find("deleted: true"), std::string::npos);
+  EXPECT_NE(ss.str().find("kept: true"), std::string::npos);
+  // A remaining file replays alone: it opens cleanly and starts with a snapshot.
+  LogFile f;
+  ASSERT_TRUE(f.Open(o.dir + "/log-008.mcap", &err)) << err;
+  EXPECT_TRUE(f.report().clean);
+}
+
+TEST(RecorderTest, DiskBudgetDeletesTheOldestFirst) {
+  auto g = BuildRotating();
+  Source src;
+  System sys{g.get(), &src};
+  RecorderOptions o;
+  o.dir = Dir("budget");
+  o.budget_bytes = 60'000;
+  Recorder rec(sys, LogMeta{}, o);
+  std::string err;
+  ASSERT_TRUE(rec.Start(0, &err)) << err;
+  RunLockstep(sys, 0, 5000);
+  const RecorderStats st = rec.Finish();
+  uint64_t bytes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(o.dir)) {
+    if (e.path().extension() == ".mcap") bytes += std::filesystem::file_size(e.path());
+  }
+  EXPECT_LE(bytes, o.budget_bytes);
+  EXPECT_GT(st.files_deleted, 0);
+  EXPECT_TRUE(LogFilesIn(o.dir).count("log-009.mcap"));
+  EXPECT_FALSE(LogFilesIn(o.dir).count("log-000.mcap"));
+}
+
+// A full disk (injected) never stops the flight: every tick runs, the graph ends in the state an
+// unrecorded run reaches, and the loss is counted and named.
+TEST(RecorderTest, AFullDiskNeverStopsTheFlight) {
+  auto g = BuildRotating();
+  Source src;
+  System sys{g.get(), &src};
+  RecorderOptions o;
+  o.dir = Dir("full");
+  o.mcap.fail_after_bytes = 3'000;  // past the header and schemas, inside the first chunk
+  o.lossless = true;  // even the lockstep mode, which waits for the writer, must not stall
+  Recorder rec(sys, LogMeta{}, o);
+  std::string err;
+  ASSERT_TRUE(rec.Start(0, &err)) << err;
+  RunLockstep(sys, 0, 5000);
+  const RecorderStats st = rec.Finish();
+  EXPECT_NE(st.error.find("disk full"), std::string::npos) << st.error;
+  EXPECT_GT(st.messages_lost_io, 0u);
+  auto g2 = BuildRotating();
+  Source src2;
+  System sys2{g2.get(), &src2};
+  RunLockstep(sys2, 0, 5000);
+  EXPECT_EQ(g->StateDigest(), g2->StateDigest());
 }
 
 TEST(RecorderTest, RecordsEveryInputAndSinkWithItsTick) {
