@@ -217,6 +217,7 @@ struct Reflection<sim::BatteryParams> {
     v(5, "tau_s", s.tau_s, {.unit = "s", .min = 0.01, .max = 100});
     v(6, "fade_per_cycle", s.fade_per_cycle, {.min = 0, .max = 0.1});
     v(7, "initial_soc", s.initial_soc, {.min = 0, .max = 1.02});
+    v(8, "r_growth_per_cycle", s.r_growth_per_cycle, {.min = 0, .max = 0.1, .doc = "R0, R1 growth per equivalent cycle"});
   }
 };
 

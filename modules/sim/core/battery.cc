@@ -33,6 +33,10 @@ double CapacityAh(const BatteryParams& p, const BatteryState& s) {
   return p.capacity_ah * std::max(0.5, 1.0 - p.fade_per_cycle * cycles);
 }
 
+double ResistanceScale(const BatteryParams& p, const BatteryState& s) {
+  return 1.0 + p.r_growth_per_cycle * s.discharged_ah / p.capacity_ah;
+}
+
 void InitBattery(const BatteryParams& p, BatteryState* s) {
   *s = BatteryState{};
   s->soc = p.initial_soc;
@@ -45,9 +49,10 @@ double StepBattery(const BatteryParams& p, double dt, double current_a, BatteryS
   if (current_a > 0) s->discharged_ah += current_a * dt / 3600.0;
   // Exact update of the RC branch for a current held constant over the step.
   const double a = std::exp(-dt / p.tau_s);
-  s->v_rc = s->v_rc * a + current_a * p.r1_ohm * (1.0 - a);
+  const double age = ResistanceScale(p, *s);
+  s->v_rc = s->v_rc * a + current_a * p.r1_ohm * age * (1.0 - a);
   s->current_a = current_a;
-  s->voltage_v = p.cells * CellOcv(s->soc) - current_a * p.r0_ohm - s->v_rc;
+  s->voltage_v = p.cells * CellOcv(s->soc) - current_a * p.r0_ohm * age - s->v_rc;
   return s->voltage_v;
 }
 
@@ -73,10 +78,10 @@ double StepCharger(const ChargerParams& cp, const BatteryParams& bp, double dt, 
     case ChargerPhase::kConstantCurrent:
       i = cp.cc_current_a;
       // Terminal voltage while charging: OCV + I R0 + |v_rc| (v_rc < 0 when charging).
-      if (ocv + i * bp.r0_ohm - bs->v_rc >= v_target) cs->phase = ChargerPhase::kConstantVoltage;
+      if (ocv + i * bp.r0_ohm * ResistanceScale(bp, *bs) - bs->v_rc >= v_target) cs->phase = ChargerPhase::kConstantVoltage;
       break;
     case ChargerPhase::kConstantVoltage:
-      i = std::clamp((v_target - ocv + bs->v_rc) / bp.r0_ohm, 0.0, cp.cc_current_a);
+      i = std::clamp((v_target - ocv + bs->v_rc) / (bp.r0_ohm * ResistanceScale(bp, *bs)), 0.0, cp.cc_current_a);
       if (i < cp.termination_a) {
         cs->phase = ChargerPhase::kDone;
         i = 0.0;

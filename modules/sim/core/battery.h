@@ -4,7 +4,10 @@
 // series resistance R0 and one RC branch (R1, tau) for the sag that recovers in ~2 s:
 //   v_term = cells * OCV(soc) - I * R0 - v_rc,   dv_rc/dt = -v_rc/tau + I * R1/tau
 // (I > 0 discharging), integrated exactly over each step, so the result does not depend on dt.
-// Capacity fades linearly with equivalent full cycles (discharged charge / nominal capacity).
+// Ageing is linear in equivalent full cycles (discharged charge / nominal capacity): capacity
+// fades and both resistances grow. The rates are typical of LiPo datasheets and cycle tests
+// (about 80 % capacity and 1.4× resistance after 300 cycles at 1C; facts.md has no ageing
+// figures): 0.07 % capacity and 0.15 % resistance per cycle. A week of sorties is 200–300.
 //
 // The table's 100 % point (4.173 V) is a rested full cell. A CV charge to 4.20 V stores a little
 // more, so the table is extended to soc 1.02 at 4.20 V; a charge therefore ends near soc 1.02 and
@@ -25,7 +28,8 @@ struct BatteryParams {
   double r0_ohm = 0.02;            // series resistance, pack
   double r1_ohm = 0.01;            // RC branch resistance, pack
   double tau_s = 1.95;             // RC time constant (facts.md: 3S pack identification)
-  double fade_per_cycle = 0.0005;  // capacity lost per equivalent full cycle (fraction)
+  double fade_per_cycle = 0.0007;      // capacity lost per equivalent full cycle (fraction)
+  double r_growth_per_cycle = 0.0015;  // R0 and R1 growth per equivalent full cycle (fraction)
   double initial_soc = 1.0;
 };
 
@@ -41,6 +45,8 @@ struct BatteryState {
 double CellOcv(double soc);
 
 double CapacityAh(const BatteryParams& p, const BatteryState& s);
+// R0 and R1 grow by this factor with age.
+double ResistanceScale(const BatteryParams& p, const BatteryState& s);
 void InitBattery(const BatteryParams& p, BatteryState* s);
 // Advances by dt with current I (+ discharge, - charge); returns the terminal voltage.
 double StepBattery(const BatteryParams& p, double dt_s, double current_a, BatteryState* s);

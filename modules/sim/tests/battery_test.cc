@@ -18,6 +18,7 @@ TEST(BatteryTest, OcvTableMatchesFacts) {
 TEST(BatteryTest, ConstantCurrentDischargeFollowsOcvMinusIR) {
   BatteryParams p;
   p.fade_per_cycle = 0.0;  // capacity constant within the test
+  p.r_growth_per_cycle = 0.0;
   BatteryState s;
   InitBattery(p, &s);
   const double i = 12.0, dt = 1e-3;
@@ -29,6 +30,7 @@ TEST(BatteryTest, ConstantCurrentDischargeFollowsOcvMinusIR) {
 
 TEST(BatteryTest, SagRecoversWithTheRcTimeConstant) {
   BatteryParams p;
+  p.r_growth_per_cycle = 0.0;  // a fresh pack's R1: the 20 s discharge ages it measurably at 1e-9
   BatteryState s;
   InitBattery(p, &s);
   p.initial_soc = 0.6;
@@ -49,6 +51,23 @@ TEST(BatteryTest, CapacityFadesPerEquivalentCycle) {
   InitBattery(p, &s);
   s.discharged_ah = 100 * p.capacity_ah;
   EXPECT_NEAR(CapacityAh(p, s), p.capacity_ah * (1 - 100 * p.fade_per_cycle), 1e-12);
+}
+
+TEST(BatteryTest, ResistanceGrowsWithAgeAndDeepensTheSag) {
+  BatteryParams p;
+  BatteryState fresh, aged;
+  InitBattery(p, &fresh);
+  InitBattery(p, &aged);
+  aged.discharged_ah = 300 * p.capacity_ah;  // 300 equivalent cycles
+  EXPECT_NEAR(ResistanceScale(p, aged), 1.0 + 300 * p.r_growth_per_cycle, 1e-12);
+  EXPECT_NEAR(CapacityAh(p, aged) / p.capacity_ah, 1.0 - 300 * p.fade_per_cycle, 1e-12);
+  // 20 A for 10 ms from the same charge: the aged pack sags deeper, by the grown R0 (and R1).
+  aged.soc = fresh.soc = 0.8;
+  for (int k = 0; k < 10; ++k) {
+    StepBattery(p, 1e-3, 20.0, &fresh);
+    StepBattery(p, 1e-3, 20.0, &aged);
+  }
+  EXPECT_GT(fresh.voltage_v - aged.voltage_v, 20.0 * p.r0_ohm * 300 * p.r_growth_per_cycle * 0.95);
 }
 
 // Analytic CC-CV time for the model with R1 = 0: CC until cells*OCV + I*R0 = V_cv, then
