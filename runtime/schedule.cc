@@ -25,7 +25,8 @@ class Parser {
                  const std::string& what) const {
     if (!n.IsMap()) Fail(n, what + ": expected a map");
     for (const auto& kv : n) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) Fail(kv.first, what + ": a key must be text");
+      const std::string k = kv.first.Scalar();
       if (!allowed.count(k)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -256,7 +257,12 @@ Schedule ParseSchedule(const std::string& text, const std::string& file) {
   } catch (const YAML::Exception& e) {
     throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
   }
-  Parser(&s).Parse(root);
+  try {
+    Parser(&s).Parse(root);
+  } catch (const YAML::Exception& e) {
+    // A value of a kind the checks did not foresee (found by tests/fuzz): still file and line.
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
   return s;
 }
 

@@ -35,3 +35,21 @@ roost_test(flight_sitl_test SOURCES flight_sitl_test.cc LIBS roost_app roost_all
 roost_test(autonomy_sitl_test SOURCES autonomy_sitl_test.cc LIBS roost_app LABELS sitl)
 roost_test(calibration_sim_test SOURCES calibration_sim_test.cc LIBS roost_app)
 roost_test(link_kill_test SOURCES link_kill_test.cc LIBS roost_app)
+
+# libFuzzer targets of the configuration parsers (clang only; CI runs scripts/fuzz_parsers.sh):
+#   cmake -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DROOST_FUZZ=ON && cmake --build build-fuzz --target fuzz_parsers
+if(ROOST_FUZZ)
+  add_custom_target(fuzz_parsers)
+  foreach(parser mission:1:roost_mission scenario:2:roost_sim campaign:3:roost_sim schedule:4:roost_runtime)
+    string(REPLACE ":" ";" p ${parser})
+    list(GET p 0 name)
+    list(GET p 1 id)
+    list(GET p 2 lib)
+    add_executable(${name}_fuzz fuzz/parser_fuzz.cc)
+    target_compile_definitions(${name}_fuzz PRIVATE ROOST_FUZZ_PARSER=${id})
+    target_link_libraries(${name}_fuzz PRIVATE ${lib})
+    target_compile_options(${name}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+    add_dependencies(fuzz_parsers ${name}_fuzz)
+  endforeach()
+endif()

@@ -25,6 +25,10 @@ std::string ErrorFor(const std::string& name) {
     EXPECT_NE(err.find(text), std::string::npos) << "got: " << err;     \
   } while (0)
 
+TEST(ScheduleValidationTest, NonTextKey) {
+  EXPECT_ERROR("non_text_key.yaml", "non_text_key.yaml:10: instances[0]: a key must be text");
+}
+
 TEST(ScheduleValidationTest, UnknownModule) {
   EXPECT_ERROR("unknown_module.yaml",
                "unknown_module.yaml:7: instance 'est': unknown module 'hover1d.estimater'");

@@ -10,6 +10,7 @@
 
 #include "runtime/config_error.h"
 #include "runtime/params.h"
+#include "runtime/yaml_check.h"
 
 namespace roost::sim {
 namespace {
@@ -193,7 +194,9 @@ std::vector<std::string> FaultTypes() {
   return t;
 }
 
-Scenario ParseScenario(const std::string& text, const std::string& file) {
+namespace {
+Scenario ParseScenarioChecked(const std::string& text, const std::string& file) {
+  const YamlChecker c(file);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -201,16 +204,10 @@ Scenario ParseScenario(const std::string& text, const std::string& file) {
     throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
   }
   if (!root.IsMap()) throw ConfigError(file + ": a scenario must be a YAML map");
-  for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
-    if (k != "scenario" && k != "faults" && k != "description" && k != "commands") {
-      throw ConfigError(file + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" +
-                        k + "' (allowed: scenario, description, faults, commands)");
-    }
-  }
+  c.Keys(root, {"scenario", "description", "faults", "commands"}, "");
   Scenario s;
   s.file = file;
-  if (root["scenario"]) s.name = root["scenario"].as<std::string>();
+  if (root["scenario"]) s.name = c.Text(root["scenario"], "scenario");
   if (const YAML::Node cmds = root["commands"]) {
     if (!cmds.IsSequence()) {
       throw ConfigError(file + ":" + std::to_string(cmds.Mark().line + 1) + ": commands: expected a list");
@@ -258,7 +255,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file) {
       throw ConfigError(file + ":" + std::to_string(n.Mark().line + 1) + ": " + prefix +
                         ": expected a map with a type");
     }
-    const std::string type = n["type"].as<std::string>();
+    const std::string type = c.Text(n["type"], prefix + ".type");
     Loader loader = nullptr;
     for (const auto& [name, l] : Loaders()) {
       if (name == type) loader = l;
@@ -279,6 +276,17 @@ Scenario ParseScenario(const std::string& text, const std::string& file) {
     }
   }
   return s;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& text, const std::string& file) {
+  try {
+    return ParseScenarioChecked(text, file);
+  } catch (const YAML::Exception& e) {
+    // A value of a kind the checks did not foresee: still an error naming the file and line.
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
 }
 
 Scenario LoadScenario(const std::string& path) {
