@@ -113,6 +113,20 @@ TEST(ScenarioTest, PhaseClassificationFromMasterStateAndGeometry) {
   EXPECT_EQ(ClassifyPhase(10, 1, 0, p), SortiePhase::kPad);
 }
 
+// Found by tests/fuzz (scenario_fuzz): a map where the scenario's name belongs threw yaml-cpp's
+// TypedBadConversion out of the parser.
+TEST(ScenarioTest, ValuesOfTheWrongKindAreConfigErrors) {
+  for (const char* text : {"scenario: {type: wind_gust}\n", "faults:\n  - {type: [gps_outage], start_s: 1}\n",
+                           "[a]: 1\n", "commands:\n  - {at_s: 1, command: [x]}\n"}) {
+    try {
+      ParseScenario(text, "k.yaml");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("k.yaml:"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(ScenarioTest, PhaseErrorsNameTheKey) {
   auto err = [](const std::string& text) {
     try {
