@@ -54,8 +54,11 @@ int64_t SortieReport::driver_errors() const {
 }
 
 bool SortieReport::finished() const {
-  return last_state_ == static_cast<int32_t>(MasterState::kDone) ||
-         last_state_ == static_cast<int32_t>(MasterState::kAlert);
+  // Done or alert, and 5 s of it: a vehicle that the failure detector stopped in the air is
+  // still falling when the master reaches alert, and its impact belongs to the outcome.
+  const bool end = last_state_ == static_cast<int32_t>(MasterState::kDone) ||
+                   last_state_ == static_cast<int32_t>(MasterState::kAlert);
+  return end && end_since_s_ >= 0 && last_t_s_ - end_since_s_ >= 5.0;
 }
 
 std::string SortieReport::SortieLine(const SortieRecord& r) {
@@ -82,6 +85,7 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
   const auto& nav = *nav_;
   const auto& target = *target_;
   const double t = static_cast<double>(tick) * 1e-3;
+  last_t_s_ = t;
   const int32_t s = st.state;
   char line[512];
   if (ps.airborne && !airborne_ && !sortie_open_) {
@@ -127,7 +131,9 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
     if (verbose_ || off_nominal) events_ += line;
     if (landed && !sorties_.empty() && sorties_.back().touchdown_s == t) sorties_.back().soc_takeoff = soc_takeoff_pending_;
     last_state_ = s;
-    if (finished()) PrintPending();
+    const bool end = s == static_cast<int32_t>(MasterState::kDone) || s == static_cast<int32_t>(MasterState::kAlert);
+    end_since_s_ = end ? t : -1.0;
+    if (end) PrintPending();
   }
   if (faults_ && faults_->fired_mask != fired_mask_) {
     const uint64_t fresh = faults_->fired_mask & ~fired_mask_;

@@ -74,7 +74,7 @@ class SortieReport final : public TickObserver {
   double tracking_rmse_m() const;
   // Master state of the last tick (autonomy::MasterState).
   int32_t state() const { return last_state_; }
-  // The campaign cannot go on without a command: done, or landed in alert.
+  // The campaign cannot go on without a command: done, or landed in alert, for 5 s.
   bool finished() const;
   // One line per sortie (flight time, landing error, charge time, events).
   static std::string SortieLine(const SortieRecord& r);
@@ -102,6 +102,7 @@ class SortieReport final : public TickObserver {
   std::vector<FiredFault> fired_;
   double max_distance_m_ = 0, motors_after_crash_s_ = 0;
   int32_t last_state_ = -1;
+  double end_since_s_ = -1.0, last_t_s_ = 0.0;  // when done or alert was entered; the last tick
   bool crashed_ = false;
   std::vector<SortieRecord> sorties_;
   double takeoff_s_ = 0;

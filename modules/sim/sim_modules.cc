@@ -26,6 +26,7 @@ struct VehicleModuleParams {
   double gust_tau_s = 2.0;
   double crash_impact_mps = 1.5;   // touch-down faster than this is a crash
   double crash_tilt_rad = 0.8;     // ground contact at more tilt than this is a tip-over
+  double crash_body_height_m = 0.04;  // the centre of mass this close to the ground: the body hit it
   static constexpr std::string_view kTypeName = "roost.sim.VehicleModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -38,6 +39,8 @@ struct VehicleModuleParams {
     v(6, "gust_tau_s", s.gust_tau_s, {.unit = "s", .min = 0.05, .max = 600});
     v(7, "crash_impact_mps", s.crash_impact_mps, {.unit = "m/s", .min = 0.1, .max = 20});
     v(8, "crash_tilt_rad", s.crash_tilt_rad, {.unit = "rad", .min = 0.1, .max = 1.6});
+    v(10, "crash_body_height_m", s.crash_body_height_m, {.unit = "m", .min = -1, .max = 0.1,
+        .doc = "centre of mass below this height: the body hit the ground (resting on the legs: 0.12 m)"});
     v(9, "initial_omega_B_radps", s.initial_omega_B_radps, {.unit = "rad/s", .min = -50, .max = 50});
   }
 };
@@ -102,11 +105,14 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
     StepVehicle(p_.vehicle, dt, in, &state_.vehicle);
 
     const VehicleState& s = state_.vehicle;
-    // Crash: the legs hit the ground too fast, or the vehicle touches it too tilted.
+    // Crash: the legs hit the ground too fast, or the vehicle touches it too tilted, or the body
+    // itself reaches the ground (upside down the legs never touch: a lost rotor's flip and fall
+    // went unseen as a crash in a campaign).
     const bool touching = std::any_of(s.leg_contact.begin(), s.leg_contact.end(), [](bool c) { return c; });
     const double tilt = std::acos(std::clamp((s.body.q_WB * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
-    if (!state_.crashed && touching &&
-        ((!was_touching && -vz_before > p_.crash_impact_mps) || tilt > p_.crash_tilt_rad)) {
+    const bool body_down = s.body.p_WB_m.z() < p_.crash_body_height_m;
+    if (!state_.crashed && (body_down || (touching && ((!was_touching && -vz_before > p_.crash_impact_mps) ||
+                                                       tilt > p_.crash_tilt_rad)))) {
       state_.crashed = true;
       state_.crash_impact_mps = -vz_before;
       state_.crash_tilt_rad = tilt;
