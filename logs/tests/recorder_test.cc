@@ -62,13 +62,17 @@ struct Source final : InputSource {
   }
 };
 
-std::unique_ptr<Graph> Build() {
+const ModuleRegistry& Registry() {
   static ModuleRegistry reg = [] {
     ModuleRegistry r;
     r.Add({"test.doubler", "", &Make<Doubler>});
     r.Add({"test.counter", "", &Make<Counter>});
     return r;
   }();
+  return reg;
+}
+
+std::unique_ptr<Graph> Build() {
   return Graph::Build(ParseSchedule(R"(
 schedule: rec
 inputs: [{name: s, type: roost.test.RecSample}]
@@ -79,7 +83,7 @@ log:
   record: [{channel: d.out, every_ticks: 10}]
 )",
                                     "rec.yaml"),
-                      reg);
+                      Registry());
 }
 
 // A graph, its seeded source and a started recorder.
@@ -107,12 +111,6 @@ std::string Dir(const std::string& n) {
 }
 
 std::unique_ptr<Graph> BuildRotating() {
-  static ModuleRegistry reg = [] {
-    ModuleRegistry r;
-    r.Add({"test.doubler", "", &Make<Doubler>});
-    r.Add({"test.counter", "", &Make<Counter>});
-    return r;
-  }();
   return Graph::Build(ParseSchedule(R"(
 schedule: rot
 inputs: [{name: s, type: roost.test.RecSample}]
@@ -127,8 +125,20 @@ log:
   keep_if: {field: c.out.counts, values: [3]}
 )",
                                     "rot.yaml"),
-                      reg);
+                      Registry());
 }
+
+// The rotating graph, its source and a started recorder with options `o`.
+struct RotatingRig {
+  std::unique_ptr<Graph> g = BuildRotating();
+  Source src;
+  System sys{g.get(), &src};
+  std::unique_ptr<Recorder> rec;
+  explicit RotatingRig(const RecorderOptions& o) : rec(std::make_unique<Recorder>(sys, LogMeta{}, o)) {
+    std::string err;
+    EXPECT_TRUE(rec->Start(0, &err)) << err;
+  }
+};
 
 std::set<std::string> LogFilesIn(const std::string& dir) {
   std::set<std::string> s;
@@ -141,17 +151,13 @@ std::set<std::string> LogFilesIn(const std::string& dir) {
 // A week of sorties must fit onboard: the newest files and every flagged one stay, the rest go,
 // and the run index still lists them all.
 TEST(RecorderTest, RetentionKeepsTheNewestAndEveryFlaggedFile) {
-  auto g = BuildRotating();
-  Source src;
-  System sys{g.get(), &src};
   RecorderOptions o;
   o.dir = Dir("retention");
   o.keep_files = 3;
-  Recorder rec(sys, LogMeta{}, o);
+  RotatingRig rig(o);
+  RunLockstep(rig.sys, 0, 5000);  // files 0 … 9
+  const RecorderStats st = rig.rec->Finish();
   std::string err;
-  ASSERT_TRUE(rec.Start(0, &err)) << err;
-  RunLockstep(sys, 0, 5000);  // files 0 … 9
-  const RecorderStats st = rec.Finish();
   EXPECT_TRUE(st.error.empty()) << st.error;
   EXPECT_EQ(st.files, 10);
   EXPECT_EQ(st.files_deleted, 5);
@@ -173,17 +179,12 @@ TEST(RecorderTest, RetentionKeepsTheNewestAndEveryFlaggedFile) {
 }
 
 TEST(RecorderTest, DiskBudgetDeletesTheOldestFirst) {
-  auto g = BuildRotating();
-  Source src;
-  System sys{g.get(), &src};
   RecorderOptions o;
   o.dir = Dir("budget");
   o.budget_bytes = 60'000;
-  Recorder rec(sys, LogMeta{}, o);
-  std::string err;
-  ASSERT_TRUE(rec.Start(0, &err)) << err;
-  RunLockstep(sys, 0, 5000);
-  const RecorderStats st = rec.Finish();
+  RotatingRig rig(o);
+  RunLockstep(rig.sys, 0, 5000);
+  const RecorderStats st = rig.rec->Finish();
   uint64_t bytes = 0;
   for (const auto& e : std::filesystem::directory_iterator(o.dir)) {
     if (e.path().extension() == ".mcap") bytes += std::filesystem::file_size(e.path());
@@ -197,25 +198,20 @@ TEST(RecorderTest, DiskBudgetDeletesTheOldestFirst) {
 // A full disk (injected) never stops the flight: every tick runs, the graph ends in the state an
 // unrecorded run reaches, and the loss is counted and named.
 TEST(RecorderTest, AFullDiskNeverStopsTheFlight) {
-  auto g = BuildRotating();
-  Source src;
-  System sys{g.get(), &src};
   RecorderOptions o;
   o.dir = Dir("full");
   o.mcap.fail_after_bytes = 3'000;  // past the header and schemas, inside the first chunk
   o.lossless = true;  // even the lockstep mode, which waits for the writer, must not stall
-  Recorder rec(sys, LogMeta{}, o);
-  std::string err;
-  ASSERT_TRUE(rec.Start(0, &err)) << err;
-  RunLockstep(sys, 0, 5000);
-  const RecorderStats st = rec.Finish();
+  RotatingRig rig(o);
+  RunLockstep(rig.sys, 0, 5000);
+  const RecorderStats st = rig.rec->Finish();
   EXPECT_NE(st.error.find("disk full"), std::string::npos) << st.error;
   EXPECT_GT(st.messages_lost_io, 0u);
   auto g2 = BuildRotating();
   Source src2;
   System sys2{g2.get(), &src2};
   RunLockstep(sys2, 0, 5000);
-  EXPECT_EQ(g->StateDigest(), g2->StateDigest());
+  EXPECT_EQ(rig.g->StateDigest(), g2->StateDigest());
 }
 
 TEST(RecorderTest, RecordsEveryInputAndSinkWithItsTick) {
