@@ -16,7 +16,7 @@ has() {
 
 has "sim" "$roost" --help || fail "top-level help lists no sim"
 for sub in sim run schedule modules bench replay log "schedule check" "schedule slots" "bench scheduler" \
-    "bench log" "log info" "log export" "log recover" "log schema"; do
+    "bench log" "log info" "log export" "log recover" "log schema" campaign "campaign merge" "campaign compare"; do
   # shellcheck disable=SC2086
   "$roost" $sub --help > /dev/null || fail "roost $sub --help"
 done
