@@ -1,5 +1,8 @@
 # The GPS-inertial error-state EKF (paper §III-A): a pure core and its module adapter.
-add_library(roost_estimator_core core/eskf.cc)
+add_library(roost_estimator_core
+  core/eskf.cc core/eskf_math.cc core/propagation.cc core/init.cc core/health.cc
+  core/aid_sources/gnss.cc core/aid_sources/barometer.cc core/aid_sources/magnetometer.cc
+  core/aid_sources/pad.cc)
 target_include_directories(roost_estimator_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roost_estimator_core PUBLIC Eigen3::Eigen)
 

@@ -1,0 +1,100 @@
+// GNSS aiding: position with the antenna lever arm and the receiver's correlated error (Eq. 2a),
+// velocity with ω × lever arm (Eq. 2b), the resets after sustained rejection, and GpsAiding().
+#include "modules/estimator/core/eskf_internal.h"
+
+namespace roost::estimator {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
+  SensorHealth& hp = H(s, Sensor::kGpsPos);
+  const Vector3d rp = m.a - PredictGpsPos(s->x);
+  const Eigen::Matrix3d Rp = Eigen::Vector3d(p.gps_pos_sigma_h_m * p.gps_pos_sigma_h_m,
+                                             p.gps_pos_sigma_h_m * p.gps_pos_sigma_h_m,
+                                             p.gps_pos_sigma_v_m * p.gps_pos_sigma_v_m)
+                                 .asDiagonal();
+  if (!Fuse<3>(rp, JacobianGpsPos(s->x), Rp, p.gate_gps_pos, &hp, m.t_ns, s) &&
+      SustainedRejection(p, hp, m.t_ns)) {
+    // The receiver and the filter disagree for too long: believe the receiver.
+    const Vector3d p_old = s->x.p_WI_m;
+    s->x.b_gps_W_m.setZero();
+    s->x.p_WI_m = m.a - s->x.q_WI * s->x.p_IG_m;
+    ZeroCrossCovariance(kP, 3, &s->P);
+    ZeroCrossCovariance(kBgps, 3, &s->P);
+    const Vector3d gm(p.gps_bias_sigma_h_m, p.gps_bias_sigma_h_m, p.gps_bias_sigma_v_m);
+    const Vector3d w(p.gps_pos_sigma_h_m, p.gps_pos_sigma_h_m, p.gps_pos_sigma_v_m);
+    for (int i = 0; i < 3; ++i) {
+      s->P(kP + i, kP + i) = gm[i] * gm[i] + w[i] * w[i];
+      s->P(kBgps + i, kBgps + i) = gm[i] * gm[i];
+      s->P(kP + i, kBgps + i) = s->P(kBgps + i, kP + i) = -gm[i] * gm[i];
+    }
+    ++hp.resets;
+    hp.rejecting_since_ns = -1;
+    ReportReset(s, s->x.p_WI_m - p_old, Vector3d::Zero(), 0.0, 0.0);
+  }
+  SensorHealth& hv = H(s, Sensor::kGpsVel);
+  const Vector3d rv = m.b - PredictGpsVel(s->x, s->horizon_gyro_radps);
+  const Eigen::Matrix3d Rv =
+      Eigen::Matrix3d::Identity() * (p.gps_vel_sigma_mps * p.gps_vel_sigma_mps);
+  if (!Fuse<3>(rv, JacobianGpsVel(s->x, s->horizon_gyro_radps), Rv, p.gate_gps_vel, &hv, m.t_ns,
+               s) &&
+      SustainedRejection(p, hv, m.t_ns)) {
+    const Vector3d v_old = s->x.v_W_mps;
+    s->x.v_W_mps = m.b - s->x.q_WI * (s->horizon_gyro_radps - s->x.b_g_radps).cross(s->x.p_IG_m);
+    SetBlockVariance(kV, 3, p.gps_vel_sigma_mps * p.gps_vel_sigma_mps, &s->P);
+    ++hv.resets;
+    hv.rejecting_since_ns = -1;
+    ReportReset(s, Vector3d::Zero(), s->x.v_W_mps - v_old, 0.0, 0.0);
+  }
+}
+
+Vector3d PredictGpsPos(const Nominal& x) { return x.p_WI_m + x.q_WI * x.p_IG_m + x.b_gps_W_m; }
+
+Eigen::Matrix<double, 3, kN> JacobianGpsPos(const Nominal& x) {
+  Eigen::Matrix<double, 3, kN> Hm = Eigen::Matrix<double, 3, kN>::Zero();
+  const Matrix3d R = x.q_WI.toRotationMatrix();
+  Hm.block<3, 3>(0, kP).setIdentity();
+  Hm.block<3, 3>(0, kTh) = -R * Skew(x.p_IG_m);
+  Hm.block<3, 3>(0, kPig) = R;
+  Hm.block<3, 3>(0, kBgps).setIdentity();
+  return Hm;
+}
+
+Vector3d PredictGpsVel(const Nominal& x, const Vector3d& gyro_m) {
+  return x.v_W_mps + x.q_WI * (gyro_m - x.b_g_radps).cross(x.p_IG_m);
+}
+
+Eigen::Matrix<double, 3, kN> JacobianGpsVel(const Nominal& x, const Vector3d& gyro_m) {
+  Eigen::Matrix<double, 3, kN> Hm = Eigen::Matrix<double, 3, kN>::Zero();
+  const Matrix3d R = x.q_WI.toRotationMatrix();
+  const Vector3d w = gyro_m - x.b_g_radps;
+  Hm.block<3, 3>(0, kV).setIdentity();
+  Hm.block<3, 3>(0, kTh) = -R * Skew(w.cross(x.p_IG_m));
+  Hm.block<3, 3>(0, kBg) = R * Skew(x.p_IG_m);
+  Hm.block<3, 3>(0, kPig) = R * Skew(w);
+  return Hm;
+}
+
+void AddGps(const EskfParams& /*p*/, const GpsMeas& m, EskfState* s) {
+  SensorHealth& h = H(s, Sensor::kGpsPos);
+  if (!Finite(m.p_W_m) || !Finite(m.v_W_mps) || m.p_W_m.norm() > 1e6 || m.v_W_mps.norm() > 200) {
+    ++h.invalid;
+    return;
+  }
+  h.last_t_ns = m.t_ns;
+  H(s, Sensor::kGpsVel).last_t_ns = m.t_ns;
+  if (s->status == Status::kInitialising) {
+    s->init_gps_sum += m.p_W_m;
+    ++s->init_gps_n;
+    return;
+  }
+  if (Running(*s)) QueueMeasurement({kKindGps, m.t_ns, m.p_W_m, m.v_W_mps}, Sensor::kGpsPos, s);
+}
+
+bool GpsAiding(const EskfParams& p, const EskfState& s, int64_t now_ns) {
+  const SensorHealth& h = s.health[static_cast<int>(Sensor::kGpsPos)];
+  return h.last_t_ns >= 0 && now_ns - h.last_t_ns <= p.gps_timeout_ns &&
+         (h.rejecting_since_ns < 0 || now_ns - h.rejecting_since_ns <= 1'000'000'000);
+}
+}  // namespace roost::estimator
