@@ -180,6 +180,39 @@ TEST(FlightSitl, GpsOutageInFlightDriftsBoundedAndRejoinsWithinThreeSigma) {
   EXPECT_FALSE(f.report->crashed());
 }
 
+// Drag fusion (issue 17): a 40 s GPS outage in the mission leg in a 4 m/s wind. The IMU alone
+// drifted 20-45 m over seeds 11-18; the rotor drag with the wind learnt while GPS was good
+// keeps it to a few metres. The same seed with drag fusion off is the baseline.
+TEST(FlightSitl, DragFusionBoundsTheDriftOfAFortySecondGpsOutageInWind) {
+  auto drift = [](bool drag) {
+    app::SimOverrides o;
+    o.world_sets = {"faults.scenario=tests/data/scenarios/gps_outage_40s_in_mission.yaml",
+                    "vehicle.wind_mean_W_mps=[4,0,0]"};
+    o.stack_sets = {std::string("estimator.filter.drag_fusion=") + (drag ? "true" : "false")};
+    Flight f(o, 5);
+    double err = -1, wind_e = 0;
+    Probe probe([&](int64_t tick) {
+      if (tick != 79'900) return;  // GPS returns at 80 s
+      const auto& nav = Value<estimator::NavState>(*f.s.stack, "estimator.nav");
+      const auto& truth = Value<sim::Truth>(*f.s.world, "vehicle.truth");
+      err = (nav.p_WB_m - truth.p_WB_m).head<2>().norm();
+      wind_e = Value<estimator::EstimatorHealth>(*f.s.stack, "estimator.health").wind_W_mps.x();
+    });
+    f.s.system->AddTickObserver(&probe);
+    f.RunUntilDone(80);
+    EXPECT_FALSE(f.report->crashed());
+    return std::make_pair(err, wind_e);
+  };
+  const auto [with, wind] = drift(true);
+  const auto [without, unused] = drift(false);
+  std::printf("40 s outage in 4 m/s wind: drift %.2f m with drag fusion, %.2f m without; wind east %.2f m/s\n",
+              with, without, wind);
+  ASSERT_GE(with, 0.0);
+  EXPECT_LT(with, 8.0);
+  EXPECT_LT(with, 0.5 * without);
+  EXPECT_NEAR(wind, 4.0, 0.5);
+}
+
 TEST(FlightSitl, PadMagneticDisturbanceDoesNotJumpTheHeading) {
   Flight f;
   double worst_yaw = 0;

@@ -212,6 +212,10 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
     h.m_W_ut = f.x.m_W_ut;
     h.b_p_m = f.x.b_p_m;
     h.b_gps_W_m = f.x.b_gps_W_m;
+    h.wind_W_mps = f.x.w_W_mps;
+    h.k_drag_per_s = f.x.k_drag_per_s;
+    h.drag_excluded = f.health[static_cast<int>(Sensor::kDrag)].excluded;
+    h.gust_sigma_mps = GustSigma(p_.filter, f);
     health_.Commit(ctx);
     EstimatorCovariance& c = covariance_.Mutable();
     c.t_ns = f.t_ns;

@@ -96,13 +96,13 @@ struct EstimatorHealth {
   int32_t init_restarts = 0;
   int32_t init_yaw_source = 0;
   // Per sensor: GPS position, GPS velocity, baro, magnetometer.
-  std::array<int64_t, 5> accepted{};
-  std::array<int64_t, 5> rejected{};
-  std::array<int64_t, 5> invalid{};
-  std::array<int64_t, 5> late{};
+  std::array<int64_t, 6> accepted{};
+  std::array<int64_t, 6> rejected{};
+  std::array<int64_t, 6> invalid{};
+  std::array<int64_t, 6> late{};
   int64_t mag_excluded = 0;  // magnetometer samples inside the pad's exclusion radius
-  std::array<int64_t, 5> resets{};
-  std::array<double, 5> nis{};
+  std::array<int64_t, 6> resets{};
+  std::array<double, 6> nis{};
   int64_t imu_invalid = 0;
   int64_t imu_out_of_order = 0;
   int64_t imu_overflow = 0;
@@ -115,6 +115,10 @@ struct EstimatorHealth {
   Eigen::Vector3d m_W_ut = Eigen::Vector3d::Zero();
   double b_p_m = 0.0;
   Eigen::Vector3d b_gps_W_m = Eigen::Vector3d::Zero();
+  Eigen::Vector2d wind_W_mps = Eigen::Vector2d::Zero();
+  double k_drag_per_s = 0.0;
+  int64_t drag_excluded = 0;
+  double gust_sigma_mps = 0.0;
   static constexpr std::string_view kTypeName = "roost.estimator.EstimatorHealth";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -123,7 +127,7 @@ struct EstimatorHealth {
     v(3, "init_progress", s.init_progress, {.doc = "0..1 of the averaging window"});
     v(4, "init_restarts", s.init_restarts);
     v(5, "init_yaw_source", s.init_yaw_source, {.doc = "0 none, 1 magnetometer, 2 hint, 3 previous"});
-    v(6, "accepted", s.accepted, {.doc = "gps_pos, gps_vel, baro, mag, pad fix"});
+    v(6, "accepted", s.accepted, {.doc = "gps_pos, gps_vel, baro, mag, pad fix, drag"});
     v(7, "rejected", s.rejected, {.doc = "failed the chi-square gate"});
     v(8, "invalid", s.invalid);
     v(9, "late", s.late, {.doc = "older than the delayed horizon"});
@@ -142,18 +146,22 @@ struct EstimatorHealth {
     v(22, "b_p_m", s.b_p_m, {.unit = "m"});
     v(23, "b_gps_W_m", s.b_gps_W_m, {.unit = "m"});
     v(24, "mag_excluded", s.mag_excluded, {.doc = "near the pad: not fused"});
+    v(25, "wind_W_mps", s.wind_W_mps, {.unit = "m/s", .doc = "horizontal wind estimate, E and N"});
+    v(26, "k_drag_per_s", s.k_drag_per_s, {.unit = "1/s", .doc = "rotor drag coefficient at hover thrust"});
+    v(27, "drag_excluded", s.drag_excluded, {.doc = "drag samples outside free flight: not fused"});
+    v(28, "gust_sigma_mps", s.gust_sigma_mps, {.unit = "m/s", .doc = "gust strength the filter assumes (learnt)"});
   }
 };
 
 // The full error-state covariance at the delayed horizon (layout in core/eskf.h), 20 Hz.
 struct EstimatorCovariance {
   int64_t t_ns = 0;
-  std::array<double, 31 * 31> P{};
+  std::array<double, 36 * 36> P{};
   static constexpr std::string_view kTypeName = "roost.estimator.EstimatorCovariance";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "t_ns", s.t_ns, {.unit = "ns", .doc = "horizon time"});
-    v(2, "P", s.P, {.doc = "row-major 31×31; order p v θ b_g b_a p_IG φ m_W b_p p_IP b_gps"});
+    v(2, "P", s.P, {.doc = "row-major 36×36; order p v θ b_g b_a p_IG φ m_W b_p p_IP b_gps w g k_d"});
   }
 };
 

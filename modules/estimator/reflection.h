@@ -78,6 +78,24 @@ struct Reflection<estimator::EskfParams> {
                                                    .doc = "exact output re-integration period"});
     v(46, "mag_pad_exclusion_m", s.mag_pad_exclusion_m, {.unit = "m", .min = 0, .max = 50,
                                                          .doc = "no magnetometer fusion closer than this"});
+    v(49, "drag_fusion", s.drag_fusion, {.doc = "the accelerometer as a rotor-drag measurement"});
+    v(50, "drag_coef_per_s", s.drag_coef_per_s, {.unit = "1/s", .min = 0.01, .max = 5,
+                                                 .doc = "nominal rotor drag per velocity at hover thrust; learnt in flight"});
+    v(51, "drag_sigma_mps2", s.drag_sigma_mps2, {.unit = "m/s^2", .min = 1e-3, .max = 10});
+    v(52, "drag_samples", s.drag_samples, {.min = 1, .max = 200, .doc = "IMU samples averaged per fusion"});
+    v(53, "drag_min_height_m", s.drag_min_height_m, {.unit = "m", .min = 0, .max = 100});
+    v(54, "drag_max_rate_radps", s.drag_max_rate_radps, {.unit = "rad/s", .min = 0.1, .max = 50});
+    v(55, "wind_walk_mps", s.wind_walk_mps, {.unit = "m/s/sqrt(s)", .min = 0, .max = 10});
+    v(56, "drag_coef_walk", s.drag_coef_walk, {.unit = "1/s/sqrt(s)", .min = 0, .max = 1});
+    v(57, "init_sigma_wind_mps", s.init_sigma_wind_mps, {.unit = "m/s", .min = 0.01, .max = 50});
+    v(58, "init_sigma_drag_coef", s.init_sigma_drag_coef, {.unit = "1/s", .min = 1e-4, .max = 5});
+    v(59, "gate_drag", s.gate_drag, {.min = 1, .max = 1e6, .doc = "2 dof"});
+    v(60, "gust_sigma_mps", s.gust_sigma_mps, {.unit = "m/s", .min = 0.01, .max = 20,
+                                               .doc = "largest steady-state gust per horizontal axis (Gauss-Markov); the prior"});
+    v(61, "gust_tau_s", s.gust_tau_s, {.unit = "s", .min = 0.1, .max = 600});
+    v(62, "gust_sigma_min_mps", s.gust_sigma_min_mps, {.unit = "m/s", .min = 0.01, .max = 20});
+    v(63, "gust_learn_tau_s", s.gust_learn_tau_s, {.unit = "s", .min = 1, .max = 1e4,
+                                                   .doc = "gust strength learnt over this while GPS aids"});
   }
 };
 
@@ -97,6 +115,9 @@ struct Reflection<estimator::Nominal> {
     v(9, "b_p_m", s.b_p_m, {.unit = "m"});
     v(10, "p_IP_m", s.p_IP_m, {.unit = "m"});
     v(11, "b_gps_W_m", s.b_gps_W_m, {.unit = "m"});
+    v(12, "w_W_mps", s.w_W_mps, {.unit = "m/s", .doc = "horizontal wind, E and N"});
+    v(13, "k_drag_per_s", s.k_drag_per_s, {.unit = "1/s"});
+    v(14, "g_W_mps", s.g_W_mps, {.unit = "m/s", .doc = "horizontal gust, E and N"});
   }
 };
 
@@ -215,6 +236,10 @@ struct Reflection<estimator::EskfState> {
     v(42, "had_estimate", s.had_estimate);
     v(43, "previous_yaw_rad", s.previous_yaw_rad, {.unit = "rad"});
     v(44, "out_resync_t_ns", s.out_resync_t_ns, {.unit = "ns"});
+    v(45, "drag_acc_sum", s.drag_acc_sum);
+    v(46, "drag_gyro_sum", s.drag_gyro_sum);
+    v(47, "drag_n", s.drag_n);
+    v(48, "gust_var_m2ps2", s.gust_var_m2ps2, {.unit = "m^2/s^2"});
   }
 };
 

@@ -37,7 +37,7 @@ void BM_FlightEkfCovarianceStep(benchmark::State& state) {
   Flying fl;
   const Transition t = MakeTransition(fl.p, fl.s.x, Eigen::Vector3d(0.3, -0.2, 9.9),
                                       Eigen::Vector3d(0.1, 0.05, -0.2), 0.005);
-  const ErrVec q = ProcessNoiseDiagonal(fl.p, 0.005);
+  const ErrVec q = ProcessNoiseDiagonal(fl.p, 0.005, fl.p.gust_sigma_mps);
   Cov P = fl.s.P;
   for (auto _ : state) {
     PropagateCovariance(t, q, &P);

@@ -43,8 +43,26 @@ bool ConsumeOldest(const EskfParams& p, EskfState* s, ErrVec* dx) {
     s->cov_acc_sum += m.accel_mps2;
     s->cov_gyro_sum += m.gyro_radps;
     if (++s->cov_n >= 5) FlushCovariance(p, s);
+    s->drag_acc_sum += m.accel_mps2;
+    s->drag_gyro_sum += m.gyro_radps;
+    ++s->drag_n;
   }
-  return FuseDue(p, s, dx);
+  bool fused = false;
+  if (s->drag_n >= p.drag_samples) {
+    const Vector3d a = s->drag_acc_sum / s->drag_n, w = s->drag_gyro_sum / s->drag_n;
+    s->drag_acc_sum.setZero();
+    s->drag_gyro_sum.setZero();
+    s->drag_n = 0;
+    if (p.drag_fusion) {
+      FlushCovariance(p, s);
+      const Nominal before = s->x;
+      if (FuseDrag(p, a, w, s)) {
+        *dx += BoxMinus(s->x, before);
+        fused = true;
+      }
+    }
+  }
+  return FuseDue(p, s, dx) || fused;
 }
 
 void SetOutputRates(const EskfParams& p, const ImuMeas& m, EskfState* s) {

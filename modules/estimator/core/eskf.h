@@ -8,22 +8,28 @@
 //   Quaternions are Hamilton, Eigen storage; q_WI rotates I vectors into W (v_W = q_WI * v_I),
 //   C(q) is its rotation matrix. Exp(θ) maps a rotation vector to a unit quaternion.
 //
-// Nominal state x (Eq. 1, plus b_gps, see below)
-//   p_WI_m, v_W_mps, q_WI, b_g_radps, b_a_mps2, p_IG_m, q_IM, m_W_ut, b_p_m, p_IP_m, b_gps_W_m
-// Error state δx (31): additive for vectors; for the two rotations a right (local) perturbation,
+// Nominal state x (Eq. 1, plus b_gps, wind and drag, see below)
+//   p_WI_m, v_W_mps, q_WI, b_g_radps, b_a_mps2, p_IG_m, q_IM, m_W_ut, b_p_m, p_IP_m, b_gps_W_m,
+//   w_W_mps (horizontal mean wind, E and N), g_W_mps (horizontal gust, E and N), k_drag_per_s
+//   (rotor drag coefficient at hover thrust)
+// Error state δx (36): additive for vectors; for the two rotations a right (local) perturbation,
 //   q_WI = q̂_WI ⊗ Exp(δθ),   q_IM = q̂_IM ⊗ Exp(δφ).
 //   layout: δp 0, δv 3, δθ 6, δb_g 9, δb_a 12, δp_IG 15, δφ 18, δm_W 21, δb_p 24, δp_IP 25,
-//           δb_gps 28.
+//           δb_gps 28, δw 31, δg 33, δk_d 35.
 //
 // Process model (1 kHz nominal, covariance every 5 samples = 200 Hz on the mean rates)
 //   ṗ = v,  v̇ = C(q)(a_m − b_a − n_a) + g_W,  q̇ = ½ q ⊗ (ω_m − b_g − n_g),
-//   ḃ_g = n_bg, ḃ_a = n_ba, ṁ_W = n_m, ḃ_p = n_bp, ḃ_gps = −b_gps/τ + n_gps; calibrations constant.
+//   ḃ_g = n_bg, ḃ_a = n_ba, ṁ_W = n_m, ḃ_p = n_bp, ḃ_gps = −b_gps/τ + n_gps, ẇ = n_w,
+//   ġ = −g/τ_g + n_g (gusts: first-order Gauss–Markov), k̇_d = n_kd; calibrations constant.
 // Measurements
 //   (2a) z_gps_pos = p + C(q) p_IG + b_gps                       (W, m)
 //   (2b) z_gps_vel = v + C(q) (ω × p_IG),  ω = ω_m − b_g           (W, m/s)
 //   (2c) z_press   = e_z^T (p + C(q) p_IP) + b_p                   (m, ISA pressure height)
 //   (2d) z_mag     = C(q_IM)^T C(q_WI)^T m_W                       (M, µT, hard iron removed)
 //   (pad) z_pad    = p                                               (W, m; not in the paper)
+//   (drag) z_drag  = [a_m − b_a]_xy = −k_d √(f_z/g) [C(q)^T (v − w − g)]_xy    (I, m/s²; not in the paper)
+//          f_z = [a_m − b_a]_z is the thrust per mass; rotor drag grows with the summed rotor
+//          speed, which goes as √thrust (Faessler et al. 2018; PX4 EKF2's aid_sources/drag).
 // Deviations from the paper, with reasons (also in the module README):
 //   - b_gps: receivers' errors are correlated over a minute (Gauss–Markov, τ ≈ 60 s); fused as
 //     white noise at 20 Hz the filter would claim decimetres while truth is off by a metre, and
@@ -34,6 +40,14 @@
 //     position of the IMU against the pad's position held from the last GPS-aided sighting
 //     (the tags' offset rotated by the estimated attitude). Without it the IMU-only drift
 //     (1–2 m/s after 30 s) walked the vehicle off the pad in the descent (issue 17).
+//   - drag fusion: a multirotor's horizontal specific force is its rotor drag, proportional to
+//     the velocity through the air in the rotor plane. Fused at 50 Hz on 20-sample means while
+//     airborne, it learns the wind while GPS is good and bounds the velocity error while GPS is
+//     lost (the IMU alone drifted 70–90 m in a 40 s outage in the campaigns, issue 17). k_d
+//     starts at the airframe's nominal value and is learnt in flight; both are kept across
+//     re-initialisations. Gusts get states of their own: a gust changes the air velocity at
+//     once while the IMU says the vehicle's velocity cannot, which is how the filter tells
+//     them apart without GPS; folded into a random-walk wind they became 20–40 m of drift.
 //   - GPS latency: the filter runs on a delayed horizon (fusion_delay_ns behind the newest IMU
 //     sample), fuses every measurement at its own validity time in time order; an output
 //     predictor integrates every IMU sample to "now" and receives each correction through the
@@ -49,10 +63,10 @@
 
 namespace roost::estimator {
 
-inline constexpr int kN = 31;  // error-state dimension
+inline constexpr int kN = 36;  // error-state dimension
 enum Idx : int {
   kP = 0, kV = 3, kTh = 6, kBg = 9, kBa = 12, kPig = 15, kPhi = 18, kMw = 21, kBp = 24, kPip = 25,
-  kBgps = 28
+  kBgps = 28, kW = 31, kG = 33, kKd = 35
 };
 using Cov = Eigen::Matrix<double, kN, kN>;
 using ErrVec = Eigen::Matrix<double, kN, 1>;
@@ -85,12 +99,30 @@ struct EskfParams {
   double gps_vel_sigma_mps = 0.1; 
   double baro_sigma_m = 0.09;
   double mag_sigma_ut = 0.09;
+  // Drag fusion.
+  bool drag_fusion = true;
+  double drag_coef_per_s = 0.4;          // nominal airframe's k_d at hover thrust (learnt in flight)
+  double drag_sigma_mps2 = 0.15;         // per 20-sample mean: rotor lag and model error dominate
+  int32_t drag_samples = 20;             // IMU samples averaged per fusion (50 Hz)
+  double drag_min_height_m = 0.5;        // legs and ground effect below this: not fused
+  double drag_max_rate_radps = 2.0;      // fast rotations: the rotors lag the model
+  double wind_walk_mps = 0.02;           // m/s/√s: slow changes of the mean wind
+  // Gusts (per horizontal axis): their σ is learnt while GPS aids, from the gust estimates'
+  // mean square over gust_learn_tau_s, within [gust_sigma_min_mps, gust_sigma_mps].
+  double gust_sigma_mps = 2.0;           // the most the filter assumes, and the prior
+  double gust_sigma_min_mps = 0.2;
+  double gust_learn_tau_s = 30.0;
+  double gust_tau_s = 2.0;               // gust correlation time
+  double drag_coef_walk = 1e-4;          // 1/s/√s
+  double init_sigma_wind_mps = 3.0;      // at each take-off: the wind on the pad is unobserved
+  double init_sigma_drag_coef = 0.1;     // first flight: a ±25 % nominal
   // Gating: chi-square thresholds on the normalised innovation squared (99.9 %).
   double gate_gps_pos = 16.27;           // 3 dof
   double gate_gps_vel = 16.27;
   double gate_baro = 10.83;              // 1 dof
   double gate_mag = 16.27;
   double gate_pad = 16.27;
+  double gate_drag = 13.82;              // 2 dof
   // Sustained rejection for this long resets the affected states.
   int64_t reset_after_ns = 3'000'000'000;
   // A magnetometer reading whose magnitude differs from |m_W| by more than this fraction is
@@ -134,8 +166,8 @@ struct EskfParams {
 enum class Status : int32_t {
   kUninitialised = 0, kInitialising = 1, kOk = 2, kDegraded = 3, kFailed = 4
 };
-enum class Sensor : int32_t { kGpsPos = 0, kGpsVel = 1, kBaro = 2, kMag = 3, kPad = 4 };
-inline constexpr int kSensors = 5;
+enum class Sensor : int32_t { kGpsPos = 0, kGpsVel = 1, kBaro = 2, kMag = 3, kPad = 4, kDrag = 5 };
+inline constexpr int kSensors = 6;
 
 struct Nominal {
   Eigen::Vector3d p_WI_m = Eigen::Vector3d::Zero();
@@ -149,6 +181,9 @@ struct Nominal {
   double b_p_m = 0.0;
   Eigen::Vector3d p_IP_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d b_gps_W_m = Eigen::Vector3d::Zero();
+  Eigen::Vector2d w_W_mps = Eigen::Vector2d::Zero();
+  Eigen::Vector2d g_W_mps = Eigen::Vector2d::Zero();
+  double k_drag_per_s = 0.0;
 };
 
 struct ImuMeas {
@@ -247,6 +282,11 @@ struct EskfState {
   Eigen::Vector3d cov_gyro_sum = Eigen::Vector3d::Zero();
   int32_t cov_n = 0;
   int64_t cov_t_ns = 0;             // time the covariance refers to
+  // Drag fusion: IMU samples at the horizon accumulated for the next fusion.
+  Eigen::Vector3d drag_acc_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d drag_gyro_sum = Eigen::Vector3d::Zero();
+  int32_t drag_n = 0;
+  double gust_var_m2ps2 = -1.0;     // learnt gust variance per axis; < 0: not yet, the prior
   std::array<Pending, kPendingCap> pending{};
   int32_t pending_count = 0;
   int64_t pending_overflow = 0;
@@ -287,6 +327,8 @@ void AddGps(const EskfParams& p, const GpsMeas& m, EskfState* s);
 void AddBaro(const EskfParams& p, const BaroMeas& m, EskfState* s);
 void AddMag(const EskfParams& p, const MagMeas& m, EskfState* s);
 void AddPadFix(const EskfParams& p, const PadFixMeas& m, EskfState* s);
+// The gust σ the process noise uses now (learnt, or the prior).
+double GustSigma(const EskfParams& p, const EskfState& s);
 // GPS position is aiding the filter: received within gps_timeout_ns and not rejected for long.
 bool GpsAiding(const EskfParams& p, const EskfState& s, int64_t now_ns);
 // Status from the sensors' ages and the covariance, at time now_ns.
@@ -310,12 +352,13 @@ struct Transition {
   double dt_s = 0.0;
   Eigen::Matrix3d p_th, p_ba, v_th, v_ba, th_th, th_bg;
   double gps_phi = 1.0;
+  double gust_phi = 1.0;
 };
 Transition MakeTransition(const EskfParams& p, const Nominal& x, const Eigen::Vector3d& accel_m,
                           const Eigen::Vector3d& gyro_m, double dt_s);
 Cov DenseTransition(const Transition& t);
-// Diagonal of the discrete process noise over dt.
-ErrVec ProcessNoiseDiagonal(const EskfParams& p, double dt_s);
+// Diagonal of the discrete process noise over dt, for gusts of the given steady-state σ.
+ErrVec ProcessNoiseDiagonal(const EskfParams& p, double dt_s, double gust_sigma_mps);
 // P ← F P F^T + Q on the blocks (about 40× fewer operations than the dense product).
 void PropagateCovariance(const Transition& t, const ErrVec& q_diag, Cov* P);
 
@@ -330,6 +373,9 @@ Eigen::Vector3d PredictPadFix(const Nominal& x);
 Eigen::Matrix<double, 3, kN> JacobianPadFix(const Nominal& x);
 Eigen::Vector3d PredictMag(const Nominal& x);
 Eigen::Matrix<double, 3, kN> JacobianMag(const Nominal& x);
+// Drag: the horizontal specific force for a thrust per mass f_z (m/s², a known input).
+Eigen::Vector2d PredictDrag(const EskfParams& p, const Nominal& x, double f_z_mps2);
+Eigen::Matrix<double, 2, kN> JacobianDrag(const EskfParams& p, const Nominal& x, double f_z_mps2);
 
 // ISA pressure height (m) of a static pressure (Pa): the inverse of the standard atmosphere.
 double PressureHeight(double pressure_pa);

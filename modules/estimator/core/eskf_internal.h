@@ -90,6 +90,10 @@ void FuseGps(const EskfParams& p, const Pending& m, EskfState* s);
 void FuseBaro(const EskfParams& p, const Pending& m, EskfState* s);
 void FuseMag(const EskfParams& p, const Pending& m, EskfState* s);
 void FusePad(const EskfParams& p, const Pending& m, EskfState* s);
+// Drag: fuses the mean of the IMU samples accumulated at the horizon (not queued: the samples
+// are the horizon's own). Returns true if the state changed.
+bool FuseDrag(const EskfParams& p, const Eigen::Vector3d& accel_mean_mps2,
+              const Eigen::Vector3d& gyro_mean_radps, EskfState* s);
 // The field in a level, yaw-free frame → the yaw that aligns it with m_W horizontally.
 double YawFromMag(const Nominal& x, const Eigen::Quaterniond& q_rp,
                   const Eigen::Vector3d& mag_M_ut);

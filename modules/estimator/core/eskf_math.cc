@@ -106,6 +106,9 @@ Nominal BoxPlus(const Nominal& x, const ErrVec& d) {
   y.b_p_m += d(kBp);
   y.p_IP_m += d.segment<3>(kPip);
   y.b_gps_W_m += d.segment<3>(kBgps);
+  y.w_W_mps += d.segment<2>(kW);
+  y.g_W_mps += d.segment<2>(kG);
+  y.k_drag_per_s += d(kKd);
   return y;
 }
 
@@ -122,6 +125,9 @@ ErrVec BoxMinus(const Nominal& x, const Nominal& y) {
   d(kBp) = x.b_p_m - y.b_p_m;
   d.segment<3>(kPip) = x.p_IP_m - y.p_IP_m;
   d.segment<3>(kBgps) = x.b_gps_W_m - y.b_gps_W_m;
+  d.segment<2>(kW) = x.w_W_mps - y.w_W_mps;
+  d.segment<2>(kG) = x.g_W_mps - y.g_W_mps;
+  d(kKd) = x.k_drag_per_s - y.k_drag_per_s;
   return d;
 }
 

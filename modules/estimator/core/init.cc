@@ -125,6 +125,16 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
   P.block<3, 3>(kPhi, kPhi) = p.init_sigma_phi_rad * p.init_sigma_phi_rad * Matrix3d::Identity();
   P.block<3, 3>(kMw, kMw) = p.init_sigma_m_W_ut * p.init_sigma_m_W_ut * Matrix3d::Identity();
   P.block<3, 3>(kPip, kPip) = p.init_sigma_p_IP_m * p.init_sigma_p_IP_m * Matrix3d::Identity();
+  // The drag coefficient is the airframe's: what earlier flights learnt is kept, with its
+  // variance. The wind is kept as a first guess, but wide open: on the pad nothing observes it.
+  const bool learnt = s->had_estimate && std::isfinite(s->x.k_drag_per_s) &&
+                      s->x.k_drag_per_s > 0.0 && std::isfinite(s->P(kKd, kKd)) &&
+                      s->P(kKd, kKd) > 0.0 && s->x.w_W_mps.allFinite();
+  x.k_drag_per_s = learnt ? s->x.k_drag_per_s : p.drag_coef_per_s;
+  P(kKd, kKd) = learnt ? s->P(kKd, kKd) : p.init_sigma_drag_coef * p.init_sigma_drag_coef;
+  x.w_W_mps = learnt ? s->x.w_W_mps : Eigen::Vector2d::Zero();
+  P.block<2, 2>(kW, kW) = p.init_sigma_wind_mps * p.init_sigma_wind_mps * Eigen::Matrix2d::Identity();
+  P.block<2, 2>(kG, kG) = GustSigma(p, *s) * GustSigma(p, *s) * Eigen::Matrix2d::Identity();
 
   // Position and the receiver's correlated error. With a position hint (on the pad),
   // e_b = −e_p − w; from GPS alone, e_p = −(b + w): either way p and b_gps are anti-correlated.
@@ -168,6 +178,9 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
   s->cov_n = 0;
   s->cov_acc_sum.setZero();
   s->cov_gyro_sum.setZero();
+  s->drag_n = 0;
+  s->drag_acc_sum.setZero();
+  s->drag_gyro_sum.setZero();
   s->pending_count = 0;
   for (SensorHealth& h : s->health) h.rejecting_since_ns = -1;
   Repropagate(p, s);

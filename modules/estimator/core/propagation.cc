@@ -15,7 +15,7 @@ void FlushCovariance(const EskfParams& p, EskfState* s) {
   if (dt > 0.0) {
     const Transition t =
         MakeTransition(p, s->x, s->cov_acc_sum / s->cov_n, s->cov_gyro_sum / s->cov_n, dt);
-    PropagateCovariance(t, ProcessNoiseDiagonal(p, dt), &s->P);
+    PropagateCovariance(t, ProcessNoiseDiagonal(p, dt, GustSigma(p, *s)), &s->P);
   }
   s->cov_acc_sum.setZero();
   s->cov_gyro_sum.setZero();
@@ -30,6 +30,7 @@ void PropagateNominal(const EskfParams& p, const ImuMeas& m, double dt, Nominal*
   x->v_W_mps += a_W * dt;
   x->q_WI = (x->q_WI * ExpQ(w * dt)).normalized();
   x->b_gps_W_m *= Decay(dt / p.gps_bias_tau_s);
+  x->g_W_mps *= Decay(dt / p.gust_tau_s);
 }
 
 Transition MakeTransition(const EskfParams& p, const Nominal& x, const Vector3d& accel_m,
@@ -47,6 +48,7 @@ Transition MakeTransition(const EskfParams& p, const Nominal& x, const Vector3d&
   t.th_th = ExpQ(phi).toRotationMatrix().transpose();
   t.th_bg = -dt * RightJacobian(phi);
   t.gps_phi = Decay(dt / p.gps_bias_tau_s);
+  t.gust_phi = Decay(dt / p.gust_tau_s);
   return t;
 }
 
@@ -60,10 +62,11 @@ Cov DenseTransition(const Transition& t) {
   F.block<3, 3>(kTh, kTh) = t.th_th;
   F.block<3, 3>(kTh, kBg) = t.th_bg;
   F.block<3, 3>(kBgps, kBgps) = t.gps_phi * Matrix3d::Identity();
+  F.block<2, 2>(kG, kG) = t.gust_phi * Eigen::Matrix2d::Identity();
   return F;
 }
 
-ErrVec ProcessNoiseDiagonal(const EskfParams& p, double dt) {
+ErrVec ProcessNoiseDiagonal(const EskfParams& p, double dt, double gust_sigma) {
   ErrVec q = ErrVec::Zero();
   const double an = p.accel_noise_density * p.accel_noise_density * dt;
   q.segment<3>(kP).setConstant(an * dt * dt / 3.0);
@@ -80,6 +83,10 @@ ErrVec ProcessNoiseDiagonal(const EskfParams& p, double dt) {
   const double phi2 = 1.0 - std::exp(-2.0 * dt / p.gps_bias_tau_s);
   q(kBgps) = q(kBgps + 1) = p.gps_bias_sigma_h_m * p.gps_bias_sigma_h_m * phi2;
   q(kBgps + 2) = p.gps_bias_sigma_v_m * p.gps_bias_sigma_v_m * phi2;
+  q.segment<2>(kW).setConstant(p.wind_walk_mps * p.wind_walk_mps * dt);
+  q(kKd) = p.drag_coef_walk * p.drag_coef_walk * dt;
+  q.segment<2>(kG).setConstant(gust_sigma * gust_sigma *
+                               (1.0 - std::exp(-2.0 * dt / p.gust_tau_s)));
   return q;
 }
 
@@ -119,6 +126,7 @@ void ApplyTransitionCols(const Transition& t, Cov* M) {
     }
   }
   M->middleCols<3>(kBgps) *= t.gps_phi;
+  M->middleCols<2>(kG) *= t.gust_phi;
 }
 }  // namespace
 

@@ -25,6 +25,9 @@ struct Flight {
   explicit Flight(uint64_t seed) {
     w.seed = seed;
     p.calibration = w.TrueCalibration();
+    // The kinematic profile's accelerations are not a multirotor's (no rotor drag behind the
+    // horizontal specific force): drag fusion is tested in the 6-DoF world (flight_sitl_test).
+    p.drag_fusion = false;
     RequestInit(p, 0, InitHint{}, &s);
   }
   void Until(double t_s) {

@@ -45,6 +45,9 @@ Nominal RandomState(std::mt19937_64& g, const Quaterniond& q) {
   x.b_p_m = U(g, -5, 5);
   x.p_IP_m = U3(g, 0.2);
   x.b_gps_W_m = U3(g, 1.5);
+  x.w_W_mps = U3(g, 8).head<2>();
+  x.g_W_mps = U3(g, 2).head<2>();
+  x.k_drag_per_s = U(g, 0.2, 0.8);
   return x;
 }
 
@@ -91,6 +94,11 @@ TEST(EskfJacobian, MeasurementModelsMatchFiniteDifferences) {
       ExpectClose(JacobianPadFix(x),
                   NumericJacobian<3>(x, [](const Nominal& y) { return PredictPadFix(y); }), 1e-7,
                   "pad fix", id);
+      EskfParams p;
+      const double f_z = U(g, 5.0, 15.0);
+      ExpectClose(JacobianDrag(p, x, f_z),
+                  NumericJacobian<2>(x, [&](const Nominal& y) { return PredictDrag(p, y, f_z); }),
+                  1e-7, "rotor drag", id);
     }
   }
 }
@@ -133,7 +141,7 @@ TEST(EskfJacobian, BlockCovariancePropagationEqualsTheDenseProduct) {
       for (int j = 0; j < kN; ++j) A(i, j) = U(g, -1, 1);
     const Cov P0 = A * A.transpose();
     const Transition t = MakeTransition(p, x, U3(g, 10), U3(g, 3), 0.005);
-    const ErrVec qd = ProcessNoiseDiagonal(p, 0.005);
+    const ErrVec qd = ProcessNoiseDiagonal(p, 0.005, p.gust_sigma_mps);
     const Cov F = DenseTransition(t);
     const Cov expected = F * P0 * F.transpose() + Cov(qd.asDiagonal());
     Cov P = P0;

@@ -1,0 +1,87 @@
+// Drag aiding: the accelerometer as a rotor-drag measurement (eskf.h, "(drag)"). Not in the
+// paper; PX4 EKF2's aid_sources/drag is the reference.
+#include <algorithm>
+#include <cmath>
+
+#include "modules/estimator/core/eskf_internal.h"
+
+namespace roost::estimator {
+
+using Eigen::Matrix3d;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+// Rotor drag scales with the summed rotor speed, which scales with √thrust.
+double ThrustScale(const EskfParams& p, double f_z_mps2) {
+  return std::sqrt(std::max(f_z_mps2, 0.0) / p.gravity_mps2);
+}
+
+// Air-relative velocity in I: C(q)^T (v − w − g), the wind horizontal.
+Vector3d AirVelocityI(const Nominal& x) {
+  const Eigen::Vector2d air_W = x.w_W_mps + x.g_W_mps;
+  const Vector3d v_air_W = x.v_W_mps - Vector3d(air_W.x(), air_W.y(), 0.0);
+  return x.q_WI.conjugate() * v_air_W;
+}
+
+}  // namespace
+
+double GustSigma(const EskfParams& p, const EskfState& s) {
+  if (s.gust_var_m2ps2 < 0.0) return p.gust_sigma_mps;
+  return std::clamp(std::sqrt(s.gust_var_m2ps2), p.gust_sigma_min_mps, p.gust_sigma_mps);
+}
+
+Vector2d PredictDrag(const EskfParams& p, const Nominal& x, double f_z_mps2) {
+  const double k = x.k_drag_per_s * ThrustScale(p, f_z_mps2);
+  return x.b_a_mps2.head<2>() - k * AirVelocityI(x).head<2>();
+}
+
+Eigen::Matrix<double, 2, kN> JacobianDrag(const EskfParams& p, const Nominal& x, double f_z_mps2) {
+  Eigen::Matrix<double, 2, kN> Hm = Eigen::Matrix<double, 2, kN>::Zero();
+  const double s = ThrustScale(p, f_z_mps2);
+  const double k = x.k_drag_per_s * s;
+  const Matrix3d Rt = x.q_WI.toRotationMatrix().transpose();
+  const Vector3d u = AirVelocityI(x);
+  Hm.block<2, 3>(0, kV) = -k * Rt.topRows<2>();
+  // C(q̂ Exp(δθ))^T y ≈ (I − [δθ]×) C(q̂)^T y = u + [u]× δθ.
+  Hm.block<2, 3>(0, kTh) = -k * Skew(u).topRows<2>();
+  Hm.block<2, 2>(0, kBa).setIdentity();
+  Hm.block<2, 2>(0, kW) = k * Rt.topLeftCorner<2, 2>();
+  Hm.block<2, 2>(0, kG) = Hm.block<2, 2>(0, kW);
+  Hm.col(kKd) = -s * u.head<2>();
+  return Hm;
+}
+
+bool FuseDrag(const EskfParams& p, const Vector3d& accel_mean_mps2, const Vector3d& gyro_mean_radps,
+              EskfState* s) {
+  SensorHealth& h = H(s, Sensor::kDrag);
+  const double f_z = accel_mean_mps2.z() - s->x.b_a_mps2.z();
+  // Only in free flight on the rotors: the legs, the ground cushion and fast rotations (rotor
+  // lag) break the model, and so would a free fall (no thrust, no rotor drag).
+  if (s->x.p_WI_m.z() < p.drag_min_height_m || f_z < 0.5 * p.gravity_mps2 ||
+      f_z > 2.0 * p.gravity_mps2 ||
+      (gyro_mean_radps - s->x.b_g_radps).norm() > p.drag_max_rate_radps) {
+    ++h.excluded;
+    return false;
+  }
+  if (!accel_mean_mps2.allFinite()) {
+    ++h.invalid;
+    return false;
+  }
+  h.last_t_ns = s->t_ns;
+  const Vector2d r = accel_mean_mps2.head<2>() - PredictDrag(p, s->x, f_z);
+  const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * (p.drag_sigma_mps2 * p.drag_sigma_mps2);
+  // The gusts' strength, learnt while GPS pins the velocity (then the gust states follow the
+  // air); kept while it is lost.
+  if (GpsAiding(p, *s, s->t_ns)) {
+    const double g2 = 0.5 * s->x.g_W_mps.squaredNorm();
+    const double a = std::min(1.0, p.drag_samples * 1e-3 / p.gust_learn_tau_s);
+    s->gust_var_m2ps2 = s->gust_var_m2ps2 < 0.0 ? g2 : s->gust_var_m2ps2 + a * (g2 - s->gust_var_m2ps2);
+  }
+  // No reset on sustained rejection: while GPS is lost nothing else tells the wind, and opening
+  // it up lets it absorb the velocity error the drag is there to bound.
+  return Fuse<2>(r, JacobianDrag(p, s->x, f_z), R, p.gate_drag, &h, s->t_ns, s);
+}
+
+}  // namespace roost::estimator
