@@ -99,7 +99,8 @@ void AddBaseCommand(CLI::App& app) {
     std::printf("base: listening on 127.0.0.1:%d, store %s (%lld records)\n", port, o->db.c_str(),
                 static_cast<long long>(store.Count()));
     std::fflush(stdout);
-    const link::LinkCounters c = link::RunBaseServer(&store, key, o->id, fd, &g_stop, &UnixTimeS, o->sessions);
+    const link::LinkCounters c = link::RunBaseServer(&store, key, o->id, fd, &g_stop, &UnixTimeS, o->sessions,
+                                                     30'000, &WallClockNs);
     PrintCounters("base", c);
     std::printf("base: %lld records stored\n", static_cast<long long>(store.Count()));
   });
@@ -160,7 +161,7 @@ void AddLinkCommand(CLI::App& app) {
   dl->callback([o] {
     const link::Key key = link::LoadKeyFile(o->key);
     link::VehicleStore store(o->db);
-    const link::LinkCounters c = link::RunDownlink(&store, key, o->id, o->port, o->window);
+    const link::LinkCounters c = link::RunDownlink(&store, key, o->id, o->port, o->window, 5000, 60'000, &WallClockNs);
     PrintCounters("vehicle", c);
     std::printf("vehicle: %lld records pending\n", static_cast<long long>(store.PendingCount()));
     if (!c.error.empty()) SetExitCode(3);

@@ -7,6 +7,7 @@
 #include "modules/io/msgs.h"
 #include "modules/link/session.h"
 #include "modules/link/stores.h"
+#include "runtime/wall_clock.h"
 
 namespace roost::link {
 namespace {
@@ -18,6 +19,7 @@ struct OnboardParams {
   int32_t vehicle_id = 100;
   double downlink_period_s = 30.0;
   int32_t timeout_ms = 2000;
+  int32_t session_deadline_ms = 10000;
   static constexpr std::string_view kTypeName = "roost.link.OnboardParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -27,7 +29,10 @@ struct OnboardParams {
     v(4, "vehicle_id", s.vehicle_id, {.min = 2, .max = 1e9, .doc = "this vehicle's sender id (the base is 1)"});
     v(5, "downlink_period_s", s.downlink_period_s, {.unit = "s", .min = 1, .max = 86400,
                                                     .doc = "while landed, one downlink session this often"});
-    v(6, "timeout_ms", s.timeout_ms, {.unit = "ms", .min = 100, .max = 60000});
+    v(6, "timeout_ms", s.timeout_ms, {.unit = "ms", .min = 100, .max = 60000,
+                                      .doc = "silence that ends a downlink session"});
+    v(7, "session_deadline_ms", s.session_deadline_ms, {.unit = "ms", .min = 100, .max = 600000,
+                                                        .doc = "longest downlink session, however the peer trickles"});
   }
 };
 
@@ -89,7 +94,8 @@ class OnboardModule final : public Module {
       last_downlink_ns_ = ctx.t_ns;
       LinkCounters c;
       Guard(ctx, [&] {
-        c = RunDownlink(store_.get(), key_, static_cast<uint32_t>(p_.vehicle_id), p_.port, 8, p_.timeout_ms);
+        c = RunDownlink(store_.get(), key_, static_cast<uint32_t>(p_.vehicle_id), p_.port, 8, p_.timeout_ms,
+                        p_.session_deadline_ms, &WallClockNs);
       });
       ++sessions_;
       if (!c.error.empty()) ++failed_sessions_;

@@ -9,8 +9,10 @@
 //   - Commands enter the stack's input boundary (`input.command`) as io::Command with
 //     authenticated = true (the link verified them), merged with the scenario's own commands,
 //     so a flight with link traffic replays bit-exactly with no base station running.
-// The downlink blocks the world's step while it runs (≤ timeout_ms): in simulation the world's
-// time stands still meanwhile. On a vehicle the same session runs as `roost link downlink`.
+// The downlink blocks the world's step while it runs: at most session_deadline_ms (10 s) in
+// all, however the peer trickles its bytes (each silence ends it after timeout_ms). In
+// simulation the world's time stands still meanwhile. Moving it onto an I/O worker of the
+// runtime, with its results entering at recorded ticks, is the next step (issue 17). On a vehicle the same session runs as `roost link downlink`.
 #pragma once
 
 #include "runtime/module.h"

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -72,6 +73,28 @@ bool ReadSome(int fd, FrameParser* parser, int timeout_ms, std::string* why) {
   parser->Feed(std::string_view(buf, static_cast<size_t>(n)));
   return true;
 }
+
+// A whole-session deadline on the caller's clock; without one, waits are the silence timeout.
+class Deadline {
+ public:
+  Deadline(int deadline_ms, NowNs now_ns)
+      : ms_(deadline_ms), now_(deadline_ms > 0 ? now_ns : nullptr),
+        end_ns_(now_ ? now_() + static_cast<int64_t>(deadline_ms) * 1'000'000 : 0) {}
+  // How long the next wait may last: the silence timeout, or less if the deadline is nearer.
+  int Wait(int timeout_ms) const {
+    if (!now_) return timeout_ms;
+    const int64_t left_ns = end_ns_ - now_();
+    if (left_ns <= 0) return 0;
+    return static_cast<int>(std::min<int64_t>((left_ns + 999'999) / 1'000'000, timeout_ms));
+  }
+  bool Passed() const { return now_ && now_() >= end_ns_; }
+  std::string What() const { return "session deadline of " + std::to_string(ms_) + " ms passed"; }
+
+ private:
+  int ms_;
+  NowNs now_;
+  int64_t end_ns_;
+};
 
 std::string U64Payload(uint64_t v) {
   std::string s;
@@ -140,8 +163,9 @@ void WriteNewKeyFile(const std::string& path) {
 }
 
 LinkCounters RunDownlink(VehicleStore* store, const Key& key, uint32_t vehicle_id, int port, int window,
-                         int timeout_ms) {
+                         int timeout_ms, int deadline_ms, NowNs now_ns) {
   LinkCounters c;
+  const Deadline deadline(deadline_ms, now_ns);
   Fd sock(::socket(AF_INET, SOCK_STREAM, 0));
   sockaddr_in a{};
   a.sin_family = AF_INET;
@@ -192,8 +216,9 @@ LinkCounters RunDownlink(VehicleStore* store, const Key& key, uint32_t vehicle_i
       done_sent = true;
     }
     std::string why;
-    if (!ReadSome(sock.get(), &parser, timeout_ms, &why)) {
+    if (!ReadSome(sock.get(), &parser, deadline.Wait(timeout_ms), &why)) {
       AddParse(&c.parse, parser.counters());
+      if (deadline.Passed()) why = deadline.What();
       if (!(done_sent && in_flight.empty())) c.error = why;
       return c;
     }
@@ -259,7 +284,8 @@ int OpenListener(int port, int* bound_port) {
 }
 
 LinkCounters RunBaseServer(BaseStore* store, const Key& key, uint32_t base_id, int listen_fd,
-                           const std::atomic<bool>* stop, int64_t (*now_unix_s)(), int max_sessions) {
+                           const std::atomic<bool>* stop, int64_t (*now_unix_s)(), int max_sessions,
+                           int session_deadline_ms, NowNs now_ns) {
   LinkCounters c;
   int sessions = 0;
   while (!stop->load() && (max_sessions == 0 || sessions < max_sessions)) {
@@ -277,9 +303,13 @@ LinkCounters RunBaseServer(BaseStore* store, const Key& key, uint32_t base_id, i
     };
     int rejects = 0;
     bool open = true;
+    const Deadline deadline(session_deadline_ms, now_ns);
     while (open && !stop->load()) {
       std::string why;
-      if (!ReadSome(conn.get(), &parser, 5000, &why)) break;
+      if (!ReadSome(conn.get(), &parser, deadline.Wait(5000), &why)) {
+        if (deadline.Passed()) c.error = deadline.What();
+        break;
+      }
       Frame f;
       for (;;) {
         const FrameParser::Result r = parser.Next(&f, &why);

@@ -2,6 +2,7 @@
 // (vehicle, record) once, counters never repeat across reopening, commands are kept once; and
 // an in-process downlink to a base server moves every record exactly once, with the key file's
 // mode checked.
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -147,6 +148,44 @@ TEST(LinkStore, DownlinkMovesEveryRecordOnceAndTakesTheBaseCommands) {
   EXPECT_GT(base.parse.bad_tag, 0u);
   EXPECT_TRUE(b.Undelivered().empty());
   EXPECT_EQ(v.PendingCount(), 1);  // still onboard, for the next good session
+}
+
+// A base that trickles valid frames a byte at a time resets the silence timeout at every byte;
+// the whole-session deadline still ends the downlink (issue 17). The clock is a fake one that
+// advances 50 ms at every read, so the test does not depend on how fast the machine is.
+std::atomic<int64_t> g_fake_now_ns{0};
+int64_t FakeNow() { return g_fake_now_ns.fetch_add(50'000'000); }
+
+TEST(LinkStore, ATricklingPeerCannotStretchTheDownlinkPastItsDeadline) {
+  VehicleStore v(Temp("trickle_vehicle.db"));
+  for (int i = 0; i < 3; ++i) v.Add(Capture(i));
+  Key key{};
+  key[5] = 4;
+  int port = 0;
+  const int fd = OpenListener(0, &port);
+  std::atomic<bool> stop{false};
+  std::thread peer([&] {
+    const int conn = ::accept(fd, nullptr, nullptr);
+    ASSERT_GE(conn, 0);
+    for (uint64_t counter = 1; !stop.load(); ++counter) {
+      // Acknowledgements of records that do not exist: valid, authenticated, never completing.
+      std::string ack;
+      for (int k = 0; k < 8; ++k) ack.push_back(static_cast<char>(k == 0 ? 200 : 0));
+      const std::string frame = EncodeFrame({FrameType::kAck, 1, counter, ack}, key);
+      for (char ch : frame) {
+        if (stop.load() || ::send(conn, &ch, 1, MSG_NOSIGNAL) != 1) break;
+        ::usleep(2000);
+      }
+    }
+    ::close(conn);
+  });
+  const LinkCounters c = RunDownlink(&v, key, 7, port, 8, 1000, 3000, &FakeNow);
+  stop = true;
+  peer.join();
+  ::close(fd);
+  EXPECT_EQ(c.error, "session deadline of 3000 ms passed");
+  EXPECT_EQ(c.records_acked, 0);
+  EXPECT_EQ(v.PendingCount(), 3);  // nothing lost: still onboard for the next session
 }
 
 }  // namespace
