@@ -48,6 +48,8 @@ struct Reflection<estimator::EskfParams> {
     v(20, "gate_mag", s.gate_mag, {.min = 1, .max = 1e6});
     v(48, "gate_pad", s.gate_pad, {.min = 1, .max = 1e6, .doc = "pad fixes (vision while GPS is lost), 3 dof"});
     v(21, "reset_after_ns", s.reset_after_ns, {.unit = "ns", .min = 1e8, .max = 1e11});
+    v(64, "gps_reset_min_height_m", s.gps_reset_min_height_m, {.unit = "m", .min = -1e4, .max = 1e4,
+        .doc = "no GPS position reset below this height: the touch-down would chase its step"});
     v(22, "mag_magnitude_tolerance", s.mag_magnitude_tolerance, {.min = 0.001, .max = 1});
     v(23, "mag_inclination_tolerance_rad", s.mag_inclination_tolerance_rad, {.unit = "rad", .min = 0.001, .max = 1.6});
     v(24, "fusion_delay_ns", s.fusion_delay_ns, {.unit = "ns", .min = 0, .max = 2.5e8,

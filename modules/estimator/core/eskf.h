@@ -125,6 +125,9 @@ struct EskfParams {
   double gate_drag = 13.82;              // 2 dof
   // Sustained rejection for this long resets the affected states.
   int64_t reset_after_ns = 3'000'000'000;
+  // No GPS position reset below this height (site frame): in the touch-down a reset's step is
+  // chased along the ground; on the ground the next take-off re-initialises anyway.
+  double gps_reset_min_height_m = 1.0;
   // A magnetometer reading whose magnitude differs from |m_W| by more than this fraction is
   // disturbed (metal pad, motors): it is not fused, and neither initialises nor resets yaw.
   double mag_magnitude_tolerance = 0.05;

@@ -251,6 +251,25 @@ TEST(EskfFilter, SustainedGpsJumpResetsPositionAndReportsTheStep) {
   EXPECT_NE(r.s.status, Status::kFailed);
 }
 
+// The same jump with the vehicle below gps_reset_min_height_m (touching down): the reset waits,
+// and comes once it is higher again. A campaign run tipped over chasing a 3 m step in its
+// touch-down (issue 17, seed base 300000 run 200).
+TEST(EskfFilter, NoGpsPositionResetBelowTheMinimumHeight) {
+  Flight r(6);
+  r.p.gps_reset_min_height_m = 10.0;  // the profile flies at 6.5-9.5 m: below it throughout
+  r.Until(25.0);
+  const int32_t resets = r.s.reset.counter;
+  r.w.gps_offset_m = Eigen::Vector3d(25.0, 0, 0);
+  r.Until(32.0);
+  EXPECT_EQ(r.s.reset.counter, resets);
+  EXPECT_EQ(r.s.health[0].resets, 0);
+  EXPECT_GT(r.s.health[0].rejected, 50);
+  r.p.gps_reset_min_height_m = 1.0;   // higher than the limit again
+  r.Until(33.0);
+  EXPECT_GT(r.s.reset.counter, resets);
+  EXPECT_NEAR(r.s.reset.dp_W_m.x(), 25.0, 3.0);
+}
+
 TEST(EskfFilter, NonFiniteAndOutOfRangeSamplesAreCountedNeverFused) {
   Flight r(7);
   r.Until(12.0);

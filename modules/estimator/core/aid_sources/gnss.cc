@@ -15,7 +15,9 @@ void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
                                              p.gps_pos_sigma_v_m * p.gps_pos_sigma_v_m)
                                  .asDiagonal();
   if (!Fuse<3>(rp, JacobianGpsPos(s->x), Rp, p.gate_gps_pos, &hp, m.t_ns, s) &&
-      SustainedRejection(p, hp, m.t_ns)) {
+      SustainedRejection(p, hp, m.t_ns) && s->x.p_WI_m.z() >= p.gps_reset_min_height_m) {
+    // (Below gps_reset_min_height_m the reset waits: a metres-long step in the touch-down made
+    // the landing chase it along the ground and tip over, issue 17.)
     // The receiver and the filter disagree for too long: believe the receiver.
     const Vector3d p_old = s->x.p_WI_m;
     s->x.b_gps_W_m.setZero();
