@@ -96,7 +96,7 @@ std::string LatencyHistogram::Format(const std::string& title) const {
 
 std::string RealtimeReport::Format() const {
   std::ostringstream os;
-  char line[200];
+  char line[1024];  // the header is three lines; 200 bytes cut the third mid-word (issue 19)
   std::snprintf(line, sizeof line,
                 "real-time run: %lld ticks in %.3f s wall (%.4f s simulated)\n"
                 "scheduling: %s; memory: %s\n"

@@ -51,7 +51,11 @@ instances:
   int status_lines = 0;
   opt.status = [&](const std::string&) { ++status_lines; };
   const RealtimeReport r = RunRealtime(sys, 0, 2000, opt);
-  std::printf("%s", r.Format().c_str());
+  const std::string text = r.Format();
+  std::printf("%s", text.c_str());
+  // Every header line whole (a 200-byte buffer once ran two of them together).
+  EXPECT_NE(text.find("tick overruns (work past next deadline): "), std::string::npos) << text;
+  EXPECT_NE(text.find("\nlateness (wake-up minus deadline)"), std::string::npos) << text;
   EXPECT_EQ(r.ticks, 2000);
   EXPECT_EQ(r.lateness.count(), 2000);
   EXPECT_EQ(r.tick_exec.count(), 2000);
