@@ -82,4 +82,18 @@ TEST(LatencyHistogramTest, BucketsAndPercentiles) {
 }
 
 }  // namespace
+// The longest header the runner can produce (both requests refused, large counts) stays whole.
+TEST(RealtimeTest, ReportHeaderIsNeverCut) {
+  RealtimeReport r;
+  r.ticks = 600'000'000;
+  r.wall_ns = 600'000'000'000'000;
+  r.scheduling = "SCHED_OTHER (SCHED_FIFO refused: Operation not permitted)";
+  r.memory_lock = "not locked (mlockall refused: Cannot allocate memory)";
+  r.missed_ticks = 123'456'789;
+  r.tick_overruns = 987'654'321;
+  const std::string text = r.Format();
+  EXPECT_NE(text.find("tick overruns (work past next deadline): 987654321\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nlateness (wake-up minus deadline)"), std::string::npos) << text;
+}
+
 }  // namespace roost
