@@ -44,8 +44,8 @@
 //     the velocity through the air in the rotor plane. Fused at 50 Hz on 20-sample means while
 //     airborne, it learns the wind while GPS is good and bounds the velocity error while GPS is
 //     lost (the IMU alone drifted 70–90 m in a 40 s outage in the campaigns, issue 17). k_d
-//     starts at the airframe's nominal value and is learnt in flight; both are kept across
-//     re-initialisations. Gusts get states of their own: a gust changes the air velocity at
+//     is a state, held at the airframe's value (learning it in flight with wind and gusts was
+//     ill-conditioned); it and the wind are kept across re-initialisations. Gusts get states of their own: a gust changes the air velocity at
 //     once while the IMU says the vehicle's velocity cannot, which is how the filter tells
 //     them apart without GPS; folded into a random-walk wind they became 20–40 m of drift.
 //   - GPS latency: the filter runs on a delayed horizon (fusion_delay_ns behind the newest IMU
@@ -113,9 +113,12 @@ struct EskfParams {
   double gust_sigma_min_mps = 0.2;
   double gust_learn_tau_s = 30.0;
   double gust_tau_s = 2.0;               // gust correlation time
-  double drag_coef_walk = 1e-4;          // 1/s/√s
+  double drag_coef_walk = 0.0;           // 1/s/√s; 0: k_d is held at what it was
   double init_sigma_wind_mps = 3.0;      // at each take-off: the wind on the pad is unobserved
-  double init_sigma_drag_coef = 0.1;     // first flight: a ±25 % nominal
+  // Learning k_d in flight together with the wind and the gusts is poorly conditioned (their
+  // product is what the drag sees): in gusts it ran from 0.4 to 1.5 1/s and took the attitude
+  // with it. So it starts, and stays, at drag_coef_per_s unless these two are raised.
+  double init_sigma_drag_coef = 1e-3;
   // Gating: chi-square thresholds on the normalised innovation squared (99.9 %).
   double gate_gps_pos = 16.27;           // 3 dof
   double gate_gps_vel = 16.27;

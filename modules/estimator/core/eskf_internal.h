@@ -70,6 +70,13 @@ bool Fuse(const Eigen::Matrix<double, M, 1>& r, const Eigen::Matrix<double, M, k
     return false;
   }
   const Eigen::Matrix<double, kN, M> K = llt.solve(PHt.transpose()).transpose();
+  // An update may never take more variance from a state than it has: if rounding (or a badly
+  // conditioned model) says otherwise, the update is refused instead of leaving P indefinite
+  // (PX4 EKF2 does the same check).
+  if (((K.array() * PHt.array()).rowwise().sum() > s->P.diagonal().array()).any()) {
+    ++h->invalid;
+    return false;
+  }
   const ErrVec dx = K * r;
   s->P.noalias() -= K * PHt.transpose();
   s->P = 0.5 * (s->P + s->P.transpose()).eval();
