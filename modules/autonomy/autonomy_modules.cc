@@ -661,7 +661,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     PilotInputs in;
     in.t_ns = ctx.t_ns;
     const estimator::NavState& n = nav_.Get();
-    in.nav_status = n.status;
+    in.nav_status = static_cast<estimator::Status>(n.status);
     in.p_W_m = n.p_WB_m;
     in.v_W_mps = n.v_W_mps;
     in.yaw_rad = estimator::Yaw(n.q_WB);

@@ -3,6 +3,7 @@
 #include <deque>
 #include <memory>
 
+#include "modules/autonomy/core/master.h"
 #include "modules/autonomy/msgs.h"
 #include "modules/io/msgs.h"
 #include "modules/link/session.h"
@@ -37,8 +38,14 @@ struct OnboardParams {
 };
 
 bool Landed(int32_t master_state) {
-  // MasterState: charging 1, paused 9, alert 10, done 11.
-  return master_state == 1 || master_state == 9 || master_state == 10 || master_state == 11;
+  using autonomy::MasterState;  // the stack's status sink carries it as its integer
+  switch (static_cast<MasterState>(master_state)) {
+    case MasterState::kCharging:
+    case MasterState::kPaused:
+    case MasterState::kAlert:
+    case MasterState::kDone: return true;
+    default: return false;
+  }
 }
 
 class OnboardModule final : public Module {

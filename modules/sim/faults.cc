@@ -1,6 +1,6 @@
-#include <algorithm>
 #include "modules/sim/faults.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "modules/autonomy/core/master.h"
 #include "runtime/config_error.h"
 #include "runtime/params.h"
 #include "runtime/yaml_check.h"
@@ -146,15 +147,26 @@ ScheduledFault Load(const YAML::Node& n, const std::string& file, const std::str
 }
 
 using Loader = ScheduledFault (*)(const YAML::Node&, const std::string&, const std::string&);
-const std::vector<std::pair<std::string, Loader>>& Loaders() {
-  static const std::vector<std::pair<std::string, Loader>> k = {
-      {"gps_outage", &Load<PlainFault>},      {"gps_jump", &Load<GpsJump>},
-      {"gps_degraded", &Load<GpsDegraded>},   {"mag_disturbance", &Load<MagDisturbance>},
-      {"tag_occlusion", &Load<TagOcclusion>}, {"wind_gust", &Load<WindGust>},
-      {"battery_sag", &Load<BatterySag>},     {"cell_failure", &Load<PlainFault>},
-      {"charger_no_current", &Load<PlainFault>}, {"motor_efficiency", &Load<MotorEfficiency>},
-      {"motor_failure", &Load<MotorFailure>}, {"imu_spike", &Load<ImuSpike>},
-      {"imu_nan", &Load<PlainFault>}};
+struct FaultType {
+  std::string name;
+  FaultKind kind;
+  Loader load;
+};
+const std::vector<FaultType>& Loaders() {
+  static const std::vector<FaultType> k = {
+      {"gps_outage", FaultKind::kGpsOutage, &Load<PlainFault>},
+      {"gps_jump", FaultKind::kGpsJump, &Load<GpsJump>},
+      {"gps_degraded", FaultKind::kGpsDegraded, &Load<GpsDegraded>},
+      {"mag_disturbance", FaultKind::kMag, &Load<MagDisturbance>},
+      {"tag_occlusion", FaultKind::kTags, &Load<TagOcclusion>},
+      {"wind_gust", FaultKind::kGust, &Load<WindGust>},
+      {"battery_sag", FaultKind::kSag, &Load<BatterySag>},
+      {"cell_failure", FaultKind::kCell, &Load<PlainFault>},
+      {"charger_no_current", FaultKind::kCharger, &Load<PlainFault>},
+      {"motor_efficiency", FaultKind::kMotorEff, &Load<MotorEfficiency>},
+      {"motor_failure", FaultKind::kMotorFail, &Load<MotorFailure>},
+      {"imu_spike", FaultKind::kSpike, &Load<ImuSpike>},
+      {"imu_nan", FaultKind::kNan, &Load<PlainFault>}};
   return k;
 }
 
@@ -167,17 +179,17 @@ const std::vector<std::string>& PhaseNames() {
 }
 
 SortiePhase ClassifyPhase(int32_t master_state, double horizontal_m, double height_m, const PhaseParams& p) {
-  // autonomy::MasterState values (the world reads the stack's status sink as plain numbers).
-  switch (master_state) {
-    case 2: return SortiePhase::kTakeoff;
-    case 3:
-    case 4: return SortiePhase::kMission;
-    case 5:
-    case 6:
-    case 7:
+  using autonomy::MasterState;  // the stack's status sink carries it as its integer
+  switch (static_cast<MasterState>(master_state)) {
+    case MasterState::kTakeoff: return SortiePhase::kTakeoff;
+    case MasterState::kMission:
+    case MasterState::kHold: return SortiePhase::kMission;
+    case MasterState::kLanding:
+    case MasterState::kLandingPause:
+    case MasterState::kLandingFinal:
       if (horizontal_m > p.approach_radius_m) return SortiePhase::kReturn;
       return height_m > p.descent_below_m ? SortiePhase::kApproach : SortiePhase::kDescent;
-    case 8: return SortiePhase::kEmergency;
+    case MasterState::kEmergency: return SortiePhase::kEmergency;
     default: return SortiePhase::kPad;
   }
 }
@@ -190,7 +202,7 @@ const std::vector<std::string>& CommandNames() {
 
 std::vector<std::string> FaultTypes() {
   std::vector<std::string> t;
-  for (const auto& [name, l] : Loaders()) t.push_back(name);
+  for (const FaultType& f : Loaders()) t.push_back(f.name);
   return t;
 }
 
@@ -256,11 +268,11 @@ Scenario ParseScenarioChecked(const std::string& text, const std::string& file) 
                         ": expected a map with a type");
     }
     const std::string type = c.Text(n["type"], prefix + ".type");
-    Loader loader = nullptr;
-    for (const auto& [name, l] : Loaders()) {
-      if (name == type) loader = l;
+    const FaultType* ft = nullptr;
+    for (const FaultType& f : Loaders()) {
+      if (f.name == type) ft = &f;
     }
-    if (!loader) {
+    if (!ft) {
       std::string known;
       for (const auto& t : FaultTypes()) known += (known.empty() ? "" : ", ") + t;
       throw ConfigError(file + ":" + std::to_string(n["type"].Mark().line + 1) + ": " + prefix +
@@ -270,10 +282,8 @@ Scenario ParseScenarioChecked(const std::string& text, const std::string& file) 
       throw ConfigError(file + ":" + std::to_string(n.Mark().line + 1) + ": " + prefix + ": more than " +
                         std::to_string(kMaxScenarioFaults) + " faults");
     }
-    s.faults.push_back(loader(n, file, prefix));
-    for (size_t k = 0; k < Loaders().size(); ++k) {
-      if (Loaders()[k].first == type) s.faults.back().kind = static_cast<int32_t>(k);
-    }
+    s.faults.push_back(ft->load(n, file, prefix));
+    s.faults.back().kind = ft->kind;
   }
   return s;
 }
@@ -313,9 +323,6 @@ void EvaluateFaults(const Scenario& s, int64_t t_ns, FaultTriggers* trig, FaultS
   o->t_ns = t_ns;
   o->phase = trig->phase;
   o->sortie = trig->sortie;
-  // Kinds in Loaders() order.
-  enum Kind { kGpsOutage, kGpsJump, kGpsDegraded, kMag, kTags, kGust, kSag, kCell, kCharger,
-              kMotorEff, kMotorFail, kSpike, kNan };
   for (size_t i = 0; i < s.faults.size(); ++i) {
     const ScheduledFault& f = s.faults[i];
     int64_t t_rel = t_ns;
@@ -326,20 +333,20 @@ void EvaluateFaults(const Scenario& s, int64_t t_ns, FaultTriggers* trig, FaultS
     if (t_rel < f.start_ns || t_rel >= f.end_ns) continue;
     o->active_mask |= uint64_t{1} << i;
     switch (f.kind) {
-      case kGpsOutage: o->gps_outage = true; break;
-      case kGpsJump: o->gps_offset_m += f.vector; break;
-      case kGpsDegraded: o->gps_sigma_scale = std::max(o->gps_sigma_scale, f.value); break;
-      case kMag: o->mag_disturbance_t += f.vector * 1e-6; break;
-      case kTags: o->tag_occlusion = std::max(o->tag_occlusion, f.value); break;
-      case kGust: o->wind_gust_mps += f.vector; break;
-      case kSag: o->battery_extra_r_ohm += f.value; break;
-      case kCell: o->cell_failure = true; break;
-      case kCharger: o->charger_no_current = true; break;
-      case kMotorEff: o->motor_efficiency[f.index] *= f.value; break;
-      case kMotorFail: o->motor_efficiency[f.index] = 0.0; break;
-      case kSpike: o->imu_spike_mps2 += f.vector; break;
-      case kNan: o->imu_nan = true; break;
-      default: break;
+      case FaultKind::kGpsOutage: o->gps_outage = true; break;
+      case FaultKind::kGpsJump: o->gps_offset_m += f.vector; break;
+      case FaultKind::kGpsDegraded: o->gps_sigma_scale = std::max(o->gps_sigma_scale, f.value); break;
+      case FaultKind::kMag: o->mag_disturbance_t += f.vector * 1e-6; break;
+      case FaultKind::kTags: o->tag_occlusion = std::max(o->tag_occlusion, f.value); break;
+      case FaultKind::kGust: o->wind_gust_mps += f.vector; break;
+      case FaultKind::kSag: o->battery_extra_r_ohm += f.value; break;
+      case FaultKind::kCell: o->cell_failure = true; break;
+      case FaultKind::kCharger: o->charger_no_current = true; break;
+      case FaultKind::kMotorEff: o->motor_efficiency[f.index] *= f.value; break;
+      case FaultKind::kMotorFail: o->motor_efficiency[f.index] = 0.0; break;
+      case FaultKind::kSpike: o->imu_spike_mps2 += f.vector; break;
+      case FaultKind::kNan: o->imu_nan = true; break;
+      case FaultKind::kNone: break;
     }
   }
   trig->fired_mask |= o->active_mask;

@@ -95,9 +95,15 @@ struct FaultTriggers {
   FaultTriggers() { phase_t_ns.fill(-1); }
 };
 
+// What a scheduled fault does; each fault type's row in faults.cc names its kind.
+enum class FaultKind : int32_t {
+  kNone = -1, kGpsOutage, kGpsJump, kGpsDegraded, kMag, kTags, kGust, kSag, kCell, kCharger,
+  kMotorEff, kMotorFail, kSpike, kNan
+};
+
 struct ScheduledFault {
   std::string type;
-  int32_t kind = -1;  // index into FaultTypes()
+  FaultKind kind = FaultKind::kNone;
   int64_t start_ns = 0;
   int64_t end_ns = 0;  // exclusive; INT64_MAX for "until the end"
   // The type's own values (only the ones its type uses are meaningful).

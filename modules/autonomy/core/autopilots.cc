@@ -19,7 +19,9 @@ bool Go(const MachineSpec& m, Phase to, int64_t t_ns, State* s) {
   return true;
 }
 
-bool NavUsable(const PilotInputs& in) { return in.nav_status == 2 || in.nav_status == 3; }
+bool NavUsable(const PilotInputs& in) {
+  return in.nav_status == estimator::Status::kOk || in.nav_status == estimator::Status::kDegraded;
+}
 
 Motion Vertical(double v_z_mps, double z_stop_m) {
   Motion m;
@@ -138,8 +140,11 @@ PilotResult StepTakeoff(const PilotParams& p, const Route& r, const PilotInputs&
     case TakeoffPhase::kInitEstimator:
       // Ready only after the filter has left its old state (status 1) and come back: the
       // command reaches it one tick later, so the first status seen may still be the old "ok".
-      if (in.nav_status == 1 || in.nav_status == 0) s->init_started = true;
-      if (s->init_started && in.nav_status == 2) {
+      if (in.nav_status == estimator::Status::kInitialising ||
+          in.nav_status == estimator::Status::kUninitialised) {
+        s->init_started = true;
+      }
+      if (s->init_started && in.nav_status == estimator::Status::kOk) {
         Go(m, TakeoffPhase::kSpinUp, in.t_ns, s);
       } else if (dt > p.estimator_init_timeout_s) {
         s->reason = Reason::kEstimatorInitTimeout;

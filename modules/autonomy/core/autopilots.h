@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "modules/autonomy/core/machine.h"
+#include "modules/estimator/core/eskf.h"
 #include "modules/trajectory/core/trajectory.h"
 
 namespace roost::autonomy {
@@ -36,7 +37,7 @@ const char* ReasonName(Reason r);
 
 struct PilotInputs {
   int64_t t_ns = 0;
-  int32_t nav_status = 0;  // estimator::Status: 2 ok, 3 degraded, 4 failed
+  estimator::Status nav_status = estimator::Status::kUninitialised;
   Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
   double yaw_rad = 0;

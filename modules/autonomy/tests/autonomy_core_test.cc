@@ -120,7 +120,7 @@ void ExpectCovered(const MachineSpec& m) {
 PilotInputs Hovering() {
   PilotInputs in;
   in.t_ns = 100 * kSec;
-  in.nav_status = 2;
+  in.nav_status = estimator::Status::kOk;
   in.airborne = true;
   in.p_W_m = {0.0, 0.0, 4.0};
   in.z_ref_m = 4.0;
@@ -165,12 +165,12 @@ TEST(Autopilots, TakeoffTable) {
          EXPECT_EQ(o.motors, MotorMode::kOff);
        }},
       {"old estimate is not a fresh one", TakeoffPhase::kInitEstimator,
-       [](PilotInputs* in, TakeoffState*, bool*) { in->nav_status = 2; }, TakeoffPhase::kInitEstimator, nullptr},
+       [](PilotInputs* in, TakeoffState*, bool*) { in->nav_status = estimator::Status::kOk; }, TakeoffPhase::kInitEstimator, nullptr},
       {"estimator ready", TakeoffPhase::kInitEstimator,
-       [](PilotInputs* in, TakeoffState* s, bool*) { s->init_started = true; in->nav_status = 2; },
+       [](PilotInputs* in, TakeoffState* s, bool*) { s->init_started = true; in->nav_status = estimator::Status::kOk; },
        TakeoffPhase::kSpinUp, nullptr},
       {"init timeout", TakeoffPhase::kInitEstimator,
-       [](PilotInputs* in, TakeoffState* s, bool*) { s->since_ns = in->t_ns - 31 * kSec; in->nav_status = 1; },
+       [](PilotInputs* in, TakeoffState* s, bool*) { s->since_ns = in->t_ns - 31 * kSec; in->nav_status = estimator::Status::kInitialising; },
        TakeoffPhase::kFailed,
        [](const PilotOutputs&, const TakeoffState& s) { EXPECT_EQ(s.reason, Reason::kEstimatorInitTimeout); }},
       {"rotors follow", TakeoffPhase::kSpinUp,
@@ -588,7 +588,7 @@ TEST(Autopilots, EmergencyTable) {
   {
     SCOPED_TRACE("estimator failed: attitude-level descent");
     PilotInputs in = Hovering();
-    in.nav_status = 4;
+    in.nav_status = estimator::Status::kFailed;
     EmergencyState s;
     PilotOutputs out;
     StepEmergency(p, in, &s, &out);
@@ -614,7 +614,7 @@ TEST(Autopilots, EmergencyTable) {
     s.phase = EmergencyPhase::kDescend;
     s.since_ns = in.t_ns - kSec;
     s.on_nav = true;
-    in.nav_status = 4;
+    in.nav_status = estimator::Status::kFailed;
     PilotOutputs out;
     StepEmergency(p, in, &s, &out);
     EXPECT_EQ(out.motors, MotorMode::kDescend);
