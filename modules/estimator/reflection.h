@@ -68,6 +68,8 @@ struct Reflection<estimator::EskfParams> {
     v(36, "init_sigma_m_W_ut", s.init_sigma_m_W_ut, {.unit = "uT", .min = 1e-3, .max = 50});
     v(37, "init_sigma_p_IP_m", s.init_sigma_p_IP_m, {.unit = "m", .min = 1e-5, .max = 1});
     v(38, "init_gyro_bias_from_average", s.init_gyro_bias_from_average);
+    v(65, "init_keep_calibration", s.init_keep_calibration,
+      {.doc = "carry the learnt calibration states and their covariance across re-initialisations (paper)"});
     v(39, "imu_timeout_ns", s.imu_timeout_ns, {.unit = "ns", .min = 2e6, .max = 1e9});
     v(40, "gps_timeout_ns", s.gps_timeout_ns, {.unit = "ns", .min = 5e7, .max = 1e11});
     v(41, "baro_timeout_ns", s.baro_timeout_ns, {.unit = "ns", .min = 5e7, .max = 1e11});
@@ -242,6 +244,7 @@ struct Reflection<estimator::EskfState> {
     v(46, "drag_gyro_sum", s.drag_gyro_sum);
     v(47, "drag_n", s.drag_n);
     v(48, "gust_var_m2ps2", s.gust_var_m2ps2, {.unit = "m^2/s^2"});
+    v(49, "init_calibration_carried", s.init_calibration_carried);
   }
 };
 

@@ -157,6 +157,9 @@ struct EskfParams {
   double init_sigma_m_W_ut = 0.2;         // a declination model is good to ~0.5° (0.2 µT)
   double init_sigma_p_IP_m = 0.01;
   bool init_gyro_bias_from_average = true;  // paper: zero; the static average is far better
+  // Paper: the calibration states (p_IG, q_IM, m_W, p_IP) are initialised once per deployment
+  // and carried with their covariance across every re-initialisation.
+  bool init_keep_calibration = true;
   // Health.
   // IMU silence that fails the filter (latched). Shorter gaps are integrated across (the
   // propagation uses the samples' own stamps); a 29 ms driver glitch once failed it at 20 ms
@@ -266,6 +269,7 @@ struct EskfState {
   Status status = Status::kUninitialised;
   int32_t init_restarts = 0;        // averaging restarted because the vehicle moved
   int32_t init_yaw_source = 0;      // 0 none, 1 magnetometer, 2 hint, 3 previous estimate
+  bool init_calibration_carried = false;  // the last initialisation kept the learnt calibration
   int64_t t_ns = 0;                 // filter (delayed horizon) time
   Nominal x;
   Cov P = Cov::Zero();

@@ -42,6 +42,20 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
   x.q_IM = FromRpy(c.rpy_IM_rad);
   x.m_W_ut = c.m_W_ut;
   x.p_IP_m = c.p_IP_m;
+  // The calibration states belong to the deployment, not the flight (paper §III-A): initialised
+  // once from the calibration, then carried with their covariance through every
+  // re-initialisation at take-off. Not after a failure that left them non-finite.
+  constexpr int kCal[] = {kPig, kPig + 1, kPig + 2, kPhi, kPhi + 1, kPhi + 2,
+                          kMw,  kMw + 1,  kMw + 2,  kPip, kPip + 1, kPip + 2};
+  bool carry = p.init_keep_calibration && s->had_estimate && s->x.p_IG_m.allFinite() &&
+               s->x.q_IM.coeffs().allFinite() && s->x.m_W_ut.allFinite() && s->x.p_IP_m.allFinite();
+  for (int i : kCal) carry = carry && std::isfinite(s->P(i, i)) && s->P(i, i) > 0.0;
+  if (carry) {
+    x.p_IG_m = s->x.p_IG_m;
+    x.q_IM = s->x.q_IM;
+    x.m_W_ut = s->x.m_W_ut;
+    x.p_IP_m = s->x.p_IP_m;
+  }
   const Vector3d a_avg = s->init_acc_sum / static_cast<double>(s->init_n);
   const Vector3d w_avg = s->init_gyro_sum / static_cast<double>(s->init_n);
   if (p.init_gyro_bias_from_average) x.b_g_radps = w_avg;
@@ -121,10 +135,19 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
                             : 0.01 * 0.01;
   P.block<3, 3>(kBg, kBg) = bg_var * Matrix3d::Identity();
   P.block<3, 3>(kV, kV) = p.init_sigma_v_mps * p.init_sigma_v_mps * Matrix3d::Identity();
-  P.block<3, 3>(kPig, kPig) = p.init_sigma_p_IG_m * p.init_sigma_p_IG_m * Matrix3d::Identity();
-  P.block<3, 3>(kPhi, kPhi) = p.init_sigma_phi_rad * p.init_sigma_phi_rad * Matrix3d::Identity();
-  P.block<3, 3>(kMw, kMw) = p.init_sigma_m_W_ut * p.init_sigma_m_W_ut * Matrix3d::Identity();
-  P.block<3, 3>(kPip, kPip) = p.init_sigma_p_IP_m * p.init_sigma_p_IP_m * Matrix3d::Identity();
+  if (carry) {
+    // Their joint covariance as learnt; the correlations with the flight's states (position,
+    // attitude) start at zero, like those states.
+    for (int i : kCal) {
+      for (int j : kCal) P(i, j) = s->P(i, j);
+    }
+  } else {
+    P.block<3, 3>(kPig, kPig) = p.init_sigma_p_IG_m * p.init_sigma_p_IG_m * Matrix3d::Identity();
+    P.block<3, 3>(kPhi, kPhi) = p.init_sigma_phi_rad * p.init_sigma_phi_rad * Matrix3d::Identity();
+    P.block<3, 3>(kMw, kMw) = p.init_sigma_m_W_ut * p.init_sigma_m_W_ut * Matrix3d::Identity();
+    P.block<3, 3>(kPip, kPip) = p.init_sigma_p_IP_m * p.init_sigma_p_IP_m * Matrix3d::Identity();
+  }
+  s->init_calibration_carried = carry;
   // The drag coefficient is the airframe's: what earlier flights learnt is kept, with its
   // variance. The wind is kept as a first guess, but wide open: on the pad nothing observes it.
   const bool learnt = s->had_estimate && std::isfinite(s->x.k_drag_per_s) &&

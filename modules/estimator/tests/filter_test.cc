@@ -270,6 +270,36 @@ TEST(EskfFilter, NoGpsPositionResetBelowTheMinimumHeight) {
   EXPECT_NEAR(r.s.reset.dp_W_m.x(), 25.0, 3.0);
 }
 
+// The calibration states are the deployment's (paper §III-A): a re-initialisation at the next
+// take-off keeps what the filter learnt and its covariance, instead of the calibration file's.
+TEST(EskfFilter, ReinitialisationKeepsTheLearntCalibrationAndItsCovariance) {
+  Flight r(8);
+  r.f.rest_s = 60.0;  // at rest throughout
+  r.Until(10.5);
+  ASSERT_EQ(r.s.status, Status::kOk);
+  const Eigen::Vector3d p_IG_learnt = r.s.x.p_IG_m + Eigen::Vector3d(0.01, -0.02, 0.005);
+  r.s.x.p_IG_m = p_IG_learnt;
+  r.s.P(kPig, kPig) = 1e-6;
+  r.s.P(kPig, kPip) = r.s.P(kPip, kPig) = 2e-7;
+  const double var_mw = r.s.P(kMw + 1, kMw + 1);
+  RequestInit(r.p, r.tick * 1'000'000, InitHint{}, &r.s);
+  // Up to the tick the initialisation completes, before any measurement moves the states.
+  while (r.s.status != Status::kOk && r.tick < 30'000) r.Until((r.tick + 0.5) / 1000.0);
+  ASSERT_EQ(r.s.status, Status::kOk);
+  EXPECT_TRUE(r.s.init_calibration_carried);
+  EXPECT_EQ(r.s.x.p_IG_m, p_IG_learnt);
+  EXPECT_EQ(r.s.P(kPig, kPig), 1e-6);
+  EXPECT_EQ(r.s.P(kPig, kPip), 2e-7);
+  EXPECT_LE(r.s.P(kMw + 1, kMw + 1), var_mw * 1.01);
+  // Turned off, the calibration file's values and priors come back.
+  r.p.init_keep_calibration = false;
+  RequestInit(r.p, r.tick * 1'000'000, InitHint{}, &r.s);
+  r.Until(31.5);
+  ASSERT_EQ(r.s.status, Status::kOk);
+  EXPECT_FALSE(r.s.init_calibration_carried);
+  EXPECT_GT(r.s.P(kPig, kPig), 1e-4);
+}
+
 TEST(EskfFilter, NonFiniteAndOutOfRangeSamplesAreCountedNeverFused) {
   Flight r(7);
   r.Until(12.0);
