@@ -15,11 +15,21 @@ has() {
 }
 
 has "sim" "$roost" --help || fail "top-level help lists no sim"
-for sub in sim run schedule modules bench replay log "schedule check" "schedule slots" "bench scheduler" \
-    "bench log" "log info" "log export" "log recover" "log schema" campaign "campaign merge" "campaign compare"; do
+# --help on every subcommand, found by walking each command's own "Subcommands:" list, so a new
+# one is covered without editing this file.
+subcommands() {  # the subcommands a command's --help lists
   # shellcheck disable=SC2086
-  "$roost" $sub --help > /dev/null || fail "roost $sub --help"
-done
+  "$roost" $1 --help | awk '/^Subcommands:/ {on = 1; next} on && /^  [a-z]/ {print $1} on && /^$/ {on = 0}'
+}
+walk() {
+  local cmd=$1 sub
+  # shellcheck disable=SC2086
+  "$roost" $cmd --help > /dev/null || fail "roost $cmd --help"
+  for sub in $(subcommands "$cmd"); do walk "${cmd:+$cmd }$sub"; done
+}
+walk ""
+helped=$(for s in $(subcommands ""); do echo "$s"; for t in $(subcommands "$s"); do echo "$s $t"; done; done | wc -l)
+[ "$helped" -ge 30 ] || fail "only $helped subcommands found under roost --help"
 for f in schedules/*.yaml; do
   has ": ok:" "$roost" schedule check "$f" || fail "schedule check $f"
 done
