@@ -253,6 +253,7 @@ struct MasterParams {
   // A take-off refused on the ground because the estimator did not initialise (GPS lost on the
   // pad) goes back to the pad and tries again, this many times in a row, before an alert.
   int32_t takeoff_deferrals = 30;
+  FlightWindow window;      // daily take-off window; default always open
   static constexpr std::string_view kTypeName = "roost.autonomy.MasterParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -261,6 +262,12 @@ struct MasterParams {
                                        .doc = "campaign length in time (no take-off after it); 0 = no limit"});
     v(3, "takeoff_deferrals", s.takeoff_deferrals, {.min = 0, .max = 100000,
         .doc = "take-offs refused for an uninitialised estimator retried in a row before an alert"});
+    v(4, "window_start_h", s.window.start_h, {.unit = "h", .min = 0, .max = 24,
+        .doc = "daily flight window: first hour of take-offs, local time (start = end: always open)"});
+    v(5, "window_end_h", s.window.end_h, {.unit = "h", .min = 0, .max = 24,
+        .doc = "daily flight window: no take-off from this hour on; a sortie in the air finishes"});
+    v(6, "time_of_day_at_start_h", s.window.time_of_day_at_start_h, {.unit = "h", .min = 0, .max = 24,
+        .doc = "local time at t = 0"});
   }
 };
 
@@ -309,7 +316,10 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
     if (f & kPolicyHold) ev |= Bit(MasterEvent::kPolicyHold);
     if (s == MasterState::kHold && !(f & kPolicyHold)) ev |= Bit(MasterEvent::kPolicyClear);
     if (f & kGeofence) ev |= Bit(MasterEvent::kGeofence);
-    if (f & kChargeReached) ev |= Bit(MasterEvent::kChargeReached);
+    // Outside the flight window a full battery waits on the charger (overnight).
+    const bool window_open = FlightWindowOpen(p_.window, ctx.t_ns);
+    if ((f & kChargeReached) && window_open) ev |= Bit(MasterEvent::kChargeReached);
+    st.window_closed = !window_open;
     if ((p_.sorties > 0 && st.sorties_done >= p_.sorties) ||
         (p_.campaign_s > 0 && static_cast<double>(ctx.t_ns) * 1e-9 >= p_.campaign_s)) {
       ev |= Bit(MasterEvent::kCampaignComplete);

@@ -147,6 +147,7 @@ struct AutonomyStatus {
   int32_t commands = 0;        // authenticated commands received
   int32_t commands_rejected = 0;  // unauthenticated or unknown
   int32_t failure_reason = 0;  // FailureReason of a crash that led to kAlert
+  bool window_closed = false;  // outside the daily flight window: no take-off
   static constexpr std::string_view kTypeName = "roost.autonomy.AutonomyStatus";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -167,6 +168,7 @@ struct AutonomyStatus {
     v(15, "commands", s.commands);
     v(16, "commands_rejected", s.commands_rejected);
     v(17, "failure_reason", s.failure_reason, {.doc = "crash that led to alert: 1 flip, 2 tip-over, 3 impact"});
+    v(18, "window_closed", s.window_closed, {.doc = "outside the daily flight window: no take-off"});
   }
 };
 

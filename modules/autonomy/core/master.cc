@@ -1,5 +1,7 @@
 #include "modules/autonomy/core/master.h"
 
+#include <cmath>
+
 #include "modules/autonomy/core/autopilots.h"
 
 namespace roost::autonomy {
@@ -157,6 +159,13 @@ std::string AutonomyDot() {
   s += DotCluster(kLandingSpec, "l_");
   s += DotCluster(kEmergencySpec, "e_");
   return s + "}\n";
+}
+
+bool FlightWindowOpen(const FlightWindow& w, int64_t t_ns) {
+  if (w.start_h == w.end_h) return true;
+  const double hours = w.time_of_day_at_start_h + static_cast<double>(t_ns) * (1e-9 / 3600.0);
+  const double h = hours - 24.0 * std::floor(hours / 24.0);
+  return w.start_h < w.end_h ? (h >= w.start_h && h < w.end_h) : (h >= w.start_h || h < w.end_h);
 }
 
 }  // namespace roost::autonomy

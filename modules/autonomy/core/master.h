@@ -83,6 +83,16 @@ constexpr EventSet Bit(MasterEvent e) { return 1u << static_cast<int32_t>(e); }
 // The transition the events cause from `s`: returns true and sets *to and *cause, or false.
 bool MasterStep(MasterState s, EventSet events, MasterState* to, MasterEvent* cause);
 
+// The daily flight window (daylight, a site's permit): take-offs only between start_h and
+// end_h local time, the clock reading time_of_day_at_start_h at t = 0. start_h == end_h: always
+// open; start_h > end_h: the window spans midnight. A sortie flying at the window's end finishes.
+struct FlightWindow {
+  double start_h = 0.0;
+  double end_h = 0.0;
+  double time_of_day_at_start_h = 12.0;
+};
+bool FlightWindowOpen(const FlightWindow& w, int64_t t_ns);
+
 // The whole autonomy diagram: the master and every autopilot, in Graphviz dot.
 std::string AutonomyDot();
 

@@ -766,4 +766,23 @@ TEST(Master, CommittedDiagramIsCurrent) {
 }
 
 }  // namespace
+TEST(FlightWindow, OpensAndClosesByLocalTimeAcrossDaysAndMidnight) {
+  constexpr int64_t kHour = 3'600'000'000'000;
+  FlightWindow w;
+  EXPECT_TRUE(FlightWindowOpen(w, 0));  // default: always open
+  EXPECT_TRUE(FlightWindowOpen(w, 17 * kHour));
+  w = {6.0, 20.0, 12.0};                 // 06:00-20:00, starting at noon
+  EXPECT_TRUE(FlightWindowOpen(w, 0));
+  EXPECT_TRUE(FlightWindowOpen(w, 8 * kHour - 1));   // 19:59:59...
+  EXPECT_FALSE(FlightWindowOpen(w, 8 * kHour));      // 20:00
+  EXPECT_FALSE(FlightWindowOpen(w, 17 * kHour));     // 05:00 next day
+  EXPECT_TRUE(FlightWindowOpen(w, 18 * kHour));      // 06:00 next day
+  EXPECT_TRUE(FlightWindowOpen(w, (6 * 24 + 2) * kHour));   // day 7, 14:00
+  EXPECT_FALSE(FlightWindowOpen(w, (6 * 24 + 10) * kHour)); // day 7, 22:00
+  w = {22.0, 4.0, 0.0};                  // a night window across midnight
+  EXPECT_TRUE(FlightWindowOpen(w, 2 * kHour));
+  EXPECT_FALSE(FlightWindowOpen(w, 12 * kHour));
+  EXPECT_TRUE(FlightWindowOpen(w, 23 * kHour));
+}
+
 }  // namespace roost::autonomy
