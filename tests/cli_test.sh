@@ -80,4 +80,13 @@ has "recovered" "$roost" log recover "$tmp/cut.mcap" -o "$tmp/rec.mcap" || fail 
 has "complete (summary and footer valid)" "$roost" log info "$tmp/rec.mcap" || fail "recovered file"
 "$roost" log export "$tmp/run/log-000.mcap" --channel estimator.estimate -o "$tmp/est.csv" 2>/dev/null
 grep -q "^tick,t_s,t_ns,z_m" <<< "$(head -1 "$tmp/est.csv")" || fail "export header"
+# Batched channels (inputs, sinks, the world's truth) export every sample: their records hold many
+# samples, and a decoder that took them for one message decoded 160 of 14 822 (issue 20).
+for ch in input/accel world/truth; do
+  msg=$("$roost" log export "$tmp/run/log-000.mcap" --channel "$ch" -o "$tmp/ch.csv" 2>&1)
+  ! grep -q "did not decode" <<< "$msg" || fail "export $ch: $msg"
+  want=$("$roost" log info "$tmp/run/log-000.mcap" | awk -v t="/roost/$ch" '$1 == t {print $4}')
+  rows=$(($(wc -l < "$tmp/ch.csv") - 1))
+  [ -n "$want" ] && [ "$rows" -eq "$want" ] || fail "export $ch: $rows rows, log info says $want"
+done
 echo "cli_test: ok"

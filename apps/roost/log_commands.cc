@@ -118,9 +118,17 @@ uint64_t ExportChannelCsv(const logs::LogFile& f, const std::string& path, const
   if (!ch) throw ConfigError(path + ": no channel '" + channel + "' (see roost log info)");
   if (topic) *topic = ch->topic;
   const auto& schema = f.mcap().schemas().at(ch->schema_id);
+  // A batched channel's records hold many samples; the log reader hands them out one sample at a
+  // time, so each is decoded as the batch's sample type (`<Type>Batch` holds `repeated <Type>`).
+  std::string root = schema.name;
+  const std::string kBatch = "Batch";
+  if (ch->metadata.count("roost.batch") && root.size() > kBatch.size() &&
+      root.compare(root.size() - kBatch.size(), kBatch.size(), kBatch) == 0) {
+    root.resize(root.size() - kBatch.size());
+  }
   logs::SchemaDecoder dec;
   std::string err;
-  if (!dec.Init(schema.data, schema.name, &err)) throw ConfigError(path + ": " + err);
+  if (!dec.Init(schema.data, root, &err)) throw ConfigError(path + ": " + err);
   std::vector<std::string> names, values;
   uint64_t rows = 0;
   for (const auto& m : f.messages()) {
