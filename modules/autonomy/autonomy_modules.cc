@@ -57,6 +57,7 @@ struct HealthModuleParams {
   double return_soc = 0.30, low_soc = 0.15, critical_soc = 0.07, takeoff_soc = 0.90;
   double preflight_min_soc = 0.5, preflight_min_cell_v = 3.7, charge_current_a = 0.3;
   double critical_cell_v = 3.2, critical_cell_s = 1.0;
+  double fence_sigmas = 3.0;
   SensorPolicyParams imu{0.05, "failure"};
   SensorPolicyParams gps{1.0, "continue"};   // the estimator coasts and resets; landing is by vision
   SensorPolicyParams baro{1.0, "land"};
@@ -83,6 +84,8 @@ struct HealthModuleParams {
     v(15, "critical_cell_v", s.critical_cell_v, {.unit = "V", .min = 2.5, .max = 4.2,
                                                  .doc = "sag-compensated, per cell: critical below it"});
     v(16, "critical_cell_s", s.critical_cell_s, {.unit = "s", .min = 0.05, .max = 60});
+    v(17, "fence_sigmas", s.fence_sigmas, {.min = 0, .max = 100,
+        .doc = "emergency landing when distance + this x horizontal sigma passes the fence; 0: off"});
   }
   std::string Validate() const {
     if (const char* e = CheckBatteryMonitorParams(battery); e[0]) return std::string("battery: ") + e;
@@ -103,6 +106,7 @@ struct HealthModuleParams {
     h.charge_current_a = charge_current_a;
     h.critical_cell_v = critical_cell_v;
     h.critical_cell_s = critical_cell_s;
+    h.fence_sigmas = fence_sigmas;
     const SensorPolicyParams* ps[kSensors] = {&imu, &gps, &baro, &mag, &power, &camera};
     for (int i = 0; i < kSensors; ++i) {
       h.timeout_s[i] = ps[i]->timeout_s;
@@ -147,6 +151,7 @@ class HealthModule final : public StatefulModule<HealthState> {
     const estimator::NavState& n = nav_.Get();
     in.estimator_status = n.status;
     in.p_W_m = n.p_WB_m;
+    in.sigma_h_m = n.sigma_p_m.head<2>().norm();
     in.pad_valid = pad_.Get().valid;
     const io::ChargerStatus& c = charger_.Get();
     in.contact = c.contact;
@@ -311,7 +316,7 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
     if (f & kBatteryLow) ev |= Bit(MasterEvent::kBatteryLow);
     if (f & kBatteryReturn) ev |= Bit(MasterEvent::kBatteryReturn);
     if (airborne && (f & kEstimatorFailed)) ev |= Bit(MasterEvent::kEstimatorFailed);
-    if (f & kPolicyFailure) ev |= Bit(MasterEvent::kPolicyFailure);
+    if (f & (kPolicyFailure | kPositionUncertain)) ev |= Bit(MasterEvent::kPolicyFailure);
     if (f & kPolicyLand) ev |= Bit(MasterEvent::kPolicyLand);
     if (f & kPolicyHold) ev |= Bit(MasterEvent::kPolicyHold);
     if (s == MasterState::kHold && !(f & kPolicyHold)) ev |= Bit(MasterEvent::kPolicyClear);

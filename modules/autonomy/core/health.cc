@@ -41,6 +41,10 @@ void StepHealth(const HealthParams& p, const HealthInputs& in, HealthState* s) {
   if (in.airborne) {
     const Eigen::Vector3d d = in.p_W_m - in.home_W_m;
     if (!d.allFinite() || d.head<2>().norm() > in.fence_radius_m || d.z() > in.fence_max_alt_m) f |= kGeofence;
+    if (p.fence_sigmas > 0.0 && (in.estimator_status == 2 || in.estimator_status == 3) &&
+        d.head<2>().norm() + p.fence_sigmas * in.sigma_h_m > in.fence_radius_m) {
+      f |= kPositionUncertain;
+    }
   }
   if (in.pad_needed && !in.pad_valid) f |= kTagLost;
   const bool charging = in.contact && in.charge_current_a > p.charge_current_a;

@@ -33,6 +33,10 @@ enum HealthFlag : uint32_t {
   kPolicyLand = 1u << 9,        // ... land
   kPolicyFailure = 1u << 10,    // ... failure (emergency landing)
   kBatteryTakeoffOk = 1u << 11, // terminal voltage and state of charge allow a take-off
+  // The estimate cannot keep the vehicle inside the fence: its distance from home plus
+  // fence_sigmas × its horizontal σ is past the fence (PX4's COM_POS_FS_EPH idea). An
+  // emergency landing in place, since flying home on such an estimate is flying blind.
+  kPositionUncertain = 1u << 12,
 };
 
 struct HealthParams {
@@ -48,6 +52,7 @@ struct HealthParams {
   double preflight_min_soc = 0.5;      // the pre-flight check (a forced take-off included)
   double preflight_min_cell_v = 3.7;   // terminal voltage per cell at the pre-flight check
   double charge_current_a = 0.3;    // |I| above this on the pad counts as charging
+  double fence_sigmas = 3.0;        // kPositionUncertain; 0: off
   // A sensor is timed out after this long without a sample (IMU, GPS, baro, mag, power, camera;
   // the camera only while it is streaming).
   std::array<double, kSensors> timeout_s = {0.05, 1.0, 1.0, 1.0, 2.0, 1.0};
@@ -64,6 +69,7 @@ struct HealthInputs {
   int64_t power_t_ns = -1;        // the power sample's own stamp (a new value is a new sample)
   int32_t estimator_status = 0;   // estimator::Status
   Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();
+  double sigma_h_m = 0.0;         // the estimate's horizontal 1σ (root of the two variances' sum)
   Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();
   double fence_radius_m = 150.0;   // about home (the mission file's geofence)
   double fence_max_alt_m = 50.0;   // above home

@@ -785,4 +785,29 @@ TEST(FlightWindow, OpensAndClosesByLocalTimeAcrossDaysAndMidnight) {
   EXPECT_TRUE(FlightWindowOpen(w, 23 * kHour));
 }
 
+// The estimate's uncertainty reaching the fence is a failure policy (emergency landing in
+// place): 40 m from home with a 7 m horizontal sigma is past a 60 m fence at 3 sigma.
+TEST(Health, PositionUncertaintyPastTheFenceIsFlagged) {
+  HealthParams p;
+  HealthState s;
+  HealthInputs in;
+  in.airborne = true;
+  in.estimator_status = 3;
+  in.fence_radius_m = 60.0;
+  in.p_W_m = Eigen::Vector3d(40.0, 0.0, 10.0);
+  in.sigma_h_m = 5.0;
+  StepHealth(p, in, &s);
+  EXPECT_FALSE(s.flags & kPositionUncertain);
+  in.sigma_h_m = 7.0;
+  StepHealth(p, in, &s);
+  EXPECT_TRUE(s.flags & kPositionUncertain);
+  in.airborne = false;  // on the ground it does not matter
+  StepHealth(p, in, &s);
+  EXPECT_FALSE(s.flags & kPositionUncertain);
+  in.airborne = true;
+  p.fence_sigmas = 0.0;  // off
+  StepHealth(p, in, &s);
+  EXPECT_FALSE(s.flags & kPositionUncertain);
+}
+
 }  // namespace roost::autonomy
