@@ -112,6 +112,9 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
         enu_.Forward(g.lat_e7 * 1e-7, g.lon_e7 * 1e-7, g.alt_mm * 1e-3, e, n, u);
         m.p_W_m = {e, n, u};
         m.v_W_mps = {g.vel_ned_mm_s[1] * 1e-3, g.vel_ned_mm_s[0] * 1e-3, -g.vel_ned_mm_s[2] * 1e-3};
+        m.h_acc_m = g.h_acc_mm * 1e-3;
+        m.v_acc_m = g.v_acc_mm * 1e-3;
+        m.s_acc_mps = g.s_acc_mm_s * 1e-3;
         AddGps(fp, m, &f);
       } else {
         ++state_.input_invalid;  // no 3D fix: counted, the outage shows in the GPS age

@@ -145,6 +145,7 @@ struct Reflection<estimator::Pending> {
     v(2, "t_ns", s.t_ns, {.unit = "ns"});
     v(3, "a", s.a);
     v(4, "b", s.b);
+    v(5, "c", s.c);
   }
 };
 

@@ -204,6 +204,9 @@ struct GpsMeas {
   int64_t t_ns = 0;  // validity time
   Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_W_mps = Eigen::Vector3d::Zero();
+  // The receiver's reported accuracy (1σ; 0: not reported): horizontal and vertical position,
+  // speed. A receiver that reports itself degraded is believed (PX4 EKF2 does likewise).
+  double h_acc_m = 0.0, v_acc_m = 0.0, s_acc_mps = 0.0;
 };
 struct BaroMeas {
   int64_t t_ns = 0;
@@ -228,6 +231,7 @@ struct Pending {
   int64_t t_ns = 0;
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  // GPS position, mag field, baro (x)
   Eigen::Vector3d b = Eigen::Vector3d::Zero();  // GPS velocity
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();  // GPS reported accuracy (h, v, speed)
 };
 
 struct SensorHealth {

@@ -300,6 +300,38 @@ TEST(EskfFilter, ReinitialisationKeepsTheLearntCalibrationAndItsCovariance) {
   EXPECT_GT(r.s.P(kPig, kPig), 1e-4);
 }
 
+// A receiver that reports itself degraded (white noise ten times larger, as the campaigns'
+// gps_degraded fault) is weighted by what it reports. Taken at the configured 0.3 m, a 3 m
+// vertical noise pulled the height 8 m off and the landing hit the pad at 4.5 m/s (issue 17,
+// seed base 300000 run 299).
+TEST(EskfFilter, ADegradedReceiverIsWeightedByItsReportedAccuracy) {
+  // Height error at each second of the minute after the degradation; the same seed draws the
+  // same receiver errors, so the nominal run is the reference for what the degradation adds.
+  auto heights = [](bool report, double scale) {
+    Flight r(9);
+    r.w.report_accuracy = report;
+    r.Until(30.0);
+    r.w.gps.white_sigma_h_m *= scale;
+    r.w.gps.white_sigma_v_m *= scale;
+    std::vector<double> e;
+    for (int k = 1; k <= 60; ++k) {
+      r.Until(30.0 + k);
+      e.push_back(testing::NavError(r.f, r.s)(2));
+    }
+    return e;
+  };
+  const std::vector<double> nominal = heights(true, 1.0);
+  auto worst_added = [&](const std::vector<double>& e) {
+    double w = 0.0;
+    for (size_t k = 0; k < e.size(); ++k) w = std::max(w, std::abs(e[k] - nominal[k]));
+    return w;
+  };
+  const double with = worst_added(heights(true, 10.0)), without = worst_added(heights(false, 10.0));
+  std::printf("degraded GPS for 60 s: worst added height error %.2f m with its reported accuracy, "
+              "%.2f m without\n", with, without);
+  EXPECT_LT(with, 0.5 * without);
+}
+
 TEST(EskfFilter, NonFiniteAndOutOfRangeSamplesAreCountedNeverFused) {
   Flight r(7);
   r.Until(12.0);

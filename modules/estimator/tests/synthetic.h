@@ -80,6 +80,7 @@ struct SensorWorld {
   sim::MagState mag_s;
   uint64_t seed = 1;
   bool gps_outage = false;
+  bool report_accuracy = true;  // pass the receiver's reported accuracy to the filter
   bool feed_aiding = true;  // false: the filter gets only the IMU (benchmark baseline)
   Eigen::Vector3d gps_offset_m = Eigen::Vector3d::Zero();
   GeographicLib::LocalCartesian enu{47.3769, 8.5417, 408.0};
@@ -124,6 +125,11 @@ struct SensorWorld {
       g.p_W_m = {e, n, u};
       g.v_W_mps = {fix.vel_ned_mm_s[1] * 1e-3, fix.vel_ned_mm_s[0] * 1e-3,
                    -fix.vel_ned_mm_s[2] * 1e-3};
+      if (report_accuracy) {
+        g.h_acc_m = fix.h_acc_mm * 1e-3;
+        g.v_acc_m = fix.v_acc_mm * 1e-3;
+        g.s_acc_mps = fix.s_acc_mm_s * 1e-3;
+      }
       if (feed_aiding) AddGps(p, g, s);
     }
     if (tick % 50 == 4) {

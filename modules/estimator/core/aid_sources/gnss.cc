@@ -1,5 +1,8 @@
 // GNSS aiding: position with the antenna lever arm and the receiver's correlated error (Eq. 2a),
 // velocity with ω × lever arm (Eq. 2b), the resets after sustained rejection, and GpsAiding().
+#include <algorithm>
+#include <cmath>
+
 #include "modules/estimator/core/eskf_internal.h"
 
 namespace roost::estimator {
@@ -7,13 +10,24 @@ namespace roost::estimator {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
+namespace {
+
+// The white part of a reported accuracy: what is left after the correlated error the b_gps
+// states model, never below the configured white noise.
+double WhiteSigma(double reported, double correlated, double floor) {
+  const double w2 = reported * reported - correlated * correlated;
+  return w2 > floor * floor ? std::sqrt(w2) : floor;
+}
+
+}  // namespace
+
 void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
   SensorHealth& hp = H(s, Sensor::kGpsPos);
   const Vector3d rp = m.a - PredictGpsPos(s->x);
-  const Eigen::Matrix3d Rp = Eigen::Vector3d(p.gps_pos_sigma_h_m * p.gps_pos_sigma_h_m,
-                                             p.gps_pos_sigma_h_m * p.gps_pos_sigma_h_m,
-                                             p.gps_pos_sigma_v_m * p.gps_pos_sigma_v_m)
-                                 .asDiagonal();
+  const double sh = WhiteSigma(m.c.x(), p.gps_bias_sigma_h_m, p.gps_pos_sigma_h_m);
+  const double sv = WhiteSigma(m.c.y(), p.gps_bias_sigma_v_m, p.gps_pos_sigma_v_m);
+  const double svel = std::max(m.c.z(), p.gps_vel_sigma_mps);
+  const Eigen::Matrix3d Rp = Eigen::Vector3d(sh * sh, sh * sh, sv * sv).asDiagonal();
   if (!Fuse<3>(rp, JacobianGpsPos(s->x), Rp, p.gate_gps_pos, &hp, m.t_ns, s) &&
       SustainedRejection(p, hp, m.t_ns) && s->x.p_WI_m.z() >= p.gps_reset_min_height_m) {
     // (Below gps_reset_min_height_m the reset waits: a metres-long step in the touch-down made
@@ -37,8 +51,7 @@ void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
   }
   SensorHealth& hv = H(s, Sensor::kGpsVel);
   const Vector3d rv = m.b - PredictGpsVel(s->x, s->horizon_gyro_radps);
-  const Eigen::Matrix3d Rv =
-      Eigen::Matrix3d::Identity() * (p.gps_vel_sigma_mps * p.gps_vel_sigma_mps);
+  const Eigen::Matrix3d Rv = Eigen::Matrix3d::Identity() * (svel * svel);
   if (!Fuse<3>(rv, JacobianGpsVel(s->x, s->horizon_gyro_radps), Rv, p.gate_gps_vel, &hv, m.t_ns,
                s) &&
       SustainedRejection(p, hv, m.t_ns)) {
@@ -91,7 +104,11 @@ void AddGps(const EskfParams& /*p*/, const GpsMeas& m, EskfState* s) {
     ++s->init_gps_n;
     return;
   }
-  if (Running(*s)) QueueMeasurement({kKindGps, m.t_ns, m.p_W_m, m.v_W_mps}, Sensor::kGpsPos, s);
+  if (Running(*s)) {
+    const Vector3d acc(std::isfinite(m.h_acc_m) ? m.h_acc_m : 0.0, std::isfinite(m.v_acc_m) ? m.v_acc_m : 0.0,
+                       std::isfinite(m.s_acc_mps) ? m.s_acc_mps : 0.0);
+    QueueMeasurement({kKindGps, m.t_ns, m.p_W_m, m.v_W_mps, acc}, Sensor::kGpsPos, s);
+  }
 }
 
 bool GpsAiding(const EskfParams& p, const EskfState& s, int64_t now_ns) {
