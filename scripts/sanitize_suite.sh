@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# The unit suites of the module cores, the runtime, the logs and the drivers under AddressSanitizer
+# and UndefinedBehaviorSanitizer (gcc; a report fails the run). CI runs it from .ci/run.
+#
+# What it leaves out, and why: the SITL, replay and calibration suites link the whole stack with
+# Ceres and OpenCV; an ASan build of all of it took about 45 min on 2 cores (build-notes.md), more
+# than CI's budget. Those paths are covered under ASan by the fuzz targets (fuzz_parsers.sh) only.
+#
+# EIGEN_MALLOC_ALREADY_ALIGNED=1: without it Eigen under ASan frees memory that Debian's (non-ASan)
+# libceres allocated through its own aligned allocator, a false heap-buffer-overflow
+# (build-notes.md, "Sanitizer builds").
+#
+# Usage: scripts/sanitize_suite.sh [build-dir]   (default build-sanitize)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+dir=${1:-build-sanitize}
+targets=(runtime_test logs_test autonomy_core_test estimator_core_test trajectory_core_test
+         control_core_test hover1d_core_test link_frame_test link_store_test mission_file_test
+         home_store_test sim_core_test)
+flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+flags+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
+start=$(date +%s)
+cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1 $flags" \
+      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$dir.configure.log"
+cmake --build "$dir" -j2 --target "${targets[@]}" > "$dir.build.log" 2>&1 || {
+  tail -40 "$dir.build.log"; exit 1; }
+built=$(date +%s)
+export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# From the repository root, where the tests find schedules/ and config/.
+fail=0
+for t in "${targets[@]}"; do
+  bin=$(find "$dir" -name "$t" -type f -perm -u+x | head -1)
+  if [[ -z "$bin" ]]; then echo "sanitize: $t not built" >&2; fail=1; continue; fi
+  if ! "$bin" > "$dir.$t.log" 2>&1; then
+    echo "sanitize: $t FAILED" >&2
+    tail -60 "$dir.$t.log" >&2
+    fail=1
+  else
+    echo "sanitize: $t passed ($(grep -c '^\[       OK \]' "$dir.$t.log" || true) tests)"
+  fi
+done
+echo "sanitize: build $((built - start)) s, tests $(( $(date +%s) - built )) s"
+exit $fail
