@@ -205,6 +205,11 @@ struct FailureModuleParams {
     v(8, "raw_flip_g", s.d.raw_flip_g, {.unit = "g", .min = 0.1, .max = 1, .doc = "body-z specific force below -this: upside down"});
     v(9, "rest_band_g", s.d.rest_band_g, {.unit = "g", .min = 0.05, .max = 0.5, .doc = "|f| within 1 g ± this: at rest"});
     v(10, "raw_tip_persist_s", s.d.raw_tip_persist_s, {.unit = "s", .min = 0.05, .max = 2});
+    v(11, "ground_height_m", s.d.ground_height_m, {.unit = "m", .min = 0, .max = 5,
+        .doc = "on the legs below this estimated height"});
+    v(12, "ground_tilt_rad", s.d.ground_tilt_rad, {.unit = "rad", .min = 0.2, .max = 1.6,
+        .doc = "on the legs and tilted past this: tipping over"});
+    v(13, "ground_persist_s", s.d.ground_persist_s, {.unit = "s", .min = 0.01, .max = 2});
   }
   std::string Validate() const { return CheckFailureDetectorParams(d); }
 };

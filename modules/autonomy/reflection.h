@@ -59,6 +59,7 @@ struct Reflection<autonomy::FailureDetectorState> {
     v(8, "detections", s.detections);
     v(9, "raw_flip_since_ns", s.raw_flip_since_ns, {.unit = "ns"});
     v(10, "raw_tip_since_ns", s.raw_tip_since_ns, {.unit = "ns"});
+    v(11, "ground_tip_since_ns", s.ground_tip_since_ns, {.unit = "ns"});
   }
 };
 

@@ -26,6 +26,7 @@ bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in
     // Disarmed: the pilots acknowledged (or never armed); a latched failure clears here.
     s->reason = 0;
     s->flip_since_ns = s->tip_since_ns = s->impact_t_ns = s->raw_flip_since_ns = s->raw_tip_since_ns = -1;
+    s->ground_tip_since_ns = -1;
     return false;
   }
   if (s->reason != 0) return false;
@@ -60,7 +61,7 @@ bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in
     }
   }
   if (!in.attitude_valid || !in.q_WB.coeffs().allFinite()) {
-    s->flip_since_ns = s->tip_since_ns = -1;
+    s->flip_since_ns = s->tip_since_ns = s->ground_tip_since_ns = -1;
     return false;
   }
   // The body z axis against the world's: R_WB(2,2) = 1 - 2(x² + y²) for a unit quaternion.
@@ -72,6 +73,12 @@ bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in
   FailureReason r = FailureReason::kNone;
   if (held(s->tilt_rad > p.flip_tilt_rad, &s->flip_since_ns)) r = FailureReason::kFlip;
   if (held(near_ground && s->tilt_rad > p.tip_tilt_rad, &s->tip_since_ns) && r == FailureReason::kNone) {
+    r = FailureReason::kTipOver;
+  }
+  const bool on_legs = std::isfinite(in.height_m) && in.height_m < p.ground_height_m;
+  const int64_t ground_ns = static_cast<int64_t>(std::llround(p.ground_persist_s * 1e9));
+  if (held_for(on_legs && s->tilt_rad > p.ground_tilt_rad, &s->ground_tip_since_ns, ground_ns) &&
+      r == FailureReason::kNone) {
     r = FailureReason::kTipOver;
   }
   const int64_t window_ns = static_cast<int64_t>(std::llround(p.impact_window_s * 1e9));

@@ -41,6 +41,13 @@ struct FailureDetectorParams {
   double raw_flip_g = 0.5;
   double rest_band_g = 0.2;
   double raw_tip_persist_s = 0.2;
+  // Tipping on the ground: on the legs (estimated height below ground_height_m) and tilted past
+  // ground_tilt_rad for ground_persist_s. A touch-down with lateral speed the estimate did not
+  // see tilted to 46° and was dragged 25 m for 8 s before it flipped (campaign seed base 300000,
+  // run 657); nothing this vehicle does that low is tilted that far.
+  double ground_height_m = 0.5;
+  double ground_tilt_rad = 0.61;   // 35°
+  double ground_persist_s = 0.2;
 };
 // "" when the parameters are consistent, else the problem.
 const char* CheckFailureDetectorParams(const FailureDetectorParams& p);
@@ -57,7 +64,7 @@ struct FailureInputs {
 struct FailureDetectorState {
   int32_t reason = 0;              // FailureReason latched; 0 none
   int64_t detected_t_ns = -1;
-  int64_t flip_since_ns = -1, tip_since_ns = -1;
+  int64_t flip_since_ns = -1, tip_since_ns = -1, ground_tip_since_ns = -1;
   int64_t impact_t_ns = -1;        // last specific-force peak
   int64_t raw_flip_since_ns = -1, raw_tip_since_ns = -1;
   double tilt_rad = 0;             // last evaluated tilt

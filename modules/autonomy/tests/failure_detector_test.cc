@@ -146,4 +146,20 @@ TEST(FailureDetector, ParameterChecks) {
 }
 
 }  // namespace
+// On the legs and tilted past 35° for 0.2 s is tipping over, whatever the tip-over limit says
+// higher up; the same tilt at 1 m is a manoeuvre.
+TEST(FailureDetector, TiltedOnTheLegsIsATipOver) {
+  FailureDetectorParams p;
+  FailureDetectorState s;
+  FailureInputs in = Level(0, 1.0);
+  in.q_WB = Roll(0.75);  // 43°
+  EXPECT_EQ(Feed(p, in, 0, 1000, &s), -1);
+  in.height_m = 0.3;
+  EXPECT_EQ(Feed(p, in, 1000, 1000, &s), 200);
+  EXPECT_EQ(s.reason, static_cast<int32_t>(FailureReason::kTipOver));
+  FailureDetectorState s2;
+  in.q_WB = Roll(0.4);   // 23°: a landing in a gust
+  EXPECT_EQ(Feed(p, in, 0, 2000, &s2), -1);
+}
+
 }  // namespace roost::autonomy
