@@ -57,7 +57,7 @@ struct HealthModuleParams {
   double return_soc = 0.30, low_soc = 0.15, critical_soc = 0.07, takeoff_soc = 0.90;
   double preflight_min_soc = 0.5, preflight_min_cell_v = 3.7, charge_current_a = 0.3;
   double critical_cell_v = 3.2, critical_cell_s = 1.0;
-  double fence_sigmas = 3.0;
+  double fence_sigmas = 0.0;  // off: see core/health.h
   SensorPolicyParams imu{0.05, "failure"};
   SensorPolicyParams gps{1.0, "continue"};   // the estimator coasts and resets; landing is by vision
   SensorPolicyParams baro{1.0, "land"};

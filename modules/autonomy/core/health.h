@@ -52,7 +52,10 @@ struct HealthParams {
   double preflight_min_soc = 0.5;      // the pre-flight check (a forced take-off included)
   double preflight_min_cell_v = 3.7;   // terminal voltage per cell at the pre-flight check
   double charge_current_a = 0.3;    // |I| above this on the pad counts as charging
-  double fence_sigmas = 3.0;        // kPositionUncertain; 0: off
+  // kPositionUncertain; 0: off (the default). On 21 paired campaign runs with a GPS outage in
+  // strong gusts it turned safe returns into emergency landings in place that touched down with
+  // unseen lateral speed: 3 failures and 7 off-pad landings, against 1 and 2 with it off.
+  double fence_sigmas = 0.0;
   // A sensor is timed out after this long without a sample (IMU, GPS, baro, mag, power, camera;
   // the camera only while it is streaming).
   std::array<double, kSensors> timeout_s = {0.05, 1.0, 1.0, 1.0, 2.0, 1.0};

@@ -789,6 +789,7 @@ TEST(FlightWindow, OpensAndClosesByLocalTimeAcrossDaysAndMidnight) {
 // place): 40 m from home with a 7 m horizontal sigma is past a 60 m fence at 3 sigma.
 TEST(Health, PositionUncertaintyPastTheFenceIsFlagged) {
   HealthParams p;
+  p.fence_sigmas = 3.0;  // off by default
   HealthState s;
   HealthInputs in;
   in.airborne = true;
