@@ -94,6 +94,8 @@ struct Reflection<estimator::EskfParams> {
     v(57, "init_sigma_wind_mps", s.init_sigma_wind_mps, {.unit = "m/s", .min = 0.01, .max = 50});
     v(58, "init_sigma_drag_coef", s.init_sigma_drag_coef, {.unit = "1/s", .min = 1e-4, .max = 5});
     v(59, "gate_drag", s.gate_drag, {.min = 1, .max = 1e6, .doc = "2 dof"});
+    v(66, "drag_reset_sigma_v_mps", s.drag_reset_sigma_v_mps, {.unit = "m/s", .min = 0, .max = 50,
+        .doc = "velocity sigma after 3 s of rejected drag samples without GPS; 0: no reset"});
     v(60, "gust_sigma_mps", s.gust_sigma_mps, {.unit = "m/s", .min = 0.01, .max = 20,
                                                .doc = "largest steady-state gust per horizontal axis (Gauss-Markov); the prior"});
     v(61, "gust_tau_s", s.gust_tau_s, {.unit = "s", .min = 0.1, .max = 600});

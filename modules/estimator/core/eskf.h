@@ -106,6 +106,7 @@ struct EskfParams {
   int32_t drag_samples = 20;             // IMU samples averaged per fusion (50 Hz)
   double drag_min_height_m = 0.5;        // legs and ground effect below this: not fused
   double drag_max_rate_radps = 2.0;      // fast rotations: the rotors lag the model
+  double drag_reset_sigma_v_mps = 2.0;   // velocity σ after sustained drag rejection without GPS
   double wind_walk_mps = 0.02;           // m/s/√s: slow changes of the mean wind
   // Gusts (per horizontal axis): their σ is learnt while GPS aids, from the gust estimates'
   // mean square over gust_learn_tau_s, within [gust_sigma_min_mps, gust_sigma_mps].

@@ -332,6 +332,24 @@ TEST(EskfFilter, ADegradedReceiverIsWeightedByItsReportedAccuracy) {
   EXPECT_LT(with, 0.5 * without);
 }
 
+// Drag samples rejected for reset_after_ns while GPS is lost open the velocity covariance (never
+// the wind's); with GPS they do not. The kinematic profile's specific force is no multirotor's,
+// so its drag samples disagree with the model all the time: a convenient way to provoke it.
+TEST(EskfFilter, SustainedDragRejectionWithoutGpsOpensTheVelocity) {
+  Flight r(10);
+  r.p.drag_fusion = true;
+  r.p.drag_min_height_m = 0.0;
+  r.p.drag_sigma_mps2 = 0.01;  // so that every sample is rejected
+  r.Until(30.0);
+  const SensorHealth& h = r.s.health[static_cast<int>(Sensor::kDrag)];
+  EXPECT_GT(h.rejected, 100);
+  EXPECT_EQ(h.resets, 0);  // GPS aids: no reset
+  r.w.gps_outage = true;
+  r.Until(36.0);
+  EXPECT_GE(h.resets, 1);
+  EXPECT_GT(r.s.P(kV, kV), 0.1);  // opened to (2 m/s)^2, less what the next samples took
+}
+
 TEST(EskfFilter, NonFiniteAndOutOfRangeSamplesAreCountedNeverFused) {
   Flight r(7);
   r.Until(12.0);

@@ -79,9 +79,17 @@ bool FuseDrag(const EskfParams& p, const Vector3d& accel_mean_mps2, const Vector
     const double a = std::min(1.0, p.drag_samples * 1e-3 / p.gust_learn_tau_s);
     s->gust_var_m2ps2 = s->gust_var_m2ps2 < 0.0 ? g2 : s->gust_var_m2ps2 + a * (g2 - s->gust_var_m2ps2);
   }
-  // No reset on sustained rejection: while GPS is lost nothing else tells the wind, and opening
-  // it up lets it absorb the velocity error the drag is there to bound.
-  return Fuse<2>(r, JacobianDrag(p, s->x, f_z), R, p.gate_drag, &h, s->t_ns, s);
+  if (Fuse<2>(r, JacobianDrag(p, s->x, f_z), R, p.gate_drag, &h, s->t_ns, s)) return true;
+  // Sustained rejection while GPS is lost: the velocity has drifted further than its covariance
+  // admits, and the gate now refuses the one measurement that could bring it back (a campaign
+  // run flew 55 m from the pad at 3 m/s while the estimate hovered over it). The velocity is
+  // opened up, not the wind: with GPS gone nothing else tells the wind.
+  if (p.drag_reset_sigma_v_mps > 0.0 && SustainedRejection(p, h, s->t_ns) && !GpsAiding(p, *s, s->t_ns)) {
+    SetBlockVariance(kV, 3, p.drag_reset_sigma_v_mps * p.drag_reset_sigma_v_mps, &s->P);
+    ++h.resets;
+    h.rejecting_since_ns = -1;
+  }
+  return false;
 }
 
 }  // namespace roost::estimator
