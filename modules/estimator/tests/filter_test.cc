@@ -2,6 +2,7 @@
 // accuracy, consistency (NEES over seeded runs), GPS outage, resets, bad samples, latency.
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include <gtest/gtest.h>
 
@@ -239,12 +240,21 @@ TEST(EskfFilter, PadFixesDuringAGpsOutageBoundTheDrift) {
   EXPECT_GT(drift[0], 3 * drift[1]);
 }
 
+// A 25 m GPS jump from 25 s to 32 s; *resets_before: the reset counter when it began.
+std::unique_ptr<Flight> GpsJumpFlight(double reset_min_height_m, int32_t* resets_before) {
+  auto r = std::make_unique<Flight>(6);
+  r->p.gps_reset_min_height_m = reset_min_height_m;
+  r->Until(25.0);
+  *resets_before = r->s.reset.counter;
+  r->w.gps_offset_m = Eigen::Vector3d(25.0, 0, 0);
+  r->Until(32.0);
+  return r;
+}
+
 TEST(EskfFilter, SustainedGpsJumpResetsPositionAndReportsTheStep) {
-  Flight r(6);
-  r.Until(25.0);
-  const int32_t resets = r.s.reset.counter;
-  r.w.gps_offset_m = Eigen::Vector3d(25.0, 0, 0);
-  r.Until(32.0);
+  int32_t resets = 0;
+  const std::unique_ptr<Flight> f = GpsJumpFlight(EskfParams{}.gps_reset_min_height_m, &resets);
+  Flight& r = *f;
   ASSERT_GT(r.s.reset.counter, resets);
   EXPECT_GE(r.s.health[0].resets, 1);
   EXPECT_NEAR(r.s.reset.dp_W_m.x(), 25.0, 3.0);
@@ -255,12 +265,10 @@ TEST(EskfFilter, SustainedGpsJumpResetsPositionAndReportsTheStep) {
 // and comes once it is higher again. A campaign run tipped over chasing a 3 m step in its
 // touch-down (issue 17, seed base 300000 run 200).
 TEST(EskfFilter, NoGpsPositionResetBelowTheMinimumHeight) {
-  Flight r(6);
-  r.p.gps_reset_min_height_m = 10.0;  // the profile flies at 6.5-9.5 m: below it throughout
-  r.Until(25.0);
-  const int32_t resets = r.s.reset.counter;
-  r.w.gps_offset_m = Eigen::Vector3d(25.0, 0, 0);
-  r.Until(32.0);
+  int32_t resets = 0;
+  // The profile flies at 6.5-9.5 m: below a 10 m limit throughout.
+  const std::unique_ptr<Flight> f = GpsJumpFlight(10.0, &resets);
+  Flight& r = *f;
   EXPECT_EQ(r.s.reset.counter, resets);
   EXPECT_EQ(r.s.health[0].resets, 0);
   EXPECT_GT(r.s.health[0].rejected, 50);
