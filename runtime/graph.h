@@ -82,6 +82,11 @@ class Graph {
   uint64_t StateDigest() const;
 
   GraphSnapshot Snapshot(int64_t next_tick) const;
+  // Sets every group's clock as if ticks 0..tick-1 had run: a graph that starts at a later tick
+  // (a process resumed on a clock that kept running). Restore does the same.
+  void StartAt(int64_t tick) {
+    for (auto& grp : groups_) grp.clock.ResetTo(tick);
+  }
   // Restores into a graph built from the same schedule; false on a mismatch or bad bytes.
   bool Restore(const GraphSnapshot& s, std::string* error);
 

@@ -20,6 +20,9 @@ add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TA
 add_test(NAME campaign_shards_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_help PROPERTIES LABELS cli)
+# A campaign killed with SIGKILL on the pad and resumed from its checkpoint and stores (about 25 s).
+add_test(NAME resume_after_kill COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_kill_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # An independent MCAP + protobuf implementation reads our logs (npm @mcap/core, protobufjs).
 add_test(NAME mcap_conformance

@@ -13,6 +13,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "apps/roost/checkpoint.h"
 #include "apps/roost/flight_report.h"
 #include "apps/roost/sortie_report.h"
 #include "apps/roost/system_setup.h"
@@ -69,7 +70,10 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
 }
 
 // Starts a recorder on the system unless --no-log; prints where it writes.
-std::unique_ptr<logs::Recorder> StartRecorder(SimSystem& s, const CommonOptions& o, bool lockstep) {
+// `boot` > 1 (a resumed run): the logs go to DIR/boot-N, and the disk budget is what the
+// earlier processes' logs left of it (their files are not this process's to delete).
+std::unique_ptr<logs::Recorder> StartRecorder(SimSystem& s, const CommonOptions& o, bool lockstep,
+                                              int64_t first_tick = 0, int32_t boot = 1) {
   if (o.no_log) return nullptr;
   const std::string run_id = MakeRunId(o.seed);
   logs::RecorderOptions ro;
@@ -78,9 +82,22 @@ std::unique_ptr<logs::Recorder> StartRecorder(SimSystem& s, const CommonOptions&
   ro.world = s.world.get();
   ro.keep_files = o.log_keep;
   ro.budget_bytes = static_cast<uint64_t>(o.log_budget_mb * 1e6);
+  if (boot > 1) {
+    uint64_t earlier = 0;
+    std::error_code ec;
+    for (auto it = std::filesystem::recursive_directory_iterator(ro.dir, ec);
+         !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+      if (it->is_regular_file(ec) && it->path().extension() == ".mcap") earlier += it->file_size(ec);
+    }
+    if (ro.budget_bytes > 0) {
+      // At least 1 MB: a budget the earlier boots used up still records this one's newest file.
+      ro.budget_bytes = std::max<uint64_t>(ro.budget_bytes > earlier ? ro.budget_bytes - earlier : 0, 1'000'000);
+    }
+    ro.dir += "/boot-" + std::to_string(boot);
+  }
   auto rec = std::make_unique<logs::Recorder>(*s.system, MakeLogMeta(s, o.seed, run_id), ro);
   std::string err;
-  if (!rec->Start(0, &err)) throw ConfigError(err);
+  if (!rec->Start(first_tick, &err)) throw ConfigError(err);
   std::printf("recording to %s\n", ro.dir.c_str());
   return rec;
 }
@@ -122,6 +139,19 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 }
 
 int ExitCode() { return g_exit_code; }
+namespace {
+std::string g_command_line;
+}
+void SetCommandLine(int argc, char** argv) {
+  g_command_line.clear();
+  for (int i = 0; i < argc; ++i) {
+    if (i) g_command_line += ' ';
+    const std::string a = argv[i];
+    const bool plain = a.find_first_of(" \t'\"$\\*?;&|<>()[]{}") == std::string::npos && !a.empty();
+    g_command_line += plain ? a : "'" + a + "'";
+  }
+}
+const std::string& CommandLine() { return g_command_line; }
 void SetExitCode(int code) { g_exit_code = code; }
 
 void ApplyCalibrationFlight(SimOverrides* ov) {
@@ -187,6 +217,15 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_flag("--verbose", *verbose, "print every master transition");
   cmd->add_option("--trace-ms", *trace_ms, "print truth, estimate and reference every N ms");
+  auto* resume = Keep<bool>(false);
+  auto* checkpoint_s = Keep<double>(60.0);
+  cmd->add_flag("--resume", *resume,
+                "go on with the campaign in --out DIR from its checkpoint (after a kill or crash of the process): "
+                "the world from its snapshot, a cold stack reading the stores; the same command otherwise");
+  cmd->add_option("--checkpoint-s", *checkpoint_s,
+                  "simulated seconds between checkpoints of the world while the vehicle charges (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
   auto* campaign_file = Keep<std::string>();
   auto* campaign_run = Keep<int32_t>(-1);
   auto* campaign_seed_base = Keep<int64_t>(-1);
@@ -196,7 +235,8 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_option("--seed-base", *campaign_seed_base, "with --campaign: the seed base (default: the file's)")
       ->check(CLI::Range(int64_t{0}, int64_t{9'000'000'000'000'000}));
   cmd->callback([o, quiet, verbose, trace_ms, hours, sorties_max, scenario, survey_views, base_port, link_key,
-                 campaign_file, campaign_run, campaign_seed_base] {
+                 campaign_file, campaign_run, campaign_seed_base, resume, checkpoint_s] {
+    if (*resume && o->log_dir.empty()) throw ConfigError("--resume needs --out DIR: the run to go on with");
     if (!campaign_file->empty()) {
       if (*campaign_run < 0) throw ConfigError("--campaign needs --run INDEX");
       if (!scenario->empty()) throw ConfigError("--campaign draws its own scenario: drop --scenario");
@@ -239,7 +279,22 @@ void AddSimCommand(CLI::App& app) {
       scenario->clear();
     }
     const bool campaign = o->schedule == "schedules/roost_stack.yaml" || HasInstance(o->schedule, "master");
+    // A resumed run: the checkpoint first, so a foreign or broken one is named before anything runs.
+    SimCheckpoint ckpt;
+    if (*resume) {
+      if (!campaign) throw ConfigError("--resume goes on with a campaign: " + o->schedule + " has no master");
+      if (o->no_log) throw ConfigError("--resume needs the run's stores: drop --no-log");
+      ckpt = ReadCheckpoint(o->log_dir);
+    }
     if (campaign) {
+      // The stack restarts cold and counts its sorties from 1: the campaign's limit is what is left.
+      if (*resume && *sorties_max > 0) {
+        if (ckpt.sorties >= *sorties_max) {
+          throw ConfigError(o->log_dir + "/checkpoint.bin: its " + std::to_string(ckpt.sorties) +
+                            " sorties are the campaign's " + std::to_string(*sorties_max) + ": nothing to resume");
+        }
+        *sorties_max -= ckpt.sorties;
+      }
       ov.stack_sets.insert(ov.stack_sets.begin(), {"master.campaign_s=" + std::to_string(*hours * 3600.0),
                                                    "master.sorties=" + std::to_string(*sorties_max)});
     }
@@ -273,12 +328,33 @@ void AddSimCommand(CLI::App& app) {
     if (sorties.enabled()) s.system->AddTickObserver(&sorties);
     sorties.set_trace_every(*trace_ms);
     sorties.set_verbose(*verbose);
-    auto rec = StartRecorder(s, *o, /*lockstep=*/true);
+    int64_t first_tick = 0;
+    int32_t boot = 1;
+    if (*resume) {
+      RestoreWorld(o->log_dir, ckpt, o->seed, s.world.get());
+      std::string err;
+      if (!sorties.LoadCarry(ckpt.report, &err)) {
+        throw ConfigError(o->log_dir + "/checkpoint.bin: the sortie report does not load: " + err);
+      }
+      first_tick = ckpt.next_tick;
+      boot = ckpt.boots + 1;
+      s.stack->StartAt(first_tick);
+      sorties.set_boot(boot);
+      std::printf("resuming %s at t=%.3f s (boot %d, %d sorties flown): the world from its checkpoint, a cold "
+                  "stack\n",
+                  o->log_dir.c_str(), static_cast<double>(first_tick) * 1e-3, boot, ckpt.sorties);
+    }
+    const bool checkpoints = campaign && !o->no_log && sorties.enabled() && *checkpoint_s > 0;
+    auto rec = StartRecorder(s, *o, /*lockstep=*/true, first_tick, boot);
     // --seconds 0: until the campaign is over (its hours plus an hour for the last landing), or
-    // 90 s for stacks without an autonomy engine.
+    // 90 s for stacks without an autonomy engine. The campaign's clock counts from tick 0 of its
+    // first process: a resumed one ends where the uninterrupted run would have.
     const bool until_done = o->seconds == 0;
     const int64_t ticks =
-        until_done ? (sorties.enabled() ? Ticks(*hours * 3600.0 + 3600.0) : Ticks(90.0)) : Ticks(o->seconds);
+        until_done ? (sorties.enabled() ? Ticks(*hours * 3600.0 + 3600.0) : Ticks(90.0))
+                   : first_tick + Ticks(o->seconds);
+    int64_t last_checkpoint = first_tick;
+    std::string checkpoint_error;
     if (until_done && sorties.enabled()) {
       std::printf("roost sim: %s in %s, seed %" PRIu64 ", campaign of %.2f h%s%s\n", s.stack->schedule().file.c_str(),
                   s.world->schedule().file.c_str(), o->seed, *hours,
@@ -292,9 +368,27 @@ void AddSimCommand(CLI::App& app) {
     const int64_t t0 = WallClockNs();
     int64_t ran = 0;
     const bool tty = isatty(fileno(stdout));
-    for (int64_t t = 0; t < ticks; ++t, ran = t) {
+    for (int64_t t = first_tick; t < ticks; ++t, ran = t - first_tick) {
       if (until_done && sorties.enabled() && sorties.finished()) break;
       s.system->Step(t);
+      // While the vehicle charges the world is at rest on the pad: a checkpoint there loses at
+      // most checkpoint_s of charging to a kill.
+      if (checkpoints && t % 1000 == 999 && t + 1 - last_checkpoint >= Ticks(*checkpoint_s) &&
+          sorties.state() == static_cast<int32_t>(autonomy::MasterState::kCharging)) {
+        last_checkpoint = t + 1;
+        SimCheckpoint c;
+        c.seed = o->seed;
+        c.boots = boot;
+        c.command = CommandLine();
+        c.report = sorties.SaveCarry();
+        c.sorties = static_cast<int32_t>(sorties.sorties().size());
+        CaptureWorld(*s.world, t + 1, &c);
+        std::string err;
+        if (!WriteCheckpoint(o->log_dir, c, &err) && checkpoint_error.empty()) {
+          checkpoint_error = err;
+          std::printf("checkpoint: %s (the flight goes on)\n", err.c_str());
+        }
+      }
       if (!*quiet && (t % 1000 == 999 || t + 1 == ticks)) {
         if (report.enabled()) std::fputs(report.TakeEvents().c_str(), stdout);
         if (sorties.enabled()) {
@@ -335,6 +429,11 @@ void AddSimCommand(CLI::App& app) {
       WriteTextFile(o->log_dir + "/summary.json", sorties.Json(sim_s, wall_s, o->seed, digest));
       std::printf("summary: %s/summary.txt, %s/summary.json\n", o->log_dir.c_str(), o->log_dir.c_str());
       if (sorties.crashed()) SetExitCode(4);
+      if (checkpoints && sorties.finished()) {
+        // Done (or in alert): a resume would fly the end again from the last charge.
+        std::error_code ec;
+        std::filesystem::remove(o->log_dir + "/checkpoint.bin", ec);
+      }
       if (calibration_flight) {
         // The world's own sensor parameters, for scoring roost calibrate extrinsics.
         WriteTextFile(o->log_dir + "/truth.yaml",

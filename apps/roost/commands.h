@@ -107,6 +107,9 @@ void WriteTextFile(const std::string& path, const std::string& text);
 
 // Exit status set by the subcommand that ran (0 on success).
 int ExitCode();
+// The process's command line, as typed (recorded in checkpoints so a resume can be copied).
+void SetCommandLine(int argc, char** argv);
+const std::string& CommandLine();
 void SetExitCode(int code);
 
 }  // namespace roost::app

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   roost::app::AddBaseCommand(app);
   roost::app::AddLinkCommand(app);
   roost::app::AddCampaignCommand(app);
+  roost::app::SetCommandLine(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

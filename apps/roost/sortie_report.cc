@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <iomanip>
+#include <sstream>
 
 #include <Eigen/Geometry>
 
@@ -51,6 +54,96 @@ int64_t SortieReport::data_lost() const {
 }
 int64_t SortieReport::driver_errors() const {
   return (link_status_ ? link_status_->errors : 0) + (home_status_ ? home_status_->errors : 0);
+}
+
+namespace {
+
+// Exact text for doubles: %.17g round-trips through strtod.
+std::string Exact(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+}  // namespace
+
+std::string SortieReport::SaveCarry() const {
+  std::ostringstream o;
+  o << "roost-sortie-carry 1\n";
+  o << "totals " << Exact(max_distance_m_) << ' ' << Exact(motors_after_crash_s_) << ' ' << crashed_ << ' '
+    << Exact(sq_h_) << ' ' << Exact(sq_v_) << ' ' << Exact(sq_vel_) << ' ' << Exact(sq_tilt_) << ' '
+    << Exact(sq_yaw_) << ' ' << n_est_ << ' ' << Exact(sq_track_) << ' ' << n_track_ << ' ' << fired_mask_ << '\n';
+  for (const FiredFault& f : fired_) o << "fault " << f.index << ' ' << Exact(f.t_s) << ' ' << f.phase << ' ' << f.sortie << '\n';
+  for (const SortieRecord& r : sorties_) {
+    o << "sortie " << r.sortie << ' ' << Exact(r.takeoff_s) << ' ' << Exact(r.touchdown_s) << ' '
+      << Exact(r.touchdown_W_m.x()) << ' ' << Exact(r.touchdown_W_m.y()) << ' ' << Exact(r.charge_s) << ' '
+      << Exact(r.soc_takeoff) << ' ' << Exact(r.soc_landing) << ' ' << r.on_pad << ' ' << r.vision << ' '
+      << r.fallback << ' ' << r.emergency << ' ' << r.tag_retries << ' ' << r.relands << ' ' << r.reason << ' '
+      << std::quoted(r.events) << '\n';
+  }
+  return o.str();
+}
+
+bool SortieReport::LoadCarry(const std::string& text, std::string* error) {
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  std::vector<SortieRecord> sorties;
+  std::vector<FiredFault> fired;
+  auto fail = [&](const std::string& why) {
+    *error = "line " + std::to_string(n) + ": " + why;
+    return false;
+  };
+  // Doubles go through strtod: a stream's >> does not read every %.17g text back (inf, nan).
+  auto num = [](std::istream& s, double* v) {
+    std::string tok;
+    if (!(s >> tok)) return false;
+    char* end = nullptr;
+    *v = std::strtod(tok.c_str(), &end);
+    return end && *end == '\0';
+  };
+  bool header = false, totals = false;
+  while (std::getline(in, line)) {
+    ++n;
+    std::istringstream ls(line);
+    std::string kind;
+    ls >> kind;
+    if (kind == "roost-sortie-carry") {
+      int version = 0;
+      if (!(ls >> version) || version != 1) return fail("unknown carry version");
+      header = true;
+    } else if (!header) {
+      return fail("not a sortie carry (no header)");
+    } else if (kind == "totals") {
+      bool ok = num(ls, &max_distance_m_) && num(ls, &motors_after_crash_s_) && (ls >> crashed_) &&
+                num(ls, &sq_h_) && num(ls, &sq_v_) && num(ls, &sq_vel_) && num(ls, &sq_tilt_) && num(ls, &sq_yaw_) &&
+                (ls >> n_est_) && num(ls, &sq_track_) && (ls >> n_track_) && (ls >> fired_mask_);
+      if (!ok) return fail("bad totals");
+      totals = true;
+    } else if (kind == "fault") {
+      FiredFault f;
+      if (!((ls >> f.index) && num(ls, &f.t_s) && (ls >> f.phase) && (ls >> f.sortie))) return fail("bad fault");
+      fired.push_back(f);
+    } else if (kind == "sortie") {
+      SortieRecord r;
+      double x = 0, y = 0;
+      bool ok = (ls >> r.sortie) && num(ls, &r.takeoff_s) && num(ls, &r.touchdown_s) && num(ls, &x) && num(ls, &y) &&
+                num(ls, &r.charge_s) && num(ls, &r.soc_takeoff) && num(ls, &r.soc_landing) && (ls >> r.on_pad) &&
+                (ls >> r.vision) && (ls >> r.fallback) && (ls >> r.emergency) && (ls >> r.tag_retries) &&
+                (ls >> r.relands) && (ls >> r.reason) && (ls >> std::quoted(r.events));
+      if (!ok) return fail("bad sortie");
+      r.touchdown_W_m = {x, y};
+      sorties.push_back(r);
+    } else if (!kind.empty()) {
+      return fail("unknown record '" + kind + "'");
+    }
+  }
+  if (!header || !totals) return fail("incomplete carry");
+  sorties_ = std::move(sorties);
+  fired_ = std::move(fired);
+  printed_ = sorties_.size();  // the earlier process printed them
+  sortie_offset_ = sorties_.empty() ? 0 : sorties_.back().sortie;
+  return true;
 }
 
 bool SortieReport::finished() const {
@@ -108,7 +201,7 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
     if (landed && sortie_open_ && !ps.airborne) {
       sortie_open_ = false;
       SortieRecord r;
-      r.sortie = st.sortie;
+      r.sortie = st.sortie + sortie_offset_;
       r.takeoff_s = takeoff_s_;
       r.touchdown_s = t;
       r.touchdown_W_m = truth.p_WB_m.head<2>() - pad_;
@@ -202,7 +295,7 @@ double SortieReport::tracking_rmse_m() const { return Rms(sq_track_, n_track_); 
 
 std::string SortieReport::ProgressLine() const {
   char line[160];
-  std::snprintf(line, sizeof line, "sortie %d, %s, battery %.0f%%", status_->sortie,
+  std::snprintf(line, sizeof line, "sortie %d, %s, battery %.0f%%", status_->sortie + sortie_offset_,
                 autonomy::MasterStateName(static_cast<MasterState>(status_->state)), health_ ? 100 * health_->soc : 0.0);
   return line;
 }
@@ -249,11 +342,11 @@ std::string SortieReport::Json(double sim_s, double wall_s, uint64_t seed, const
                 "  \"sorties\": %zu,\n  \"landed_off_pad\": %d,\n  \"emergency_landings\": %d,\n"
                 "  \"gps_fallbacks\": %d,\n  \"crashed\": %s,\n  \"final_state\": \"%s\",\n"
                 "  \"touchdown_2sigma_m\": {\"major\": %.4f, \"minor\": %.4f, \"mean_x\": %.4f, \"mean_y\": %.4f},\n"
-                "  \"charge_cycles\": %d,\n  \"digest\": \"%s\",\n",
+                "  \"charge_cycles\": %d,\n  \"boots\": %d,\n  \"digest\": \"%s\",\n",
                 static_cast<unsigned long long>(seed), sim_s, wall_s, sim_s / std::max(wall_s, 1e-9), sorties_.size(),
                 off_pad, emergencies, fallbacks, crashed_ ? "true" : "false",
                 autonomy::MasterStateName(static_cast<MasterState>(status_->state)), e.major, e.minor, e.mean.x(),
-                e.mean.y(), status_->charge_cycles, digest.c_str());
+                e.mean.y(), status_->charge_cycles, boot_, digest.c_str());
   j += b;
   std::snprintf(b, sizeof b,
                 "  \"alert_reason\": \"%s\",\n  \"failure_reason\": %d,\n  \"max_distance_m\": %.3f,\n"

@@ -79,7 +79,18 @@ class SortieReport final : public TickObserver {
   // One line per sortie (flight time, landing error, charge time, events).
   static std::string SortieLine(const SortieRecord& r);
 
+  // What a resumed process carries over from the one before it (roost sim --resume): the
+  // sorties, fired faults and error sums, as text. The new stack numbers its sorties from 1
+  // again; the report goes on from the carried count.
+  std::string SaveCarry() const;
+  // False, with the reason, on text that does not parse.
+  bool LoadCarry(const std::string& text, std::string* error);
+  // The process of the campaign this is (1: the first; summary.json's "boots").
+  void set_boot(int32_t boot) { boot_ = boot; }
+
  private:
+  int32_t boot_ = 1;
+  int32_t sortie_offset_ = 0;  // sorties flown by earlier processes of this campaign
   const sim::Truth* truth_ = nullptr;
   const autonomy::AutonomyStatus* status_ = nullptr;
   const autonomy::AutopilotStatus* pilots_ = nullptr;

@@ -558,11 +558,13 @@ struct PayloadCameraParams {
 struct PayloadCameraState {
   uint32_t last_capture = 0;
   int64_t images = 0;
+  int64_t last_trigger_seq = 0;  // a trigger is a write (an edge), not a new id
   static constexpr std::string_view kTypeName = "roost.sim.PayloadCameraState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "last_capture", s.last_capture);
     v(2, "images", s.images);
+    v(3, "last_trigger_seq", s.last_trigger_seq);
   }
 };
 
@@ -592,8 +594,12 @@ class PayloadCameraModule final : public StatefulModule<PayloadCameraState> {
     init.Declare("image", &image_);
   }
   void Step(const TickContext& ctx) override {
+    // Edge-triggered, as a camera's trigger line is: a stack restarted by a kill numbers its
+    // captures from 1 again, and an id the camera saw before the restart is still a new capture.
     const io::PayloadTrigger& trig = trigger_.Get();
-    if (trig.capture_id == state_.last_capture) return;
+    if (trigger_.seq() == state_.last_trigger_seq) return;
+    state_.last_trigger_seq = trigger_.seq();
+    if (trig.capture_id == 0) return;  // none requested
     state_.last_capture = trig.capture_id;
     const Truth& t = truth_.Get();
     const CameraModel& m = renderer_.model();

@@ -151,7 +151,7 @@ TEST(WorldTest, PayloadCameraImagesFollowTheDiurnalCycle) {
     const io::PayloadTrigger trig{0, 1};
     for (int64_t t = 100; t < 160; ++t) {  // the 20 Hz group fires once in any 50 ticks
       w.g->BeginTick(t);
-      w.g->WriteInput(w.g->InputIndex("payload_trigger"), &trig, t);
+      if (t == 100) w.g->WriteInput(w.g->InputIndex("payload_trigger"), &trig, t);
       w.g->Step(t);
     }
     EXPECT_EQ(w.Ch("payload").seq(), 1) << "one image per trigger, not one per tick";
@@ -164,6 +164,19 @@ TEST(WorldTest, PayloadCameraImagesFollowTheDiurnalCycle) {
     }
     return sum / (img.pixels.bytes.size() / 2);
   };
+  {
+    // A trigger is an edge: a stack restarted after a kill numbers its captures from 1 again,
+    // and the same id written again is a new capture.
+    World w("");
+    w.Run(0, 100, 0);
+    const io::PayloadTrigger one{0, 1};
+    for (int64_t t = 100; t < 400; ++t) {
+      w.g->BeginTick(t);
+      if (t == 100 || t == 300) w.g->WriteInput(w.g->InputIndex("payload_trigger"), &one, t);
+      w.g->Step(t);
+    }
+    EXPECT_EQ(w.Ch("payload").seq(), 2);
+  }
   const double afternoon = mean_kelvin("payload: {start_time_of_day_s: 54000}");  // 15:00
   const double night = mean_kelvin("payload: {start_time_of_day_s: 10800}");      // 03:00
   EXPECT_NEAR(afternoon - night, 2 * 6.0, 1.5);  // diurnal swing, peak 15:00, trough 03:00
