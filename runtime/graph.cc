@@ -35,7 +35,7 @@ Channel* Graph::AddChannel(std::unique_ptr<Channel> ch, std::string name) {
 }
 
 std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& registry,
-                                    uint64_t run_seed) {
+                                    uint64_t run_seed, IoFacility* io) {
   std::unique_ptr<Graph> g(new Graph());
   g->schedule_ = s;
 
@@ -59,6 +59,11 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
                         si.module + "' (known: " + known + ")");
     }
     ModuleInit init(si.name, si.module, si.params, {s.file, si.name + ".params"}, run_seed);
+    if (!io) {
+      g->own_io_ = std::make_unique<IoFacility>(IoFacility::Mode::kInline);
+      io = g->own_io_.get();
+    }
+    init.set_io(io);
     Instance inst{si.name, si.module, si.rate_hz, group_of(si.rate_hz), nullptr, {}, {}};
     try {
       inst.module = spec->factory(init);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "runtime/io_facility.h"
 #include "runtime/module.h"
 #include "runtime/rate_group.h"
 #include "runtime/schedule.h"
@@ -50,8 +51,10 @@ class Graph {
     std::vector<int> member_instances;   // same order, indices into instances()
   };
 
+  // `io`: the I/O facility the drivers post their jobs to (it must outlive the graph); nullptr:
+  // the graph's own inline one (jobs run when posted, results taken up at their deadlines).
   static std::unique_ptr<Graph> Build(const Schedule& schedule, const ModuleRegistry& registry,
-                                      uint64_t run_seed = 0);
+                                      uint64_t run_seed = 0, IoFacility* io = nullptr);
 
   // One tick: BeginTick, (boundary writes), Step. Step runs the firing groups in order, then
   // latches delayed channels so that their consumers read this tick's values next tick.
@@ -111,6 +114,7 @@ class Graph {
 
  private:
   Graph() = default;
+  std::unique_ptr<IoFacility> own_io_;  // first: destroyed after the modules that post to it
   static void OnWrite(void* self, Channel* ch) {
     static_cast<Graph*>(self)->written_.push_back(ch);
   }

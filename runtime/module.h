@@ -20,6 +20,8 @@
 
 namespace roost {
 
+class IoFacility;
+
 class Module {
  public:
   virtual ~Module() = default;
@@ -101,6 +103,10 @@ class ModuleInit {
                       }});
   }
 
+  // The runtime's I/O facility, for drivers (runtime/io_facility.h); never null in a graph.
+  IoFacility& io() const { return *io_; }
+  void set_io(IoFacility* io) { io_ = io; }
+
   std::vector<PortDecl>& ports() { return ports_; }
   const std::string& effective_params_yaml() const { return effective_params_yaml_; }
   std::string_view params_type() const { return params_type_; }
@@ -116,6 +122,7 @@ class ModuleInit {
   std::string effective_params_yaml_;
   std::string params_schema_;
   std::string_view params_type_;
+  IoFacility* io_ = nullptr;
 };
 
 using ModuleFactory = std::unique_ptr<Module> (*)(ModuleInit& init);

@@ -318,7 +318,7 @@ void AddSimCommand(CLI::App& app) {
       ov.world_sets.push_back("link.port=" + std::to_string(*base_port));
       ov.world_sets.push_back("link.key_file=" + *link_key);
     }
-    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov);
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov, IoFacility::Mode::kLockstep);
     DigestChain chain;
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);
@@ -457,7 +457,7 @@ void AddRunCommand(CLI::App& app) {
       ->check(CLI::Range(0, 99));
   cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
   cmd->callback([o, rt] {
-    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides);
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime);
     DigestChain chain;
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);

@@ -15,8 +15,9 @@
 namespace roost::app {
 
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
-                         uint64_t seed, const SimOverrides& o) {
+                         uint64_t seed, const SimOverrides& o, IoFacility::Mode io_mode) {
   SimSystem s;
+  s.io = std::make_unique<IoFacility>(io_mode);
   Schedule stack_sched = LoadScheduleFile(stack_schedule);
   if (!o.mission_file.empty()) {
     // The mission's text goes into the sequencer's parameters, so the log carries it and a
@@ -66,8 +67,8 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   }
   Schedule world_sched = LoadScheduleFile(world_file);
   for (const std::string& set : o.world_sets) ApplySet(&world_sched, set, world_file);
-  s.stack = Graph::Build(stack_sched, AllModules(), seed);
-  s.world = Graph::Build(world_sched, AllModules(), seed);
+  s.stack = Graph::Build(stack_sched, AllModules(), seed, s.io.get());
+  s.world = Graph::Build(world_sched, AllModules(), seed, s.io.get());
   s.source = std::make_unique<WorldSource>(s.world.get(), *s.stack);
   s.system = std::make_unique<System>(s.stack.get(), s.source.get());
   s.system->AddSink(s.source.get());

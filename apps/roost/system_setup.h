@@ -14,6 +14,7 @@
 namespace roost::app {
 
 struct SimSystem {
+  std::unique_ptr<IoFacility> io;  // first: outlives the graphs whose drivers post to it
   std::unique_ptr<Graph> stack;
   std::unique_ptr<Graph> world;
   std::unique_ptr<WorldSource> source;
@@ -30,9 +31,12 @@ struct SimOverrides {
   std::string bundle_file;              // "" = the vision module's bundle (the real pad's layout)
 };
 
-// Throws ConfigError naming the file and key on any problem.
+// Throws ConfigError naming the file and key on any problem. `io_mode`: how the drivers' I/O
+// runs (runtime/io_facility.h): inline for tests and tools, lockstep for `roost sim`, realtime
+// for `roost run`.
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
-                         uint64_t seed, const SimOverrides& overrides = {});
+                         uint64_t seed, const SimOverrides& overrides = {},
+                         IoFacility::Mode io_mode = IoFacility::Mode::kInline);
 
 // The log header of a run: build identity, both schedules with their effective parameters, seed.
 logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id);

@@ -1,8 +1,12 @@
 #include "modules/io/home_store.h"
 
+#include <deque>
+#include <memory>
+
 #include <sqlite3.h>
 
 #include "runtime/config_error.h"
+#include "runtime/io_facility.h"
 
 namespace roost::io {
 namespace {
@@ -96,11 +100,13 @@ struct HomeStoreParams {
   }
 };
 
+// The database is read once at construction, before the first tick; each write runs on the
+// runtime's I/O facility and its outcome is taken up one step later.
 class HomeStoreModule final : public Module {
  public:
-  explicit HomeStoreModule(ModuleInit& init) : p_(init.Params<HomeStoreParams>()) {
+  explicit HomeStoreModule(ModuleInit& init) : p_(init.Params<HomeStoreParams>()), io_(init.io()) {
     if (!p_.path.empty()) {
-      store_ = std::make_unique<HomeStore>(p_.path);
+      store_ = std::make_shared<HomeStore>(p_.path);
       loaded_ = store_->Load();
     }
     init.Declare("save", &save_);
@@ -114,33 +120,55 @@ class HomeStoreModule final : public Module {
       r.t_ns = ctx.t_ns;
       home_.Write(r, ctx);
     }
+    TakeUp(ctx);
     // A new record from the stack's sink: stored as it arrives (one per take-off).
     if (store_ && save_.seq() != saved_seq_) {
       saved_seq_ = save_.seq();
       if (save_.Get().valid) {
-        // A failed write (disk full, a locked or corrupted file) is counted and named in the
-        // driver's status; the vehicle flies on with the home it has.
-        io::DriverStatus& st = status_.Mutable();
-        ++st.operations;
-        try {
-          store_->Save(save_.Get());
-        } catch (const std::exception& e) {
-          ++st.errors;
-          ++st.lost;
-          st.last_error = e.what();
-        }
-        st.t_ns = ctx.t_ns;
-        status_.Commit(ctx);
+        auto error = std::make_shared<std::string>();
+        const int64_t step_ticks = ctx.rate_hz > 0 ? 1000 / ctx.rate_hz : 1;
+        IoFacility::Ticket t =
+            io_.Post(ctx.tick, step_ticks, [store = store_, r = save_.Get(), error] {
+              try {
+                store->Save(r);
+              } catch (const std::exception& e) {
+                *error = e.what();
+                if (error->empty()) *error = "home store write failed";
+              }
+            });
+        pending_.push_back({t, std::move(error)});
       }
     }
   }
 
  private:
+  // A failed write (disk full, a locked or corrupted file) is counted and named in the driver's
+  // status; the vehicle flies on with the home it has.
+  void TakeUp(const TickContext& ctx) {
+    while (!pending_.empty() && io_.Ready(&pending_.front().ticket, ctx.tick)) {
+      io::DriverStatus& st = status_.Mutable();
+      ++st.operations;
+      if (!pending_.front().error->empty()) {
+        ++st.errors;
+        ++st.lost;
+        st.last_error = *pending_.front().error;
+      }
+      st.t_ns = ctx.t_ns;
+      status_.Commit(ctx);
+      pending_.pop_front();
+    }
+  }
+  struct Pending {
+    IoFacility::Ticket ticket;
+    std::shared_ptr<std::string> error;
+  };
   HomeStoreParams p_;
-  std::unique_ptr<HomeStore> store_;
+  IoFacility& io_;
+  std::shared_ptr<HomeStore> store_;
   HomeRecord loaded_;
   int64_t saved_seq_ = 0;
   bool sent_ = false;
+  std::deque<Pending> pending_;
   Input<HomeRecord> save_;
   Output<HomeRecord> home_;
   Output<DriverStatus> status_;

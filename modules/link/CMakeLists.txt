@@ -9,6 +9,7 @@ target_link_libraries(roost_link PUBLIC roost_link_core roost_io roost_runtime S
 
 roost_test(link_frame_test SOURCES tests/link_frame_test.cc LIBS roost_link_core)
 roost_test(link_store_test SOURCES tests/link_store_test.cc LIBS roost_link)
+roost_test(link_driver_test SOURCES tests/link_driver_test.cc LIBS roost_link)
 
 # libFuzzer target for the frame parser (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DROOST_FUZZ=ON
 option(ROOST_FUZZ "build the libFuzzer target of the link's frame parser" OFF)

@@ -1,6 +1,7 @@
 #include "modules/link/onboard_module.h"
 
 #include <deque>
+#include <list>
 #include <memory>
 
 #include "modules/autonomy/core/master.h"
@@ -8,6 +9,7 @@
 #include "modules/io/msgs.h"
 #include "modules/link/session.h"
 #include "modules/link/stores.h"
+#include "runtime/io_facility.h"
 #include "runtime/wall_clock.h"
 
 namespace roost::link {
@@ -48,11 +50,14 @@ bool Landed(int32_t master_state) {
   }
 }
 
+// Store operations and downlink sessions run on the runtime's I/O facility: the tick posts them
+// and takes their results up at the ticks the facility defines, so a stalled disk or a hostile
+// base never holds the world's step (and with it the stack) in a real-time run.
 class OnboardModule final : public Module {
  public:
-  explicit OnboardModule(ModuleInit& init) : p_(init.Params<OnboardParams>()) {
+  explicit OnboardModule(ModuleInit& init) : p_(init.Params<OnboardParams>()), io_(init.io()) {
     if (!p_.path.empty()) {
-      store_ = std::make_unique<VehicleStore>(p_.path);
+      store_ = std::make_shared<VehicleStore>(p_.path);
       queued_ = store_->ForwardedCommand();  // commands passed on before a restart are not passed again
     }
     if (store_ && !p_.key_file.empty() && p_.port > 0) {
@@ -67,51 +72,45 @@ class OnboardModule final : public Module {
     init.Declare("driver_status", &driver_);
   }
   void Step(const TickContext& ctx) override {
+    TakeUp(ctx);
+    const int64_t step_ticks = ctx.rate_hz > 0 ? 1000 / ctx.rate_hz : 1;
     if (store_ && image_.seq() != image_seq_) {
       image_seq_ = image_.seq();
       const io::ThermalImage& img = image_.Get();
       const io::PayloadTrigger& t = trigger_.Get();
-      io::PayloadRecord r;
-      r.vehicle_id = static_cast<uint32_t>(p_.vehicle_id);
-      r.t_ns = img.t_ns;
-      r.capture_id = img.capture_id;
+      auto r = std::make_shared<io::PayloadRecord>();
+      r->vehicle_id = static_cast<uint32_t>(p_.vehicle_id);
+      r->t_ns = img.t_ns;
+      r->capture_id = img.capture_id;
       if (t.capture_id == img.capture_id) {
-        r.sortie = t.sortie;
-        r.waypoint = t.waypoint;
-        r.p_WB_m = t.p_WB_m;
-        r.q_WB = t.q_WB;
+        r->sortie = t.sortie;
+        r->waypoint = t.waypoint;
+        r->p_WB_m = t.p_WB_m;
+        r->q_WB = t.q_WB;
       }
-      r.width = img.width;
-      r.height = img.height;
-      r.pixels = img.pixels;
+      r->width = img.width;
+      r->height = img.height;
+      r->pixels = img.pixels;
       // A capture the store cannot take (disk full, a broken file) is lost: counted and named.
-      if (Guard(ctx, [&] { store_->Add(std::move(r)); })) {
-        ++stored_;
-      } else {
-        ++driver_.Mutable().lost;
-      }
+      Post(ctx, step_ticks, Op::kAdd, [store = store_, r](Result* out) { store->Add(std::move(*r)); (void)out; });
     }
     // The scenario's commands pass through under this driver's own counter.
     if (scenario_.seq() != scenario_seq_) {
       scenario_seq_ = scenario_.seq();
       if (scenario_.Get().counter != 0) Emit(scenario_.Get(), ctx);
     }
-    if (link_ && status_.ever_written() && Landed(status_.Get().state) &&
+    if (link_ && !session_in_flight_ && status_.ever_written() && Landed(status_.Get().state) &&
         ctx.t_ns - last_downlink_ns_ >= static_cast<int64_t>(p_.downlink_period_s * 1e9)) {
       last_downlink_ns_ = ctx.t_ns;
-      LinkCounters c;
-      Guard(ctx, [&] {
-        c = RunDownlink(store_.get(), key_, static_cast<uint32_t>(p_.vehicle_id), p_.port, 8, p_.timeout_ms,
-                        p_.session_deadline_ms, &WallClockNs);
-      });
-      ++sessions_;
-      if (!c.error.empty()) ++failed_sessions_;
-      Guard(ctx, [&] {
-        for (Command& cmd : store_->Commands(queued_)) {
-          queued_ = cmd.id;
-          queue_.push_back(std::move(cmd));
-        }
-      });
+      session_in_flight_ = true;
+      // Taken up when the session's deadline has passed (plus one step for the store's reply).
+      const int64_t deadline = static_cast<int64_t>(p_.session_deadline_ms) + step_ticks;
+      Post(ctx, deadline, Op::kSession,
+           [store = store_, key = key_, id = static_cast<uint32_t>(p_.vehicle_id), port = p_.port,
+            timeout = p_.timeout_ms, session_deadline = p_.session_deadline_ms, after = queued_](Result* out) {
+             out->counters = RunDownlink(store.get(), key, id, port, 8, timeout, session_deadline, &WallClockNs);
+             out->commands = store->Commands(after);
+           });
     }
     // One command per tick (the input carries one value per tick); the scenario's first.
     if (!emitted_this_tick_ && !queue_.empty()) {
@@ -119,7 +118,7 @@ class OnboardModule final : public Module {
       queue_.pop_front();
       // Not remembered if the store fails: after a restart the command may pass again, which the
       // pilots and master tolerate (a mission end twice, a plan validated twice).
-      Guard(ctx, [&] { store_->SetForwardedCommand(cmd.id); });
+      Post(ctx, step_ticks, Op::kForwarded, [store = store_, id = cmd.id](Result*) { store->SetForwardedCommand(id); });
       io::Command out;
       out.kind = static_cast<int32_t>(cmd.type == FrameType::kMissionEnd ? io::CommandKind::kEndMission
                                                                          : io::CommandKind::kNewMission);
@@ -131,23 +130,62 @@ class OnboardModule final : public Module {
   }
 
  private:
-  // Runs one store operation; a failure is counted in the driver's status, never thrown out of
-  // the tick.
-  template <class F>
-  bool Guard(const TickContext& ctx, F&& op) {
-    io::DriverStatus& st = driver_.Mutable();
-    ++st.operations;
-    st.t_ns = ctx.t_ns;
+  enum class Op { kAdd, kSession, kForwarded };
+  struct Result {
     bool ok = true;
-    try {
-      op();
-    } catch (const std::exception& e) {
-      ++st.errors;
-      st.last_error = e.what();
-      ok = false;
+    std::string error;
+    LinkCounters counters;
+    std::vector<Command> commands;
+  };
+  struct Pending {
+    IoFacility::Ticket ticket;
+    Op op;
+    std::shared_ptr<Result> result;
+  };
+  // Posts a store operation; a failure is caught on the I/O thread and counted in the driver's
+  // status when it is taken up, never thrown out of the tick.
+  template <class F>
+  void Post(const TickContext& ctx, int64_t deadline_ticks, Op op, F&& f) {
+    auto result = std::make_shared<Result>();
+    IoFacility::Ticket t = io_.Post(ctx.tick, deadline_ticks, [result, f = std::forward<F>(f)]() mutable {
+      try {
+        f(result.get());
+      } catch (const std::exception& e) {
+        result->ok = false;
+        result->error = e.what();
+      }
+    });
+    pending_.push_back({t, op, std::move(result)});
+  }
+  void TakeUp(const TickContext& ctx) {
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      if (!io_.Ready(&it->ticket, ctx.tick)) {
+        ++it;
+        continue;
+      }
+      const Result& r = *it->result;
+      io::DriverStatus& st = driver_.Mutable();
+      ++st.operations;
+      st.t_ns = ctx.t_ns;
+      if (!r.ok) {
+        ++st.errors;
+        st.last_error = r.error;
+        if (it->op == Op::kAdd) ++st.lost;
+      }
+      if (it->op == Op::kAdd && r.ok) ++stored_;
+      if (it->op == Op::kSession) {
+        session_in_flight_ = false;
+        ++sessions_;
+        if (!r.ok || !r.counters.error.empty()) ++failed_sessions_;
+        for (const Command& cmd : r.commands) {
+          if (cmd.id <= queued_) continue;
+          queued_ = cmd.id;
+          queue_.push_back(cmd);
+        }
+      }
+      driver_.Commit(ctx);
+      it = pending_.erase(it);
     }
-    driver_.Commit(ctx);
-    return ok;
   }
   void Emit(io::Command c, const TickContext& ctx) {
     c.t_ns = ctx.t_ns;
@@ -156,12 +194,15 @@ class OnboardModule final : public Module {
     emitted_this_tick_ = true;
   }
   OnboardParams p_;
-  std::unique_ptr<VehicleStore> store_;
+  IoFacility& io_;
+  std::shared_ptr<VehicleStore> store_;
   Key key_{};
   bool link_ = false;
+  bool session_in_flight_ = false;
   int64_t image_seq_ = 0, scenario_seq_ = 0, last_downlink_ns_ = INT64_MIN / 2;
   uint64_t queued_ = 0, counter_ = 0;  // the newest command taken from the store, and ours
   std::deque<Command> queue_;
+  std::list<Pending> pending_;
   bool emitted_this_tick_ = false;
   int64_t stored_ = 0, sessions_ = 0, failed_sessions_ = 0;
   Input<io::PayloadTrigger> trigger_;
