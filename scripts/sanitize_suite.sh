@@ -15,7 +15,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${1:-build-sanitize}
 targets=(runtime_test logs_test autonomy_core_test estimator_core_test trajectory_core_test
-         control_core_test hover1d_core_test link_frame_test link_store_test mission_file_test
+         control_core_test hover1d_core_test link_frame_test link_store_test link_driver_test mission_file_test
          home_store_test sim_core_test)
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 flags+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
@@ -41,4 +41,26 @@ for t in "${targets[@]}"; do
   fi
 done
 echo "sanitize: build $((built - start)) s, tests $(( $(date +%s) - built )) s"
+
+# ThreadSanitizer on what has threads besides the log writer: the runtime's I/O facility and the
+# link driver that posts to it (real-time and lockstep modes).
+tstart=$(date +%s)
+tdir="$dir-tsan"
+tsan_targets=(runtime_test link_driver_test)
+cmake -S . -B "$tdir" -DCMAKE_BUILD_TYPE=Tsan -DCMAKE_CXX_FLAGS_TSAN="-O1 -g1 -fsanitize=thread" \
+      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" > "$tdir.configure.log"
+cmake --build "$tdir" -j2 --target "${tsan_targets[@]}" > "$tdir.build.log" 2>&1 || {
+  tail -40 "$tdir.build.log"; exit 1; }
+export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+for t in "${tsan_targets[@]}"; do
+  bin=$(find "$tdir" -name "$t" -type f -perm -u+x | head -1)
+  if ! "$bin" > "$tdir.$t.log" 2>&1; then
+    echo "tsan: $t FAILED" >&2
+    tail -60 "$tdir.$t.log" >&2
+    fail=1
+  else
+    echo "tsan: $t passed ($(grep -c '^\[       OK \]' "$tdir.$t.log" || true) tests)"
+  fi
+done
+echo "tsan: build and tests $(( $(date +%s) - tstart )) s"
 exit $fail
