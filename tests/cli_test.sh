@@ -66,6 +66,15 @@ done
 # Logs: record, info, replay, a cut file recovered, a divergence exits 1.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# The stack may not be given the simulator's truth: a roost.sim.* input is refused, named.
+sed 's/^inputs:.*/&\n  - {name: truth, type: roost.sim.Truth}/' schedules/roost_stack.yaml > "$tmp/peek.yaml"
+set +e
+err=$("$roost" sim --schedule "$tmp/peek.yaml" --world schedules/world_6dof.yaml --seconds 1 --no-log --quiet 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "a stack reading truth: exit $rc, want 2 ($err)"
+grep -qF "peek.yaml:20: input 'truth' has the simulator's type roost.sim.Truth" <<< "$err" \
+  || fail "a stack reading truth: message '$err'"
 has "log: 2 file(s)" "$roost" sim --schedule schedules/hover1d_stack.yaml --seconds 25 --quiet --log "$tmp/run" || fail "sim --log"
 has "/roost/input/accel" "$roost" log info "$tmp/run" || fail "log info"
 has "^bit-exact: 25000 ticks" "$roost" replay "$tmp/run" || fail "replay"

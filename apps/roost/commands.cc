@@ -65,6 +65,10 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
   cmd->add_option("--calibration", o->overrides.calibration_file,
                   "sensor calibration (YAML, e.g. config/calibration/pelican_sim.yaml) for the estimator");
   cmd->add_option("--set", o->overrides.stack_sets, "stack parameter: instance.param=value (repeatable)");
+  cmd->add_option("--airframe-seed", o->overrides.airframe_seed,
+                  "fly a drawn airframe: the world's true parameters around nominal (facts.md tolerances; "
+                  "0: the nominal airframe exactly)")
+      ->capture_default_str();
   cmd->add_option("--world-set", o->overrides.world_sets,
                   "world parameter: instance.param=value, e.g. vehicle.wind_mean_W_mps=[5,0,0]");
 }
@@ -319,6 +323,12 @@ void AddSimCommand(CLI::App& app) {
       ov.world_sets.push_back("link.key_file=" + *link_key);
     }
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov, IoFacility::Mode::kLockstep);
+    if (!s.airframe_yaml.empty() && !o->log_dir.empty()) {
+      // The airframe's truth, for scoring calibrations and error budgets; never read by the stack.
+      std::filesystem::create_directories(o->log_dir);
+      WriteTextFile(o->log_dir + "/airframe.yaml",
+                    "# Simulator truth: this airframe's drawn parameters (modules/sim/airframe.h).\n" + s.airframe_yaml);
+    }
     DigestChain chain;
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);

@@ -8,6 +8,7 @@
 #include "modules/estimator/reflection.h"
 #include "modules/registry.h"
 #include "runtime/params.h"
+#include "modules/sim/airframe.h"
 #include "runtime/config_error.h"
 
 #include <ctime>
@@ -67,6 +68,14 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   }
   Schedule world_sched = LoadScheduleFile(world_file);
   for (const std::string& set : o.world_sets) ApplySet(&world_sched, set, world_file);
+  if (o.airframe_seed != 0) s.airframe_yaml = sim::ApplyAirframe(&world_sched, o.airframe_seed, world_file);
+  // The stack never sees the simulator's truth: no roost.sim.* value may enter its boundary.
+  for (const ScheduleInput& in : stack_sched.inputs) {
+    if (in.type.rfind("roost.sim.", 0) == 0) {
+      throw ConfigError(stack_sched.At(in.line) + "input '" + in.name + "' has the simulator's type " + in.type +
+                        ": the stack may not see the world's truth");
+    }
+  }
   s.stack = Graph::Build(stack_sched, AllModules(), seed, s.io.get());
   s.world = Graph::Build(world_sched, AllModules(), seed, s.io.get());
   s.source = std::make_unique<WorldSource>(s.world.get(), *s.stack);

@@ -15,6 +15,7 @@ namespace roost::app {
 
 struct SimSystem {
   std::unique_ptr<IoFacility> io;  // first: outlives the graphs whose drivers post to it
+  std::string airframe_yaml;       // what the airframe draw set ("" for the nominal airframe)
   std::unique_ptr<Graph> stack;
   std::unique_ptr<Graph> world;
   std::unique_ptr<WorldSource> source;
@@ -29,6 +30,9 @@ struct SimOverrides {
   std::string calibration_file;         // "" = the schedule's estimator calibration
   std::string mission_text;             // a mission given as text (benchmarks), "" = none
   std::string bundle_file;              // "" = the vision module's bundle (the real pad's layout)
+  // ≠ 0: the world flies this airframe, its true parameters drawn around nominal
+  // (modules/sim/airframe.h) after world_sets are applied; 0: the nominal airframe exactly.
+  uint64_t airframe_seed = 0;
 };
 
 // Throws ConfigError naming the file and key on any problem. `io_mode`: how the drivers' I/O

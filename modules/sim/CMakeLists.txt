@@ -7,6 +7,6 @@ target_link_libraries(roost_sim_core PUBLIC Eigen3::Eigen PkgConfig::GEOGRAPHICL
 roost_test(sim_core_test SOURCES tests/battery_test.cc tests/vehicle_test.cc tests/sensors_test.cc
   tests/camera_test.cc LIBS roost_sim_core)
 
-add_library(roost_sim sim_modules.cc faults.cc campaign.cc)
+add_library(roost_sim sim_modules.cc faults.cc campaign.cc airframe.cc)
 target_link_libraries(roost_sim PUBLIC roost_runtime roost_sim_core)
-roost_test(sim_world_test SOURCES tests/world_test.cc tests/faults_test.cc tests/campaign_test.cc LIBS roost_sim roost_alloc_counter roost_io roost_link)
+roost_test(sim_world_test SOURCES tests/world_test.cc tests/faults_test.cc tests/campaign_test.cc tests/airframe_test.cc LIBS roost_sim roost_alloc_counter roost_io roost_link)

@@ -400,6 +400,20 @@ struct CameraModuleParams {
   double gain_tau_s = 5.0;
   double pad_x_m = 0.0, pad_y_m = 0.0, pad_yaw_rad = 0.0;  // landing point in the site frame
   int32_t blur_samples = 1;  // > 1: motion blur, averaging sub-exposures along the motion
+  // This airframe's camera against the nominal (CAD, data sheet) one the stack is given; all
+  // zero: the nominal camera exactly. Drawn by the airframe (modules/sim/airframe.h).
+  double focal_error = 0.0;                             // fx, fy = nominal × (1 + this)
+  Eigen::Vector2d principal_offset_px{0, 0};            // cx, cy shift
+  Eigen::Vector3d mount_rpy_rad{0, 0, 0};               // camera rotation error, in the body, z-y-x
+  Eigen::Vector3d mount_offset_m{0, 0, 0};              // camera position error, in the body
+  double time_offset_ns = 0.0;  // a frame stamped at t shows the scene at t − this (USB latency)
+  double time_jitter_ns = 0.0;  // per-frame σ around it
+  // The printed pad: each tag moved and turned by these σ, all scaled by one print error, drawn
+  // from tag_draw_seed (0: the layout exactly).
+  uint64_t tag_draw_seed = 0;
+  double tag_position_sigma_m = 0.0;
+  double tag_yaw_sigma_rad = 0.0;
+  double tag_scale_sigma = 0.0;
   static constexpr std::string_view kTypeName = "roost.sim.CameraModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -412,8 +426,38 @@ struct CameraModuleParams {
     v(7, "pad_yaw_rad", s.pad_yaw_rad, {.unit = "rad", .min = -7, .max = 7});
     v(8, "blur_samples", s.blur_samples, {.min = 1, .max = 16,
                                           .doc = "1: no motion blur (each sample costs a render)"});
+    v(9, "focal_error", s.focal_error, {.min = -0.2, .max = 0.2, .doc = "focal length error, fraction"});
+    v(10, "principal_offset_px", s.principal_offset_px, {.unit = "px", .min = -100, .max = 100});
+    v(11, "mount_rpy_rad", s.mount_rpy_rad, {.unit = "rad", .min = -0.3, .max = 0.3,
+                                             .doc = "camera rotation error in the body, z-y-x"});
+    v(12, "mount_offset_m", s.mount_offset_m, {.unit = "m", .min = -0.1, .max = 0.1});
+    v(13, "time_offset_ns", s.time_offset_ns, {.unit = "ns", .min = -1e8, .max = 1e8,
+                                               .doc = "exposure this long before the frame's stamp"});
+    v(14, "time_jitter_ns", s.time_jitter_ns, {.unit = "ns", .min = 0, .max = 1e8});
+    v(15, "tag_draw_seed", s.tag_draw_seed, {.doc = "0: the pad's layout exactly"});
+    v(16, "tag_position_sigma_m", s.tag_position_sigma_m, {.unit = "m", .min = 0, .max = 0.05});
+    v(17, "tag_yaw_sigma_rad", s.tag_yaw_sigma_rad, {.unit = "rad", .min = 0, .max = 0.2});
+    v(18, "tag_scale_sigma", s.tag_scale_sigma, {.min = 0, .max = 0.05});
   }
 };
+
+Eigen::Matrix3d RotZYX(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// The airframe's true camera: the nominal one with this camera's errors.
+CameraModel TrueCamera(const CameraModuleParams& p) {
+  CameraModel m;
+  m.fx *= 1.0 + p.focal_error;
+  m.fy *= 1.0 + p.focal_error;
+  m.cx += p.principal_offset_px.x();
+  m.cy += p.principal_offset_px.y();
+  m.R_BC = RotZYX(p.mount_rpy_rad) * m.R_BC;
+  m.p_BC_m += p.mount_offset_m;
+  return m;
+}
 
 // The smallest window the sensor reads out (MT9V034: a few rows and columns; kept at the size
 // below which a tag bundle cannot be tracked anyway).
@@ -438,6 +482,17 @@ PadScene SceneOf(const CameraModuleParams& p) {
   PadScene s;
   s.pad_origin_W_m = {p.pad_x_m, p.pad_y_m};
   s.pad_yaw_rad = p.pad_yaw_rad;
+  if (p.tag_draw_seed != 0) {
+    // A pad as printed and glued: one scale for the print, each tag placed by hand.
+    Rng r(p.tag_draw_seed);
+    const double scale = 1.0 + r.Normal(p.tag_scale_sigma);
+    for (TagPlacement& t : s.tags) {
+      t.size_m *= scale;
+      t.x_m = t.x_m * scale + r.Normal(p.tag_position_sigma_m);
+      t.y_m = t.y_m * scale + r.Normal(p.tag_position_sigma_m);
+      t.yaw_rad += r.Normal(p.tag_yaw_sigma_rad);
+    }
+  }
   return s;
 }
 
@@ -447,7 +502,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
  public:
   explicit CameraModule(ModuleInit& init)
       : p_(init.Params<CameraModuleParams>()), seed_(init.seed()),
-        renderer_(CameraModel{}, SceneOf(p_), init.seed()) {
+        renderer_(TrueCamera(p_), SceneOf(p_), init.seed()) {
     init.Declare("truth", &truth_);
     init.Declare("faults", &faults_);
     init.Declare("control", &control_);
@@ -461,7 +516,16 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     state_.gain_offset = phi * state_.gain_offset + rng.Normal(p_.gain_walk_sigma * std::sqrt(1 - phi * phi));
     state_.rng = rng.state();
     if (!control_.Get().stream) return;
-    const Truth& t = truth_.Get();
+    Truth t = truth_.Get();
+    if (p_.time_offset_ns != 0.0 || p_.time_jitter_ns > 0.0) {
+      // The exposure was this long before the stamp: the scene of then, from the motion now
+      // (constant velocity and body rate over a few milliseconds).
+      Rng jitter(MixSeed(seed_ ^ 0x7a11e4ULL, static_cast<uint64_t>(state_.frames)));
+      const double back_s = (p_.time_offset_ns + jitter.Normal(p_.time_jitter_ns)) * 1e-9;
+      t.p_WB_m -= t.v_W_mps * back_s;
+      const Eigen::Vector3d w = -t.omega_B_radps * back_s;
+      if (w.norm() > 0) t.q_WB = t.q_WB * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.normalized()));
+    }
     const CameraModel& m = renderer_.model();
     const Eigen::Matrix3d R_WB = t.q_WB.toRotationMatrix();
     io::CameraFrame& f = frame_.Mutable();
