@@ -45,7 +45,7 @@ instances:
       origin_lon_deg: *site_lon_deg
       origin_alt_m: *site_alt_m
       filter:
-        calibration:   # what a calibration of this airframe states (sim truth, rounded)
+        calibration:   # the airframe's nominal (CAD) values; roost calibrate extrinsics writes a measured file (--calibration)
           p_IG_m: [0.04, -0.03, 0.18]
           rpy_IM_rad: [0.01, -0.005, 0.02]
           m_W_ut: [0.8, 21.5, -42.8]

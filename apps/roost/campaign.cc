@@ -306,8 +306,9 @@ std::string OutcomeLine(const sim::CampaignSpec& spec, const sim::RunDraw& d, co
                   ", \"sorties\": " + std::to_string(o.sorties) + ", \"off_pad\": " + std::to_string(o.off_pad) +
                   ", \"emergency\": " + std::to_string(o.emergency) + ", \"final_state\": \"" + o.final_state +
                   "\", \"max_distance_m\": " + sim::ExactNumber(std::round(o.max_distance_m * 1000) / 1000) +
-                  ", \"touchdowns\": " + (o.touchdowns.empty() ? "[]" : o.touchdowns) + ", \"digest\": \"" +
-                  o.digest + "\"}";
+                  ", \"touchdowns\": " + (o.touchdowns.empty() ? "[]" : o.touchdowns) +
+                  (d.airframe_seed ? ", \"airframe_seed\": " + std::to_string(d.airframe_seed) : std::string()) +
+                  ", \"digest\": \"" + o.digest + "\"}";
   return l;
 }
 

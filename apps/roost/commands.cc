@@ -252,6 +252,7 @@ void AddSimCommand(CLI::App& app) {
       }
       const sim::RunDraw d = sim::DrawRun(spec, *campaign_run);
       o->seed = d.seed;
+      o->overrides.airframe_seed = d.airframe_seed;
       *sorties_max = spec.sorties;
       *hours = spec.hours;
       if (!d.mission.empty()) o->overrides.mission_file = d.mission;

@@ -153,7 +153,7 @@ CampaignSpec ParseCampaign(const std::string& text, const std::string& file) {
   if (!root.IsMap()) throw ConfigError(file + ":1: a campaign is a YAML map (campaign:, runs:, faults:, ...)");
   try {
     c.Keys(root, {"campaign", "description", "runs", "seed_base", "mission", "missions", "sorties", "hours", "wind",
-                  "faults", "set", "world_set"},
+                  "faults", "set", "world_set", "airframes"},
            "");
     CampaignSpec s;
     s.file = file;
@@ -176,6 +176,11 @@ CampaignSpec ParseCampaign(const std::string& text, const std::string& file) {
       const CampaignRange r = c.Range(root["sorties"], "sorties", 1, 10000);
       if (!r.integer || !root["sorties"].IsScalar()) c.Fail(root["sorties"], "sorties", "expected a whole number");
       s.sorties = static_cast<int32_t>(r.lo);
+    }
+    if (root["airframes"]) {
+      const CampaignRange r = c.Range(root["airframes"], "airframes", 0, 100000);
+      if (!r.integer || !root["airframes"].IsScalar()) c.Fail(root["airframes"], "airframes", "expected a whole number");
+      s.airframes = static_cast<int32_t>(r.lo);
     }
     if (root["hours"]) {
       s.hours = c.Range(root["hours"], "hours", 0.01, 1000).lo;
@@ -251,6 +256,12 @@ RunDraw DrawRun(const CampaignSpec& spec, int32_t index) {
   RunDraw d;
   d.index = index;
   d.seed = spec.seed_base + static_cast<uint64_t>(index);
+  if (spec.airframes > 0) {
+    // Run i flies airframe i mod K: K vehicles, each flying runs/K of the campaign. Apart from the
+    // run's stream, so adding airframes leaves every other draw as it was; never 0; fits an int64.
+    const uint64_t k = static_cast<uint64_t>(index % spec.airframes);
+    d.airframe_seed = (MixSeed(spec.seed_base, 0xa1f4a3e0'0000'0000ULL + k) >> 1) | 1ULL;
+  }
   const uint64_t m = rng.NextU64() % spec.missions.size();
   d.mission = spec.missions[m];
   const double speed = Draw(rng, spec.wind_mean_mps);

@@ -65,6 +65,7 @@ struct CampaignSpec {
   CampaignRange wind_mean_mps, gust_mps, wind_direction_deg{0, 360, false};
   std::vector<CampaignFaultSpec> faults;
   std::vector<std::string> stack_sets, world_sets;  // constant overrides for every run
+  int32_t airframes = 0;  // > 0: runs fly this many drawn airframes in turn (0: the nominal one)
 };
 
 struct DrawnFault {
@@ -85,6 +86,7 @@ struct RunDraw {
   Eigen::Vector3d wind_W_mps = Eigen::Vector3d::Zero();
   double gust_sigma_mps = 0;
   std::vector<DrawnFault> faults;
+  uint64_t airframe_seed = 0;  // roost sim --airframe-seed; 0: the nominal airframe
 };
 
 // Throws ConfigError naming file:line: key.

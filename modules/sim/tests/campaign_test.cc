@@ -69,6 +69,20 @@ TEST(Campaign, DrawsAreAFunctionOfTheIndexAndReadBackAsScenarios) {
   EXPECT_NE(ScenarioYaml(s, DrawRun(s, 1)) + FaultsJson(DrawRun(s, 1)), ScenarioYaml(s, DrawRun(s, 2)) + FaultsJson(DrawRun(s, 2)));
 }
 
+TEST(Campaign, AirframesAreDrawnInTurnAndLeaveTheOtherDrawsAlone) {
+  const CampaignSpec plain = ParseCampaign(kSmall, "c.yaml");
+  const CampaignSpec three = ParseCampaign(std::string(kSmall) + "airframes: 3\n", "c.yaml");
+  EXPECT_EQ(DrawRun(plain, 4).airframe_seed, 0u);
+  const RunDraw a0 = DrawRun(three, 0), a1 = DrawRun(three, 1), a3 = DrawRun(three, 3);
+  EXPECT_NE(a0.airframe_seed, 0u);
+  EXPECT_EQ(a0.airframe_seed, a3.airframe_seed);  // run 3 flies airframe 0 again
+  EXPECT_NE(a0.airframe_seed, a1.airframe_seed);
+  EXPECT_LT(a0.airframe_seed, uint64_t{1} << 63);  // a valid --airframe-seed
+  EXPECT_EQ(ScenarioYaml(plain, DrawRun(plain, 3)), ScenarioYaml(three, a3));
+  EXPECT_EQ(DrawRun(plain, 3).wind_W_mps, a3.wind_W_mps);
+  EXPECT_NE(ErrorOf(std::string(kSmall) + "airframes: 1.5\n").find("airframes"), std::string::npos);
+}
+
 TEST(Campaign, ChangingOneProbabilityKeepsTheOtherFaultsDraws) {
   CampaignSpec a = ParseCampaign(kSmall, "c.yaml");
   CampaignSpec b = a;
