@@ -5,6 +5,7 @@
 #include <zstd.h>
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -379,6 +380,12 @@ bool McapWriter::Close(std::string* error) {
 // ---- reader -------------------------------------------------------------------------------------
 
 bool McapReader::Open(const std::string& path, std::string* error) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    // fopen takes a directory and ftell then reports an absurd size.
+    *error = path + ": a directory, not an MCAP file (its files are log-000.mcap, ...)";
+    return false;
+  }
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
     *error = path + ": cannot open: " + std::strerror(errno);

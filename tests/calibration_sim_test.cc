@@ -15,6 +15,7 @@
 #include "apps/roost/system_setup.h"
 #include "logs/recorder.h"
 #include "modules/calibration/core/bundle_calibration.h"
+#include "modules/sim/airframe.h"
 #include "modules/sim/core/camera.h"
 #include "runtime/config_error.h"
 
@@ -143,6 +144,48 @@ TEST(CalibrationSim, CalibrationFlightGivesTheExtrinsics) {
   EXPECT_GT(l.sigma_p_IP_m.x(), 0.004);
   EXPECT_EQ(l.sigma_p_IP_m.z(), 0.0);
   EXPECT_EQ(l.p_IP_m.z(), 0.04);  // held at the log's nominal value
+  fs::remove_all(dir);
+}
+
+// An airframe far from its nominal values (installed hard iron of tens of µT, soft iron, a
+// magnetometer mount degrees off; the stack told none of it): the calibration flight still gives
+// the magnetometer within issue 18's goals (≤ 1 µT, ≤ 0.3°) and the lever arm within 1 cm, each
+// within its reported 3σ. Airframe 4242 is this test's own; the spread over other airframes is in
+// the calibration README.
+TEST(CalibrationSim, ADrawnAirframeIsCalibratedFromItsFlight) {
+  const uint64_t airframe = 4242;
+  Schedule truth = LoadScheduleFile("schedules/world_6dof.yaml");
+  sim::ApplyAirframe(&truth, airframe, "world");
+  YAML::Node mag, gps;
+  for (const auto& i : truth.instances) {
+    if (i.name == "mag") mag = i.params;
+    if (i.name == "gps") gps = i.params["gps"];
+  }
+  const auto vec = [](const YAML::Node& n) {
+    const auto v = n.as<std::vector<double>>();
+    return Eigen::Vector3d(v[0], v[1], v[2]);
+  };
+  const Eigen::Vector3d hard = vec(mag["hard_iron_t"]) * 1e6, rpy = vec(mag["misalignment_rpy_rad"]);
+  const Eigen::Vector3d p_IG = vec(gps["antenna_B_m"]);
+  const std::string dir = TempDir("roost_calflight_airframe_");
+  app::RecordCalibrationFlight(dir, 3, 650'000, airframe);
+  int nav = 0;
+  const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(app::ReadMagFlight(dir, &nav));
+  ASSERT_TRUE(r.ok) << r.error;
+  std::printf("airframe %llu: hard iron (%.1f, %.1f, %.1f) uT, error (%+.3f, %+.3f, %+.3f) uT; rpy error (%+.3f, %+.3f, "
+              "%+.3f) deg\n",
+              static_cast<unsigned long long>(airframe), hard.x(), hard.y(), hard.z(), (r.hard_iron_ut - hard).x(),
+              (r.hard_iron_ut - hard).y(), (r.hard_iron_ut - hard).z(), (r.rpy_IM_rad - rpy).x() / kDeg,
+              (r.rpy_IM_rad - rpy).y() / kDeg, (r.rpy_IM_rad - rpy).z() / kDeg);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 1.0) << a;
+    EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 3 * r.sigma_hard_iron_ut(a)) << a;
+    EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 0.3 * kDeg) << a;
+    EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 3 * r.sigma_rpy_rad(a)) << a;
+  }
+  const calibration::LeverArmResult l = calibration::CalibrateLeverArms(app::ReadLeverArmFlight(dir));
+  ASSERT_TRUE(l.ok) << l.error;
+  for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(l.p_IG_m(a) - p_IG(a)), 0.01) << a;
   fs::remove_all(dir);
 }
 

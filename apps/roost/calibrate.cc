@@ -263,6 +263,15 @@ calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32
       frames_read);
 }
 
+// An estimate a calibration can use: ok, or degraded. An airframe whose hard iron is far from
+// the nominal has its magnetometer rejected by the filter (degraded) while tilt and heading come
+// from gravity and the GPS-aided dynamics: the selection must not depend on the nominal being
+// right.
+bool Usable(int32_t status) {
+  return status == static_cast<int32_t>(estimator::Status::kOk) ||
+         status == static_cast<int32_t>(estimator::Status::kDegraded);
+}
+
 // Magnetometer samples with the logged attitude, in flight and away from the pad's metal.
 std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string& path, int* nav_samples) {
   std::string err;
@@ -297,7 +306,7 @@ std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string&
       if (j + 1 >= nav.size() || nav[j].first > tick) continue;
       const estimator::NavState& a = nav[j].second;
       const estimator::NavState& b = nav[j + 1].second;
-      if (a.status != 2 || b.status != 2) continue;
+      if (!Usable(a.status) || !Usable(b.status)) continue;
       // Airborne and clear of the pad (its field decays with the cube of the distance).
       if (a.p_WB_m.z() < 2.0 || a.p_WB_m.head<2>().norm() < 3.0) continue;
       const double w = static_cast<double>(tick - nav[j].first) / static_cast<double>(nav[j + 1].first - nav[j].first);
@@ -371,7 +380,7 @@ calibration::LeverArmInput ReadLeverArmFlight(const std::string& path) {
         estimator::NavState n;
         if (!wire::Decode(f.data(m), &n)) throw bad("estimator.nav", m.tick);
         in.attitude.push_back({n.t_ns, n.q_WB});
-        const bool airborne = n.status == 2 && n.p_WB_m.z() > 2.0;
+        const bool airborne = Usable(n.status) && n.p_WB_m.z() > 2.0;
         if (airborne && span_begin < 0) span_begin = n.t_ns;
         if ((!airborne || n.t_ns - last_nav > 100'000'000) && span_begin >= 0 && last_nav > span_begin) {
           in.spans_ns.emplace_back(span_begin, last_nav);
@@ -382,7 +391,7 @@ calibration::LeverArmInput ReadLeverArmFlight(const std::string& path) {
         estimator::EstimatorHealth h;
         if (!wire::Decode(f.data(m), &h)) throw bad("estimator.health", m.tick);
         // The biases as the filter had them mid-flight (the last ones while airborne).
-        if (span_begin >= 0 && h.status == 2) {
+        if (span_begin >= 0 && Usable(h.status)) {
           in.b_g_radps = h.b_g_radps;
           in.b_a_mps2 = h.b_a_mps2;
           have_health = true;
@@ -532,6 +541,11 @@ void AddCalibrateCommand(CLI::App& app) {
       << "m_W_ut: [" << r.m_W_ut.x() << ", " << r.m_W_ut.y() << ", " << r.m_W_ut.z() << "]\n"
       << "hard_iron_M_ut: [" << r.hard_iron_ut.x() << ", " << r.hard_iron_ut.y() << ", " << r.hard_iron_ut.z() << "]\n"
       << "p_IP_m: [" << p_IP.x() << ", " << p_IP.y() << ", " << p_IP.z() << "]\n";
+    {
+      const Eigen::Matrix3d& S = r.soft_iron;  // column-major, as the estimator's parameter reads it
+      f << "soft_iron_M: [" << S(0, 0) << ", " << S(1, 0) << ", " << S(2, 0) << ", " << S(0, 1) << ", " << S(1, 1)
+        << ", " << S(2, 1) << ", " << S(0, 2) << ", " << S(1, 2) << ", " << S(2, 2) << "]\n";
+    }
     if (!f) throw ConfigError(path + ": cannot write");
     std::printf("rpy_IM %+.3f %+.3f %+.3f deg (1σ %.3f %.3f %.3f)\n", r.rpy_IM_rad.x() * 180 / M_PI,
                 r.rpy_IM_rad.y() * 180 / M_PI, r.rpy_IM_rad.z() * 180 / M_PI, r.sigma_rpy_rad.x() * 180 / M_PI,
@@ -541,6 +555,11 @@ void AddCalibrateCommand(CLI::App& app) {
     std::printf("hard   %+.3f %+.3f %+.3f uT (1σ %.3f %.3f %.3f); residual RMS %.3f uT, correlated over %.0f samples\n",
                 r.hard_iron_ut.x(), r.hard_iron_ut.y(), r.hard_iron_ut.z(), r.sigma_hard_iron_ut.x(),
                 r.sigma_hard_iron_ut.y(), r.sigma_hard_iron_ut.z(), r.rms_ut, r.correlation_samples);
+    std::printf("soft   diag %+.4f %+.4f %+.4f, off %+.4f %+.4f %+.4f (1σ %.4f %.4f %.4f, %.4f %.4f %.4f); "
+                "%d samples left out by the second pass\n",
+                r.soft_iron(0, 0), r.soft_iron(1, 1), r.soft_iron(2, 2), r.soft_iron(0, 1), r.soft_iron(0, 2),
+                r.soft_iron(1, 2), r.sigma_soft_iron(0), r.sigma_soft_iron(1), r.sigma_soft_iron(2),
+                r.sigma_soft_iron(3), r.sigma_soft_iron(4), r.sigma_soft_iron(5), r.rejected);
     std::printf("p_IG   %+.4f %+.4f %+.4f m (1σ %.4f %.4f %.4f); %d windows, %d GPS velocities, RMS %.3f m/s\n",
                 l.p_IG_m.x(), l.p_IG_m.y(), l.p_IG_m.z(), l.sigma_p_IG_m.x(), l.sigma_p_IG_m.y(), l.sigma_p_IG_m.z(),
                 l.windows, l.gps_used, l.rms_vel_mps);

@@ -170,8 +170,9 @@ void ApplyCalibrationFlight(SimOverrides* ov) {
                                                  "pilots.vehicle.max_rate_z_radps=3.5"});
 }
 
-void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks) {
+void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks, uint64_t airframe_seed) {
   SimOverrides o;
+  o.airframe_seed = airframe_seed;
   ApplyCalibrationFlight(&o);
   o.stack_sets.push_back("master.sorties=1");
   SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", seed, o);

@@ -100,7 +100,8 @@ void ApplyCalibrationFlight(SimOverrides* ov);
 // Flies the calibration flight (seed, one sortie) for `ticks` and records it losslessly into dir:
 // the input of `roost calibrate extrinsics`, for tests and benchmarks. 650 000 ticks cover the
 // take-off and the whole pattern.
-void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks = 650'000);
+void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks = 650'000,
+                             uint64_t airframe_seed = 0);
 
 // Writes a whole text file; throws ConfigError naming it when it cannot.
 void WriteTextFile(const std::string& path, const std::string& text);

@@ -198,18 +198,23 @@ void AddLogCommand(CLI::App& app) {
   auto* ex_csv = Keep<bool>(true);
   CLI::App* ex = cmd->add_subcommand(
       "export", "Write one channel as CSV, decoded through the schema embedded in the log");
-  ex->add_option("log", *ex_path, "MCAP file")->required();
+  ex->add_option("log", *ex_path, "MCAP file, or a run directory (its files in order, one header)")->required();
   ex->add_option("--channel", *ex_channel, "topic (/roost/output/estimator.estimate) or its last part")
       ->required();
   ex->add_flag("--csv", *ex_csv, "CSV (the only format so far)");
   ex->add_option("-o,--out", *ex_out, "output file (default: standard output)");
   ex->callback([ex_path, ex_channel, ex_out] {
-    const logs::LogFile f = OpenOrThrow(*ex_path);
+    std::string err;
+    const auto files = replay::LogFilesOf(*ex_path, &err);
+    if (files.empty()) throw ConfigError(*ex_path + ": no logs (" + err + ")");
     FILE* out = ex_out->empty() ? stdout : std::fopen(ex_out->c_str(), "w");
     if (!out) throw ConfigError(*ex_out + ": cannot create");
     std::string topic;
-    uint64_t bad = 0;
-    const uint64_t rows = ExportChannelCsv(f, *ex_path, *ex_channel, out, true, &topic, &bad);
+    uint64_t bad = 0, rows = 0;
+    for (size_t i = 0; i < files.size(); ++i) {
+      const logs::LogFile f = OpenOrThrow(files[i]);
+      rows += ExportChannelCsv(f, files[i], *ex_channel, out, i == 0, &topic, &bad);
+    }
     if (out != stdout) std::fclose(out);
     std::fprintf(stderr, "exported %" PRIu64 " rows of %s%s\n", rows, topic.c_str(),
                  bad ? " -- some messages did not decode" : "");

@@ -5,3 +5,4 @@ target_include_directories(roost_calibration_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(roost_calibration_core PUBLIC Eigen3::Eigen Ceres::ceres opencv_core opencv_calib3d)
 roost_test(bundle_calibration_test SOURCES tests/bundle_calibration_test.cc
   LIBS roost_calibration_core roost_vision_core roost_sim_core)
+roost_test(mag_calibration_test SOURCES tests/mag_calibration_test.cc LIBS roost_calibration_core)

@@ -18,6 +18,8 @@ struct Reflection<estimator::Calibration> {
     v(3, "m_W_ut", s.m_W_ut, {.unit = "uT", .min = -100, .max = 100, .doc = "world field, ENU"});
     v(4, "hard_iron_M_ut", s.hard_iron_M_ut, {.unit = "uT", .min = -100, .max = 100});
     v(5, "p_IP_m", s.p_IP_m, {.unit = "m", .min = -2, .max = 2, .doc = "pressure port in the IMU frame"});
+    v(6, "soft_iron_M", s.soft_iron_M, {.min = -1.5, .max = 1.5,
+                                        .doc = "3x3 column-major; a sample is S m + h; identity: none"});
   }
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -11,22 +12,21 @@
 namespace roost::calibration {
 namespace {
 
-// Residual of one sample: rot = angle-axis of C(q_IM), m_W, h.
-struct MagResidual {
-  MagResidual(const Eigen::Vector3d& m, const Eigen::Quaterniond& q) : m_(m), R_IW_(q.conjugate().toRotationMatrix()) {}
+}  // namespace
+
+MagResidual::MagResidual(const Eigen::Vector3d& m, const Eigen::Quaterniond& q)
+    : m_(m), R_IW_(q.conjugate().toRotationMatrix()) {}
+
+namespace {
+
+// The soft-iron scale is not observable apart from the field's magnitude (k S with m_W / k
+// predicts the same samples): its trace is held at 3, firmly.
+struct SoftIronTrace {
   template <class T>
-  bool operator()(const T* rot, const T* m_W, const T* h, T* r) const {
-    T m_I[3];
-    for (int i = 0; i < 3; ++i) m_I[i] = T(R_IW_(i, 0)) * m_W[0] + T(R_IW_(i, 1)) * m_W[1] + T(R_IW_(i, 2)) * m_W[2];
-    // C(q_IM)^T m_I: rotate by the inverse angle-axis.
-    const T inv[3] = {-rot[0], -rot[1], -rot[2]};
-    T m_M[3];
-    ceres::AngleAxisRotatePoint(inv, m_I, m_M);
-    for (int i = 0; i < 3; ++i) r[i] = m_M[i] + h[i] - T(m_(i));
+  bool operator()(const T* s, T* r) const {
+    r[0] = T(1e3) * (s[0] + s[1] + s[2] - T(3));
     return true;
   }
-  Eigen::Vector3d m_;
-  Eigen::Matrix3d R_IW_;
 };
 
 // |m_M − h| = radius: the hard iron without any attitude.
@@ -72,30 +72,54 @@ MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitu
     m_W[1] = w.y();
     m_W[2] = w.z();
   }
-  ceres::Problem problem;
-  for (const auto& s : samples) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MagResidual, 3, 3, 3, 3>(new MagResidual(s.m_M_ut, s.q_WI)),
-                             new ceres::HuberLoss(1.0), rot, m_W, h);
-  }
+  double si[6] = {1, 1, 1, 0, 0, 0};  // S00 S11 S22 S01 S02 S12
   ceres::Solver::Options opt;
   opt.linear_solver_type = ceres::DENSE_QR;
   opt.max_num_iterations = 100;
   opt.function_tolerance = 1e-12;
-  ceres::Solver::Summary summary;
-  ceres::Solve(opt, &problem, &summary);
-  if (summary.termination_type == ceres::FAILURE) {
-    res.error = "the solver failed: " + summary.message;
-    return res;
+  // Two passes: the second without the samples the first solve explains worst (a disturbed
+  // field, a bad attitude), so the selection does not depend on the nominal being right.
+  std::vector<char> keep(samples.size(), 1);
+  std::unique_ptr<ceres::Problem> problem;
+  for (int pass = 0; pass < 2; ++pass) {
+    problem = std::make_unique<ceres::Problem>();
+    for (size_t i = 0; i < samples.size(); ++i) {
+      if (!keep[i]) continue;
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<MagResidual, 3, 3, 3, 3, 6>(
+                                    new MagResidual(samples[i].m_M_ut, samples[i].q_WI)),
+                                new ceres::HuberLoss(1.0), rot, m_W, h, si);
+    }
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<SoftIronTrace, 1, 6>(new SoftIronTrace), nullptr, si);
+    ceres::Solver::Summary summary;
+    ceres::Solve(opt, problem.get(), &summary);
+    if (summary.termination_type == ceres::FAILURE) {
+      res.error = "the solver failed: " + summary.message;
+      return res;
+    }
+    if (pass == 1) break;
+    std::vector<double> norms;
+    for (const auto& s : samples) {
+      double r[3];
+      MagResidual(s.m_M_ut, s.q_WI)(rot, m_W, h, si, r);
+      norms.push_back(std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]));
+    }
+    std::vector<double> sorted = norms;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double gate = 5.0 * std::max(sorted[sorted.size() / 2], 1e-3);
+    int kept = 0;
+    for (size_t i = 0; i < samples.size(); ++i) kept += keep[i] = norms[i] <= gate;
+    res.rejected = static_cast<int32_t>(samples.size()) - kept;
   }
   double sq = 0;
   std::vector<Eigen::Vector3d> resid;
-  for (const auto& s : samples) {
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (!keep[i]) continue;
     double r[3];
-    MagResidual(s.m_M_ut, s.q_WI)(rot, m_W, h, r);
+    MagResidual(samples[i].m_M_ut, samples[i].q_WI)(rot, m_W, h, si, r);
     sq += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
     resid.emplace_back(r[0], r[1], r[2]);
   }
-  const int m = 3 * static_cast<int>(samples.size());
+  const int m = 3 * static_cast<int>(resid.size());
   res.rms_ut = std::sqrt(sq / m);
   // The residuals are not white: the logged attitude's errors last seconds. The covariance of
   // independent samples would be too small by the integrated autocorrelation time (in samples),
@@ -108,13 +132,13 @@ MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitu
     tau = std::max(tau, IntegratedAutocorrelation(axis));
   }
   res.correlation_samples = tau;
-  const double s2 = sq / (m - 9) * tau;
+  const double s2 = sq / (m - 14) * tau;
   ceres::Covariance::Options copt;
   copt.algorithm_type = ceres::DENSE_SVD;
   copt.null_space_rank = -1;  // report, do not fail, on a rank-deficient problem
   ceres::Covariance cov(copt);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{rot, rot}, {m_W, m_W}, {h, h}};
-  if (!cov.Compute(blocks, &problem)) {
+  const std::vector<std::pair<const double*, const double*>> blocks = {{rot, rot}, {m_W, m_W}, {h, h}, {si, si}};
+  if (!cov.Compute(blocks, problem.get())) {
     res.error = "the covariance could not be computed: the motion leaves the problem rank-deficient";
     return res;
   }
@@ -127,6 +151,12 @@ MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitu
   res.sigma_rpy_rad = sig(rot);
   res.sigma_m_W_ut = sig(m_W);
   res.sigma_hard_iron_ut = sig(h);
+  {
+    double cs[36];
+    cov.GetCovarianceBlock(si, si, cs);
+    for (int i = 0; i < 6; ++i) res.sigma_soft_iron(i) = std::sqrt(std::max(0.0, cs[i * 7] * s2));
+  }
+  res.soft_iron = SoftIronMatrix(si);
   Eigen::Matrix3d R;
   ceres::AngleAxisToRotationMatrix(rot, ceres::ColumnMajorAdapter3x3(R.data()));
   // z-y-x Euler angles of C(q_IM), the calibration file's convention.
@@ -139,6 +169,9 @@ MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitu
     if (res.sigma_rpy_rad(i) > max_sigma_rot) {
       res.warnings.push_back(std::string("q_IM ") + axes[i] + ": 1σ " + std::to_string(res.sigma_rpy_rad(i) * 180 / M_PI) +
                              " deg - not observable with this motion (rotate about more axes)");
+    }
+    if (res.sigma_soft_iron(i) > 0.01 || res.sigma_soft_iron(i + 3) > 0.01) {
+      res.warnings.push_back("soft iron row " + std::to_string(i) + ": 1σ above 1 % - not observable with this motion");
     }
     if (res.sigma_hard_iron_ut(i) > max_sigma_ut) {
       res.warnings.push_back("hard iron axis " + std::to_string(i) + ": 1σ " + std::to_string(res.sigma_hard_iron_ut(i)) +

@@ -56,7 +56,9 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <string>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -78,6 +80,17 @@ struct Calibration {
   Eigen::Vector3d m_W_ut{0.8, 21.5, -42.8};     // world field, ENU, µT
   Eigen::Vector3d hard_iron_M_ut{0.0, 0.0, 0.0};  // removed from every sample
   Eigen::Vector3d p_IP_m{0.0, 0.0, 0.0};        // pressure port in I
+  // Soft iron S: a sample is m = S m_true + h, so the filter fuses S⁻¹ (m − h) (PX4's CAL_MAG
+  // scale and off-diagonals, applied before fusion as there). Identity: none.
+  Eigen::Matrix3d soft_iron_M = Eigen::Matrix3d::Identity();
+  // Cross-field check at load: "" when valid.
+  std::string Validate() const {
+    const double det = soft_iron_M.determinant();
+    if (!std::isfinite(det) || det < 0.5 || det > 2.0) {
+      return "soft_iron_M: determinant " + std::to_string(det) + " is not within 0.5 .. 2 (a soft iron is near identity)";
+    }
+    return "";
+  }
 };
 
 struct EskfParams {

@@ -131,6 +131,34 @@ TEST(EskfFilter, DisturbedMagnetometerNeedsAYawSource) {
   EXPECT_EQ(h.s.init_yaw_source, 2);
 }
 
+// An airframe with installed hard iron of tens of µT and 6 % soft iron: with its calibration
+// the field is fused all flight; with the hard iron alone the soft iron's error (≈ 3 µT) is left
+// in every sample and the consistency gate or the filter refuses the field.
+TEST(EskfFilter, SoftIronCalibrationIsRemovedBeforeFusion) {
+  auto fly = [](bool with_soft_iron) {
+    Flight r(5);
+    r.w.mag.hard_iron_t = Eigen::Vector3d(-40e-6, 55e-6, -70e-6);
+    r.w.mag.soft_iron << 1.06, 0.04, -0.03, 0.04, 0.95, 0.02, -0.03, 0.02, 1.01;
+    r.p.calibration = r.w.TrueCalibration();
+    if (!with_soft_iron) r.p.calibration.soft_iron_M = Eigen::Matrix3d::Identity();
+    r.Until(60.0);
+    return std::make_pair(r.s.health[static_cast<int>(Sensor::kMag)].accepted,
+                          r.s.health[static_cast<int>(Sensor::kMag)].rejected);
+  };
+  const auto [ok_accepted, ok_rejected] = fly(true);
+  const auto [bad_accepted, bad_rejected] = fly(false);
+  EXPECT_GT(ok_accepted, 2500);  // 60 Hz for the 49 s after initialisation
+  EXPECT_LT(ok_rejected, 50);
+  EXPECT_GT(bad_rejected, 10 * std::max<int64_t>(ok_rejected, 1)) << bad_accepted;
+}
+
+TEST(EskfFilter, ASingularSoftIronIsRefusedAtLoad) {
+  Calibration c;
+  c.soft_iron_M.setZero();
+  EXPECT_NE(c.Validate().find("soft_iron_M: determinant"), std::string::npos);
+  EXPECT_EQ(Calibration{}.Validate(), "");
+}
+
 // Accuracy and consistency over 20 seeded flights (60 s of motion each).
 TEST(EskfFilter, NeesOverTwentyRunsIsInsideTheChiSquareBand) {
   constexpr int kRuns = 20;

@@ -94,6 +94,7 @@ struct SensorWorld {
     c.rpy_IM_rad = mag.misalignment_rpy_rad;
     c.m_W_ut = mag.field_W_t * 1e6;
     c.hard_iron_M_ut = mag.hard_iron_t * 1e6;
+    c.soft_iron_M = mag.soft_iron;
     return c;
   }
 

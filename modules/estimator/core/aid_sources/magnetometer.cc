@@ -90,7 +90,8 @@ void AddMag(const EskfParams& p, const MagMeas& m, EskfState* s) {
     return;
   }
   h.last_t_ns = m.t_ns;
-  const Vector3d field = m.field_M_ut - p.calibration.hard_iron_M_ut;
+  // S is validated invertible at load (CheckEskfParams); its inverse is cheap at 60 Hz.
+  const Vector3d field = p.calibration.soft_iron_M.inverse() * (m.field_M_ut - p.calibration.hard_iron_M_ut);
   if (s->status == Status::kInitialising) {
     s->init_mag_sum += field;
     ++s->init_mag_n;
