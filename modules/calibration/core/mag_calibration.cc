@@ -77,11 +77,14 @@ MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitu
   opt.linear_solver_type = ceres::DENSE_QR;
   opt.max_num_iterations = 100;
   opt.function_tolerance = 1e-12;
-  // Two passes: the second without the samples the first solve explains worst (a disturbed
-  // field, a bad attitude), so the selection does not depend on the nominal being right.
+  // Three solves: the soft iron held at identity first (a symmetric S and a rotation have more
+  // than one product equal to the data's; started from the rotation that fits without S, the
+  // solver finds the one near identity), then S free within ±20 %, then again without the
+  // samples the second solve explains worst (a disturbed field, a bad attitude), so the
+  // selection does not depend on the nominal being right.
   std::vector<char> keep(samples.size(), 1);
   std::unique_ptr<ceres::Problem> problem;
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < 3; ++pass) {
     problem = std::make_unique<ceres::Problem>();
     for (size_t i = 0; i < samples.size(); ++i) {
       if (!keep[i]) continue;
@@ -90,13 +93,22 @@ MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitu
                                 new ceres::HuberLoss(1.0), rot, m_W, h, si);
     }
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<SoftIronTrace, 1, 6>(new SoftIronTrace), nullptr, si);
+    if (pass == 0) {
+      problem->SetParameterBlockConstant(si);
+    } else {
+      for (int k = 0; k < 6; ++k) {
+        const double centre = k < 3 ? 1.0 : 0.0;
+        problem->SetParameterLowerBound(si, k, centre - 0.2);
+        problem->SetParameterUpperBound(si, k, centre + 0.2);
+      }
+    }
     ceres::Solver::Summary summary;
     ceres::Solve(opt, problem.get(), &summary);
     if (summary.termination_type == ceres::FAILURE) {
       res.error = "the solver failed: " + summary.message;
       return res;
     }
-    if (pass == 1) break;
+    if (pass != 1) continue;
     std::vector<double> norms;
     for (const auto& s : samples) {
       double r[3];

@@ -1,8 +1,9 @@
 // Magnetometer extrinsics from a calibration flight (issue 9, item 2, the magnetometer part):
 // the orientation q_IM of the magnetometer in the IMU frame, the world field m_W, the hard iron
-// h and the soft iron S (symmetric, its trace held at 3: its scale is the field's magnitude), by
-// batch least squares over every recorded sample (Ceres, autodiff), in two passes (the second
-// without samples whose residual passes 5× the first solve's median):
+// h and the soft iron S (symmetric, within ±20 % of identity, its trace held at 3: its scale is
+// the field's magnitude), by batch least squares over every recorded sample (Ceres, autodiff):
+// S held at identity first, then free, then free again without the samples whose residual passes
+// 5× the second solve's median:
 //   m_M(t) = S C(q_IM)^T C(q_WI(t))^T m_W + h        (paper Eq. 2d with hard and soft iron)
 // Trajectory representation: the estimator's attitude q_WI(t) as logged (20 Hz, interpolated by
 // slerp to each 60 Hz sample). The flight must be flown with magnetometer fusion off, so that
