@@ -66,6 +66,17 @@ done
 # Logs: record, info, replay, a cut file recovered, a divergence exits 1.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# A calibration made for one airframe is refused by another, named; its own takes it.
+printf 'p_IG_m: [0.04, -0.03, 0.18]\nprovenance: {airframe_id: "airframe-5", source: "x"}\n' > "$tmp/cal5.yaml"
+set +e
+err=$("$roost" sim --seconds 1 --calibration "$tmp/cal5.yaml" --no-log --quiet 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "another airframe's calibration: exit $rc, want 2"
+grep -qF "cal5.yaml: provenance.airframe_id: made for airframe 'airframe-5', this stack is airframe 'nominal'" <<< "$err" \
+  || fail "another airframe's calibration: message $err"
+"$roost" sim --seconds 1 --airframe-seed 5 --calibration "$tmp/cal5.yaml" --no-log --quiet --out "$tmp/a5" > /dev/null \
+  || fail "the airframe's own calibration was refused"
 # The stack may not be given the simulator's truth: a roost.sim.* input is refused, named.
 sed 's/^inputs:.*/&\n  - {name: truth, type: roost.sim.Truth}/' schedules/roost_stack.yaml > "$tmp/peek.yaml"
 set +e

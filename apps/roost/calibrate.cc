@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
+#include <xxhash.h>
 #include <yaml-cpp/yaml.h>
 
 #include "apps/roost/commands.h"
@@ -261,6 +262,41 @@ calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32
         return true;
       },
       frames_read);
+}
+
+// Where a calibration came from: the airframe the log's stack was configured for, and a digest of
+// the log's bytes (every file, in order), so a calibration names the flight it was made from.
+struct Provenance {
+  std::string airframe_id = "nominal";
+  std::string hash;
+  int files = 0;
+};
+
+Provenance ProvenanceOf(const std::string& path) {
+  Provenance p;
+  std::string err;
+  XXH64_state_t* st = XXH64_createState();
+  XXH64_reset(st, 0);
+  for (const std::string& file : replay::LogFilesOf(path, &err)) {
+    std::ifstream in(file, std::ios::binary);
+    std::vector<char> buf(1 << 20);
+    while (in) {
+      in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+      XXH64_update(st, buf.data(), static_cast<size_t>(in.gcount()));
+    }
+    if (p.files++ == 0) {
+      logs::LogFile f;
+      if (f.Open(file, &err)) {
+        const YAML::Node id = YAML::Load(f.meta().stack_params_yaml)["estimator"]["airframe_id"];
+        if (id) p.airframe_id = id.as<std::string>();
+      }
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(XXH64_digest(st)));
+  XXH64_freeState(st);
+  p.hash = hex;
+  return p;
 }
 
 // An estimate a calibration can use: ok, or degraded. An airframe whose hard iron is far from
@@ -541,6 +577,12 @@ void AddCalibrateCommand(CLI::App& app) {
       << "m_W_ut: [" << r.m_W_ut.x() << ", " << r.m_W_ut.y() << ", " << r.m_W_ut.z() << "]\n"
       << "hard_iron_M_ut: [" << r.hard_iron_ut.x() << ", " << r.hard_iron_ut.y() << ", " << r.hard_iron_ut.z() << "]\n"
       << "p_IP_m: [" << p_IP.x() << ", " << p_IP.y() << ", " << p_IP.z() << "]\n";
+    {
+      const Provenance pv = ProvenanceOf(*edir);
+      f << "provenance: {airframe_id: \"" << pv.airframe_id << "\", source: \"" << *edir << "\", source_xxh64: \""
+        << pv.hash << "\", files: " << pv.files << ", mag_rms_ut: " << r.rms_ut << ", gps_vel_rms_mps: " << l.rms_vel_mps
+        << ", baro_rms_m: " << l.rms_baro_m << ", tool: \"roost " << ROOST_VERSION << " " << ROOST_GIT_HASH << "\"}\n";
+    }
     {
       const Eigen::Matrix3d& S = r.soft_iron;  // column-major, as the estimator's parameter reads it
       f << "soft_iron_M: [" << S(0, 0) << ", " << S(1, 0) << ", " << S(2, 0) << ", " << S(0, 1) << ", " << S(1, 1)

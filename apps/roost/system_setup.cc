@@ -30,6 +30,12 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     SetParam(&stack_sched, "pilots", "mission_yaml", YAML::Node(text.str()), stack_schedule);
     SetParam(&stack_sched, "pilots", "mission_file", YAML::Node(o.mission_file), stack_schedule);
   }
+  if (o.airframe_seed != 0) {
+    // The vehicle's serial, which its operator knows (not its truth): first, so a --set wins.
+    SetParam(&stack_sched, "estimator", "airframe_id", YAML::Node("airframe-" + std::to_string(o.airframe_seed)),
+             stack_schedule);
+  }
+  for (const std::string& set : o.stack_sets) ApplySet(&stack_sched, set, stack_schedule);
   if (!o.calibration_file.empty()) {
     // Validated like any parameters when the estimator is built (unknown keys, ranges, with
     // the calibration file's keys in the messages); recorded in the log with the rest.
@@ -40,6 +46,21 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
       throw ConfigError(o.calibration_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
     }
     if (!cal.IsMap()) throw ConfigError(o.calibration_file + ": a calibration is a map (p_IG_m: ...)");
+    if (const YAML::Node prov = cal["provenance"]) {
+      // Made by roost calibrate: for one airframe only.
+      std::string mine = "nominal";
+      for (const auto& inst : stack_sched.instances) {
+        if (inst.name == "estimator" && inst.params && inst.params["airframe_id"]) {
+          mine = inst.params["airframe_id"].as<std::string>();
+        }
+      }
+      const std::string theirs = prov["airframe_id"] ? prov["airframe_id"].as<std::string>() : "";
+      if (theirs != mine) {
+        throw ConfigError(o.calibration_file + ": provenance.airframe_id: made for airframe '" + theirs +
+                          "', this stack is airframe '" + mine + "' (estimator.airframe_id)");
+      }
+      cal.remove("provenance");
+    }
     LoadParams<estimator::Calibration>(cal, ParamContext{o.calibration_file, ""});  // errors name the file
     SetParam(&stack_sched, "estimator", "filter.calibration", cal, stack_schedule);
   }
@@ -60,6 +81,8 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     SetParam(&stack_sched, "pilots", "mission_yaml", YAML::Node(o.mission_text), stack_schedule);
     SetParam(&stack_sched, "pilots", "mission_file", YAML::Node("(mission text)"), stack_schedule);
   }
+  // Again, last: a --set wins over the calibration, bundle and mission files (setting twice is
+  // the same as once; the first pass gave the calibration check the airframe id).
   for (const std::string& set : o.stack_sets) ApplySet(&stack_sched, set, stack_schedule);
   const std::string world_file = world_override.empty() ? stack_sched.world : world_override;
   if (world_file.empty()) {

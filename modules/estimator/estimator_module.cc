@@ -17,6 +17,9 @@ struct EkfModuleParams {
   double origin_lat_deg = 47.3769;  // the site frame's origin (landing point), WGS84
   double origin_lon_deg = 8.5417;
   double origin_alt_m = 408.0;
+  // The airframe this configuration is for (its serial): `roost calibrate` writes it into the
+  // files it makes, and a calibration made for another airframe is refused at load.
+  std::string airframe_id = "nominal";
   static constexpr std::string_view kTypeName = "roost.estimator.EkfModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -25,6 +28,7 @@ struct EkfModuleParams {
     v(3, "origin_lon_deg", s.origin_lon_deg, {.unit = "deg", .min = -180, .max = 180});
     v(4, "origin_alt_m", s.origin_alt_m, {.unit = "m", .min = -500, .max = 9000,
                                           .doc = "ellipsoidal height of the site origin"});
+    v(5, "airframe_id", s.airframe_id, {.doc = "this vehicle's serial; calibration files name the one they are for"});
   }
 };
 
