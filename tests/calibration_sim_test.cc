@@ -156,17 +156,27 @@ TEST(CalibrationSim, ADrawnAirframeIsCalibratedFromItsFlight) {
   const uint64_t airframe = 4242;
   Schedule truth = LoadScheduleFile("schedules/world_6dof.yaml");
   sim::ApplyAirframe(&truth, airframe, "world");
-  YAML::Node mag, gps;
+  YAML::Node mag, gps, imu;
   for (const auto& i : truth.instances) {
     if (i.name == "mag") mag = i.params;
     if (i.name == "gps") gps = i.params["gps"];
+    if (i.name == "imu") imu = i.params;
   }
   const auto vec = [](const YAML::Node& n) {
     const auto v = n.as<std::vector<double>>();
     return Eigen::Vector3d(v[0], v[1], v[2]);
   };
-  const Eigen::Vector3d hard = vec(mag["hard_iron_t"]) * 1e6, rpy = vec(mag["misalignment_rpy_rad"]);
-  const Eigen::Vector3d p_IG = vec(gps["antenna_B_m"]);
+  const auto rot = [](const Eigen::Vector3d& e) {
+    return (Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+  };
+  // The stack's frame is the IMU's, itself drawn ±1° from the body: the truths are in I.
+  const Eigen::Matrix3d R_BI = rot(vec(imu["misalignment_rpy_rad"]));
+  const Eigen::Matrix3d R_IM = R_BI.transpose() * rot(vec(mag["misalignment_rpy_rad"]));
+  const Eigen::Vector3d rpy(std::atan2(R_IM(2, 1), R_IM(2, 2)), std::asin(-R_IM(2, 0)), std::atan2(R_IM(1, 0), R_IM(0, 0)));
+  const Eigen::Vector3d hard = vec(mag["hard_iron_t"]) * 1e6;
+  const Eigen::Vector3d p_IG = R_BI.transpose() * vec(gps["antenna_B_m"]);
   const std::string dir = TempDir("roost_calflight_airframe_");
   app::RecordCalibrationFlight(dir, 3, 650'000, airframe);
   int nav = 0;

@@ -85,6 +85,17 @@ std::string ApplyAirframe(Schedule* world, uint64_t airframe_seed, const std::st
       out << inst.name << ": {hard_iron_ut: [" << m.hard_iron_t.x() * 1e6 << ", " << m.hard_iron_t.y() * 1e6 << ", "
           << m.hard_iron_t.z() * 1e6 << "], misalignment_rpy_rad: [" << m.misalignment_rpy_rad.x() << ", "
           << m.misalignment_rpy_rad.y() << ", " << m.misalignment_rpy_rad.z() << "]}\n";
+    } else if (inst.module == "sim.imu") {
+      ImuParams m = Load<ImuParams>(inst.params, where, key);
+      m.gyro_scale_error += d.Sym3(inst.name + ".gyro_scale", 0.01);
+      m.accel_scale_error += d.Sym3(inst.name + ".accel_scale", 0.01);
+      m.misalignment_rpy_rad += d.Sym3(inst.name + ".axes", 1.0 * kDeg);
+      inst.params = ToNode(m);
+      out << inst.name << ": {gyro_scale_error: [" << m.gyro_scale_error.x() << ", " << m.gyro_scale_error.y() << ", "
+          << m.gyro_scale_error.z() << "], accel_scale_error: [" << m.accel_scale_error.x() << ", "
+          << m.accel_scale_error.y() << ", " << m.accel_scale_error.z() << "], misalignment_rpy_rad: ["
+          << m.misalignment_rpy_rad.x() << ", " << m.misalignment_rpy_rad.y() << ", " << m.misalignment_rpy_rad.z()
+          << "]}\n";
     } else if (inst.module == "sim.gps") {
       GpsParams g = Load<GpsParams>(inst.params["gps"], where, key + ".gps");
       g.antenna_B_m += d.Sym3(inst.name + ".antenna", 0.02);

@@ -5,6 +5,7 @@
 // this airframe it must learn (roost calibrate) or estimate online.
 //
 // Drawn, uniform over ± the range unless noted (facts.md allows uniform or Gaussian):
+//   imu      gyro and accelerometer scale factors ±1 % per axis, the axes ±1° from the body
 //   vehicle  mass ±5 %, principal inertia ±10 % per axis, thrust coefficient ±5 % (one for all
 //            four rotors: the world has one), motor time constants ±20 %
 //   mag      installed hard iron 10–100 µT per axis, random sign (replaces the nominal); soft
@@ -14,7 +15,7 @@
 //   camera   focal length ±3 %, principal point ±15 px, mount ±3° and ±5 mm per axis,
 //            camera–IMU time offset 5–30 ms with per-frame jitter σ 1–3 ms; printed tags
 //            Gaussian σ 1.5 mm, 0.5° yaw, print scale 0.25 % (half the range)
-// Not drawn (the world does not model them yet): IMU scale factors and axes, the motor-current
+// Not drawn (the world does not model them yet): cross-axis sensitivity, the motor-current
 // field on the magnetometer, the prop-wash pressure offset, lens distortion, per-rotor
 // constants, the centre of gravity. The IMU's turn-on biases are drawn per power-on from the
 // run seed (modules/sim/core/sensors.h), not per airframe.

@@ -83,6 +83,10 @@ struct Reflection<sim::ImuParams> {
     v(9, "gyro_range_radps", s.gyro_range_radps, {.unit = "rad/s", .min = 1, .max = 100});
     v(10, "accel_range_mps2", s.accel_range_mps2, {.unit = "m/s^2", .min = 10, .max = 2000});
     v(11, "bits", s.bits, {.min = 8, .max = 24});
+    v(12, "gyro_scale_error", s.gyro_scale_error, {.min = -0.1, .max = 0.1, .doc = "per axis, fraction"});
+    v(13, "accel_scale_error", s.accel_scale_error, {.min = -0.1, .max = 0.1, .doc = "per axis, fraction"});
+    v(14, "misalignment_rpy_rad", s.misalignment_rpy_rad, {.unit = "rad", .min = -0.2, .max = 0.2,
+                                                           .doc = "IMU axes from the body, z-y-x"});
   }
 };
 

@@ -39,8 +39,20 @@ ImuCounts SampleImu(const ImuParams& p, double dt, const Eigen::Vector3d& f_B,
   }
   GaussMarkov(r, dt, p.gyro_bias_tau_s, p.gyro_bias_walk, &s->gyro_bias);
   GaussMarkov(r, dt, p.accel_bias_tau_s, p.accel_bias_walk, &s->accel_bias);
-  const Eigen::Vector3d g = w_B + s->gyro_bias + Normal3(r, p.gyro_noise_density / std::sqrt(dt));
-  const Eigen::Vector3d a = f_B + s->accel_bias + Normal3(r, p.accel_noise_density / std::sqrt(dt));
+  Eigen::Vector3d w_I = w_B, f_I = f_B;
+  if (!p.misalignment_rpy_rad.isZero() || !p.gyro_scale_error.isZero() || !p.accel_scale_error.isZero()) {
+    // The sensor's axes as mounted and its scale errors (skipped when ideal, so an ideal IMU's
+    // samples are bit-identical to the model without them).
+    const Eigen::Vector3d& e = p.misalignment_rpy_rad;
+    const Eigen::Matrix3d R_BI = (Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix();
+    w_I = (Eigen::Vector3d::Ones() + p.gyro_scale_error).asDiagonal() * (R_BI.transpose() * w_B);
+    f_I = (Eigen::Vector3d::Ones() + p.accel_scale_error).asDiagonal() * (R_BI.transpose() * f_B);
+  }
+  const Eigen::Vector3d g = w_I + s->gyro_bias + Normal3(r, p.gyro_noise_density / std::sqrt(dt));
+  const Eigen::Vector3d a = f_I + s->accel_bias + Normal3(r, p.accel_noise_density / std::sqrt(dt));
   ImuCounts c;
   c.gyro_scale = p.gyro_range_radps / std::ldexp(1.0, p.bits - 1);
   c.accel_scale = p.accel_range_mps2 / std::ldexp(1.0, p.bits - 1);

@@ -32,6 +32,11 @@ struct ImuParams {
   double gyro_range_radps = 34.906585;   // ±2000 deg/s
   double accel_range_mps2 = 156.9064;    // ±16 g
   int32_t bits = 16;
+  // This airframe's IMU against its nominal mounting (drawn by modules/sim/airframe.h; zero:
+  // ideal): per-axis scale errors and the IMU axes' rotation from the body, z-y-x.
+  Eigen::Vector3d gyro_scale_error = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_scale_error = Eigen::Vector3d::Zero();
+  Eigen::Vector3d misalignment_rpy_rad = Eigen::Vector3d::Zero();
 };
 
 struct ImuState {

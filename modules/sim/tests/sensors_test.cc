@@ -60,6 +60,22 @@ TEST(ImuTest, SaturatesAtTheRange) {
   EXPECT_EQ(c.gyro[0], 32767);
 }
 
+TEST(ImuTest, MountingAndScaleErrorsAreWhatTheSensorReads) {
+  // Noise and biases off: what is left is the axes' rotation and the scale factors.
+  ImuParams p;
+  p.gyro_noise_density = p.accel_noise_density = p.gyro_bias_walk = p.accel_bias_walk = 0;
+  p.gyro_turn_on_sigma = p.accel_turn_on_sigma = 0;
+  p.misalignment_rpy_rad = {1.0 * M_PI / 180, 0, 0};  // IMU rolled 1° on its mount
+  p.accel_scale_error = {0, 0, 0.01};
+  p.gyro_scale_error = {0.005, 0, 0};
+  ImuState s;
+  const ImuCounts c = SampleImu(p, 1e-3, {0, 0, 9.80665}, {1.0, 0, 0}, 1, &s);
+  const double g = 9.80665;
+  EXPECT_NEAR(c.accel[1] * c.accel_scale, g * std::sin(M_PI / 180), 2 * c.accel_scale);  // gravity leaks into y
+  EXPECT_NEAR(c.accel[2] * c.accel_scale, 1.01 * g * std::cos(M_PI / 180), 2 * c.accel_scale);
+  EXPECT_NEAR(c.gyro[0] * c.gyro_scale, 1.005, 2 * c.gyro_scale);  // the roll axis is the mount's axis
+}
+
 TEST(BaroTest, StandardAtmosphereAndNoise) {
   EXPECT_NEAR(StandardPressure(0), 101325.0, 1e-9);
   EXPECT_NEAR(StandardPressure(1000), 89874.6, 1.0);  // ISA table
