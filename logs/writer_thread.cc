@@ -192,10 +192,16 @@ void WriterThread::ApplyRetention() {
       }
       return b;
     };
+    // The newest closed file is never deleted for the budget: one file larger than the whole
+    // budget (a night on the pad) would otherwise take every log of the run with it.
+    const FileEntry* newest = nullptr;
+    for (auto it = files_.rbegin(); it != files_.rend() && !newest; ++it) {
+      if (it->complete && !it->deleted) newest = &*it;
+    }
     for (bool flagged : {false, true}) {
       for (FileEntry* e : present(flagged)) {
         if (used() <= opt_.budget_bytes) return;
-        remove(*e);
+        if (e != newest) remove(*e);
       }
     }
   }

@@ -195,6 +195,20 @@ TEST(RecorderTest, DiskBudgetDeletesTheOldestFirst) {
   EXPECT_FALSE(LogFilesIn(o.dir).count("log-000.mcap"));
 }
 
+// A budget smaller than one file still keeps the newest: a run never ends with no log at all.
+TEST(RecorderTest, ABudgetBelowOneFileKeepsTheNewest) {
+  RecorderOptions o;
+  o.dir = Dir("tiny_budget");
+  o.budget_bytes = 1;
+  RotatingRig rig(o);
+  RunLockstep(rig.sys, 0, 5000);
+  const RecorderStats st = rig.rec->Finish();
+  const auto left = LogFilesIn(o.dir);
+  EXPECT_EQ(left.size(), 1u);
+  EXPECT_TRUE(left.count("log-009.mcap"));
+  EXPECT_EQ(st.files_deleted, 9);
+}
+
 // A full disk (injected) never stops the flight: every tick runs, the graph ends in the state an
 // unrecorded run reaches, and the loss is counted and named.
 TEST(RecorderTest, AFullDiskNeverStopsTheFlight) {
