@@ -130,6 +130,7 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
   }
   meta_.digest_period_ticks = 50;
   meta_.snapshot_every_ticks = s.log.snapshot_every_ticks;
+  rotate_every_ticks_ = s.log.rotate_every_ticks;
   meta_.stack_channels = stack.channel_names();
   pending_drops_.assign(channels_.size(), 0);
   batches_.resize(channels_.size());
@@ -314,6 +315,7 @@ void Recorder::OnTickEnd(int64_t tick, const Graph& stack) {
     FlushBatches();
     EnqueueValue(digest_channel_, tick, frames_.Close(tick, meta_.digest_period_ticks));
     // Files and snapshots start on frame boundaries, so every file replays whole frames.
+    if (rotate_every_ticks_ > 0 && tick + 1 - file_first_tick_ >= rotate_every_ticks_) rotate_pending_ = true;
     if (rotate_pending_) {
       rotate_pending_ = false;
       Rotate(tick + 1);
@@ -363,6 +365,7 @@ void Recorder::Rotate(int64_t next_tick) {
   keep_sent_ = false;
   meta_.file_index = file_index_++;
   meta_.first_tick = next_tick;
+  file_first_tick_ = next_tick;
   // The rotate entry must not be dropped: wait for room (a full ring here means the disk is
   // far behind; the tick thread pauses at most until the writer frees space).
   while (!Write(meta_channel_, next_tick, kEntryRotate, MessageTypeOf<LogMeta>(), &meta_)) {

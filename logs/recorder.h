@@ -134,6 +134,8 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   int rotate_leaf_ = -1;
   double rotate_last_ = 0.0;
   bool rotate_pending_ = false;
+  int64_t rotate_every_ticks_ = 0;  // the schedule's log.rotate_every_s
+  int64_t file_first_tick_ = 0;
   int keep_channel_ = -1, keep_leaf_ = -1;
   bool keep_sent_ = false;  // this file is already flagged
   int32_t file_index_ = 0;

@@ -174,7 +174,7 @@ class Parser {
     }
 
     if (const YAML::Node lg = root["log"]) {
-      CheckKeys(lg, {"record", "rotate_on", "keep_if", "snapshot_every_s"}, "log");
+      CheckKeys(lg, {"record", "rotate_on", "rotate_every_s", "keep_if", "snapshot_every_s"}, "log");
       if (const YAML::Node rec = lg["record"]) {
         if (!rec.IsSequence()) Fail(rec, "log.record: expected a list");
         for (const auto& n : rec) {
@@ -189,6 +189,11 @@ class Parser {
       if (lg["rotate_on"]) {
         s_->log.rotate_on = Str(lg, "rotate_on", "log");
         s_->log.rotate_line = LineOf(lg["rotate_on"]);
+      }
+      if (lg["rotate_every_s"]) {
+        const int64_t every = Int(lg, "rotate_every_s", "log", false, 0);
+        if (every < 60 || every > 86400) Fail(lg["rotate_every_s"], "log: rotate_every_s must be in [60, 86400]");
+        s_->log.rotate_every_ticks = every * 1000;
       }
       if (const YAML::Node k = lg["keep_if"]) {
         CheckKeys(k, {"field", "values"}, "log.keep_if");

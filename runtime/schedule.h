@@ -65,6 +65,7 @@ struct ScheduleLog {
   std::vector<ScheduleRecord> record;
   std::string rotate_on;              // "instance.port.field": new file when it changes
   int rotate_line = 0;
+  int64_t rotate_every_ticks = 0;     // also a new file when the open one is this long; 0: never
   // "instance.port.field" and values: a file during which the field took one of them is kept
   // by the retention policy (e.g. the master in emergency or alert: a failed sortie).
   std::string keep_if;

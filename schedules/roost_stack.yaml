@@ -143,5 +143,6 @@ log:
     - {channel: vision.status}
     - {channel: vision.fix}
   rotate_on: master.status.sorties_done   # one file per sortie
+  rotate_every_s: 3600   # and at most an hour each (a night on the pad), so retention can keep the newest
   keep_if: {field: master.status.state, values: [8, 10]}   # emergency or alert: kept by --log-keep
   snapshot_every_s: 10

@@ -110,7 +110,7 @@ std::string Dir(const std::string& n) {
   return d.string();
 }
 
-std::unique_ptr<Graph> BuildRotating() {
+std::unique_ptr<Graph> BuildRotating(const std::string& extra_log = "") {
   return Graph::Build(ParseSchedule(R"(
 schedule: rot
 inputs: [{name: s, type: roost.test.RecSample}]
@@ -123,18 +123,19 @@ log:
   record: [{channel: d.out, every_ticks: 10}]
   rotate_on: c.out.counts
   keep_if: {field: c.out.counts, values: [3]}
-)",
+)" + extra_log,
                                     "rot.yaml"),
                       Registry());
 }
 
 // The rotating graph, its source and a started recorder with options `o`.
 struct RotatingRig {
-  std::unique_ptr<Graph> g = BuildRotating();
+  std::unique_ptr<Graph> g;
   Source src;
-  System sys{g.get(), &src};
+  System sys;
   std::unique_ptr<Recorder> rec;
-  explicit RotatingRig(const RecorderOptions& o) : rec(std::make_unique<Recorder>(sys, LogMeta{}, o)) {
+  explicit RotatingRig(const RecorderOptions& o, const std::string& extra_log = "")
+      : g(BuildRotating(extra_log)), sys(g.get(), &src), rec(std::make_unique<Recorder>(sys, LogMeta{}, o)) {
     std::string err;
     EXPECT_TRUE(rec->Start(0, &err)) << err;
   }
@@ -193,6 +194,34 @@ TEST(RecorderTest, DiskBudgetDeletesTheOldestFirst) {
   EXPECT_GT(st.files_deleted, 0);
   EXPECT_TRUE(LogFilesIn(o.dir).count("log-009.mcap"));
   EXPECT_FALSE(LogFilesIn(o.dir).count("log-000.mcap"));
+}
+
+// A file also ends when it is rotate_every_s long: a long time between sorties (a night on the
+// pad) is cut into files that retention can drop one by one.
+TEST(RecorderTest, AFileEndsAfterRotateEverySeconds) {
+  auto g = Graph::Build(ParseSchedule(R"(
+schedule: rot_every
+inputs: [{name: s, type: roost.test.RecSample}]
+outputs: [{name: out, from: d.out}]
+instances:
+  - {name: d, module: test.doubler, rate_hz: 1000}
+connections: [{from: input.s, to: d.in}]
+log:
+  record: [{channel: d.out, every_ticks: 100}]
+  rotate_every_s: 60
+)",
+                                      "rot_every.yaml"),
+                        Registry());
+  Source src;
+  System sys(g.get(), &src);
+  RecorderOptions o;
+  o.dir = Dir("rotate_every");
+  Recorder rec(sys, LogMeta{}, o);
+  std::string err;
+  ASSERT_TRUE(rec.Start(0, &err)) << err;
+  RunLockstep(sys, 0, 150'000);  // 150 s: files of 60, 60 and 30 s
+  EXPECT_EQ(rec.Finish().files, 3);
+  EXPECT_EQ(LogFilesIn(o.dir).size(), 3u);
 }
 
 // A budget smaller than one file still keeps the newest: a run never ends with no log at all.
