@@ -29,17 +29,23 @@ export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # From the repository root, where the tests find schedules/ and config/.
 fail=0
-for t in "${targets[@]}"; do
-  bin=$(find "$dir" -name "$t" -type f -perm -u+x | head -1)
-  if [[ -z "$bin" ]]; then echo "sanitize: $t not built" >&2; fail=1; continue; fi
-  if ! "$bin" > "$dir.$t.log" 2>&1; then
-    echo "sanitize: $t FAILED" >&2
-    tail -60 "$dir.$t.log" >&2
-    fail=1
-  else
-    echo "sanitize: $t passed ($(grep -c '^\[       OK \]' "$dir.$t.log" || true) tests)"
-  fi
-done
+# run_tests LABEL DIR TARGET...: each test binary of DIR, its log beside DIR; a report fails.
+run_tests() {
+  local label="$1" d="$2"
+  shift 2
+  for t in "$@"; do
+    bin=$(find "$d" -name "$t" -type f -perm -u+x | head -1)
+    if [[ -z "$bin" ]]; then echo "$label: $t not built" >&2; fail=1; continue; fi
+    if ! "$bin" > "$d.$t.log" 2>&1; then
+      echo "$label: $t FAILED" >&2
+      tail -60 "$d.$t.log" >&2
+      fail=1
+    else
+      echo "$label: $t passed ($(grep -c '^\[       OK \]' "$d.$t.log" || true) tests)"
+    fi
+  done
+}
+run_tests sanitize "$dir" "${targets[@]}"
 echo "sanitize: build $((built - start)) s, tests $(( $(date +%s) - built )) s"
 
 # ThreadSanitizer on what has threads besides the log writer: the runtime's I/O facility and the
@@ -52,15 +58,6 @@ cmake -S . -B "$tdir" -DCMAKE_BUILD_TYPE=Tsan -DCMAKE_CXX_FLAGS_TSAN="-O1 -g1 -f
 cmake --build "$tdir" -j2 --target "${tsan_targets[@]}" > "$tdir.build.log" 2>&1 || {
   tail -40 "$tdir.build.log"; exit 1; }
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
-for t in "${tsan_targets[@]}"; do
-  bin=$(find "$tdir" -name "$t" -type f -perm -u+x | head -1)
-  if ! "$bin" > "$tdir.$t.log" 2>&1; then
-    echo "tsan: $t FAILED" >&2
-    tail -60 "$tdir.$t.log" >&2
-    fail=1
-  else
-    echo "tsan: $t passed ($(grep -c '^\[       OK \]' "$tdir.$t.log" || true) tests)"
-  fi
-done
+run_tests tsan "$tdir" "${tsan_targets[@]}"
 echo "tsan: build and tests $(( $(date +%s) - tstart )) s"
 exit $fail
