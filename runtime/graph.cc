@@ -49,6 +49,10 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
     return -1;
   };
 
+  if (!io) {
+    g->own_io_ = std::make_unique<IoFacility>(IoFacility::Mode::kInline);
+    io = g->own_io_.get();
+  }
   // 1. Instantiate modules; each declares its ports and loads its parameters.
   for (const auto& si : s.instances) {
     const ModuleSpec* spec = registry.Find(si.module);
@@ -59,10 +63,6 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
                         si.module + "' (known: " + known + ")");
     }
     ModuleInit init(si.name, si.module, si.params, {s.file, si.name + ".params"}, run_seed);
-    if (!io) {
-      g->own_io_ = std::make_unique<IoFacility>(IoFacility::Mode::kInline);
-      io = g->own_io_.get();
-    }
     init.set_io(io);
     Instance inst{si.name, si.module, si.rate_hz, group_of(si.rate_hz), nullptr, {}, {}};
     try {

@@ -441,12 +441,6 @@ struct CameraModuleParams {
   }
 };
 
-Eigen::Matrix3d RotZYX(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
 // The airframe's true camera: the nominal one with this camera's errors.
 CameraModel TrueCamera(const CameraModuleParams& p) {
   CameraModel m;
@@ -454,7 +448,7 @@ CameraModel TrueCamera(const CameraModuleParams& p) {
   m.fy *= 1.0 + p.focal_error;
   m.cx += p.principal_offset_px.x();
   m.cy += p.principal_offset_px.y();
-  m.R_BC = RotZYX(p.mount_rpy_rad) * m.R_BC;
+  m.R_BC = RotationZYX(p.mount_rpy_rad) * m.R_BC;
   m.p_BC_m += p.mount_offset_m;
   return m;
 }

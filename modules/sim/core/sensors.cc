@@ -43,11 +43,7 @@ ImuCounts SampleImu(const ImuParams& p, double dt, const Eigen::Vector3d& f_B,
   if (!p.misalignment_rpy_rad.isZero() || !p.gyro_scale_error.isZero() || !p.accel_scale_error.isZero()) {
     // The sensor's axes as mounted and its scale errors (skipped when ideal, so an ideal IMU's
     // samples are bit-identical to the model without them).
-    const Eigen::Vector3d& e = p.misalignment_rpy_rad;
-    const Eigen::Matrix3d R_BI = (Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitZ()) *
-                                  Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
-                                  Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitX()))
-                                     .toRotationMatrix();
+    const Eigen::Matrix3d R_BI = RotationZYX(p.misalignment_rpy_rad);
     w_I = (Eigen::Vector3d::Ones() + p.gyro_scale_error).asDiagonal() * (R_BI.transpose() * w_B);
     f_I = (Eigen::Vector3d::Ones() + p.accel_scale_error).asDiagonal() * (R_BI.transpose() * f_B);
   }
@@ -62,6 +58,12 @@ ImuCounts SampleImu(const ImuParams& p, double dt, const Eigen::Vector3d& f_B,
   }
   s->rng = r.state();
   return c;
+}
+
+Eigen::Matrix3d RotationZYX(const Eigen::Vector3d& e) {
+  return (Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
 }
 
 double StandardPressure(double h) {
@@ -94,10 +96,7 @@ std::array<int32_t, 3> SampleMag(const MagParams& p, const Eigen::Quaterniond& q
                                  const Eigen::Vector3d& x, uint64_t seed, MagState* s) {
   Rng r = ResumeRng(seed, s->initialised, s->rng);
   s->initialised = true;
-  const Eigen::Matrix3d mis = (Eigen::AngleAxisd(p.misalignment_rpy_rad.z(), Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(p.misalignment_rpy_rad.y(), Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(p.misalignment_rpy_rad.x(), Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
+  const Eigen::Matrix3d mis = RotationZYX(p.misalignment_rpy_rad);
   const Eigen::Vector3d m_B = q_WB.conjugate() * MagFieldAt(p, x);
   const Eigen::Vector3d m = p.soft_iron * (mis.transpose() * m_B) + p.hard_iron_t + Normal3(r, p.noise_sigma_t);
   s->rng = r.state();

@@ -78,6 +78,10 @@ struct BaroState {
 
 // ISA troposphere: pressure at geometric height h above mean sea level.
 double StandardPressure(double h_m);
+
+// The rotation of z-y-x Euler angles (roll, pitch, yaw about x, y, z): the mounting errors of the
+// sensors and the camera.
+Eigen::Matrix3d RotationZYX(const Eigen::Vector3d& rpy_rad);
 int32_t SampleBaro(const BaroParams& p, double dt_s, double height_above_site_m, uint64_t seed,
                    BaroState* s);
 
