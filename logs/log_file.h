@@ -27,6 +27,9 @@ class LogFile {
 
   const std::string& path() const { return path_; }
   const McapScanReport& report() const { return report_; }
+  // A file cut before its first chunk was complete (the process stopped within the file's first
+  // second): nothing in it is usable, and nothing was lost that a later file holds.
+  bool cut_before_first_chunk() const { return messages_.empty() && !report_.clean; }
   const LogMeta& meta() const { return meta_; }
   const McapReader& mcap() const { return reader_; }
   const std::vector<LogMessage>& messages() const { return messages_; }

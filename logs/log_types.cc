@@ -10,6 +10,10 @@ SnapshotRecord ToRecord(const GraphSnapshot& g, uint64_t state_digest) {
   r.channel_seqs = g.channel_seqs;
   r.channel_last_write_ticks = g.channel_last_write_ticks;
   r.state_digest = state_digest;
+  r.let_release_ticks = g.let_release_ticks;
+  r.let_publish_ticks = g.let_publish_ticks;
+  r.let_published_seqs = g.let_published_seqs;
+  r.let_deferred = g.let_deferred;
   return r;
 }
 
@@ -20,6 +24,10 @@ GraphSnapshot ToGraphSnapshot(const SnapshotRecord& r) {
   for (const auto& b : r.channel_values) g.channel_values.push_back(b.bytes);
   g.channel_seqs = r.channel_seqs;
   g.channel_last_write_ticks = r.channel_last_write_ticks;
+  g.let_release_ticks = r.let_release_ticks;
+  g.let_publish_ticks = r.let_publish_ticks;
+  g.let_published_seqs = r.let_published_seqs;
+  g.let_deferred = r.let_deferred;
   return g;
 }
 

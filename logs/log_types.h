@@ -85,6 +85,10 @@ struct SnapshotRecord {
   std::vector<int64_t> channel_seqs;
   std::vector<int64_t> channel_last_write_ticks;
   uint64_t state_digest = 0;
+  std::vector<int64_t> let_release_ticks;   // LET jobs in flight (runtime/graph.h)
+  std::vector<int64_t> let_publish_ticks;
+  std::vector<int64_t> let_published_seqs;
+  std::vector<int64_t> let_deferred;
   static constexpr std::string_view kTypeName = "roost.log.SnapshotRecord";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -94,6 +98,10 @@ struct SnapshotRecord {
     v(4, "channel_seqs", s.channel_seqs);
     v(5, "channel_last_write_ticks", s.channel_last_write_ticks, {.unit = "tick"});
     v(6, "state_digest", s.state_digest);
+    v(7, "let_release_ticks", s.let_release_ticks, {.unit = "tick"});
+    v(8, "let_publish_ticks", s.let_publish_ticks, {.unit = "tick"});
+    v(9, "let_published_seqs", s.let_published_seqs);
+    v(10, "let_deferred", s.let_deferred);
   }
 };
 

@@ -98,6 +98,8 @@ std::vector<LogChannelSpec> Recorder::ChannelsFor(const Graph& stack, const Grap
   c.push_back(plain("/roost/log/drops", &MessageTypeOf<LogDrop>(), "drop", ""));
   c.push_back(plain("/roost/log/overruns", &MessageTypeOf<LogOverrun>(), "overrun", ""));
   c.push_back(plain("/roost/log/invalid_inputs", &MessageTypeOf<LogInvalidInput>(), "invalid", ""));
+  // Real time: LET jobs published after their deadline, a runtime input that replay applies.
+  c.push_back(plain("/roost/runtime/let_events", &MessageTypeOf<LetEvent>(), "let", ""));
   return c;
 }
 
@@ -117,6 +119,7 @@ Recorder::Recorder(System& system, LogMeta meta, RecorderOptions options)
     if (c.kind == "drop") drop_channel_ = id;
     if (c.kind == "overrun") overrun_channel_ = id;
     if (c.kind == "invalid") invalid_channel_ = id;
+    if (c.kind == "let") let_channel_ = id;
     if (c.kind == "truth") {
       truth_.push_back({&opt_.world->output_channel(opt_.world->OutputIndex(c.source)), id});
     }
@@ -293,6 +296,7 @@ void Recorder::OnTickEnd(int64_t tick, const Graph& stack) {
     }
   }
   frames_.AddTick(tick, stack);
+  for (const LetEvent& e : stack.let_events()) EnqueueValue(let_channel_, tick, e);
   for (auto& r : recorded_) {
     const Channel& ch = stack.channel(r.stack_channel);
     if (ch.last_write_tick() != tick) continue;

@@ -126,6 +126,7 @@ class Recorder final : public InputObserver, public OutputSink, public TickObser
   int digest_channel_ = -1, snapshot_channel_ = -1, drop_channel_ = -1, overrun_channel_ = -1;
   int meta_channel_ = -1;
   int invalid_channel_ = -1;
+  int let_channel_ = -1;
 
   FrameDigester frames_;
   std::vector<int64_t> pending_drops_;

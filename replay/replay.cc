@@ -204,14 +204,23 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
       f = std::move(first_file);
     } else {
       f = std::make_unique<LogFile>();
-      if (!f->Open(paths[fi], &r.error)) return r;
+      if (!f->Open(paths[fi], &r.error)) {
+        if (fi + 1 == paths.size() && f->cut_before_first_chunk()) {
+          // The run stopped (a kill, a power cut) within the last file's first chunk: replay ends
+          // with the file before it, and says so.
+          r.warnings.push_back(r.error + ": the last file holds no complete chunk; replay ends before it");
+          r.error.clear();
+          break;
+        }
+        return r;
+      }
     }
     for (const auto& p : f->report().problems) {
       if (!f->report().clean) r.warnings.push_back(f->path() + ": " + p);
     }
     // Channel roles in this file.
     // Role of every log channel id, resolved once per file (ids are small and dense).
-    enum class Role { kNone, kInput, kSink, kOutput };
+    enum class Role { kNone, kInput, kSink, kOutput, kLet };
     struct ChannelRole {
       Role role = Role::kNone;
       int index = -1;        // input stream, sink, or stack channel
@@ -236,6 +245,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
         roles[id] = {Role::kOutput, static_cast<int>(i), stack->channel_names()[i]};
       }
     }
+    if (uint16_t id = f->FindChannel("let")) roles[id] = {Role::kLet, -1, "runtime.let_events"};
     auto role_of = [&](uint16_t id) -> const ChannelRole& {
       static const ChannelRole kNone;
       return id < roles.size() ? roles[id] : kNone;
@@ -306,6 +316,19 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
         }
         boundary.Deliver(tick, role.index, s.data());
         ++r.inputs;
+      }
+      // Real-time runs: LET jobs that were published late are published late again.
+      for (size_t k = i; k < j; ++k) {
+        if (role_of(msgs[k].channel_id).role != Role::kLet) continue;
+        LetEvent e;
+        if (!wire::Decode(f->data(msgs[k]), &e) || !stack->ApplyLetEvent(e)) {
+          r.error = f->path() + ": LET event at tick " + std::to_string(tick) +
+                    (wire::Decode(f->data(msgs[k]), &e)
+                         ? " names job " + std::to_string(e.job) + " released at tick " +
+                               std::to_string(e.release_tick) + ", which is not in flight in the replay"
+                         : " does not decode");
+          return r;
+        }
       }
       stack->Step(tick);
       frames.AddTick(tick, *stack);

@@ -3,6 +3,7 @@
 add_library(roost_runtime
   graph.cc
   io_facility.cc
+  let_executor.cc
   module.cc
   params.cc
   rate_group.cc
@@ -20,7 +21,7 @@ target_include_directories(roost_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
 
 roost_test(runtime_test
   SOURCES tests/rate_group_test.cc tests/reflect_test.cc tests/params_test.cc
-          tests/graph_test.cc tests/realtime_test.cc tests/io_facility_test.cc
+          tests/graph_test.cc tests/realtime_test.cc tests/io_facility_test.cc tests/let_test.cc
   LIBS roost_runtime roost_alloc_counter)
 
 add_library(roost_runtime_bench bench/scheduler_bench.cc)

@@ -35,12 +35,12 @@ Channel* Graph::AddChannel(std::unique_ptr<Channel> ch, std::string name) {
 }
 
 std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& registry,
-                                    uint64_t run_seed, IoFacility* io) {
+                                    uint64_t run_seed, IoFacility* io, LetExecutor* let) {
   std::unique_ptr<Graph> g(new Graph());
   g->schedule_ = s;
 
   for (const auto& sg : s.groups) {
-    g->groups_.push_back({RateGroupClock(sg.rate_hz, sg.phase), sg.budget_ns, {}, {}});
+    g->groups_.push_back({RateGroupClock(sg.rate_hz, sg.phase), sg.budget_ns, {}, {}, {}});
   }
   auto group_of = [&](int32_t rate) {
     for (size_t i = 0; i < s.groups.size(); ++i) {
@@ -53,6 +53,11 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
     g->own_io_ = std::make_unique<IoFacility>(IoFacility::Mode::kInline);
     io = g->own_io_.get();
   }
+  if (!let) {
+    g->own_let_ = std::make_unique<LetExecutor>(0);
+    let = g->own_let_.get();
+  }
+  g->let_ = let;
   // 1. Instantiate modules; each declares its ports and loads its parameters.
   for (const auto& si : s.instances) {
     const ModuleSpec* spec = registry.Find(si.module);
@@ -99,6 +104,45 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
     }
   }
 
+  // LET jobs, in tick order: a LET group is one job of all its members; a LET instance one of
+  // its own. job_of[i]: the job instance i belongs to, or -1.
+  std::vector<int> job_of(g->instances_.size(), -1);
+  for (size_t gi = 0; gi < g->groups_.size(); ++gi) {
+    Group& grp = g->groups_[gi];
+    const ScheduleGroup& sg = s.groups[gi];
+    grp.member_job.assign(grp.members.size(), -1);
+    for (size_t k = 0; k < grp.members.size(); ++k) {
+      const int i = grp.member_instances[k];
+      const ScheduleInstance& si = s.instances[i];
+      if (sg.let && si.let) {
+        throw ConfigError(s.At(si.line) + "instance '" + si.name + "': execution: let inside the " +
+                          std::to_string(sg.rate_hz) + " Hz group, which is one LET job already " +
+                          "(line " + std::to_string(sg.line) + ")");
+      }
+      if (!sg.let && !si.let) continue;
+      if (sg.let && k > 0) {
+        job_of[i] = grp.member_job[0];
+        grp.member_job[k] = -2;
+        g->let_jobs_[grp.member_job[0]]->instances.push_back(i);
+        g->let_jobs_[grp.member_job[0]]->modules.push_back(grp.members[k]);
+        continue;
+      }
+      auto job = std::make_unique<LetJob>();
+      job->name = sg.let ? "group " + std::to_string(sg.rate_hz) + " Hz" : si.name;
+      job->instances.push_back(i);
+      job->modules.push_back(grp.members[k]);
+      job->group = static_cast<int>(gi);
+      job->deadline_ticks = sg.let ? sg.deadline_ticks : si.deadline_ticks;
+      job_of[i] = static_cast<int>(g->let_jobs_.size());
+      grp.member_job[k] = job_of[i];
+      g->let_jobs_.push_back(std::move(job));
+    }
+  }
+  auto same_job = [&](int a, int b) { return a >= 0 && b >= 0 && job_of[a] >= 0 && job_of[a] == job_of[b]; };
+  // An edge from a LET job to anything outside it carries the value published at release +
+  // deadline (≥ 1 tick later): it imposes no order within a tick and breaks every cycle.
+  auto let_edge = [&](int from, int to) { return from >= 0 && job_of[from] >= 0 && !same_job(from, to); };
+
   auto resolve = [&](const ScheduleEndpoint& e, PortDecl::Dir want, int line,
                      const std::string& what) -> PortRef {
     if (e.instance == kInputInstance) {
@@ -135,16 +179,29 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
   };
 
   // 2. Channels for every output port, in schedule order.
+  // A LET member writes a private channel, published to the public one at the job's deadline.
   std::vector<std::vector<Channel*>> out_channel(g->instances_.size());
+  std::vector<std::vector<Channel*>> private_channel(g->instances_.size());
   for (size_t i = 0; i < g->instances_.size(); ++i) {
     auto& inst = g->instances_[i];
     out_channel[i].resize(inst.ports.size(), nullptr);
+    private_channel[i].resize(inst.ports.size(), nullptr);
     for (size_t p = 0; p < inst.ports.size(); ++p) {
       PortDecl& d = inst.ports[p];
       if (d.dir != PortDecl::Dir::kOutput) continue;
       Channel* ch = g->AddChannel(d.type->make_channel(), inst.name + "." + d.name);
-      d.bind(d.port, ch);
       out_channel[i][p] = ch;
+      if (job_of[i] < 0) {
+        d.bind(d.port, ch);
+        continue;
+      }
+      Channel* priv = g->AddChannel(d.type->make_channel(), inst.name + "." + d.name + "@let");
+      priv->set_on_write(nullptr, nullptr);  // written on a worker: published by the tick thread
+      d.bind(d.port, priv);
+      private_channel[i][p] = priv;
+      LetJob& job = *g->let_jobs_[job_of[i]];
+      job.outputs.push_back({priv, ch});
+      job.published_seq.push_back(0);
     }
   }
 
@@ -216,10 +273,12 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
   // part of an undeclared cycle or simply misordered; say which.
   std::vector<std::vector<int>> fwd(g->instances_.size());
   for (const auto& e : edges) {
-    if (e.from.instance >= 0 && e.delay == 0) fwd[e.from.instance].push_back(e.to.instance);
+    if (e.from.instance >= 0 && e.delay == 0 && !let_edge(e.from.instance, e.to.instance)) {
+      fwd[e.from.instance].push_back(e.to.instance);
+    }
   }
   for (const auto& e : edges) {
-    if (e.delay != 0 || e.from.instance < 0) continue;
+    if (e.delay != 0 || e.from.instance < 0 || let_edge(e.from.instance, e.to.instance)) continue;
     const int p = e.from.instance, c = e.to.instance;
     if (position[p] < position[c]) continue;
     // Search c ⇒ p along non-delayed edges for a cycle through this edge.
@@ -255,7 +314,19 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
 
   // 6. Bind inputs; delayed edges read a latched copy updated at the end of each tick.
   std::map<const Channel*, Channel*> latch_of;
+  std::map<std::pair<int, const Channel*>, Channel*> let_input_of;  // (job, source) → latched copy
   for (const auto& e : edges) {
+    if (same_job(e.from.instance, e.to.instance)) {
+      if (e.delay != 0) {
+        throw ConfigError(s.At(e.line) + "'delay: 1' between two members of the LET job '" +
+                          g->let_jobs_[job_of[e.to.instance]]->name +
+                          "': within a job members read each other in call order; make the "
+                          "producer a LET job of its own or drop the delay");
+      }
+      PortDecl& d = g->instances_[e.to.instance].ports[e.to.port];
+      d.bind(d.port, private_channel[e.from.instance][e.from.port]);
+      continue;
+    }
     Channel* src = e.from.instance < 0 ? g->channels_[g->input_channels_[e.from.port]].get()
                                        : out_channel[e.from.instance][e.from.port];
     Channel* target = src;
@@ -267,6 +338,19 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
         copy->set_on_write(nullptr, nullptr);  // latching is not a write by a module
         g->latches_.push_back({src, copy});
         it = latch_of.emplace(src, copy).first;
+      }
+      target = it->second;
+    }
+    if (const int j = job_of[e.to.instance]; j >= 0) {
+      // Latched at release: a worker reads a copy the tick thread does not touch until the
+      // job's next release.
+      auto it = let_input_of.find({j, target});
+      if (it == let_input_of.end()) {
+        Channel* copy = g->AddChannel(target->type().make_channel(),
+                                      g->channel_names_[target->index] + "@" + g->let_jobs_[j]->name);
+        copy->set_on_write(nullptr, nullptr);
+        g->let_jobs_[j]->inputs.push_back({target, copy});
+        it = let_input_of.emplace(std::make_pair(j, static_cast<const Channel*>(target)), copy).first;
       }
       target = it->second;
     }
@@ -285,18 +369,107 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
     g->output_channels_.push_back(out_channel[r.instance][r.port]->index);
   }
 
+  for (auto& j : g->let_jobs_) j->exec_id = let->Register(&Graph::RunLetJob, j.get());
+  g->let_events_.reserve(2 * g->let_jobs_.size());
   g->written_.reserve(g->channels_.size());
   return g;
 }
 
+Graph::~Graph() { WaitLetJobs(); }
+
+void Graph::RunLetJob(void* job) {
+  LetJob& j = *static_cast<LetJob*>(job);
+  for (Module* m : j.modules) m->Step(j.ctx);
+}
+
+void Graph::WaitLetJobs() const {
+  for (const auto& j : let_jobs_) {
+    if (j->exec_id >= 0) let_->Wait(j->exec_id);
+  }
+}
+
+void Graph::ReleaseJob(LetJob& j, const TickContext& ctx) {
+  for (auto& [src, copy] : j.inputs) {
+    if (src->seq() != copy->seq()) copy->CopyFrom(*src);
+  }
+  j.ctx = ctx;
+  j.release_tick = ctx.tick;
+  j.publish_tick = ctx.tick + j.deadline_ticks;
+  j.deferred = false;
+  ++let_stats_.releases;
+  let_->Release(j.exec_id);
+}
+
+void Graph::Publish(LetJob& j, int64_t tick) {
+  for (size_t k = 0; k < j.outputs.size(); ++k) {
+    Channel* priv = j.outputs[k].first;
+    if (priv->seq() == j.published_seq[k]) continue;
+    j.published_seq[k] = priv->seq();
+    Channel* pub = j.outputs[k].second;
+    pub->type().copy(priv->data(), pub->mutable_data());
+    pub->MarkWritten(tick);
+  }
+  j.publish_tick = -1;
+}
+
+void Graph::PublishDue(int64_t tick) {
+  for (size_t n = 0; n < let_jobs_.size(); ++n) {
+    LetJob& j = *let_jobs_[n];
+    if (j.publish_tick < 0 || tick < j.publish_tick) continue;
+    // Released again this tick: the last release must be published first, whatever the policy.
+    const bool releases_now = groups_[j.group].clock.FiresAt(tick);
+    // Replay: the log's publish event decides when a job recorded as late is published.
+    if (let_lateness_ == LetLateness::kWait && j.deferred && !releases_now) continue;
+    if (!let_->Done(j.exec_id)) {
+      if (let_lateness_ == LetLateness::kDefer && !releases_now) {
+        if (!j.deferred) {
+          j.deferred = true;
+          let_events_.push_back({static_cast<int32_t>(n), j.release_tick, tick, false});
+        }
+        continue;
+      }
+      let_->Wait(j.exec_id);
+      if (let_lateness_ == LetLateness::kDefer) ++let_stats_.release_stalls;
+      else ++let_stats_.deadline_waits;
+    }
+    if (tick != j.publish_tick) {
+      ++let_stats_.late;
+      let_stats_.late_ticks += tick - j.publish_tick;
+      let_events_.push_back({static_cast<int32_t>(n), j.release_tick, tick, true});
+    }
+    Publish(j, tick);
+  }
+}
+
+bool Graph::ApplyLetEvent(const LetEvent& e) {
+  if (e.job < 0 || static_cast<size_t>(e.job) >= let_jobs_.size()) return false;
+  LetJob& j = *let_jobs_[e.job];
+  if (j.publish_tick < 0 || j.release_tick != e.release_tick) return false;
+  if (!e.published) {
+    j.deferred = true;
+    return true;
+  }
+  j.deferred = false;
+  // Published at e.tick: PublishDue at that tick (the caller applies events before Step).
+  return e.tick >= j.publish_tick;
+}
+
 void Graph::Step(int64_t tick, GroupProbe* probe) {
   tick_ = tick;
+  if (!let_jobs_.empty()) PublishDue(tick);
   for (size_t gi = 0; gi < groups_.size(); ++gi) {
     Group& grp = groups_[gi];
     if (!grp.clock.Advance(tick)) continue;
     const TickContext ctx{tick, TickToNs(tick), grp.clock.last_dt_ns(), grp.clock.rate_hz()};
     if (probe) probe->BeginGroup(static_cast<int>(gi));
-    for (Module* m : grp.members) m->Step(ctx);
+    for (size_t k = 0; k < grp.members.size(); ++k) {
+      const int job = grp.member_job[k];
+      if (job == -1) {
+        grp.members[k]->Step(ctx);
+      } else if (job >= 0) {
+        ReleaseJob(*let_jobs_[job], ctx);
+      }
+    }
     if (probe) probe->EndGroup(static_cast<int>(gi));
   }
   for (auto& [src, copy] : latches_) {
@@ -341,14 +514,22 @@ uint64_t Graph::TickDigest() const {
 }
 
 uint64_t Graph::StateDigest() const {
+  WaitLetJobs();
   Digester d;
   for (const auto& inst : instances_) d.Add(inst.module->StateDigest());
   return d.Finish();
 }
 
 GraphSnapshot Graph::Snapshot(int64_t next_tick) const {
+  WaitLetJobs();  // a job in flight has computed its results; they stay pending
   GraphSnapshot s;
   s.next_tick = next_tick;
+  for (const auto& j : let_jobs_) {
+    s.let_release_ticks.push_back(j->release_tick);
+    s.let_publish_ticks.push_back(j->publish_tick);
+    s.let_deferred.push_back(j->deferred ? 1 : 0);
+    for (int64_t q : j->published_seq) s.let_published_seqs.push_back(q);
+  }
   for (const auto& inst : instances_) s.module_states.push_back(inst.module->SaveState());
   for (const auto& ch : channels_) {
     std::string v;
@@ -361,10 +542,16 @@ GraphSnapshot Graph::Snapshot(int64_t next_tick) const {
 }
 
 bool Graph::Restore(const GraphSnapshot& s, std::string* error) {
-  if (s.module_states.size() != instances_.size() || s.channel_values.size() != channels_.size()) {
-    *error = "snapshot does not match this schedule's instances and channels";
+  size_t let_outputs = 0;
+  for (const auto& j : let_jobs_) let_outputs += j->published_seq.size();
+  if (s.module_states.size() != instances_.size() || s.channel_values.size() != channels_.size() ||
+      s.let_publish_ticks.size() != let_jobs_.size() || s.let_release_ticks.size() != let_jobs_.size() ||
+      s.let_deferred.size() != let_jobs_.size() ||
+      s.let_published_seqs.size() != let_outputs) {
+    *error = "snapshot does not match this schedule's instances, channels and LET jobs";
     return false;
   }
+  WaitLetJobs();
   for (size_t i = 0; i < instances_.size(); ++i) {
     if (!instances_[i].module->LoadState(s.module_states[i])) {
       *error = "instance '" + instances_[i].name + "': state bytes do not decode";
@@ -377,6 +564,14 @@ bool Graph::Restore(const GraphSnapshot& s, std::string* error) {
       return false;
     }
     channels_[i]->RestoreSeq(s.channel_seqs[i], s.channel_last_write_ticks[i]);
+  }
+  size_t q = 0;
+  for (size_t n = 0; n < let_jobs_.size(); ++n) {
+    LetJob& j = *let_jobs_[n];
+    j.release_tick = s.let_release_ticks[n];
+    j.publish_tick = s.let_publish_ticks[n];
+    j.deferred = s.let_deferred[n] != 0;
+    for (int64_t& p : j.published_seq) p = s.let_published_seqs[q++];
   }
   for (auto& grp : groups_) grp.clock.ResetTo(s.next_tick);
   written_.clear();

@@ -34,10 +34,13 @@ class Timer final : public GroupProbe {
  public:
   Timer(std::vector<GroupTiming>* g, const RealtimeOptions* o) : groups_(g), opt_(o) {}
   int64_t tick = 0;
+  int64_t last_20hz_end_ns = 0;  // when the 20 Hz group last finished on the tick thread
   void BeginGroup(int) override { start_ = NowNs(); }
   void EndGroup(int g) override {
-    const int64_t d = NowNs() - start_;
+    const int64_t end = NowNs();
+    const int64_t d = end - start_;
     GroupTiming& t = (*groups_)[g];
+    if (t.rate_hz == 20) last_20hz_end_ns = end;
     ++t.fires;
     t.exec.Add(d);
     if (d > t.budget_ns) {
@@ -106,6 +109,15 @@ std::string RealtimeReport::Format() const {
                 static_cast<double>(ticks) * 1e-3, scheduling.c_str(), memory_lock.c_str(),
                 static_cast<long long>(missed_ticks), static_cast<long long>(tick_overruns));
   os << line;
+  std::snprintf(line, sizeof line,
+                "lateness p99 <= %s, p99.9 <= %s; ticks started > %s late: %lld during 20 Hz work on "
+                "the tick thread (%lld ticks), %lld while a LET job ran on a worker (%lld ticks), "
+                "%lld otherwise\n",
+                Us(lateness.Percentile(0.99)).c_str(), Us(lateness.Percentile(0.999)).c_str(),
+                Us(kLateNs).c_str(), static_cast<long long>(late_during_20hz_inline),
+                static_cast<long long>(ticks_during_20hz_inline), static_cast<long long>(late_during_let),
+                static_cast<long long>(ticks_during_let), static_cast<long long>(late_idle));
+  os << line;
   os << lateness.Format("lateness (wake-up minus deadline)");
   os << tick_exec.Format("tick execution time");
   for (const auto& g : groups) {
@@ -163,6 +175,17 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     const int64_t late = now - deadline;
     r.lateness.Add(late);
     if (late > kNsPerTick) ++r.missed_ticks;
+    // Who held this tick up: the 20 Hz group still running on this thread at the deadline, or a
+    // LET job running on a worker (the tick thread was free: lateness there is the machine's).
+    const bool inline_20hz = timer.last_20hz_end_ns > deadline;
+    const bool let_busy = !inline_20hz && options.let_busy && options.let_busy();
+    r.ticks_during_20hz_inline += inline_20hz;
+    r.ticks_during_let += let_busy;
+    if (late > RealtimeReport::kLateNs) {
+      if (inline_20hz) ++r.late_during_20hz_inline;
+      else if (let_busy) ++r.late_during_let;
+      else ++r.late_idle;
+    }
 
     timer.tick = first_tick + k;
     system.Step(first_tick + k, &timer);

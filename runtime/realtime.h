@@ -44,6 +44,9 @@ struct RealtimeOptions {
   std::function<void(const std::string&)> status;
   // Called for every group firing over its budget (tick, rate, exec, budget), for the log.
   std::function<void(int64_t, int32_t, int64_t, int64_t)> on_overrun;
+  // Whether a LET job is running on a worker (the system's graphs); ticks started late while one
+  // runs are counted apart from those late with the workers idle (what the VM does on its own).
+  std::function<bool()> let_busy;
 };
 
 struct GroupTiming {
@@ -60,6 +63,14 @@ struct RealtimeReport {
   int64_t tick_overruns = 0;  // ticks whose work ended after the next tick's deadline
   int64_t wall_ns = 0;
   LatencyHistogram lateness;  // wake-up time minus deadline
+  // Ticks started more than kLateNs late, split by what ran at their deadline: the 20 Hz group on
+  // the tick thread (its firing ended after the deadline), a LET job on a worker, or neither.
+  static constexpr int64_t kLateNs = 200'000;
+  int64_t late_during_20hz_inline = 0;
+  int64_t late_during_let = 0;
+  int64_t late_idle = 0;
+  int64_t ticks_during_20hz_inline = 0;
+  int64_t ticks_during_let = 0;
   LatencyHistogram tick_exec;
   std::vector<GroupTiming> groups;
   std::string scheduling;     // what was granted: "SCHED_FIFO 50" or "SCHED_OTHER (…why…)"

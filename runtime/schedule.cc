@@ -69,6 +69,34 @@ class Parser {
     return static_cast<int32_t>(r);
   }
 
+  // `execution: inline|let` and `deadline_ticks`: a LET deadline lies within [1, shortest period]
+  // ticks. At least one tick: a job's outputs are never visible in the tick that released it, so a
+  // LET job can never be part of a zero-delay cycle; at most the period: a job is published
+  // before its next release, so one never overlaps itself.
+  void Execution(const YAML::Node& n, const std::string& what, int32_t rate_hz, bool* let,
+                 int32_t* deadline) const {
+    if (n["execution"]) {
+      const std::string e = Str(n, "execution", what);
+      if (e != "let" && e != "inline") {
+        Fail(n["execution"], what + ": execution must be 'inline' or 'let', got '" + e + "'");
+      }
+      *let = e == "let";
+    }
+    const int32_t period = ShortestPeriodTicks(rate_hz);
+    if (n["deadline_ticks"]) {
+      if (!*let) Fail(n["deadline_ticks"], what + ": deadline_ticks needs 'execution: let'");
+      const int64_t d = Int(n, "deadline_ticks", what, false, period);
+      if (d < 1 || d > period) {
+        Fail(n["deadline_ticks"], what + ": deadline_ticks " + std::to_string(d) + " outside [1, " +
+                                      std::to_string(period) + "] (at least one tick, at most the " +
+                                      std::to_string(rate_hz) + " Hz period)");
+      }
+      *deadline = static_cast<int32_t>(d);
+    } else if (*let) {
+      *deadline = period;
+    }
+  }
+
   ScheduleEndpoint Endpoint(const YAML::Node& parent, const char* key,
                             const std::string& what) const {
     const std::string s = Str(parent, key, what);
@@ -95,7 +123,7 @@ class Parser {
       std::set<int32_t> seen;
       for (const auto& n : g) {
         const std::string what = "groups[" + std::to_string(s_->groups.size()) + "]";
-        CheckKeys(n, {"rate_hz", "phase", "budget_us"}, what);
+        CheckKeys(n, {"rate_hz", "phase", "budget_us", "execution", "deadline_ticks"}, what);
         ScheduleGroup grp;
         grp.rate_hz = Rate(n, what);
         grp.line = LineOf(n);
@@ -110,10 +138,12 @@ class Parser {
         const int64_t budget_us = Int(n, "budget_us", what, false, 1000);
         if (budget_us <= 0) Fail(n["budget_us"], what + ": budget_us must be > 0");
         grp.budget_ns = budget_us * 1000;
+        Execution(n, what + " (" + std::to_string(grp.rate_hz) + " Hz)", grp.rate_hz, &grp.let,
+                  &grp.deadline_ticks);
         s_->groups.push_back(grp);
       }
     } else {
-      for (int32_t r : kAllowedRatesHz) s_->groups.push_back({r, DefaultPhase(r), 1'000'000, 0});
+      for (int32_t r : kAllowedRatesHz) s_->groups.push_back({r, DefaultPhase(r), 1'000'000, false, 0, 0});
     }
 
     if (const YAML::Node in = root["inputs"]) {
@@ -135,13 +165,15 @@ class Parser {
     std::set<std::string> names;
     for (const auto& n : inst) {
       const std::string what = "instances[" + std::to_string(s_->instances.size()) + "]";
-      CheckKeys(n, {"name", "module", "rate_hz", "params", "description"}, what);
+      CheckKeys(n, {"name", "module", "rate_hz", "params", "description", "execution", "deadline_ticks"},
+                what);
       ScheduleInstance i;
       i.name = Str(n, "name", what);
       i.module = Str(n, "module", what);
       i.rate_hz = Rate(n, what + " '" + i.name + "'");
       if (n["params"]) i.params = n["params"];
       i.line = LineOf(n);
+      Execution(n, what + " '" + i.name + "'", i.rate_hz, &i.let, &i.deadline_ticks);
       if (i.name == kInputInstance || i.name.find('.') != std::string::npos) {
         Fail(n["name"], what + ": instance name '" + i.name + "' is reserved or contains '.'");
       }
@@ -237,6 +269,11 @@ class Parser {
 
 std::string Schedule::At(int line) const {
   return line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";
+}
+
+int32_t ShortestPeriodTicks(int32_t rate_hz) {
+  // 60 Hz fires at 17, 17, 16 ms; the others divide 1000.
+  return static_cast<int32_t>(1000 / rate_hz);
 }
 
 int32_t DefaultPhase(int32_t rate_hz) {

@@ -20,6 +20,10 @@ struct ScheduleGroup {
   int32_t rate_hz = 0;
   int32_t phase = 0;       // ticks, in [0, 50)
   int64_t budget_ns = 0;   // real-time overrun threshold for one firing of the group
+  // `execution: let`: the whole group is one logical-execution-time job (its members in call
+  // order, on a worker thread), released when the group fires, published at release + deadline.
+  bool let = false;
+  int32_t deadline_ticks = 0;  // LET deadline; 0 until resolved (default: the shortest period)
   int line = 0;
 };
 
@@ -28,6 +32,10 @@ struct ScheduleInstance {
   std::string module;
   int32_t rate_hz = 0;
   YAML::Node params;  // overrides; null for defaults
+  // `execution: let`: a logical-execution-time job of its own: inputs latched when it runs in
+  // the call order, outputs visible to the rest of the graph at release + deadline_ticks.
+  bool let = false;
+  int32_t deadline_ticks = 0;  // 0 until resolved (default: the group's shortest period)
   int line = 0;
 };
 
@@ -97,6 +105,10 @@ inline constexpr const char* kInputInstance = "input";
 // 4 (mod 50), so the 20 Hz work never shares a tick with the 200 Hz or 60 Hz work (checked by
 // tests/schedule_slots_test).
 int32_t DefaultPhase(int32_t rate_hz);
+
+// The shortest interval between two firings of a group of this rate, in ticks (60 Hz: 16): the
+// default and the largest LET deadline, so that a job is published before it is released again.
+int32_t ShortestPeriodTicks(int32_t rate_hz);
 
 Schedule LoadScheduleFile(const std::string& path);
 

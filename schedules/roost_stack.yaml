@@ -60,9 +60,11 @@ instances:
   - name: position
     module: control.position
     rate_hz: 200
-  - name: vision
+  - name: vision           # LET: inputs latched at its release, outputs seen 40 ticks later (on a worker with --threads)
     module: vision.pad
     rate_hz: 20
+    execution: let
+    deadline_ticks: 40
   - name: health
     module: autonomy.health
     rate_hz: 20

@@ -67,9 +67,11 @@ instances:
   - name: baro
     module: sim.baro
     rate_hz: 20
-  - name: camera
+  - name: camera           # LET: exposed at its release, the frame delivered 40 ticks later (readout and transfer)
     module: sim.camera
     rate_hz: 20
+    execution: let
+    deadline_ticks: 40
     params: {pad_x_m: *pad_x_m, pad_y_m: *pad_y_m, pad_yaw_rad: *pad_yaw_rad}
   - name: payload
     module: sim.payload_camera

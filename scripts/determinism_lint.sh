@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Determinism lint (DESIGN.md §3 rule 1): outside runtime/ (and apps/, the tools around the
+# Determinism lint (DESIGN.md §3 rules 1 and 8): outside runtime/ (and apps/, the tools around the
 # graph, the log writer's I/O thread and tests), C++ sources must not read a clock,
-# draw unseeded randomness, or start threads.
+# draw unseeded randomness, start threads or take locks. A module's Step may run on a LET worker
+# thread (runtime/let_executor.h): it shares nothing with other modules but its ports, so a lock
+# in a module is either useless or a hidden channel that the schedule does not show.
 #
 #   scripts/determinism_lint.sh [ROOT]     lint the tree; exit 1 with file:line on a violation
 #   scripts/determinism_lint.sh --self-test  check that the patterns catch what they should
 set -euo pipefail
 
-PATTERN='std::chrono::[a-z_]+_clock::now|[^a-z_]clock_gettime[[:space:]]*\(|[^a-z_.>]time[[:space:]]*\([[:space:]]*(NULL|nullptr|0|&)|gettimeofday|std::random_device|[^a-z_.>:]s?rand[[:space:]]*\(|std::thread|std::jthread|std::async|pthread_create'
+PATTERN='std::chrono::[a-z_]+_clock::now|[^a-z_]clock_gettime[[:space:]]*\(|[^a-z_.>]time[[:space:]]*\([[:space:]]*(NULL|nullptr|0|&)|gettimeofday|std::random_device|[^a-z_.>:]s?rand[[:space:]]*\(|std::thread|std::jthread|std::async|pthread_create|std::(recursive_|shared_|timed_)?mutex|std::(lock_guard|unique_lock|scoped_lock)|std::condition_variable|std::counting_semaphore|pthread_mutex_lock'
 
 # Paths allowed to use clocks and threads: the runtime (executors, wall clock), the CLI apps
 # (they time whole runs), the log writer's I/O thread, and test code (never inside a graph).
@@ -52,6 +54,9 @@ self_test() {
     'int r = rand();'
     'std::thread worker(f);'
     'auto f = std::async(g);'
+    'static std::mutex mu;'
+    'std::lock_guard<std::mutex> l(mu);'
+    'std::condition_variable cv;'
   )
   local fails=0
   for c in "${cases[@]}"; do

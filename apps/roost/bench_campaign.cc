@@ -17,14 +17,17 @@
 
 namespace roost::app {
 
-void RunCampaignBench(double hours, const std::string& mission_file, const std::vector<std::string>& sets) {
+void RunCampaignBench(double hours, const std::string& mission_file, const std::vector<std::string>& sets,
+                      int threads) {
   SimOverrides o;
   o.mission_file = mission_file;
   o.stack_sets = {"master.campaign_s=" + std::to_string(hours * 3600.0)};
   o.stack_sets.insert(o.stack_sets.end(), sets.begin(), sets.end());
-  SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", 1, o);
+  SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", 1, o, IoFacility::Mode::kInline, threads);
   SortieReport report(*s.world, *s.stack);
   s.system->AddTickObserver(&report);
+  DigestChain chain;
+  s.system->AddTickObserver(&chain);
   const auto* ps = s.stack->FindValue<autonomy::AutopilotStatus>("pilots.status");
   // Wall time by activity: 0 on the pad, 1 flying without the camera, 2 camera streaming.
   double wall_by[3] = {0, 0, 0};
@@ -60,6 +63,12 @@ void RunCampaignBench(double hours, const std::string& mission_file, const std::
     std::printf("  %-26s %8.0f s simulated  %7.1f s wall  %6.0fx\n", names[i], sim_s, wall_by[i],
                 wall_by[i] > 0 ? sim_s / wall_by[i] : 0.0);
   }
+  const LetStats& ls = s.stack->let_stats();
+  const LetStats& lw = s.world->let_stats();
+  std::printf("LET jobs on %d worker thread(s): %lld releases, the tick thread waited at %lld deadlines\n",
+              threads, static_cast<long long>(ls.releases + lw.releases),
+              static_cast<long long>(ls.deadline_waits + lw.deadline_waits));
+  std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
   std::printf("paper: 10.6 h with 48 sorties (full system), 11 h with 16 (recharging)\n");
   std::fputs(report.Summary().c_str(), stdout);
 }

@@ -38,6 +38,7 @@ struct CommonOptions {
   bool no_log = false;
   int32_t log_keep = 0;       // retention: newest files kept (0: all), flagged ones always
   double log_budget_mb = 0;   // retention: disk budget of the run's logs (0: none)
+  int32_t threads = 0;        // LET worker threads (0: inline); results do not depend on it
   SimOverrides overrides;
 };
 
@@ -71,6 +72,11 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
       ->capture_default_str();
   cmd->add_option("--world-set", o->overrides.world_sets,
                   "world parameter: instance.param=value, e.g. vehicle.wind_mean_W_mps=[5,0,0]");
+  cmd->add_option("--threads", o->threads,
+                  "worker threads for the schedules' LET jobs (vision, camera rendering); 0 runs them "
+                  "on the tick thread. Outputs and digests are the same for any count")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 16));
 }
 
 // Starts a recorder on the system unless --no-log; prints where it writes.
@@ -324,7 +330,7 @@ void AddSimCommand(CLI::App& app) {
       ov.world_sets.push_back("link.port=" + std::to_string(*base_port));
       ov.world_sets.push_back("link.key_file=" + *link_key);
     }
-    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov, IoFacility::Mode::kLockstep);
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov, IoFacility::Mode::kLockstep, o->threads);
     if (!s.airframe_yaml.empty() && !o->log_dir.empty()) {
       // The airframe's truth, for scoring calibrations and error budgets; never read by the stack.
       std::filesystem::create_directories(o->log_dir);
@@ -469,7 +475,8 @@ void AddRunCommand(CLI::App& app) {
       ->check(CLI::Range(0, 99));
   cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
   cmd->callback([o, rt] {
-    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime);
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime,
+                                 o->threads);
     DigestChain chain;
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);
@@ -480,6 +487,7 @@ void AddRunCommand(CLI::App& app) {
         rec->RecordOverrun(tick, rate, exec_ns, budget_ns);
       };
     }
+    rt->let_busy = [&s] { return s.stack->LetBusy() || s.world->LetBusy(); };
     rt->status = [&report](const std::string& line) {
       std::printf("%s\n", line.c_str());
       if (report.enabled()) std::fputs(report.TakeEvents().c_str(), stdout);
@@ -489,6 +497,15 @@ void AddRunCommand(CLI::App& app) {
                 s.world->schedule().file.c_str(), o->seconds);
     const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
     std::fputs(r.Format().c_str(), stdout);
+    for (const Graph* g : {s.stack.get(), s.world.get()}) {
+      const LetStats& l = g->let_stats();
+      if (l.releases == 0) continue;
+      std::printf("LET jobs of %s on %d worker thread(s): %lld releases, %lld published late (%lld ticks "
+                  "in all, recorded), %lld release stalls\n",
+                  g->schedule().name.c_str(), o->threads, static_cast<long long>(l.releases),
+                  static_cast<long long>(l.late), static_cast<long long>(l.late_ticks),
+                  static_cast<long long>(l.release_stalls));
+    }
     if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
     FinishRecorder(rec, o->seconds);
     std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
@@ -634,7 +651,11 @@ void AddBenchCommand(CLI::App& app) {
   camp->add_option("--hours", *chours, "simulated hours")->capture_default_str()->check(CLI::Range(0.01, 1000.0));
   camp->add_option("--mission", *cmission, "mission file (default: the built-in mission)");
   camp->add_option("--set", *csets, "stack parameter: instance.param=value (repeatable)");
-  camp->callback([chours, cmission, csets] { RunCampaignBench(*chours, *cmission, *csets); });
+  auto* cthreads = Keep<int>(0);
+  camp->add_option("--threads", *cthreads, "worker threads for the LET jobs (0: on the tick thread)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 16));
+  camp->callback([chours, cmission, csets, cthreads] { RunCampaignBench(*chours, *cmission, *csets, *cthreads); });
   auto* cviews = Keep<int>(200);  // as roost sim --scenario bundle-survey
   auto* cseed = Keep<uint64_t>(1);
   CLI::App* calb = cmd->add_subcommand(

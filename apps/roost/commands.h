@@ -72,7 +72,9 @@ void RunVisionBench(int frames_per_altitude, const std::string& csv_path);
 // `roost bench calibration`: the bundle on a rendered survey, the extrinsics on a recorded
 // calibration flight; solve times and errors against the scenario's truth.
 void RunCalibrationBench(int views, uint64_t seed);
-void RunCampaignBench(double hours, const std::string& mission_file, const std::vector<std::string>& sets);
+// `threads`: LET workers (the digest chain it prints is the same for any count).
+void RunCampaignBench(double hours, const std::string& mission_file, const std::vector<std::string>& sets,
+                      int threads);
 void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
                      const std::vector<std::string>& extra_sets);
 

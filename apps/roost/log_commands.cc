@@ -81,6 +81,7 @@ std::map<std::string, std::string> ProtoFiles() {
       SchemaOf<logs::LogMeta>(),        SchemaOf<logs::FrameDigest>(),
       SchemaOf<logs::SnapshotRecord>(), SchemaOf<logs::LogDrop>(),
       SchemaOf<logs::LogOverrun>(),     SchemaOf<logs::LogInvalidInput>(),
+      SchemaOf<LetEvent>(),
       SchemaOf<io::ImuSample>(),
       SchemaOf<io::GpsFix>(),           SchemaOf<io::BaroSample>(),
       SchemaOf<io::MagSample>(),        SchemaOf<io::CameraFrame>(),

@@ -16,9 +16,11 @@
 namespace roost::app {
 
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
-                         uint64_t seed, const SimOverrides& o, IoFacility::Mode io_mode) {
+                         uint64_t seed, const SimOverrides& o, IoFacility::Mode io_mode,
+                         int let_threads) {
   SimSystem s;
   s.io = std::make_unique<IoFacility>(io_mode);
+  s.let = std::make_unique<LetExecutor>(let_threads);
   Schedule stack_sched = LoadScheduleFile(stack_schedule);
   if (!o.mission_file.empty()) {
     // The mission's text goes into the sequencer's parameters, so the log carries it and a
@@ -99,8 +101,15 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
                         ": the stack may not see the world's truth");
     }
   }
-  s.stack = Graph::Build(stack_sched, AllModules(), seed, s.io.get());
-  s.world = Graph::Build(world_sched, AllModules(), seed, s.io.get());
+  s.stack = Graph::Build(stack_sched, AllModules(), seed, s.io.get(), s.let.get());
+  s.world = Graph::Build(world_sched, AllModules(), seed, s.io.get(), s.let.get());
+  if (io_mode == IoFacility::Mode::kRealtime) {
+    // Real time never waits for a late LET job at its deadline: the stack's late publications
+    // are recorded (LetEvent) so that replay reproduces them; the world's reach the stack as
+    // inputs at the ticks they arrive, which are recorded anyway.
+    s.stack->set_let_lateness(LetLateness::kDefer);
+    s.world->set_let_lateness(LetLateness::kDefer);
+  }
   s.source = std::make_unique<WorldSource>(s.world.get(), *s.stack);
   s.system = std::make_unique<System>(s.stack.get(), s.source.get());
   s.system->AddSink(s.source.get());

@@ -15,6 +15,7 @@ namespace roost::app {
 
 struct SimSystem {
   std::unique_ptr<IoFacility> io;  // first: outlives the graphs whose drivers post to it
+  std::unique_ptr<LetExecutor> let;  // the LET jobs' workers, shared by world and stack
   std::string airframe_yaml;       // what the airframe draw set ("" for the nominal airframe)
   std::unique_ptr<Graph> stack;
   std::unique_ptr<Graph> world;
@@ -37,10 +38,12 @@ struct SimOverrides {
 
 // Throws ConfigError naming the file and key on any problem. `io_mode`: how the drivers' I/O
 // runs (runtime/io_facility.h): inline for tests and tools, lockstep for `roost sim`, realtime
-// for `roost run`.
+// for `roost run` (and there a LET job late at its deadline is deferred, not waited for).
+// `let_threads`: worker threads for the schedules' LET jobs (0: inline on the tick thread); the
+// results do not depend on it, only the wall time does.
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
                          uint64_t seed, const SimOverrides& overrides = {},
-                         IoFacility::Mode io_mode = IoFacility::Mode::kInline);
+                         IoFacility::Mode io_mode = IoFacility::Mode::kInline, int let_threads = 0);
 
 // The log header of a run: build identity, both schedules with their effective parameters, seed.
 logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id);

@@ -139,6 +139,9 @@ struct PadModuleState {
   int32_t last_tags = 0;
   io::CameraWindow window;  // the readout window last asked for
   PadAnchor anchor;
+  // The navigation state at each of the last steps: a frame is placed in the world with the pose
+  // of its exposure, not of the step that processes it (the camera's and vision's latency).
+  std::vector<estimator::NavState> nav_history;
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -149,6 +152,7 @@ struct PadModuleState {
     v(5, "last_tags", s.last_tags);
     v(6, "window", s.window);
     v(7, "anchor", s.anchor);
+    v(8, "nav_history", s.nav_history);
   }
 };
 
@@ -178,6 +182,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
   }
 
   void Step(const TickContext& ctx) override {
+    RememberNav();
     const PadMeasurement* m = nullptr;
     PadMeasurement meas;
     if (camera_.seq() != state_.frame_seq) {
@@ -229,7 +234,12 @@ class PadModule final : public StatefulModule<PadModuleState> {
       ++st.frames_rejected;  // off the sensor or truncated: nothing in it can be trusted
       return false;
     }
-    const estimator::NavState& nav = nav_.Get();
+    const estimator::NavState* at = NavAt(fr.t_ns);
+    if (!at) {
+      ++st.frames_without_nav;  // exposed before the history, or across an estimator reset
+      return false;
+    }
+    const estimator::NavState& nav = *at;
     if (nav.status != 2 && nav.status != 3) {
       ++st.frames_without_nav;
       return false;
@@ -286,6 +296,28 @@ class PadModule final : public StatefulModule<PadModuleState> {
     *out = PadInWorld(r, nav.p_WB_m, nav.q_WB, p_.p_BC_m, R_BC_, fr.t_ns, p_.pose_jitter_sigma_m, att_sigma);
     meas_p_WB_ = nav.p_WB_m;
     return true;
+  }
+
+  static constexpr size_t kNavHistory = 8;     // 400 ms at 20 Hz
+  static constexpr int64_t kNavMatchNs = 25'000'000;  // half a step
+
+  void RememberNav() {
+    auto& h = state_.nav_history;
+    if (h.capacity() < kNavHistory) h.reserve(kNavHistory);
+    if (h.size() == kNavHistory) h.erase(h.begin());
+    h.push_back(nav_.Get());
+  }
+  // The remembered state nearest the exposure time (within half a step), provided no estimator
+  // reset lies between it and now (the frame would be placed in the frame before the reset).
+  const estimator::NavState* NavAt(int64_t t_ns) const {
+    const estimator::NavState* best = nullptr;
+    int64_t best_dt = kNavMatchNs + 1;
+    for (const auto& n : state_.nav_history) {
+      const int64_t dt = n.t_ns > t_ns ? n.t_ns - t_ns : t_ns - n.t_ns;
+      if (dt < best_dt) best_dt = dt, best = &n;
+    }
+    if (best && best->reset_counter != nav_.Get().reset_counter) return nullptr;
+    return best;
   }
 
   bool Fresh(const TickContext& ctx) const {

@@ -59,7 +59,9 @@ TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
     for (int k = 0; k < 50; ++k, ++tick) {  // one 20 Hz period, the frame written on its first tick
       g->BeginTick(tick);
       if (k == 0) g->WriteInput(0, &fr, tick);
-      g->WriteInput(1, &n, tick);
+      estimator::NavState now = n;
+      now.t_ns = tick * 1'000'000;  // the estimator stamps each state (vision matches frames to them)
+      g->WriteInput(1, &now, tick);
       g->Step(tick);
     }
   };
@@ -107,6 +109,7 @@ TEST(VisionModule, TracksThroughAReadoutWindowAndFallsBackToTheFullFrame) {
     for (int k = 0; k < 50; ++k, ++tick) {
       g->BeginTick(tick);
       if (k == 0) g->WriteInput(0, &fr, tick);
+      nav.t_ns = tick * 1'000'000;
       g->WriteInput(1, &nav, tick);
       g->Step(tick);
       if (k == 0) nav.p_WB_m += nav.v_W_mps * 0.05;  // the vehicle moves before the next frame
