@@ -1,7 +1,10 @@
 #include "runtime/let_executor.h"
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
+
+#include "runtime/wall_clock.h"
 
 namespace roost {
 
@@ -13,7 +16,8 @@ LetExecutor::LetExecutor(int threads) {
 LetExecutor::~LetExecutor() {
   for (int i = 0; i < registered_; ++i) Wait(i);
   stop_.store(true, std::memory_order_release);
-  // Wake every sleeper: they wait for head_ to change, so bump it past any value they saw.
+  // Wake every sleeper: they wait for head_ to change. The ring is empty (every job was waited
+  // for), so a woken worker finds stop_ set before it looks at the ring.
   head_.fetch_add(1u << 31, std::memory_order_acq_rel);
   head_.notify_all();
   for (auto& t : workers_) t.join();
@@ -26,18 +30,20 @@ int LetExecutor::Register(RunFn run, void* arg) {
   Slot& s = slots_[registered_];
   s.run = run;
   s.arg = arg;
-  s.done.store(1, std::memory_order_relaxed);
+  s.state.store(kIdle, std::memory_order_relaxed);
   return registered_++;
 }
 
 void LetExecutor::Release(int id) {
   Slot& s = slots_[id];
   ++released_;
-  if (workers_.empty()) {
-    s.run(s.arg);
+  if (workers_.empty() || s.last_ns.load(std::memory_order_relaxed) < inline_below_ns_) {
+    ++inline_runs_;
+    s.state.store(kRunning, std::memory_order_relaxed);
+    RunClaimed(s);
     return;
   }
-  s.done.store(0, std::memory_order_relaxed);
+  s.state.store(kQueued, std::memory_order_relaxed);
   const uint32_t h = head_.load(std::memory_order_relaxed);
   ring_[h % kMaxJobs].store(id, std::memory_order_relaxed);
   // Release: the latched inputs, the slot and the ring entry are visible to the claiming worker.
@@ -47,14 +53,45 @@ void LetExecutor::Release(int id) {
 
 bool LetExecutor::Wait(int id) {
   Slot& s = slots_[id];
-  if (s.done.load(std::memory_order_acquire) != 0) return false;
+  uint32_t v = s.state.load(std::memory_order_acquire);
+  if (v == kIdle) return false;
   ++waits_;
+  // Not started yet: cheaper to run it here than to wait for a worker to wake up.
+  uint32_t queued = kQueued;
+  if (v == kQueued && s.state.compare_exchange_strong(queued, kRunning, std::memory_order_acq_rel)) {
+    ++taken_back_;
+    RunClaimed(s);
+    return true;
+  }
   // A short spin first: a job near its end is cheaper to wait for than to sleep on.
   for (int i = 0; i < 2000; ++i) {
-    if (s.done.load(std::memory_order_acquire) != 0) return true;
+    if (s.state.load(std::memory_order_acquire) == kIdle) return true;
   }
-  while (s.done.load(std::memory_order_acquire) == 0) s.done.wait(0, std::memory_order_acquire);
+  while ((v = s.state.load(std::memory_order_acquire)) != kIdle) s.state.wait(v, std::memory_order_acquire);
   return true;
+}
+
+LetExecutor::JobTiming LetExecutor::timing(int id) const {
+  const Slot& s = slots_[id];
+  return {s.runs.load(std::memory_order_relaxed), s.total_ns.load(std::memory_order_relaxed),
+          s.max_ns.load(std::memory_order_relaxed)};
+}
+
+void LetExecutor::RunClaimed(Slot& s) const {
+  const int64_t t0 = WallClockNs();
+  s.run(s.arg);
+  int64_t t1 = WallClockNs();
+  if (min_job_ns_ > 0 && t1 - t0 < min_job_ns_) {
+    std::this_thread::sleep_for(std::chrono::nanoseconds(min_job_ns_ - (t1 - t0)));
+    t1 = WallClockNs();
+  }
+  const int64_t d = t1 - t0;
+  s.last_ns.store(d, std::memory_order_relaxed);
+  s.runs.fetch_add(1, std::memory_order_relaxed);
+  s.total_ns.fetch_add(d, std::memory_order_relaxed);
+  if (d > s.max_ns.load(std::memory_order_relaxed)) s.max_ns.store(d, std::memory_order_relaxed);
+  s.state.store(kIdle, std::memory_order_release);
+  s.state.notify_all();
 }
 
 void LetExecutor::WorkerLoop() {
@@ -69,9 +106,9 @@ void LetExecutor::WorkerLoop() {
     const int id = ring_[t % kMaxJobs].load(std::memory_order_relaxed);
     if (!tail_.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel)) continue;
     Slot& s = slots_[id];
-    s.run(s.arg);
-    s.done.store(1, std::memory_order_release);
-    s.done.notify_one();
+    uint32_t queued = kQueued;
+    // The tick thread may have taken it back while it waited in the ring.
+    if (s.state.compare_exchange_strong(queued, kRunning, std::memory_order_acq_rel)) RunClaimed(s);
   }
 }
 

@@ -4,13 +4,22 @@
 // latches its inputs and calls Release(); the job runs on one of the executor's worker threads
 // (or, with zero threads, at once on the tick thread: the reference). At release + deadline the
 // graph asks Done() and, when it must, Wait()s. What the job computes is a function of its
-// latched inputs and its state only, so results are the same for any thread count; only when
-// they are taken up is up to the graph, in ticks.
+// latched inputs and its state only, so results are the same for any thread count, and the
+// executor is free to choose where a job runs: only when its results are taken up is defined,
+// in ticks, by the graph.
 //
-// The hand-off is lock-free and allocation-free: a fixed ring of job slots indexed by two
-// counters, a futex wake-up (std::atomic wait/notify) for idle workers and for a waiting tick
-// thread. The ring has room for every registered job, and a job is never released while it runs,
-// so the tick thread's push can never find the ring full.
+// Where a job runs, for wall time only:
+//   - a job whose last run took less than inline_below_ns runs at once on the tick thread
+//     (lockstep simulation: a hand-off and a wake-up cost more than a cheap job; never in real
+//     time, where the tick thread must not run long work);
+//   - a job still queued when the tick thread has to wait for it is run by the tick thread
+//     itself rather than waiting for a worker to wake up.
+//
+// The hand-off is lock-free and allocation-free: a fixed ring of job ids indexed by two
+// counters, a per-job state word claimed by compare-and-swap, futex wake-ups (std::atomic
+// wait/notify) for idle workers and for a waiting tick thread. The ring has room for every
+// registered job, and a job is never released while queued or running, so a push never finds
+// the ring full.
 #pragma once
 
 #include <atomic>
@@ -33,41 +42,63 @@ class LetExecutor {
   LetExecutor& operator=(const LetExecutor&) = delete;
 
   int threads() const { return static_cast<int>(workers_.size()); }
+  // Emulates a slower computer: every job takes at least this much wall time (the worker, or the
+  // tick thread inline, sleeps out the rest). Timing only: what a job computes does not change.
+  // Set before the first Release.
+  void set_min_job_ns(int64_t ns) { min_job_ns_ = ns; }
+  // See above; 0 (the default): every job goes to a worker when there are workers.
+  void set_inline_below_ns(int64_t ns) { inline_below_ns_ = ns; }
+
   // Registers a job (at graph build, before any Release); returns its id. Throws when more than
   // kMaxJobs are registered.
   int Register(RunFn run, void* arg);
-  // Tick thread: starts job `id`. It must not be running (the graph waits for it first).
+  // Tick thread: starts job `id`. It must not be queued or running (the graph waits first).
   void Release(int id);
   // Tick thread: whether job `id` has finished; after true its writes are visible.
-  bool Done(int id) const { return slots_[id].done.load(std::memory_order_acquire) != 0; }
-  // Tick thread: blocks until job `id` has finished. Returns true if it had to wait.
+  bool Done(int id) const { return slots_[id].state.load(std::memory_order_acquire) == kIdle; }
+  // Tick thread: returns once job `id` has finished (running it here if no worker has started
+  // it). Returns true if it was not finished yet.
   bool Wait(int id);
 
+  struct JobTiming {
+    int64_t runs = 0;
+    int64_t total_ns = 0;
+    int64_t max_ns = 0;
+  };
+  JobTiming timing(int id) const;
   struct Stats {
     int64_t released = 0;
-    int64_t waits = 0;  // Wait() calls that found the job still running
+    int64_t inline_runs = 0;   // run at release on the tick thread
+    int64_t waits = 0;         // Wait() found the job not finished
+    int64_t taken_back = 0;    // of which the tick thread ran the job itself
   };
-  Stats stats() const { return {released_, waits_}; }
+  Stats stats() const { return {released_, inline_runs_, waits_, taken_back_}; }
 
  private:
+  static constexpr uint32_t kIdle = 0, kQueued = 1, kRunning = 2;
   struct Slot {
     RunFn run = nullptr;
     void* arg = nullptr;
-    std::atomic<uint32_t> done{1};
+    std::atomic<uint32_t> state{kIdle};
+    std::atomic<int64_t> last_ns{0};
+    std::atomic<int64_t> runs{0}, total_ns{0}, max_ns{0};
   };
   void WorkerLoop();
+  // Runs the job (claimed by the caller) and marks it idle.
+  void RunClaimed(Slot& s) const;
 
   Slot slots_[kMaxJobs];
   int registered_ = 0;
   // Ring of released job ids: the tick thread writes ring_[head_ % kMaxJobs] then bumps head_;
-  // a worker claims index tail_ by compare-and-swap.
+  // a worker claims index tail_ by compare-and-swap, then the job by its state word.
   std::atomic<int32_t> ring_[kMaxJobs];
   std::atomic<uint32_t> head_{0};
   std::atomic<uint32_t> tail_{0};
   std::atomic<bool> stop_{false};
   std::vector<std::thread> workers_;
-  int64_t released_ = 0;
-  int64_t waits_ = 0;
+  int64_t released_ = 0, inline_runs_ = 0, waits_ = 0, taken_back_ = 0;
+  int64_t min_job_ns_ = 0;
+  int64_t inline_below_ns_ = 0;
 };
 
 }  // namespace roost

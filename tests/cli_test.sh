@@ -95,6 +95,13 @@ rc=$?
 set -e
 [ "$rc" -eq 1 ] || fail "diverging replay exit $rc, want 1"
 grep -q "module  controller" "$tmp/div.txt" || fail "divergence names the module"
+# Real time with LET jobs on two workers, each made to take 45 ms (deadline 40): they are published
+# late, the log records when, and the lockstep replay publishes them at the same ticks.
+out=$("$roost" run --seconds 3 --threads 2 --let-min-job-us 45000 --log "$tmp/rt")
+late=$(grep -oE "LET jobs of roost_stack on 2 worker thread\(s\): [0-9]+ releases, [0-9]+ published late" <<< "$out" \
+       | grep -oE "[0-9]+ published late" | grep -oE "^[0-9]+")
+[ "${late:-0}" -ge 10 ] || fail "roost run --let-min-job-us: want >= 10 late LET jobs, got '${late:-none}': $out"
+has "^bit-exact: " "$roost" replay "$tmp/rt" || fail "replay of a real-time run with late LET jobs"
 head -c 300000 "$tmp/run/log-000.mcap" > "$tmp/cut.mcap"
 has "recovered" "$roost" log recover "$tmp/cut.mcap" -o "$tmp/rec.mcap" || fail "recover"
 has "complete (summary and footer valid)" "$roost" log info "$tmp/rec.mcap" || fail "recovered file"

@@ -65,9 +65,20 @@ void RunCampaignBench(double hours, const std::string& mission_file, const std::
   }
   const LetStats& ls = s.stack->let_stats();
   const LetStats& lw = s.world->let_stats();
-  std::printf("LET jobs on %d worker thread(s): %lld releases, the tick thread waited at %lld deadlines\n",
-              threads, static_cast<long long>(ls.releases + lw.releases),
-              static_cast<long long>(ls.deadline_waits + lw.deadline_waits));
+  const LetExecutor::Stats es = s.let->stats();
+  std::printf("LET jobs on %d worker thread(s): %lld releases, %lld run inline (cheap), the tick thread "
+              "waited at %lld deadlines (ran %lld of those jobs itself)\n",
+              threads, static_cast<long long>(ls.releases + lw.releases), static_cast<long long>(es.inline_runs),
+              static_cast<long long>(ls.deadline_waits + lw.deadline_waits), static_cast<long long>(es.taken_back));
+  for (const Graph* g : {s.world.get(), s.stack.get()}) {
+    for (const auto& j : g->let_jobs()) {
+      const LetExecutor::JobTiming jt = s.let->timing(j->exec_id);
+      std::printf("  LET job %s.%s: %lld runs, mean %.1f us, max %.1f ms (deadline %d ticks)\n",
+                  g->schedule().name.c_str(), j->name.c_str(), static_cast<long long>(jt.runs),
+                  jt.runs ? static_cast<double>(jt.total_ns) / static_cast<double>(jt.runs) * 1e-3 : 0.0,
+                  static_cast<double>(jt.max_ns) * 1e-6, j->deadline_ticks);
+    }
+  }
   std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
   std::printf("paper: 10.6 h with 48 sorties (full system), 11 h with 16 (recharging)\n");
   std::fputs(report.Summary().c_str(), stdout);

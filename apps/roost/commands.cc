@@ -474,9 +474,14 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_option("--rt-priority", rt->rt_priority, "request SCHED_FIFO at this priority (1-99)")
       ->check(CLI::Range(0, 99));
   cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
-  cmd->callback([o, rt] {
+  auto* min_job_us = Keep<int64_t>(0);
+  cmd->add_option("--let-min-job-us", *min_job_us,
+                  "emulate a slower computer: every LET job takes at least this long (timing only; a job "
+                  "late at its deadline is published late, recorded, and replays so)")
+      ->check(CLI::Range(int64_t{0}, int64_t{10'000'000}));
+  cmd->callback([o, rt, min_job_us] {
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime,
-                                 o->threads);
+                                 o->threads, *min_job_us * 1000);
     DigestChain chain;
     s.system->AddTickObserver(&chain);
     Hover1dReport report(*s.world, *s.stack);

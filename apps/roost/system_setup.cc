@@ -17,10 +17,14 @@ namespace roost::app {
 
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
                          uint64_t seed, const SimOverrides& o, IoFacility::Mode io_mode,
-                         int let_threads) {
+                         int let_threads, int64_t let_min_job_ns) {
   SimSystem s;
   s.io = std::make_unique<IoFacility>(io_mode);
   s.let = std::make_unique<LetExecutor>(let_threads);
+  s.let->set_min_job_ns(let_min_job_ns);
+  // Lockstep: a job that took under 0.3 ms last time runs on the tick thread at release (a
+  // hand-off and a worker's wake-up cost more); real time sends every job to a worker.
+  if (io_mode != IoFacility::Mode::kRealtime) s.let->set_inline_below_ns(300'000);
   Schedule stack_sched = LoadScheduleFile(stack_schedule);
   if (!o.mission_file.empty()) {
     // The mission's text goes into the sequencer's parameters, so the log carries it and a

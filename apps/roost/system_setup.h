@@ -43,7 +43,8 @@ struct SimOverrides {
 // results do not depend on it, only the wall time does.
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
                          uint64_t seed, const SimOverrides& overrides = {},
-                         IoFacility::Mode io_mode = IoFacility::Mode::kInline, int let_threads = 0);
+                         IoFacility::Mode io_mode = IoFacility::Mode::kInline, int let_threads = 0,
+                         int64_t let_min_job_ns = 0);
 
 // The log header of a run: build identity, both schedules with their effective parameters, seed.
 logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id);

@@ -104,6 +104,7 @@ struct PadModuleParams {
   double window_margin_px = 32.0;
   double window_lead_s = 0.05;  // one frame at 20 Hz: where the camera will be at the next frame
   PadAnchorParams anchor;
+  int32_t min_white_black_diff_dn = 50;  // DetectorParams: regions of less local contrast are skipped
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -128,6 +129,8 @@ struct PadModuleParams {
         .doc = "GPS lost: the held pad's σ beyond its filter σ (the receiver's error between sorties)"});
     v(18, "anchor_max_age_ns", s.anchor.max_age_ns, {.unit = "ns", .min = 1e9, .max = 1e14,
         .doc = "GPS lost: a held pad older than this is not used"});
+    v(19, "min_white_black_diff_dn", s.min_white_black_diff_dn, {.unit = "DN", .min = 1, .max = 255,
+        .doc = "regions of less local black-to-white contrast are not searched for tags (the tags': 150-210 DN)"});
   }
 };
 
@@ -168,7 +171,8 @@ class PadModule final : public StatefulModule<PadModuleState> {
         layout_{p_.bundle},
         R_BC_(FromRpy(p_.rpy_BC_rad)),
         rect_(p_.camera),
-        detector_(DetectorParams{p_.min_decision_margin, p_.max_hamming, 4.0, true}, layout_),
+        detector_(DetectorParams{p_.min_decision_margin, p_.max_hamming, 4.0, true, p_.min_white_black_diff_dn},
+                  layout_),
         rectified_(static_cast<size_t>(p_.camera.width) * p_.camera.height),  // once, not per frame
         sensor_(rectified_.size()) {
     filter_params_.forgetting = p_.forgetting;

@@ -129,6 +129,7 @@ TagDetector::TagDetector(const DetectorParams& p, const BundleLayout& bundle)
   impl_->detector->quad_sigma = 0.0f;
   impl_->detector->refine_edges = p.refine_edges;
   impl_->detector->decode_sharpening = 0.25;
+  impl_->detector->qtp.min_white_black_diff = p.min_white_black_diff_dn;
 }
 
 TagDetector::~TagDetector() {

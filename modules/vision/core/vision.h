@@ -74,6 +74,11 @@ struct DetectorParams {
   int32_t max_hamming = 1;
   double edge_margin_px = 4.0;   // a corner this close to the searched region's edge: clipped tag
   bool refine_edges = true;
+  // libapriltag skips a region whose local black-to-white difference is below this. The tags'
+  // is 150–210 DN at a normal exposure; the ground's texture and pixel noise rarely reach 50 DN
+  // in a 4×4 tile, and letting them through (libapriltag's default is 5) made the full-frame
+  // search 25–35 ms instead of 4–10 ms, for no additional detection (roost bench vision).
+  int32_t min_white_black_diff_dn = 50;
 };
 
 struct TagDetection {
