@@ -44,6 +44,7 @@ void LetExecutor::Release(int id) {
     return;
   }
   s.state.store(kQueued, std::memory_order_relaxed);
+  s.released_at_ns.store(WallClockNs(), std::memory_order_relaxed);
   const uint32_t h = head_.load(std::memory_order_relaxed);
   ring_[h % kMaxJobs].store(id, std::memory_order_relaxed);
   // Release: the latched inputs, the slot and the ring entry are visible to the claiming worker.
@@ -74,7 +75,8 @@ bool LetExecutor::Wait(int id) {
 LetExecutor::JobTiming LetExecutor::timing(int id) const {
   const Slot& s = slots_[id];
   return {s.runs.load(std::memory_order_relaxed), s.total_ns.load(std::memory_order_relaxed),
-          s.max_ns.load(std::memory_order_relaxed)};
+          s.max_ns.load(std::memory_order_relaxed), s.queued_runs.load(std::memory_order_relaxed),
+          s.queued_ns.load(std::memory_order_relaxed)};
 }
 
 void LetExecutor::RunClaimed(Slot& s) const {
@@ -108,7 +110,12 @@ void LetExecutor::WorkerLoop() {
     Slot& s = slots_[id];
     uint32_t queued = kQueued;
     // The tick thread may have taken it back while it waited in the ring.
-    if (s.state.compare_exchange_strong(queued, kRunning, std::memory_order_acq_rel)) RunClaimed(s);
+    if (s.state.compare_exchange_strong(queued, kRunning, std::memory_order_acq_rel)) {
+      s.queued_runs.fetch_add(1, std::memory_order_relaxed);
+      s.queued_ns.fetch_add(WallClockNs() - s.released_at_ns.load(std::memory_order_relaxed),
+                            std::memory_order_relaxed);
+      RunClaimed(s);
+    }
   }
 }
 

@@ -49,6 +49,7 @@ class LetExecutor {
   // See above; 0 (the default): every job goes to a worker when there are workers.
   void set_inline_below_ns(int64_t ns) { inline_below_ns_ = ns; }
 
+
   // Registers a job (at graph build, before any Release); returns its id. Throws when more than
   // kMaxJobs are registered.
   int Register(RunFn run, void* arg);
@@ -64,6 +65,8 @@ class LetExecutor {
     int64_t runs = 0;
     int64_t total_ns = 0;
     int64_t max_ns = 0;
+    int64_t worker_runs = 0;  // started by a worker
+    int64_t queued_ns = 0;    // their total time from release to start (the hand-off and wake-up)
   };
   JobTiming timing(int id) const;
   struct Stats {
@@ -82,6 +85,8 @@ class LetExecutor {
     std::atomic<uint32_t> state{kIdle};
     std::atomic<int64_t> last_ns{0};
     std::atomic<int64_t> runs{0}, total_ns{0}, max_ns{0};
+    std::atomic<int64_t> released_at_ns{0};
+    std::atomic<int64_t> queued_runs{0}, queued_ns{0};  // release → a worker starts it
   };
   void WorkerLoop();
   // Runs the job (claimed by the caller) and marks it idle.

@@ -73,10 +73,12 @@ void RunCampaignBench(double hours, const std::string& mission_file, const std::
   for (const Graph* g : {s.world.get(), s.stack.get()}) {
     for (const auto& j : g->let_jobs()) {
       const LetExecutor::JobTiming jt = s.let->timing(j->exec_id);
-      std::printf("  LET job %s.%s: %lld runs, mean %.1f us, max %.1f ms (deadline %d ticks)\n",
+      std::printf("  LET job %s.%s: %lld runs, mean %.1f us, max %.1f ms (deadline %d ticks); %lld on a worker, "
+                  "%.1f us from release to start\n",
                   g->schedule().name.c_str(), j->name.c_str(), static_cast<long long>(jt.runs),
                   jt.runs ? static_cast<double>(jt.total_ns) / static_cast<double>(jt.runs) * 1e-3 : 0.0,
-                  static_cast<double>(jt.max_ns) * 1e-6, j->deadline_ticks);
+                  static_cast<double>(jt.max_ns) * 1e-6, j->deadline_ticks, static_cast<long long>(jt.worker_runs),
+                  jt.worker_runs ? static_cast<double>(jt.queued_ns) / static_cast<double>(jt.worker_runs) * 1e-3 : 0.0);
     }
   }
   std::printf("output digest chain: %016" PRIx64 "\n", chain.value());

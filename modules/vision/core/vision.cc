@@ -8,6 +8,7 @@
 #include <limits>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace roost::vision {
@@ -85,6 +86,10 @@ struct Rectifier::Maps {
 };
 
 Rectifier::Rectifier(const Intrinsics& k) : maps_(std::make_unique<Maps>()), k_(k) {
+  // OpenCV would spread cv::remap over a thread pool of its own, one thread per core: threads no
+  // schedule shows, competing with the 1 kHz tick thread. Where vision runs is the runtime's
+  // choice (a LET worker); OpenCV runs on the calling thread.
+  cv::setNumThreads(0);
   const cv::Mat K = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
   const cv::Mat D = (cv::Mat_<double>(1, 4) << k.k1, k.k2, k.p1, k.p2);
   cv::initUndistortRectifyMap(K, D, cv::Mat(), K, cv::Size(k.width, k.height), CV_16SC2,
