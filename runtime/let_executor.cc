@@ -43,7 +43,10 @@ void LetExecutor::Release(int id) {
     RunClaimed(s);
     return;
   }
-  s.state.store(kQueued, std::memory_order_relaxed);
+  // Release: a worker may claim this job through a stale ring entry (one the tick thread ran
+  // itself), synchronising on the state word rather than on head_; the latched inputs must be
+  // visible to it either way.
+  s.state.store(kQueued, std::memory_order_release);
   s.released_at_ns.store(WallClockNs(), std::memory_order_relaxed);
   const uint32_t h = head_.load(std::memory_order_relaxed);
   ring_[h % kMaxJobs].store(id, std::memory_order_relaxed);
