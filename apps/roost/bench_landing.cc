@@ -32,7 +32,7 @@ waypoints:
 }  // namespace
 
 void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
-                     const std::vector<std::string>& extra_sets) {
+                     const std::vector<std::string>& extra_sets, const std::string& schedule, uint64_t seed_base) {
   std::vector<Eigen::Vector2d> pts;
   std::ofstream csv(csv_path);
   csv << "seed,wind_mps,vision,touchdown_x_m,touchdown_y_m,miss_m,crashed\n";
@@ -48,23 +48,24 @@ void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
       o.world_sets = {"vehicle.wind_mean_W_mps=[" + std::to_string(wind_mps) + ",0,0]",
                       "vehicle.gust_sigma_mps=" + std::to_string(0.3 * wind_mps)};
     }
-    SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", static_cast<uint64_t>(i + 1), o);
+    SimSystem s = BuildSimSystem(schedule, "", seed_base + static_cast<uint64_t>(i + 1), o);
     SortieReport report(*s.world, *s.stack);
     s.system->AddTickObserver(&report);
     int64_t t = 0;
     for (; t < 300'000 && !report.finished(); ++t) s.system->Step(t);
     sim_s += t * 1e-3;
     if (report.sorties().empty()) {
-      std::printf("  seed %2d: no landing within 300 s\n", i + 1);
+      std::printf("  seed %2llu: no landing within 300 s\n", static_cast<unsigned long long>(seed_base + i + 1));
       continue;
     }
     const Eigen::Vector2d p = report.sorties()[0].touchdown_W_m;
     pts.push_back(p);
     vision_count += report.sorties()[0].vision && !report.sorties()[0].fallback;
     crashed += report.crashed();
-    std::printf("  seed %2d: touch-down (%+.3f, %+.3f) m, miss %.3f m%s%s\n", i + 1, p.x(), p.y(), p.norm(),
+    std::printf("  seed %2llu: touch-down (%+.3f, %+.3f) m, miss %.3f m%s%s\n",
+                static_cast<unsigned long long>(seed_base + i + 1), p.x(), p.y(), p.norm(),
                 report.sorties()[0].vision ? "" : "  [GPS fallback]", report.crashed() ? "  CRASH" : "");
-    csv << i + 1 << "," << wind_mps << "," << report.sorties()[0].vision << "," << p.x() << "," << p.y() << "," << p.norm()
+    csv << seed_base + i + 1 << "," << wind_mps << "," << report.sorties()[0].vision << "," << p.x() << "," << p.y() << "," << p.norm()
         << "," << report.crashed() << "\n";
   }
   if (pts.size() < 2) return;

@@ -643,9 +643,15 @@ void AddBenchCommand(CLI::App& app) {
   land->add_option("--csv", *lcsv, "CSV output")->capture_default_str();
   auto* lsets = Keep<std::vector<std::string>>();
   land->add_option("--set", *lsets, "stack parameter for every landing: instance.param=value (repeatable)");
-  land->callback([landings, wind, lcsv, lsets] {
+  auto* lschedule = Keep<std::string>("schedules/roost_stack.yaml");
+  land->add_option("--schedule", *lschedule, "stack schedule to fly (e.g. one without LET, to compare)")
+      ->capture_default_str();
+  auto* lseed_base = Keep<uint64_t>(0);
+  land->add_option("--seed-base", *lseed_base, "landings fly seeds seed-base + 1 ... seed-base + landings")
+      ->capture_default_str();
+  land->callback([landings, wind, lcsv, lsets, lschedule, lseed_base] {
     std::filesystem::create_directories(std::filesystem::path(*lcsv).parent_path());
-    RunLandingBench(*landings, *wind, *lcsv, *lsets);
+    RunLandingBench(*landings, *wind, *lcsv, *lsets, *lschedule, *lseed_base);
   });
   auto* chours = Keep<double>(10.6);
   auto* cmission = Keep<std::string>();

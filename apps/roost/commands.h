@@ -75,8 +75,10 @@ void RunCalibrationBench(int views, uint64_t seed);
 // `threads`: LET workers (the digest chain it prints is the same for any count).
 void RunCampaignBench(double hours, const std::string& mission_file, const std::vector<std::string>& sets,
                       int threads);
+// Seeds seed_base + 1 .. seed_base + landings; `schedule`: the stack schedule to fly.
 void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
-                     const std::vector<std::string>& extra_sets);
+                     const std::vector<std::string>& extra_sets, const std::string& schedule = "schedules/roost_stack.yaml",
+                     uint64_t seed_base = 0);
 
 // Writes one logged channel as CSV rows (with the header if `header`); returns the rows written.
 // Throws ConfigError naming `path` if the channel is not in the log.
