@@ -55,8 +55,10 @@ app::SimOverrides OneSortie(app::SimOverrides o) {
 struct Flight {
   app::SimSystem s;
   std::unique_ptr<app::SortieReport> report;
-  explicit Flight(const app::SimOverrides& o = {}, uint64_t seed = 1)
-      : s(app::BuildSimSystem("schedules/roost_stack.yaml", "", seed, OneSortie(o))) {
+  explicit Flight(const app::SimOverrides& o = {}, uint64_t seed = 1, int threads = 0)
+      : s(app::BuildSimSystem("schedules/roost_stack.yaml", "", seed, OneSortie(o), IoFacility::Mode::kInline,
+                              threads)) {
+    if (threads > 0) s.let->set_inline_below_ns(0);  // every LET job on a worker, cheap or not
     report = std::make_unique<app::SortieReport>(*s.world, *s.stack);
     EXPECT_TRUE(report->enabled());
     s.system->AddTickObserver(report.get());
@@ -265,6 +267,30 @@ TEST(FlightSitl, NoAllocationOutsideTheTwentyHertzTicks) {
   }
   EXPECT_EQ(f.report->state(), static_cast<int32_t>(autonomy::MasterState::kMission));
   EXPECT_EQ(worst, 0) << "over " << ticks << " ticks";
+}
+
+// The camera rendering and vision as LET jobs on two worker threads: a whole sortie, landing
+// included, gives the output digest chain and module states of the inline run.
+TEST(FlightSitl, LetJobsOnWorkerThreadsFlyTheInlineSortieBitForBit) {
+  uint64_t chain[2] = {0, 0}, stack_state[2] = {0, 0}, world_state[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    Flight f({}, 1, k == 0 ? 0 : 2);
+    app::DigestChain c;
+    f.s.system->AddTickObserver(&c);
+    f.RunUntilDone(200);
+    ASSERT_EQ(f.report->sorties().size(), 1u);
+    EXPECT_TRUE(f.report->sorties()[0].vision);
+    chain[k] = c.value();
+    stack_state[k] = f.s.stack->StateDigest();
+    world_state[k] = f.s.world->StateDigest();
+    if (k == 1) {
+      const LetExecutor::Stats st = f.s.let->stats();
+      EXPECT_GT(st.released - st.inline_runs, 1000) << "jobs must have run on the workers";
+    }
+  }
+  EXPECT_EQ(chain[0], chain[1]);
+  EXPECT_EQ(stack_state[0], stack_state[1]);
+  EXPECT_EQ(world_state[0], world_state[1]);
 }
 
 TEST(FlightSitl, RecordedSortieReplaysBitExactly) {
