@@ -25,6 +25,12 @@ std::string ErrorFor(const std::string& name) {
     EXPECT_NE(err.find(text), std::string::npos) << "got: " << err;     \
   } while (0)
 
+TEST(ScheduleValidationTest, LetDeadlineBeyondThePeriod) {
+  EXPECT_ERROR("let_deadline.yaml",
+               "let_deadline.yaml:9: instances[2] 'supervisor': deadline_ticks 17 outside [1, 16] (at least "
+               "one tick, at most the 60 Hz period)");
+}
+
 TEST(ScheduleValidationTest, NonTextKey) {
   EXPECT_ERROR("non_text_key.yaml", "non_text_key.yaml:10: instances[0]: a key must be text");
 }
