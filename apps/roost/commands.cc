@@ -548,6 +548,10 @@ void AddScheduleCommand(CLI::App& app) {
     std::printf("%s: ok: %zu instances, %zu channels, %zu inputs, %zu outputs\n", file->c_str(),
                 g->instances().size(), g->channel_count(), g->input_names().size(),
                 g->output_names().size());
+    for (const auto& j : g->let_jobs()) {
+      std::printf("  LET job %s: %d Hz, deadline %d ticks, %zu latched input(s), %zu output(s)\n", j->name.c_str(),
+                  g->groups()[j->group].clock.rate_hz(), j->deadline_ticks, j->inputs.size(), j->outputs.size());
+    }
   });
   auto* file2 = Keep<std::string>();
   CLI::App* slots = cmd->add_subcommand(
