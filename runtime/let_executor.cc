@@ -82,9 +82,19 @@ LetExecutor::JobTiming LetExecutor::timing(int id) const {
           s.queued_ns.load(std::memory_order_relaxed)};
 }
 
-void LetExecutor::RunClaimed(Slot& s) const {
+void LetExecutor::RunClaimed(Slot& s) {
   const int64_t t0 = WallClockNs();
-  s.run(s.arg);
+  if (workers_.empty()) {
+    s.run(s.arg);  // inline: as if the module ran in the call order (nothing may throw; if it does, the caller sees it)
+  } else {
+    try {
+      s.run(s.arg);
+    } catch (...) {
+      // Modules never throw (DESIGN.md); one that does must not take the process down from a
+      // worker, nor leave the job running for ever. What it wrote before is published as usual.
+      exceptions_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
   int64_t t1 = WallClockNs();
   if (min_job_ns_ > 0 && t1 - t0 < min_job_ns_) {
     std::this_thread::sleep_for(std::chrono::nanoseconds(min_job_ns_ - (t1 - t0)));

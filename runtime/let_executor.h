@@ -74,8 +74,11 @@ class LetExecutor {
     int64_t inline_runs = 0;   // run at release on the tick thread
     int64_t waits = 0;         // Wait() found the job not finished
     int64_t taken_back = 0;    // of which the tick thread ran the job itself
+    int64_t exceptions = 0;    // jobs that threw on a worker (a module broke the no-throw rule)
   };
-  Stats stats() const { return {released_, inline_runs_, waits_, taken_back_}; }
+  Stats stats() const {
+    return {released_, inline_runs_, waits_, taken_back_, exceptions_.load(std::memory_order_relaxed)};
+  }
 
  private:
   static constexpr uint32_t kIdle = 0, kQueued = 1, kRunning = 2;
@@ -90,7 +93,7 @@ class LetExecutor {
   };
   void WorkerLoop();
   // Runs the job (claimed by the caller) and marks it idle.
-  void RunClaimed(Slot& s) const;
+  void RunClaimed(Slot& s);
 
   Slot slots_[kMaxJobs];
   int registered_ = 0;
@@ -102,6 +105,7 @@ class LetExecutor {
   std::atomic<bool> stop_{false};
   std::vector<std::thread> workers_;
   int64_t released_ = 0, inline_runs_ = 0, waits_ = 0, taken_back_ = 0;
+  std::atomic<int64_t> exceptions_{0};
   int64_t min_job_ns_ = 0;
   int64_t inline_below_ns_ = 0;
 };

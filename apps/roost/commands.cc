@@ -434,6 +434,12 @@ void AddSimCommand(CLI::App& app) {
     std::snprintf(line, sizeof line, "run: %" PRId64 " ticks (%.1f s simulated) in %.2f s wall, %.0fx real time\n", ran,
                   sim_s, wall_s, sim_s / wall_s);
     summary += line;
+    if (const int64_t threw = s.let->stats().exceptions; threw > 0) {
+      std::snprintf(line, sizeof line, "LET: %" PRId64 " job(s) threw on a worker thread (a module broke the no-throw rule)\n",
+                    threw);
+      summary += line;
+      SetExitCode(4);
+    }
     std::fputs(summary.c_str(), stdout);
     FinishRecorder(rec, sim_s);
     std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
@@ -502,6 +508,10 @@ void AddRunCommand(CLI::App& app) {
                 s.world->schedule().file.c_str(), o->seconds);
     const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
     std::fputs(r.Format().c_str(), stdout);
+    if (s.let->stats().exceptions > 0) {
+      std::printf("LET: %lld job(s) threw on a worker thread (a module broke the no-throw rule)\n",
+                  static_cast<long long>(s.let->stats().exceptions));
+    }
     for (const Graph* g : {s.stack.get(), s.world.get()}) {
       const LetStats& l = g->let_stats();
       if (l.releases == 0) continue;

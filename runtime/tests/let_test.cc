@@ -2,6 +2,7 @@
 // across executors (inline, one and two worker threads), snapshots with jobs in flight, the
 // validator's LET rules, and real-time lateness recorded as events that replay reproduces.
 #include <chrono>
+#include <stdexcept>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -315,6 +316,24 @@ TEST(LetTest, LateJobsInRealTimeAreEventsThatReplayReproduces) {
   // Without the events the replay publishes on time and differs.
   auto on_time = Build(kSlow);
   EXPECT_NE(RunChain(*on_time, 0, 400), chain);
+}
+
+// A job that throws on a worker (a module breaking the no-throw rule) is counted and finishes;
+// it does not take the process down or leave the tick thread waiting for ever.
+TEST(LetTest, AJobThatThrowsOnAWorkerIsCountedAndFinishes) {
+  LetExecutor ex(1);
+  int runs = 0;
+  const int id = ex.Register(
+      [](void* arg) {
+        ++*static_cast<int*>(arg);
+        throw std::runtime_error("module threw");
+      },
+      &runs);
+  ex.Release(id);
+  ex.Wait(id);
+  EXPECT_TRUE(ex.Done(id));
+  EXPECT_EQ(runs, 1);
+  EXPECT_EQ(ex.stats().exceptions, 1);
 }
 
 }  // namespace
