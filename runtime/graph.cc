@@ -123,13 +123,11 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& reg
       if (sg.let && k > 0) {
         job_of[i] = grp.member_job[0];
         grp.member_job[k] = -2;
-        g->let_jobs_[grp.member_job[0]]->instances.push_back(i);
         g->let_jobs_[grp.member_job[0]]->modules.push_back(grp.members[k]);
         continue;
       }
       auto job = std::make_unique<LetJob>();
       job->name = sg.let ? "group " + std::to_string(sg.rate_hz) + " Hz" : si.name;
-      job->instances.push_back(i);
       job->modules.push_back(grp.members[k]);
       job->group = static_cast<int>(gi);
       job->deadline_ticks = sg.let ? sg.deadline_ticks : si.deadline_ticks;

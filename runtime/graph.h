@@ -151,8 +151,7 @@ class Graph {
   // ---- LET jobs ----
   struct LetJob {
     std::string name;             // the instance, or "group <rate> Hz"
-    std::vector<int> instances;   // members, call order
-    std::vector<Module*> modules;
+    std::vector<Module*> modules;  // members, call order
     int group = 0;
     int32_t deadline_ticks = 0;
     std::vector<std::pair<const Channel*, Channel*>> inputs;  // source → latched copy

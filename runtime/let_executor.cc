@@ -30,7 +30,6 @@ int LetExecutor::Register(RunFn run, void* arg) {
   Slot& s = slots_[registered_];
   s.run = run;
   s.arg = arg;
-  s.state.store(kIdle, std::memory_order_relaxed);
   return registered_++;
 }
 

@@ -79,6 +79,13 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
       ->check(CLI::Range(0, 16));
 }
 
+// "LET: N job(s) threw ..." when a module broke the no-throw rule on a worker, else "".
+std::string LetExceptionsLine(const SimSystem& s) {
+  const int64_t threw = s.let->stats().exceptions;
+  if (threw == 0) return "";
+  return "LET: " + std::to_string(threw) + " job(s) threw on a worker thread (a module broke the no-throw rule)\n";
+}
+
 // Starts a recorder on the system unless --no-log; prints where it writes.
 // `boot` > 1 (a resumed run): the logs go to DIR/boot-N, and the disk budget is what the
 // earlier processes' logs left of it (their files are not this process's to delete).
@@ -434,10 +441,8 @@ void AddSimCommand(CLI::App& app) {
     std::snprintf(line, sizeof line, "run: %" PRId64 " ticks (%.1f s simulated) in %.2f s wall, %.0fx real time\n", ran,
                   sim_s, wall_s, sim_s / wall_s);
     summary += line;
-    if (const int64_t threw = s.let->stats().exceptions; threw > 0) {
-      std::snprintf(line, sizeof line, "LET: %" PRId64 " job(s) threw on a worker thread (a module broke the no-throw rule)\n",
-                    threw);
-      summary += line;
+    if (const std::string threw = LetExceptionsLine(s); !threw.empty()) {
+      summary += threw;
       SetExitCode(4);
     }
     std::fputs(summary.c_str(), stdout);
@@ -508,10 +513,7 @@ void AddRunCommand(CLI::App& app) {
                 s.world->schedule().file.c_str(), o->seconds);
     const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
     std::fputs(r.Format().c_str(), stdout);
-    if (s.let->stats().exceptions > 0) {
-      std::printf("LET: %lld job(s) threw on a worker thread (a module broke the no-throw rule)\n",
-                  static_cast<long long>(s.let->stats().exceptions));
-    }
+    std::fputs(LetExceptionsLine(s).c_str(), stdout);
     for (const Graph* g : {s.stack.get(), s.world.get()}) {
       const LetStats& l = g->let_stats();
       if (l.releases == 0) continue;
