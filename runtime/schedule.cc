@@ -1,11 +1,13 @@
 #include "runtime/schedule.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 
 #include "runtime/config_error.h"
+#include "runtime/data_path.h"
 #include "runtime/rate_group.h"
 
 namespace roost {
@@ -108,12 +110,31 @@ class Parser {
     return {s.substr(0, dot), s.substr(dot + 1)};
   }
 
+  // A later document of the text: a schedule that extends the one before it. It adds
+  // plugins, instances, connections and outputs, and may rename the schedule; the rate groups,
+  // inputs, world and log policy stay the base's.
+  void ParseExtension(const YAML::Node& root) {
+    if (!root || !root.IsMap()) throw ConfigError(s_->At(LineOf(root)) + "a schedule must be a YAML map");
+    CheckKeys(root, {"schedule", "description", "extends", "plugins", "instances", "connections",
+                     "outputs", "defines", "log"},
+              "schedule (extending " + s_->name + ")");
+    s_->name = Str(root, "schedule", "schedule");
+    Plugins(root);
+    Instances(root, false);
+    Connections(root);
+    if (const YAML::Node lg = root["log"]) {
+      CheckKeys(lg, {"record"}, "log (an extension adds records only)");
+      Records(lg);
+    }
+    Outputs(root);
+  }
+
   void Parse(const YAML::Node& root) {
     if (!root || !root.IsMap()) throw ConfigError(s_->file + ": a schedule must be a YAML map");
     // `defines:` holds YAML anchors that several instances' params share (a station's
     // position, say); the parser ignores its content.
     CheckKeys(root, {"schedule", "description", "world", "groups", "inputs", "outputs",
-                     "instances", "connections", "log", "defines"},
+                     "instances", "connections", "log", "defines", "plugins"},
               "schedule");
     s_->name = Str(root, "schedule", "schedule");
     if (root["world"]) s_->world = Str(root, "world", "schedule");
@@ -158,11 +179,32 @@ class Parser {
       }
     }
 
+    Plugins(root);
+    Instances(root, true);
+    Connections(root);
+    Log(root);
+    Outputs(root);
+  }
+
+ private:
+  void Plugins(const YAML::Node& root) {
+    const YAML::Node p = root["plugins"];
+    if (!p) return;
+    if (!p.IsSequence()) Fail(p, "plugins: expected a list of shared-library paths");
+    for (const auto& n : p) {
+      if (!n.IsScalar() || n.Scalar().empty()) Fail(n, "plugins: each entry must be a path");
+      s_->plugins.push_back({n.Scalar(), LineOf(n)});
+    }
+  }
+
+  void Instances(const YAML::Node& root, bool required) {
     const YAML::Node inst = root["instances"];
+    if (!inst && !required) return;
     if (!inst || !inst.IsSequence() || inst.size() == 0) {
       Fail(inst ? inst : root, "instances: expected a non-empty list");
     }
     std::set<std::string> names;
+    for (const auto& i : s_->instances) names.insert(i.name);
     for (const auto& n : inst) {
       const std::string what = "instances[" + std::to_string(s_->instances.size()) + "]";
       CheckKeys(n, {"name", "module", "rate_hz", "params", "description", "execution", "deadline_ticks"},
@@ -188,7 +230,9 @@ class Parser {
       }
       s_->instances.push_back(i);
     }
+  }
 
+  void Connections(const YAML::Node& root) {
     if (const YAML::Node c = root["connections"]) {
       if (!c.IsSequence()) Fail(c, "connections: expected a list");
       for (const auto& n : c) {
@@ -204,20 +248,12 @@ class Parser {
         s_->connections.push_back(conn);
       }
     }
+  }
 
+  void Log(const YAML::Node& root) {
     if (const YAML::Node lg = root["log"]) {
       CheckKeys(lg, {"record", "rotate_on", "rotate_every_s", "keep_if", "snapshot_every_s"}, "log");
-      if (const YAML::Node rec = lg["record"]) {
-        if (!rec.IsSequence()) Fail(rec, "log.record: expected a list");
-        for (const auto& n : rec) {
-          const std::string what = "log.record[" + std::to_string(s_->log.record.size()) + "]";
-          CheckKeys(n, {"channel", "every_ticks"}, what);
-          ScheduleRecord r{Str(n, "channel", what), Int(n, "every_ticks", what, false, 1),
-                           LineOf(n)};
-          if (r.every_ticks < 1) Fail(n["every_ticks"], what + ": every_ticks must be >= 1");
-          s_->log.record.push_back(r);
-        }
-      }
+      Records(lg);
       if (lg["rotate_on"]) {
         s_->log.rotate_on = Str(lg, "rotate_on", "log");
         s_->log.rotate_line = LineOf(lg["rotate_on"]);
@@ -247,10 +283,26 @@ class Parser {
       if (snap < 1 || snap > 3600) Fail(lg["snapshot_every_s"], "log: snapshot_every_s must be in [1, 3600]");
       s_->log.snapshot_every_ticks = snap * 1000;
     }
+  }
 
+  void Records(const YAML::Node& lg) {
+    if (const YAML::Node rec = lg["record"]) {
+      if (!rec.IsSequence()) Fail(rec, "log.record: expected a list");
+      for (const auto& n : rec) {
+        const std::string what = "log.record[" + std::to_string(s_->log.record.size()) + "]";
+        CheckKeys(n, {"channel", "every_ticks"}, what);
+        ScheduleRecord r{Str(n, "channel", what), Int(n, "every_ticks", what, false, 1), LineOf(n)};
+        if (r.every_ticks < 1) Fail(n["every_ticks"], what + ": every_ticks must be >= 1");
+        s_->log.record.push_back(r);
+      }
+    }
+  }
+
+  void Outputs(const YAML::Node& root) {
     if (const YAML::Node out = root["outputs"]) {
       if (!out.IsSequence()) Fail(out, "outputs: expected a list");
       std::set<std::string> seen;
+      for (const auto& o : s_->outputs) seen.insert(o.name);
       for (const auto& n : out) {
         const std::string what = "outputs[" + std::to_string(s_->outputs.size()) + "]";
         CheckKeys(n, {"name", "from", "description"}, what);
@@ -261,14 +313,21 @@ class Parser {
     }
   }
 
- private:
   Schedule* s_;
 };
 
 }  // namespace
 
 std::string Schedule::At(int line) const {
-  return line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";
+  std::string f = file;
+  int local = line;
+  for (const ScheduleSegment& seg : segments) {
+    if (line >= seg.first_line) {
+      f = seg.file;
+      local = line - seg.first_line + 1;
+    }
+  }
+  return local > 0 ? f + ":" + std::to_string(local) + ": " : f + ": ";
 }
 
 int32_t ShortestPeriodTicks(int32_t rate_hz) {
@@ -290,37 +349,108 @@ int32_t DefaultPhase(int32_t rate_hz) {
 }
 
 Schedule ParseSchedule(const std::string& text, const std::string& file) {
+  return ParseSchedule(text, file, {});
+}
+
+Schedule ParseSchedule(const std::string& text, const std::string& file,
+                       const std::vector<ScheduleSegment>& segments) {
   Schedule s;
   s.file = file;
   s.text = text;
-  YAML::Node root;
+  s.segments = segments;
+  std::vector<YAML::Node> docs;
   try {
-    root = YAML::Load(text);
+    docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
+    throw ConfigError(s.At(e.mark.line + 1) + "YAML syntax: " + e.msg);
   }
+  if (docs.empty()) throw ConfigError(file + ": a schedule must be a YAML map");
   try {
-    Parser(&s).Parse(root);
+    Parser p(&s);
+    p.Parse(docs[0]);
+    for (size_t d = 1; d < docs.size(); ++d) p.ParseExtension(docs[d]);
   } catch (const YAML::Exception& e) {
     // A value of a kind the checks did not foresee (found by tests/fuzz): still file and line.
-    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw ConfigError(s.At(e.mark.line + 1) + e.msg);
   }
   return s;
 }
 
-Schedule LoadScheduleFile(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ConfigError(path + ": cannot open schedule file");
+std::string ResolvePluginPath(const std::string& name, const std::string& schedule_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::path(name).is_absolute()) return name;
+  if (name.find('/') != std::string::npos) {
+    return fs::absolute(fs::path(schedule_dir) / name, ec).lexically_normal().string();
+  }
+  for (const std::string& dir : PluginSearchDirs()) {
+    const fs::path c = fs::path(dir) / name;
+    if (fs::exists(c, ec)) return fs::absolute(c, ec).lexically_normal().string();
+  }
+  const fs::path beside = fs::path(schedule_dir) / name;
+  if (fs::exists(beside, ec)) return fs::absolute(beside, ec).lexically_normal().string();
+  return name;  // LoadPlugin's error names it and where it was looked for
+}
+
+namespace {
+
+Schedule LoadScheduleFileAt(const std::string& path, int depth) {
+  namespace fs = std::filesystem;
+  std::ifstream f(ResolveDataFile(path), std::ios::binary);
+  if (!f) throw ConfigError(path + ": cannot open schedule file" + DataSearchNote());
   std::stringstream ss;
   ss << f.rdbuf();
-  Schedule s = ParseSchedule(ss.str(), path);
-  if (!s.world.empty()) {
-    namespace fs = std::filesystem;
-    const fs::path w = fs::path(path).parent_path() / s.world;
-    s.world = w.lexically_normal().string();
+  const std::string own = ss.str();
+  const fs::path dir = fs::path(path).parent_path();
+
+  // `extends: base.yaml` (relative to this file): the base's text first, then this file's.
+  std::string base_path;
+  try {
+    const YAML::Node root = YAML::Load(own);
+    if (root && root.IsMap() && root["extends"]) {
+      if (!root["extends"].IsScalar() || root["extends"].Scalar().empty()) {
+        throw ConfigError(path + ":" + std::to_string(root["extends"].Mark().line + 1) +
+                          ": extends: expected the path of the schedule this one extends");
+      }
+      // Beside this file, else among Roost's data ("schedules/roost_stack.yaml" from anywhere).
+      const std::string e = root["extends"].Scalar();
+      base_path = (dir / e).lexically_normal().string();
+      std::error_code ec;
+      if (!fs::exists(ResolveDataFile(base_path), ec)) base_path = e;
+    }
+  } catch (const YAML::Exception&) {
+    // Reported with its line by ParseSchedule below.
+  }
+  Schedule s;
+  if (base_path.empty()) {
+    s = ParseSchedule(own, path);
+    if (!s.world.empty()) s.world = (dir / s.world).lexically_normal().string();
+  } else {
+    if (depth >= 8) throw ConfigError(path + ": extends: more than 8 levels (a cycle?)");
+    const Schedule base = LoadScheduleFileAt(base_path, depth + 1);
+    std::vector<ScheduleSegment> segs = base.segments;
+    if (segs.empty()) segs.push_back({1, base.file});
+    std::string text = base.text;
+    if (!text.empty() && text.back() != '\n') text += '\n';
+    const int base_lines = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+    text += "---\n" + own;
+    segs.push_back({base_lines + 2, path});
+    s = ParseSchedule(text, path, segs);
+    s.world = base.world;  // resolved against the base's own directory
+  }
+  for (SchedulePlugin& p : s.plugins) {
+    std::string owner = path;
+    for (const ScheduleSegment& seg : s.segments) {
+      if (p.line >= seg.first_line) owner = seg.file;
+    }
+    p.path = ResolvePluginPath(p.path, fs::path(ResolveDataFile(owner)).parent_path().string());
   }
   return s;
 }
+
+}  // namespace
+
+Schedule LoadScheduleFile(const std::string& path) { return LoadScheduleFileAt(path, 0); }
 
 void SetParam(Schedule* s, const std::string& inst, const std::string& dotted, const YAML::Node& value,
               const std::string& where) {

@@ -11,6 +11,7 @@
 #include "modules/autonomy/core/master.h"
 #include "replay/replay.h"
 #include "runtime/config_error.h"
+#include "runtime/data_path.h"
 
 namespace roost::app {
 
@@ -57,8 +58,8 @@ void AddReportCommand(CLI::App& app) {
       names += "]}\n";
       WriteTextFile(out + "/names.json", names);
     }
-    std::string script = std::string(ROOST_SOURCE_DIR) + "/apps/report/report.py";
-    if (!fs::exists(script)) script = "apps/report/report.py";
+    const std::string script = ResolveDataFile("apps/report/report.py");
+    if (!fs::exists(script)) throw ConfigError("report: apps/report/report.py not found" + DataSearchNote());
     const std::string command = *python + " '" + script + "' '" + *dir + "'";
     const int rc = std::system(command.c_str());
     if (rc != 0) {

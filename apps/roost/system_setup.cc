@@ -10,6 +10,7 @@
 #include "runtime/params.h"
 #include "modules/sim/airframe.h"
 #include "runtime/config_error.h"
+#include "runtime/data_path.h"
 
 #include <ctime>
 
@@ -29,8 +30,8 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   if (!o.mission_file.empty()) {
     // The mission's text goes into the sequencer's parameters, so the log carries it and a
     // replay needs nothing but the log.
-    std::ifstream in(o.mission_file);
-    if (!in) throw ConfigError(o.mission_file + ": cannot read the mission file");
+    std::ifstream in(ResolveDataFile(o.mission_file));
+    if (!in) throw ConfigError(o.mission_file + ": cannot read the mission file" + DataSearchNote());
     std::stringstream text;
     text << in.rdbuf();
     SetParam(&stack_sched, "pilots", "mission_yaml", YAML::Node(text.str()), stack_schedule);
@@ -132,6 +133,13 @@ logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& 
   m.world_schedule_file = s.world->schedule().file;
   m.world_schedule_yaml = s.world->schedule().text;
   m.world_params_yaml = s.world->EffectiveParamsYaml();
+  auto records = [](const Graph& g) {
+    std::vector<logs::PluginRecord> r;
+    for (const LoadedPlugin& p : g.plugins()) r.push_back({p.name, p.version, p.path, p.file_xxh64});
+    return r;
+  };
+  m.stack_plugins = records(*s.stack);
+  m.world_plugins = records(*s.world);
   m.seed = seed;
   m.run_id = run_id;
   return m;

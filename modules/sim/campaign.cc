@@ -11,6 +11,7 @@
 #include "modules/sim/core/random.h"
 #include "modules/sim/faults.h"
 #include "runtime/config_error.h"
+#include "runtime/data_path.h"
 #include "runtime/yaml_check.h"
 
 namespace roost::sim {
@@ -243,8 +244,8 @@ CampaignSpec ParseCampaign(const std::string& text, const std::string& file) {
 }
 
 CampaignSpec LoadCampaign(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw ConfigError(path + ": cannot open campaign file");
+  std::ifstream f(ResolveDataFile(path));
+  if (!f) throw ConfigError(path + ": cannot open campaign file" + DataSearchNote());
   std::stringstream ss;
   ss << f.rdbuf();
   return ParseCampaign(ss.str(), path);

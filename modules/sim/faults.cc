@@ -10,6 +10,7 @@
 
 #include "modules/autonomy/core/master.h"
 #include "runtime/config_error.h"
+#include "runtime/data_path.h"
 #include "runtime/params.h"
 #include "runtime/yaml_check.h"
 
@@ -300,8 +301,8 @@ Scenario ParseScenario(const std::string& text, const std::string& file) {
 }
 
 Scenario LoadScenario(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw ConfigError(path + ": cannot open scenario file");
+  std::ifstream f(ResolveDataFile(path));
+  if (!f) throw ConfigError(path + ": cannot open scenario file" + DataSearchNote());
   std::stringstream ss;
   ss << f.rdbuf();
   return ParseScenario(ss.str(), path);

@@ -36,7 +36,11 @@ TEST(ScenarioTest, BadScenariosNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("bad_unit.yaml"),
             "modules/sim/tests/data/bad_unit.yaml:3: faults[0].extra_resistance_ohm: '50 mohm' is "
             "not a valid number");
-  EXPECT_EQ(ErrorOf("missing.yaml"), "modules/sim/tests/data/missing.yaml: cannot open scenario file");
+  // The file as typed, then where it was looked for (runtime/data_path.h).
+  EXPECT_EQ(ErrorOf("missing.yaml").rfind("modules/sim/tests/data/missing.yaml: cannot open scenario file "
+                                          "(looked in the working directory", 0),
+            0u)
+      << ErrorOf("missing.yaml");
 }
 
 TEST(ScenarioTest, FaultsAreActiveExactlyInTheirWindow) {
