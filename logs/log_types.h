@@ -13,6 +13,23 @@ namespace roost::logs {
 
 inline constexpr int32_t kLogFormatVersion = 1;
 
+// A module plugin a graph loaded (runtime/plugin.h): replay loads the same file and refuses a
+// different one.
+struct PluginRecord {
+  std::string name;
+  std::string version;
+  std::string path;
+  uint64_t file_xxh64 = 0;
+  static constexpr std::string_view kTypeName = "roost.log.PluginRecord";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "name", s.name);
+    v(2, "version", s.version, {.doc = "the plugin's own version"});
+    v(3, "path", s.path, {.doc = "absolute path of the shared library"});
+    v(4, "file_xxh64", s.file_xxh64, {.doc = "XXH64 of the shared library's bytes"});
+  }
+};
+
 // Everything needed to replay with nothing else at hand: build, schedules, parameters, seeds.
 struct LogMeta {
   int32_t format_version = kLogFormatVersion;
@@ -34,6 +51,8 @@ struct LogMeta {
   int64_t digest_period_ticks = 50;
   int64_t snapshot_every_ticks = 10'000;
   std::vector<std::string> stack_channels;  // channel names, index = digest slot
+  std::vector<PluginRecord> stack_plugins;
+  std::vector<PluginRecord> world_plugins;
   static constexpr std::string_view kTypeName = "roost.log.LogMeta";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -56,6 +75,8 @@ struct LogMeta {
     v(17, "digest_period_ticks", s.digest_period_ticks, {.unit = "tick"});
     v(18, "snapshot_every_ticks", s.snapshot_every_ticks, {.unit = "tick"});
     v(19, "stack_channels", s.stack_channels, {.doc = "stack channel names; digest slot order"});
+    v(20, "stack_plugins", s.stack_plugins, {.doc = "module plugins the stack schedule loaded"});
+    v(21, "world_plugins", s.world_plugins, {.doc = "module plugins the world schedule loaded"});
   }
 };
 

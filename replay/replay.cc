@@ -1,6 +1,7 @@
 #include "replay/replay.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -143,6 +144,13 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
       if (recorded && recorded.IsMap() && recorded[inst.name]) inst.params = YAML::Clone(recorded[inst.name]);
     }
     for (const auto& set : opt.sets) ApplySet(&s, set, "the recorded schedule");
+    // The recorded plugin files, by the absolute paths they were loaded from.
+    if (s.plugins.size() != meta.stack_plugins.size()) {
+      r.error = "the recorded schedule names " + std::to_string(s.plugins.size()) +
+                " plugin(s) but the log header records " + std::to_string(meta.stack_plugins.size());
+      return r;
+    }
+    for (size_t i = 0; i < s.plugins.size(); ++i) s.plugins[i].path = meta.stack_plugins[i].path;
     stack = Graph::Build(s, registry, meta.seed);
   } catch (const ConfigError& e) {
     r.error = std::string("cannot rebuild the recorded graph: ") + e.what() +
@@ -160,6 +168,19 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
                          ROOST_GIT_HASH + ", " + __VERSION__ + ": differences may come from the build");
   }
 #endif
+  for (size_t i = 0; i < meta.stack_plugins.size(); ++i) {
+    const logs::PluginRecord& want = meta.stack_plugins[i];
+    const LoadedPlugin& got = stack->plugins()[i];
+    if (got.file_xxh64 != want.file_xxh64 || got.name != want.name || got.version != want.version) {
+      char h[2][17];
+      std::snprintf(h[0], sizeof h[0], "%016llx", static_cast<unsigned long long>(want.file_xxh64));
+      std::snprintf(h[1], sizeof h[1], "%016llx", static_cast<unsigned long long>(got.file_xxh64));
+      r.error = "plugin mismatch: " + want.path + ": the log was recorded with " + want.name + " " +
+                want.version + " (xxh64 " + h[0] + "), the file is now " + got.name + " " + got.version +
+                " (xxh64 " + h[1] + "); replay needs the plugin the flight ran (rebuild it from the recorded version)";
+      return r;
+    }
+  }
   if (stack->channel_names() != meta.stack_channels) {
     r.error = "the rebuilt graph's channels differ from the recorded ones; digests cannot be compared";
     return r;

@@ -1,10 +1,12 @@
 # The deterministic tick runtime: time, rate groups, reflection, ports, modules, schedules,
 # graphs, the input boundary and output sinks, and the lockstep and real-time executors.
 add_library(roost_runtime
+  data_path.cc
   graph.cc
   io_facility.cc
   let_executor.cc
   module.cc
+  plugin.cc
   params.cc
   rate_group.cc
   realtime.cc
@@ -12,8 +14,10 @@ add_library(roost_runtime
   system.cc
   wire.cc
 )
-target_include_directories(roost_runtime PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(roost_runtime PUBLIC Eigen3::Eigen yaml-cpp PkgConfig::XXHASH)
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/runtime/version.h @ONLY)
+target_include_directories(roost_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
+target_link_libraries(roost_runtime PUBLIC Eigen3::Eigen yaml-cpp PkgConfig::XXHASH ${CMAKE_DL_LIBS})
 
 # Test-only: counts heap allocations, so tests can assert that a 1 kHz step() allocates nothing.
 add_library(roost_alloc_counter testing/alloc_counter.cc)

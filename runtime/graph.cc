@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "runtime/config_error.h"
+#include "runtime/plugin.h"
 
 namespace roost {
 namespace {
@@ -34,10 +35,22 @@ Channel* Graph::AddChannel(std::unique_ptr<Channel> ch, std::string name) {
   return channels_.back().get();
 }
 
-std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& registry,
+std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& builtin,
                                     uint64_t run_seed, IoFacility* io, LetExecutor* let) {
   std::unique_ptr<Graph> g(new Graph());
   g->schedule_ = s;
+
+  // The schedule's plugins add their module types to a copy of the built-in registry.
+  ModuleRegistry with_plugins;
+  if (!s.plugins.empty()) with_plugins = builtin;
+  for (const SchedulePlugin& p : s.plugins) {
+    try {
+      g->plugins_.push_back(LoadPlugin(p.path, &with_plugins));
+    } catch (const ConfigError& e) {
+      throw ConfigError(s.At(p.line) + "plugins: " + e.what());
+    }
+  }
+  const ModuleRegistry& registry = s.plugins.empty() ? builtin : with_plugins;
 
   for (const auto& sg : s.groups) {
     g->groups_.push_back({RateGroupClock(sg.rate_hz, sg.phase), sg.budget_ns, {}, {}, {}});

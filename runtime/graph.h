@@ -21,6 +21,7 @@
 #include "runtime/io_facility.h"
 #include "runtime/let_executor.h"
 #include "runtime/module.h"
+#include "runtime/plugin.h"
 #include "runtime/rate_group.h"
 #include "runtime/schedule.h"
 
@@ -181,6 +182,8 @@ class Graph {
   }
 
   const Schedule& schedule() const { return schedule_; }
+  // The plugins the schedule loaded, in its order (runtime/plugin.h).
+  const std::vector<LoadedPlugin>& plugins() const { return plugins_; }
   const std::vector<Instance>& instances() const { return instances_; }
   const std::vector<Group>& groups() const { return groups_; }
   const std::vector<std::string>& channel_names() const { return channel_names_; }
@@ -214,6 +217,7 @@ class Graph {
   Channel* AddChannel(std::unique_ptr<Channel> ch, std::string name);
 
   Schedule schedule_;
+  std::vector<LoadedPlugin> plugins_;
   std::vector<Instance> instances_;
   std::vector<Group> groups_;
   std::vector<std::unique_ptr<Channel>> channels_;

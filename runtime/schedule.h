@@ -82,11 +82,26 @@ struct ScheduleLog {
   int64_t snapshot_every_ticks = 10'000;
 };
 
+// A module plugin the schedule loads (runtime/plugin.h): a shared library adding module types.
+struct SchedulePlugin {
+  std::string path;  // as written; LoadScheduleFile makes it absolute, relative to its file
+  int line = 0;
+};
+
+// One file's part of a schedule's text: a schedule that `extends:` another is recorded as the
+// base's documents followed by its own ("---"-separated), so a log needs no other file.
+struct ScheduleSegment {
+  int first_line = 1;  // line of the combined text where this file's line 1 is
+  std::string file;
+};
+
 struct Schedule {
   std::string file;  // path as given, for messages
   std::string name;
   std::string world;  // path of the world schedule this stack flies in (resolved), or ""
-  std::string text;   // the file's bytes, for the log header
+  std::string text;   // the file's bytes (with any base's before them), for the log header
+  std::vector<ScheduleSegment> segments;  // empty: all of `text` is `file`
+  std::vector<SchedulePlugin> plugins;
   std::vector<ScheduleGroup> groups;
   std::vector<ScheduleInstance> instances;
   std::vector<ScheduleConnection> connections;
@@ -94,7 +109,7 @@ struct Schedule {
   std::vector<ScheduleOutput> outputs;
   ScheduleLog log;
 
-  // "file:line: " prefix for messages.
+  // "file:line: " prefix for messages (the line of `text`, mapped to its own file).
   std::string At(int line) const;
 };
 
@@ -112,6 +127,11 @@ int32_t ShortestPeriodTicks(int32_t rate_hz);
 
 Schedule LoadScheduleFile(const std::string& path);
 
+// Where a schedule's `plugins:` entry is: an absolute path as is; a path with a '/' relative to
+// the schedule's directory; a bare file name ("libroost_wind.so") searched in $ROOST_PLUGIN_PATH
+// (':'-separated), then <binary>/../lib/roost/plugins, then beside the schedule.
+std::string ResolvePluginPath(const std::string& name, const std::string& schedule_dir);
+
 // Sets instance `inst`'s parameter at a dotted path ("gains.kp") to `value`, creating maps on
 // the way; throws ConfigError naming `where` when the instance does not exist.
 void SetParam(Schedule* s, const std::string& inst, const std::string& path, const YAML::Node& value,
@@ -119,5 +139,8 @@ void SetParam(Schedule* s, const std::string& inst, const std::string& path, con
 // Applies "instance.key[.key...]=value" (value parsed as YAML), as --set takes it.
 void ApplySet(Schedule* s, const std::string& set, const std::string& where);
 Schedule ParseSchedule(const std::string& text, const std::string& file_for_messages);
+// The same for a text made of several files' documents (a schedule that `extends:` another).
+Schedule ParseSchedule(const std::string& text, const std::string& file_for_messages,
+                       const std::vector<ScheduleSegment>& segments);
 
 }  // namespace roost

@@ -14,6 +14,9 @@ add_test(NAME determinism_lint_catches_violations
 set_tests_properties(determinism_lint_catches_violations PROPERTIES LABELS lint)
 
 # The CLI as a user meets it.
+add_test(NAME plugin_flies_and_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_test.sh
+         $<TARGET_FILE:roost> $<TARGET_FILE_DIR:roost_wind>)
+set_tests_properties(plugin_flies_and_replays PROPERTIES LABELS cli)
 add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 # Campaigns: local, sharded and indexed-job runs give byte-identical outcomes (about 40 s).

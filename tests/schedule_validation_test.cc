@@ -122,5 +122,49 @@ TEST(ScheduleValidationTest, ShippedSchedulesAreValid) {
   }
 }
 
+// `extends:` (runtime/schedule.h): the base's documents then the extension's, each message naming
+// the file and line the problem is in.
+TEST(ScheduleValidationTest, ExtensionAddsToItsBase) {
+  const Schedule base = LoadScheduleFile("schedules/roost_stack.yaml");
+  const Schedule s = LoadScheduleFile("examples/custom_module/wind_stack.yaml");
+  EXPECT_EQ(s.name, "roost_stack_with_wind");
+  EXPECT_EQ(s.world, base.world);
+  ASSERT_EQ(s.instances.size(), base.instances.size() + 1);
+  EXPECT_EQ(s.instances.back().name, "wind");
+  EXPECT_EQ(s.connections.size(), base.connections.size() + 1);
+  EXPECT_EQ(s.log.record.size(), base.log.record.size() + 1);
+  EXPECT_EQ(s.groups.size(), base.groups.size());
+  ASSERT_EQ(s.plugins.size(), 1u);
+  // The recorded text carries the base, so a replay needs no other file.
+  EXPECT_EQ(s.text.rfind(base.text, 0), 0u);
+  EXPECT_NE(s.text.find("\n---\n"), std::string::npos);
+  // A line of the extension is named in the extension's own numbering.
+  EXPECT_EQ(s.At(s.instances.back().line), "examples/custom_module/wind_stack.yaml:9: ");
+  EXPECT_EQ(s.At(s.instances.front().line).rfind("schedules/roost_stack.yaml:", 0), 0u);
+}
+
+TEST(ScheduleValidationTest, ExtensionMayNotRedefineGroups) {
+  EXPECT_ERROR("extends_bad_key.yaml", "extends_bad_key.yaml:4: schedule (extending roost_stack): unknown key 'groups'");
+}
+
+TEST(ScheduleValidationTest, ExtensionInstanceNamedLikeABaseInstance) {
+  EXPECT_ERROR("extends_duplicate_instance.yaml",
+               "extends_duplicate_instance.yaml:6: instances[");
+  EXPECT_ERROR("extends_duplicate_instance.yaml", "instance name 'estimator' used twice");
+}
+
+TEST(ScheduleValidationTest, ExtensionConnectionNamedWithItsLine) {
+  EXPECT_ERROR("extends_bad_connection.yaml", "extends_bad_connection.yaml:5: ");
+  EXPECT_ERROR("extends_bad_connection.yaml", "nobody");
+}
+
+TEST(ScheduleValidationTest, PluginNotFound) {
+  EXPECT_ERROR("plugin_missing.yaml", "plugin_missing.yaml:5: plugins: libroost_no_such_plugin.so: cannot read plugin file (looked in ROOST_PLUGIN_PATH");
+}
+
+TEST(ScheduleValidationTest, SharedLibraryThatIsNotAPlugin) {
+  EXPECT_ERROR("plugin_not_roost.yaml", "plugin_not_roost.yaml:5: plugins: /usr/lib/x86_64-linux-gnu/libz.so.1: not a Roost plugin");
+}
+
 }  // namespace
 }  // namespace roost

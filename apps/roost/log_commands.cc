@@ -48,6 +48,12 @@ void PrintInfo(const logs::LogFile& f) {
               " ticks, snapshot every %" PRId64 " ticks\n",
               m.stack_schedule_file.c_str(), m.world_schedule_file.c_str(), m.seed,
               m.digest_period_ticks, m.snapshot_every_ticks);
+  for (const auto* list : {&m.stack_plugins, &m.world_plugins}) {
+    for (const logs::PluginRecord& p : *list) {
+      std::printf("  plugin (%s): %s %s, %s, xxh64 %016" PRIx64 "\n", list == &m.stack_plugins ? "stack" : "world",
+                  p.name.c_str(), p.version.c_str(), p.path.c_str(), p.file_xxh64);
+    }
+  }
   std::map<uint16_t, uint64_t> counts, bytes;
   std::map<uint32_t, uint64_t> dropped;
   const uint16_t drop_id = f.FindChannel("drop");
