@@ -17,6 +17,7 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g")
 add_compile_options(-Wall -Wextra ${ROOST_DETERMINISM_FLAGS})
 string(REPLACE ";" " " ROOST_BUILD_FLAGS "${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}};-Wall;-Wextra;${ROOST_DETERMINISM_FLAGS}")
 
+include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(Dependencies)
 include(RoostModule)
@@ -39,3 +40,12 @@ add_subdirectory(replay)
 add_subdirectory(modules)
 add_subdirectory(apps)
 add_subdirectory(tests)
+include(RoostInstall)
+# The plugin example, built from the tree for tests/plugin_test.sh (CI also builds it against
+# the installed package).
+add_subdirectory(examples/custom_module)
+
+# The build tree finds its data like an installed binary does (runtime/data_path.h):
+# build/roost looks in build/share/roost, a link to the source tree.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/share/roost SYMBOLIC)

@@ -5,8 +5,7 @@ add_library(roost_app roost/commands.cc roost/log_commands.cc roost/bench_log.cc
 target_link_libraries(roost_app PUBLIC roost_modules roost_link roost_vision_core roost_calibration_core opencv_imgcodecs roost_runtime roost_logs roost_replay
   CLI11::CLI11 benchmark::benchmark)
 target_compile_definitions(roost_app PRIVATE ROOST_GIT_HASH="${ROOST_GIT_HASH}"
-  ROOST_BUILD_FLAGS="${ROOST_BUILD_FLAGS}" ROOST_VERSION="${PROJECT_VERSION}"
-  ROOST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  ROOST_BUILD_FLAGS="${ROOST_BUILD_FLAGS}" ROOST_VERSION="${PROJECT_VERSION}")
 
 add_executable(roost roost/main.cc)
 # The benchmarks register themselves statically; keep them all in the binary.
@@ -15,3 +14,7 @@ target_link_libraries(roost PRIVATE roost_app
   roost_trajectory_bench -Wl,--no-whole-archive)
 # `build/roost` next to the build root, so the README's commands are short.
 set_target_properties(roost PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# Module plugins (runtime/plugin.h) bind to the runtime inside this binary: export its symbols,
+# and keep every runtime object in it, so that a plugin finds whatever of the SDK it uses.
+set_target_properties(roost PROPERTIES ENABLE_EXPORTS ON)
+target_link_libraries(roost PRIVATE -Wl,--whole-archive roost_runtime -Wl,--no-whole-archive)

@@ -1,18 +1,7 @@
-# Every third-party dependency, found once, from Debian packages installed by scripts/setup.sh.
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)  # cmake/FindOpenCV.cmake
-find_package(apriltag REQUIRED)
-find_package(Protobuf REQUIRED)
-find_package(Ceres REQUIRED)
+# Every third-party dependency, found once, from Debian packages installed by scripts/setup.sh:
+# what the libraries link (RoostDependencies.cmake, installed with the SDK), then what only the
+# build's tools, tests and benchmarks need.
+include(RoostDependencies)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
-find_package(SQLite3 REQUIRED)
-find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(ZLIB REQUIRED)
-find_package(Threads REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
-pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
-pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)

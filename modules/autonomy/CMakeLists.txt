@@ -2,7 +2,8 @@
 # battery state of charge (pure core), and their module adapters.
 add_library(roost_autonomy_core core/autopilots.cc core/battery_monitor.cc core/failure_detector.cc core/health.cc core/machine.cc
   core/master.cc)
-target_include_directories(roost_autonomy_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(roost_autonomy_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
 target_link_libraries(roost_autonomy_core PUBLIC Eigen3::Eigen)
 roost_test(autonomy_core_test SOURCES tests/autonomy_core_test.cc tests/failure_detector_test.cc LIBS roost_autonomy_core)
 

@@ -1,5 +1,6 @@
 add_library(roost_hover1d_core core/hover1d.cc)
-target_include_directories(roost_hover1d_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(roost_hover1d_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
 
 add_library(roost_hover1d hover1d_modules.cc)
 target_link_libraries(roost_hover1d PUBLIC roost_runtime roost_hover1d_core)

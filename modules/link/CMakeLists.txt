@@ -1,7 +1,8 @@
 # The payload link (issue 10): authenticated frames (core/, libsodium only), the onboard and
 # base-station SQLite stores, and the two TCP ends.
 add_library(roost_link_core core/frame.cc)
-target_include_directories(roost_link_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(roost_link_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
 target_link_libraries(roost_link_core PUBLIC PkgConfig::SODIUM)
 
 add_library(roost_link stores.cc session.cc onboard_module.cc)

@@ -1,6 +1,7 @@
 # The simulated world: pure cores (no runtime includes) and, later, the world module adapters.
 add_library(roost_sim_core core/battery.cc core/vehicle.cc core/sensors.cc core/camera.cc)
-target_include_directories(roost_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(roost_sim_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
 target_link_libraries(roost_sim_core PUBLIC Eigen3::Eigen PkgConfig::GEOGRAPHICLIB
   apriltag::apriltag apriltag::apriltag-utils)
 
