@@ -29,7 +29,8 @@ roost --help >/dev/null
 # The main job's schedules come from /usr/share/roost; nothing of the checkout is reachable.
 roost sim --hours 0.1 --quiet --out main > main.txt
 tail -3 main.txt
-roost replay main | grep -q '^bit-exact' || { echo "installed replay not bit-exact"; exit 1; }
+roost replay main > main_replay.txt
+grep -q '^bit-exact' main_replay.txt || { echo "installed replay not bit-exact"; cat main_replay.txt; exit 1; }
 # report.py comes from /usr/share/roost/apps/report.
 roost report main >/dev/null
 [ -s main/report/index.html ] || { echo "roost report wrote no index.html"; exit 1; }
@@ -40,6 +41,8 @@ cmake -S plugin -B plugin/build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build plugin/build -j2 >/dev/null
 export ROOST_PLUGIN_PATH="$work/plugin/build"
 roost sim --schedule plugin/wind_stack.yaml --hours 0.05 --quiet --out wind > wind.txt
-roost log info wind | grep -q 'plugin (stack): wind 1.0.0' || { echo "log does not name the plugin"; exit 1; }
-roost replay wind | grep -q '^bit-exact' || { echo "plugin flight not bit-exact on replay"; exit 1; }
+roost log info wind > wind_info.txt
+grep -q 'plugin (stack): wind 1.0.0' wind_info.txt || { echo "log does not name the plugin"; exit 1; }
+roost replay wind > wind_replay.txt
+grep -q '^bit-exact' wind_replay.txt || { echo "plugin flight not bit-exact on replay"; cat wind_replay.txt; exit 1; }
 echo "package_test: ok (installed, flew the main job and the plugin example from $work, purged)"
