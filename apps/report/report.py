@@ -192,11 +192,12 @@ def index(summary, run_dir):
 def main():
     run_dir = sys.argv[1]
     out = os.path.join(run_dir, "report")
+    data = sys.argv[2] if len(sys.argv) > 2 else out  # the CSV exports and names.json
     with open(os.path.join(run_dir, "summary.json")) as f:
         summary = json.load(f)
-    with open(os.path.join(out, "names.json")) as f:
+    with open(os.path.join(data, "names.json")) as f:
         names = json.load(f)["master_states"]
-    rep = {ch: read_csv(os.path.join(out, ch + ".csv"))
+    rep = {ch: read_csv(os.path.join(data, ch + ".csv"))
            for ch in ("master.status", "health.report", "estimator.nav", "vision.pad", "pilots.status")}
     os.chdir(out)
     timeline(rep, names, summary)

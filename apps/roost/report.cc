@@ -23,24 +23,33 @@ void AddReportCommand(CLI::App& app) {
                 "ellipse, trajectories, tag height error against altitude) as PNG with an HTML index");
   cmd->add_option("run_dir", *dir, "run directory of roost sim (logs and summary.json)")->required();
   cmd->add_option("--python", *python, "python3 with matplotlib (Debian's python3-matplotlib)")->capture_default_str();
-  cmd->callback([dir, python] {
+  auto* keep_csv = Keep<bool>(false);
+  cmd->add_flag("--csv", *keep_csv, "also keep the exported channels as CSV in the report directory (large: "
+                                   "about 85 MB per flight hour)");
+  cmd->callback([dir, python, keep_csv] {
     namespace fs = std::filesystem;
     std::string err;
     const auto files = replay::LogFilesOf(*dir, &err);
     if (files.empty()) throw ConfigError(*dir + ": no logs (" + err + ")");
     if (!fs::exists(*dir + "/summary.json")) throw ConfigError(*dir + "/summary.json: missing (written by roost sim)");
     const std::string out = *dir + "/report";
-    fs::create_directories(out);
+    // The figures are drawn from CSV exports; they stay only with --csv.
+    const std::string data = *keep_csv ? out : out + "/.data";
+    fs::create_directories(data);
     const std::vector<std::string> channels = {"master.status", "health.report", "estimator.nav", "vision.pad",
                                                "pilots.status"};
     std::vector<FILE*> csv(channels.size(), nullptr);
     std::vector<uint64_t> rows(channels.size(), 0);
     for (size_t c = 0; c < channels.size(); ++c) {
-      csv[c] = std::fopen((out + "/" + channels[c] + ".csv").c_str(), "w");
-      if (!csv[c]) throw ConfigError(out + "/" + channels[c] + ".csv: cannot create");
+      csv[c] = std::fopen((data + "/" + channels[c] + ".csv").c_str(), "w");
+      if (!csv[c]) throw ConfigError(data + "/" + channels[c] + ".csv: cannot create");
     }
     // Each log file is read once (camera frames make them large) and all channels come out of it.
-    for (const std::string& path : files) {
+    for (size_t i = 0; i < files.size(); ++i) {
+      const std::string& path = files[i];
+      std::error_code ec;
+      std::fprintf(stderr, "report: reading %s (%zu of %zu, %.0f MB)\n", path.c_str(), i + 1, files.size(),
+                   static_cast<double>(fs::file_size(path, ec)) / 1e6);
       logs::LogFile log;
       if (!log.Open(path, &err)) throw ConfigError(err);
       for (size_t c = 0; c < channels.size(); ++c) rows[c] += ExportChannelCsv(log, path, channels[c], csv[c], rows[c] == 0);
@@ -56,12 +65,14 @@ void AddReportCommand(CLI::App& app) {
         names += std::string(i ? ", " : "") + "\"" + autonomy::MasterStateName(static_cast<autonomy::MasterState>(i)) + "\"";
       }
       names += "]}\n";
-      WriteTextFile(out + "/names.json", names);
+      WriteTextFile(data + "/names.json", names);
     }
     const std::string script = ResolveDataFile("apps/report/report.py");
     if (!fs::exists(script)) throw ConfigError("report: apps/report/report.py not found" + DataSearchNote());
-    const std::string command = *python + " '" + script + "' '" + *dir + "'";
+    const std::string command = *python + " '" + script + "' '" + *dir + "' '" + data + "'";
+    std::fprintf(stderr, "report: drawing the figures\n");
     const int rc = std::system(command.c_str());
+    if (!*keep_csv) fs::remove_all(data);
     if (rc != 0) {
       throw ConfigError("report: '" + command + "' failed (exit " + std::to_string(rc) +
                         "); is python3-matplotlib installed (scripts/setup.sh)?");
