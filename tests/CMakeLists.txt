@@ -32,6 +32,10 @@ add_test(NAME mcap_conformance
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_conformance/conformance_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(mcap_conformance PROPERTIES LABELS conformance)
+add_test(NAME foxglove_views
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_conformance/foxglove_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(foxglove_views PROPERTIES LABELS conformance)
 
 roost_test(replay_test SOURCES replay_test.cc LIBS roost_app LABELS replay)
 roost_test(log_schema_test SOURCES log_schema_test.cc LIBS roost_app)

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "apps/roost/commands.h"
+#include "apps/roost/foxglove_export.h"
 #include "logs/export.h"
 #include "logs/log_file.h"
 #include "logs/recorder.h"
@@ -203,17 +204,33 @@ void AddLogCommand(CLI::App& app) {
   auto* ex_channel = Keep<std::string>();
   auto* ex_out = Keep<std::string>();
   auto* ex_csv = Keep<bool>(true);
+  auto* ex_format = Keep<std::string>("csv");
   CLI::App* ex = cmd->add_subcommand(
-      "export", "Write one channel as CSV, decoded through the schema embedded in the log");
+      "export", "Write one channel as CSV, decoded through the schema embedded in the log; or, with --format "
+                "foxglove, an MCAP of views in Foxglove's schemas (camera image, transforms, poses, GPS, scene)");
   ex->add_option("log", *ex_path, "MCAP file, or a run directory (its files in order, one header)")->required();
-  ex->add_option("--channel", *ex_channel, "topic (/roost/output/estimator.estimate) or its last part")
-      ->required();
-  ex->add_flag("--csv", *ex_csv, "CSV (the only format so far)");
-  ex->add_option("-o,--out", *ex_out, "output file (default: standard output)");
-  ex->callback([ex_path, ex_channel, ex_out] {
+  ex->add_option("--channel", *ex_channel, "csv: topic (/roost/output/estimator.estimate) or its last part");
+  ex->add_option("--format", *ex_format, "csv (one channel) or foxglove (views MCAP; needs --out)")
+      ->check(CLI::IsMember({"csv", "foxglove"}))
+      ->capture_default_str();
+  ex->add_flag("--csv", *ex_csv, "the same as --format csv");
+  ex->add_option("-o,--out", *ex_out, "output file (default for csv: standard output)");
+  ex->callback([ex_path, ex_channel, ex_out, ex_format] {
     std::string err;
     const auto files = replay::LogFilesOf(*ex_path, &err);
     if (files.empty()) throw ConfigError(*ex_path + ": no logs (" + err + ")");
+    if (*ex_format == "foxglove") {
+      if (ex_out->empty()) throw ConfigError("export --format foxglove: give --out FILE.mcap");
+      const FoxgloveExportResult r = ExportFoxglove(files, *ex_out);
+      uint64_t n = 0;
+      for (const auto& [topic, count] : r.messages) {
+        std::printf("  %-16s %" PRIu64 " messages\n", topic.c_str(), count);
+        n += count;
+      }
+      std::printf("wrote %s: %" PRIu64 " messages, %.1f MB\n", ex_out->c_str(), n, static_cast<double>(r.bytes) / 1e6);
+      return;
+    }
+    if (ex_channel->empty()) throw ConfigError("export: give --channel (see roost log info), or --format foxglove");
     FILE* out = ex_out->empty() ? stdout : std::fopen(ex_out->c_str(), "w");
     if (!out) throw ConfigError(*ex_out + ": cannot create");
     std::string topic;
