@@ -28,6 +28,15 @@ walk() {
   for sub in $(subcommands "$cmd"); do walk "${cmd:+$cmd }$sub"; done
 }
 walk ""
+# The README's CLI table names every subcommand: a row starting "| `roost CMD" whose first cell
+# lists the subcommand (alone, or among "a\|b" alternatives or "/ `cmd b`" forms).
+readme="$(dirname "$0")/../README.md"
+for s in $(subcommands ""); do
+  rows=$(grep -E "^\| \`roost $s( |\`)" "$readme" | cut -d'|' -f2- ) || fail "README's CLI table has no row for roost $s"
+  for t in $(subcommands "$s"); do
+    grep -qE "(roost $s |\\\||\`)$t( |\\\||\`)" <<< "$rows" || fail "README's CLI table does not name roost $s $t"
+  done
+done
 helped=$(for s in $(subcommands ""); do echo "$s"; for t in $(subcommands "$s"); do echo "$s $t"; done; done | wc -l)
 [ "$helped" -ge 30 ] || fail "only $helped subcommands found under roost --help"
 for f in schedules/*.yaml; do
