@@ -125,4 +125,14 @@ for ch in input/accel world/truth; do
   rows=$(($(wc -l < "$tmp/ch.csv") - 1))
   [ -n "$want" ] && [ "$rows" -eq "$want" ] || fail "export $ch: $rows rows, log info says $want"
 done
+# Export decodes every message of a channel, batched truth included: rows = messages in the log.
+tmp_export=$(mktemp -d)
+"$roost" sim --seconds 30 --quiet --out "$tmp_export/run" > /dev/null
+for ch in /roost/world/truth /roost/input/gps /roost/output/estimator.nav; do
+  want=$("$roost" log info "$tmp_export/run" | awk -v c="$ch" '$1 == c {n += $4} END {print n + 0}')
+  got=$("$roost" log export "$tmp_export/run" --channel "$ch" 2>"$tmp_export/err" | tail -n +2 | wc -l)
+  grep -q "did not decode" "$tmp_export/err" && fail "export $ch: $(cat "$tmp_export/err")"
+  [ "$want" -gt 0 ] && [ "$got" = "$want" ] || fail "export $ch: $got rows, the log holds $want messages"
+done
+rm -rf "$tmp_export"
 echo "cli_test: ok"
