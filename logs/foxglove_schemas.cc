@@ -6,6 +6,7 @@
 #include <google/protobuf/dynamic_message.h>
 #include <google/protobuf/timestamp.pb.h>
 
+#include <initializer_list>
 #include <stdexcept>
 #include <vector>
 
@@ -204,25 +205,22 @@ void SetTime(pb::Message* m, const char* field, int64_t t_ns) {
   t->GetReflection()->SetInt64(t, Field(t, "seconds"), s);
   t->GetReflection()->SetInt32(t, Field(t, "nanos"), static_cast<int32_t>(t_ns - s * 1'000'000'000));
 }
+namespace {
+// A sub-message of doubles, named field by field (Vector3, Quaternion, Color).
+void SetDoubles(pb::Message* m, const char* field, std::initializer_list<std::pair<const char*, double>> values) {
+  pb::Message* sub = Sub(m, field);
+  for (const auto& [name, v] : values) Set(sub, name, v);
+}
+}  // namespace
+
 void SetVec3(pb::Message* m, const char* field, double x, double y, double z) {
-  pb::Message* v = Sub(m, field);
-  Set(v, "x", x);
-  Set(v, "y", y);
-  Set(v, "z", z);
+  SetDoubles(m, field, {{"x", x}, {"y", y}, {"z", z}});
 }
 void SetQuat(pb::Message* m, const char* field, double x, double y, double z, double w) {
-  pb::Message* q = Sub(m, field);
-  Set(q, "x", x);
-  Set(q, "y", y);
-  Set(q, "z", z);
-  Set(q, "w", w);
+  SetDoubles(m, field, {{"x", x}, {"y", y}, {"z", z}, {"w", w}});
 }
 void SetColor(pb::Message* m, const char* field, double r, double g, double b, double a) {
-  pb::Message* c = Sub(m, field);
-  Set(c, "r", r);
-  Set(c, "g", g);
-  Set(c, "b", b);
-  Set(c, "a", a);
+  SetDoubles(m, field, {{"r", r}, {"g", g}, {"b", b}, {"a", a}});
 }
 void SetPose(pb::Message* m, const char* field, const double p[3], const double q[4]) {
   pb::Message* pose = Sub(m, field);
