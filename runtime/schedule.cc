@@ -19,8 +19,15 @@ class Parser {
  public:
   explicit Parser(Schedule* s) : s_(s) {}
 
+  // The document being parsed starts at this line of the schedule's text (0 for the first).
+  void set_line_offset(int offset) { line_offset_ = offset; }
+  int Line(const YAML::Node& n) const {
+    const int l = LineOf(n);
+    return l > 0 ? l + line_offset_ : 0;
+  }
+
   [[noreturn]] void Fail(const YAML::Node& n, const std::string& msg) const {
-    throw ConfigError(s_->At(LineOf(n)) + msg);
+    throw ConfigError(s_->At(Line(n)) + msg);
   }
 
   void CheckKeys(const YAML::Node& n, const std::set<std::string>& allowed,
@@ -114,7 +121,7 @@ class Parser {
   // plugins, instances, connections and outputs, and may rename the schedule; the rate groups,
   // inputs, world and log policy stay the base's.
   void ParseExtension(const YAML::Node& root) {
-    if (!root || !root.IsMap()) throw ConfigError(s_->At(LineOf(root)) + "a schedule must be a YAML map");
+    if (!root || !root.IsMap()) throw ConfigError(s_->At(Line(root)) + "a schedule must be a YAML map");
     CheckKeys(root, {"schedule", "description", "extends", "plugins", "instances", "connections",
                      "outputs", "defines", "log"},
               "schedule (extending " + s_->name + ")");
@@ -147,7 +154,7 @@ class Parser {
         CheckKeys(n, {"rate_hz", "phase", "budget_us", "execution", "deadline_ticks"}, what);
         ScheduleGroup grp;
         grp.rate_hz = Rate(n, what);
-        grp.line = LineOf(n);
+        grp.line = Line(n);
         if (!seen.insert(grp.rate_hz).second) {
           Fail(n, what + ": rate group " + std::to_string(grp.rate_hz) + " Hz listed twice");
         }
@@ -173,7 +180,7 @@ class Parser {
       for (const auto& n : in) {
         const std::string what = "inputs[" + std::to_string(s_->inputs.size()) + "]";
         CheckKeys(n, {"name", "type", "description"}, what);
-        ScheduleInput i{Str(n, "name", what), Str(n, "type", what), LineOf(n)};
+        ScheduleInput i{Str(n, "name", what), Str(n, "type", what), Line(n)};
         if (!seen.insert(i.name).second) Fail(n, what + ": input '" + i.name + "' listed twice");
         s_->inputs.push_back(i);
       }
@@ -193,7 +200,7 @@ class Parser {
     if (!p.IsSequence()) Fail(p, "plugins: expected a list of shared-library paths");
     for (const auto& n : p) {
       if (!n.IsScalar() || n.Scalar().empty()) Fail(n, "plugins: each entry must be a path");
-      s_->plugins.push_back({n.Scalar(), LineOf(n)});
+      s_->plugins.push_back({n.Scalar(), Line(n)});
     }
   }
 
@@ -214,7 +221,7 @@ class Parser {
       i.module = Str(n, "module", what);
       i.rate_hz = Rate(n, what + " '" + i.name + "'");
       if (n["params"]) i.params = n["params"];
-      i.line = LineOf(n);
+      i.line = Line(n);
       Execution(n, what + " '" + i.name + "'", i.rate_hz, &i.let, &i.deadline_ticks);
       if (i.name == kInputInstance || i.name.find('.') != std::string::npos) {
         Fail(n["name"], what + ": instance name '" + i.name + "' is reserved or contains '.'");
@@ -244,7 +251,7 @@ class Parser {
         const int64_t d = Int(n, "delay", what, false, 0);
         if (d != 0 && d != 1) Fail(n["delay"], what + ": delay must be 0 or 1 tick");
         conn.delay = static_cast<int>(d);
-        conn.line = LineOf(n);
+        conn.line = Line(n);
         s_->connections.push_back(conn);
       }
     }
@@ -256,7 +263,7 @@ class Parser {
       Records(lg);
       if (lg["rotate_on"]) {
         s_->log.rotate_on = Str(lg, "rotate_on", "log");
-        s_->log.rotate_line = LineOf(lg["rotate_on"]);
+        s_->log.rotate_line = Line(lg["rotate_on"]);
       }
       if (lg["rotate_every_s"]) {
         const int64_t every = Int(lg, "rotate_every_s", "log", false, 0);
@@ -266,7 +273,7 @@ class Parser {
       if (const YAML::Node k = lg["keep_if"]) {
         CheckKeys(k, {"field", "values"}, "log.keep_if");
         s_->log.keep_if = Str(k, "field", "log.keep_if");
-        s_->log.keep_if_line = LineOf(k);
+        s_->log.keep_if_line = Line(k);
         const YAML::Node v = k["values"];
         if (!v || !v.IsSequence() || v.size() == 0) Fail(k, "log.keep_if.values: expected a non-empty list of numbers");
         for (const auto& x : v) {
@@ -291,7 +298,7 @@ class Parser {
       for (const auto& n : rec) {
         const std::string what = "log.record[" + std::to_string(s_->log.record.size()) + "]";
         CheckKeys(n, {"channel", "every_ticks"}, what);
-        ScheduleRecord r{Str(n, "channel", what), Int(n, "every_ticks", what, false, 1), LineOf(n)};
+        ScheduleRecord r{Str(n, "channel", what), Int(n, "every_ticks", what, false, 1), Line(n)};
         if (r.every_ticks < 1) Fail(n["every_ticks"], what + ": every_ticks must be >= 1");
         s_->log.record.push_back(r);
       }
@@ -306,7 +313,7 @@ class Parser {
       for (const auto& n : out) {
         const std::string what = "outputs[" + std::to_string(s_->outputs.size()) + "]";
         CheckKeys(n, {"name", "from", "description"}, what);
-        ScheduleOutput o{Str(n, "name", what), Endpoint(n, "from", what), LineOf(n)};
+        ScheduleOutput o{Str(n, "name", what), Endpoint(n, "from", what), Line(n)};
         if (!seen.insert(o.name).second) Fail(n, what + ": output '" + o.name + "' listed twice");
         s_->outputs.push_back(o);
       }
@@ -314,6 +321,7 @@ class Parser {
   }
 
   Schedule* s_;
+  int line_offset_ = 0;
 };
 
 }  // namespace
@@ -358,21 +366,50 @@ Schedule ParseSchedule(const std::string& text, const std::string& file,
   s.file = file;
   s.text = text;
   s.segments = segments;
-  std::vector<YAML::Node> docs;
-  try {
-    docs = YAML::LoadAll(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(s.At(e.mark.line + 1) + "YAML syntax: " + e.msg);
+  // The documents, split at "---" lines by hand: yaml-cpp 0.7's LoadAll loops forever on some
+  // malformed input (found by tests/fuzz), its Load does not.
+  struct Doc {
+    std::string text;
+    int first_line;  // of `text` in the whole
+  };
+  std::vector<Doc> docs{{"", 1}};
+  int line_no = 0;
+  for (size_t at = 0; at < text.size();) {
+    const size_t nl = text.find('\n', at);
+    const size_t end = nl == std::string::npos ? text.size() : nl + 1;
+    std::string line = text.substr(at, end - at);
+    ++line_no;
+    const bool marker = line.rfind("---", 0) == 0 && (line.size() == 3 || line[3] == '\n' || line[3] == ' ' ||
+                                                     line[3] == '\r' || line[3] == '\t');
+    if (marker) {
+      line.replace(0, 3, "   ");
+      if (!docs.back().text.empty()) docs.push_back({"", line_no});
+      else docs.back().first_line = line_no;
+    }
+    docs.back().text += line;
+    at = end;
   }
-  if (docs.empty()) throw ConfigError(file + ": a schedule must be a YAML map");
-  try {
-    Parser p(&s);
-    p.Parse(docs[0]);
-    for (size_t d = 1; d < docs.size(); ++d) p.ParseExtension(docs[d]);
-  } catch (const YAML::Exception& e) {
-    // A value of a kind the checks did not foresee (found by tests/fuzz): still file and line.
-    throw ConfigError(s.At(e.mark.line + 1) + e.msg);
+  Parser p(&s);
+  int parsed = 0;
+  for (const Doc& d : docs) {
+    const int offset = d.first_line - 1;
+    YAML::Node root;
+    try {
+      root = YAML::Load(d.text);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(s.At(e.mark.line + 1 + offset) + "YAML syntax: " + e.msg);
+    }
+    if (!root || root.IsNull()) continue;  // a document of comments only (or a leading "---")
+    p.set_line_offset(offset);
+    try {
+      if (parsed++ == 0) p.Parse(root);
+      else p.ParseExtension(root);
+    } catch (const YAML::Exception& e) {
+      // A value of a kind the checks did not foresee (found by tests/fuzz): still file and line.
+      throw ConfigError(s.At(e.mark.line + 1 + offset) + e.msg);
+    }
   }
+  if (parsed == 0) throw ConfigError(file + ": a schedule must be a YAML map");
   return s;
 }
 

@@ -158,6 +158,12 @@ TEST(ScheduleValidationTest, ExtensionConnectionNamedWithItsLine) {
   EXPECT_ERROR("extends_bad_connection.yaml", "nobody");
 }
 
+// yaml-cpp 0.7's LoadAll never returns on this input (libFuzzer, schedule target); the
+// documents are split by hand and each loaded alone.
+TEST(ScheduleValidationTest, InputThatHangsYamlLoadAllIsRefused) {
+  EXPECT_ERROR("fuzz_loadall_hang.yaml", "fuzz_loadall_hang.yaml: a schedule must be a YAML map");
+}
+
 TEST(ScheduleValidationTest, PluginNotFound) {
   EXPECT_ERROR("plugin_missing.yaml", "plugin_missing.yaml:5: plugins: libroost_no_such_plugin.so: cannot read plugin file (looked in ROOST_PLUGIN_PATH");
 }
