@@ -10,6 +10,7 @@ add_subdirectory(vision)
 add_subdirectory(autonomy)
 add_subdirectory(calibration)
 add_subdirectory(link)
+add_subdirectory(mavlink)
 
 # The explicit list of every module type the schedules may name.
 add_library(roost_modules registry.cc)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of the configuration parsers with clang (ASan + UBSan, libraries
 # instrumented for coverage) into build-fuzz/ and runs each for SECONDS (default 30), seeded with
-# the repository's own mission, scenario, campaign and schedule files, good and bad. A crash,
+# the repository's own mission, scenario, campaign and schedule files, good and bad, and the
+# MAVLink parser (modules/mavlink) seeded with frames of every message it knows. A crash,
 # a sanitizer report or an exception other than ConfigError fails it. CI runs it from .ci/run.
 #
 #   bash scripts/fuzz_parsers.sh [SECONDS]
@@ -36,10 +37,19 @@ seed mission config/missions/*.yaml tests/data/bad_missions/*.yaml
 seed scenario config/scenarios/*.yaml tests/data/scenarios/*.yaml modules/sim/tests/data/*.yaml
 seed campaign config/campaigns/*.yaml
 seed schedule schedules/*.yaml tests/data/bad_schedules/*.yaml
+# MAVLink: two bytes of parser options (key on, chunk size), then frames of every message,
+# unsigned and signed with the fuzz target's key (bytes 0..31).
+mkdir -p build-fuzz/corpus/mavlink
+./build-fuzz/modules/mavlink/mavlink_tool encode build-fuzz/frames.bin \
+  000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f > /dev/null
+{ printf '\001\020'; cat build-fuzz/frames.bin; } > build-fuzz/corpus/mavlink/frames_keyed
+{ printf '\000\377'; cat build-fuzz/frames.bin; } > build-fuzz/corpus/mavlink/frames_plain
 status=0
-for p in mission scenario campaign schedule; do
+for p in mission scenario campaign schedule mavlink; do
   log="build-fuzz/${p}_fuzz.log"
-  if ./build-fuzz/tests/${p}_fuzz -max_total_time="$seconds" -max_len=4096 -timeout=10 -rss_limit_mb=4096 \
+  bin="./build-fuzz/tests/${p}_fuzz"
+  [ "$p" = mavlink ] && bin="./build-fuzz/modules/mavlink/mavlink_fuzz"
+  if "$bin" -max_total_time="$seconds" -max_len=4096 -timeout=10 -rss_limit_mb=4096 \
       -artifact_prefix="build-fuzz/${p}-" "build-fuzz/corpus/$p" > "$log" 2>&1; then
     echo "fuzz_parsers: $p: $(grep -o 'Done [0-9]* runs in [0-9]* second(s)' "$log" | tail -1), no crash"
   else

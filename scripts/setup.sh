@@ -47,11 +47,14 @@ else
 fi
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-conf="$here/tests/mcap_conformance"
-if [ ! -d "$conf/node_modules/@mcap/core" ] || [ "$conf/package-lock.json" -nt "$conf/node_modules" ]; then
-  echo "setup: installing the MCAP conformance reader (npm ci)"
-  npm ci --prefix "$conf" --no-audit --no-fund --loglevel=error
-fi
+# The independent implementations the conformance tests check against, pinned by their locks:
+# @mcap/core, protobufjs and @foxglove/schemas (logs); node-mavlink and mavlink-mappings (MAVLink).
+for conf in "$here/tests/mcap_conformance" "$here/modules/mavlink/tests/interop"; do
+  if [ ! -d "$conf/node_modules" ] || [ "$conf/package-lock.json" -nt "$conf/node_modules" ]; then
+    echo "setup: installing the conformance checker in ${conf#"$here"/} (npm ci)"
+    npm ci --prefix "$conf" --no-audit --no-fund --loglevel=error
+  fi
+done
 
 if [ "${1:-}" = "--build" ]; then
   jobs="$(nproc 2>/dev/null || echo 2)"

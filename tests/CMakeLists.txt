@@ -62,4 +62,6 @@ if(ROOST_FUZZ)
     target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
     add_dependencies(fuzz_parsers ${name}_fuzz)
   endforeach()
+  # The MAVLink parser (modules/mavlink), seeded with frames mavlink_tool writes.
+  add_dependencies(fuzz_parsers mavlink_fuzz mavlink_tool)
 endif()
