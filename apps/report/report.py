@@ -164,8 +164,9 @@ def tag_height(rep):
 
 def index(summary, run_dir):
     rows = "".join(
-        "<tr><td>%d</td><td>%.1f</td><td>%.3f</td><td>%.1f</td><td>%.0f%% → %.0f%%</td><td>%s</td><td>%s</td></tr>" % (
-            s["sortie"], s["flight_s"] / 60, s["miss_m"], s["charge_s"] / 60 if s["charge_s"] >= 0 else float("nan"),
+        "<tr><td>%d</td><td>%.1f</td><td>%.3f</td><td>%s</td><td>%.0f%% → %.0f%%</td><td>%s</td><td>%s</td></tr>" % (
+            s["sortie"], s["flight_s"] / 60, s["miss_m"],
+            "%.1f" % (s["charge_s"] / 60) if s["charge_s"] >= 0 else "–",  # no charge after the last landing
             100 * s["soc_takeoff"], 100 * s["soc_landing"],
             "emergency" if s["emergency"] else "GPS fallback" if s["fallback"] else "vision",
             html.escape(s["events"]))
