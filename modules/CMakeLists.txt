@@ -1,4 +1,5 @@
 # One folder per module: core/ (pure library), adapter, README, tests.
+add_subdirectory(math)
 add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(hover1d)

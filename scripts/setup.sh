@@ -18,6 +18,8 @@ PACKAGES=(
   libsqlite3-dev libyaml-cpp-dev libcli11-dev libsodium-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the deterministic math layer's accuracy test (modules/math): MPFR references
+  libmpfr-dev
   # `roost report`: figures (Debian's python3 with matplotlib) and the state diagram (dot)
   python3-matplotlib python3-numpy graphviz
 )

@@ -1,0 +1,10 @@
+# Deterministic elementary functions (issue 22): the same bits on every CPU and compiler.
+add_library(roost_math_core core/dmath.cc)
+target_include_directories(roost_math_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
+
+# Against MPFR (Debian's libmpfr-dev, a test-only dependency).
+find_library(MPFR_LIBRARY mpfr REQUIRED)
+find_path(MPFR_INCLUDE_DIR mpfr.h REQUIRED)
+roost_test(dmath_test SOURCES tests/dmath_test.cc LIBS roost_math_core ${MPFR_LIBRARY})
+target_include_directories(dmath_test PRIVATE ${MPFR_INCLUDE_DIR})
