@@ -4,7 +4,7 @@ add_library(roost_autonomy_core core/autopilots.cc core/battery_monitor.cc core/
   core/master.cc)
 target_include_directories(roost_autonomy_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
-target_link_libraries(roost_autonomy_core PUBLIC Eigen3::Eigen)
+target_link_libraries(roost_autonomy_core PUBLIC Eigen3::Eigen roost_math_core)
 roost_test(autonomy_core_test SOURCES tests/autonomy_core_test.cc tests/failure_detector_test.cc LIBS roost_autonomy_core)
 
 add_library(roost_autonomy autonomy_modules.cc)

@@ -6,7 +6,6 @@
 
 #include <cmath>
 
-#include <GeographicLib/LocalCartesian.hpp>
 
 #include "modules/autonomy/core/autopilots.h"
 #include "modules/autonomy/core/failure_detector.h"
@@ -18,6 +17,7 @@
 #include "modules/estimator/core/eskf.h"
 #include "modules/estimator/msgs.h"
 #include "modules/io/msgs.h"
+#include "modules/math/core/geodesy.h"
 #include "modules/mission/mission_file.h"
 #include "modules/trajectory/msgs.h"
 #include "modules/trajectory/reflection.h"
@@ -567,7 +567,8 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
       s.home_yaw_rad = p_.pad_yaw_rad;
       const io::HomeRecord& h = stored_home_.Get();
       if (p_.use_stored_home && h.valid) {
-        enu_.Forward(h.lat_e7 * 1e-7, h.lon_e7 * 1e-7, h.alt_mm * 1e-3, s.home_W_m.x(), s.home_W_m.y(), s.home_W_m.z());
+        enu_.Forward(h.lat_e7 * 1e-7, h.lon_e7 * 1e-7, h.alt_mm * 1e-3, &s.home_W_m.x(), &s.home_W_m.y(),
+                     &s.home_W_m.z());
         s.home_yaw_rad = h.yaw_rad;
         s.home_from_store = true;
       }
@@ -637,7 +638,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
       // The point on the pad under the IMU, in WGS84 for the home store.
       const Eigen::Vector3d h = out.home_W_m - Eigen::Vector3d(0, 0, p_.rest_height_m);
       double lat = 0, lon = 0, alt = 0;
-      enu_.Reverse(h.x(), h.y(), h.z(), lat, lon, alt);
+      enu_.Reverse(h.x(), h.y(), h.z(), &lat, &lon, &alt);
       home_.Write({ctx.t_ns, true, static_cast<int32_t>(std::llround(lat * 1e7)),
                    static_cast<int32_t>(std::llround(lon * 1e7)), static_cast<int32_t>(std::llround(alt * 1e3)),
                    static_cast<float>(p_.pad_yaw_rad)},
@@ -814,7 +815,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
 
   PilotsModuleParams p_;
   mission::MissionPlan plan_;
-  GeographicLib::LocalCartesian enu_;
+  dmath::LocalTangentPlane enu_;  // deterministic, unlike GeographicLib on libm (issue 22)
   Route route_;
   Input<AutopilotRequest> request_in_;
   Input<HealthReport> health_;

@@ -10,6 +10,7 @@
 #include "modules/estimator/core/eskf.h"
 #include "modules/estimator/msgs.h"
 #include "modules/io/msgs.h"
+#include "modules/math/core/rotation.h"
 #include "modules/trajectory/msgs.h"
 
 namespace roost::control {
@@ -176,7 +177,7 @@ class AttitudeModule final : public StatefulModule<AttitudeModuleState> {
       const double a_z = p_.descend_gain_hz * (-p_.descend_speed_mps - n.v_W_mps.z());
       const double thrust = std::clamp(m.mass_kg * (m.gravity_mps2 + a_z), 0.3 * st.hover_thrust_n,
                                        1.5 * st.hover_thrust_n);
-      const Eigen::Quaterniond q_level(Eigen::AngleAxisd(estimator::Yaw(n.q_WB), Eigen::Vector3d::UnitZ()));
+      const Eigen::Quaterniond q_level = dmath::QuatYaw(estimator::Yaw(n.q_WB));
       const AttitudeCommand ac = AttitudeControlQ(m, p_.gains, q_level, thrust, Eigen::Vector3d::Zero(), n.q_WB);
       const MixerOutput o = Mix(m, ac.thrust_n, RateControl(m, p_.gains, ac.omega_ref_B_radps, n.omega_B_radps));
       for (int i = 0; i < 4; ++i) {

@@ -1,6 +1,5 @@
 #include "modules/estimator/estimator_module.h"
 
-#include <GeographicLib/LocalCartesian.hpp>
 
 #include <cmath>
 
@@ -8,6 +7,7 @@
 #include "modules/estimator/msgs.h"
 #include "modules/estimator/reflection.h"
 #include "modules/io/msgs.h"
+#include "modules/math/core/geodesy.h"
 
 namespace roost::estimator {
 namespace {
@@ -113,7 +113,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
         GpsMeas m;
         m.t_ns = g.fix_t_ns;
         double e, n, u;
-        enu_.Forward(g.lat_e7 * 1e-7, g.lon_e7 * 1e-7, g.alt_mm * 1e-3, e, n, u);
+        enu_.Forward(g.lat_e7 * 1e-7, g.lon_e7 * 1e-7, g.alt_mm * 1e-3, &e, &n, &u);
         m.p_W_m = {e, n, u};
         m.v_W_mps = {g.vel_ned_mm_s[1] * 1e-3, g.vel_ned_mm_s[0] * 1e-3, -g.vel_ned_mm_s[2] * 1e-3};
         m.h_acc_m = g.h_acc_mm * 1e-3;
@@ -232,7 +232,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
   }
 
   EkfModuleParams p_;
-  GeographicLib::LocalCartesian enu_;
+  dmath::LocalTangentPlane enu_;  // deterministic, unlike GeographicLib on libm (issue 22)
   Input<io::ImuSample> imu_;
   Input<io::GpsFix> gps_;
   Input<io::BaroSample> baro_;

@@ -1,4 +1,5 @@
 add_library(roost_hover1d_core core/hover1d.cc)
+target_link_libraries(roost_hover1d_core PUBLIC roost_math_core)
 target_include_directories(roost_hover1d_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
 

@@ -1,11 +1,11 @@
 #include "modules/mission/mission_file.h"
 
-#include <GeographicLib/LocalCartesian.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <set>
 
+#include "modules/math/core/geodesy.h"
 #include "runtime/config_error.h"
 #include "runtime/yaml_check.h"
 
@@ -104,7 +104,7 @@ MissionPlan ParseMissionChecked(const std::string& text, const std::string& file
                                    m.geofence_max_altitude_m, &m.approach_altitude_m);
   const YAML::Node wps = root["waypoints"];
   if (!wps || !wps.IsSequence() || wps.size() == 0) c.Fail(wps ? wps : root, "waypoints", "missing or empty");
-  const GeographicLib::LocalCartesian enu(site.lat_deg, site.lon_deg, site.alt_m);
+  const dmath::LocalTangentPlane enu(site.lat_deg, site.lon_deg, site.alt_m);
   for (size_t i = 0; i < wps.size(); ++i) {
     const YAML::Node w = wps[i];
     const std::string k = "waypoints[" + std::to_string(i) + "]";
@@ -120,7 +120,7 @@ MissionPlan ParseMissionChecked(const std::string& text, const std::string& file
       const double lon = c.Number(w, "lon", k + ".lon", -180, 180, nullptr);
       const double alt = c.Number(w, "alt", k + ".alt", -500, 9000, nullptr);
       double e, n, u;
-      enu.Forward(lat, lon, alt, e, n, u);
+      enu.Forward(lat, lon, alt, &e, &n, &u);
       wp.p_W_m = {e, n, u};
     }
     const double zero = 0.0;

@@ -2,7 +2,7 @@
 add_library(roost_sim_core core/battery.cc core/vehicle.cc core/sensors.cc core/camera.cc)
 target_include_directories(roost_sim_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
-target_link_libraries(roost_sim_core PUBLIC Eigen3::Eigen PkgConfig::GEOGRAPHICLIB
+target_link_libraries(roost_sim_core PUBLIC Eigen3::Eigen roost_math_core
   apriltag::apriltag apriltag::apriltag-utils)
 
 roost_test(sim_core_test SOURCES tests/battery_test.cc tests/vehicle_test.cc tests/sensors_test.cc

@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "modules/math/core/dmath.h"
 #include "modules/sim/core/random.h"
 #include "modules/sim/faults.h"
 #include "runtime/config_error.h"
@@ -267,7 +268,7 @@ RunDraw DrawRun(const CampaignSpec& spec, int32_t index) {
   d.mission = spec.missions[m];
   const double speed = Draw(rng, spec.wind_mean_mps);
   const double dir = Draw(rng, spec.wind_direction_deg) * M_PI / 180.0;
-  d.wind_W_mps = {speed * std::cos(dir), speed * std::sin(dir), 0.0};
+  d.wind_W_mps = {speed * dmath::Cos(dir), speed * dmath::Sin(dir), 0.0};
   d.gust_sigma_mps = Draw(rng, spec.gust_mps);
   for (size_t i = 0; i < spec.faults.size(); ++i) {
     const CampaignFaultSpec& f = spec.faults[i];

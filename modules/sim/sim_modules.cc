@@ -6,6 +6,7 @@
 
 #include "modules/autonomy/msgs.h"
 #include "modules/io/msgs.h"
+#include "modules/math/core/rotation.h"
 #include "modules/sim/core/camera.h"
 #include "modules/sim/faults.h"
 #include "modules/sim/msgs.h"
@@ -82,12 +83,12 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
       state_.vehicle.body.p_WB_m = p_.initial_p_W_m;
       state_.vehicle.body.p_WB_m.z() +=
           v.leg_height_m - v.mass_kg * v.gravity_mps2 / (4 * v.ground_stiffness_npm);
-      state_.vehicle.body.q_WB = Eigen::AngleAxisd(p_.initial_yaw_rad, Eigen::Vector3d::UnitZ());
+      state_.vehicle.body.q_WB = dmath::QuatYaw(p_.initial_yaw_rad);
       state_.vehicle.body.omega_B_radps = p_.initial_omega_B_radps;
       state_.initialised = true;
     }
     const double dt = ctx.dt_s();
-    const double phi = std::exp(-dt / p_.gust_tau_s);
+    const double phi = dmath::Exp(-dt / p_.gust_tau_s);
     const double sd = p_.gust_sigma_mps * std::sqrt(1.0 - phi * phi);
     const double gx = rng.Normal(sd), gy = rng.Normal(sd), gz = rng.Normal(sd * 0.3);
     state_.gust_W_mps = phi * state_.gust_W_mps + Eigen::Vector3d(gx, gy, gz);
@@ -109,7 +110,7 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
     // itself reaches the ground (upside down the legs never touch: a lost rotor's flip and fall
     // went unseen as a crash in a campaign).
     const bool touching = std::any_of(s.leg_contact.begin(), s.leg_contact.end(), [](bool c) { return c; });
-    const double tilt = std::acos(std::clamp((s.body.q_WB * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+    const double tilt = dmath::Acos(std::clamp((s.body.q_WB * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
     const bool body_down = s.body.p_WB_m.z() < p_.crash_body_height_m;
     if (!state_.crashed && (body_down || (touching && ((!was_touching && -vz_before > p_.crash_impact_mps) ||
                                                        tilt > p_.crash_tilt_rad)))) {
@@ -506,7 +507,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
   void Step(const TickContext& ctx) override {
     Rng rng = ResumeRng(seed_, state_.initialised, state_.rng);
     state_.initialised = true;
-    const double phi = std::exp(-ctx.dt_s() / p_.gain_tau_s);
+    const double phi = dmath::Exp(-ctx.dt_s() / p_.gain_tau_s);
     state_.gain_offset = phi * state_.gain_offset + rng.Normal(p_.gain_walk_sigma * std::sqrt(1 - phi * phi));
     state_.rng = rng.state();
     if (!control_.Get().stream) return;
@@ -518,7 +519,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
       const double back_s = (p_.time_offset_ns + jitter.Normal(p_.time_jitter_ns)) * 1e-9;
       t.p_WB_m -= t.v_W_mps * back_s;
       const Eigen::Vector3d w = -t.omega_B_radps * back_s;
-      if (w.norm() > 0) t.q_WB = t.q_WB * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.normalized()));
+      if (w.norm() > 0) t.q_WB = t.q_WB * dmath::QuatRotationVector(w);
     }
     const CameraModel& m = renderer_.model();
     const Eigen::Matrix3d R_WB = t.q_WB.toRotationMatrix();
@@ -557,7 +558,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
       for (int32_t k = 0; k < p_.blur_samples; ++k) {
         const double dt = exposure_s * ((k + 0.5) / p_.blur_samples - 0.5);
         const Eigen::Vector3d w = t.omega_B_radps * dt;
-        const Eigen::Matrix3d R = R_WB * (w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
+        const Eigen::Matrix3d R = R_WB * (w.norm() > 0 ? dmath::QuatRotationVector(w).toRotationMatrix()
                                                        : Eigen::Matrix3d::Identity());
         renderer_.Render(t.p_WB_m + t.v_W_mps * dt + R * m.p_BC_m, R * m.R_BC, 0.0, gain, frame, win,
                          sub_.data(), faults_.Get().tag_occlusion);
@@ -630,7 +631,7 @@ CameraModel ThermalModel(const PayloadCameraParams& p) {
   CameraModel m;
   m.width = p.width;
   m.height = p.height;
-  m.fx = m.fy = p.width / 2.0 / std::tan(p.hfov_rad / 2);
+  m.fx = m.fy = p.width / 2.0 / dmath::Tan(p.hfov_rad / 2);
   m.cx = (p.width - 1) / 2.0;
   m.cy = (p.height - 1) / 2.0;
   m.k1 = m.k2 = m.p1 = m.p2 = 0.0;
@@ -664,8 +665,8 @@ class PayloadCameraModule final : public StatefulModule<PayloadCameraState> {
     const Eigen::Matrix3d R_WB = t.q_WB.toRotationMatrix();
     renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, 0.0, 1.0, 0, albedo_.data());
     const double hour = std::fmod(p_.start_time_of_day_s + ctx.t_ns * 1e-9, 86400.0) / 3600.0;
-    const double air = p_.air_mean_k + p_.air_amplitude_k * std::sin(2 * M_PI * (hour - 9.0) / 24.0);
-    const double sun = std::max(0.0, std::sin(2 * M_PI * (hour - 6.0) / 24.0));  // 06:00-18:00
+    const double air = p_.air_mean_k + p_.air_amplitude_k * dmath::Sin(2 * M_PI * (hour - 9.0) / 24.0);
+    const double sun = std::max(0.0, dmath::Sin(2 * M_PI * (hour - 6.0) / 24.0));  // 06:00-18:00
     io::ThermalImage& img = image_.Mutable();
     if (img.pixels.bytes.size() != albedo_.size() * 2) {  // once
       img.width = static_cast<uint32_t>(m.width);

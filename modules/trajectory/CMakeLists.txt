@@ -3,7 +3,7 @@
 add_library(roost_trajectory_core core/trajectory.cc)
 target_include_directories(roost_trajectory_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
-target_link_libraries(roost_trajectory_core PUBLIC Eigen3::Eigen)
+target_link_libraries(roost_trajectory_core PUBLIC Eigen3::Eigen roost_math_core)
 roost_test(trajectory_core_test SOURCES tests/trajectory_test.cc LIBS roost_trajectory_core)
 
 add_library(roost_trajectory trajectory_module.cc)

@@ -3,7 +3,7 @@
 add_library(roost_vision_core core/vision.cc)
 target_include_directories(roost_vision_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
-target_link_libraries(roost_vision_core PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_calib3d
+target_link_libraries(roost_vision_core PUBLIC Eigen3::Eigen roost_math_core opencv_core opencv_imgproc opencv_calib3d
   apriltag::apriltag apriltag::apriltag-utils)
 roost_test(vision_core_test SOURCES tests/vision_test.cc LIBS roost_vision_core roost_sim_core)
 

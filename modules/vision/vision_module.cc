@@ -6,6 +6,7 @@
 
 #include "modules/estimator/msgs.h"
 #include "modules/io/msgs.h"
+#include "modules/math/core/rotation.h"
 #include "modules/vision/core/vision.h"
 #include "modules/vision/msgs.h"
 
@@ -160,8 +161,7 @@ struct PadModuleState {
 };
 
 Eigen::Matrix3d FromRpy(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
+  return dmath::QuatRpy(rpy).toRotationMatrix();
 }
 
 class PadModule final : public StatefulModule<PadModuleState> {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "modules/math/core/dmath.h"
+
 namespace roost::autonomy {
 
 double SocFromCellVoltage(const BatteryMonitorParams& p, double v) {
@@ -32,7 +34,7 @@ bool StepBatteryMonitor(const BatteryMonitorParams& p, int64_t t_ns, double volt
   const double dt = e->last_t_ns < 0 ? 0.0 : std::clamp(static_cast<double>(t_ns - e->last_t_ns) * 1e-9, 0.0, 1.0);
   e->last_t_ns = t_ns;
   // The RC branch, integrated exactly for a current held over the step.
-  const double a = dt > 0 ? std::exp(-dt / p.tau_s) : 1.0;
+  const double a = dt > 0 ? dmath::Exp(-dt / p.tau_s) : 1.0;
   e->v_rc = a * e->v_rc + (1.0 - a) * current_a * p.r1_ohm;
   e->v_oc = voltage_v + current_a * p.r0_ohm + e->v_rc;
   e->soc_voltage = SocFromCellVoltage(p, e->v_oc / p.cells);

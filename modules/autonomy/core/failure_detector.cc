@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "modules/math/core/dmath.h"
+
 namespace roost::autonomy {
 
 const char* FailureReasonName(FailureReason r) {
@@ -46,7 +48,7 @@ bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in
     if (f > p.impact_mps2) s->impact_t_ns = in.t_ns;
     const bool inverted = in.f_B_mps2.z() < -p.raw_flip_g * kG;
     const bool at_rest = std::abs(f - kG) < p.rest_band_g * kG;
-    const bool tilted = f > 0 && in.f_B_mps2.z() < std::cos(p.tip_tilt_rad) * f;
+    const bool tilted = f > 0 && in.f_B_mps2.z() < dmath::Cos(p.tip_tilt_rad) * f;
     FailureReason raw = FailureReason::kNone;
     if (held_for(inverted, &s->raw_flip_since_ns, persist_ns)) raw = FailureReason::kFlip;
     const int64_t tip_ns = static_cast<int64_t>(std::llround(p.raw_tip_persist_s * 1e9));
@@ -67,7 +69,7 @@ bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in
   // The body z axis against the world's: R_WB(2,2) = 1 - 2(x² + y²) for a unit quaternion.
   const Eigen::Quaterniond q = in.q_WB.normalized();
   const double cos_tilt = std::clamp(1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y()), -1.0, 1.0);
-  s->tilt_rad = std::acos(cos_tilt);
+  s->tilt_rad = dmath::Acos(cos_tilt);
   const bool near_ground = std::isfinite(in.height_m) && in.height_m < p.near_ground_m;
   auto held = [&](bool cond, int64_t* since) { return held_for(cond, since, persist_ns); };
   FailureReason r = FailureReason::kNone;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "modules/math/core/dmath.h"
+
 namespace roost::control {
 namespace {
 
@@ -16,7 +18,7 @@ double Sign(double x) { return x < 0 ? -1.0 : 1.0; }
 Vector3d LimitAcceleration(const PositionGains& g, double gravity, const Vector3d& a) {
   Vector3d out = a;
   out.z() = std::clamp(a.z(), -g.max_accel_down_mps2, g.max_accel_up_mps2);
-  const double max_h = (out.z() + gravity) * std::tan(g.max_tilt_rad);
+  const double max_h = (out.z() + gravity) * dmath::Tan(g.max_tilt_rad);
   const double h = out.head<2>().norm();
   if (h > max_h && h > 0.0) out.head<2>() *= std::max(max_h, 0.0) / h;
   return out;
@@ -64,10 +66,12 @@ Vector3d PositionControl(const PositionGains& g, double gravity, double dt, cons
 }
 
 Quaterniond DesiredAttitude(const Vector3d& z_des, double yaw) {
-  const Vector3d x_c(std::cos(yaw), std::sin(yaw), 0.0);
+  double sy, cy;
+  dmath::SinCos(yaw, &sy, &cy);
+  const Vector3d x_c(cy, sy, 0.0);
   Vector3d y_b = z_des.cross(x_c);
   if (y_b.norm() < 1e-6) {  // thrust along the heading (90° pitch): use the lateral axis
-    const Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
+    const Vector3d y_c(-sy, cy, 0.0);
     y_b = y_c;
   }
   y_b.normalize();

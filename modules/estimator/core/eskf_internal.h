@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 
 #include "modules/estimator/core/eskf.h"
+#include "modules/math/core/dmath.h"
 
 namespace roost::estimator {
 
@@ -19,7 +20,7 @@ inline constexpr int kKindGps = 0, kKindBaro = 1, kKindMag = 2, kKindPad = 3;
 // by under x⁴/24, far below double precision there.
 inline double Decay(double x) {
   if (x >= 0.0 && x < 1e-4) return 1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6)));
-  return std::exp(-x);
+  return dmath::Exp(-x);
 }
 
 inline Eigen::Vector3d GravityW(const EskfParams& p) { return {0.0, 0.0, -p.gravity_mps2}; }

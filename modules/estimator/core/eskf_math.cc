@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "modules/math/core/rotation.h"
+
 namespace roost::estimator {
 
 using Eigen::Matrix3d;
@@ -14,8 +16,9 @@ Matrix3d RightJacobian(const Vector3d& phi) {
   const double a = phi.norm();
   const Matrix3d K = Skew(phi);
   if (a < 1e-6) return Matrix3d::Identity() - 0.5 * K + K * K / 6.0;
-  return Matrix3d::Identity() - (1.0 - std::cos(a)) / (a * a) * K +
-         (a - std::sin(a)) / (a * a * a) * K * K;
+  double sa, ca;
+  dmath::SinCos(a, &sa, &ca);
+  return Matrix3d::Identity() - (1.0 - ca) / (a * a) * K + (a - sa) / (a * a * a) * K * K;
 }
 
 // Covariance after injecting a rotation correction: P ← G P G^T with G = I − ½[δ]× on the block.
@@ -34,13 +37,11 @@ void ZeroCrossCovariance(int idx, int n, Cov* P) {
 }
 
 Quaterniond FromRpy(const Vector3d& rpy) {
-  return Quaterniond(Eigen::AngleAxisd(rpy.z(), Vector3d::UnitZ()) *
-                     Eigen::AngleAxisd(rpy.y(), Vector3d::UnitY()) *
-                     Eigen::AngleAxisd(rpy.x(), Vector3d::UnitX()));
+  return dmath::QuatRpy(rpy);
 }
 
 Quaterniond RollPitchOnly(const Quaterniond& q) {
-  return Quaterniond(Eigen::AngleAxisd(-Yaw(q), Vector3d::UnitZ())) * q;
+  return dmath::QuatYaw(-Yaw(q)) * q;
 }
 
 void ReportReset(EskfState* s, const Vector3d& dp, const Vector3d& dv, double dyaw, double dbp) {
@@ -75,8 +76,9 @@ Quaterniond ExpQ(const Vector3d& theta) {
   }
   const double a = std::sqrt(a2);
   const Vector3d axis = theta / a;
-  const double sh = std::sin(0.5 * a);
-  return Quaterniond(std::cos(0.5 * a), sh * axis.x(), sh * axis.y(), sh * axis.z());
+  double sh, ch;
+  dmath::SinCos(0.5 * a, &sh, &ch);
+  return Quaterniond(ch, sh * axis.x(), sh * axis.y(), sh * axis.z());
 }
 
 Vector3d LogQ(const Quaterniond& q_in) {
@@ -85,12 +87,12 @@ Vector3d LogQ(const Quaterniond& q_in) {
   const Vector3d v = q.vec();
   const double n = v.norm();
   if (n < 1e-12) return 2.0 * v / q.w();
-  return 2.0 * std::atan2(n, q.w()) * v / n;
+  return 2.0 * dmath::Atan2(n, q.w()) * v / n;
 }
 
 double Yaw(const Quaterniond& q) {
   const Matrix3d R = q.toRotationMatrix();
-  return std::atan2(R(1, 0), R(0, 0));
+  return dmath::Atan2(R(1, 0), R(0, 0));
 }
 
 Nominal BoxPlus(const Nominal& x, const ErrVec& d) {
@@ -133,6 +135,6 @@ ErrVec BoxMinus(const Nominal& x, const Nominal& y) {
 
 double PressureHeight(double pa) {
   constexpr double kP0 = 101325.0, kT0 = 288.15, kL = 0.0065, kExp = 5.255877;
-  return kT0 / kL * (1.0 - std::pow(pa / kP0, 1.0 / kExp));
+  return kT0 / kL * (1.0 - dmath::Pow(pa / kP0, 1.0 / kExp));
 }
 }  // namespace roost::estimator

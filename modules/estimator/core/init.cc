@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "modules/math/core/rotation.h"
+
 namespace roost::estimator {
 
 using Eigen::Matrix3d;
@@ -121,7 +123,7 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
     s->init_yaw_source = 0;
     return false;
   }
-  x.q_WI = Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ())) * q_rp;
+  x.q_WI = dmath::QuatYaw(yaw) * q_rp;
   x.q_WI.normalize();
 
   Cov P = Cov::Zero();

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "modules/math/core/dmath.h"
+
 namespace roost::estimator {
 
 using Eigen::Matrix3d;
@@ -80,13 +82,13 @@ ErrVec ProcessNoiseDiagonal(const EskfParams& p, double dt, double gust_sigma) {
   q.segment<3>(kPip).setConstant(cw);
   q.segment<3>(kMw).setConstant(p.mag_field_walk * p.mag_field_walk * dt);
   q(kBp) = p.baro_bias_walk * p.baro_bias_walk * dt;
-  const double phi2 = 1.0 - std::exp(-2.0 * dt / p.gps_bias_tau_s);
+  const double phi2 = 1.0 - dmath::Exp(-2.0 * dt / p.gps_bias_tau_s);
   q(kBgps) = q(kBgps + 1) = p.gps_bias_sigma_h_m * p.gps_bias_sigma_h_m * phi2;
   q(kBgps + 2) = p.gps_bias_sigma_v_m * p.gps_bias_sigma_v_m * phi2;
   q.segment<2>(kW).setConstant(p.wind_walk_mps * p.wind_walk_mps * dt);
   q(kKd) = p.drag_coef_walk * p.drag_coef_walk * dt;
   q.segment<2>(kG).setConstant(gust_sigma * gust_sigma *
-                               (1.0 - std::exp(-2.0 * dt / p.gust_tau_s)));
+                               (1.0 - dmath::Exp(-2.0 * dt / p.gust_tau_s)));
   return q;
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "modules/math/core/dmath.h"
+
 namespace roost::hover1d {
 
 AccelReading StepPlant(const PlantParams& p, double dt, double thrust_cmd_n, uint64_t seed,
@@ -15,7 +17,7 @@ AccelReading StepPlant(const PlantParams& p, double dt, double thrust_cmd_n, uin
 
   const double cmd = std::clamp(thrust_cmd_n, 0.0, p.max_thrust_n);
   // Exact discretisation of the first-order motor, so the response does not depend on dt.
-  const double alpha = 1.0 - std::exp(-dt / p.motor_tau_s);
+  const double alpha = 1.0 - dmath::Exp(-dt / p.motor_tau_s);
   s->thrust_n += alpha * (cmd - s->thrust_n);
 
   const double weight = p.mass_kg * p.gravity_mps2;
@@ -56,7 +58,7 @@ int32_t SampleAltimeter(const AltimeterParams& p, double dt, double z_true_m, ui
     s->initialised = true;
   }
   // First-order Gauss–Markov drift with steady-state σ drift_sigma_m.
-  const double phi = std::exp(-dt / p.drift_tau_s);
+  const double phi = dmath::Exp(-dt / p.drift_tau_s);
   s->drift_m = phi * s->drift_m + rng.Normal(p.drift_sigma_m * std::sqrt(1.0 - phi * phi));
   const double z = z_true_m + s->drift_m + rng.Normal(p.white_sigma_m);
   s->rng = rng.state();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "modules/math/core/dmath.h"
+
 namespace roost::sim {
 namespace {
 
@@ -48,7 +50,7 @@ double StepBattery(const BatteryParams& p, double dt, double current_a, BatteryS
   s->soc = std::clamp(s->soc - current_a * dt / cap_as, 0.0, kMaxSoc);
   if (current_a > 0) s->discharged_ah += current_a * dt / 3600.0;
   // Exact update of the RC branch for a current held constant over the step.
-  const double a = std::exp(-dt / p.tau_s);
+  const double a = dmath::Exp(-dt / p.tau_s);
   const double age = ResistanceScale(p, *s);
   s->v_rc = s->v_rc * a + current_a * p.r1_ohm * age * (1.0 - a);
   s->current_a = current_a;

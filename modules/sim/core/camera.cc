@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "modules/math/core/dmath.h"
 #include "modules/sim/core/random.h"
 
 namespace roost::sim {
@@ -134,8 +135,8 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
     for (int32_t y = 0; y < n; ++y) {
       for (int32_t x = 0; x < n; ++x) {
         const double a = 2 * M_PI / n;
-        const double s = 18 * std::sin(a * 3 * x + 1.0) * std::cos(a * 2 * y) +
-                         12 * std::sin(a * 7 * (x + y)) + 8 * std::cos(a * 11 * x - a * 5 * y);
+        const double s = 18 * dmath::Sin(a * 3 * x + 1.0) * dmath::Cos(a * 2 * y) +
+                         12 * dmath::Sin(a * 7 * (x + y)) + 8 * dmath::Cos(a * 11 * x - a * 5 * y);
         g[y * n + x] = static_cast<uint8_t>(std::clamp(105 + s + rng.Normal(12.0), 0.0, 255.0));
       }
     }
@@ -179,8 +180,8 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
   // Tag value at a pad point (235 white, 25 black), or -1 outside every tag.
   std::vector<double> tag_cos, tag_sin;
   for (const auto& t : scene.tags) {
-    tag_cos.push_back(std::cos(-t.yaw_rad));
-    tag_sin.push_back(std::sin(-t.yaw_rad));
+    tag_cos.push_back(dmath::Cos(-t.yaw_rad));
+    tag_sin.push_back(dmath::Sin(-t.yaw_rad));
   }
   auto tag_value = [&](double px, double py) {
     for (size_t k = 0; k < scene.tags.size(); ++k) {
@@ -281,7 +282,7 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
   const float pad_scale = static_cast<float>(1.0 / (pad_res_m_ * (1 << pad_level)));
   const float ground_scale = static_cast<float>(1.0 / (ground_res_m_ * (1 << ground_level)));
   // Pad frame: W → P rotation, so rays are intersected once and looked up in both textures.
-  const double cp = std::cos(scene_.pad_yaw_rad), sp = std::sin(scene_.pad_yaw_rad);
+  const double cp = dmath::Cos(scene_.pad_yaw_rad), sp = dmath::Sin(scene_.pad_yaw_rad);
   const Eigen::Matrix3f R = R_WC.cast<float>();
   const float cxw = static_cast<float>(p_WC.x()), cyw = static_cast<float>(p_WC.y()),
               czw = static_cast<float>(p_WC.z());

@@ -3,12 +3,14 @@
 // std::*_distribution is implementation-defined, so the same seed could give other samples on
 // another standard library; here the engine (xoshiro256**, seeded through SplitMix64) and the
 // transforms (53-bit uniform, Marsaglia polar normal) are ours and give the same bits everywhere
-// the same libm does. Pure C++: usable from any module core.
+// any CPU (the polar transform's log through modules/math). Pure C++: usable from any module core.
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <cstdint>
+
+#include "modules/math/core/dmath.h"
 
 namespace roost::sim {
 
@@ -67,7 +69,7 @@ class Rng {
       v = 2.0 * Uniform() - 1.0;
       s = u * u + v * v;
     } while (s >= 1.0 || s == 0.0);
-    const double m = std::sqrt(-2.0 * std::log(s) / s);
+    const double m = std::sqrt(-2.0 * dmath::Log(s) / s);
     st_.spare = v * m;
     st_.has_spare = true;
     return u * m;
@@ -95,3 +97,4 @@ inline Rng ResumeRng(uint64_t seed, bool initialised, const RngState& state) {
 }
 
 }  // namespace roost::sim
+

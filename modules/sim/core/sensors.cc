@@ -1,9 +1,11 @@
 #include "modules/sim/core/sensors.h"
 
-#include <GeographicLib/LocalCartesian.hpp>
 
 #include <algorithm>
 #include <cmath>
+
+#include "modules/math/core/geodesy.h"
+#include "modules/math/core/rotation.h"
 
 namespace roost::sim {
 namespace {
@@ -17,7 +19,7 @@ Eigen::Vector3d Normal3(Rng& r, double sigma) {
 }
 
 void GaussMarkov(Rng& r, double dt, double tau, double walk_density, Eigen::Vector3d* b) {
-  const double phi = std::exp(-dt / tau);
+  const double phi = dmath::Exp(-dt / tau);
   const double sd = walk_density * std::sqrt(tau / 2.0 * (1.0 - phi * phi));
   *b = phi * *b + Normal3(r, sd);
 }
@@ -61,15 +63,14 @@ ImuCounts SampleImu(const ImuParams& p, double dt, const Eigen::Vector3d& f_B,
 }
 
 Eigen::Matrix3d RotationZYX(const Eigen::Vector3d& e) {
-  return (Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitX()))
+  return dmath::QuatRpy(e)
       .toRotationMatrix();
 }
 
 double StandardPressure(double h) {
   // ISA troposphere: T = T0 − L h, p = p0 (T/T0)^(g M / (R L)).
   constexpr double kP0 = 101325.0, kT0 = 288.15, kL = 0.0065, kExp = 5.255877;
-  return kP0 * std::pow(1.0 - kL * h / kT0, kExp);
+  return kP0 * dmath::Pow(1.0 - kL * h / kT0, kExp);
 }
 
 int32_t SampleBaro(const BaroParams& p, double dt, double h_site, uint64_t seed, BaroState* s) {
@@ -78,7 +79,7 @@ int32_t SampleBaro(const BaroParams& p, double dt, double h_site, uint64_t seed,
     s->drift_pa = r.Normal(p.drift_sigma_pa);
     s->initialised = true;
   }
-  const double phi = std::exp(-dt / p.drift_tau_s);
+  const double phi = dmath::Exp(-dt / p.drift_tau_s);
   s->drift_pa = phi * s->drift_pa + r.Normal(p.drift_sigma_pa * std::sqrt(1.0 - phi * phi));
   // Pressure difference from the site by the standard atmosphere, around the site's pressure.
   const double dp = StandardPressure(p.site_altitude_m + h_site) - StandardPressure(p.site_altitude_m);
@@ -89,7 +90,7 @@ int32_t SampleBaro(const BaroParams& p, double dt, double h_site, uint64_t seed,
 
 Eigen::Vector3d MagFieldAt(const MagParams& p, const Eigen::Vector3d& x) {
   const double d = std::max((x - p.pad_W_m).norm(), 0.05);
-  return p.field_W_t + p.pad_disturbance_t * std::pow(p.pad_reference_m / d, 3);
+  return p.field_W_t + p.pad_disturbance_t * dmath::Pow(p.pad_reference_m / d, 3);
 }
 
 std::array<int32_t, 3> SampleMag(const MagParams& p, const Eigen::Quaterniond& q_WB,
@@ -105,8 +106,8 @@ std::array<int32_t, 3> SampleMag(const MagParams& p, const Eigen::Quaterniond& q
 
 void EnuToGeodetic(const GpsParams& p, const Eigen::Vector3d& enu, double* lat, double* lon,
                    double* alt) {
-  const GeographicLib::LocalCartesian lc(p.origin_lat_deg, p.origin_lon_deg, p.origin_alt_m);
-  lc.Reverse(enu.x(), enu.y(), enu.z(), *lat, *lon, *alt);
+  const dmath::LocalTangentPlane lc(p.origin_lat_deg, p.origin_lon_deg, p.origin_alt_m);
+  lc.Reverse(enu.x(), enu.y(), enu.z(), lat, lon, alt);
 }
 
 void MeasureGps(const GpsParams& p, double dt, int64_t t_ns, const Eigen::Vector3d& x,
@@ -116,7 +117,7 @@ void MeasureGps(const GpsParams& p, double dt, int64_t t_ns, const Eigen::Vector
     s->gm_error_m = {r.Normal(p.gm_sigma_h_m), r.Normal(p.gm_sigma_h_m), r.Normal(p.gm_sigma_v_m)};
     s->initialised = true;
   }
-  const double phi = std::exp(-dt / p.gm_tau_s), k = std::sqrt(1.0 - phi * phi);
+  const double phi = dmath::Exp(-dt / p.gm_tau_s), k = std::sqrt(1.0 - phi * phi);
   const double ex = r.Normal(p.gm_sigma_h_m * k), ey = r.Normal(p.gm_sigma_h_m * k),
                ez = r.Normal(p.gm_sigma_v_m * k);
   s->gm_error_m = phi * s->gm_error_m + Eigen::Vector3d(ex, ey, ez);
@@ -138,9 +139,9 @@ void MeasureGps(const GpsParams& p, double dt, int64_t t_ns, const Eigen::Vector
   f.vel_ned_mm_s = {static_cast<int32_t>(std::nearbyint((v.y() + vy) * 1e3)),
                     static_cast<int32_t>(std::nearbyint((v.x() + vx) * 1e3)),
                     static_cast<int32_t>(std::nearbyint(-(v.z() + vz) * 1e3))};
-  const double h_acc = std::hypot(p.gm_sigma_h_m, p.white_sigma_h_m);
+  const double h_acc = dmath::Hypot(p.gm_sigma_h_m, p.white_sigma_h_m);
   f.h_acc_mm = static_cast<uint32_t>(h_acc * 1e3);
-  f.v_acc_mm = static_cast<uint32_t>(std::hypot(p.gm_sigma_v_m, p.white_sigma_v_m) * 1e3);
+  f.v_acc_mm = static_cast<uint32_t>(dmath::Hypot(p.gm_sigma_v_m, p.white_sigma_v_m) * 1e3);
   f.s_acc_mm_s = static_cast<uint32_t>(p.vel_sigma_mps * 1e3);
   f.fix_type = 3;
   f.satellites = p.satellites;

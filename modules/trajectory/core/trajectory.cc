@@ -7,6 +7,8 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 
+#include "modules/math/core/dmath.h"
+
 namespace roost::trajectory {
 namespace {
 
@@ -54,14 +56,14 @@ const Mat10& SnapCost() {
 // Cost of one segment in its physical end derivatives (orders 0..4 at both ends).
 Mat10 SegmentCost(double T) {
   Matrix<double, 10, 1> s;
-  for (int n = 0; n < 5; ++n) s(n) = s(5 + n) = std::pow(T, n);
+  for (int n = 0; n < 5; ++n) s(n) = s(5 + n) = dmath::Pow(T, n);
   const Mat10 A = EndpointInverse() * s.asDiagonal();
-  return std::pow(T, -7) * A.transpose() * SnapCost() * A;
+  return dmath::Pow(T, -7) * A.transpose() * SnapCost() * A;
 }
 
 std::array<double, 10> Coefficients(const Matrix<double, 10, 1>& d_phys, double T) {
   Matrix<double, 10, 1> s;
-  for (int n = 0; n < 5; ++n) s(n) = s(5 + n) = std::pow(T, n);
+  for (int n = 0; n < 5; ++n) s(n) = s(5 + n) = dmath::Pow(T, n);
   const Matrix<double, 10, 1> c = EndpointInverse() * s.asDiagonal() * d_phys;
   std::array<double, 10> out;
   for (int k = 0; k < 10; ++k) out[k] = c(k);
@@ -224,7 +226,9 @@ Vector3d FlatBodyRates(const Vector3d& a, const Vector3d& j, double yaw, double 
   const double u = t.norm();
   if (u < 1e-6) return Vector3d::Zero();
   const Vector3d z_b = t / u;
-  const Vector3d x_c(std::cos(yaw), std::sin(yaw), 0.0);
+  double sy, cy;
+  dmath::SinCos(yaw, &sy, &cy);
+  const Vector3d x_c(cy, sy, 0.0);
   Vector3d y_b = z_b.cross(x_c);
   if (y_b.norm() < 1e-9) return Vector3d::Zero();
   y_b.normalize();
@@ -233,7 +237,7 @@ Vector3d FlatBodyRates(const Vector3d& a, const Vector3d& j, double yaw, double 
   const double p = -h.dot(y_b), q = h.dot(x_b);
   // Yaw rate from keeping y_B ⟂ x_C (d/dt x_C·y_B = 0); Mellinger's ψ̇ z_W·z_B drops the
   // p x_C·z_B term, which matters once the vehicle pitches.
-  const Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
+  const Vector3d y_c(-sy, cy, 0.0);
   const double r = (yaw_rate * y_c.dot(y_b) + p * x_c.dot(z_b)) / x_c.dot(x_b);
   return {p, q, r};
 }
@@ -278,7 +282,7 @@ Feasibility CheckFeasibility(const Trajectory& traj, const Limits& l) {
     const Sample s = Evaluate(traj, t, l.gravity_mps2);
     const double speed = s.v_W_mps.norm();
     const double accel = s.a_W_mps2.norm();
-    const double tilt = std::acos(std::clamp((s.a_W_mps2.z() + l.gravity_mps2) / s.thrust_accel_mps2, -1.0, 1.0));
+    const double tilt = dmath::Acos(std::clamp((s.a_W_mps2.z() + l.gravity_mps2) / s.thrust_accel_mps2, -1.0, 1.0));
     const double rate_xy = s.omega_B_radps.head<2>().norm();
     f.peak_speed_mps = std::max(f.peak_speed_mps, speed);
     f.peak_accel_mps2 = std::max(f.peak_accel_mps2, accel);
@@ -351,7 +355,7 @@ bool Plan(const Waypoint& start, const std::vector<Waypoint>& wps, const Limits&
     // Stretch time: speed scales with 1/T, acceleration and tilt with 1/T², rates with 1/T³.
     const double r = std::max({feas->peak_speed_mps / l.max_speed_mps, 1.0,
                                std::sqrt(feas->peak_accel_mps2 / l.max_accel_mps2),
-                               std::cbrt(feas->peak_rate_radps / l.max_rate_xy_radps)});
+                               dmath::Cbrt(feas->peak_rate_radps / l.max_rate_xy_radps)});
     const double scale = std::max(1.05, r * 1.02);
     for (double& t : T) t *= scale;
   }

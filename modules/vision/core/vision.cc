@@ -11,6 +11,8 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "modules/math/core/rotation.h"
+
 namespace roost::vision {
 namespace {
 
@@ -27,10 +29,10 @@ Matrix3d Skew(const Vector3d& v) {
 Matrix3d ExpSO3(const Vector3d& w) {
   const double a = w.norm();
   if (a < 1e-12) return Matrix3d::Identity() + Skew(w);
-  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+  return dmath::QuatAxisAngle(a, w / a).toRotationMatrix();
 }
 
-Matrix3d RotZ(double yaw) { return Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix(); }
+Matrix3d RotZ(double yaw) { return dmath::RotYaw(yaw); }
 
 struct Correspondences {
   std::vector<Vector3d> p_P;
@@ -324,7 +326,7 @@ PnpResult SolveBundlePnP(const std::vector<TagDetection>& dets, const BundleLayo
       cd.rms = Rms(r);
       // The pad's normal must point back at the camera, near where the attitude says it is.
       const Vector3d n = cd.R.col(2);
-      cd.upright = up_C.norm() < 0.5 || n.dot(up_C.normalized()) > std::cos(30.0 * M_PI / 180.0);
+      cd.upright = up_C.norm() < 0.5 || n.dot(up_C.normalized()) > dmath::Cos(30.0 * M_PI / 180.0);
       cand.push_back(cd);
     }
   }
@@ -435,12 +437,12 @@ PadMeasurement PadInWorld(const PnpResult& r, const Vector3d& p_WB, const Eigen:
   const Vector3d p_WC = p_WB + q_WB * p_BC;
   const Matrix3d R_WP = R_WC * r.R_CP;
   m.p_WP_m = p_WC + R_WC * r.t_CP_m;
-  m.yaw_rad = std::atan2(R_WP(1, 0), R_WP(0, 0));
+  m.yaw_rad = dmath::Atan2(R_WP(1, 0), R_WP(0, 0));
   m.R.setZero();
   m.R.topLeftCorner<3, 3>() = R_WC * r.cov.bottomRightCorner<3, 3>() * R_WC.transpose();
   m.R(3, 3) = (R_WC * r.cov.topLeftCorner<3, 3>() * R_WC.transpose())(2, 2);
   const double range = r.t_CP_m.norm();
-  const double pose_var = extra_sigma_m * extra_sigma_m + std::pow(attitude_sigma_rad * range, 2);
+  const double pose_var = extra_sigma_m * extra_sigma_m + (attitude_sigma_rad * range) * (attitude_sigma_rad * range);
   m.R.topLeftCorner<3, 3>() += pose_var * Matrix3d::Identity();
   m.R(3, 3) += attitude_sigma_rad * attitude_sigma_rad;
   return m;

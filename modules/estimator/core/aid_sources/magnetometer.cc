@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "modules/math/core/rotation.h"
+
 namespace roost::estimator {
 
 using Eigen::Matrix3d;
@@ -14,7 +16,7 @@ using Eigen::Vector3d;
 // The field in a level, yaw-free frame → the yaw that aligns it with m_W horizontally.
 double YawFromMag(const Nominal& x, const Quaterniond& q_rp, const Vector3d& mag_M_ut) {
   const Vector3d m_level = q_rp * (x.q_IM * mag_M_ut);
-  return std::atan2(x.m_W_ut.y(), x.m_W_ut.x()) - std::atan2(m_level.y(), m_level.x());
+  return dmath::Atan2(x.m_W_ut.y(), x.m_W_ut.x()) - dmath::Atan2(m_level.y(), m_level.x());
 }
 
 // Whether a field reading looks like the earth's field (magnitude and inclination), given the
@@ -28,8 +30,8 @@ bool MagConsistent(const EskfParams& p, const Nominal& x, const Quaterniond& q_r
   if (expected <= 0.0) return false;
   if (std::abs(mag_M_ut.norm() - expected) > p.mag_magnitude_tolerance * expected) return false;
   const Vector3d m_level = q_rp * (x.q_IM * mag_M_ut);
-  const double incl = std::atan2(-m_level.z(), m_level.head<2>().norm());
-  const double incl_w = std::atan2(-m_ref.z(), m_ref.head<2>().norm());
+  const double incl = dmath::Atan2(-m_level.z(), m_level.head<2>().norm());
+  const double incl_w = dmath::Atan2(-m_ref.z(), m_ref.head<2>().norm());
   return std::abs(incl - incl_w) <= p.mag_inclination_tolerance_rad;
 }
 
@@ -58,7 +60,7 @@ void FuseMag(const EskfParams& p, const Pending& m, EskfState* s) {
     s->x.m_W_ut = p.calibration.m_W_ut;
     SetBlockVariance(kMw, 3, p.init_sigma_m_W_ut * p.init_sigma_m_W_ut, &s->P);
     const double yaw_new = YawFromMag(s->x, q_rp, m.a);
-    s->x.q_WI = Quaterniond(Eigen::AngleAxisd(yaw_new, Vector3d::UnitZ())) * q_rp;
+    s->x.q_WI = dmath::QuatYaw(yaw_new) * q_rp;
     s->x.q_WI.normalize();
     ZeroCrossCovariance(kTh, 3, &s->P);
     s->P(kTh + 2, kTh + 2) = p.init_sigma_yaw_rad * p.init_sigma_yaw_rad;
