@@ -15,6 +15,15 @@ PATTERN='std::chrono::[a-z_]+_clock::now|[^a-z_]clock_gettime[[:space:]]*\(|[^a-
 # (they time whole runs), the log writer's I/O thread, and test code (never inside a graph).
 ALLOWED='^(runtime/|apps/|logs/writer_thread\.|tests/|[a-z_/]+/tests/)'
 
+# Issue 22: module code (what runs in a graph) computes elementary functions through
+# modules/math (dmath): libm's bits depend on the CPU (FMA variants chosen at run time) and
+# compilers fold constant calls differently. Eigen's AngleAxis, slerp and eulerAngles call libm;
+# GeographicLib is built against it. Not checked: tests, benchmarks, modules/math itself and the
+# offline calibration tool (Ceres, never in a graph).
+MATH_PATTERN='(std::|[^a-zA-Z_0-9.>:]|^)(exp|exp2|expm1|log|log2|log10|log1p|pow|sin|cos|tan|asin|acos|atan|atan2|sinh|cosh|tanh|cbrt|hypot|erf|erfc)[[:space:]]*\(|AngleAxis|\.slerp[[:space:]]*\(|eulerAngles[[:space:]]*\(|GeographicLib::'
+MATH_SCOPE='^(modules/|examples/)'
+MATH_EXEMPT='(/tests/|/bench/|^modules/math/|^modules/calibration/)'
+
 lint() {
   local root="$1"
   cd "$root"
@@ -29,6 +38,13 @@ lint() {
     if hits=$(sed 's://.*$::' "$f" | grep -n -E "$PATTERN"); then
       while IFS= read -r h; do
         echo "determinism lint: $f:${h%%:*}: ${h#*:}"
+      done <<< "$hits"
+      bad=1
+    fi
+    if [[ "$f" =~ $MATH_SCOPE ]] && ! [[ "$f" =~ $MATH_EXEMPT ]] &&
+        hits=$(sed 's://.*$::' "$f" | grep -n -E "$MATH_PATTERN"); then
+      while IFS= read -r h; do
+        echo "determinism lint: $f:${h%%:*}: libm/Eigen/GeographicLib transcendental (use modules/math): ${h#*:}"
       done <<< "$hits"
       bad=1
     fi
@@ -57,6 +73,10 @@ self_test() {
     'static std::mutex mu;'
     'std::lock_guard<std::mutex> l(mu);'
     'std::condition_variable cv;'
+    'double y = std::exp(-x);'
+    'double a = atan2(y, x);'
+    'auto q = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());'
+    'GeographicLib::LocalCartesian enu(0, 0, 0);'
   )
   local fails=0
   for c in "${cases[@]}"; do
@@ -66,7 +86,7 @@ self_test() {
       fails=1
     fi
   done
-  printf 'void f() { double operand(1); int runtime_s = 0; // std::thread in a comment\n}\n' \
+  printf 'void f() { double operand(1); int runtime_s = 0; double e = dmath::Exp(x); v.cost(1); // std::sin(x)\n}\n' \
     > "$d/modules/x/bad.cc"
   if ! (lint "$d" >/dev/null 2>&1); then
     echo "self-test: false positive on clean code"

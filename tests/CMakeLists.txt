@@ -14,6 +14,9 @@ add_test(NAME determinism_lint_catches_violations
 set_tests_properties(determinism_lint_catches_violations PROPERTIES LABELS lint)
 
 # The CLI as a user meets it.
+add_test(NAME cpu_features_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cpu_features_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cpu_features_replay PROPERTIES LABELS determinism)
 add_test(NAME plugin_flies_and_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_test.sh
          $<TARGET_FILE:roost> $<TARGET_FILE_DIR:roost_wind>)
 set_tests_properties(plugin_flies_and_replays PROPERTIES LABELS cli)

@@ -273,10 +273,15 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
   const Eigen::Vector3d axis = R_WC.col(2);
   const double range = axis.z() < -1e-3 ? p_WC.z() / -axis.z() : 100.0;
   const double footprint = range / m.fx;
-  const int pad_level = std::clamp(static_cast<int>(std::floor(std::log2(std::max(footprint / pad_res_m_, 1.0)))),
-                                   0, static_cast<int>(pad_mips_.size()) - 1);
-  const int ground_level = std::clamp(static_cast<int>(std::floor(std::log2(std::max(footprint / ground_res_m_, 1.0)))),
-                                      0, static_cast<int>(ground_mips_.size()) - 1);
+  // floor(log2 x) for x ≥ 1 is frexp's exponent − 1: exact, where libm's log2 is not.
+  auto floor_log2 = [](double x) {
+    int e = 0;
+    std::frexp(std::max(x, 1.0), &e);
+    return e - 1;
+  };
+  const int pad_level = std::clamp(floor_log2(footprint / pad_res_m_), 0, static_cast<int>(pad_mips_.size()) - 1);
+  const int ground_level =
+      std::clamp(floor_log2(footprint / ground_res_m_), 0, static_cast<int>(ground_mips_.size()) - 1);
   const Level& pl = pad_mips_[pad_level];
   const Level& gl = ground_mips_[ground_level];
   const float pad_scale = static_cast<float>(1.0 / (pad_res_m_ * (1 << pad_level)));
