@@ -1,6 +1,9 @@
 #include "modules/math/core/dmath.h"
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 // Only IEEE basic operations, sqrt, ldexp, frexp, nearbyint, fmod and classification here: each
@@ -30,55 +33,83 @@ constexpr double kPio2Lo = 6.12323399573676588613e-17;
 // n!, for the series' 1/n! (exact up to 18!, then rounded as at run time).
 constexpr double Fact(int n) { return n <= 1 ? 1.0 : n * Fact(n - 1); }
 
+// The series coefficients as tables evaluated at compile time (constexpr variables must be):
+// a division per term at run time costs more than the whole polynomial.
+template <int N, class F>
+constexpr std::array<double, N> Table(F f) {
+  std::array<double, N> t{};
+  for (int i = 0; i < N; ++i) t[i] = f(i);
+  return t;
+}
+constexpr auto kInvFact = Table<22>([](int n) { return 1.0 / Fact(n); });                  // 1/n!
+constexpr auto kTwoOverOdd = Table<26>([](int n) { return n % 2 ? 2.0 / n : 0.0; });        // 2/n, n odd
+constexpr auto kAtanCoef = Table<48>([](int n) { return n % 2 ? ((n % 4 == 1) ? 1.0 : -1.0) / n : 0.0; });
+
 // sin r and cos r for |r| ≤ π/4 (+ a tiny tail), Taylor to r^21 / r^20.
 double SinKernel(double r) {
   const double z = r * r;
-  double p = 1.0 / Fact(21);
-  p = -1.0 / Fact(19) + z * p;
-  p = 1.0 / Fact(17) + z * p;
-  p = -1.0 / Fact(15) + z * p;
-  p = 1.0 / Fact(13) + z * p;
-  p = -1.0 / Fact(11) + z * p;
-  p = 1.0 / Fact(9) + z * p;
-  p = -1.0 / Fact(7) + z * p;
-  p = 1.0 / Fact(5) + z * p;
-  p = -1.0 / Fact(3) + z * p;
+  double p = kInvFact[21];
+  p = -kInvFact[19] + z * p;
+  p = kInvFact[17] + z * p;
+  p = -kInvFact[15] + z * p;
+  p = kInvFact[13] + z * p;
+  p = -kInvFact[11] + z * p;
+  p = kInvFact[9] + z * p;
+  p = -kInvFact[7] + z * p;
+  p = kInvFact[5] + z * p;
+  p = -kInvFact[3] + z * p;
   return r + r * (z * p);
 }
 double CosKernel(double r) {
   const double z = r * r;
-  double p = 1.0 / Fact(20);
-  p = -1.0 / Fact(18) + z * p;
-  p = 1.0 / Fact(16) + z * p;
-  p = -1.0 / Fact(14) + z * p;
-  p = 1.0 / Fact(12) + z * p;
-  p = -1.0 / Fact(10) + z * p;
-  p = 1.0 / Fact(8) + z * p;
-  p = -1.0 / Fact(6) + z * p;
-  p = 1.0 / Fact(4) + z * p;
+  double p = kInvFact[20];
+  p = -kInvFact[18] + z * p;
+  p = kInvFact[16] + z * p;
+  p = -kInvFact[14] + z * p;
+  p = kInvFact[12] + z * p;
+  p = -kInvFact[10] + z * p;
+  p = kInvFact[8] + z * p;
+  p = -kInvFact[6] + z * p;
+  p = kInvFact[4] + z * p;
   // 1 − z/2 + z²·p, with the large first step split off for accuracy (w + error of w).
   const double hz = 0.5 * z;
   const double w = 1.0 - hz;
   return w + (((1.0 - w) - hz) + z * (z * p));
 }
 
+// Round to the nearest integer (ties to even) for |v| < 2^51: adding and removing 1.5·2^52
+// leaves no fraction bits. The same as nearbyint in the default rounding mode, without a call.
+inline double RoundNearest(double v) {
+  constexpr double kShift = 6755399441055744.0;  // 1.5 · 2^52
+  if (!(std::fabs(v) < 2251799813685248.0)) return std::nearbyint(v);  // |v| ≥ 2^51 (or NaN)
+  return (v + kShift) - kShift;
+}
+
+// 2^k for the exponents of normal doubles, built from its bits (exact, no call).
+inline double Pow2(int k) {
+  const uint64_t bits = static_cast<uint64_t>(k + 1023) << 52;
+  double d;
+  std::memcpy(&d, &bits, sizeof d);
+  return d;
+}
+
 // x = k·π/2 + r, |r| ≤ π/4 (a little more from rounding); returns k mod 4.
 int ReducePio2(double x, double* r) {
-  const double k = std::nearbyint(x * kTwoOverPi);
+  const double k = RoundNearest(x * kTwoOverPi);
   double y = x - k * kPio2_1;
   y -= k * kPio2_2;
   y -= k * kPio2_3;
   y -= k * kPio2_3t;
   *r = y;
-  const double m = k - 4.0 * std::floor(k * 0.25);
-  return static_cast<int>(m);
+  if (std::fabs(k) < 4503599627370496.0) return static_cast<int>(static_cast<int64_t>(k) & 3);
+  return static_cast<int>(k - 4.0 * std::floor(k * 0.25));
 }
 
 // atan t for |t| ≤ 7/16: Taylor to t^47 (z^22/45 < 1e-18 there).
 double AtanSeries(double t) {
   const double z = t * t;
-  double p = -1.0 / 47;
-  for (int n = 45; n >= 3; n -= 2) p = ((n % 4 == 1) ? 1.0 : -1.0) / n + z * p;
+  double p = kAtanCoef[47];
+  for (int n = 45; n >= 3; n -= 2) p = kAtanCoef[n] + z * p;
   return t + t * (z * p);  // p = −1/3 + z/5 − z²/7 + …
 }
 
@@ -115,12 +146,15 @@ double Exp(double x) {
   if (std::isnan(x)) return x;
   if (x > 709.782712893383973096) return kInf;
   if (x < -745.133219101941108420) return 0.0;
-  const double k = std::nearbyint(x * kInvLn2);
+  const double k = RoundNearest(x * kInvLn2);
   const double r = (x - k * kLn2Hi) - k * kLn2Lo;  // |r| ≤ 0.3466
-  double p = 1.0 / Fact(14);
-  for (int n = 13; n >= 2; --n) p = 1.0 / Fact(n) + r * p;
+  double p = kInvFact[14];
+  for (int n = 13; n >= 2; --n) p = kInvFact[n] + r * p;
   const double e = 1.0 + (r + r * (r * p));
-  return std::ldexp(e, static_cast<int>(k));
+  const int ki = static_cast<int>(k);
+  // e·2^k is exact while the result is normal; near the ends, ldexp rounds it as IEEE says.
+  if (ki > -1021 && ki < 1023) return e * Pow2(ki);
+  return std::ldexp(e, ki);
 }
 
 double Log(double x) {
@@ -128,7 +162,17 @@ double Log(double x) {
   if (x == 0.0) return -kInf;
   if (std::isinf(x)) return x;
   int e = 0;
-  double m = std::frexp(x, &e);  // [0.5, 1)
+  double m;  // x = m·2^e, m ∈ [0.5, 1)
+  uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  const int biased = static_cast<int>((bits >> 52) & 0x7FF);
+  if (biased != 0) {  // normal: read the exponent, set it to that of [0.5, 1)
+    e = biased - 1022;
+    bits = (bits & 0x800FFFFFFFFFFFFFULL) | (static_cast<uint64_t>(1022) << 52);
+    std::memcpy(&m, &bits, sizeof m);
+  } else {
+    m = std::frexp(x, &e);  // subnormal
+  }
   if (m < 0.70710678118654752440) {
     m *= 2.0;
     --e;
@@ -138,8 +182,8 @@ double Log(double x) {
   const double z = s * s;
   // R = 2z/3 + 2z²/5 + … ; log(1+f) = 2·atanh(s) = 2s + s·R, written as
   // f − (f²/2 − s·(f²/2 + R)) (exact in reals) to keep f's bits.
-  double p = 2.0 / 25;
-  for (int n = 23; n >= 3; n -= 2) p = 2.0 / n + z * p;
+  double p = kTwoOverOdd[25];
+  for (int n = 23; n >= 3; n -= 2) p = kTwoOverOdd[n] + z * p;
   const double R = z * p;
   const double hfsq = 0.5 * f * f;
   const double k = static_cast<double>(e);

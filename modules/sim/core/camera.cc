@@ -132,11 +132,20 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
   {
     const int32_t n = 512;
     std::vector<uint8_t> g(static_cast<size_t>(n) * n);
+    // The blotches' waves, tabulated per row, column and diagonal (cos(A − B) expanded), so the
+    // tile costs 7·512 trigonometric calls rather than 4 per pixel.
+    const double a = 2 * M_PI / n;
+    std::vector<double> s3x(n), c2y(n), c11x(n), s11x(n), c5y(n), s5y(n), s7d(2 * n);
+    for (int32_t i = 0; i < n; ++i) {
+      s3x[i] = dmath::Sin(a * 3 * i + 1.0);
+      c2y[i] = dmath::Cos(a * 2 * i);
+      dmath::SinCos(a * 11 * i, &s11x[i], &c11x[i]);
+      dmath::SinCos(a * 5 * i, &s5y[i], &c5y[i]);
+    }
+    for (int32_t i = 0; i < 2 * n; ++i) s7d[i] = dmath::Sin(a * 7 * i);
     for (int32_t y = 0; y < n; ++y) {
       for (int32_t x = 0; x < n; ++x) {
-        const double a = 2 * M_PI / n;
-        const double s = 18 * dmath::Sin(a * 3 * x + 1.0) * dmath::Cos(a * 2 * y) +
-                         12 * dmath::Sin(a * 7 * (x + y)) + 8 * dmath::Cos(a * 11 * x - a * 5 * y);
+        const double s = 18 * s3x[x] * c2y[y] + 12 * s7d[x + y] + 8 * (c11x[x] * c5y[y] + s11x[x] * s5y[y]);
         g[y * n + x] = static_cast<uint8_t>(std::clamp(105 + s + rng.Normal(12.0), 0.0, 255.0));
       }
     }
