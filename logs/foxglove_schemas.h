@@ -35,11 +35,16 @@ class FoxgloveSchemas {
 namespace fox {
 void SetTime(google::protobuf::Message* m, const char* field, int64_t t_ns);
 void SetVec3(google::protobuf::Message* m, const char* field, double x, double y, double z);
-void SetQuat(google::protobuf::Message* m, const char* field, double x, double y, double z, double w);
-void SetColor(google::protobuf::Message* m, const char* field, double r, double g, double b, double a);
-void SetPose(google::protobuf::Message* m, const char* field, const double p[3], const double q_xyzw[4]);
-google::protobuf::Message* Sub(google::protobuf::Message* m, const char* field);   // singular message
-google::protobuf::Message* Add(google::protobuf::Message* m, const char* field);   // repeated message
+void SetQuat(google::protobuf::Message* m, const char* field, double x, double y, double z,
+             double w);
+void SetColor(google::protobuf::Message* m, const char* field, double r, double g, double b,
+              double a);
+void SetPose(google::protobuf::Message* m, const char* field, const double p[3],
+             const double q_xyzw[4]);
+google::protobuf::Message* Sub(google::protobuf::Message* m,
+                               const char* field);  // singular message
+google::protobuf::Message* Add(google::protobuf::Message* m,
+                               const char* field);  // repeated message
 void Set(google::protobuf::Message* m, const char* field, double v);
 void Set(google::protobuf::Message* m, const char* field, const std::string& v);  // string or bytes
 void SetU32(google::protobuf::Message* m, const char* field, uint32_t v);

@@ -21,7 +21,8 @@ std::string ExeDir() {
 
 std::vector<std::string> DataSearchDirs() {
   std::vector<std::string> dirs;
-  if (const char* env = std::getenv("ROOST_DATA"); env != nullptr && *env != '\0') dirs.emplace_back(env);
+  if (const char* env = std::getenv("ROOST_DATA"); env != nullptr && *env != '\0')
+    dirs.emplace_back(env);
   const std::string exe_dir = ExeDir();
   if (!exe_dir.empty()) {
     dirs.push_back((fs::path(exe_dir) / ".." / "share" / "roost").lexically_normal().string());
@@ -52,7 +53,8 @@ std::vector<std::string> PluginSearchDirs() {
   }
   const std::string exe_dir = ExeDir();
   if (!exe_dir.empty()) {
-    dirs.push_back((fs::path(exe_dir) / ".." / "lib" / "roost" / "plugins").lexically_normal().string());
+    dirs.push_back(
+        (fs::path(exe_dir) / ".." / "lib" / "roost" / "plugins").lexically_normal().string());
   }
   return dirs;
 }

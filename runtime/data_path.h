@@ -1,5 +1,6 @@
 // Where Roost's shipped data is found: the schedules, configs (missions, scenarios, campaigns,
-// calibrations) and report scripts that commands name by relative path ("schedules/roost_stack.yaml").
+// calibrations) and report scripts that commands name by relative path
+// ("schedules/roost_stack.yaml").
 //
 // A relative path is tried, in order:
 //   1. as given, against the working directory (a checkout's root, or a user's own files);

@@ -57,12 +57,14 @@ LoadedPlugin LoadPlugin(const std::string& path, ModuleRegistry* registry) {
   using InfoFn = const PluginInfo* (*)();
   auto info_fn = reinterpret_cast<InfoFn>(dlsym(h, "roost_plugin_info"));
   if (info_fn == nullptr) {
-    throw ConfigError(path + ": not a Roost plugin (no roost_plugin_info; define it with ROOST_PLUGIN)");
+    throw ConfigError(path +
+                      ": not a Roost plugin (no roost_plugin_info; define it with ROOST_PLUGIN)");
   }
   const PluginInfo* info = info_fn();
   if (info == nullptr || info->abi != kPluginAbi) {
-    throw ConfigError(path + ": plugin ABI " + std::to_string(info ? info->abi : -1) + ", this roost takes " +
-                      std::to_string(kPluginAbi) + ": rebuild the plugin against this Roost");
+    throw ConfigError(path + ": plugin ABI " + std::to_string(info ? info->abi : -1) +
+                      ", this roost takes " + std::to_string(kPluginAbi) +
+                      ": rebuild the plugin against this Roost");
   }
   if (std::strcmp(info->roost_version, kRoostVersion) != 0) {
     throw ConfigError(path + ": plugin built against Roost " + info->roost_version + ", this is " +

@@ -36,7 +36,7 @@ struct PluginInfo {
 struct LoadedPlugin {
   std::string name;
   std::string version;
-  std::string path;        // absolute
+  std::string path;         // absolute
   uint64_t file_xxh64 = 0;  // of the shared library's bytes
 
   // "geofence 1.0.0 (/abs/libroost_geofence.so, xxh64 0123456789abcdef)"
@@ -56,9 +56,10 @@ bool HashFile(const std::string& path, uint64_t* xxh64);
 
 // Defines the entry point a plugin exports. In one .cc of the plugin:
 //   ROOST_PLUGIN("geofence", "1.0.0", &geofence::RegisterModules)
-#define ROOST_PLUGIN(NAME, VERSION, REGISTER)                                                   \
-  extern "C" __attribute__((visibility("default"))) const ::roost::PluginInfo* roost_plugin_info() { \
-    static const ::roost::PluginInfo info{::roost::kPluginAbi, ::roost::kRoostVersion, NAME,     \
-                                          VERSION, REGISTER};                                    \
-    return &info;                                                                                \
+#define ROOST_PLUGIN(NAME, VERSION, REGISTER)                                                \
+  extern "C" __attribute__((visibility("default"))) const ::roost::PluginInfo*               \
+  roost_plugin_info() {                                                                      \
+    static const ::roost::PluginInfo info{::roost::kPluginAbi, ::roost::kRoostVersion, NAME, \
+                                          VERSION, REGISTER};                                \
+    return &info;                                                                            \
   }

@@ -40,8 +40,11 @@ struct Writer {
     auto it = channels.find(topic);
     if (it != channels.end()) return it->second;
     auto s = schema_ids.find(type);
-    if (s == schema_ids.end()) s = schema_ids.emplace(type, mcap.AddSchema(type, "protobuf", schemas.file_descriptor_set())).first;
-    return channels[topic] = mcap.AddChannel(s->second, topic, "protobuf", {{"roost.view", "foxglove"}});
+    if (s == schema_ids.end())
+      s = schema_ids.emplace(type, mcap.AddSchema(type, "protobuf", schemas.file_descriptor_set()))
+              .first;
+    return channels[topic] =
+               mcap.AddChannel(s->second, topic, "protobuf", {{"roost.view", "foxglove"}});
   }
   void Write(const std::string& topic, const pb::Message& m, int64_t tick) {
     const uint16_t ch = Channel(topic, m.GetDescriptor()->full_name());
@@ -54,8 +57,8 @@ struct Writer {
   std::unique_ptr<pb::Message> New(const char* type) { return schemas.New(type); }
 };
 
-void Transform(pb::Message* tfs, int64_t t_ns, const char* parent, const char* child, const Eigen::Vector3d& p,
-               const Eigen::Quaterniond& q) {
+void Transform(pb::Message* tfs, int64_t t_ns, const char* parent, const char* child,
+               const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   pb::Message* t = fox::Add(tfs, "transforms");
   fox::SetTime(t, "timestamp", t_ns);
   fox::Set(t, "parent_frame_id", std::string(parent));
@@ -80,13 +83,16 @@ void CameraExtrinsics(const logs::LogMeta& meta, Eigen::Vector3d* p_BC, Eigen::Q
   Eigen::Vector3d rpy(M_PI, 0.0, -M_PI / 2);
   try {
     const YAML::Node v = YAML::Load(meta.stack_params_yaml)["vision"];
-    if (v && v["p_BC_m"]) for (int i = 0; i < 3; ++i) (*p_BC)[i] = v["p_BC_m"][i].as<double>();
-    if (v && v["rpy_BC_rad"]) for (int i = 0; i < 3; ++i) rpy[i] = v["rpy_BC_rad"][i].as<double>();
+    if (v && v["p_BC_m"])
+      for (int i = 0; i < 3; ++i) (*p_BC)[i] = v["p_BC_m"][i].as<double>();
+    if (v && v["rpy_BC_rad"])
+      for (int i = 0; i < 3; ++i) rpy[i] = v["rpy_BC_rad"][i].as<double>();
   } catch (const YAML::Exception&) {
     // Older logs without vision parameters: the defaults above.
   }
   // z-y-x, as the vision module composes it.
-  *q_BC = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+  *q_BC = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
 }
 
@@ -163,8 +169,10 @@ void ExportFile(Writer* w, const std::string& path) {
       fox::Set(fix.get(), "longitude", g.lon_e7 * 1e-7);
       fox::Set(fix.get(), "altitude", g.alt_mm * 1e-3);
       const double h = g.h_acc_mm * 1e-3, v = g.v_acc_mm * 1e-3;
-      for (double c : {h * h, 0.0, 0.0, 0.0, h * h, 0.0, 0.0, 0.0, v * v}) fox::AddDouble(fix.get(), "position_covariance", c);
-      fox::SetEnum(fix.get(), "position_covariance_type", 1);  // APPROXIMATED: the receiver's own accuracy
+      for (double c : {h * h, 0.0, 0.0, 0.0, h * h, 0.0, 0.0, 0.0, v * v})
+        fox::AddDouble(fix.get(), "position_covariance", c);
+      fox::SetEnum(fix.get(), "position_covariance_type",
+                   1);  // APPROXIMATED: the receiver's own accuracy
       w->Write("/gps", *fix, m.tick);
     } else if (m.channel_id == nav) {
       estimator::NavState n;
@@ -200,8 +208,10 @@ void ExportFile(Writer* w, const std::string& path) {
       const double c[3] = {0, 0, -0.01}, ident[4] = {0, 0, 0, 1};
       fox::SetPose(cube, "pose", c, ident);
       fox::SetVec3(cube, "size", kPadSide_m, kPadSide_m, 0.02);
-      if (p.valid) fox::SetColor(cube, "color", 0.2, 0.8, 0.2, 0.8);
-      else fox::SetColor(cube, "color", 0.9, 0.6, 0.1, 0.8);
+      if (p.valid)
+        fox::SetColor(cube, "color", 0.2, 0.8, 0.2, 0.8);
+      else
+        fox::SetColor(cube, "color", 0.9, 0.6, 0.1, 0.8);
       w->Write("/scene", *up, m.tick);
     }
   }
@@ -209,14 +219,16 @@ void ExportFile(Writer* w, const std::string& path) {
 
 }  // namespace
 
-FoxgloveExportResult ExportFoxglove(const std::vector<std::string>& log_files, const std::string& out_path) {
+FoxgloveExportResult ExportFoxglove(const std::vector<std::string>& log_files,
+                                    const std::string& out_path) {
   logs::McapWriterOptions o;
   o.profile = "";  // a plain MCAP of well-known schemas
   Writer w{logs::McapWriter(o), {}, {}, {}, {}, {}, {}};
   std::string err;
   if (!w.mcap.Open(out_path, &err)) throw ConfigError(out_path + ": " + err);
   for (size_t i = 0; i < log_files.size(); ++i) {
-    std::fprintf(stderr, "export: %s (%zu of %zu)\n", log_files[i].c_str(), i + 1, log_files.size());
+    std::fprintf(stderr, "export: %s (%zu of %zu)\n", log_files[i].c_str(), i + 1,
+                 log_files.size());
     ExportFile(&w, log_files[i]);
   }
   if (!w.mcap.Close(&err)) throw ConfigError(out_path + ": " + err);

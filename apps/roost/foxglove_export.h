@@ -27,6 +27,7 @@ struct FoxgloveExportResult {
 };
 
 // Throws ConfigError naming the file on an unreadable log or output.
-FoxgloveExportResult ExportFoxglove(const std::vector<std::string>& log_files, const std::string& out_path);
+FoxgloveExportResult ExportFoxglove(const std::vector<std::string>& log_files,
+                                    const std::string& out_path);
 
 }  // namespace roost::app

@@ -19,7 +19,8 @@ struct WindEstimate {
   static void Fields(S& s, V&& v) {
     v(1, "t_ns", s.t_ns, {.unit = "ns"});
     v(2, "valid", s.valid);
-    v(3, "w_W_mps", s.w_W_mps, {.unit = "m/s", .doc = "horizontal wind, site ENU (blowing towards)"});
+    v(3, "w_W_mps", s.w_W_mps,
+      {.unit = "m/s", .doc = "horizontal wind, site ENU (blowing towards)"});
     v(4, "speed_mps", s.speed_mps, {.unit = "m/s"});
     v(5, "samples", s.samples, {.doc = "level-flight samples used"});
   }
@@ -42,13 +43,21 @@ struct WindModuleParams {
   static constexpr std::string_view kTypeName = "roost_example.wind.WindModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
-    v(1, "drag_per_s", s.p.drag_per_s, {.unit = "1/s", .min = 0.01, .max = 5,
-        .doc = "horizontal drag acceleration per m/s of airspeed (fit it from a flight in known wind)"});
-    v(2, "tau_s", s.p.tau_s, {.unit = "s", .min = 0.1, .max = 120, .doc = "low-pass time constant"});
-    v(3, "min_cos_tilt", s.p.min_cos_tilt, {.min = 0.1, .max = 0.999,
-        .doc = "samples tilted further (cos below this) are not used"});
-    v(4, "min_height_m", s.p.min_height_m, {.unit = "m", .min = 0, .max = 100,
-        .doc = "samples below this estimated height are not used"});
+    v(1, "drag_per_s", s.p.drag_per_s,
+      {.unit = "1/s",
+       .min = 0.01,
+       .max = 5,
+       .doc = "horizontal drag acceleration per m/s of airspeed (fit it from a flight in known "
+              "wind)"});
+    v(2, "tau_s", s.p.tau_s,
+      {.unit = "s", .min = 0.1, .max = 120, .doc = "low-pass time constant"});
+    v(3, "min_cos_tilt", s.p.min_cos_tilt,
+      {.min = 0.1, .max = 0.999, .doc = "samples tilted further (cos below this) are not used"});
+    v(4, "min_height_m", s.p.min_height_m,
+      {.unit = "m",
+       .min = 0,
+       .max = 100,
+       .doc = "samples below this estimated height are not used"});
     v(5, "valid_after_samples", s.valid_after_samples, {.min = 1, .max = 100000});
   }
   std::string Validate() const { return CheckWindParams(p); }
@@ -86,7 +95,8 @@ class WindModule final : public roost::StatefulModule<WindStateReflected> {
 };
 
 void RegisterModules(roost::ModuleRegistry* r) {
-  r->Add({"example.wind", "plugin example: wind estimate from the navigation state's unexplained force (20 Hz)",
+  r->Add({"example.wind",
+          "plugin example: wind estimate from the navigation state's unexplained force (20 Hz)",
           &roost::Make<WindModule>});
 }
 

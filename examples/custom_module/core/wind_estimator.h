@@ -17,16 +17,16 @@
 namespace roost_example::wind {
 
 struct WindParams {
-  double drag_per_s = 0.35;     // c: horizontal drag acceleration per m/s of airspeed [1/s]
-  double tau_s = 4.0;           // low-pass time constant [s]
-  double min_cos_tilt = 0.88;   // cos of the largest tilt the linear drag model is trusted at (28°)
-  double min_height_m = 1.0;    // on or near the pad there is ground effect and contact [m]
+  double drag_per_s = 0.35;    // c: horizontal drag acceleration per m/s of airspeed [1/s]
+  double tau_s = 4.0;          // low-pass time constant [s]
+  double min_cos_tilt = 0.88;  // cos of the largest tilt the linear drag model is trusted at (28°)
+  double min_height_m = 1.0;   // on or near the pad there is ground effect and contact [m]
   double g_mps2 = 9.80665;
 };
 
 struct WindState {
   Eigen::Vector2d w_W_mps = Eigen::Vector2d::Zero();  // filtered horizontal wind, site ENU
-  double samples = 0.0;   // accepted samples so far (a count, double for the reflection)
+  double samples = 0.0;  // accepted samples so far (a count, double for the reflection)
   int64_t last_t_ns = -1;
 };
 

@@ -41,9 +41,10 @@ constexpr std::array<double, N> Table(F f) {
   for (int i = 0; i < N; ++i) t[i] = f(i);
   return t;
 }
-constexpr auto kInvFact = Table<22>([](int n) { return 1.0 / Fact(n); });                  // 1/n!
-constexpr auto kTwoOverOdd = Table<26>([](int n) { return n % 2 ? 2.0 / n : 0.0; });        // 2/n, n odd
-constexpr auto kAtanCoef = Table<48>([](int n) { return n % 2 ? ((n % 4 == 1) ? 1.0 : -1.0) / n : 0.0; });
+constexpr auto kInvFact = Table<22>([](int n) { return 1.0 / Fact(n); });             // 1/n!
+constexpr auto kTwoOverOdd = Table<26>([](int n) { return n % 2 ? 2.0 / n : 0.0; });  // 2/n, n odd
+constexpr auto kAtanCoef =
+    Table<48>([](int n) { return n % 2 ? ((n % 4 == 1) ? 1.0 : -1.0) / n : 0.0; });
 
 // sin r and cos r for |r| ≤ π/4 (+ a tiny tail), Taylor to r^21 / r^20.
 double SinKernel(double r) {
@@ -80,7 +81,7 @@ double CosKernel(double r) {
 // Round to the nearest integer (ties to even) for |v| < 2^51: adding and removing 1.5·2^52
 // leaves no fraction bits. The same as nearbyint in the default rounding mode, without a call.
 inline double RoundNearest(double v) {
-  constexpr double kShift = 6755399441055744.0;  // 1.5 · 2^52
+  constexpr double kShift = 6755399441055744.0;                        // 1.5 · 2^52
   if (!(std::fabs(v) < 2251799813685248.0)) return std::nearbyint(v);  // |v| ≥ 2^51 (or NaN)
   return (v + kShift) - kShift;
 }
@@ -117,10 +118,10 @@ double AtanSeries(double t) {
 // atan a = atan c + atan((a − c)/(1 + a·c)), the second argument within ±7/16.
 double AtanPos(double a) {
   // atan c in two parts (hi + lo = atan c to about 2^-110).
-  constexpr double kHi[] = {4.63647609000806093515e-01, 7.85398163397448278999e-01, 9.82793723247329054082e-01,
-                            1.57079632679489655800e+00};
-  constexpr double kLo[] = {2.26987774529616870924e-17, 3.06161699786838301793e-17, 1.39033110312309984516e-17,
-                            6.12323399573676588613e-17};
+  constexpr double kHi[] = {4.63647609000806093515e-01, 7.85398163397448278999e-01,
+                            9.82793723247329054082e-01, 1.57079632679489655800e+00};
+  constexpr double kLo[] = {2.26987774529616870924e-17, 3.06161699786838301793e-17,
+                            1.39033110312309984516e-17, 6.12323399573676588613e-17};
   if (a <= 0.4375) return AtanSeries(a);
   int i;
   double t;
@@ -238,10 +239,22 @@ void SinCos(double x, double* s, double* c) {
   const int q = ReducePio2(x, &r);
   const double sr = SinKernel(r), cr = CosKernel(r);
   switch (q) {
-    case 0: *s = sr; *c = cr; break;
-    case 1: *s = cr; *c = -sr; break;
-    case 2: *s = -sr; *c = -cr; break;
-    default: *s = -cr; *c = sr; break;
+    case 0:
+      *s = sr;
+      *c = cr;
+      break;
+    case 1:
+      *s = cr;
+      *c = -sr;
+      break;
+    case 2:
+      *s = -sr;
+      *c = -cr;
+      break;
+    default:
+      *s = -cr;
+      *c = sr;
+      break;
   }
 }
 
@@ -282,8 +295,9 @@ double Atan2(double y, double x) {
   }
   if (x == 0.0) return std::copysign(kPio2, y);
   if (std::isinf(x) || std::isinf(y)) {
-    const double t = std::isinf(x) ? (std::isinf(y) ? (x > 0 ? kPio2 / 2 : 3 * kPio2 / 2) : (x > 0 ? 0.0 : kPi))
-                                   : kPio2;
+    const double t =
+        std::isinf(x) ? (std::isinf(y) ? (x > 0 ? kPio2 / 2 : 3 * kPio2 / 2) : (x > 0 ? 0.0 : kPi))
+                      : kPio2;
     return std::copysign(t, y);
   }
   const double ay = std::fabs(y), ax = std::fabs(x);

@@ -7,11 +7,11 @@
 namespace roost::dmath {
 namespace {
 
-constexpr double kA = 6378137.0;                 // WGS84 semi-major axis [m]
-constexpr double kF = 1.0 / 298.257223563;       // flattening
-constexpr double kE2 = kF * (2.0 - kF);          // first eccentricity squared
-constexpr double kB = kA * (1.0 - kF);           // semi-minor axis
-constexpr double kEp2 = kE2 / (1.0 - kE2);       // second eccentricity squared
+constexpr double kA = 6378137.0;            // WGS84 semi-major axis [m]
+constexpr double kF = 1.0 / 298.257223563;  // flattening
+constexpr double kE2 = kF * (2.0 - kF);     // first eccentricity squared
+constexpr double kB = kA * (1.0 - kF);      // semi-minor axis
+constexpr double kEp2 = kE2 / (1.0 - kE2);  // second eccentricity squared
 constexpr double kDeg = 3.14159265358979311600e+00 / 180.0;
 
 void ToEcef(double lat_deg, double lon_deg, double h, double* x, double* y, double* z) {

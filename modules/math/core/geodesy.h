@@ -11,11 +11,13 @@ namespace roost::dmath {
 class LocalTangentPlane {
  public:
   LocalTangentPlane(double lat0_deg, double lon0_deg, double h0_m);
-  void Forward(double lat_deg, double lon_deg, double h_m, double* e_m, double* n_m, double* u_m) const;
-  void Reverse(double e_m, double n_m, double u_m, double* lat_deg, double* lon_deg, double* h_m) const;
+  void Forward(double lat_deg, double lon_deg, double h_m, double* e_m, double* n_m,
+               double* u_m) const;
+  void Reverse(double e_m, double n_m, double u_m, double* lat_deg, double* lon_deg,
+               double* h_m) const;
 
  private:
-  double x0_, y0_, z0_;                 // origin, ECEF [m]
+  double x0_, y0_, z0_;  // origin, ECEF [m]
   double sin_lat0_, cos_lat0_, sin_lon0_, cos_lon0_;
 };
 

@@ -16,7 +16,9 @@ inline Eigen::Quaterniond QuatAxisAngle(double angle, const Eigen::Vector3d& axi
   return Eigen::Quaterniond(c, s * axis.x(), s * axis.y(), s * axis.z());
 }
 // About z (yaw), the common case.
-inline Eigen::Quaterniond QuatYaw(double yaw) { return QuatAxisAngle(yaw, Eigen::Vector3d::UnitZ()); }
+inline Eigen::Quaterniond QuatYaw(double yaw) {
+  return QuatAxisAngle(yaw, Eigen::Vector3d::UnitZ());
+}
 inline Eigen::Matrix3d RotYaw(double yaw) {
   double s, c;
   SinCos(yaw, &s, &c);
@@ -26,7 +28,8 @@ inline Eigen::Matrix3d RotYaw(double yaw) {
 }
 // Z-Y-X (yaw, pitch, roll) angles rpy = (roll, pitch, yaw): R = Rz(yaw)·Ry(pitch)·Rx(roll).
 inline Eigen::Quaterniond QuatRpy(const Eigen::Vector3d& rpy) {
-  return QuatAxisAngle(rpy.z(), Eigen::Vector3d::UnitZ()) * QuatAxisAngle(rpy.y(), Eigen::Vector3d::UnitY()) *
+  return QuatAxisAngle(rpy.z(), Eigen::Vector3d::UnitZ()) *
+         QuatAxisAngle(rpy.y(), Eigen::Vector3d::UnitY()) *
          QuatAxisAngle(rpy.x(), Eigen::Vector3d::UnitX());
 }
 // The rotation vector w (axis × angle); identity for w = 0.

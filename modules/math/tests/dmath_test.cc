@@ -66,7 +66,8 @@ double RefHypot(double x, double y) {
 double Ulps(double got, double want) {
   if (got == want) return 0;
   if (std::isnan(got) && std::isnan(want)) return 0;
-  const double ulp = std::nextafter(std::fabs(want), std::numeric_limits<double>::infinity()) - std::fabs(want);
+  const double ulp =
+      std::nextafter(std::fabs(want), std::numeric_limits<double>::infinity()) - std::fabs(want);
   return std::fabs(got - want) / (ulp > 0 ? ulp : std::numeric_limits<double>::denorm_min());
 }
 
@@ -145,7 +146,8 @@ TEST(Dmath, AccuracyAgainstMpfr) {
 }
 
 TEST(Dmath, SpecialValues) {
-  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity(),
+               nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(Exp(0.0), 1.0);
   EXPECT_EQ(Exp(-inf), 0.0);
   EXPECT_EQ(Exp(inf), inf);
@@ -188,7 +190,8 @@ TEST(Dmath, GoldenBits) {
   EXPECT_EQ(Bits(Sin(1.2345)), Bits(0x1.e351c8409f41dp-1)) << std::hexfloat << Sin(1.2345);
   EXPECT_EQ(Bits(Cos(-2.5)), Bits(-0.80114361554693369)) << std::hexfloat << Cos(-2.5);
   EXPECT_EQ(Bits(Atan2(0.3, -0.7)), Bits(2.7367008673047097)) << std::hexfloat << Atan2(0.3, -0.7);
-  EXPECT_EQ(Bits(Pow(0.93, 0.190263)), Bits(0x1.f8faa8731d7d1p-1)) << std::hexfloat << Pow(0.93, 0.190263);
+  EXPECT_EQ(Bits(Pow(0.93, 0.190263)), Bits(0x1.f8faa8731d7d1p-1))
+      << std::hexfloat << Pow(0.93, 0.190263);
 }
 
 }  // namespace

@@ -2,8 +2,8 @@
 // it replaces on the tick path), and Forward ∘ Reverse round trips.
 #include "modules/math/core/geodesy.h"
 
-#include <GeographicLib/LocalCartesian.hpp>
 #include <gtest/gtest.h>
+#include <GeographicLib/LocalCartesian.hpp>
 
 #include <cmath>
 
@@ -11,7 +11,8 @@ namespace roost::dmath {
 namespace {
 
 TEST(Geodesy, AgreesWithGeographicLibWithinAMicrometre) {
-  const double origins[][3] = {{47.3769, 8.5417, 408.0}, {-33.9, 151.2, 10.0}, {0.0, 0.0, 0.0}, {78.2, 15.6, 5.0}};
+  const double origins[][3] = {
+      {47.3769, 8.5417, 408.0}, {-33.9, 151.2, 10.0}, {0.0, 0.0, 0.0}, {78.2, 15.6, 5.0}};
   double worst_f = 0, worst_r = 0;
   for (const auto& o : origins) {
     const LocalTangentPlane mine(o[0], o[1], o[2]);
@@ -26,11 +27,13 @@ TEST(Geodesy, AgreesWithGeographicLibWithinAMicrometre) {
         double la, lo, hh, la2, lo2, hh2;
         mine.Reverse(e2, n2, u2, &la, &lo, &hh);
         ref.Reverse(e2, n2, u2, la2, lo2, hh2);
-        worst_r = std::max({worst_r, std::fabs(la - la2) * 111e3, std::fabs(lo - lo2) * 111e3, std::fabs(hh - hh2)});
+        worst_r = std::max({worst_r, std::fabs(la - la2) * 111e3, std::fabs(lo - lo2) * 111e3,
+                            std::fabs(hh - hh2)});
       }
     }
   }
-  std::printf("forward: worst %.3g m; reverse: worst %.3g m (±3 km, ±150 m about 4 origins)\n", worst_f, worst_r);
+  std::printf("forward: worst %.3g m; reverse: worst %.3g m (±3 km, ±150 m about 4 origins)\n",
+              worst_f, worst_r);
   EXPECT_LT(worst_f, 1e-6);
   EXPECT_LT(worst_r, 1e-6);
 }

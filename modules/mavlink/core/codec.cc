@@ -9,8 +9,8 @@ namespace roost::mavlink {
 uint16_t CrcAccumulate(uint8_t byte, uint16_t crc) {
   uint8_t t = byte ^ static_cast<uint8_t>(crc & 0xFF);
   t ^= static_cast<uint8_t>(t << 4);
-  return static_cast<uint16_t>((crc >> 8) ^ (static_cast<uint16_t>(t) << 8) ^ (static_cast<uint16_t>(t) << 3) ^
-                               (static_cast<uint16_t>(t) >> 4));
+  return static_cast<uint16_t>((crc >> 8) ^ (static_cast<uint16_t>(t) << 8) ^
+                               (static_cast<uint16_t>(t) << 3) ^ (static_cast<uint16_t>(t) >> 4));
 }
 
 uint16_t Crc(const uint8_t* data, size_t n, uint16_t crc) {
@@ -52,9 +52,9 @@ namespace {
 
 const std::array<MessageInfo, 10>& Table() {
   static const std::array<MessageInfo, 10> t = {
-      InfoOf<Heartbeat>(),           InfoOf<CommandLong>(),        InfoOf<CommandAck>(),
-      InfoOf<SetAttitudeTarget>(),   InfoOf<AttitudeTarget>(),     InfoOf<SetPositionTargetLocalNed>(),
-      InfoOf<HilActuatorControls>(), InfoOf<HilSensor>(),          InfoOf<HilGps>(),
+      InfoOf<Heartbeat>(),           InfoOf<CommandLong>(),    InfoOf<CommandAck>(),
+      InfoOf<SetAttitudeTarget>(),   InfoOf<AttitudeTarget>(), InfoOf<SetPositionTargetLocalNed>(),
+      InfoOf<HilActuatorControls>(), InfoOf<HilSensor>(),      InfoOf<HilGps>(),
       InfoOf<HilStateQuaternion>()};
   return t;
 }
@@ -89,8 +89,9 @@ uint64_t SigningTimestamp(int64_t unix_time_ns) {
   return since > 0 ? static_cast<uint64_t>(since / 10'000) : 0;
 }
 
-size_t PackFrame(const MessageInfo& info, const uint8_t* payload, size_t payload_len, uint8_t seq, uint8_t sysid,
-                 uint8_t compid, const SigningKey* key, uint64_t timestamp, uint8_t* out) {
+size_t PackFrame(const MessageInfo& info, const uint8_t* payload, size_t payload_len, uint8_t seq,
+                 uint8_t sysid, uint8_t compid, const SigningKey* key, uint64_t timestamp,
+                 uint8_t* out) {
   // MAVLink 2 drops trailing zero bytes of the payload, but always sends at least one.
   size_t len = payload_len;
   while (len > 1 && payload[len - 1] == 0) --len;
@@ -134,7 +135,8 @@ Parser::Step Parser::Examine(uint64_t now) {
   if (have_ < kHeaderLen) return {Action::kNeedMore, 0};
   const uint8_t len = buf_[1];
   const uint8_t incompat = buf_[2];
-  const uint32_t msgid = buf_[7] | (static_cast<uint32_t>(buf_[8]) << 8) | (static_cast<uint32_t>(buf_[9]) << 16);
+  const uint32_t msgid =
+      buf_[7] | (static_cast<uint32_t>(buf_[8]) << 8) | (static_cast<uint32_t>(buf_[9]) << 16);
   // A rejected candidate gives up its STX only: a real frame may start inside it.
   auto reject = [this](uint64_t* counter) {
     ++*counter;
@@ -168,7 +170,8 @@ Parser::Step Parser::Examine(uint64_t now) {
   if (is_signed) {
     const size_t at = kHeaderLen + len + 2;
     frame_.link_id = buf_[at];
-    for (int i = 0; i < 6; ++i) frame_.timestamp |= static_cast<uint64_t>(buf_[at + 1 + i]) << (8 * i);
+    for (int i = 0; i < 6; ++i)
+      frame_.timestamp |= static_cast<uint64_t>(buf_[at + 1 + i]) << (8 * i);
     if (opt_.key != nullptr) {
       uint8_t sig[6];
       Signature(*opt_.key, buf_.data(), at, sig);

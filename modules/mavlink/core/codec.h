@@ -20,10 +20,10 @@
 
 namespace roost::mavlink {
 
-inline constexpr uint8_t kStx = 0xFD;           // MAVLink 2
-inline constexpr uint8_t kStxV1 = 0xFE;         // MAVLink 1 (counted, not decoded)
-inline constexpr size_t kHeaderLen = 10;        // STX .. msgid
-inline constexpr size_t kSignatureLen = 13;     // link id, timestamp (6), signature (6)
+inline constexpr uint8_t kStx = 0xFD;        // MAVLink 2
+inline constexpr uint8_t kStxV1 = 0xFE;      // MAVLink 1 (counted, not decoded)
+inline constexpr size_t kHeaderLen = 10;     // STX .. msgid
+inline constexpr size_t kSignatureLen = 13;  // link id, timestamp (6), signature (6)
 inline constexpr size_t kMaxPayload = 255;
 inline constexpr size_t kMaxFrame = kHeaderLen + kMaxPayload + 2 + kSignatureLen;
 inline constexpr uint8_t kIncompatSigned = 0x01;
@@ -74,7 +74,11 @@ struct Layout {
   explicit Layout(M& m) {
     M::Fields(m, [this](const char* name, const char* type, auto& member, bool ext) {
       using E = Elem<std::remove_cvref_t<decltype(member)>>;
-      fields[n++] = {name, type, static_cast<uint8_t>(sizeof(typename E::type)), static_cast<uint8_t>(E::kCount), ext,
+      fields[n++] = {name,
+                     type,
+                     static_cast<uint8_t>(sizeof(typename E::type)),
+                     static_cast<uint8_t>(E::kCount),
+                     ext,
                      static_cast<void*>(&member)};
     });
     // Wire order: stable sort of the base fields by element size (descending), extensions after.
@@ -82,7 +86,8 @@ struct Layout {
       for (size_t j = i; j > 0; --j) {
         const FieldRef& a = fields[j - 1];
         const FieldRef& b = fields[j];
-        const bool swap = !a.extension && !b.extension ? a.elem_size < b.elem_size : (a.extension && !b.extension);
+        const bool swap = !a.extension && !b.extension ? a.elem_size < b.elem_size
+                                                       : (a.extension && !b.extension);
         if (!swap) break;
         std::swap(fields[j - 1], fields[j]);
       }
@@ -186,12 +191,13 @@ struct Frame {
 
 // Serialises a whole frame (payload zero-trimmed, signed when `key` is given with `timestamp`)
 // into out[kMaxFrame]; returns its length.
-size_t PackFrame(const MessageInfo& info, const uint8_t* payload, size_t payload_len, uint8_t seq, uint8_t sysid,
-                 uint8_t compid, const SigningKey* key, uint64_t timestamp, uint8_t* out);
+size_t PackFrame(const MessageInfo& info, const uint8_t* payload, size_t payload_len, uint8_t seq,
+                 uint8_t sysid, uint8_t compid, const SigningKey* key, uint64_t timestamp,
+                 uint8_t* out);
 
 template <class M>
-size_t Pack(const M& msg, uint8_t seq, uint8_t sysid, uint8_t compid, uint8_t* out, const SigningKey* key = nullptr,
-            uint64_t timestamp = 0) {
+size_t Pack(const M& msg, uint8_t seq, uint8_t sysid, uint8_t compid, uint8_t* out,
+            const SigningKey* key = nullptr, uint64_t timestamp = 0) {
   uint8_t payload[kMaxPayload];
   const size_t n = EncodePayload(msg, payload);
   return PackFrame(InfoOf<M>(), payload, n, seq, sysid, compid, key, timestamp, out);
@@ -200,8 +206,8 @@ size_t Pack(const M& msg, uint8_t seq, uint8_t sysid, uint8_t compid, uint8_t* o
 // What the parser dropped, by reason. Every byte that is not part of a good frame is counted in
 // bytes_skipped; each bad frame candidate also by its reason.
 struct ParserStats {
-  uint64_t frames = 0;             // good frames delivered
-  uint64_t bytes_skipped = 0;      // not the start of a good frame
+  uint64_t frames = 0;         // good frames delivered
+  uint64_t bytes_skipped = 0;  // not the start of a good frame
   uint64_t crc_errors = 0;
   uint64_t unknown_msgid = 0;      // no CRC_EXTRA to check it with: dropped
   uint64_t bad_length = 0;         // longer than the message can be
@@ -209,9 +215,9 @@ struct ParserStats {
   uint64_t mavlink1 = 0;           // MAVLink 1 frames (STX 0xFE), not accepted
   uint64_t unsigned_rejected = 0;  // signing required, frame unsigned
   uint64_t bad_signature = 0;
-  uint64_t replayed = 0;           // timestamp not newer than the stream's last, or too far off
-  uint64_t streams_full = 0;       // a new signed stream with no room to track it
-  uint64_t seq_gaps = 0;           // frames lost between two received ones (by sequence number)
+  uint64_t replayed = 0;      // timestamp not newer than the stream's last, or too far off
+  uint64_t streams_full = 0;  // a new signed stream with no room to track it
+  uint64_t seq_gaps = 0;      // frames lost between two received ones (by sequence number)
 };
 
 class Parser {

@@ -20,9 +20,9 @@ namespace roost::mavlink {
 struct Heartbeat {
   static constexpr uint32_t kId = 0;
   static constexpr const char* kName = "HEARTBEAT";
-  uint8_t type = 0;        // MAV_TYPE (2: quadrotor, 6: GCS, 18: onboard controller)
-  uint8_t autopilot = 0;   // MAV_AUTOPILOT (8: invalid, for a non-autopilot component)
-  uint8_t base_mode = 0;   // MAV_MODE_FLAG (128: armed)
+  uint8_t type = 0;       // MAV_TYPE (2: quadrotor, 6: GCS, 18: onboard controller)
+  uint8_t autopilot = 0;  // MAV_AUTOPILOT (8: invalid, for a non-autopilot component)
+  uint8_t base_mode = 0;  // MAV_MODE_FLAG (128: armed)
   uint32_t custom_mode = 0;
   uint8_t system_status = 0;  // MAV_STATE (3: standby, 4: active, 5: critical, 6: emergency)
   uint8_t mavlink_version = 3;
@@ -91,12 +91,12 @@ struct SetAttitudeTarget {
   uint32_t time_boot_ms = 0;
   uint8_t target_system = 0;
   uint8_t target_component = 0;
-  uint8_t type_mask = 0;                    // ATTITUDE_TARGET_TYPEMASK: bits of fields to ignore
-  std::array<float, 4> q{1, 0, 0, 0};       // w, x, y, z; body FRD to local NED
-  float body_roll_rate = 0;                 // rad/s
+  uint8_t type_mask = 0;               // ATTITUDE_TARGET_TYPEMASK: bits of fields to ignore
+  std::array<float, 4> q{1, 0, 0, 0};  // w, x, y, z; body FRD to local NED
+  float body_roll_rate = 0;            // rad/s
   float body_pitch_rate = 0;
   float body_yaw_rate = 0;
-  float thrust = 0;                         // normalised [0, 1]
+  float thrust = 0;  // normalised [0, 1]
   std::array<float, 3> thrust_body{0, 0, 0};
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -143,13 +143,13 @@ struct SetPositionTargetLocalNed {
   uint32_t time_boot_ms = 0;
   uint8_t target_system = 0;
   uint8_t target_component = 0;
-  uint8_t coordinate_frame = 1;  // MAV_FRAME_LOCAL_NED
-  uint16_t type_mask = 0;        // POSITION_TARGET_TYPEMASK
-  float x = 0, y = 0, z = 0;     // m, NED
-  float vx = 0, vy = 0, vz = 0;  // m/s
+  uint8_t coordinate_frame = 1;     // MAV_FRAME_LOCAL_NED
+  uint16_t type_mask = 0;           // POSITION_TARGET_TYPEMASK
+  float x = 0, y = 0, z = 0;        // m, NED
+  float vx = 0, vy = 0, vz = 0;     // m/s
   float afx = 0, afy = 0, afz = 0;  // m/s²
-  float yaw = 0;                 // rad
-  float yaw_rate = 0;            // rad/s
+  float yaw = 0;                    // rad
+  float yaw_rate = 0;               // rad/s
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     ROOST_MAV_F(time_boot_ms, "uint32_t");
@@ -199,8 +199,8 @@ struct HilSensor {
   float abs_pressure = 0;                 // hPa
   float diff_pressure = 0;                // hPa
   float pressure_alt = 0;
-  float temperature = 0;                  // °C
-  uint32_t fields_updated = 0;            // HIL_SENSOR_UPDATED_FLAGS
+  float temperature = 0;        // °C
+  uint32_t fields_updated = 0;  // HIL_SENSOR_UPDATED_FLAGS
   uint8_t id = 0;
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -228,18 +228,18 @@ struct HilGps {
   static constexpr uint32_t kId = 113;
   static constexpr const char* kName = "HIL_GPS";
   uint64_t time_usec = 0;
-  uint8_t fix_type = 0;   // 3: 3D fix
-  int32_t lat = 0;        // degE7
-  int32_t lon = 0;        // degE7
-  int32_t alt = 0;        // mm, MSL
-  uint16_t eph = 65535;   // HDOP × 100
+  uint8_t fix_type = 0;  // 3: 3D fix
+  int32_t lat = 0;       // degE7
+  int32_t lon = 0;       // degE7
+  int32_t alt = 0;       // mm, MSL
+  uint16_t eph = 65535;  // HDOP × 100
   uint16_t epv = 65535;
-  uint16_t vel = 65535;   // cm/s
+  uint16_t vel = 65535;            // cm/s
   int16_t vn = 0, ve = 0, vd = 0;  // cm/s
-  uint16_t cog = 65535;   // cdeg
+  uint16_t cog = 65535;            // cdeg
   uint8_t satellites_visible = 255;
   uint8_t id = 0;
-  uint16_t yaw = 0;       // cdeg; 0 = unknown
+  uint16_t yaw = 0;  // cdeg; 0 = unknown
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     ROOST_MAV_F(time_usec, "uint64_t");
@@ -266,11 +266,11 @@ struct HilStateQuaternion {
   static constexpr const char* kName = "HIL_STATE_QUATERNION";
   uint64_t time_usec = 0;
   std::array<float, 4> attitude_quaternion{1, 0, 0, 0};  // w, x, y, z
-  float rollspeed = 0, pitchspeed = 0, yawspeed = 0;       // rad/s
-  int32_t lat = 0, lon = 0, alt = 0;                       // degE7, degE7, mm
-  int16_t vx = 0, vy = 0, vz = 0;                          // cm/s
-  uint16_t ind_airspeed = 0, true_airspeed = 0;            // cm/s
-  int16_t xacc = 0, yacc = 0, zacc = 0;                    // mG
+  float rollspeed = 0, pitchspeed = 0, yawspeed = 0;     // rad/s
+  int32_t lat = 0, lon = 0, alt = 0;                     // degE7, degE7, mm
+  int16_t vx = 0, vy = 0, vz = 0;                        // cm/s
+  uint16_t ind_airspeed = 0, true_airspeed = 0;          // cm/s
+  int16_t xacc = 0, yacc = 0, zacc = 0;                  // mG
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     ROOST_MAV_F(time_usec, "uint64_t");

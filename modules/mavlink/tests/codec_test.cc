@@ -21,8 +21,9 @@ TEST(MavlinkCodec, CrcExtraAndLengthsMatchTheDefinitions) {
     uint32_t id;
     uint8_t crc, base, max;
   };
-  const Want want[] = {{0, 50, 9, 9},      {76, 152, 33, 33}, {77, 143, 3, 10},  {82, 49, 39, 51}, {83, 22, 37, 37},
-                       {84, 143, 53, 53},  {93, 47, 81, 81},  {107, 108, 64, 65}, {113, 124, 36, 39}, {115, 4, 64, 64}};
+  const Want want[] = {{0, 50, 9, 9},      {76, 152, 33, 33}, {77, 143, 3, 10}, {82, 49, 39, 51},
+                       {83, 22, 37, 37},   {84, 143, 53, 53}, {93, 47, 81, 81}, {107, 108, 64, 65},
+                       {113, 124, 36, 39}, {115, 4, 64, 64}};
   for (const Want& w : want) {
     const MessageInfo* m = FindMessage(w.id);
     ASSERT_NE(m, nullptr) << w.id;
@@ -103,7 +104,8 @@ TEST(MavlinkCodec, OlderSenderWithoutExtensionsDecodes) {
   uint8_t payload[kMaxPayload];
   EncodePayload(s, payload);
   uint8_t buf[kMaxFrame];
-  const size_t n = PackFrame(InfoOf<HilSensor>(), payload, InfoOf<HilSensor>().base_length, 0, 1, 1, nullptr, 0, buf);
+  const size_t n = PackFrame(InfoOf<HilSensor>(), payload, InfoOf<HilSensor>().base_length, 0, 1, 1,
+                             nullptr, 0, buf);
   Parser p;
   const auto frames = ParseAll<HilSensor>({buf, buf + n}, &p);
   ASSERT_EQ(frames.size(), 1u);
@@ -113,7 +115,8 @@ TEST(MavlinkCodec, OlderSenderWithoutExtensionsDecodes) {
   EXPECT_EQ(back.temperature, 21.5f);
 }
 
-std::vector<uint8_t> Packed(const Heartbeat& h, uint8_t seq, const SigningKey* key = nullptr, uint64_t ts = 0) {
+std::vector<uint8_t> Packed(const Heartbeat& h, uint8_t seq, const SigningKey* key = nullptr,
+                            uint64_t ts = 0) {
   uint8_t buf[kMaxFrame];
   const size_t n = Pack(h, seq, 1, 1, buf, key, ts);
   return {buf, buf + n};
@@ -166,9 +169,10 @@ TEST(MavlinkCodec, SignedFramesVerifyAndReplaysAreDropped) {
   o.require_signed = true;
   Parser p(o);
   std::vector<uint8_t> s;
-  for (const auto& f : {Packed(Sample<Heartbeat>(), 0, &key, now + 1), Packed(Sample<Heartbeat>(), 1, &key, now + 2),
-                        Packed(Sample<Heartbeat>(), 2, &key, now + 2),    // replayed timestamp
-                        Packed(Sample<Heartbeat>(), 3),                   // unsigned
+  for (const auto& f : {Packed(Sample<Heartbeat>(), 0, &key, now + 1),
+                        Packed(Sample<Heartbeat>(), 1, &key, now + 2),
+                        Packed(Sample<Heartbeat>(), 2, &key, now + 2),  // replayed timestamp
+                        Packed(Sample<Heartbeat>(), 3),                 // unsigned
                         Packed(Sample<Heartbeat>(), 4, &key, now + 5)}) {
     s.insert(s.end(), f.begin(), f.end());
   }

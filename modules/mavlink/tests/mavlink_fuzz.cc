@@ -17,7 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   o.require_signed = (data[0] & 3) == 3;
   Parser p(o);
   const size_t chunk = 1 + data[1] % 64;  // feed in pieces: a frame split anywhere
-  const uint64_t now = SigningTimestamp(1'766'300'000'000'000'000LL);  // mavlink_tool signs near this
+  const uint64_t now =
+      SigningTimestamp(1'766'300'000'000'000'000LL);  // mavlink_tool signs near this
   size_t frames = 0;
   for (size_t at = 2; at < size; at += chunk) {
     const size_t n = at + chunk <= size ? chunk : size - at;
@@ -27,8 +28,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (info == nullptr || f.header.len > info->max_length) std::abort();
       if (o.require_signed && !f.is_signed) std::abort();
       uint8_t out[kMaxFrame];
-      const size_t len = PackFrame(*info, f.payload.data(), f.header.len, f.header.seq, f.header.sysid,
-                                   f.header.compid, nullptr, 0, out);
+      const size_t len = PackFrame(*info, f.payload.data(), f.header.len, f.header.seq,
+                                   f.header.sysid, f.header.compid, nullptr, 0, out);
       Parser q;
       size_t again = 0;
       q.Feed(out, len, now, [&](const Frame& g) {

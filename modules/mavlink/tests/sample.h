@@ -32,7 +32,9 @@ M Sample(bool with_extensions = true) {
     if constexpr (std::is_arithmetic_v<F>) {
       f = ext && !with_extensions ? F{} : SampleValue<F>(++k);
     } else {
-      for (auto& e : f) e = ext && !with_extensions ? std::remove_cvref_t<decltype(e)>{} : SampleValue<std::remove_cvref_t<decltype(e)>>(++k);
+      for (auto& e : f)
+        e = ext && !with_extensions ? std::remove_cvref_t<decltype(e)>{}
+                                    : SampleValue<std::remove_cvref_t<decltype(e)>>(++k);
     }
   });
   return m;

@@ -63,8 +63,7 @@ ImuCounts SampleImu(const ImuParams& p, double dt, const Eigen::Vector3d& f_B,
 }
 
 Eigen::Matrix3d RotationZYX(const Eigen::Vector3d& e) {
-  return dmath::QuatRpy(e)
-      .toRotationMatrix();
+  return dmath::QuatRpy(e).toRotationMatrix();
 }
 
 double StandardPressure(double h) {
