@@ -35,7 +35,7 @@ set(ROOST_EXPORTED_LIBRARIES
   roost_hover1d_core roost_hover1d roost_sim_core roost_sim roost_estimator_core roost_estimator
   roost_math_core roost_trajectory_core roost_trajectory roost_control_core roost_control roost_mission
   roost_vision_core roost_vision roost_autonomy_core roost_autonomy roost_calibration_core
-  roost_io roost_link_core roost_link)
+  roost_io roost_link_core roost_link roost_mavlink_core)
 foreach(lib IN LISTS ROOST_EXPORTED_LIBRARIES)
   string(REGEX REPLACE "^roost_" "" short ${lib})
   set_target_properties(${lib} PROPERTIES EXPORT_NAME ${short})
