@@ -88,5 +88,55 @@ TEST(SchemaTest, ProtoTextCarriesUnitsAndDocs) {
   EXPECT_NE(text.find("repeated sint32 vel_ned_mm_s = 6;"), std::string::npos);
 }
 
+// Schema evolution by field number (issue 22, old logs and new binaries): a LogMeta written
+// before fields 20–21 (plugins) existed decodes with them empty, and one written by a newer
+// Roost with fields this build does not know decodes with those skipped.
+struct LogMetaBeforePlugins {  // LogMeta as the previous format wrote it (fields 1–19)
+  LogMeta m;
+  static constexpr std::string_view kTypeName = "roost.log.LogMeta";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    LogMeta::Fields(s.m, [&](int number, const char* name, auto& f, const FieldMeta& meta = {}) {
+      if (number <= 19) v(number, name, f, meta);
+    });
+  }
+};
+struct LogMetaFromTheFuture {  // a newer LogMeta: one more field, number 40
+  LogMeta m;
+  std::string new_field = "from a newer Roost";
+  static constexpr std::string_view kTypeName = "roost.log.LogMeta";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    LogMeta::Fields(s.m, v);
+    v(40, "new_field", s.new_field);
+  }
+};
+
+TEST(SchemaTest, LogMetaEvolvesByFieldNumber) {
+  LogMeta full;
+  full.git_hash = "0123456789ab";
+  full.stack_schedule_yaml = "schedule: x\n";
+  full.seed = 77;
+  full.stack_channels = {"a.b", "c.d"};
+  full.stack_plugins = {{"wind", "1.0.0", "/p/libroost_wind.so", 0x1234}};
+
+  LogMetaBeforePlugins old;
+  old.m = full;
+  LogMeta from_old;
+  ASSERT_TRUE(wire::Decode(wire::Encode(old), &from_old));
+  EXPECT_EQ(from_old.git_hash, full.git_hash);
+  EXPECT_EQ(from_old.seed, 77u);
+  EXPECT_EQ(from_old.stack_channels, full.stack_channels);
+  EXPECT_TRUE(from_old.stack_plugins.empty());
+
+  LogMetaFromTheFuture newer;
+  newer.m = full;
+  LogMeta from_newer;
+  ASSERT_TRUE(wire::Decode(wire::Encode(newer), &from_newer));
+  EXPECT_EQ(from_newer.stack_schedule_yaml, full.stack_schedule_yaml);
+  ASSERT_EQ(from_newer.stack_plugins.size(), 1u);
+  EXPECT_EQ(from_newer.stack_plugins[0].file_xxh64, 0x1234u);
+}
+
 }  // namespace
 }  // namespace roost::logs
