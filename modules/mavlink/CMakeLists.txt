@@ -1,11 +1,11 @@
 # MAVLink 2 (issue 21, [onboard]): the codec (core/: messages written from the official
 # definitions, framing, CRC_EXTRA, signing, a parser that counts what it drops; libsodium only).
-add_library(roost_mavlink_core core/codec.cc)
+add_library(roost_mavlink_core core/codec.cc core/hil.cc)
 target_include_directories(roost_mavlink_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
-target_link_libraries(roost_mavlink_core PUBLIC PkgConfig::SODIUM)
+target_link_libraries(roost_mavlink_core PUBLIC PkgConfig::SODIUM Eigen3::Eigen roost_math_core)
 
-roost_test(mavlink_codec_test SOURCES tests/codec_test.cc LIBS roost_mavlink_core)
+roost_test(mavlink_codec_test SOURCES tests/codec_test.cc tests/hil_test.cc LIBS roost_mavlink_core)
 
 # The C++ side of the interoperability test against node-mavlink (tests/interop/).
 add_executable(mavlink_tool tests/mavlink_tool.cc)
