@@ -46,32 +46,17 @@ constexpr auto kTwoOverOdd = Table<26>([](int n) { return n % 2 ? 2.0 / n : 0.0;
 constexpr auto kAtanCoef =
     Table<48>([](int n) { return n % 2 ? ((n % 4 == 1) ? 1.0 : -1.0) / n : 0.0; });
 
-// sin r and cos r for |r| ≤ π/4 (+ a tiny tail), Taylor to r^21 / r^20.
+// sin r and cos r for |r| ≤ π/4 (+ a tiny tail), Taylor to r^21 / r^20, by Horner in z = r².
 double SinKernel(double r) {
   const double z = r * r;
   double p = kInvFact[21];
-  p = -kInvFact[19] + z * p;
-  p = kInvFact[17] + z * p;
-  p = -kInvFact[15] + z * p;
-  p = kInvFact[13] + z * p;
-  p = -kInvFact[11] + z * p;
-  p = kInvFact[9] + z * p;
-  p = -kInvFact[7] + z * p;
-  p = kInvFact[5] + z * p;
-  p = -kInvFact[3] + z * p;
+  for (int n = 19; n >= 3; n -= 2) p = ((n % 4 == 1) ? kInvFact[n] : -kInvFact[n]) + z * p;
   return r + r * (z * p);
 }
 double CosKernel(double r) {
   const double z = r * r;
   double p = kInvFact[20];
-  p = -kInvFact[18] + z * p;
-  p = kInvFact[16] + z * p;
-  p = -kInvFact[14] + z * p;
-  p = kInvFact[12] + z * p;
-  p = -kInvFact[10] + z * p;
-  p = kInvFact[8] + z * p;
-  p = -kInvFact[6] + z * p;
-  p = kInvFact[4] + z * p;
+  for (int n = 18; n >= 4; n -= 2) p = ((n % 4 == 0) ? kInvFact[n] : -kInvFact[n]) + z * p;
   // 1 − z/2 + z²·p, with the large first step split off for accuracy (w + error of w).
   const double hz = 0.5 * z;
   const double w = 1.0 - hz;

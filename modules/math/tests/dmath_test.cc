@@ -30,38 +30,21 @@ double Ref1(MpfrFn1 f, double x) {
   return d;
 }
 
-double RefAtan2(double y, double x) {
-  mpfr_t a, b, r;
-  mpfr_inits2(256, a, b, r, static_cast<mpfr_ptr>(nullptr));
-  mpfr_set_d(a, y, MPFR_RNDN);
-  mpfr_set_d(b, x, MPFR_RNDN);
-  mpfr_atan2(r, a, b, MPFR_RNDN);
-  const double d = mpfr_get_d(r, MPFR_RNDN);
-  mpfr_clears(a, b, r, static_cast<mpfr_ptr>(nullptr));
-  return d;
-}
+using MpfrFn2 = int (*)(mpfr_ptr, mpfr_srcptr, mpfr_srcptr, mpfr_rnd_t);
 
-double RefPow(double x, double y) {
+double Ref2(MpfrFn2 f, double x, double y) {
   mpfr_t a, b, r;
   mpfr_inits2(256, a, b, r, static_cast<mpfr_ptr>(nullptr));
   mpfr_set_d(a, x, MPFR_RNDN);
   mpfr_set_d(b, y, MPFR_RNDN);
-  mpfr_pow(r, a, b, MPFR_RNDN);
+  f(r, a, b, MPFR_RNDN);
   const double d = mpfr_get_d(r, MPFR_RNDN);
   mpfr_clears(a, b, r, static_cast<mpfr_ptr>(nullptr));
   return d;
 }
-
-double RefHypot(double x, double y) {
-  mpfr_t a, b, r;
-  mpfr_inits2(256, a, b, r, static_cast<mpfr_ptr>(nullptr));
-  mpfr_set_d(a, x, MPFR_RNDN);
-  mpfr_set_d(b, y, MPFR_RNDN);
-  mpfr_hypot(r, a, b, MPFR_RNDN);
-  const double d = mpfr_get_d(r, MPFR_RNDN);
-  mpfr_clears(a, b, r, static_cast<mpfr_ptr>(nullptr));
-  return d;
-}
+double RefAtan2(double y, double x) { return Ref2(mpfr_atan2, y, x); }
+double RefPow(double x, double y) { return Ref2(mpfr_pow, x, y); }
+double RefHypot(double x, double y) { return Ref2(mpfr_hypot, x, y); }
 
 double Ulps(double got, double want) {
   if (got == want) return 0;
