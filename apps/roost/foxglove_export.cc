@@ -12,6 +12,7 @@
 #include "logs/mcap.h"
 #include "modules/estimator/msgs.h"
 #include "modules/io/msgs.h"
+#include "modules/math/core/rotation.h"
 #include "modules/sim/msgs.h"
 #include "modules/trajectory/msgs.h"
 #include "modules/vision/msgs.h"
@@ -90,10 +91,7 @@ void CameraExtrinsics(const logs::LogMeta& meta, Eigen::Vector3d* p_BC, Eigen::Q
   } catch (const YAML::Exception&) {
     // Older logs without vision parameters: the defaults above.
   }
-  // z-y-x, as the vision module composes it.
-  *q_BC = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
+  *q_BC = dmath::QuatRpy(rpy);  // z-y-x, as the vision module composes it
 }
 
 template <class T>

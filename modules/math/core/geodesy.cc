@@ -51,17 +51,14 @@ void LocalTangentPlane::Reverse(double e, double n, double u, double* lat_deg, d
   const double p = Hypot(x, y);
   // Bowring: parametric latitude β, iterated.
   double beta = Atan2(z, p * (1.0 - kF));
-  double lat = 0.0;
+  double lat = 0.0, sl = 0.0, cl = 1.0;  // the last iteration's latitude and its sin, cos
   for (int i = 0; i < 3; ++i) {
     double sb, cb;
     SinCos(beta, &sb, &cb);
     lat = Atan2(z + kEp2 * kB * sb * sb * sb, p - kE2 * kA * cb * cb * cb);
-    double sl, cl;
     SinCos(lat, &sl, &cl);
     beta = Atan2((1.0 - kF) * sl, cl);
   }
-  double sl, cl;
-  SinCos(lat, &sl, &cl);
   const double nr = kA / std::sqrt(1.0 - kE2 * sl * sl);
   // Height from whichever of p, z carries it better.
   *h_m = std::fabs(cl) > 0.5 ? p / cl - nr : z / sl - nr * (1.0 - kE2);

@@ -176,7 +176,7 @@ Parser::Step Parser::Examine(uint64_t now) {
       uint8_t sig[6];
       Signature(*opt_.key, buf_.data(), at, sig);
       if (std::memcmp(sig, buf_.data() + at + 7, 6) != 0) return drop_frame(&stats_.bad_signature);
-      if (!CheckSignature(len, now)) return drop_frame(&stats_.replayed);
+      if (!CheckSignature(now)) return drop_frame(&stats_.replayed);
     }
   } else if (opt_.require_signed) {
     return drop_frame(&stats_.unsigned_rejected);
@@ -190,7 +190,7 @@ Parser::Step Parser::Examine(uint64_t now) {
 
 // Replay protection per (system, component, link): strictly increasing timestamps; a new
 // stream only near the local time.
-bool Parser::CheckSignature(size_t /*len*/, uint64_t now) {
+bool Parser::CheckSignature(uint64_t now) {
   const FrameHeader& h = frame_.header;
   for (size_t i = 0; i < n_streams_; ++i) {
     Stream& s = streams_[i];

@@ -255,7 +255,7 @@ class Parser {
   };
   Step Examine(uint64_t now);  // what to do with the front of buf_
   void Consume(size_t n);
-  bool CheckSignature(size_t len, uint64_t now);
+  bool CheckSignature(uint64_t now);  // replay protection of frame_
   void CountSequence();
 
   Options opt_;
