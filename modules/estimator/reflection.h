@@ -52,6 +52,8 @@ struct Reflection<estimator::EskfParams> {
     v(21, "reset_after_ns", s.reset_after_ns, {.unit = "ns", .min = 1e8, .max = 1e11});
     v(64, "gps_reset_min_height_m", s.gps_reset_min_height_m, {.unit = "m", .min = -1e4, .max = 1e4,
         .doc = "no GPS position reset below this height: the touch-down would chase its step"});
+    v(67, "gps_resume_reset_ns", s.gps_resume_reset_ns, {.unit = "ns", .min = 5e8, .max = 1e12,
+        .doc = "GPS back after an outage this long: reset horizontal position and velocity to it, reported"});
     v(22, "mag_magnitude_tolerance", s.mag_magnitude_tolerance, {.min = 0.001, .max = 1});
     v(23, "mag_inclination_tolerance_rad", s.mag_inclination_tolerance_rad, {.unit = "rad", .min = 0.001, .max = 1.6});
     v(24, "fusion_delay_ns", s.fusion_delay_ns, {.unit = "ns", .min = 0, .max = 2.5e8,
@@ -167,6 +169,7 @@ struct Reflection<estimator::SensorHealth> {
     v(7, "last_t_ns", s.last_t_ns, {.unit = "ns"});
     v(8, "rejecting_since_ns", s.rejecting_since_ns, {.unit = "ns"});
     v(9, "excluded", s.excluded);
+    v(10, "last_horizon_t_ns", s.last_horizon_t_ns, {.unit = "ns"});
   }
 };
 

@@ -145,6 +145,12 @@ struct EskfParams {
   // No GPS position reset below this height (site frame): in the touch-down a reset's step is
   // chased along the ground; on the ground the next take-off re-initialises anyway.
   double gps_reset_min_height_m = 1.0;
+  // GPS back after this long without a fix: horizontal position and velocity are reset to
+  // it (and the step reported) rather than fused; the height stays the baro's. A fused 10 m step after a 38 s outage reached the position
+  // controller as an error, which dashed at 6 m/s into the touch-down and tipped over (issue 17,
+  // run 747). PX4 EKF2 resets on resuming GNSS the same way. Applies at every height: the step is
+  // the dead-reckoning error coming to light, not a receiver fault.
+  int64_t gps_resume_reset_ns = 5'000'000'000;
   // A magnetometer reading whose magnitude differs from |m_W| by more than this fraction is
   // disturbed (metal pad, motors): it is not fused, and neither initialises nor resets yaw.
   double mag_magnitude_tolerance = 0.05;
@@ -258,6 +264,9 @@ struct SensorHealth {
   double last_nis = 0.0;
   int64_t last_t_ns = -1;     // last sample received
   int64_t rejecting_since_ns = -1;  // -1: last sample accepted
+  // Measurement time of the last sample the delayed horizon processed, fused or not: a gap in
+  // these is an outage (rejected samples are not one; they have their own reset).
+  int64_t last_horizon_t_ns = -1;
 };
 
 // A step the filter made on purpose (reset), reported so consumers (controller) can absorb it.

@@ -207,7 +207,10 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
   s->drag_acc_sum.setZero();
   s->drag_gyro_sum.setZero();
   s->pending_count = 0;
-  for (SensorHealth& h : s->health) h.rejecting_since_ns = -1;
+  for (SensorHealth& h : s->health) {
+    h.rejecting_since_ns = -1;
+    h.last_horizon_t_ns = -1;  // a fresh filter has no outage to resume from
+  }
   Repropagate(p, s);
   return true;
 }

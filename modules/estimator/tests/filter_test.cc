@@ -210,28 +210,49 @@ TEST(EskfFilter, NeesOverTwentyRunsIsInsideTheChiSquareBand) {
   EXPECT_LT(std::sqrt(sq_yaw / n), 2.0 * kDeg);
 }
 
+// A 10 s outage: the covariance grows; when GPS comes back the horizontal state is reset to it
+// (gps_resume_reset_ns) with the step reported, and the step is within the outage's 3σ.
 TEST(EskfFilter, GpsOutageGrowsTheCovarianceAndRejoinsWithinThreeSigma) {
-  Flight r(5);
-  r.Until(30.0);
-  const double sigma_before = std::sqrt(r.s.P(kP, kP));
-  r.w.gps_outage = true;
-  r.Until(40.0);
-  r.w.gps_outage = false;
-  // Wait until the horizon (150 ms behind) has consumed the last outage sample.
-  r.Until(40.2);
-  const double sigma_after = std::sqrt(r.s.P(kP, kP));
-  const Eigen::Vector3d drift = testing::NavError(r.f, r.s).head<3>();
-  const Eigen::Vector3d p_before = r.s.x.p_WI_m;
-  const Eigen::Vector3d sig(std::sqrt(r.s.P(kP, kP)), std::sqrt(r.s.P(kP + 1, kP + 1)),
-                            std::sqrt(r.s.P(kP + 2, kP + 2)));
-  r.Until(40.4);
-  const Eigen::Vector3d step = r.s.x.p_WI_m - p_before;
-  std::printf("outage: σx %.3f → %.3f m, drift %.2f m, rejoin step %.3f m\n", sigma_before,
-              sigma_after, drift.norm(), step.norm());
-  EXPECT_GT(sigma_after, sigma_before);
-  EXPECT_LT(drift.head<2>().norm(), 5.0);
-  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(step[i]), 3 * sig[i] + 0.05) << i;
-  EXPECT_EQ(r.s.health[0].resets, 0);
+  for (const bool reset_on_resume : {true, false}) {
+    Flight r(5);
+    if (!reset_on_resume) r.p.gps_resume_reset_ns = 60'000'000'000;  // longer than the outage: fused
+    r.Until(30.0);
+    const double sigma_before = std::sqrt(r.s.P(kP, kP));
+    r.w.gps_outage = true;
+    r.Until(40.0);
+    r.w.gps_outage = false;
+    // The horizon (150 ms behind) has consumed every outage sample; the first fix after it is
+    // measured now and reaches the horizon within 0.3 s.
+    const double sigma_after = std::sqrt(r.s.P(kP, kP));
+    const Eigen::Vector3d drift = testing::NavError(r.f, r.s).head<3>();
+    const Eigen::Vector3d p_before = r.s.x.p_WI_m;
+    const int32_t counter_before = r.s.reset.counter;
+    const Eigen::Vector3d sig(std::sqrt(r.s.P(kP, kP)), std::sqrt(r.s.P(kP + 1, kP + 1)),
+                              std::sqrt(r.s.P(kP + 2, kP + 2)));
+    r.Until(40.4);
+    const Eigen::Vector3d step = r.s.x.p_WI_m - p_before;
+    std::printf("outage (reset on resume %d): σx %.3f → %.3f m, drift %.2f m, rejoin step %.3f m\n",
+                reset_on_resume, sigma_before, sigma_after, drift.norm(), step.norm());
+    EXPECT_GT(sigma_after, sigma_before);
+    EXPECT_LT(drift.head<2>().norm(), 5.0);
+    for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(step[i]), 3 * sig[i] + 0.05) << i;
+    // After the rejoin the estimate is back within the receiver's accuracy of the truth (its
+    // correlated error alone is 0.8 m per axis).
+    EXPECT_LT(testing::NavError(r.f, r.s).head<2>().norm(), 2.0);
+    if (reset_on_resume) {
+      EXPECT_EQ(r.s.health[0].resets, 1);
+      EXPECT_EQ(r.s.health[1].resets, 1);
+      ASSERT_EQ(r.s.reset.counter, counter_before + 1);  // one report carrying both steps
+      // The reset takes the outage's drift out, to within the receiver's own error, and is
+      // inside the outage's 3σ.
+      EXPECT_LT((r.s.reset.dp_W_m.head<2>() - drift.head<2>()).norm(), 2.0);  // drift = truth − estimate
+      for (int i = 0; i < 2; ++i) EXPECT_LT(std::abs(r.s.reset.dp_W_m[i]), 3 * sig[i]) << i;
+      EXPECT_EQ(r.s.reset.dp_W_m.z(), 0.0);  // the height stays the baro's
+    } else {
+      EXPECT_EQ(r.s.health[0].resets, 0);
+      EXPECT_EQ(r.s.reset.counter, counter_before);
+    }
+  }
 }
 
 // While GPS is lost, pad fixes (a position of the IMU at the camera frame's time, 20 Hz, 5 cm

@@ -19,10 +19,52 @@ double WhiteSigma(double reported, double correlated, double floor) {
   return w2 > floor * floor ? std::sqrt(w2) : floor;
 }
 
+// Position to the fix, the receiver's correlated error to its steady state. Returns the step,
+// which the caller reports (one report per update: a second would overwrite the first's step).
+// `axes` 2: horizontal only (the baro kept the height through the outage; a GPS height is worse).
+Vector3d ResetPositionToGps(const EskfParams& p, const Pending& m, int axes, SensorHealth* hp, EskfState* s) {
+  const Vector3d p_old = s->x.p_WI_m;
+  const Vector3d p_fix = m.a - s->x.q_WI * s->x.p_IG_m;
+  s->x.b_gps_W_m.head(axes).setZero();
+  s->x.p_WI_m.head(axes) = p_fix.head(axes);
+  const Vector3d gm(p.gps_bias_sigma_h_m, p.gps_bias_sigma_h_m, p.gps_bias_sigma_v_m);
+  const Vector3d w(p.gps_pos_sigma_h_m, p.gps_pos_sigma_h_m, p.gps_pos_sigma_v_m);
+  for (int i = 0; i < axes; ++i) {
+    ZeroCrossCovariance(kP + i, 1, &s->P);
+    ZeroCrossCovariance(kBgps + i, 1, &s->P);
+    s->P(kP + i, kP + i) = gm[i] * gm[i] + w[i] * w[i];
+    s->P(kBgps + i, kBgps + i) = gm[i] * gm[i];
+    s->P(kP + i, kBgps + i) = s->P(kBgps + i, kP + i) = -gm[i] * gm[i];
+  }
+  ++hp->resets;
+  hp->rejecting_since_ns = -1;
+  return s->x.p_WI_m - p_old;
+}
+
+Vector3d ResetVelocityToGps(const EskfParams& p, const Pending& m, int axes, SensorHealth* hv, EskfState* s) {
+  const Vector3d v_old = s->x.v_W_mps;
+  const Vector3d v_fix = m.b - s->x.q_WI * (s->horizon_gyro_radps - s->x.b_g_radps).cross(s->x.p_IG_m);
+  s->x.v_W_mps.head(axes) = v_fix.head(axes);
+  for (int i = 0; i < axes; ++i) SetBlockVariance(kV + i, 1, p.gps_vel_sigma_mps * p.gps_vel_sigma_mps, &s->P);
+  ++hv->resets;
+  hv->rejecting_since_ns = -1;
+  return s->x.v_W_mps - v_old;
+}
+
 }  // namespace
 
 void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
   SensorHealth& hp = H(s, Sensor::kGpsPos);
+  SensorHealth& hv = H(s, Sensor::kGpsVel);
+  const bool resumed = hp.last_horizon_t_ns >= 0 && m.t_ns - hp.last_horizon_t_ns > p.gps_resume_reset_ns;
+  hp.last_horizon_t_ns = m.t_ns;
+  if (resumed) {
+    // Back from an outage: the dead-reckoned horizontal state is replaced, not corrected.
+    const Vector3d dp = ResetPositionToGps(p, m, 2, &hp, s);
+    const Vector3d dv = ResetVelocityToGps(p, m, 2, &hv, s);
+    ReportReset(s, dp, dv, 0.0, 0.0);
+    return;
+  }
   const Vector3d rp = m.a - PredictGpsPos(s->x);
   const double sh = WhiteSigma(m.c.x(), p.gps_bias_sigma_h_m, p.gps_pos_sigma_h_m);
   const double sv = WhiteSigma(m.c.y(), p.gps_bias_sigma_v_m, p.gps_pos_sigma_v_m);
@@ -33,34 +75,14 @@ void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
     // (Below gps_reset_min_height_m the reset waits: a metres-long step in the touch-down made
     // the landing chase it along the ground and tip over, issue 17.)
     // The receiver and the filter disagree for too long: believe the receiver.
-    const Vector3d p_old = s->x.p_WI_m;
-    s->x.b_gps_W_m.setZero();
-    s->x.p_WI_m = m.a - s->x.q_WI * s->x.p_IG_m;
-    ZeroCrossCovariance(kP, 3, &s->P);
-    ZeroCrossCovariance(kBgps, 3, &s->P);
-    const Vector3d gm(p.gps_bias_sigma_h_m, p.gps_bias_sigma_h_m, p.gps_bias_sigma_v_m);
-    const Vector3d w(p.gps_pos_sigma_h_m, p.gps_pos_sigma_h_m, p.gps_pos_sigma_v_m);
-    for (int i = 0; i < 3; ++i) {
-      s->P(kP + i, kP + i) = gm[i] * gm[i] + w[i] * w[i];
-      s->P(kBgps + i, kBgps + i) = gm[i] * gm[i];
-      s->P(kP + i, kBgps + i) = s->P(kBgps + i, kP + i) = -gm[i] * gm[i];
-    }
-    ++hp.resets;
-    hp.rejecting_since_ns = -1;
-    ReportReset(s, s->x.p_WI_m - p_old, Vector3d::Zero(), 0.0, 0.0);
+    ReportReset(s, ResetPositionToGps(p, m, 3, &hp, s), Vector3d::Zero(), 0.0, 0.0);
   }
-  SensorHealth& hv = H(s, Sensor::kGpsVel);
   const Vector3d rv = m.b - PredictGpsVel(s->x, s->horizon_gyro_radps);
   const Eigen::Matrix3d Rv = Eigen::Matrix3d::Identity() * (svel * svel);
   if (!Fuse<3>(rv, JacobianGpsVel(s->x, s->horizon_gyro_radps), Rv, p.gate_gps_vel, &hv, m.t_ns,
                s) &&
       SustainedRejection(p, hv, m.t_ns)) {
-    const Vector3d v_old = s->x.v_W_mps;
-    s->x.v_W_mps = m.b - s->x.q_WI * (s->horizon_gyro_radps - s->x.b_g_radps).cross(s->x.p_IG_m);
-    SetBlockVariance(kV, 3, p.gps_vel_sigma_mps * p.gps_vel_sigma_mps, &s->P);
-    ++hv.resets;
-    hv.rejecting_since_ns = -1;
-    ReportReset(s, Vector3d::Zero(), s->x.v_W_mps - v_old, 0.0, 0.0);
+    ReportReset(s, Vector3d::Zero(), ResetVelocityToGps(p, m, 3, &hv, s), 0.0, 0.0);
   }
 }
 
