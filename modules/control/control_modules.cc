@@ -24,12 +24,17 @@ struct PositionModuleParams {
   PositionGains gains;
   double gravity_mps2 = 9.80665;
   int64_t setpoint_timeout_ns = 200'000'000;
+  // Horizontal position σ up to which the position gains are full (GainsForUncertainty). GPS
+  // gives 0.2–0.5 m; a 10 s GPS outage about 1 m.
+  double full_gain_sigma_m = 1.5;
   static constexpr std::string_view kTypeName = "roost.control.PositionModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "gains", s.gains);
     v(2, "gravity_mps2", s.gravity_mps2, {.unit = "m/s^2", .min = 9.7, .max = 9.9});
     v(3, "setpoint_timeout_ns", s.setpoint_timeout_ns, {.unit = "ns", .min = 5e7, .max = 5e9});
+    v(4, "full_gain_sigma_m", s.full_gain_sigma_m,
+      {.unit = "m", .min = 0.1, .max = 1e4, .doc = "position gains fall as (this/σ)² beyond it (GPS lost)"});
   }
 };
 
@@ -84,7 +89,9 @@ class PositionModule final : public StatefulModule<PositionModuleState> {
     r.v_W_mps = sp.v_W_mps + sp.a_W_mps2 * d + 0.5 * d * d * sp.j_W_mps3;
     r.a_W_mps2 = sp.a_W_mps2 + sp.j_W_mps3 * d;
     r.yaw_rad = sp.yaw_rad + sp.yaw_rate_radps * d;
-    out.a_cmd_W_mps2 = PositionControl(p_.gains, p_.gravity_mps2, ctx.dt_s(), r, n.p_WB_m, n.v_W_mps, &state_.pos);
+    const double sigma_xy_m = std::sqrt(0.5 * n.sigma_p_m.head<2>().squaredNorm());  // RMS of the two
+    const PositionGains gains = GainsForUncertainty(p_.gains, sigma_xy_m, p_.full_gain_sigma_m);
+    out.a_cmd_W_mps2 = PositionControl(gains, p_.gravity_mps2, ctx.dt_s(), r, n.p_WB_m, n.v_W_mps, &state_.pos);
     out.active = true;
     out.yaw_rad = r.yaw_rad;
     out.omega_ff_B_radps = sp.omega_ff_B_radps;

@@ -38,6 +38,8 @@ struct Reflection<control::PositionGains> {
     v(9, "max_accel_down_mps2", s.max_accel_down_mps2, {.unit = "m/s^2", .min = 0.1, .max = 9.8});
     v(10, "drag_per_mass_hz", s.drag_per_mass_hz, {.unit = "1/s", .min = 0, .max = 10,
                                                    .doc = "rotor drag feed-forward on the reference velocity"});
+    v(11, "max_catchup_speed_mps", s.max_catchup_speed_mps,
+      {.unit = "m/s", .min = 0.1, .max = 50, .doc = "reference model's horizontal speed beyond the trajectory's"});
   }
 };
 

@@ -36,6 +36,17 @@ void ResetPosition(const Vector3d& p, const Vector3d& v, PositionState* s) {
 
 void ShiftPosition(const Vector3d& dp, PositionState* s) { s->p_f_W_m += dp; }
 
+PositionGains GainsForUncertainty(const PositionGains& g, double sigma_xy_m, double sigma_full_m) {
+  if (!(sigma_xy_m > sigma_full_m) || !(sigma_full_m > 0)) return g;  // also a NaN σ: unchanged
+  const double f = (sigma_full_m / sigma_xy_m) * (sigma_full_m / sigma_xy_m);
+  PositionGains out = g;
+  for (int i = 0; i < 2; ++i) {
+    out.kp[i] *= f;
+    out.ki[i] *= f;
+  }
+  return out;
+}
+
 Vector3d PositionControl(const PositionGains& g, double gravity, double dt, const Reference& r,
                          const Vector3d& p, const Vector3d& v, PositionState* s) {
   if (!s->initialised) ResetPosition(p, v, s);
@@ -48,6 +59,11 @@ Vector3d PositionControl(const PositionGains& g, double gravity, double dt, cons
   const Vector3d e_p = s->p_f_W_m - p;
   const Vector3d e_v = s->v_f_W_mps - v;
   s->v_f_W_mps += a_f * dt;
+  const Eigen::Vector2d dv = s->v_f_W_mps.head<2>() - r.v_W_mps.head<2>();
+  const double dv_n = dv.norm();
+  if (dv_n > g.max_catchup_speed_mps) {
+    s->v_f_W_mps.head<2>() = r.v_W_mps.head<2>() + dv * (g.max_catchup_speed_mps / dv_n);
+  }
   s->p_f_W_m += s->v_f_W_mps * dt;
   const Vector3d drag_ff(g.drag_per_mass_hz * s->v_f_W_mps.x(), g.drag_per_mass_hz * s->v_f_W_mps.y(), 0.0);
   const Vector3d a_pd = a_f + drag_ff + g.kp.cwiseProduct(e_p) + g.kd.cwiseProduct(e_v);

@@ -51,6 +51,10 @@ struct PositionGains {
   // Rotor drag per unit mass at hover (Faessler 2018): a_drag ≈ −d v_horizontal; fed forward
   // on the reference velocity. The simulated Pelican: c_d Σω_hover / m = 2.6e-4·2504/1.6.
   double drag_per_mass_hz = 0.41;
+  // The reference model's horizontal velocity stays within this of the trajectory's: a step of
+  // the setpoint relative to the estimate (an estimator reset of 15 m when GPS came back after an
+  // outage) is flown at this speed, not at what the tilt limit allows (9.7 m/s, issue 17).
+  double max_catchup_speed_mps = 2.0;
 };
 
 struct AttitudeGains {
@@ -83,6 +87,13 @@ struct PositionState {
 void ResetPosition(const Eigen::Vector3d& p_W_m, const Eigen::Vector3d& v_W_mps, PositionState* s);
 // Shifts the reference model by an estimator reset step, so the error does not jump.
 void ShiftPosition(const Eigen::Vector3d& dp_W_m, PositionState* s);
+// The horizontal position and integral gains for an estimate whose horizontal position σ is
+// sigma_xy_m: unchanged up to sigma_full_m, then falling as (sigma_full_m / σ)². With GPS lost the
+// drag-aided estimate's position wanders by metres within a second (its corrections reach the
+// position through the dead-reckoning correlation); at kp 12 that commanded ±6 m/s² and flung
+// the vehicle at 5 m/s (issue 17, run 747). The velocity damping stays, so the vehicle holds
+// still on the estimated velocity and returns to the setpoint slowly.
+PositionGains GainsForUncertainty(const PositionGains& g, double sigma_xy_m, double sigma_full_m);
 // Commanded kinematic acceleration in W.
 Eigen::Vector3d PositionControl(const PositionGains& g, double gravity, double dt_s,
                                 const Reference& ref, const Eigen::Vector3d& p_W_m,

@@ -112,6 +112,51 @@ TEST(PositionControl, ReferenceModelPassesASmoothReferenceAndSmoothsAStep) {
   EXPECT_LT(a0.x(), 0.25 * g.kp.x() * 5);
 }
 
+TEST(PositionControl, AFarStepIsFlownAtTheCatchUpSpeed) {
+  // A 15 m step (GPS back after an outage, the estimate reset): the reference model converges
+  // without passing max_catchup_speed_mps, and the vehicle following it ends at the setpoint.
+  PositionGains g;
+  PositionState s;
+  ResetPosition(Vector3d::Zero(), Vector3d::Zero(), &s);
+  Reference step;
+  step.p_W_m = Vector3d(-9, -12, 0);
+  Vector3d p = Vector3d::Zero(), v = Vector3d::Zero();
+  double max_speed = 0;
+  for (int i = 0; i < 200 * 30; ++i) {  // 30 s at 200 Hz, a point mass following the command
+    const Vector3d a = PositionControl(g, 9.80665, 0.005, step, p, v, &s);
+    max_speed = std::max(max_speed, s.v_f_W_mps.head<2>().norm());
+    v += (a - Vector3d(g.drag_per_mass_hz * v.x(), g.drag_per_mass_hz * v.y(), 0)) * 0.005;
+    p += v * 0.005;
+  }
+  EXPECT_LE(max_speed, g.max_catchup_speed_mps + 1e-9);
+  EXPECT_GT(max_speed, 0.9 * g.max_catchup_speed_mps);  // it did fly there, not creep
+  EXPECT_LT((p - step.p_W_m).norm(), 0.05);
+  // The trajectory's own speed is not limited: the bound is on the difference.
+  PositionState t;
+  ResetPosition(Vector3d::Zero(), Vector3d(5, 0, 0), &t);
+  Reference fast;
+  fast.v_W_mps = Vector3d(5, 0, 0);
+  for (int i = 0; i < 200; ++i) {
+    fast.p_W_m = Vector3d(i * 0.025, 0, 0);
+    PositionControl(g, 9.80665, 0.005, fast, fast.p_W_m, fast.v_W_mps, &t);
+  }
+  EXPECT_NEAR(t.v_f_W_mps.x(), 5.0, 1e-9);
+}
+
+TEST(PositionControl, GainsFallWithTheHorizontalPositionUncertainty) {
+  const PositionGains g;
+  const PositionGains same = GainsForUncertainty(g, 1.0, 1.5);
+  EXPECT_EQ(same.kp, g.kp);
+  EXPECT_EQ(same.ki, g.ki);
+  const PositionGains lost = GainsForUncertainty(g, 6.0, 1.5);  // GPS lost for 30 s
+  EXPECT_DOUBLE_EQ(lost.kp.x(), g.kp.x() / 16);
+  EXPECT_DOUBLE_EQ(lost.ki.y(), g.ki.y() / 16);
+  EXPECT_EQ(lost.kp.z(), g.kp.z());  // the baro keeps the height: vertical gains stay
+  EXPECT_EQ(lost.kd, g.kd);          // and the velocity damping
+  const PositionGains nan = GainsForUncertainty(g, std::nan(""), 1.5);
+  EXPECT_EQ(nan.kp, g.kp);
+}
+
 TEST(PositionControl, IntegratorDoesNotWindUpWhileSaturated) {
   PositionGains g;
   PositionState s;
