@@ -295,7 +295,9 @@ TEST(AutonomySitl, GpsOutagePolicyLand) {
                                          {"faults.scenario=config/scenarios/gps_outage.yaml"}), 400);
   ASSERT_EQ(o.sorties.size(), 1u);
   EXPECT_NE(o.sorties[0].events.find("policy_land"), std::string::npos) << o.sorties[0].events;
-  EXPECT_LT(o.sorties[0].touchdown_s, 84.0);
+  // Lands at once rather than finishing the mission. (83.4 s before the GPS-resume reset and the
+  // catch-up speed limit of issue 17 run 747; 84.5 s after them, on the same seed.)
+  EXPECT_LT(o.sorties[0].touchdown_s, 86.0);
   EXPECT_TRUE(o.sorties[0].on_pad);
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
 }

@@ -686,6 +686,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     in.p_W_m = n.p_WB_m;
     in.v_W_mps = n.v_W_mps;
     in.yaw_rad = estimator::Yaw(n.q_WB);
+    in.gps_aiding = n.gps_aiding;
     const trajectory::TrajectoryStatus& t = traj_status_.Get();
     const bool mine = t.request_id == state_.request_id && state_.request_id > 0;
     in.traj_done = mine && t.state == trajectory::TrajectoryState::kDone;
@@ -799,6 +800,8 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     st.fallback = s.landing.fallback;
     st.tag_retries = s.landing.tag_retries;
     st.relands = s.landing.relands;
+    st.descent_pauses = s.landing.descent_pauses;
+    st.descent_paused = s.landing.paused && static_cast<Pilot>(s.pilot) == Pilot::kLanding;
     st.landing_reason = static_cast<int32_t>(s.landing.reason);
     st.passes = s.mission.passes;
     st.captures = s.captures;

@@ -89,6 +89,8 @@ struct AutopilotStatus {
   bool fallback = false;
   int32_t tag_retries = 0, relands = 0;
   int32_t landing_reason = 0;  // Reason of the last landing's fallback or failure
+  int32_t descent_pauses = 0;  // the last landing's descent held height for lateral motion
+  bool descent_paused = false;
   // mission
   int32_t passes = 0, captures = 0;
   bool camera_on = false;  // the pilot needs the pad camera (the health monitor watches it)
@@ -127,6 +129,8 @@ struct AutopilotStatus {
     v(23, "missions_applied", s.missions_applied, {.doc = "taken up at a take-off"});
     v(24, "missions_rejected", s.missions_rejected, {.doc = "failed validation (not flown)"});
     v(25, "mission_pending", s.mission_pending, {.doc = "a valid new mission waits for the next take-off"});
+    v(26, "descent_pauses", s.descent_pauses, {.doc = "the landing's descent held height for lateral motion"});
+    v(27, "descent_paused", s.descent_paused, {.doc = "holding height now"});
   }
 };
 

@@ -108,6 +108,19 @@ struct Reflection<autonomy::PilotParams> {
     v(22, "timeout_s", s.timeout_s, {.unit = "s", .min = 10, .max = 1e5});
     v(23, "camera_off_height_m", s.camera_off_height_m,
       {.unit = "m", .min = 0, .max = 10, .doc = "descent below this: camera off, on the last pad estimate"});
+    v(41, "approach_gps_wait_s", s.approach_gps_wait_s,
+      {.unit = "s", .min = 0, .max = 600, .doc = "GPS lost, no pad: wait this much longer before the blind descent"});
+    v(42, "descent_max_lateral_mps", s.descent_max_lateral_mps,
+      {.unit = "m/s", .min = 0.05, .max = 10, .doc = "descent pauses above this estimated lateral speed"});
+    v(43, "descent_max_error_m", s.descent_max_error_m,
+      {.unit = "m", .min = 0.05, .max = 100, .doc = "descent pauses this far from its target"});
+    v(44, "descent_resume_lateral_mps", s.descent_resume_lateral_mps, {.unit = "m/s", .min = 0.01, .max = 10});
+    v(45, "descent_resume_error_m", s.descent_resume_error_m, {.unit = "m", .min = 0.01, .max = 100});
+    v(46, "descent_resume_s", s.descent_resume_s, {.unit = "s", .min = 0, .max = 60});
+    v(47, "descent_pause_floor_m", s.descent_pause_floor_m,
+      {.unit = "m", .min = 0, .max = 10, .doc = "a pause holds at least this high over home"});
+    v(48, "descent_pause_max_s", s.descent_pause_max_s, {.unit = "s", .min = 1, .max = 600});
+    v(49, "max_descent_pauses", s.max_descent_pauses, {.min = 0, .max = 100});
   }
 };
 
@@ -160,6 +173,11 @@ struct Reflection<autonomy::LandingState> {
     v(12, "touchdown_W_m", s.touchdown_W_m, {.unit = "m"});
     v(13, "reason", s.reason);
     v(14, "invalid_transitions", s.invalid_transitions);
+    v(15, "gps_lost", s.gps_lost);
+    v(16, "paused", s.paused);
+    v(17, "pause_since_ns", s.pause_since_ns, {.unit = "ns"});
+    v(18, "settled_since_ns", s.settled_since_ns, {.unit = "ns"});
+    v(19, "descent_pauses", s.descent_pauses);
   }
 };
 

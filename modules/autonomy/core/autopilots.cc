@@ -299,6 +299,44 @@ void StartDescent(const Route& r, const PilotInputs& in, bool on_vision, Landing
   }  // (retries used up: keep the last pad estimate as the target)
   s->on_vision = on_vision;
   s->touchdown_since_ns = -1;
+  s->paused = false;
+  Emit(DescentMotion(r, s->target_W_m, s->target_yaw_rad), out);
+}
+
+// The descent goes down only while the vehicle is still over its target: it holds height while
+// the lateral speed or the distance to the target is too large, and goes on once both settle.
+void PaceDescent(const PilotParams& p, const Route& r, const PilotInputs& in, LandingState* s,
+                 PilotOutputs* out) {
+  const double v_xy = in.v_W_mps.head<2>().norm();
+  const double e_xy = (in.p_W_m.head<2>() - s->target_W_m).norm();
+  if (!s->paused) {
+    if (s->descent_pauses >= p.max_descent_pauses ||
+        (v_xy <= p.descent_max_lateral_mps && e_xy <= p.descent_max_error_m)) {
+      return;
+    }
+    s->paused = true;
+    ++s->descent_pauses;
+    s->pause_since_ns = in.t_ns;
+    s->settled_since_ns = -1;
+    s->touchdown_since_ns = -1;
+    Motion h;
+    h.kind = Motion::kHold;
+    h.hold_p_W_m << s->target_W_m, std::max(in.p_W_m.z(), r.home_W_m.z() + p.descent_pause_floor_m);
+    h.hold_yaw_rad = s->target_yaw_rad;
+    Emit(h, out);
+    return;
+  }
+  const bool settled = v_xy < p.descent_resume_lateral_mps && e_xy < p.descent_resume_error_m;
+  if (!settled) {
+    s->settled_since_ns = -1;
+  } else if (s->settled_since_ns < 0) {
+    s->settled_since_ns = in.t_ns;
+  }
+  const bool resume = (settled && Since(s->settled_since_ns, in.t_ns) >= p.descent_resume_s) ||
+                      Since(s->pause_since_ns, in.t_ns) >= p.descent_pause_max_s;
+  if (!resume) return;
+  s->paused = false;
+  s->touchdown_since_ns = -1;
   Emit(DescentMotion(r, s->target_W_m, s->target_yaw_rad), out);
 }
 
@@ -359,7 +397,15 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
                 in.pad_yaw_rad, 1.0),
              out);
         Go(m, LandingPhase::kAlign, in.t_ns, s);
-      } else if (dt >= p.approach_timeout_s) {
+      } else if (!in.gps_aiding) {
+        s->gps_lost = true;
+      } else if (s->gps_lost) {
+        // GPS is back (the estimator reset onto it): the search so far was somewhere else.
+        s->gps_lost = false;
+        s->since_ns = in.t_ns;
+      }
+      if (s->phase == LandingPhase::kApproach && !in.pad_valid &&
+          Since(s->since_ns, in.t_ns) >= p.approach_timeout_s + (s->gps_lost ? p.approach_gps_wait_s : 0.0)) {
         s->fallback = true;
         s->reason = Reason::kPadNotFound;
         StartDescent(r, in, false, s, out);
@@ -396,7 +442,9 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
         s->reason = Reason::kTagLossRetriesExhausted;
         StartDescent(r, in, false, s, out);
       }
-      if (TouchdownNow(p.touchdown_speed_mps, p.touchdown_ref_below_m, p.touchdown_thrust_ratio, in)) {
+      if (s->phase == LandingPhase::kDescend) PaceDescent(p, r, in, s, out);
+      if (!s->paused &&
+          TouchdownNow(p.touchdown_speed_mps, p.touchdown_ref_below_m, p.touchdown_thrust_ratio, in)) {
         if (s->touchdown_since_ns < 0) s->touchdown_since_ns = in.t_ns;
         if (Since(s->touchdown_since_ns, in.t_ns) >= p.touchdown_hold_s) {
           out->motors = MotorMode::kOff;

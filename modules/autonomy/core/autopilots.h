@@ -52,6 +52,7 @@ struct PilotInputs {
   bool pad_valid = false, pad_initialised = false;
   double pad_age_s = 1e9;   // since the last accepted tag measurement
   bool airborne = false;    // the motors were flying on the last tick
+  bool gps_aiding = true;   // the estimator fuses GPS position (estimator::NavState.gps_aiding)
   Eigen::Vector3d p_WP_m = Eigen::Vector3d::Zero();
   double pad_yaw_rad = 0;
   double soc = 0, voltage_v = 0;
@@ -107,6 +108,23 @@ struct PilotParams {
   // landing
   bool vision_landing = true;
   double approach_timeout_s = 20.0;   // no pad estimate by then: land on GPS, report it
+  // GPS lost over home with no pad in view: the search goes on this much longer for GPS to come
+  // back before the blind descent (a GPS outage on the return, issue 17 run 747). When it comes
+  // back the search starts again with a full approach_timeout_s.
+  double approach_gps_wait_s = 40.0;
+  // The descent pauses (holds its height, at least descent_pause_floor_m over home) while the
+  // estimated lateral speed exceeds descent_max_lateral_mps or the vehicle is more than
+  // descent_max_error_m from its target, and goes on once both are under the resume limits for
+  // descent_resume_s. A touch-down drifting at 0.65 m/s tips this airframe over (issue 17); PX4's
+  // land detector asks for the same stillness before it calls a landing.
+  double descent_max_lateral_mps = 0.5;
+  double descent_max_error_m = 1.5;
+  double descent_resume_lateral_mps = 0.25;
+  double descent_resume_error_m = 0.5;
+  double descent_resume_s = 1.0;
+  double descent_pause_floor_m = 0.5;
+  double descent_pause_max_s = 30.0;  // a pause that does not settle ends here ...
+  int32_t max_descent_pauses = 5;     // ... and after this many the descent no longer pauses
   double blind_height_m = 0.8;        // below this the bundle leaves the view by design
   // Below this the camera sees no whole tag of the bundle (one sortie of `roost sim`: the last
   // detection at 0.47 m above the pad, none below 0.44 m): the descent ends on the last pad
@@ -178,6 +196,10 @@ struct LandingState {
   bool on_vision = false;        // this descent follows the pad estimate
   bool fallback = false;         // landing on GPS (pad not found or retries used up)
   bool climb_sent = false;       // lift-off: the climb request is out
+  bool gps_lost = false;         // approach: GPS was not aiding at the last step
+  bool paused = false;           // descent: holding height until the lateral motion settles
+  int64_t pause_since_ns = -1, settled_since_ns = -1;
+  int32_t descent_pauses = 0;
   Eigen::Vector2d target_W_m = Eigen::Vector2d::Zero();
   double target_yaw_rad = 0;
   Eigen::Vector3d touchdown_W_m = Eigen::Vector3d::Zero();  // estimate at touch-down

@@ -367,6 +367,109 @@ TEST(Autopilots, LandingTable) {
          EXPECT_TRUE(s.fallback);
          EXPECT_EQ(s.reason, Reason::kPadNotFound);
        }},
+      {"pad not found, GPS lost: the search waits for it", LandingPhase::kApproach,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->since_ns = in->t_ns - 21 * kSec;
+         in->gps_aiding = false;
+       },
+       LandingPhase::kApproach, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_TRUE(s.gps_lost);
+         EXPECT_FALSE(s.fallback);
+         EXPECT_TRUE(o.camera_on);
+       }},
+      {"pad not found, GPS lost past the wait: GPS fallback", LandingPhase::kApproach,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->since_ns = in->t_ns - 61 * kSec;
+         in->gps_aiding = false;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs&, const LandingState& s) {
+         EXPECT_TRUE(s.fallback);
+         EXPECT_EQ(s.reason, Reason::kPadNotFound);
+       }},
+      {"GPS back during the search: it starts again", LandingPhase::kApproach,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->since_ns = in->t_ns - 50 * kSec;
+         s->gps_lost = true;
+       },
+       LandingPhase::kApproach, [](const PilotOutputs&, const LandingState& s) {
+         EXPECT_FALSE(s.gps_lost);
+         EXPECT_EQ(s.since_ns, 100 * kSec);
+         EXPECT_FALSE(s.fallback);
+       }},
+      {"descent drifting sideways: hold the height", LandingPhase::kDescend,
+       [](PilotInputs* in, LandingState*, PilotParams*) {
+         in->p_W_m = {0.1, 0, 2.5};
+         in->v_W_mps = {0.6, 0.3, -0.5};
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_TRUE(s.paused);
+         EXPECT_EQ(s.descent_pauses, 1);
+         ASSERT_TRUE(o.new_motion);
+         EXPECT_EQ(o.motion.kind, Motion::kHold);
+         EXPECT_DOUBLE_EQ(o.motion.hold_p_W_m.z(), 2.5);
+         EXPECT_DOUBLE_EQ(o.motion.hold_p_W_m.x(), 0.0);  // over the target, not where it drifted
+       }},
+      {"descent far from its target near the ground: hold above the floor", LandingPhase::kDescend,
+       [](PilotInputs* in, LandingState*, PilotParams*) { in->p_W_m = {2.0, 0, 0.3}; },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_TRUE(s.paused);
+         ASSERT_TRUE(o.new_motion);
+         EXPECT_DOUBLE_EQ(o.motion.hold_p_W_m.z(), 0.5);  // descent_pause_floor_m over home
+       }},
+      {"paused: settled for a second, descend again", LandingPhase::kDescend,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->paused = true;
+         s->descent_pauses = 1;
+         s->pause_since_ns = in->t_ns - 5 * kSec;
+         s->settled_since_ns = in->t_ns - 11 * kSec / 10;
+         in->v_W_mps = {0.1, 0.1, 0};
+         in->p_W_m = {0.2, 0.1, 2.0};
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_FALSE(s.paused);
+         ASSERT_TRUE(o.new_motion);
+         EXPECT_EQ(o.motion.kind, Motion::kVertical);
+         EXPECT_LT(o.motion.v_z_mps, 0);
+       }},
+      {"paused: not settled, keep holding", LandingPhase::kDescend,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->paused = true;
+         s->pause_since_ns = in->t_ns - 5 * kSec;
+         s->settled_since_ns = in->t_ns - 2 * kSec;
+         in->v_W_mps = {0.3, 0, 0};  // above the resume limit
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_TRUE(s.paused);
+         EXPECT_EQ(s.settled_since_ns, -1);
+         EXPECT_FALSE(o.new_motion);
+       }},
+      {"paused too long: descend anyway", LandingPhase::kDescend,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->paused = true;
+         s->pause_since_ns = in->t_ns - 31 * kSec;
+         in->v_W_mps = {0.4, 0, 0};
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_FALSE(s.paused);
+         EXPECT_TRUE(o.new_motion);
+       }},
+      {"pauses used up: the descent goes on", LandingPhase::kDescend,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->descent_pauses = 5;
+         in->v_W_mps = {0.8, 0, 0};
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_FALSE(s.paused);
+         EXPECT_FALSE(o.new_motion);
+       }},
+      {"paused: no touch-down while holding", LandingPhase::kDescend,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         OnGround(in);
+         s->paused = true;
+         s->pause_since_ns = in->t_ns - kSec;
+         s->touchdown_since_ns = in->t_ns - kSec;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState&) { EXPECT_EQ(o.motors, MotorMode::kFly); }},
       {"over the pad", LandingPhase::kAlign,
        [&](PilotInputs* in, LandingState*, PilotParams*) {
          pad_seen(in);
