@@ -32,8 +32,8 @@ outputs:   # output sinks: every value that leaves
   - {name: motors, from: attitude.motors}
   - {name: camera_control, from: pilots.camera_control}
   - {name: camera_window, from: vision.window}     # readout window while tracking the pad
-  - {name: payload_trigger, from: pilots.payload_trigger}
-  - {name: home, from: pilots.home}
+  - {name: payload_trigger, from: payload.trigger}
+  - {name: home, from: mission.home}
   - {name: status, from: master.status}            # to the payload link (downlink while landed)
 
 instances:
@@ -72,13 +72,22 @@ instances:
     module: autonomy.master
     rate_hz: 20
     # sorties / campaign_s: set by roost sim --sorties / --hours (default 0: no limit)
-  - name: pilots
-    module: autonomy.pilots
+  - name: mission          # the flown mission, missions from the base taken up between sorties, home
+    module: autonomy.mission
     rate_hz: 20
     params:
       origin_lat_deg: *site_lat_deg
       origin_lon_deg: *site_lon_deg
       origin_alt_m: *site_alt_m
+  - name: pilots
+    module: autonomy.pilots
+    rate_hz: 20
+  - name: estimator_control   # standby on the pad, re-initialisation at take-off
+    module: autonomy.estimator_control
+    rate_hz: 20
+  - name: payload             # capture triggers at the route's capture waypoints
+    module: autonomy.payload
+    rate_hz: 20
   - name: trajectory
     module: trajectory.generator
     rate_hz: 20
@@ -88,7 +97,7 @@ connections:
   - {from: input.gps, to: estimator.gps}
   - {from: input.baro, to: estimator.baro}
   - {from: input.mag, to: estimator.mag}
-  - {from: pilots.estimator_command, to: estimator.command, delay: 1}   # 20 Hz -> 1 kHz
+  - {from: estimator_control.command, to: estimator.command, delay: 1}   # 20 Hz -> 1 kHz
   - {from: vision.fix, to: estimator.pad_fix, delay: 1}   # GPS lost: the tags fix the vehicle against the held pad
   - {from: position.target, to: attitude.target, delay: 1}             # 200 Hz -> 1 kHz
   - {from: estimator.nav, to: attitude.nav}
@@ -105,8 +114,6 @@ connections:
   - {from: trajectory.status, to: pilots.trajectory_status, delay: 1}
   - {from: attitude.status, to: pilots.control_status}
   - {from: input.rotors, to: pilots.rotors}
-  - {from: input.charger, to: pilots.charger}
-  - {from: trajectory.setpoint, to: pilots.setpoint, delay: 1}
   - {from: pilots.trajectory_request, to: trajectory.request}
   - {from: estimator.nav, to: trajectory.nav}
   - {from: input.camera, to: vision.camera}
@@ -124,11 +131,19 @@ connections:
   - {from: pilots.status, to: health.pilot_status, delay: 1}
   - {from: health.report, to: master.health}
   - {from: input.command, to: master.command}
-  - {from: input.command, to: pilots.command}       # new missions, applied between sorties
+  - {from: input.command, to: mission.command}      # new missions, applied between sorties
   - {from: pilots.status, to: master.pilot_status, delay: 1}
   - {from: master.request, to: pilots.request}
   - {from: health.report, to: pilots.health}
-  - {from: input.home, to: pilots.stored_home}
+  - {from: master.request, to: mission.request}
+  - {from: input.home, to: mission.stored_home}
+  - {from: pilots.status, to: mission.pilot_status, delay: 1}   # take-off points for the home store
+  - {from: mission.route, to: pilots.route}
+  - {from: pilots.status, to: estimator_control.pilot_status}
+  - {from: mission.route, to: estimator_control.route}
+  - {from: pilots.status, to: payload.pilot_status}
+  - {from: mission.route, to: payload.route}
+  - {from: estimator.nav, to: payload.nav}
 
 log:
   record:

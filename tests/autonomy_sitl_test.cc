@@ -41,6 +41,7 @@ struct Outcome {
   std::vector<MasterState> states;  // every master state entered, in order
   autonomy::AutonomyStatus status;
   autonomy::AutopilotStatus pilots;
+  int captures = 0;  // payload triggers (autonomy.payload's capture ids)
   bool crashed = false;
   int64_t ticks = 0;
   bool replay_bit_exact = false;
@@ -101,6 +102,7 @@ Outcome Fly(const std::string& name, app::SimOverrides ov, double max_s, uint64_
     o.states = trace.states;
     o.status = *s.stack->FindValue<autonomy::AutonomyStatus>("master.status");
     o.pilots = *s.stack->FindValue<autonomy::AutopilotStatus>("pilots.status");
+    o.captures = static_cast<int>(s.stack->FindValue<io::PayloadTrigger>("payload.trigger")->capture_id);
     o.crashed = report.crashed();
     std::printf("[%s] %.1f s simulated\n%s%s", name.c_str(), t * 1e-3, report.SortieTable().c_str(),
                 report.Summary().c_str());
@@ -374,14 +376,14 @@ TEST(AutonomySitl, PayloadCapturesReachTheBaseOnceAndMissionEndComesByLink) {
   EXPECT_FALSE(o.crashed);
   EXPECT_EQ(o.sorties.size(), 2u);
   EXPECT_EQ(static_cast<MasterState>(o.status.state), MasterState::kDone);
-  EXPECT_GT(o.pilots.captures, 0);
+  EXPECT_GT(o.captures, 0);
   link::BaseStore b(dir + "/base.db");
   link::VehicleStore v(dir + "/payload.sqlite");
-  std::printf("captures %d, at the base %lld (new %lld, duplicate %lld), pending onboard %lld\n", o.pilots.captures,
+  std::printf("captures %d, at the base %lld (new %lld, duplicate %lld), pending onboard %lld\n", o.captures,
               static_cast<long long>(b.Count()), static_cast<long long>(base_counters.records_new),
               static_cast<long long>(base_counters.records_duplicate), static_cast<long long>(v.PendingCount()));
-  EXPECT_EQ(b.Count(), o.pilots.captures);  // every capture, once
-  EXPECT_EQ(base_counters.records_new, o.pilots.captures);
+  EXPECT_EQ(b.Count(), o.captures);  // every capture, once
+  EXPECT_EQ(base_counters.records_new, o.captures);
   EXPECT_EQ(v.PendingCount(), 0);
   EXPECT_TRUE(b.Undelivered().empty());
   int sortie1 = 0;
@@ -390,7 +392,7 @@ TEST(AutonomySitl, PayloadCapturesReachTheBaseOnceAndMissionEndComesByLink) {
     EXPECT_GE(s.record.waypoint, 0);
     sortie1 += s.record.sortie == 1;
   }
-  EXPECT_EQ(sortie1 * 2, o.pilots.captures);  // the same waypoints in both sorties
+  EXPECT_EQ(sortie1 * 2, o.captures);  // the same waypoints in both sorties
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
   fs::remove_all(dir);
 }
@@ -446,7 +448,7 @@ TEST(AutonomySitl, NewMissionFromTheBaseIsValidatedAndAppliedBetweenSorties) {
   EXPECT_FALSE(o.pilots.mission_pending);
   EXPECT_FLOAT_EQ(o.pilots.fence_radius_m, 60.0);  // the new mission's geofence is the one in force
   // The default mission has four waypoints, the new one two: 4 + 2 captures.
-  EXPECT_EQ(o.pilots.captures, 6);
+  EXPECT_EQ(o.captures, 6);
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
   fs::remove_all(dir);
 }

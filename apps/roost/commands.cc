@@ -180,7 +180,7 @@ void ApplyCalibrationFlight(SimOverrides* ov) {
   // First, so that the user's own --set still wins.
   ov->stack_sets.insert(ov->stack_sets.begin(), {"estimator.filter.mag_sigma_ut=100",
                                                  "trajectory.vehicle.max_rate_z_radps=3.5",
-                                                 "pilots.vehicle.max_rate_z_radps=3.5"});
+                                                 "mission.vehicle.max_rate_z_radps=3.5"});
 }
 
 void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks, uint64_t airframe_seed) {

@@ -34,8 +34,8 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     if (!in) throw ConfigError(o.mission_file + ": cannot read the mission file" + DataSearchNote());
     std::stringstream text;
     text << in.rdbuf();
-    SetParam(&stack_sched, "pilots", "mission_yaml", YAML::Node(text.str()), stack_schedule);
-    SetParam(&stack_sched, "pilots", "mission_file", YAML::Node(o.mission_file), stack_schedule);
+    SetParam(&stack_sched, "mission", "mission_yaml", YAML::Node(text.str()), stack_schedule);
+    SetParam(&stack_sched, "mission", "mission_file", YAML::Node(o.mission_file), stack_schedule);
   }
   if (o.airframe_seed != 0) {
     // The vehicle's serial, which its operator knows (not its truth): first, so a --set wins.
@@ -85,8 +85,8 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     SetParam(&stack_sched, "vision", "bundle", b["bundle"], o.bundle_file);
   }
   if (!o.mission_text.empty()) {
-    SetParam(&stack_sched, "pilots", "mission_yaml", YAML::Node(o.mission_text), stack_schedule);
-    SetParam(&stack_sched, "pilots", "mission_file", YAML::Node("(mission text)"), stack_schedule);
+    SetParam(&stack_sched, "mission", "mission_yaml", YAML::Node(o.mission_text), stack_schedule);
+    SetParam(&stack_sched, "mission", "mission_file", YAML::Node("(mission text)"), stack_schedule);
   }
   // Again, last: a --set wins over the calibration, bundle and mission files (setting twice is
   // the same as once; the first pass gave the calibration check the airframe id).

@@ -6,9 +6,11 @@
 #include <array>
 #include <cstdint>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
+#include "modules/trajectory/msgs.h"
 #include "runtime/reflect.h"
 
 namespace roost::autonomy {
@@ -39,6 +41,8 @@ struct HealthReport {
   uint32_t timed_out = 0;   // bit per Sensor (imu, gps, baro, mag, power, camera)
   double soc = 0, soc_voltage = 0, v_oc = 0, voltage_v = 0, current_a = 0, charged_ah = 0;
   int32_t power_rejected = 0;
+  bool contact = false;          // the charger sees the legs (io.ChargerStatus, passed on)
+  double charge_current_a = 0;   // into the battery
   static constexpr std::string_view kTypeName = "roost.autonomy.HealthReport";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -52,6 +56,8 @@ struct HealthReport {
     v(8, "current_a", s.current_a, {.unit = "A", .doc = "+ discharging"});
     v(9, "charged_ah", s.charged_ah, {.unit = "Ah", .doc = "lifetime charge put in"});
     v(10, "power_rejected", s.power_rejected, {.doc = "power samples refused (non-finite)"});
+    v(11, "contact", s.contact, {.doc = "the charger sees the legs"});
+    v(12, "charge_current_a", s.charge_current_a, {.unit = "A", .doc = "charger current into the battery"});
   }
 };
 
@@ -91,8 +97,17 @@ struct AutopilotStatus {
   int32_t landing_reason = 0;  // Reason of the last landing's fallback or failure
   int32_t descent_pauses = 0;  // the last landing's descent held height for lateral motion
   bool descent_paused = false;
+  // Events for the modules downstream, each a counter that steps when it happens (a module acts
+  // when the counter differs from the last it saw):
+  int32_t waypoint_events = 0;  // a waypoint reached (autonomy.payload captures if the route says)
+  int32_t event_waypoint = -1;  // ... which one (route index)
+  int32_t estimator_inits = 0;  // the estimator must (re)initialise (autonomy.estimator_control)
+  bool init_on_pad = false;     // ... resting on the pad: position and heading hints apply
+  int32_t home_events = 0;      // a take-off point for the home store (autonomy.mission)
+  Eigen::Vector3d takeoff_W_m = Eigen::Vector3d::Zero();  // ... the estimate there
+  int32_t sortie = 0;           // of the campaign, from the master's request
   // mission
-  int32_t passes = 0, captures = 0;
+  int32_t passes = 0;
   bool camera_on = false;  // the pilot needs the pad camera (the health monitor watches it)
   // from the mission file, for the health monitor's geofence
   Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();
@@ -118,7 +133,7 @@ struct AutopilotStatus {
     v(12, "tag_retries", s.tag_retries);
     v(13, "relands", s.relands);
     v(14, "passes", s.passes);
-    v(15, "captures", s.captures, {.doc = "payload captures triggered"});
+    // 15 (captures) is retired, not to be reused: autonomy.payload's trigger ids count them.
     v(16, "camera_on", s.camera_on);
     v(17, "home_W_m", s.home_W_m, {.unit = "m"});
     v(18, "fence_radius_m", s.fence_radius_m, {.unit = "m"});
@@ -131,6 +146,61 @@ struct AutopilotStatus {
     v(25, "mission_pending", s.mission_pending, {.doc = "a valid new mission waits for the next take-off"});
     v(26, "descent_pauses", s.descent_pauses, {.doc = "the landing's descent held height for lateral motion"});
     v(27, "descent_paused", s.descent_paused, {.doc = "holding height now"});
+    v(28, "waypoint_events", s.waypoint_events, {.doc = "steps at each waypoint reached"});
+    v(29, "event_waypoint", s.event_waypoint, {.doc = "route index of the last waypoint reached"});
+    v(30, "estimator_inits", s.estimator_inits, {.doc = "steps when the estimator must re-initialise"});
+    v(31, "init_on_pad", s.init_on_pad, {.doc = "that initialisation is on the pad (hints apply)"});
+    v(32, "home_events", s.home_events, {.doc = "steps at each take-off point for the home store"});
+    v(33, "takeoff_W_m", s.takeoff_W_m, {.unit = "m", .doc = "estimate at that take-off"});
+    v(34, "sortie", s.sortie);
+  }
+};
+
+// autonomy.mission → the pilots and the payload: the mission being flown and where home is. Written
+// when it changes (a new mission taken up at a take-off, home resolved), so its seq is the
+// generation the readers rebuild on.
+struct ActiveRoute {
+  int64_t t_ns = 0;
+  int32_t generation = 0;           // steps with each mission taken up
+  std::vector<trajectory::WaypointMsg> waypoints;
+  std::vector<int32_t> capture;     // per waypoint: 1 capture there (empty: none)
+  bool continuous = false;
+  double takeoff_altitude_m = 5.0, approach_altitude_m = 4.0;
+  double descent_speed_mps = 0.7;
+  double planned_duration_s = 0;
+  double max_speed_mps = 3.0, max_accel_mps2 = 2.0, max_vertical_speed_mps = 1.5;
+  double fence_radius_m = 150.0, fence_max_alt_m = 50.0;
+  Eigen::Vector3d home_W_m = Eigen::Vector3d::Zero();  // the landing point (pad centre)
+  double home_yaw_rad = 0;
+  bool home_from_store = false;
+  double rest_height_m = 0.1187;    // IMU above the pad when resting on the legs
+  int32_t missions_received = 0, missions_applied = 0, missions_rejected = 0;
+  bool mission_pending = false;
+  static constexpr std::string_view kTypeName = "roost.autonomy.ActiveRoute";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "generation", s.generation, {.doc = "steps with each mission taken up"});
+    v(3, "waypoints", s.waypoints);
+    v(4, "capture", s.capture, {.doc = "per waypoint: 1 capture there"});
+    v(5, "continuous", s.continuous);
+    v(6, "takeoff_altitude_m", s.takeoff_altitude_m, {.unit = "m"});
+    v(7, "approach_altitude_m", s.approach_altitude_m, {.unit = "m"});
+    v(8, "descent_speed_mps", s.descent_speed_mps, {.unit = "m/s"});
+    v(9, "planned_duration_s", s.planned_duration_s, {.unit = "s"});
+    v(10, "max_speed_mps", s.max_speed_mps, {.unit = "m/s"});
+    v(11, "max_accel_mps2", s.max_accel_mps2, {.unit = "m/s^2"});
+    v(12, "max_vertical_speed_mps", s.max_vertical_speed_mps, {.unit = "m/s"});
+    v(13, "fence_radius_m", s.fence_radius_m, {.unit = "m"});
+    v(14, "fence_max_alt_m", s.fence_max_alt_m, {.unit = "m"});
+    v(15, "home_W_m", s.home_W_m, {.unit = "m"});
+    v(16, "home_yaw_rad", s.home_yaw_rad, {.unit = "rad"});
+    v(17, "home_from_store", s.home_from_store);
+    v(18, "rest_height_m", s.rest_height_m, {.unit = "m"});
+    v(19, "missions_received", s.missions_received);
+    v(20, "missions_applied", s.missions_applied);
+    v(21, "missions_rejected", s.missions_rejected);
+    v(22, "mission_pending", s.mission_pending);
   }
 };
 

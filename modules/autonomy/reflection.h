@@ -5,6 +5,8 @@
 #include "modules/autonomy/core/autopilots.h"
 #include "modules/autonomy/core/failure_detector.h"
 #include "modules/autonomy/core/health.h"
+#include "modules/autonomy/core/mission_manager.h"
+#include "modules/autonomy/core/supervisors.h"
 #include "runtime/reflect.h"
 
 namespace roost {
@@ -191,6 +193,48 @@ struct Reflection<autonomy::EmergencyState> {
     v(3, "touchdown_since_ns", s.touchdown_since_ns, {.unit = "ns"});
     v(4, "on_nav", s.on_nav);
     v(5, "invalid_transitions", s.invalid_transitions);
+  }
+};
+
+template <>
+struct Reflection<autonomy::MissionManagerState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.MissionManagerState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "mission_yaml", s.mission_yaml, {.doc = "the flown mission's text; empty: the parameters'"});
+    v(2, "pending_yaml", s.pending_yaml, {.doc = "validated, waiting for the next take-off"});
+    v(3, "generation", s.generation);
+    v(4, "command_counter", s.command_counter);
+    v(5, "received", s.received);
+    v(6, "applied", s.applied);
+    v(7, "rejected", s.rejected);
+    v(8, "request_seq", s.request_seq);
+    v(9, "home_resolved", s.home_resolved);
+    v(10, "home_from_store", s.home_from_store);
+    v(11, "home_W_m", s.home_W_m, {.unit = "m"});
+    v(12, "home_yaw_rad", s.home_yaw_rad, {.unit = "rad"});
+    v(13, "home_events", s.home_events);
+  }
+};
+
+template <>
+struct Reflection<autonomy::EstimatorSupervisorState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.EstimatorSupervisorState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "init_counter", s.init_counter);
+    v(2, "inits_seen", s.inits_seen);
+    v(3, "standby", s.standby);
+  }
+};
+
+template <>
+struct Reflection<autonomy::PayloadState> {
+  static constexpr std::string_view kTypeName = "roost.autonomy.PayloadState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "captures", s.captures);
+    v(2, "events_seen", s.events_seen);
   }
 };
 

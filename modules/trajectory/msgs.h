@@ -78,6 +78,7 @@ struct TrajectoryStatus {
   double duration_s = 0.0;
   int32_t waypoint_index = -1;  // last waypoint reached
   int32_t reject_code = 0;      // 1 no waypoints, 2 thrust limits, 3 no feasible timing
+  double z_ref_m = 0.0;         // the setpoint's height on this tick
   static constexpr std::string_view kTypeName = "roost.trajectory.TrajectoryStatus";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -88,6 +89,7 @@ struct TrajectoryStatus {
     v(5, "duration_s", s.duration_s, {.unit = "s"});
     v(6, "waypoint_index", s.waypoint_index);
     v(7, "reject_code", s.reject_code);
+    v(8, "z_ref_m", s.z_ref_m, {.unit = "m", .doc = "the setpoint's height on this tick"});
   }
 };
 

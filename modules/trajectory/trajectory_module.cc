@@ -119,6 +119,7 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
     st.duration_s = state_.traj.duration_s;
     st.waypoint_index = wp_index;
     st.reject_code = state_.reject_code;
+    st.z_ref_m = state_.last_p_W_m.z();
     status_.Commit(ctx);
   }
 

@@ -1,0 +1,36 @@
+#include "modules/autonomy/core/supervisors.h"
+
+#include <cstddef>
+
+namespace roost::autonomy {
+
+EstimatorOrder SuperviseEstimator(bool standby_when_idle, bool pilot_idle, int32_t estimator_inits,
+                                  bool init_on_pad, EstimatorSupervisorState* s) {
+  EstimatorOrder o;
+  if (standby_when_idle && pilot_idle && !s->standby) {
+    o.send = true;
+    o.standby = true;
+    o.init_counter = s->init_counter;
+    s->standby = true;
+  }
+  if (estimator_inits != s->inits_seen) {
+    s->inits_seen = estimator_inits;
+    s->standby = false;
+    o = EstimatorOrder{};
+    o.send = true;
+    o.init_counter = ++s->init_counter;
+    o.position_hint = init_on_pad;
+  }
+  return o;
+}
+
+uint32_t CaptureOnEvent(int32_t waypoint_events, int32_t waypoint, const std::vector<int32_t>& capture,
+                        PayloadState* s) {
+  if (waypoint_events == s->events_seen) return 0;
+  s->events_seen = waypoint_events;
+  if (waypoint < 0 || waypoint >= static_cast<int32_t>(capture.size())) return 0;
+  if (capture[static_cast<std::size_t>(waypoint)] == 0) return 0;
+  return ++s->captures;
+}
+
+}  // namespace roost::autonomy
