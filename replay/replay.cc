@@ -10,9 +10,12 @@
 
 #include "logs/frame_digest.h"
 #include "logs/log_file.h"
+#include "replay/migrations.h"
 #include "runtime/config_error.h"
+#include "runtime/data_path.h"
 #include "runtime/graph.h"
 #include "runtime/system.h"
+#include "runtime/wire.h"
 
 namespace roost::replay {
 namespace {
@@ -42,6 +45,9 @@ Compared Compare(const MessageType& type, std::string_view recorded_bytes, const
     return {false, "(whole message)", "undecodable bytes", type.to_text(replayed)};
   }
   const std::string diff = type.first_difference(rec->data(), replayed);
+  // Equal field by field but not byte for byte: the recorded message carries fields this build
+  // no longer has (a log from an older Roost; unknown fields are skipped by number).
+  if (diff.empty()) return {true, "", "", ""};
   // "path: A vs B"
   const size_t colon = diff.find(": ");
   const size_t vs = diff.find(" vs ", colon);
@@ -49,6 +55,27 @@ Compared Compare(const MessageType& type, std::string_view recorded_bytes, const
     return {false, diff, type.to_text(rec->data()), type.to_text(replayed)};
   }
   return {false, diff.substr(0, colon), diff.substr(colon + 2, vs - colon - 2), diff.substr(vs + 4)};
+}
+
+// --current-schedule: the recorded message and today's agree on every top-level field number
+// both have (a field only the log has was retired, one only today's has is new since the log).
+bool CommonFieldsEqual(std::string_view recorded, std::string_view mine) {
+  std::vector<wire::RawField> a, b;
+  if (!wire::SplitFields(recorded, &a) || !wire::SplitFields(mine, &b)) return false;
+  auto same = [](const wire::RawField& x, const wire::RawField& y) {
+    return x.wire_type == y.wire_type && x.varint == y.varint && x.data == y.data;
+  };
+  for (const wire::RawField& x : a) {
+    std::vector<const wire::RawField*> in_a, in_b;
+    for (const wire::RawField& y : a) if (y.number == x.number) in_a.push_back(&y);
+    for (const wire::RawField& y : b) if (y.number == x.number) in_b.push_back(&y);
+    if (in_b.empty()) continue;
+    if (in_a.size() != in_b.size()) return false;
+    for (size_t i = 0; i < in_a.size(); ++i) {
+      if (!same(*in_a[i], *in_b[i])) return false;
+    }
+  }
+  return true;
 }
 
 struct Leaves {
@@ -61,6 +88,76 @@ Leaves NumericLeaves(const MessageType& type, const void* value) {
     if (numeric) static_cast<Leaves*>(ctx)->v.push_back({path, number});
   });
   return l;
+}
+
+// Carries the recorded effective parameters `rec` of one instance onto `dst` (its overrides in
+// today's schedule) wherever today's effective parameters `cur` have the same key; a key they
+// lack is listed in `missing` ("instance.key.sub").
+void CarryParams(const YAML::Node& rec, const YAML::Node& cur, YAML::Node dst, const std::string& path,
+                 int64_t* carried, std::vector<std::string>* missing) {
+  for (const auto& kv : rec) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node rv = kv.second;
+    const YAML::Node cv = cur[key];
+    if (!cv.IsDefined()) {
+      missing->push_back(path + "." + key);
+      continue;
+    }
+    if (rv.IsMap() && cv.IsMap()) {
+      if (!dst[key].IsMap()) dst[key] = YAML::Node(YAML::NodeType::Map);
+      CarryParams(rv, cv, dst[key], path + "." + key, carried, missing);
+    } else {
+      dst[key] = YAML::Clone(rv);
+      ++*carried;
+    }
+  }
+}
+
+ScheduleInstance* FindInstance(Schedule* s, const std::string& name) {
+  for (auto& inst : s->instances) {
+    if (inst.name == name) return &inst;
+  }
+  return nullptr;
+}
+
+// Today's shipped schedule of the recorded name, with the recorded parameters carried over
+// (ReplayOptions::current_schedule).
+Schedule CurrentScheduleFor(const logs::LogMeta& meta, const ModuleRegistry& registry, ReplayResult* r) {
+  Schedule s = LoadScheduleFile(ResolveDataFile(meta.stack_schedule_file));
+  // Today's defaults, to know which keys exist (a probe build, never stepped).
+  const YAML::Node cur = YAML::Load(Graph::Build(s, registry, meta.seed)->EffectiveParamsYaml());
+  const YAML::Node rec = YAML::Load(meta.stack_params_yaml);
+  if (!rec.IsMap()) return s;
+  std::vector<std::string> missing;
+  for (const auto& kv : rec) {
+    const std::string name = kv.first.as<std::string>();
+    ScheduleInstance* inst = FindInstance(&s, name);
+    if (inst == nullptr || !cur[name].IsMap()) {
+      for (const auto& k : kv.second) missing.push_back(name + "." + k.first.as<std::string>());
+      continue;
+    }
+    if (!inst->params.IsMap()) inst->params = YAML::Node(YAML::NodeType::Map);
+    CarryParams(kv.second, cur[name], inst->params, name, &r->params_carried, &missing);
+  }
+  for (const std::string& m : missing) {
+    bool moved = false;
+    for (const ParamMove& mv : kParamMoves) {
+      if (m != mv.from) continue;
+      const std::string to(mv.to);
+      const size_t dot = to.find('.');
+      const std::string to_inst = to.substr(0, dot), to_key = to.substr(dot + 1);
+      ScheduleInstance* inst = FindInstance(&s, to_inst);
+      if (inst == nullptr || !cur[to_inst][to_key].IsDefined()) break;
+      const size_t from_dot = m.find('.');
+      if (!inst->params.IsMap()) inst->params = YAML::Node(YAML::NodeType::Map);
+      inst->params[to_key] = YAML::Clone(rec[m.substr(0, from_dot)][m.substr(from_dot + 1)]);
+      ++r->params_moved;
+      moved = true;
+      break;
+    }
+    if (!moved) r->params_dropped.push_back(m);
+  }
+  return s;
 }
 
 }  // namespace
@@ -85,6 +182,14 @@ std::string ReplayResult::Format() const {
   if (!ok) {
     os << "replay failed: " << error << "\n";
     return os.str();
+  }
+  if (migrated) {
+    os << "current schedule: " << params_carried << " recorded parameter values carried over, " << params_moved
+       << " moved (replay/migrations.h), " << params_dropped.size() << " not in today's schedule";
+    for (size_t i = 0; i < params_dropped.size() && i < 8; ++i) os << (i ? ", " : " (") << params_dropped[i];
+    if (!params_dropped.empty()) os << (params_dropped.size() > 8 ? ", ...)" : ")");
+    os << "; " << outputs_not_compared << " recorded output channel(s) have no channel of that name now;"
+       << " frame digests not compared (the graph differs)\n";
   }
   if (bit_exact) {
     os << "bit-exact: " << ticks << " ticks, " << inputs << " inputs, " << digests << " digests, "
@@ -137,7 +242,22 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
 
   // Rebuild the stack from the log alone: recorded schedule, recorded parameters, then --set.
   std::unique_ptr<Graph> stack;
-  try {
+  const bool migrate = opt.current_schedule;
+  r.migrated = migrate;
+  if (migrate) {
+    try {
+      Schedule s = CurrentScheduleFor(meta, registry, &r);
+      for (const auto& set : opt.sets) ApplySet(&s, set, "today's schedule");
+      stack = Graph::Build(s, registry, meta.seed);
+    } catch (const ConfigError& e) {
+      r.error = std::string("cannot build today's schedule with the recorded parameters: ") + e.what();
+      return r;
+    } catch (const YAML::Exception& e) {
+      r.error = std::string("recorded parameters do not parse: ") + e.what();
+      return r;
+    }
+  }
+  if (!migrate) try {
     Schedule s = ParseSchedule(meta.stack_schedule_yaml, meta.stack_schedule_file + " (recorded)");
     const YAML::Node recorded = YAML::Load(meta.stack_params_yaml);
     for (auto& inst : s.instances) {
@@ -154,7 +274,8 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
     stack = Graph::Build(s, registry, meta.seed);
   } catch (const ConfigError& e) {
     r.error = std::string("cannot rebuild the recorded graph: ") + e.what() +
-              " (was the log made by another build? it says git " + meta.git_hash + ")";
+              " (was the log made by another build? it says git " + meta.git_hash +
+              "; --current-schedule replays it through today's schedule)";
     return r;
   } catch (const YAML::Exception& e) {
     r.error = std::string("recorded configuration does not parse: ") + e.what();
@@ -168,7 +289,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
                          ROOST_GIT_HASH + ", " + __VERSION__ + ": differences may come from the build");
   }
 #endif
-  for (size_t i = 0; i < meta.stack_plugins.size(); ++i) {
+  for (size_t i = 0; !migrate && i < meta.stack_plugins.size(); ++i) {
     const logs::PluginRecord& want = meta.stack_plugins[i];
     const LoadedPlugin& got = stack->plugins()[i];
     if (got.file_xxh64 != want.file_xxh64 || got.name != want.name || got.version != want.version) {
@@ -181,7 +302,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
       return r;
     }
   }
-  if (stack->channel_names() != meta.stack_channels) {
+  if (!migrate && stack->channel_names() != meta.stack_channels) {
     r.error = "the rebuilt graph's channels differ from the recorded ones; digests cannot be compared";
     return r;
   }
@@ -267,6 +388,13 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
       }
     }
     if (uint16_t id = f->FindChannel("let")) roles[id] = {Role::kLet, -1, "runtime.let_events"};
+    if (migrate && fi == 0) {
+      for (const auto& [id, c] : f->mcap().channels()) {
+        const auto k = c.metadata.find("roost.kind");
+        const bool recorded_value = k != c.metadata.end() && (k->second == "output" || k->second == "sink");
+        if (recorded_value && (id >= roles.size() || roles[id].role == Role::kNone)) ++r.outputs_not_compared;
+      }
+    }
     auto role_of = [&](uint16_t id) -> const ChannelRole& {
       static const ChannelRole kNone;
       return id < roles.size() ? roles[id] : kNone;
@@ -302,7 +430,19 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
         r.error = f->path() + ": snapshot at tick " + std::to_string(msgs[start_msg].tick) + " does not decode";
         return r;
       }
-      if (!started) {
+      if (!started && migrate) {
+        // Today's modules start from their constructors; that is the recorded start only at tick 0.
+        if (snap.next_tick != 0) {
+          r.error = f->path() + ": the log starts at tick " + std::to_string(snap.next_tick) +
+                    " (a resumed run); --current-schedule replays only from the start of a flight";
+          return r;
+        }
+        tick = 0;
+        r.first_tick = 0;
+        started = true;
+      } else if (migrate) {
+        // (module states are today's, not comparable with the recorded snapshot)
+      } else if (!started) {
         const GraphSnapshot g = logs::ToGraphSnapshot(snap);
         std::string err;
         if (!stack->Restore(g, &err)) {
@@ -370,7 +510,8 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
                    "a recorded output was not produced"});
           continue;
         }
-        const Compared c = Compare(ch.type(), f->data(msgs[k]), ch.data(), &encode_buf);
+        Compared c = Compare(ch.type(), f->data(msgs[k]), ch.data(), &encode_buf);
+        if (migrate && !c.equal && CommonFieldsEqual(f->data(msgs[k]), encode_buf)) c = {true, "", "", ""};
         auto sit = summaries.find(name);
         if (sit != summaries.end()) {
           auto& sm = sit->second;
@@ -406,7 +547,7 @@ ReplayResult Replay(const std::vector<std::string>& paths, const ModuleRegistry&
                  "written", "replay produced a sink value the log does not have"});
       }
 
-      if (logs::FrameDigester::IsFrameEnd(tick, period)) {
+      if (!migrate && logs::FrameDigester::IsFrameEnd(tick, period)) {
         const logs::FrameDigest& mine = frames.Close(tick, period);
         for (size_t k = i; k < j; ++k) {
           if (msgs[k].channel_id != digest_id) continue;

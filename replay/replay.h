@@ -21,6 +21,13 @@ struct ReplayOptions {
   std::vector<std::string> sets;
   double from_s = -1.0;                 // start at the nearest snapshot at or before this time
   std::vector<std::string> compare;     // channels to summarise differences on ("inst.port")
+  // Rebuild the stack from today's shipped schedule of the same name instead of the recorded
+  // one, carrying the recorded parameters over by instance and key (and through the table of
+  // moved keys, migrations.h). For a log made by an older Roost whose schedule no longer
+  // builds: the recorded inputs go through today's modules, and every recorded output that still
+  // exists under its name is compared. Starts at the beginning of the flight (old module states
+  // cannot be restored into new modules); frame digests are not compared (the channels differ).
+  bool current_schedule = false;
   // Called after every replayed tick (golden fingerprints, plots); observes, never feeds back.
   std::function<void(int64_t tick, const Graph& stack)> on_tick;
 };
@@ -48,6 +55,11 @@ struct ReplayResult {
   int64_t frames_diverged = 0, values_diverged = 0;
   Divergence first;          // earliest divergence (exact tick from values, else frame)
   std::vector<ChannelDiffSummary> summaries;
+  // --current-schedule: how the recorded parameters were carried over.
+  bool migrated = false;
+  int64_t params_carried = 0, params_moved = 0;
+  std::vector<std::string> params_dropped;  // "instance.key" not in today's schedule
+  int64_t outputs_not_compared = 0;         // recorded outputs with no channel of that name now
   double wall_s = 0.0;
   std::string Format() const;
 };

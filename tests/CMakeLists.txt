@@ -17,6 +17,10 @@ set_tests_properties(determinism_lint_catches_violations PROPERTIES LABELS lint)
 add_test(NAME cpu_features_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cpu_features_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cpu_features_replay PROPERTIES LABELS determinism)
+# Logs made by earlier builds load and replay through today's schedule (about 1 s).
+add_test(NAME old_logs_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/old_log_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(old_logs_replay PROPERTIES LABELS replay)
 add_test(NAME plugin_flies_and_replays COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_test.sh
          $<TARGET_FILE:roost> $<TARGET_FILE_DIR:roost_wind>)
 set_tests_properties(plugin_flies_and_replays PROPERTIES LABELS cli)

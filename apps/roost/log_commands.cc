@@ -170,6 +170,9 @@ void AddReplayCommand(CLI::App& app) {
   cmd->add_option("--from", opt->from_s, "start at the nearest snapshot at or before T seconds");
   cmd->add_option("--compare", opt->compare,
                   "summarise differences on this recorded channel (instance.port; repeatable)");
+  cmd->add_flag("--current-schedule", opt->current_schedule,
+                "a log from an older Roost: replay it through today's schedule of the same name, the recorded "
+                "parameters carried over, and compare the recorded outputs that still exist");
   cmd->callback([path, opt] {
     std::string err;
     const auto files = replay::LogFilesOf(*path, &err);
