@@ -25,12 +25,14 @@ include(RoostModule)
 enable_testing()
 include(GoogleTest)
 
-# Build identity, recorded in every log header (DESIGN.md §3 rule 7).
-execute_process(COMMAND git -C "${CMAKE_CURRENT_SOURCE_DIR}" rev-parse --short=12 HEAD
-                OUTPUT_VARIABLE ROOST_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT ROOST_GIT_HASH)
-  set(ROOST_GIT_HASH "unknown")
-endif()
+# Build identity, recorded in every log header (DESIGN.md §3 rule 7): the commit, refreshed at
+# every build into generated/roost_git_hash.h (rewritten only when it changes, so only the three
+# files that include it recompile after a commit).
+add_custom_target(roost_git_hash ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}
+          -DOUT=${PROJECT_BINARY_DIR}/generated/roost_git_hash.h -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/GitHash.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/roost_git_hash.h
+  COMMENT "git hash")
 
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 

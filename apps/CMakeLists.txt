@@ -4,8 +4,9 @@ add_library(roost_app roost/commands.cc roost/log_commands.cc roost/bench_log.cc
   roost/bench_campaign.cc roost/foxglove_export.cc roost/campaign.cc roost/calibrate.cc roost/base.cc roost/bench_link.cc)
 target_link_libraries(roost_app PUBLIC roost_modules roost_link roost_vision_core roost_calibration_core opencv_imgcodecs roost_runtime roost_logs roost_replay
   CLI11::CLI11 benchmark::benchmark)
-target_compile_definitions(roost_app PRIVATE ROOST_GIT_HASH="${ROOST_GIT_HASH}"
-  ROOST_BUILD_FLAGS="${ROOST_BUILD_FLAGS}" ROOST_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(roost_app PRIVATE ROOST_BUILD_FLAGS="${ROOST_BUILD_FLAGS}" ROOST_VERSION="${PROJECT_VERSION}")
+target_include_directories(roost_app PRIVATE ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(roost_app roost_git_hash)
 
 add_executable(roost roost/main.cc)
 # The benchmarks register themselves statically; keep them all in the binary.

@@ -16,6 +16,7 @@
 #include "runtime/graph.h"
 #include "runtime/system.h"
 #include "runtime/wire.h"
+#include "roost_git_hash.h"  // generated at build time
 
 namespace roost::replay {
 namespace {

@@ -31,6 +31,7 @@
 #include "modules/vision/core/vision.h"
 #include "runtime/config_error.h"
 #include "runtime/wall_clock.h"
+#include "roost_git_hash.h"  // generated at build time
 
 namespace roost::app {
 namespace {

@@ -11,6 +11,7 @@
 #include "modules/sim/airframe.h"
 #include "runtime/config_error.h"
 #include "runtime/data_path.h"
+#include "roost_git_hash.h"  // generated at build time
 
 #include <ctime>
 
