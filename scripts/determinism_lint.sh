@@ -17,10 +17,10 @@ ALLOWED='^(runtime/|apps/|logs/writer_thread\.|tests/|[a-z_/]+/tests/)'
 
 # Issue 22: module code (what runs in a graph) computes elementary functions through
 # modules/math (dmath): libm's bits depend on the CPU (FMA variants chosen at run time) and
-# compilers fold constant calls differently. Eigen's AngleAxis, slerp and eulerAngles call libm;
+# compilers fold constant calls differently. Eigen's AngleAxis, Rotation2D, slerp and eulerAngles call libm;
 # GeographicLib is built against it. Not checked: tests, benchmarks, modules/math itself and the
 # offline calibration tool (Ceres, never in a graph).
-MATH_PATTERN='(std::|[^a-zA-Z_0-9.>:]|^)(exp|exp2|expm1|log|log2|log10|log1p|pow|sin|cos|tan|asin|acos|atan|atan2|sinh|cosh|tanh|cbrt|hypot|erf|erfc)[[:space:]]*\(|AngleAxis|\.slerp[[:space:]]*\(|eulerAngles[[:space:]]*\(|GeographicLib::'
+MATH_PATTERN='(std::|[^a-zA-Z_0-9.>:]|^)(exp|exp2|expm1|log|log2|log10|log1p|pow|sin|cos|tan|asin|acos|atan|atan2|sinh|cosh|tanh|cbrt|hypot|erf|erfc)[[:space:]]*\(|AngleAxis|Rotation2D|\.slerp[[:space:]]*\(|eulerAngles[[:space:]]*\(|GeographicLib::'
 MATH_SCOPE='^(modules/|examples/)'
 MATH_EXEMPT='(/tests/|/bench/|^modules/math/|^modules/calibration/)'
 
@@ -76,6 +76,7 @@ self_test() {
     'double y = std::exp(-x);'
     'double a = atan2(y, x);'
     'auto q = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());'
+    'const Eigen::Vector2d p = Eigen::Rotation2Dd(yaw) * v;'
     'GeographicLib::LocalCartesian enu(0, 0, 0);'
   )
   local fails=0

@@ -349,7 +349,7 @@ class PowerModule final : public StatefulModule<PowerModuleState> {
     const bool legs_down = std::all_of(t.leg_contact.begin(), t.leg_contact.end(), [](bool c) { return c; });
     // Vehicle position in the pad's axes (the pad square is aligned with its heading).
     const Eigen::Vector2d d =
-        Eigen::Rotation2Dd(-p_.pad_yaw_rad) * (t.p_WB_m.head<2>() - p_.pad_center_W_m);
+        dmath::Rot2(-p_.pad_yaw_rad) * (t.p_WB_m.head<2>() - p_.pad_center_W_m);
     const double half = p_.pad_size_m / 2 - t.leg_half_span_m;  // every leg on the pad
     const bool on_pad = legs_down && std::abs(d.x()) <= half && std::abs(d.y()) <= half &&
                         rotor_sum < 4 * p_.rotors_stopped_radps;

@@ -26,6 +26,14 @@ inline Eigen::Matrix3d RotYaw(double yaw) {
   R << c, -s, 0, s, c, 0, 0, 0, 1;
   return R;
 }
+// The planar rotation by `angle` [rad] (Eigen::Rotation2D calls std::sin/std::cos too).
+inline Eigen::Matrix2d Rot2(double angle) {
+  double s, c;
+  SinCos(angle, &s, &c);
+  Eigen::Matrix2d R;
+  R << c, -s, s, c;
+  return R;
+}
 // Z-Y-X (yaw, pitch, roll) angles rpy = (roll, pitch, yaw): R = Rz(yaw)·Ry(pitch)·Rx(roll).
 inline Eigen::Quaterniond QuatRpy(const Eigen::Vector3d& rpy) {
   return QuatAxisAngle(rpy.z(), Eigen::Vector3d::UnitZ()) *

@@ -3,6 +3,7 @@
 // bounded; IEEE special values; and one golden bit pattern per function, so a change of the
 // code's bits (not just its accuracy) is seen.
 #include "modules/math/core/dmath.h"
+#include "modules/math/core/rotation.h"
 
 #include <gtest/gtest.h>
 #include <mpfr.h>
@@ -179,3 +180,25 @@ TEST(Dmath, GoldenBits) {
 
 }  // namespace
 }  // namespace roost::dmath
+
+// rotation.h against Eigen's own constructions (libm inside; tests may use it): the same
+// rotations to within a few ulps, at angles over the whole circle and past it.
+TEST(Rotation, AgreesWithEigenAngleAxisAndRotation2D) {
+  for (int i = -40; i <= 40; ++i) {
+    const double a = 0.173 * i;
+    const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+    EXPECT_LT((roost::dmath::QuatAxisAngle(a, axis).coeffs() -
+               Eigen::Quaterniond(Eigen::AngleAxisd(a, axis)).coeffs()).norm(), 1e-15) << a;
+    EXPECT_LT((roost::dmath::RotYaw(a) - Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix()).norm(),
+              1e-15) << a;
+    EXPECT_LT((roost::dmath::Rot2(a) - Eigen::Rotation2Dd(a).toRotationMatrix()).norm(), 1e-15) << a;
+    const Eigen::Vector3d rpy(0.3 * a, -0.2 * a, a);
+    const Eigen::Quaterniond ref = Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                                   Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                                   Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
+    EXPECT_LT(roost::dmath::QuatRpy(rpy).angularDistance(ref), 1e-14) << a;
+    EXPECT_LT(roost::dmath::QuatRotationVector(a * axis).angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(a, axis))),
+              1e-14) << a;
+  }
+  EXPECT_TRUE(roost::dmath::QuatRotationVector(Eigen::Vector3d::Zero()).isApprox(Eigen::Quaterniond::Identity()));
+}

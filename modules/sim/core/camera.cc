@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "modules/math/core/dmath.h"
+#include "modules/math/core/rotation.h"
 #include "modules/sim/core/random.h"
 
 namespace roost::sim {
@@ -105,7 +106,7 @@ std::vector<TagPlacement> DefaultPadBundle() {
 std::array<Eigen::Vector3d, 4> TagCornersW(const PadScene& sc, const TagPlacement& t) {
   const double h = t.size_m / 2;
   const Eigen::Vector2d local[4] = {{-h, h}, {h, h}, {h, -h}, {-h, -h}};
-  const Eigen::Rotation2Dd r_tag(t.yaw_rad), r_pad(sc.pad_yaw_rad);
+  const Eigen::Matrix2d r_tag = dmath::Rot2(t.yaw_rad), r_pad = dmath::Rot2(sc.pad_yaw_rad);
   std::array<Eigen::Vector3d, 4> out;
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector2d p_P = Eigen::Vector2d(t.x_m, t.y_m) + r_tag * local[i];
@@ -232,7 +233,7 @@ GroundRenderer::GroundRenderer(const CameraModel& model, const PadScene& scene, 
       }
       if (value < 0) {
         // Ground shows through: bake the ground texture in, so a frame samples one texture here.
-        const Eigen::Vector2d w_xy = scene.pad_origin_W_m + Eigen::Rotation2Dd(scene.pad_yaw_rad) * Eigen::Vector2d(px, py);
+        const Eigen::Vector2d w_xy = scene.pad_origin_W_m + dmath::Rot2(scene.pad_yaw_rad) * Eigen::Vector2d(px, py);
         const Level& g0 = ground_mips_[0];
         value = BilinearWrap(g0.texels.data(), g0.w, g0.h, static_cast<float>(w_xy.x() / ground_res_m_),
                              static_cast<float>(w_xy.y() / ground_res_m_));

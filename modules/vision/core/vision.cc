@@ -72,7 +72,7 @@ const BundleTag* BundleLayout::Find(int32_t id) const {
 std::array<Vector3d, 4> BundleLayout::Corners(const BundleTag& t) const {
   const double h = t.size_m / 2;
   const Vector2d local[4] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};  // libapriltag's order
-  const Eigen::Rotation2Dd r(t.yaw_rad);
+  const Eigen::Matrix2d r = dmath::Rot2(t.yaw_rad);
   std::array<Vector3d, 4> out;
   for (int i = 0; i < 4; ++i) {
     const Vector2d q = r * local[i] + Vector2d(t.x_m, t.y_m);
