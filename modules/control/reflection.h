@@ -40,6 +40,8 @@ struct Reflection<control::PositionGains> {
                                                    .doc = "rotor drag feed-forward on the reference velocity"});
     v(11, "max_catchup_speed_mps", s.max_catchup_speed_mps,
       {.unit = "m/s", .min = 0.1, .max = 50, .doc = "reference model's horizontal speed beyond the trajectory's"});
+    v(12, "max_position_error_m", s.max_position_error_m,
+      {.unit = "m", .min = 0.05, .max = 1000, .doc = "horizontal position error the loop acts on, clipped to this"});
   }
 };
 

@@ -56,7 +56,9 @@ Vector3d PositionControl(const PositionGains& g, double gravity, double dt, cons
   const Vector3d a_f = LimitAcceleration(
       g, gravity,
       r.a_W_mps2 + w * w * (r.p_W_m - s->p_f_W_m) + 2 * g.prefilter_zeta * w * (r.v_W_mps - s->v_f_W_mps));
-  const Vector3d e_p = s->p_f_W_m - p;
+  Vector3d e_p = s->p_f_W_m - p;
+  const double e_xy = e_p.head<2>().norm();
+  if (e_xy > g.max_position_error_m) e_p.head<2>() *= g.max_position_error_m / e_xy;
   const Vector3d e_v = s->v_f_W_mps - v;
   s->v_f_W_mps += a_f * dt;
   const Eigen::Vector2d dv = s->v_f_W_mps.head<2>() - r.v_W_mps.head<2>();

@@ -55,6 +55,13 @@ struct PositionGains {
   // the setpoint relative to the estimate (an estimator reset of 15 m when GPS came back after an
   // outage) is flown at this speed, not at what the tilt limit allows (9.7 m/s, issue 17).
   double max_catchup_speed_mps = 2.0;
+  // The horizontal position error the PD loop acts on is clipped to this length (PX4 limits the
+  // velocity its position loop may ask for the same way). With GPS lost the scheduled gains let
+  // an error of metres build up; when GPS came back and the gains returned, kp 12 on 2.7 m
+  // dashed the vehicle at 6.6 m/s through an emergency touch-down (issue 17, campaign 1400000
+  // run 782). Clipped at 1 m, a large error is closed at about kp/kd × 1 m = 2 m/s. Normal
+  // tracking errors are centimetres: unchanged.
+  double max_position_error_m = 1.0;
 };
 
 struct AttitudeGains {

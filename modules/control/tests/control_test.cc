@@ -143,6 +143,29 @@ TEST(PositionControl, AFarStepIsFlownAtTheCatchUpSpeed) {
   EXPECT_NEAR(t.v_f_W_mps.x(), 5.0, 1e-9);
 }
 
+TEST(PositionControl, ALargeErrorIsClosedAtAboutTwoMetresASecond) {
+  // The reference at the setpoint, the vehicle 3 m away at rest (what the scheduled gains let
+  // build up in a GPS outage, met again at full gain when GPS returns): the loop acts on 1 m of
+  // it, so the point mass closes it without passing ~kp/kd m/s.
+  PositionGains g;
+  PositionState s;
+  ResetPosition(Vector3d::Zero(), Vector3d::Zero(), &s);
+  Reference hold;
+  Vector3d p(3.0, 0, 0), v = Vector3d::Zero();
+  const Vector3d a0 = PositionControl(g, 9.80665, 0.005, hold, p, v, &s);
+  EXPECT_LT(a0.x(), 0.0);
+  EXPECT_LE(-a0.x(), g.kp.x() * g.max_position_error_m + 1e-9);  // (also the tilt limit's 6.7 m/s²)
+  double max_speed = 0;
+  for (int i = 0; i < 200 * 10; ++i) {
+    const Vector3d a = PositionControl(g, 9.80665, 0.005, hold, p, v, &s);
+    v += a * 0.005;
+    p += v * 0.005;
+    max_speed = std::max(max_speed, v.head<2>().norm());
+  }
+  EXPECT_LT(max_speed, 1.25 * g.kp.x() / g.kd.x() * g.max_position_error_m);  // 2.3 m/s with the integrator
+  EXPECT_LT(p.head<2>().norm(), 0.05);
+}
+
 TEST(PositionControl, GainsFallWithTheHorizontalPositionUncertainty) {
   const PositionGains g;
   const PositionGains same = GainsForUncertainty(g, 1.0, 1.5);

@@ -145,11 +145,13 @@ struct EskfParams {
   // No GPS position reset below this height (site frame): in the touch-down a reset's step is
   // chased along the ground; on the ground the next take-off re-initialises anyway.
   double gps_reset_min_height_m = 1.0;
-  // GPS back after this long without a fix: horizontal position and velocity are reset to
-  // it (and the step reported) rather than fused; the height stays the baro's. A fused 10 m step after a 38 s outage reached the position
-  // controller as an error, which dashed at 6 m/s into the touch-down and tipped over (issue 17,
-  // run 747). PX4 EKF2 resets on resuming GNSS the same way. Applies at every height: the step is
-  // the dead-reckoning error coming to light, not a receiver fault.
+  // GPS back after this long without a fix: horizontal position and velocity are reset to it
+  // (and the step reported) rather than fused; the height stays the baro's. A fused 10 m step
+  // after a 38 s outage reached the position controller as an error, which dashed at 6 m/s into
+  // the touch-down and tipped over (issue 17, run 747); PX4 EKF2 resets on resuming GNSS the same
+  // way. Below gps_reset_min_height_m the fix is neither reset to nor fused until the vehicle is
+  // higher (or the next take-off re-initialises): a 0.8 m step in a touch-down was chased along
+  // the ground (campaign 1400000 run 404).
   int64_t gps_resume_reset_ns = 5'000'000'000;
   // A magnetometer reading whose magnitude differs from |m_W| by more than this fraction is
   // disturbed (metal pad, motors): it is not fused, and neither initialises nor resets yaw.

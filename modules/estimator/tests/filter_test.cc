@@ -255,6 +255,29 @@ TEST(EskfFilter, GpsOutageGrowsTheCovarianceAndRejoinsWithinThreeSigma) {
   }
 }
 
+// GPS back after an outage while the vehicle is below gps_reset_min_height_m (a touch-down): the
+// fix is neither reset to nor fused (a 0.8 m step in a touch-down tipped a campaign run over);
+// once higher, the next fix resets as usual.
+TEST(EskfFilter, GpsResumeBelowTheMinimumHeightWaits) {
+  Flight r(5);
+  r.p.gps_reset_min_height_m = 10.0;  // the profile flies at 6.5-9.5 m: "below" throughout
+  r.Until(30.0);
+  r.w.gps_outage = true;
+  r.Until(40.0);
+  r.w.gps_outage = false;
+  const int64_t accepted = r.s.health[0].accepted;
+  const int32_t counter = r.s.reset.counter;
+  r.Until(42.0);
+  EXPECT_EQ(r.s.health[0].resets, 0);
+  EXPECT_EQ(r.s.health[0].accepted, accepted);  // not fused either
+  EXPECT_EQ(r.s.reset.counter, counter);
+  r.p.gps_reset_min_height_m = 1.0;  // higher than the limit again
+  r.Until(42.4);
+  EXPECT_EQ(r.s.health[0].resets, 1);
+  EXPECT_EQ(r.s.reset.counter, counter + 1);
+  EXPECT_LT(testing::NavError(r.f, r.s).head<2>().norm(), 2.0);
+}
+
 // While GPS is lost, pad fixes (a position of the IMU at the camera frame's time, 20 Hz, 5 cm
 // plus an anchor offset common to all of them) hold the drift to the fixes' error; the same
 // outage without them drifts metres (the same seed, side by side).

@@ -57,6 +57,12 @@ void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
   SensorHealth& hp = H(s, Sensor::kGpsPos);
   SensorHealth& hv = H(s, Sensor::kGpsVel);
   const bool resumed = hp.last_horizon_t_ns >= 0 && m.t_ns - hp.last_horizon_t_ns > p.gps_resume_reset_ns;
+  if (resumed && s->x.p_WI_m.z() < p.gps_reset_min_height_m) {
+    // In the touch-down the step waits, like the other resets (the landing chased a 0.8 m
+    // resume step along the ground and tipped over, campaign 1400000 run 404): not fused
+    // either, and still an outage for the next fix (last_horizon_t_ns is left where it was).
+    return;
+  }
   hp.last_horizon_t_ns = m.t_ns;
   if (resumed) {
     // Back from an outage: the dead-reckoned horizontal state is replaced, not corrected.
