@@ -1,6 +1,7 @@
 // Logical execution time: when a LET job's inputs are latched and its outputs seen, equality
 // across executors (inline, one and two worker threads), snapshots with jobs in flight, the
 // validator's LET rules, and real-time lateness recorded as events that replay reproduces.
+#include <atomic>
 #include <chrono>
 #include <stdexcept>
 #include <thread>
@@ -45,12 +46,19 @@ class Source final : public StatefulModule<Acc> {
   Output<Value> out_;
 };
 
+// Closed by a test around a job's deadline so that the job is late whatever the machine's load
+// (burning a fixed wall time was not: on two loaded cores the tick thread's own 1 ms sleeps
+// stretched past the job, and it came in on time).
+std::atomic<bool> g_gate_closed{false};
+
 struct WorkParams {
   int32_t spin_us = 0;  // wall time burnt per step (tests only: makes a worker late)
+  bool wait_gate = false;  // also spin while g_gate_closed
   static constexpr std::string_view kTypeName = "roost.test.WorkParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "spin_us", s.spin_us, {.min = 0, .max = 1e6});
+    v(2, "wait_gate", s.wait_gate);
   }
 };
 
@@ -66,6 +74,8 @@ class Work final : public StatefulModule<Acc> {
       const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(p_.spin_us);
       while (std::chrono::steady_clock::now() < until) {
       }
+    }
+    while (p_.wait_gate && g_gate_closed.load(std::memory_order_acquire)) {
     }
     ++state_.n;
     state_.h = state_.h * 1099511628211ULL + static_cast<uint64_t>(in_.Get().v * 31 + in_.Get().tick);
@@ -270,7 +280,7 @@ instances:
     rate_hz: 20
     execution: let
     deadline_ticks: 2
-    params: {spin_us: 6000}
+    params: {spin_us: 100, wait_gate: true}
 connections:
   - {from: src.out, to: vision.in}
   - {from: vision.out, to: probe.in}
@@ -285,6 +295,9 @@ TEST(LetTest, LateJobsInRealTimeAreEventsThatReplayReproduces) {
   std::vector<LetEvent> events;
   uint64_t chain = 0;
   for (int64_t t = 0; t < 400; ++t) {
+    // Each release (t = 4 mod 50) runs behind a closed gate until two ticks past its deadline.
+    if (t % 50 == 4) g_gate_closed.store(true, std::memory_order_release);
+    if (t % 50 == 8) g_gate_closed.store(false, std::memory_order_release);
     rt->BeginTick(t);
     rt->Step(t);
     chain = chain * 1000003u ^ rt->TickDigest();
@@ -292,7 +305,8 @@ TEST(LetTest, LateJobsInRealTimeAreEventsThatReplayReproduces) {
     // Ticks paced at about 1 ms of wall time, as the real-time executor paces them.
     std::this_thread::sleep_for(std::chrono::microseconds(1000));
   }
-  ASSERT_GE(rt->let_stats().late, 5);
+  g_gate_closed.store(false, std::memory_order_release);
+  ASSERT_EQ(rt->let_stats().late, 8);  // every release
   ASSERT_EQ(events.size(), 2 * static_cast<size_t>(rt->let_stats().late));
   for (size_t i = 0; i < events.size(); i += 2) {
     EXPECT_FALSE(events[i].published);
