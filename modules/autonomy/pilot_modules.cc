@@ -117,6 +117,11 @@ class MissionModule final : public StatefulModule<MissionManagerState> {
     if (changed) route_.Write(Route(ctx), ctx);
   }
 
+  bool LoadState(std::string_view bytes) override {
+    built_generation_ = -1;  // the restored state's mission is parsed again at the next step
+    return StatefulModule::LoadState(bytes);
+  }
+
  private:
   mission::MissionPlan Parse(const std::string& text, const std::string& name) const {
     return mission::ParseMission(text, name, {p_.origin_lat_deg, p_.origin_lon_deg, p_.origin_alt_m}, p_.vehicle);
@@ -128,10 +133,6 @@ class MissionModule final : public StatefulModule<MissionManagerState> {
     } catch (const ConfigError&) {
       return false;  // counted rejected; the current mission stays
     }
-  }
-  bool LoadState(std::string_view bytes) override {
-    built_generation_ = -1;  // the restored state's mission is parsed again at the next step
-    return StatefulModule::LoadState(bytes);
   }
   // The plan of the state's flown mission ("" = the parameters'), re-parsed only when its
   // generation changed.
@@ -301,14 +302,15 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     status_.Write(Status(ctx, out), ctx);
   }
 
+  bool LoadState(std::string_view bytes) override {
+    built_seq_ = -1;  // rebuilt from the restored route channel at the next step
+    return StatefulModule::LoadState(bytes);
+  }
+
  private:
   int32_t Invalid() const {
     return state_.takeoff.invalid_transitions + state_.mission.invalid_transitions +
            state_.landing.invalid_transitions + state_.emergency.invalid_transitions;
-  }
-  bool LoadState(std::string_view bytes) override {
-    built_seq_ = -1;  // rebuilt from the restored route channel at the next step
-    return StatefulModule::LoadState(bytes);
   }
   // The core's Route from autonomy.mission's message, rebuilt when a new one arrived.
   void SyncRoute() {
