@@ -17,6 +17,10 @@ set_tests_properties(determinism_lint_catches_violations PROPERTIES LABELS lint)
 add_test(NAME cpu_features_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cpu_features_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cpu_features_replay PROPERTIES LABELS determinism)
+# Campaign runs that once failed and were fixed, flown again (issue 17; about 14 s).
+add_test(NAME campaign_regressions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_regressions_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(campaign_regressions PROPERTIES LABELS sitl)
 # Logs made by earlier builds load and replay through today's schedule (about 1 s).
 add_test(NAME old_logs_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/old_log_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Campaign runs that once failed and were fixed (issue 17), flown again as `roost campaign`
+# recorded them (config/campaigns/default.yaml, run, seed base): each must end safe. They follow
+# the campaign file: if it changes, these commands fly other draws and the rows need re-picking
+# from a new campaign's failures (docs/CAMPAIGNS.md).
+#   747 @ 300000: GPS lost over the pad, back in the touch-down as a 10 m step (tipped over)
+#   404 @ 1400000: GPS back as a 0.8 m resume step in a vision touch-down (tipped over)
+#   782 @ 1400000: GPS back in an emergency descent with 2.7 m of error at full gain (crashed)
+#   51, 97 @ 1400000: GPS lost in the return / approach in gusts (crashed before run 747's fixes)
+set -euo pipefail
+roost="$(realpath "$1")"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+status=0
+while read -r run base want_pad; do
+  out="$tmp/r$run"
+  "$roost" sim --campaign config/campaigns/default.yaml --run "$run" --seed-base "$base" --no-log --quiet \
+    --out "$out" > "$out.txt" 2>&1 || true
+  verdict=$(python3 - "$out/summary.json" "$want_pad" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+bad = []
+if j["crashed"]: bad.append("crashed")
+if j["max_distance_m"] > j["fence_radius_m"] + 10: bad.append("fly-away %.1f m" % j["max_distance_m"])
+if sys.argv[2] == "pad" and j["landed_off_pad"]: bad.append("%d landing(s) off the pad" % j["landed_off_pad"])
+print("ok" if not bad else "FAIL: " + ", ".join(bad))
+PY
+)
+  echo "campaign_regressions: run $run @ $base: $verdict"
+  [ "$verdict" = ok ] || status=1
+done <<'RUNS'
+747 300000 pad
+404 1400000 pad
+782 1400000 any
+51 1400000 pad
+97 1400000 any
+RUNS
+exit $status
