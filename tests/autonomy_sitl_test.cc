@@ -292,20 +292,23 @@ TEST(AutonomySitl, GpsOutagePolicyHoldThenResume) {
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
 }
 
+// The default: GPS lost for health.gps.timeout_s (3 s) in the mission ends it and comes home.
 TEST(AutonomySitl, GpsOutagePolicyLand) {
-  const Outcome o = Fly("gps_land", Sets({"master.sorties=1", "health.gps.policy=land"},
+  const Outcome o = Fly("gps_land", Sets({"master.sorties=1"},
                                          {"faults.scenario=config/scenarios/gps_outage.yaml"}), 400);
   ASSERT_EQ(o.sorties.size(), 1u);
   EXPECT_NE(o.sorties[0].events.find("policy_land"), std::string::npos) << o.sorties[0].events;
   // Lands at once rather than finishing the mission. (83.4 s before the GPS-resume reset and the
-  // catch-up speed limit of issue 17 run 747; 84.5 s after them, on the same seed.)
-  EXPECT_LT(o.sorties[0].touchdown_s, 86.0);
+  // catch-up speed limit of issue 17 run 747; 84.5 s after them, on the same seed; 87.8 s with
+  // the 3 s timeout in place of 1 s. Flying on, it touches down after 110 s.)
+  EXPECT_LT(o.sorties[0].touchdown_s, 90.0);
   EXPECT_TRUE(o.sorties[0].on_pad);
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
 }
 
 TEST(AutonomySitl, GpsOutagePolicyContinueFliesOn) {
-  const Outcome o = Fly("gps_continue", Sets({"master.sorties=1"}, {"faults.scenario=config/scenarios/gps_outage.yaml"}), 400);
+  const Outcome o = Fly("gps_continue", Sets({"master.sorties=1", "health.gps.policy=continue"},
+                                             {"faults.scenario=config/scenarios/gps_outage.yaml"}), 400);
   ASSERT_EQ(o.sorties.size(), 1u);
   EXPECT_TRUE(o.sorties[0].events.empty()) << o.sorties[0].events;
   EXPECT_TRUE(o.sorties[0].on_pad);

@@ -59,7 +59,11 @@ struct HealthModuleParams {
   double critical_cell_v = 3.2, critical_cell_s = 1.0;
   double fence_sigmas = 0.0;  // off: see core/health.h
   SensorPolicyParams imu{0.05, "failure"};
-  SensorPolicyParams gps{1.0, "continue"};   // the estimator coasts and resets; landing is by vision
+  // GPS lost in the air for 3 s: come home, where the pad's tags are the one other absolute
+  // reference (the estimator's pad fix). Flying on through a long outage on drag-aided dead
+  // reckoning drifted 80-150 m off the route in gusts (issue 17, campaign 1400000 runs 316,
+  // 368, 939); a receiver's 1-2 s dropout is ridden out.
+  SensorPolicyParams gps{3.0, "land"};
   SensorPolicyParams baro{1.0, "land"};
   SensorPolicyParams mag{1.0, "continue"};
   SensorPolicyParams power{2.0, "land"};     // blind to the battery: come home while it lasts
