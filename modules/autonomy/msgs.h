@@ -164,6 +164,7 @@ struct ActiveRoute {
   int32_t generation = 0;           // steps with each mission taken up
   std::vector<trajectory::WaypointMsg> waypoints;
   std::vector<int32_t> capture;     // per waypoint: 1 capture there (empty: none)
+  std::vector<int32_t> camera;      // per waypoint: 1 camera on the leg to it and at it (empty: none)
   bool continuous = false;
   double takeoff_altitude_m = 5.0, approach_altitude_m = 4.0;
   double descent_speed_mps = 0.7;
@@ -201,6 +202,7 @@ struct ActiveRoute {
     v(20, "missions_applied", s.missions_applied);
     v(21, "missions_rejected", s.missions_rejected);
     v(22, "mission_pending", s.mission_pending);
+    v(23, "camera", s.camera, {.doc = "per waypoint: 1 camera streams on the leg to it and at it"});
   }
 };
 

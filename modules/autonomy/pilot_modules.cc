@@ -149,6 +149,7 @@ class MissionModule final : public StatefulModule<MissionManagerState> {
     r.generation = s.generation;
     for (const trajectory::Waypoint& w : plan_.waypoints) r.waypoints.push_back({w.p_W_m, w.yaw_rad, w.hover_s});
     for (const bool c : plan_.capture) r.capture.push_back(c ? 1 : 0);
+    for (const bool c : plan_.camera) r.camera.push_back(c ? 1 : 0);
     r.continuous = plan_.continuous;
     r.takeoff_altitude_m = plan_.takeoff_altitude_m;
     r.approach_altitude_m = plan_.approach_altitude_m;
@@ -320,6 +321,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     route_ = Route{};
     for (const trajectory::WaypointMsg& w : a.waypoints) route_.waypoints.push_back({w.p_W_m, w.yaw_rad, w.hover_s});
     for (const int32_t c : a.capture) route_.capture.push_back(c != 0);
+    for (const int32_t c : a.camera) route_.camera.push_back(c != 0);
     route_.continuous = a.continuous;
     route_.takeoff_altitude_m = a.takeoff_altitude_m;
     route_.approach_altitude_m = a.approach_altitude_m;

@@ -111,11 +111,11 @@ MissionPlan ParseMissionChecked(const std::string& text, const std::string& file
     if (!w.IsMap()) c.Fail(w, k, "expected a map");
     trajectory::Waypoint wp;
     if (frame == "enu") {
-      c.Keys(w, {"x", "y", "z", "yaw_deg", "hover_s", "capture"}, k);
+      c.Keys(w, {"x", "y", "z", "yaw_deg", "hover_s", "capture", "camera"}, k);
       wp.p_W_m = {c.Number(w, "x", k + ".x", -1e5, 1e5, nullptr), c.Number(w, "y", k + ".y", -1e5, 1e5, nullptr),
                   c.Number(w, "z", k + ".z", -1e4, 1e4, nullptr)};
     } else {
-      c.Keys(w, {"lat", "lon", "alt", "yaw_deg", "hover_s", "capture"}, k);
+      c.Keys(w, {"lat", "lon", "alt", "yaw_deg", "hover_s", "capture", "camera"}, k);
       const double lat = c.Number(w, "lat", k + ".lat", -90, 90, nullptr);
       const double lon = c.Number(w, "lon", k + ".lon", -180, 180, nullptr);
       const double alt = c.Number(w, "alt", k + ".alt", -500, 9000, nullptr);
@@ -135,6 +135,15 @@ MissionPlan ParseMissionChecked(const std::string& text, const std::string& file
       }
     }
     m.capture.push_back(cap);
+    bool cam = false;
+    if (w["camera"]) {
+      try {
+        cam = w["camera"].as<bool>();
+      } catch (const YAML::Exception&) {
+        c.Fail(w["camera"], k + ".camera", "expected true or false");
+      }
+    }
+    m.camera.push_back(cam);
     if (wp.p_W_m.head<2>().norm() > m.geofence_radius_m) {
       c.Fail(w, k, "outside the geofence: " + std::to_string(wp.p_W_m.head<2>().norm()) + " m from home > radius " +
                        std::to_string(m.geofence_radius_m));

@@ -31,6 +31,9 @@ struct MissionPlan {
   double geofence_max_altitude_m = 50.0;
   std::vector<trajectory::Waypoint> waypoints;
   std::vector<bool> capture;  // per waypoint: a payload capture when it is reached
+  // per waypoint: the downward camera streams on the leg to it and while at it (the tags seen
+  // there refresh the pad estimate; calibration manoeuvres over the pad for the camera mount)
+  std::vector<bool> camera;
   double planned_duration_s = 0.0;  // one pass, from the take-off height back to it
 };
 

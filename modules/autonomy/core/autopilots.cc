@@ -271,6 +271,12 @@ PilotResult StepMission(const PilotParams& p, const Route& r, const PilotInputs&
     case MissionPhase::kFailed:
       break;
   }
+  // The camera streams on the leg to a `camera` waypoint and while at it (its hover included:
+  // by then it counts as reached).
+  if (s->phase == MissionPhase::kFlying || s->phase == MissionPhase::kHolding) {
+    const auto cam = [&](int32_t i) { return i >= 0 && i < static_cast<int32_t>(r.camera.size()) && r.camera[i]; };
+    out->camera_on = cam(s->next_waypoint) || cam(s->next_waypoint - 1);
+  }
   if (s->phase == MissionPhase::kDone) return PilotResult::kDone;
   if (s->phase == MissionPhase::kFailed) return PilotResult::kFailed;
   return PilotResult::kRunning;

@@ -88,6 +88,7 @@ struct PilotOutputs {
 struct Route {
   std::vector<trajectory::Waypoint> waypoints;
   std::vector<bool> capture;  // per waypoint (empty: none)
+  std::vector<bool> camera;   // per waypoint: stream on the leg to it and at it (empty: none)
   bool continuous = false;
   double takeoff_altitude_m = 5.0, approach_altitude_m = 4.0;
   double descent_speed_mps = 0.7;

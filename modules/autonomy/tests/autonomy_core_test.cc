@@ -284,6 +284,27 @@ TEST(Autopilots, MissionTable) {
          EXPECT_EQ(o.motion.waypoints.size(), 1u);
          EXPECT_EQ(s.first_waypoint, 2);
        }},
+      {"flying to a camera waypoint: the camera streams", MissionPhase::kFlying,
+       [](PilotInputs* in, MissionState* s, Route* r, bool*) {
+         r->camera = {false, true, false};
+         s->next_waypoint = 1;
+         in->traj_waypoint = -1;
+       },
+       MissionPhase::kFlying, [](const PilotOutputs& o, const MissionState&) { EXPECT_TRUE(o.camera_on); }},
+      {"at a camera waypoint (reached, hovering): still streaming", MissionPhase::kFlying,
+       [](PilotInputs* in, MissionState* s, Route* r, bool*) {
+         r->camera = {false, true, false};
+         s->next_waypoint = 2;
+         in->traj_waypoint = -1;
+       },
+       MissionPhase::kFlying, [](const PilotOutputs& o, const MissionState&) { EXPECT_TRUE(o.camera_on); }},
+      {"on a leg without the camera: off", MissionPhase::kFlying,
+       [](PilotInputs* in, MissionState* s, Route* r, bool*) {
+         r->camera = {true, false, false};
+         s->next_waypoint = 2;
+         in->traj_waypoint = -1;
+       },
+       MissionPhase::kFlying, [](const PilotOutputs& o, const MissionState&) { EXPECT_FALSE(o.camera_on); }},
       {"hold expired", MissionPhase::kHolding,
        [](PilotInputs* in, MissionState* s, Route*, bool* hold) {
          *hold = true;

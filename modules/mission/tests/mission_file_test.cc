@@ -75,6 +75,7 @@ TEST(MissionFile, BadMissionsNameFileLineAndKey) {
       {head + "waypoints:\n  - [1, 2, 3]\n", "m.yaml:4: waypoints[0]"},
       {head + "waypoints:\n  - {x: {a: 1}, y: 0, z: 5}\n", "m.yaml:4: waypoints[0].x: not a number"},
       {head + "waypoints:\n  - {x: 1, y: 0, z: 5, capture: [1]}\n", "m.yaml:4: waypoints[0].capture"},
+      {head + "waypoints:\n  - {x: 1, y: 0, z: 5, camera: maybe}\n", "m.yaml:4: waypoints[0].camera: expected true or false"},
       {"mission: t\ngeofence: [1, 2]\nwaypoints:\n  - {x: 1, y: 0, z: 5}\n", "m.yaml:2: geofence"},
       {"[a]: 1\n", "m.yaml:1:"},
       {"- 1\n- 2\n", "m.yaml:1: a mission is a map"},
@@ -83,6 +84,17 @@ TEST(MissionFile, BadMissionsNameFileLineAndKey) {
     const std::string e = ErrorOf(c.text);
     EXPECT_NE(e.find(c.expect), std::string::npos) << "expected '" << c.expect << "', got '" << e << "'\n" << c.text;
   }
+}
+
+TEST(MissionFile, CameraWaypoints) {
+  const MissionPlan m = ParseMission(
+      "mission: t\ngeofence: {radius_m: 50, min_altitude_m: 1, max_altitude_m: 30}\nwaypoints:\n"
+      "  - {x: 1, y: 0, z: 5}\n  - {x: 0, y: 0, z: 3, camera: true, hover_s: 2}\n  - {x: 0, y: 1, z: 3, camera: false}\n",
+      "m.yaml", {}, trajectory::Limits{});
+  ASSERT_EQ(m.camera.size(), 3u);
+  EXPECT_FALSE(m.camera[0]);
+  EXPECT_TRUE(m.camera[1]);
+  EXPECT_FALSE(m.camera[2]);
 }
 
 TEST(MissionFile, InfeasibleForTheVehicleIsRefused) {
