@@ -106,6 +106,9 @@ struct PadModuleParams {
   double window_lead_s = 0.05;  // one frame at 20 Hz: where the camera will be at the next frame
   PadAnchorParams anchor;
   int32_t min_white_black_diff_dn = 50;  // DetectorParams: regions of less local contrast are skipped
+  // A frame stamped t shows the scene at t − this (exposure to stamp: the sensor's readout and
+  // the USB transfer); `roost calibrate camera-mount` measures it. 0: the stamp is the exposure.
+  int64_t camera_time_offset_ns = 0;
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -132,6 +135,8 @@ struct PadModuleParams {
         .doc = "GPS lost: a held pad older than this is not used"});
     v(19, "min_white_black_diff_dn", s.min_white_black_diff_dn, {.unit = "DN", .min = 1, .max = 255,
         .doc = "regions of less local black-to-white contrast are not searched for tags (the tags': 150-210 DN)"});
+    v(20, "camera_time_offset_ns", s.camera_time_offset_ns, {.unit = "ns", .min = -1e8, .max = 1e8,
+        .doc = "a frame stamped t shows the scene at t - this (roost calibrate camera-mount)"});
   }
 };
 
@@ -238,16 +243,19 @@ class PadModule final : public StatefulModule<PadModuleState> {
       ++st.frames_rejected;  // off the sensor or truncated: nothing in it can be trusted
       return false;
     }
-    const estimator::NavState* at = NavAt(fr.t_ns);
+    const int64_t t_exposure_ns = fr.t_ns - p_.camera_time_offset_ns;
+    const estimator::NavState* at = NavAt(t_exposure_ns);
     if (!at) {
       ++st.frames_without_nav;  // exposed before the history, or across an estimator reset
       return false;
     }
-    const estimator::NavState& nav = *at;
-    if (nav.status != 2 && nav.status != 3) {
+    if (at->status != 2 && at->status != 3) {
       ++st.frames_without_nav;
       return false;
     }
+    estimator::NavState nav = *at;  // moved to the exposure at its rates
+    PoseAfter(at->p_WB_m, at->v_W_mps, at->q_WB, at->omega_B_radps, static_cast<double>(t_exposure_ns - at->t_ns) * 1e-9,
+              &nav.p_WB_m, &nav.q_WB);
     const Eigen::Matrix3d R_WC = nav.q_WB.toRotationMatrix() * R_BC_;
     const Eigen::Vector3d p_WC = nav.p_WB_m + nav.q_WB * p_.p_BC_m;
     // Where to look: the pad filter's estimate while it is fresh, else search the whole frame.
@@ -297,7 +305,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
     }
     state_.last_rms_px = r.rms_px;
     const double att_sigma = std::max(p_.min_attitude_sigma_rad, nav.sigma_theta_rad.maxCoeff());
-    *out = PadInWorld(r, nav.p_WB_m, nav.q_WB, p_.p_BC_m, R_BC_, fr.t_ns, p_.pose_jitter_sigma_m, att_sigma);
+    *out = PadInWorld(r, nav.p_WB_m, nav.q_WB, p_.p_BC_m, R_BC_, t_exposure_ns, p_.pose_jitter_sigma_m, att_sigma);
     meas_p_WB_ = nav.p_WB_m;
     return true;
   }

@@ -428,6 +428,15 @@ bool PadValid(const PadFilterParams& p, const PadFilterState& s, int64_t now_ns)
          now_ns - s.last_t_ns <= p.valid_age_ns;
 }
 
+void PoseAfter(const Eigen::Vector3d& p_WB, const Eigen::Vector3d& v_W, const Eigen::Quaterniond& q_WB,
+               const Eigen::Vector3d& omega_B, double dt_s, Eigen::Vector3d* p_out, Eigen::Quaterniond* q_out) {
+  const Eigen::Vector3d th = omega_B * dt_s;
+  const double a = th.norm();
+  const Eigen::Quaterniond dq = a > 1e-12 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, th / a)) : Eigen::Quaterniond::Identity();
+  *q_out = (q_WB * dq).normalized();
+  *p_out = p_WB + v_W * dt_s;
+}
+
 PadMeasurement PadInWorld(const PnpResult& r, const Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
                           const Vector3d& p_BC, const Matrix3d& R_BC, int64_t t_ns, double extra_sigma_m,
                           double attitude_sigma_rad) {

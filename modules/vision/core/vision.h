@@ -206,6 +206,12 @@ bool PadValid(const PadFilterParams& p, const PadFilterState& s, int64_t now_ns)
 // with roll and pitch of the pad discarded; covariance from the PnP covariance plus the vehicle
 // pose's share: `extra_sigma_m` (the estimator's position jitter between frames) and the attitude
 // σ times the range (0.3° at 4 m is already 2 cm).
+// The body pose dt_s after a navigation state, at its rates held constant (ω_B in the body, v_W in
+// W): a frame's exposure falls up to half a 20 Hz step from the nearest state, and at 0.5 rad/s
+// the nearest state alone would place it 0.7° off.
+void PoseAfter(const Eigen::Vector3d& p_WB, const Eigen::Vector3d& v_W, const Eigen::Quaterniond& q_WB,
+               const Eigen::Vector3d& omega_B, double dt_s, Eigen::Vector3d* p_out, Eigen::Quaterniond* q_out);
+
 PadMeasurement PadInWorld(const PnpResult& r, const Eigen::Vector3d& p_WB, const Eigen::Quaterniond& q_WB,
                           const Eigen::Vector3d& p_BC, const Eigen::Matrix3d& R_BC, int64_t t_ns,
                           double extra_sigma_m, double attitude_sigma_rad);

@@ -302,3 +302,25 @@ TEST(Vision, PadFilterSurvivesHoursWithoutFrames) {
 
 }  // namespace
 }  // namespace roost::vision
+
+namespace roost::vision {
+namespace {
+
+// The exposure's pose from the nearest navigation state: a constant body rate rotates about the
+// body axes (a roll rate while yawed 90° is a rotation about W's y), and the velocity moves it.
+TEST(Vision, PoseAfterPropagatesAtTheBodyRates) {
+  const Eigen::Quaterniond q_WB(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  Eigen::Vector3d p;
+  Eigen::Quaterniond q;
+  PoseAfter({1, 2, 3}, {0.5, 0, -1}, q_WB, {0.4, 0, 0}, 0.02, &p, &q);
+  EXPECT_NEAR((p - Eigen::Vector3d(1.01, 2, 2.98)).norm(), 0, 1e-12);
+  const Eigen::Quaterniond want = Eigen::Quaterniond(Eigen::AngleAxisd(0.008, Eigen::Vector3d::UnitY())) * q_WB;
+  EXPECT_LT(q.angularDistance(want), 1e-12);
+  PoseAfter({1, 2, 3}, {0.5, 0, -1}, q_WB, {0.4, 0, 0}, -0.02, &p, &q);  // before the state
+  EXPECT_LT(q.angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(-0.008, Eigen::Vector3d::UnitY())) * q_WB), 1e-12);
+  PoseAfter({1, 2, 3}, {0, 0, 0}, q_WB, Eigen::Vector3d::Zero(), 0.02, &p, &q);
+  EXPECT_LT(q.angularDistance(q_WB), 1e-15);
+}
+
+}  // namespace
+}  // namespace roost::vision
