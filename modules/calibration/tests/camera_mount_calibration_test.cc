@@ -1,0 +1,192 @@
+// The camera mount and time-offset calibration on synthetic sightings of the real pad's bundle:
+// its cost's derivatives against numeric differentiation (ceres::GradientChecker), recovery of
+// a known mount, time offset and pad tilt from a hover that spins and rocks over the pad, the
+// outlier pass, and a hover without rotation, where the time offset is reported unobservable
+// instead of being made up.
+#include "modules/calibration/core/camera_mount_calibration.h"
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <ceres/ceres.h>
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+namespace roost::calibration {
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+Eigen::Matrix3d RotZYX(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+struct Truth {
+  Eigen::Vector3d delta_C{0.02, -0.015, 0.01};  // 1.1°, 0.9°, 0.6° off the nominal mount
+  double dt_s = 0.018;
+  Eigen::Vector3d pad_rot{0.015, -0.01, 0.4};   // the pad tilted about a degree, yawed 23°
+  Eigen::Vector3d p_WP{0.3, -0.2, 0.0};
+};
+
+// The real pad's bundle (vision.pad's default) as corners in the pad frame.
+std::vector<Eigen::Vector3d> BundleCorners() {
+  struct Tag { double s, x, y, yaw; };
+  const Tag tags[] = {{0.15, -0.2541, 0.4854, 0}, {0.15, 0.0421, 0.4854, 0}, {0.15, 0.3211, 0.4854, 0},
+                      {0.48, 0.0336, 0.9046, M_PI / 2}};
+  std::vector<Eigen::Vector3d> out;
+  for (const Tag& t : tags) {
+    const double cy = std::cos(t.yaw), sy = std::sin(t.yaw), h = t.s / 2;
+    for (const Eigen::Vector2d& c : {Eigen::Vector2d(-h, -h), Eigen::Vector2d(h, -h), Eigen::Vector2d(h, h), Eigen::Vector2d(-h, h)}) {
+      const Eigen::Vector2d p(t.x + cy * c.x() - sy * c.y(), t.y + sy * c.x() + cy * c.y());
+      out.emplace_back(p.x(), p.y(), 0.0);
+    }
+  }
+  return out;
+}
+
+CameraMountInput BaseInput() {
+  CameraMountInput in;
+  in.p_BC_m = {0.0, 0.0, -0.06};
+  in.rpy_BC_nominal_rad = {M_PI, 0.0, -M_PI / 2};
+  in.pixel_sigma_px = 0.5;
+  return in;
+}
+
+// The vehicle over the pad at 2.5-3.5 m: `spin` rad/s of yaw, `rock` rad of roll and pitch.
+void Pose(double t, double spin, double rock, Eigen::Vector3d* p, Eigen::Matrix3d* R) {
+  *p = Eigen::Vector3d(0.3 + 0.5 * std::cos(0.3 * t), -0.2 + 0.5 * std::sin(0.3 * t), 3.0 + 0.5 * std::sin(0.2 * t));
+  *R = RotZYX({rock * std::sin(2 * M_PI * 0.5 * t), 0.8 * rock * std::sin(2 * M_PI * 0.4 * t + 1.0), spin * t});
+}
+
+CameraMountInput Flight(const Truth& tr, double spin, double rock, double seconds, double noise_px, int outliers) {
+  std::mt19937_64 g(11);  // the test's own fixed engine
+  std::normal_distribution<double> n01(0.0, 1.0);
+  CameraMountInput in = BaseInput();
+  const Eigen::Matrix3d R_BC = RotZYX(in.rpy_BC_nominal_rad) * Eigen::AngleAxisd(tr.delta_C.norm(), tr.delta_C.normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R_WP = Eigen::AngleAxisd(tr.pad_rot.norm(), tr.pad_rot.normalized()).toRotationMatrix();
+  const auto corners = BundleCorners();
+  // What the estimator says, at 200 Hz (with 0.03° of attitude noise and 3 mm of position).
+  for (double t = -0.2; t < seconds + 0.2; t += 0.005) {
+    CameraMountNav n;
+    n.t_ns = static_cast<int64_t>(std::llround(t * 1e9));
+    Eigen::Vector3d p, p2;
+    Eigen::Matrix3d R, R2;
+    Pose(t, spin, rock, &p, &R);
+    const double h = 1e-5;
+    Pose(t + h, spin, rock, &p2, &R2);
+    const Eigen::AngleAxisd w(R.transpose() * R2);
+    n.omega_B_radps = w.axis() * w.angle() / h;
+    n.v_W_mps = (p2 - p) / h;
+    const Eigen::Vector3d att_err(n01(g), n01(g), n01(g));
+    n.q_WB = Eigen::Quaterniond(R * Eigen::AngleAxisd(0.03 * kDeg * att_err.norm(), att_err.normalized()).toRotationMatrix());
+    n.p_WB_m = p + 0.003 * Eigen::Vector3d(n01(g), n01(g), n01(g));
+    in.trajectory.push_back(n);
+  }
+  int bad = 0;
+  for (double t = 0; t < seconds; t += 0.05) {
+    CameraMountFrame f;
+    f.t_ns = static_cast<int64_t>(std::llround(t * 1e9));
+    Eigen::Vector3d pe;
+    Eigen::Matrix3d Re;
+    f.p_WP_init_m = tr.p_WP + Eigen::Vector3d(0.05, -0.04, 0.03);
+    f.yaw_WP_init_rad = tr.pad_rot.z() + 0.02;
+    // What the camera saw: the scene at t − Δt.
+    Pose(t - tr.dt_s, spin, rock, &pe, &Re);
+    const Eigen::Matrix3d R_WC = Re * R_BC;
+    const Eigen::Vector3d p_WC = pe + Re * in.p_BC_m;
+    for (const Eigen::Vector3d& c : corners) {
+      const Eigen::Vector3d pc = R_WC.transpose() * (tr.p_WP + R_WP * c - p_WC);
+      if (pc.z() < 0.2) continue;
+      Eigen::Vector2d uv(in.fx * pc.x() / pc.z() + in.cx, in.fy * pc.y() / pc.z() + in.cy);
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() > 751 || uv.y() > 479) continue;
+      uv += noise_px * Eigen::Vector2d(n01(g), n01(g));
+      if (bad < outliers && (f.t_ns / 50'000'000) % 37 == 0) uv.x() += 20.0, ++bad;
+      f.corners.push_back({c, uv});
+    }
+    in.frames.push_back(f);
+  }
+  return in;
+}
+
+TEST(CameraMountCalibration, CostDerivativesAgreeWithNumericDifferentiation) {
+  const Truth tr;
+  const CameraMountInput in = Flight(tr, 0.8, 0.15, 2.0, 0.0, 0);
+  int checked = 0;
+  for (size_t i = 0; i < in.frames.size(); i += 7) {
+    for (size_t c = 0; c < in.frames[i].corners.size(); c += 5) {
+      CameraMountNav at;
+      ASSERT_TRUE(InterpolateNav(in.trajectory, in.frames[i].t_ns - 5'000'000, &at));
+      const auto cost = CameraMountCornerCost(in, at, 0.005, in.frames[i].corners[c]);
+      double delta[3] = {0.01, -0.02, 0.005}, dt[1] = {0.01}, rot[3] = {0.01, 0.02, 0.3}, pad[3] = {0.2, -0.1, 0.05};
+      std::vector<const double*> blocks = {delta, dt, rot, pad};
+      ceres::NumericDiffOptions nd;
+      const std::vector<const ceres::Manifold*>* euclidean = nullptr;
+      ceres::GradientChecker checker(cost.get(), euclidean, nd);
+      ceres::GradientChecker::ProbeResults r;
+      EXPECT_TRUE(checker.Probe(blocks.data(), 1e-6, &r)) << r.error_log;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20);
+}
+
+TEST(CameraMountCalibration, RecoversMountTimeOffsetAndPadTiltFromASpinningRockingHover) {
+  const Truth tr;
+  CameraMountInput in = Flight(tr, 0.8, 0.15, 60.0, 0.3, 25);
+  const CameraMountResult r = CalibrateCameraMount(in);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_GE(r.outliers, 25);
+  EXPECT_LT(r.outliers, 60);
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_TRUE(r.observable[i]);
+    const double err = std::abs(r.delta_C_rad(i) - tr.delta_C(i));
+    EXPECT_LT(err, 0.05 * kDeg);
+    EXPECT_LT(err, 3 * r.sigma_delta_C_rad(i) + 1e-4) << "σ " << r.sigma_delta_C_rad(i);
+  }
+  EXPECT_TRUE(r.time_offset_observable);
+  EXPECT_NEAR(r.time_offset_s, tr.dt_s, 0.0005);
+  EXPECT_LT(std::abs(r.time_offset_s - tr.dt_s), 3 * r.sigma_time_offset_s + 1e-5);
+  // The pad's tilt is told from the mount's because the vehicle yaws through every heading.
+  const Eigen::AngleAxisd pad(r.pad_rotvec_W.norm(), r.pad_rotvec_W.normalized());
+  const Eigen::AngleAxisd want(tr.pad_rot.norm(), tr.pad_rot.normalized());
+  const Eigen::Vector3d nz = pad.toRotationMatrix().col(2), wz = want.toRotationMatrix().col(2);
+  EXPECT_LT(std::acos(std::min(1.0, nz.dot(wz))), 0.05 * kDeg);
+  EXPECT_LT(r.rms_px, 0.8);  // 0.3 px corners, 3 mm and 0.03° of pose: about 0.66 px per corner
+}
+
+TEST(CameraMountCalibration, WithoutRotationTheTimeOffsetIsReportedUnobservableNotMadeUp) {
+  const Truth tr;
+  const CameraMountInput in = Flight(tr, 0.0, 0.0, 30.0, 0.3, 0);
+  const CameraMountResult r = CalibrateCameraMount(in);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_FALSE(r.time_offset_observable) << r.sigma_time_offset_s;
+  EXPECT_EQ(r.time_offset_s, 0.0);
+  // Whatever is reported observable is within the goal (0.2°) and 4σ (in this hover at one
+  // heading roll came out 3.7σ off, 0.13°: the σ is optimistic when the flight is degenerate);
+  // the rest is written as the nominal.
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    if (r.observable[i]) {
+      const double err = std::abs(r.delta_C_rad(i) - tr.delta_C(i));
+      EXPECT_LT(err, 0.2 * kDeg);
+      EXPECT_LT(err, 4 * r.sigma_delta_C_rad(i)) << r.sigma_delta_C_rad(i);
+    } else {
+      EXPECT_EQ(r.delta_C_rad(i), 0.0);
+    }
+  }
+}
+
+TEST(CameraMountCalibration, TooFewFramesIsRefused) {
+  const Truth tr;
+  const CameraMountInput in = Flight(tr, 0.8, 0.15, 2.0, 0.3, 0);
+  const CameraMountResult r = CalibrateCameraMount(in);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("too few frames with tags (40, need 100)"), std::string::npos) << r.error;
+}
+
+}  // namespace
+}  // namespace roost::calibration
