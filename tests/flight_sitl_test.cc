@@ -190,7 +190,8 @@ TEST(FlightSitl, DragFusionBoundsTheDriftOfAFortySecondGpsOutageInWind) {
     app::SimOverrides o;
     o.world_sets = {"faults.scenario=tests/data/scenarios/gps_outage_40s_in_mission.yaml",
                     "vehicle.wind_mean_W_mps=[4,0,0]"};
-    o.stack_sets = {std::string("estimator.filter.drag_fusion=") + (drag ? "true" : "false")};
+    // Flown on through the outage (the default policy comes home), so the drift is the filter's.
+    o.stack_sets = {std::string("estimator.filter.drag_fusion=") + (drag ? "true" : "false"), "health.gps.policy=continue"};
     Flight f(o, 5);
     double err = -1, wind_e = 0;
     Probe probe([&](int64_t tick) {

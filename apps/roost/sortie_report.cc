@@ -267,11 +267,12 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
   if (trace_every_ > 0 && tick % trace_every_ == 0) {
     std::snprintf(line, sizeof line,
                   "  t=%8.2f %-14s truth %7.2f %7.2f %6.2f  est %7.2f %7.2f %6.2f  ref %7.2f %7.2f %6.2f"
-                  "  dv %5.2f %5.2f m/s  dtilt %5.2f deg\n",
+                  "  dv %5.2f %5.2f m/s  dtilt %5.2f deg  dyaw %6.2f deg\n",
                   t, autonomy::MasterStateName(static_cast<MasterState>(s)), truth.p_WB_m.x(), truth.p_WB_m.y(),
                   truth.p_WB_m.z(), nav.p_WB_m.x(), nav.p_WB_m.y(), nav.p_WB_m.z(), target.p_ref_W_m.x(),
                   target.p_ref_W_m.y(), target.p_ref_W_m.z(), nav.v_W_mps.x() - truth.v_W_mps.x(),
-                  nav.v_W_mps.y() - truth.v_W_mps.y(), std::acos(std::clamp((nav.q_WB * Eigen::Vector3d::UnitZ()).dot(truth.q_WB * Eigen::Vector3d::UnitZ()), -1.0, 1.0)) * 180.0 / M_PI);
+                  nav.v_W_mps.y() - truth.v_W_mps.y(), std::acos(std::clamp((nav.q_WB * Eigen::Vector3d::UnitZ()).dot(truth.q_WB * Eigen::Vector3d::UnitZ()), -1.0, 1.0)) * 180.0 / M_PI,
+                  std::remainder(estimator::Yaw(nav.q_WB) - estimator::Yaw(truth.q_WB), 2 * M_PI) * 180.0 / M_PI);
     events_ += line;
   }
 }

@@ -63,6 +63,8 @@ struct Reflection<estimator::EskfParams> {
     v(27, "init_max_accel_dev_mps2", s.init_max_accel_dev_mps2, {.unit = "m/s^2", .min = 0.01, .max = 5});
     v(28, "init_level_sigma_rad", s.init_level_sigma_rad, {.unit = "rad", .min = 1e-4, .max = 1});
     v(29, "init_yaw_hint_sigma_rad", s.init_yaw_hint_sigma_rad, {.unit = "rad", .min = 1e-4, .max = 3.2});
+    v(68, "init_previous_yaw_max_sigma_rad", s.init_previous_yaw_max_sigma_rad, {.unit = "rad", .min = 0, .max = 3.2,
+        .doc = "the previous yaw estimate overrides a disagreeing pad heading hint when its 1 sigma is below this"});
     v(30, "init_sigma_v_mps", s.init_sigma_v_mps, {.unit = "m/s", .min = 1e-4, .max = 10});
     v(31, "init_sigma_bg_radps", s.init_sigma_bg_radps, {.unit = "rad/s", .min = 1e-6, .max = 1});
     v(32, "init_sigma_ba_mps2", s.init_sigma_ba_mps2, {.unit = "m/s^2", .min = 1e-4, .max = 5});
@@ -253,6 +255,7 @@ struct Reflection<estimator::EskfState> {
     v(47, "drag_n", s.drag_n);
     v(48, "gust_var_m2ps2", s.gust_var_m2ps2, {.unit = "m^2/s^2"});
     v(49, "init_calibration_carried", s.init_calibration_carried);
+    v(50, "previous_yaw_sigma_rad", s.previous_yaw_sigma_rad, {.unit = "rad"});
   }
 };
 

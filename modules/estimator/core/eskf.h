@@ -170,6 +170,9 @@ struct EskfParams {
   double init_max_accel_dev_mps2 = 1.0;   // 50 ms mean |a| − g beyond this: moving (≫ bias)
   double init_level_sigma_rad = 0.035;    // prior: the pad is level to about 2°
   double init_yaw_hint_sigma_rad = 0.035; // yaw from the hint (pad heading, sat on it within 2°)
+  // The previous estimate (the vehicle still on the pad since) overrides a disagreeing hint when
+  // its 1σ is below this.
+  double init_previous_yaw_max_sigma_rad = 0.1;
   double init_sigma_v_mps = 0.05;
   double init_sigma_bg_radps = 5e-4;      // after the 10 s static average (noise 1e-4)
   double init_sigma_ba_mps2 = 0.2;        // IMU turn-on bias
@@ -349,6 +352,7 @@ struct EskfState {
   InitHint hint;
   bool had_estimate = false;         // a previous run of the filter left a yaw estimate
   double previous_yaw_rad = 0.0;
+  double previous_yaw_sigma_rad = 0.0;  // its 1σ when it was left; 0: not usable (failed, never)
 };
 
 // ---- the filter's operations (time is the samples' own) -------------------------------------

@@ -102,7 +102,18 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
   }
 
   // Yaw: the averaged magnetometer if it sees the earth's field, else the hint, else the
-  // previous estimate; with none the filter cannot start.
+  // previous estimate; with none the filter cannot start. The hint (the pad's surveyed heading)
+  // gives way to the previous estimate when the two disagree: the vehicle rests on the pad as it
+  // came to rest, and it can turn there at the motor cut (campaign 1400000 run 939: 32° in the
+  // touch-down in 6 m/s wind; the hint then put yaw 34° off, and the climb's tilt into the wind
+  // became a 5.6° tilt error that taught the wind states 2.6 m/s of error).
+  const bool previous_usable = s->had_estimate && s->previous_yaw_sigma_rad > 0.0 &&
+                               s->previous_yaw_sigma_rad < p.init_previous_yaw_max_sigma_rad;
+  const bool hint_disagrees =
+      s->hint.yaw_valid && previous_usable &&
+      std::abs(std::remainder(s->hint.yaw_rad - s->previous_yaw_rad, 2 * M_PI)) >
+          3.0 * std::sqrt(p.init_yaw_hint_sigma_rad * p.init_yaw_hint_sigma_rad +
+                          s->previous_yaw_sigma_rad * s->previous_yaw_sigma_rad);
   double yaw = 0.0;
   double yaw_sigma = p.init_sigma_yaw_rad;
   const Vector3d mag_avg = s->init_mag_n > 0
@@ -111,13 +122,13 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
   if (s->init_mag_n >= 10 && MagConsistent(p, x, q_rp, mag_avg)) {
     yaw = YawFromMag(x, q_rp, mag_avg);
     s->init_yaw_source = 1;
-  } else if (s->hint.yaw_valid) {
+  } else if (s->hint.yaw_valid && !hint_disagrees) {
     yaw = s->hint.yaw_rad;
     yaw_sigma = p.init_yaw_hint_sigma_rad;
     s->init_yaw_source = 2;
   } else if (s->had_estimate) {
     yaw = s->previous_yaw_rad;
-    yaw_sigma = p.init_yaw_hint_sigma_rad;
+    yaw_sigma = std::max(p.init_yaw_hint_sigma_rad, s->previous_yaw_sigma_rad);
     s->init_yaw_source = 3;
   } else {
     s->init_yaw_source = 0;
@@ -216,7 +227,12 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s) {
 }
 
 void RequestInit(const EskfParams& /*p*/, int64_t t_ns, const InitHint& hint, EskfState* s) {
-  if (s->had_estimate) s->previous_yaw_rad = Yaw(s->x.q_WI);
+  if (s->had_estimate) {
+    s->previous_yaw_rad = Yaw(s->x.q_WI);
+    const double var = s->P(kTh + 2, kTh + 2);
+    s->previous_yaw_sigma_rad =
+        s->status != Status::kFailed && std::isfinite(var) && var >= 0.0 ? std::sqrt(var) : 0.0;
+  }
   s->status = Status::kInitialising;
   s->hint = hint;
   s->init_restarts = 0;

@@ -131,6 +131,37 @@ TEST(EskfFilter, DisturbedMagnetometerNeedsAYawSource) {
   EXPECT_EQ(h.s.init_yaw_source, 2);
 }
 
+// A vehicle that turned on the pad at the motor cut (campaign 1400000 run 939: 32°) sits off
+// the pad's heading: at the next initialisation the hint disagrees with the estimate the filter
+// carried in, and the estimate wins; a hint that agrees is still taken.
+TEST(EskfFilter, APadHeadingHintThatDisagreesWithThePreviousYawGivesWay) {
+  auto reinit_with_hint = [](double hint_yaw) {
+    Flight r(3);
+    r.f.rest_s = 40.0;  // on the pad throughout
+    r.w.mag.pad_disturbance_t = Eigen::Vector3d(8e-6, -5e-6, 15e-6);
+    InitHint first;
+    first.yaw_valid = true;
+    first.yaw_rad = Yaw(Truth(r.f, 0.0).q_WB);
+    RequestInit(r.p, 0, first, &r.s);
+    r.Until(12.0);
+    EXPECT_NE(r.s.status, Status::kInitialising);
+    InitHint again;
+    again.yaw_valid = true;
+    again.yaw_rad = Yaw(Truth(r.f, 12.0).q_WB) + hint_yaw;  // off the heading the vehicle sits at
+    RequestInit(r.p, r.tick * 1'000'000, again, &r.s);
+    r.Until(24.0);
+    EXPECT_NE(r.s.status, Status::kInitialising);  // degraded: the pad's field is not fused
+    return std::make_pair(r.s.init_yaw_source,
+                          std::abs(std::remainder(Yaw(r.s.x.q_WI) - Yaw(Truth(r.f, 24.0).q_WB), 2 * M_PI)));
+  };
+  const auto [far_source, far_err] = reinit_with_hint(0.6);
+  EXPECT_EQ(far_source, 3);  // the previous estimate
+  EXPECT_LT(far_err, 0.02);
+  const auto [near_source, near_err] = reinit_with_hint(0.02);
+  EXPECT_EQ(near_source, 2);  // the hint
+  EXPECT_LT(near_err, 0.05);
+}
+
 // An airframe with installed hard iron of tens of µT and 6 % soft iron: with its calibration
 // the field is fused all flight; with the hard iron alone the soft iron's error (≈ 3 µT) is left
 // in every sample and the consistency gate or the filter refuses the field.

@@ -64,6 +64,10 @@ void FuseMag(const EskfParams& p, const Pending& m, EskfState* s) {
     s->x.q_WI.normalize();
     ZeroCrossCovariance(kTh, 3, &s->P);
     s->P(kTh + 2, kTh + 2) = p.init_sigma_yaw_rad * p.init_sigma_yaw_rad;
+    // The wind was learnt in the wrong heading's frame (drag is measured in the body): it is
+    // learnt again (run 939 kept 2.6 m/s of wind error through a 59 s GPS outage after one).
+    ZeroCrossCovariance(kW, 2, &s->P);
+    SetBlockVariance(kW, 2, p.init_sigma_wind_mps * p.init_sigma_wind_mps, &s->P);
     ++h.resets;
     h.rejecting_since_ns = -1;
     ReportReset(s, Vector3d::Zero(), Vector3d::Zero(),
