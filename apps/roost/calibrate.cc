@@ -20,6 +20,7 @@
 #include "apps/roost/commands.h"
 #include "logs/log_file.h"
 #include "modules/calibration/core/bundle_calibration.h"
+#include "modules/calibration/core/camera_mount_calibration.h"
 #include "modules/calibration/core/lever_arm_calibration.h"
 #include "modules/calibration/core/mag_calibration.h"
 #include "modules/estimator/core/eskf.h"
@@ -263,6 +264,121 @@ calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32
         return true;
       },
       frames_read);
+}
+
+// The camera mount problem from a flight's log: every camera frame detected offline (rectified
+// full frame, decimation 1, the bundle of the log's vision parameters), the estimator's trajectory,
+// and each frame's pad from bundle PnP with the log's mount as the initial values.
+struct CameraMountRead {
+  calibration::CameraMountInput in;
+  vision::Intrinsics camera;  // the log's (nominal)
+  int64_t offset_nominal_ns = 0;
+  int frames = 0, frames_with_tags = 0;
+};
+
+CameraMountRead ReadCameraMountFlight(const std::string& path) {
+  std::string err;
+  const auto files = replay::LogFilesOf(path, &err);
+  if (files.empty()) throw ConfigError(path + ": no logs (" + err + ")");
+  CameraMountRead out;
+  calibration::CameraMountInput& in = out.in;
+  vision::Intrinsics k;
+  vision::BundleLayout layout;
+  struct Raw {
+    int64_t t_ns;
+    std::vector<vision::TagDetection> dets;
+  };
+  std::vector<Raw> raws;
+  std::unique_ptr<vision::Rectifier> rect;
+  std::unique_ptr<vision::TagDetector> det;
+  for (const std::string& file : files) {
+    logs::LogFile f;
+    if (!f.Open(file, &err)) throw ConfigError(err);
+    if (!rect) {
+      try {
+        const YAML::Node v = YAML::Load(f.meta().stack_params_yaml)["vision"];
+        const YAML::Node c = v["camera"];
+        k.width = c["width"].as<int>();
+        k.height = c["height"].as<int>();
+        k.fx = c["fx"].as<double>();
+        k.fy = c["fy"].as<double>();
+        k.cx = c["cx"].as<double>();
+        k.cy = c["cy"].as<double>();
+        k.k1 = c["k1"].as<double>();
+        k.k2 = c["k2"].as<double>();
+        k.p1 = c["p1"].as<double>();
+        k.p2 = c["p2"].as<double>();
+        for (const YAML::Node& t : v["bundle"]) {
+          layout.tags.push_back({t["id"].as<int>(), t["size_m"].as<double>(), t["x_m"].as<double>(),
+                                 t["y_m"].as<double>(), t["yaw_rad"].as<double>()});
+        }
+        for (int i = 0; i < 3; ++i) {
+          in.p_BC_m(i) = v["p_BC_m"][i].as<double>();
+          in.rpy_BC_nominal_rad(i) = v["rpy_BC_rad"][i].as<double>();
+        }
+        if (v["camera_time_offset_ns"]) out.offset_nominal_ns = v["camera_time_offset_ns"].as<int64_t>();
+      } catch (const YAML::Exception& e) {
+        throw ConfigError(file + ": the log's parameters lack the vision instance's camera, mount and bundle (" + e.msg + ")");
+      }
+      in.fx = k.fx, in.fy = k.fy, in.cx = k.cx, in.cy = k.cy;
+      in.k1 = k.k1, in.k2 = k.k2, in.p1 = k.p1, in.p2 = k.p2;
+      rect = std::make_unique<vision::Rectifier>(k);
+      det = std::make_unique<vision::TagDetector>(vision::DetectorParams{}, layout);
+    }
+    const uint16_t cam = f.FindChannel("input", "camera"), nav_id = f.FindChannel("output", "estimator.nav");
+    if (!nav_id) throw ConfigError(file + ": no estimator.nav in this log (record it: schedules/roost_stack.yaml log.record)");
+    std::vector<uint8_t> sensor(static_cast<size_t>(k.width) * k.height), rectified(sensor.size());
+    for (const auto& m : f.messages()) {
+      if (m.channel_id == nav_id) {
+        estimator::NavState n;
+        if (!wire::Decode(f.data(m), &n)) throw ConfigError(file + ": estimator.nav at tick " + std::to_string(m.tick) + " does not decode");
+        if (n.status != 2 && n.status != 3) continue;
+        if (!in.trajectory.empty() && n.t_ns <= in.trajectory.back().t_ns) continue;
+        in.trajectory.push_back({n.t_ns, n.p_WB_m, n.v_W_mps, n.q_WB, n.omega_B_radps});
+      } else if (m.channel_id == cam && cam) {
+        io::CameraFrame fr;
+        if (!wire::Decode(f.data(m), &fr)) throw ConfigError(file + ": camera input at tick " + std::to_string(m.tick) + " does not decode");
+        if (!vision::WindowOnSensor(k, fr.x0, fr.y0, fr.width, fr.height, fr.pixels.bytes.size())) {
+          throw ConfigError(file + ": camera frame at tick " + std::to_string(m.tick) + " is not a window of the vision camera");
+        }
+        ++out.frames;
+        std::fill(sensor.begin(), sensor.end(), uint8_t{0});
+        vision::PlaceWindow(k, reinterpret_cast<const uint8_t*>(fr.pixels.bytes.data()), fr.x0, fr.y0, fr.width, fr.height,
+                            sensor.data());
+        rect->Rectify(sensor.data(), 0, 0, k.width, k.height, rectified.data());
+        auto dets = det->Detect(rectified.data(), k.width, k.height, k.width, 0, 0, 1.0f, nullptr);
+        if (!dets.empty()) raws.push_back({fr.t_ns, std::move(dets)});
+      }
+    }
+  }
+  const Eigen::Matrix3d R_BC0 = (Eigen::AngleAxisd(in.rpy_BC_nominal_rad.z(), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(in.rpy_BC_nominal_rad.y(), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(in.rpy_BC_nominal_rad.x(), Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+  for (const Raw& r : raws) {
+    calibration::CameraMountNav n;
+    if (!calibration::InterpolateNav(in.trajectory, r.t_ns - out.offset_nominal_ns, &n)) continue;
+    const Eigen::Matrix3d R_WC = n.q_WB.toRotationMatrix() * R_BC0;
+    const vision::PnpResult pnp = vision::SolveBundlePnP(r.dets, layout, k, R_WC.transpose() * Eigen::Vector3d::UnitZ(), {});
+    if (!pnp.ok) continue;
+    calibration::CameraMountFrame fr;
+    fr.t_ns = r.t_ns;
+    const Eigen::Matrix3d R_WP = R_WC * pnp.R_CP;
+    fr.p_WP_init_m = n.p_WB_m + n.q_WB * in.p_BC_m + R_WC * pnp.t_CP_m;
+    fr.yaw_WP_init_rad = std::atan2(R_WP(1, 0), R_WP(0, 0));
+    for (const vision::TagDetection& d : r.dets) {
+      const vision::BundleTag* t = layout.Find(d.id);
+      if (!t) continue;
+      const auto corners = layout.Corners(*t);
+      // Back to the raw image, where the camera's own intrinsics apply (the rectification used
+      // the nominal ones).
+      for (int c = 0; c < 4; ++c) fr.corners.push_back({corners[c], vision::DistortPixel(k, d.corners_px[c])});
+    }
+    in.frames.push_back(std::move(fr));
+  }
+  out.frames_with_tags = static_cast<int>(in.frames.size());
+  out.camera = k;
+  return out;
 }
 
 // Where a calibration came from: the airframe the log's stack was configured for, and a digest of
@@ -615,6 +731,92 @@ void AddCalibrateCommand(CLI::App& app) {
                 l.b_p_m, l.sigma_b_p_m, l.b_a_mps2.x(), l.b_a_mps2.y(), l.b_a_mps2.z(), l.solve_s);
     for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
     for (const std::string& w : l.warnings) std::printf("warning: %s\n", w.c_str());
+    std::printf("wrote %s\n", path.c_str());
+  });
+
+  auto* cdir = Keep<std::string>();
+  auto* cout_path = Keep<std::string>();
+  CLI::App* cm = cmd->add_subcommand(
+      "camera-mount", "The downward camera's rotation in the body and its time offset (exposure to stamp) from a flight's "
+                      "tag sightings against the estimator's trajectory (the calibration flight's manoeuvres over the pad); "
+                      "writes a camera mount file for roost sim --camera-mount");
+  cm->add_option("log", *cdir, "run directory or MCAP file (roost sim --scenario calibration-flight --out DIR)")->required();
+  cm->add_option("--out", *cout_path, "file to write (default: beside the log, camera_mount.yaml)");
+  cm->callback([cdir, cout_path] {
+    const int64_t t0 = WallClockNs();
+    CameraMountRead rd = ReadCameraMountFlight(*cdir);
+    std::printf("%d camera frames, %d with the bundle placed; %zu estimator states (%.1f s of detection)\n", rd.frames,
+                rd.frames_with_tags, rd.in.trajectory.size(), static_cast<double>(WallClockNs() - t0) * 1e-9);
+    const calibration::CameraMountResult r = calibration::CalibrateCameraMount(rd.in);
+    if (!r.ok) throw ConfigError(*cdir + ": camera-mount: " + r.error + "; no file written");
+    const double offset_s = r.time_offset_observable ? r.time_offset_s : rd.offset_nominal_ns * 1e-9;
+    const std::string dir = fs::is_directory(*cdir) ? *cdir : fs::path(*cdir).parent_path().string();
+    const std::string path = cout_path->empty() ? dir + "/camera_mount.yaml" : *cout_path;
+    const Provenance pv = ProvenanceOf(*cdir);
+    std::ofstream f(path);
+    f.precision(6);
+    f << std::fixed;
+    f << "# roost calibrate camera-mount " << *cdir << "\n# " << r.frames << " frames, " << r.corners << " corners ("
+      << r.outliers << " left out), " << r.segments << " pad segments, reprojection RMS " << r.rms_px << " px\n"
+      << "# 1σ of the rotation about the camera's x, y, z: (" << (r.sigma_delta_C_rad * 180 / M_PI).transpose()
+      << ") deg; time offset 1σ " << r.sigma_time_offset_s * 1e3 << " ms\n";
+    const char* axes[3] = {"x", "y", "z (optical axis)"};
+    for (int i = 0; i < 3; ++i) {
+      if (!r.observable[i]) f << "# warning: rotation about the camera's " << axes[i] << " not observable with this flight: nominal kept\n";
+    }
+    if (!r.time_offset_observable) f << "# warning: time offset not observable with this flight (rotate over the pad): nominal kept\n";
+    f << "# intrinsics: fx fy cx cy 1σ (" << r.sigma_intrinsics.transpose() << ") px; distortion the log's\n";
+    const vision::Intrinsics& k = rd.camera;
+    f << "camera: {width: " << k.width << ", height: " << k.height << ", fx: " << r.intrinsics(0) << ", fy: "
+      << r.intrinsics(1) << ", cx: " << r.intrinsics(2) << ", cy: " << r.intrinsics(3) << ", k1: " << k.k1
+      << ", k2: " << k.k2 << ", p1: " << k.p1 << ", p2: " << k.p2 << "}\n";
+    f << "rpy_BC_rad: [" << r.rpy_BC_rad.x() << ", " << r.rpy_BC_rad.y() << ", " << r.rpy_BC_rad.z() << "]\n"
+      << "camera_time_offset_ns: " << static_cast<int64_t>(std::llround(offset_s * 1e9)) << "\n"
+      << "provenance: {airframe_id: \"" << pv.airframe_id << "\", source: \"" << *cdir << "\", source_xxh64: \"" << pv.hash
+      << "\", files: " << pv.files << ", rms_px: " << r.rms_px << ", frames: " << r.frames << ", tool: \"roost "
+      << ROOST_VERSION << " " << ROOST_GIT_HASH << "\"}\n";
+    if (!f) throw ConfigError(path + ": cannot write");
+    std::printf("rotation correction about the camera's x y z: %+.3f %+.3f %+.3f deg (1σ %.3f %.3f %.3f)%s\n",
+                r.delta_C_rad.x() * 180 / M_PI, r.delta_C_rad.y() * 180 / M_PI, r.delta_C_rad.z() * 180 / M_PI,
+                r.sigma_delta_C_rad.x() * 180 / M_PI, r.sigma_delta_C_rad.y() * 180 / M_PI,
+                r.sigma_delta_C_rad.z() * 180 / M_PI, r.observable[2] ? "" : " (z not observable: nominal)");
+    std::printf("intrinsics fx %.2f fy %.2f cx %.2f cy %.2f px (1σ %.2f %.2f %.2f %.2f; nominal %.2f %.2f %.2f %.2f)\n",
+                r.intrinsics(0), r.intrinsics(1), r.intrinsics(2), r.intrinsics(3), r.sigma_intrinsics(0),
+                r.sigma_intrinsics(1), r.sigma_intrinsics(2), r.sigma_intrinsics(3), rd.camera.fx, rd.camera.fy,
+                rd.camera.cx, rd.camera.cy);
+    std::printf("time offset %.2f ms (1σ %.2f)%s; RMS %.3f px over %d corners, %d left out; residuals correlated over "
+                "%.1f frames, design effect %.1f; %d iterations, %.1f s\n",
+                r.time_offset_s * 1e3, r.sigma_time_offset_s * 1e3, r.time_offset_observable ? "" : " (not observable: nominal)",
+                r.rms_px, r.corners, r.outliers, r.residual_autocorrelation, r.design_effect, r.iterations,
+                static_cast<double>(WallClockNs() - t0) * 1e-9);
+    // Scored against the simulator's truth when the flight left one.
+    const std::string truth = dir + "/truth.yaml";
+    if (fs::exists(truth)) {
+      try {
+        const YAML::Node c = YAML::LoadFile(truth)["camera"];
+        Eigen::Vector3d e;
+        for (int i = 0; i < 3; ++i) e(i) = c["mount_rpy_rad"][i].as<double>();
+        auto zyx = [](const Eigen::Vector3d& a) {
+          return (Eigen::AngleAxisd(a.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a.y(), Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(a.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
+        };
+        const Eigen::Matrix3d R_true = zyx(e) * zyx(rd.in.rpy_BC_nominal_rad), R_est = zyx(r.rpy_BC_rad);
+        const Eigen::AngleAxisd d(R_est.transpose() * R_true), d0(zyx(rd.in.rpy_BC_nominal_rad).transpose() * R_true);
+        const Eigen::Vector3d err = d.axis() * d.angle() * 180 / M_PI, err0 = d0.axis() * d0.angle() * 180 / M_PI;
+        const double dt_true = c["time_offset_ns"].as<double>() * 1e-9;
+        const double fe = c["focal_error"].as<double>();
+        const double ox = c["principal_offset_px"][0].as<double>(), oy = c["principal_offset_px"][1].as<double>();
+        std::printf("against truth.yaml: intrinsics error fx %+.2f fy %+.2f cx %+.2f cy %+.2f px\n",
+                    r.intrinsics(0) - rd.camera.fx * (1 + fe), r.intrinsics(1) - rd.camera.fy * (1 + fe),
+                    r.intrinsics(2) - rd.camera.cx - ox, r.intrinsics(3) - rd.camera.cy - oy);
+        std::printf("against truth.yaml: rotation error about x y z %+.3f %+.3f %+.3f deg (%.3f deg; the nominal was "
+                    "%.3f off: %+.3f %+.3f %+.3f), time offset error %+.2f ms (truth %.2f ms)\n",
+                    err.x(), err.y(), err.z(), d.angle() * 180 / M_PI, d0.angle() * 180 / M_PI, err0.x(), err0.y(), err0.z(),
+                    (offset_s - dt_true) * 1e3, dt_true * 1e3);
+      } catch (const YAML::Exception& ex) {
+        std::printf("truth.yaml: no camera mount in it (%s)\n", ex.what());
+      }
+    }
     std::printf("wrote %s\n", path.c_str());
   });
 }

@@ -226,11 +226,13 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_option("--link-key", *link_key, "pre-shared key file of the link (mode 0600)")->capture_default_str();
   cmd->add_option("--scenario", *scenario,
                   "fault and command scenario (YAML, e.g. tests/data/scenarios/...), bundle-survey (views of the "
-                  "pad with a master tag for roost calibrate bundle) or calibration-flight (for roost calibrate "
-                  "extrinsics)");
+                  "pad with a master tag for roost calibrate bundle), calibration-flight (for roost calibrate "
+                  "extrinsics) or camera-calibration (for roost calibrate camera-mount)");
   auto* survey_views = Keep<int>(200);
   cmd->add_option("--survey-views", *survey_views, "bundle-survey: views to render")->check(CLI::Range(3, 100000));
   cmd->add_option("--bundle", o->overrides.bundle_file, "tag bundle file (roost calibrate bundle) for the vision module");
+  cmd->add_option("--camera-mount", o->overrides.camera_mount_file,
+                  "camera mount file (roost calibrate camera-mount): vision's camera rotation and time offset");
   cmd->add_option("--out", o->log_dir, "run directory: logs, summary.txt, summary.json (default out/runs/<run id>)");
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_flag("--verbose", *verbose, "print every master transition");
@@ -289,11 +291,19 @@ void AddSimCommand(CLI::App& app) {
       return;
     }
     SimOverrides ov = o->overrides;
-    const bool calibration_flight = *scenario == "calibration-flight";
+    const bool camera_flight = *scenario == "camera-calibration";
+    const bool calibration_flight = *scenario == "calibration-flight" || camera_flight;
     if (calibration_flight) {
-      if (o->log_dir.empty()) throw ConfigError("--scenario calibration-flight needs --out DIR");
-      if (o->no_log) throw ConfigError("--scenario calibration-flight records the log it is for; drop --no-log");
-      ApplyCalibrationFlight(&ov);
+      if (o->log_dir.empty()) throw ConfigError("--scenario " + *scenario + " needs --out DIR");
+      if (o->no_log) throw ConfigError("--scenario " + *scenario + " records the log it is for; drop --no-log");
+      if (camera_flight) {
+        // Spins and rocking over the pad with the camera on (roost calibrate camera-mount). A flight
+        // of its own: the same manoeuvres at 3 m in the extrinsics flight worsened its GPS lever
+        // arm by 4 mm (airframe 4242: 14 mm against the 10 mm goal).
+        if (ov.mission_file.empty()) ov.mission_file = "config/missions/camera_calibration.yaml";
+      } else {
+        ApplyCalibrationFlight(&ov);
+      }
       *sorties_max = 1;
       scenario->clear();
     }
@@ -468,8 +478,8 @@ void AddSimCommand(CLI::App& app) {
         WriteTextFile(o->log_dir + "/truth.yaml",
                       "# Simulator truth of the calibration flight: the world's effective parameters.\n" +
                           s.world->EffectiveParamsYaml());
-        std::printf("calibration flight: logs and truth.yaml in %s (roost calibrate extrinsics %s)\n",
-                    o->log_dir.c_str(), o->log_dir.c_str());
+        std::printf("calibration flight: logs and truth.yaml in %s (roost calibrate %s %s)\n", o->log_dir.c_str(),
+                    camera_flight ? "camera-mount" : "extrinsics", o->log_dir.c_str());
       }
     }
   });

@@ -16,6 +16,29 @@
 #include <ctime>
 
 namespace roost::app {
+namespace {
+
+// A file made by roost calibrate is for one airframe only: its provenance must name the airframe
+// this stack is configured for (estimator.airframe_id). Removes the provenance from the node.
+void CheckProvenance(const Schedule& stack_sched, const std::string& file, YAML::Node* node) {
+  const YAML::Node prov = (*node)["provenance"];
+  if (!prov) return;  // hand-written
+  std::string mine = "nominal";
+  for (const auto& inst : stack_sched.instances) {
+    if (inst.name == "estimator" && inst.params && inst.params["airframe_id"]) {
+      mine = inst.params["airframe_id"].as<std::string>();
+    }
+  }
+  const std::string theirs = prov["airframe_id"] ? prov["airframe_id"].as<std::string>() : "";
+  if (theirs != mine) {
+    throw ConfigError(file + ": provenance.airframe_id: made for airframe '" + theirs + "', this stack is airframe '" +
+                      mine + "' (estimator.airframe_id)");
+  }
+  node->remove("provenance");
+}
+
+}  // namespace
+
 
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
                          uint64_t seed, const SimOverrides& o, IoFacility::Mode io_mode,
@@ -54,21 +77,7 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
       throw ConfigError(o.calibration_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
     }
     if (!cal.IsMap()) throw ConfigError(o.calibration_file + ": a calibration is a map (p_IG_m: ...)");
-    if (const YAML::Node prov = cal["provenance"]) {
-      // Made by roost calibrate: for one airframe only.
-      std::string mine = "nominal";
-      for (const auto& inst : stack_sched.instances) {
-        if (inst.name == "estimator" && inst.params && inst.params["airframe_id"]) {
-          mine = inst.params["airframe_id"].as<std::string>();
-        }
-      }
-      const std::string theirs = prov["airframe_id"] ? prov["airframe_id"].as<std::string>() : "";
-      if (theirs != mine) {
-        throw ConfigError(o.calibration_file + ": provenance.airframe_id: made for airframe '" + theirs +
-                          "', this stack is airframe '" + mine + "' (estimator.airframe_id)");
-      }
-      cal.remove("provenance");
-    }
+    CheckProvenance(stack_sched, o.calibration_file, &cal);
     LoadParams<estimator::Calibration>(cal, ParamContext{o.calibration_file, ""});  // errors name the file
     SetParam(&stack_sched, "estimator", "filter.calibration", cal, stack_schedule);
   }
@@ -84,6 +93,29 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
       throw ConfigError(o.bundle_file + ": expected bundle: [{id, size_m, x_m, y_m, yaw_rad}, ...]");
     }
     SetParam(&stack_sched, "vision", "bundle", b["bundle"], o.bundle_file);
+  }
+  if (!o.camera_mount_file.empty()) {
+    YAML::Node c;
+    try {
+      c = YAML::LoadFile(o.camera_mount_file);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(o.camera_mount_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    if (!c.IsMap() || !c["rpy_BC_rad"] || !c["camera_time_offset_ns"]) {
+      throw ConfigError(o.camera_mount_file + ": expected rpy_BC_rad: [r, p, y] and camera_time_offset_ns: N");
+    }
+    CheckProvenance(stack_sched, o.camera_mount_file, &c);
+    for (const auto& kv : c) {
+      const std::string key = kv.first.as<std::string>();
+      if (key != "rpy_BC_rad" && key != "camera_time_offset_ns" && key != "camera") {
+        throw ConfigError(o.camera_mount_file + ": " + key +
+                          ": unknown key (camera, rpy_BC_rad, camera_time_offset_ns, provenance)");
+      }
+    }
+    if (c["camera"]) SetParam(&stack_sched, "vision", "camera", c["camera"], o.camera_mount_file);
+    // Validated with vision's parameters when the module is built (ranges, with this file's keys).
+    SetParam(&stack_sched, "vision", "rpy_BC_rad", c["rpy_BC_rad"], o.camera_mount_file);
+    SetParam(&stack_sched, "vision", "camera_time_offset_ns", c["camera_time_offset_ns"], o.camera_mount_file);
   }
   if (!o.mission_text.empty()) {
     SetParam(&stack_sched, "mission", "mission_yaml", YAML::Node(o.mission_text), stack_schedule);

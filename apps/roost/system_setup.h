@@ -31,6 +31,7 @@ struct SimOverrides {
   std::string calibration_file;         // "" = the schedule's estimator calibration
   std::string mission_text;             // a mission given as text (benchmarks), "" = none
   std::string bundle_file;              // "" = the vision module's bundle (the real pad's layout)
+  std::string camera_mount_file;        // roost calibrate camera-mount: vision's rpy_BC_rad and time offset
   // ≠ 0: the world flies this airframe, its true parameters drawn around nominal
   // (modules/sim/airframe.h) after world_sets are applied; 0: the nominal airframe exactly.
   uint64_t airframe_seed = 0;

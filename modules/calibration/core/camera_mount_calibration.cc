@@ -27,13 +27,13 @@ Eigen::Vector3d ToRpy(const Eigen::Matrix3d& R) {
 // One corner's reprojection error, in units of the prior pixel σ.
 struct CornerCost {
   CornerCost(const CameraMountInput& in, const CameraMountNav& f, double dt0_s, const CameraCorner& c)
-      : fx(in.fx), fy(in.fy), cx(in.cx), cy(in.cy), inv_sigma(1.0 / in.pixel_sigma_px), dt0(dt0_s), p_P(c.p_P_m),
+      : k1(in.k1), k2(in.k2), p1(in.p1), p2(in.p2), inv_sigma(1.0 / in.pixel_sigma_px), dt0(dt0_s), p_P(c.p_P_m),
         uv(c.uv_px), p_WB(f.p_WB_m), v_W(f.v_W_mps), omega_B(f.omega_B_radps),
         R_BW(f.q_WB.toRotationMatrix().transpose()), R_CB0(FromRpy(in.rpy_BC_nominal_rad).transpose()),
         p_BC(in.p_BC_m) {}
 
   template <typename T>
-  bool Project(const T* delta_C, const T* dt_abs, const T* pad_rot, const T* p_WP, T* u, T* v) const {
+  bool Project(const T* delta_C, const T* dt_abs, const T* pad_rot, const T* p_WP, const T* K, T* u, T* v) const {
     const T dt[1] = {dt_abs[0] - T(dt0)};  // from the linearisation point the pose was taken at
     // The corner in W.
     T pP[3] = {T(p_P.x()), T(p_P.y()), T(p_P.z())}, pW[3];
@@ -56,21 +56,27 @@ struct CornerCost {
     T dC[3];
     ceres::AngleAxisRotatePoint(nd, dC0, dC);
     if (!(dC[2] > T(1e-3))) return false;
-    *u = T(fx) * dC[0] / dC[2] + T(cx);
-    *v = T(fy) * dC[1] / dC[2] + T(cy);
+    // Radial-tangential distortion (vision::DistortPixel's), then the intrinsics.
+    const T x = dC[0] / dC[2], y = dC[1] / dC[2];
+    const T r2 = x * x + y * y;
+    const T radial = T(1.0) + T(k1) * r2 + T(k2) * r2 * r2;
+    const T xd = x * radial + T(2 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x);
+    const T yd = y * radial + T(p1) * (r2 + T(2.0) * y * y) + T(2 * p2) * x * y;
+    *u = K[0] * xd + K[2];
+    *v = K[1] * yd + K[3];
     return true;
   }
 
   template <typename T>
-  bool operator()(const T* delta_C, const T* dt, const T* pad_rot, const T* p_WP, T* r) const {
+  bool operator()(const T* delta_C, const T* dt, const T* pad_rot, const T* p_WP, const T* K, T* r) const {
     T u, v;
-    if (!Project(delta_C, dt, pad_rot, p_WP, &u, &v)) return false;
+    if (!Project(delta_C, dt, pad_rot, p_WP, K, &u, &v)) return false;
     r[0] = (u - T(uv.x())) * T(inv_sigma);
     r[1] = (v - T(uv.y())) * T(inv_sigma);
     return true;
   }
 
-  double fx, fy, cx, cy, inv_sigma, dt0;
+  double k1, k2, p1, p2, inv_sigma, dt0;
   Eigen::Vector3d p_P;
   Eigen::Vector2d uv;
   Eigen::Vector3d p_WB, v_W, omega_B;
@@ -108,7 +114,22 @@ struct MountPrior {
   double inv_rot, inv_dt;
 };
 
+// The data sheet's intrinsics as a prior.
+struct IntrinsicsPrior {
+  explicit IntrinsicsPrior(const CameraMountInput& in)
+      : k0{in.fx, in.fy, in.cx, in.cy},
+        inv{1.0 / (in.prior_sigma_focal * in.fx), 1.0 / (in.prior_sigma_focal * in.fy), 1.0 / in.prior_sigma_principal_px,
+            1.0 / in.prior_sigma_principal_px} {}
+  template <typename T>
+  bool operator()(const T* K, T* r) const {
+    for (int i = 0; i < 4; ++i) r[i] = (K[i] - T(k0[i])) * T(inv[i]);
+    return true;
+  }
+  double k0[4], inv[4];
+};
+
 struct Solve {
+  double K[4] = {0, 0, 0, 0};
   double delta[3] = {0, 0, 0};
   double dt[1] = {0};
   double pad_rot[3] = {0, 0, 0};
@@ -126,26 +147,36 @@ bool InterpolateNav(const std::vector<CameraMountNav>& tr, int64_t t_ns, CameraM
   }
   const CameraMountNav& b = *it;
   const CameraMountNav& a = *(it - 1);
-  if (b.t_ns - a.t_ns > 50'000'000) return false;
+  if (b.t_ns - a.t_ns > 100'000'000) return false;
+  // Cubic Hermite on the states' rates: the log has them at 20 Hz, and a dash's angular
+  // acceleration (≈ 20 rad/s²) put a linear (slerp) attitude 0.3° off mid-interval, 2 px.
+  const double h = static_cast<double>(b.t_ns - a.t_ns) * 1e-9;
   const double w = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
+  const double w2 = w * w, w3 = w2 * w;
+  const double h10 = w3 - 2 * w2 + w, h01 = -2 * w3 + 3 * w2, h11 = w3 - w2, h00 = 1 - h01;
   out->t_ns = t_ns;
-  out->p_WB_m = a.p_WB_m + w * (b.p_WB_m - a.p_WB_m);
+  out->p_WB_m = h00 * a.p_WB_m + h10 * h * a.v_W_mps + h01 * b.p_WB_m + h11 * h * b.v_W_mps;
   out->v_W_mps = a.v_W_mps + w * (b.v_W_mps - a.v_W_mps);
   out->omega_B_radps = a.omega_B_radps + w * (b.omega_B_radps - a.omega_B_radps);
-  out->q_WB = a.q_WB.slerp(w, b.q_WB);
+  const Eigen::AngleAxisd d(a.q_WB.conjugate() * b.q_WB);
+  const Eigen::Vector3d phi_ab = d.angle() * d.axis();  // in a's body frame
+  const Eigen::Vector3d phi = h10 * h * a.omega_B_radps + h01 * phi_ab + h11 * h * b.omega_B_radps;
+  const double angle = phi.norm();
+  out->q_WB = angle > 1e-15 ? a.q_WB * Eigen::Quaterniond(Eigen::AngleAxisd(angle, phi / angle)) : a.q_WB;
+  out->q_WB.normalize();
   return true;
 }
 
 bool ProjectCameraMountCorner(const CameraMountInput& in, const CameraMountNav& at, double dt0_s, const CameraCorner& c,
                               const double* delta_C, const double* dt_s, const double* pad_rotvec_W,
-                              const double* p_WP_m, Eigen::Vector2d* uv_px) {
+                              const double* p_WP_m, const double* fxfycxcy, Eigen::Vector2d* uv_px) {
   const CornerCost cost(in, at, dt0_s, c);
-  return cost.Project(delta_C, dt_s, pad_rotvec_W, p_WP_m, &uv_px->x(), &uv_px->y());
+  return cost.Project(delta_C, dt_s, pad_rotvec_W, p_WP_m, fxfycxcy, &uv_px->x(), &uv_px->y());
 }
 
 std::unique_ptr<ceres::CostFunction> CameraMountCornerCost(const CameraMountInput& in, const CameraMountNav& at,
                                                            double dt0_s, const CameraCorner& c) {
-  return std::make_unique<ceres::AutoDiffCostFunction<CornerCost, 2, 3, 1, 3, 3>>(new CornerCost(in, at, dt0_s, c));
+  return std::make_unique<ceres::AutoDiffCostFunction<CornerCost, 2, 3, 1, 3, 3, 4>>(new CornerCost(in, at, dt0_s, c));
 }
 
 CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
@@ -181,6 +212,7 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
   const int32_t n_seg = s + 1;
 
   Solve x;
+  x.K[0] = in.fx, x.K[1] = in.fy, x.K[2] = in.cx, x.K[3] = in.cy;
   x.pads.assign(static_cast<size_t>(n_seg), {0, 0, 0});
   std::vector<int32_t> count(static_cast<size_t>(n_seg), 0);
   double sin_sum = 0, cos_sum = 0;
@@ -207,7 +239,7 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
   relinearise(0.0);
   auto project = [&](size_t i, size_t c, Eigen::Vector2d* uv) {
     return ProjectCameraMountCorner(in, at[i], dt0, frames[i]->corners[c], x.delta, x.dt, x.pad_rot,
-                                    x.pads[seg[i]].data(), uv);
+                                    x.pads[seg[i]].data(), x.K, uv);
   };
 
   std::vector<std::vector<bool>> keep(frames.size());
@@ -219,10 +251,10 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
     for (size_t i = 0; i < frames.size(); ++i) {
       for (size_t c = 0; c < frames[i]->corners.size(); ++c) {
         if (!keep[i][c]) continue;
-        auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 1, 3, 3>(
+        auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 1, 3, 3, 4>(
             new CornerCost(in, at[i], dt0, frames[i]->corners[c]));
         ceres::LossFunction* loss = robust ? new ceres::HuberLoss(in.huber_px / in.pixel_sigma_px) : nullptr;
-        problem->AddResidualBlock(cost, loss, x.delta, x.dt, x.pad_rot, x.pads[seg[i]].data());
+        problem->AddResidualBlock(cost, loss, x.delta, x.dt, x.pad_rot, x.pads[seg[i]].data(), x.K);
       }
     }
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PadLevelPrior, 2, 3>(new PadLevelPrior(in.pad_level_sigma_rad)),
@@ -230,6 +262,8 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<MountPrior, 4, 3, 1>(
                                   new MountPrior(in.prior_sigma_rotation_rad, in.prior_sigma_time_offset_s)),
                               nullptr, x.delta, x.dt);
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<IntrinsicsPrior, 4, 4>(new IntrinsicsPrior(in)), nullptr, x.K);
+    if (!in.solve_intrinsics) problem->SetParameterBlockConstant(x.K);
     problem->SetParameterLowerBound(x.dt, 0, -in.max_abs_time_offset_s);
     problem->SetParameterUpperBound(x.dt, 0, in.max_abs_time_offset_s);
     ceres::Solver::Options opt;
@@ -283,7 +317,7 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
       }
       if (k > 0) fu.push_back(su / k), fv.push_back(sv / k), sq_frames += (su * su + sv * sv) / k;
     }
-    const int32_t n_params = 3 + 1 + 3 + 3 * n_seg;
+    const int32_t n_params = 3 + 1 + 3 + 3 * n_seg + (in.solve_intrinsics ? 4 : 0);
     if (m <= n_params) {
       res.error = "too few corners for the unknowns";
       return res;
@@ -302,6 +336,7 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
     copt.null_space_rank = -1;
     ceres::Covariance cov(copt);
     std::vector<std::pair<const double*, const double*>> blocks = {{x.delta, x.delta}, {x.dt, x.dt}};
+    if (in.solve_intrinsics) blocks.push_back({x.K, x.K});
     if (!cov.Compute(blocks, problem.get())) {
       res.error = "the covariance could not be computed: the motion leaves the problem rank-deficient";
       return res;
@@ -312,8 +347,15 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
     double cd;
     cov.GetCovarianceBlock(x.dt, x.dt, &cd);
     res.sigma_time_offset_s = std::sqrt(std::max(0.0, cd * s2));
+    if (in.solve_intrinsics) {
+      double ck[16];
+      cov.GetCovarianceBlock(x.K, x.K, ck);
+      for (int i = 0; i < 4; ++i) res.sigma_intrinsics(i) = std::sqrt(std::max(0.0, ck[i * 5] * s2));
+    }
     // Settled: the linearisation point within 20 µs, or a tenth of σ when Δt is poorly seen.
-    if (std::abs(x.dt[0] - dt0) > std::max(2e-5, 0.1 * res.sigma_time_offset_s)) {
+    // (An unobserved Δt is not written, so it need not settle.)
+    if (res.sigma_time_offset_s <= in.max_sigma_time_offset_s &&
+        std::abs(x.dt[0] - dt0) > std::max(2e-5, 0.1 * res.sigma_time_offset_s)) {
       relinearise(x.dt[0]);
       continue;
     }
@@ -340,6 +382,7 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
   ceres::AngleAxisToRotationMatrix(x.delta, ceres::ColumnMajorAdapter3x3(dR.data()));
   res.rpy_BC_rad = ToRpy(FromRpy(in.rpy_BC_nominal_rad) * dR);
   res.time_offset_s = x.dt[0];
+  res.intrinsics = Eigen::Vector4d(x.K[0], x.K[1], x.K[2], x.K[3]);
   res.pad_rotvec_W = Eigen::Vector3d(x.pad_rot[0], x.pad_rot[1], x.pad_rot[2]);
   res.frames = static_cast<int32_t>(frames.size());
   res.segments = n_seg;

@@ -38,7 +38,7 @@ namespace roost::calibration {
 
 struct CameraCorner {
   Eigen::Vector3d p_P_m = Eigen::Vector3d::Zero();  // the tag corner in the pad frame (the bundle)
-  Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();  // where it was seen, rectified image
+  Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();  // where it was seen, raw (distorted) image
 };
 
 // The estimator's state (estimator.nav), the trajectory the frames are placed on.
@@ -50,8 +50,9 @@ struct CameraMountNav {
   Eigen::Vector3d omega_B_radps = Eigen::Vector3d::Zero();
 };
 
-// The trajectory at t (linear in position, velocity and rate, slerp in attitude); false outside
-// it or across a gap of more than 50 ms.
+// The trajectory at t (cubic Hermite in position and attitude on the states' velocity and rate,
+// linear in those); false outside
+// it or across a gap of more than 100 ms (estimator.nav is logged at 20 Hz).
 bool InterpolateNav(const std::vector<CameraMountNav>& trajectory, int64_t t_ns, CameraMountNav* out);
 
 struct CameraMountFrame {
@@ -63,7 +64,14 @@ struct CameraMountFrame {
 };
 
 struct CameraMountInput {
-  double fx = 315.5, fy = 315.5, cx = 375.5, cy = 239.5;  // the rectified pinhole
+  // The camera's nominal intrinsics (data sheet): radial-tangential, as vision.pad takes them.
+  // fx, fy, cx, cy are solved with the mount (a drawn airframe's focal length is ±3 % and its
+  // principal point ±15 px off, and 15 px is 2.7° of mount rotation); the distortion is held.
+  double fx = 315.5, fy = 315.5, cx = 375.5, cy = 239.5;
+  double k1 = -0.25, k2 = 0.06, p1 = 0.0005, p2 = -0.0003;
+  bool solve_intrinsics = true;
+  double prior_sigma_focal = 0.03;        // fraction of the nominal
+  double prior_sigma_principal_px = 15.0;
   Eigen::Vector3d p_BC_m = Eigen::Vector3d::Zero();       // held (±5 mm matter < 1 mm at the pad)
   Eigen::Vector3d rpy_BC_nominal_rad = Eigen::Vector3d::Zero();  // z-y-x, as vision.pad takes it
   std::vector<CameraMountFrame> frames;
@@ -91,6 +99,8 @@ struct CameraMountResult {
   bool observable[3] = {false, false, false};              // per camera axis; false: the nominal
   double time_offset_s = 0.0, sigma_time_offset_s = 0.0;
   bool time_offset_observable = false;
+  Eigen::Vector4d intrinsics = Eigen::Vector4d::Zero();        // fx, fy, cx, cy (px)
+  Eigen::Vector4d sigma_intrinsics = Eigen::Vector4d::Zero();
   Eigen::Vector3d pad_rotvec_W = Eigen::Vector3d::Zero();  // the pad's orientation (angle-axis)
   double residual_autocorrelation = 1.0;  // frames; the covariance is scaled by it
   double design_effect = 1.0;             // corners of a frame share its pose error: scaled by it too
@@ -101,13 +111,13 @@ struct CameraMountResult {
 CameraMountResult CalibrateCameraMount(const CameraMountInput& in);
 
 // The corner projection of the model above, for tests (GradientChecker) and the tool's report.
-// params: delta_C[3], dt_s[1], pad_rotvec_W[3], p_WP_m[3].
+// params: delta_C[3], dt_s[1], pad_rotvec_W[3], p_WP_m[3], fx fy cx cy[4].
 // `at` is the trajectory at the stamp less the linearisation point dt0_s; the model moves the
 // pose from there over dt_s − dt0_s at its rates (the solver re-linearises until the two agree,
 // since holding the stamp's rate over all of Δt biased Δt by 0.3 ms in a rocking hover).
 bool ProjectCameraMountCorner(const CameraMountInput& in, const CameraMountNav& at, double dt0_s, const CameraCorner& c,
                               const double* delta_C, const double* dt_s, const double* pad_rotvec_W,
-                              const double* p_WP_m, Eigen::Vector2d* uv_px);
+                              const double* p_WP_m, const double* fxfycxcy, Eigen::Vector2d* uv_px);
 // The solver's cost for one corner (autodiff), residual in prior-σ units: for GradientChecker.
 std::unique_ptr<ceres::CostFunction> CameraMountCornerCost(const CameraMountInput& in, const CameraMountNav& at,
                                                            double dt0_s, const CameraCorner& c);

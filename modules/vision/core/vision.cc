@@ -430,10 +430,7 @@ bool PadValid(const PadFilterParams& p, const PadFilterState& s, int64_t now_ns)
 
 void PoseAfter(const Eigen::Vector3d& p_WB, const Eigen::Vector3d& v_W, const Eigen::Quaterniond& q_WB,
                const Eigen::Vector3d& omega_B, double dt_s, Eigen::Vector3d* p_out, Eigen::Quaterniond* q_out) {
-  const Eigen::Vector3d th = omega_B * dt_s;
-  const double a = th.norm();
-  const Eigen::Quaterniond dq = a > 1e-12 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, th / a)) : Eigen::Quaterniond::Identity();
-  *q_out = (q_WB * dq).normalized();
+  *q_out = (q_WB * dmath::QuatRotationVector(omega_B * dt_s)).normalized();
   *p_out = p_WB + v_W * dt_s;
 }
 
