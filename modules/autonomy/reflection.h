@@ -123,6 +123,9 @@ struct Reflection<autonomy::PilotParams> {
       {.unit = "m", .min = 0, .max = 10, .doc = "a pause holds at least this high over home"});
     v(48, "descent_pause_max_s", s.descent_pause_max_s, {.unit = "s", .min = 1, .max = 600});
     v(49, "max_descent_pauses", s.max_descent_pauses, {.min = 0, .max = 100});
+    v(50, "search_height_m", s.search_height_m,
+      {.unit = "m", .min = 0, .max = 50, .doc = "GPS lost, no pad: search from this height over home (PX4 PLD_SRCH_ALT); 0: no climb"});
+    v(51, "search_after_s", s.search_after_s, {.unit = "s", .min = 0, .max = 600});
   }
 };
 
@@ -180,6 +183,7 @@ struct Reflection<autonomy::LandingState> {
     v(17, "pause_since_ns", s.pause_since_ns, {.unit = "ns"});
     v(18, "settled_since_ns", s.settled_since_ns, {.unit = "ns"});
     v(19, "descent_pauses", s.descent_pauses);
+    v(20, "search_climb", s.search_climb);
   }
 };
 

@@ -397,6 +397,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
     case LandingPhase::kApproach:
       out->camera_on = true;
       if (in.pad_valid) {
+        s->search_climb = false;  // Align brings it down to the approach height over the pad
         s->target_W_m = in.p_WP_m.head<2>();
         s->target_yaw_rad = in.pad_yaw_rad;
         Emit(To(Eigen::Vector3d(in.p_WP_m.x(), in.p_WP_m.y(), r.home_W_m.z() + r.approach_altitude_m),
@@ -405,10 +406,19 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
         Go(m, LandingPhase::kAlign, in.t_ns, s);
       } else if (!in.gps_aiding) {
         s->gps_lost = true;
+        if (!s->search_climb && p.search_height_m > r.approach_altitude_m &&
+            Since(s->since_ns, in.t_ns) >= p.search_after_s) {
+          s->search_climb = true;
+          Emit(To(r.home_W_m + Eigen::Vector3d(0, 0, p.search_height_m), r.home_yaw_rad, 1.0), out);
+        }
       } else if (s->gps_lost) {
         // GPS is back (the estimator reset onto it): the search so far was somewhere else.
         s->gps_lost = false;
         s->since_ns = in.t_ns;
+        if (s->search_climb) {
+          s->search_climb = false;
+          Emit(To(r.home_W_m + Eigen::Vector3d(0, 0, r.approach_altitude_m), r.home_yaw_rad, 1.0), out);
+        }
       }
       if (s->phase == LandingPhase::kApproach && !in.pad_valid &&
           Since(s->since_ns, in.t_ns) >= p.approach_timeout_s + (s->gps_lost ? p.approach_gps_wait_s : 0.0)) {

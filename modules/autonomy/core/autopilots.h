@@ -113,6 +113,12 @@ struct PilotParams {
   // back before the blind descent (a GPS outage on the return, issue 17 run 747). When it comes
   // back the search starts again with a full approach_timeout_s.
   double approach_gps_wait_s = 40.0;
+  // ... and after search_after_s of it the search climbs to search_height_m above home, where
+  // the camera sees about 2.3× the ground it sees from 4 m (PX4's precision landing climbs to
+  // PLD_SRCH_ALT the same way); it goes back to the approach height over the pad when it finds
+  // it, or over home when GPS returns. 0: no climb.
+  double search_height_m = 7.0;
+  double search_after_s = 5.0;
   // The descent pauses (holds its height, at least descent_pause_floor_m over home) while the
   // estimated lateral speed exceeds descent_max_lateral_mps or the vehicle is more than
   // descent_max_error_m from its target, and goes on once both are under the resume limits for
@@ -198,6 +204,7 @@ struct LandingState {
   bool fallback = false;         // landing on GPS (pad not found or retries used up)
   bool climb_sent = false;       // lift-off: the climb request is out
   bool gps_lost = false;         // approach: GPS was not aiding at the last step
+  bool search_climb = false;     // approach: climbed to search_height_m for a wider view
   bool paused = false;           // descent: holding height until the lateral motion settles
   int64_t pause_since_ns = -1, settled_since_ns = -1;
   int32_t descent_pauses = 0;

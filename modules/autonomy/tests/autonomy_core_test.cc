@@ -388,6 +388,26 @@ TEST(Autopilots, LandingTable) {
          EXPECT_TRUE(s.fallback);
          EXPECT_EQ(s.reason, Reason::kPadNotFound);
        }},
+      {"GPS lost, no pad for 5 s: the search climbs for a wider view", LandingPhase::kApproach,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->since_ns = in->t_ns - 6 * kSec;
+         in->gps_aiding = false;
+       },
+       LandingPhase::kApproach, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_TRUE(s.search_climb);
+         ASSERT_TRUE(o.new_motion);
+         EXPECT_NEAR(o.motion.waypoints[0].p_W_m.z(), 7.0, 1e-12);  // over home, the route's home at 0
+       }},
+      {"GPS back during the search climb: down to the approach height", LandingPhase::kApproach,
+       [](PilotInputs* in, LandingState* s, PilotParams*) {
+         s->since_ns = in->t_ns - 8 * kSec;
+         s->gps_lost = s->search_climb = true;
+       },
+       LandingPhase::kApproach, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_FALSE(s.search_climb);
+         ASSERT_TRUE(o.new_motion);
+         EXPECT_NEAR(o.motion.waypoints[0].p_W_m.z(), 4.0, 1e-12);
+       }},
       {"pad not found, GPS lost: the search waits for it", LandingPhase::kApproach,
        [](PilotInputs* in, LandingState* s, PilotParams*) {
          s->since_ns = in->t_ns - 21 * kSec;
