@@ -742,9 +742,12 @@ void AddCalibrateCommand(CLI::App& app) {
                       "writes a camera mount file for roost sim --camera-mount");
   cm->add_option("log", *cdir, "run directory or MCAP file (roost sim --scenario calibration-flight --out DIR)")->required();
   cm->add_option("--out", *cout_path, "file to write (default: beside the log, camera_mount.yaml)");
-  cm->callback([cdir, cout_path] {
+  auto* hold_k = Keep<bool>(false);
+  cm->add_flag("--hold-intrinsics", *hold_k, "keep the log's focal length and principal point (calibrated elsewhere)");
+  cm->callback([cdir, cout_path, hold_k] {
     const int64_t t0 = WallClockNs();
     CameraMountRead rd = ReadCameraMountFlight(*cdir);
+    rd.in.solve_intrinsics = !*hold_k;
     std::printf("%d camera frames, %d with the bundle placed; %zu estimator states (%.1f s of detection)\n", rd.frames,
                 rd.frames_with_tags, rd.in.trajectory.size(), static_cast<double>(WallClockNs() - t0) * 1e-9);
     const calibration::CameraMountResult r = calibration::CalibrateCameraMount(rd.in);
