@@ -7,6 +7,9 @@
 #   404 @ 1400000: GPS back as a 0.8 m resume step in a vision touch-down (tipped over)
 #   782 @ 1400000: GPS back in an emergency descent with 2.7 m of error at full gain (crashed)
 #   51, 97 @ 1400000: GPS lost in the return / approach in gusts (crashed before run 747's fixes)
+#   316 @ 1400000: a 56 s GPS outage flown on in the mission (fly-away 125 m before it came home)
+#   939 @ 1400000: turned 32° on the pad at the motor cut; the pad-heading yaw hint then taught
+#     the wind 2.6 m/s of error, and a 59 s outage flew 150 m on it
 set -euo pipefail
 roost="$(realpath "$1")"
 tmp=$(mktemp -d)
@@ -34,5 +37,7 @@ done <<'RUNS'
 782 1400000 any
 51 1400000 pad
 97 1400000 any
+316 1400000 pad
+939 1400000 pad
 RUNS
 exit $status

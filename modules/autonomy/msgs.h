@@ -103,6 +103,9 @@ struct AutopilotStatus {
   int32_t event_waypoint = -1;  // ... which one (route index)
   int32_t estimator_inits = 0;  // the estimator must (re)initialise (autonomy.estimator_control)
   bool init_on_pad = false;     // ... resting on the pad: position and heading hints apply
+  // On the legs: the motors are off, or a touch-down is being confirmed. The estimator then
+  // fuses no rotor drag (the legs, not the air, hold the vehicle).
+  bool on_ground = false;
   int32_t home_events = 0;      // a take-off point for the home store (autonomy.mission)
   Eigen::Vector3d takeoff_W_m = Eigen::Vector3d::Zero();  // ... the estimate there
   int32_t sortie = 0;           // of the campaign, from the master's request
@@ -153,6 +156,7 @@ struct AutopilotStatus {
     v(32, "home_events", s.home_events, {.doc = "steps at each take-off point for the home store"});
     v(33, "takeoff_W_m", s.takeoff_W_m, {.unit = "m", .doc = "estimate at that take-off"});
     v(34, "sortie", s.sortie);
+    v(35, "on_ground", s.on_ground, {.doc = "motors off, or a touch-down being confirmed"});
   }
 };
 

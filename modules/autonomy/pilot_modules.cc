@@ -396,6 +396,9 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     st.pilot = s.pilot;
     st.result = s.result;
     st.airborne = out.motors == MotorMode::kFly || out.motors == MotorMode::kDescend;
+    const bool touching = (static_cast<Pilot>(s.pilot) == Pilot::kLanding && s.landing.touchdown_since_ns >= 0) ||
+                          (static_cast<Pilot>(s.pilot) == Pilot::kEmergency && s.emergency.touchdown_since_ns >= 0);
+    st.on_ground = !st.airborne || touching;
     st.camera_on = out.camera_on;
     st.invalid_transitions = s.invalid_before + Invalid();
     switch (static_cast<Pilot>(s.pilot)) {
@@ -474,12 +477,13 @@ class EstimatorControlModule final : public StatefulModule<EstimatorSupervisorSt
   void Step(const TickContext& ctx) override {
     const AutopilotStatus& ps = pilot_status_.Get();
     const EstimatorOrder o = SuperviseEstimator(p_.standby_landed, static_cast<Pilot>(ps.pilot) == Pilot::kNone,
-                                                ps.estimator_inits, ps.init_on_pad, &state_);
+                                                ps.estimator_inits, ps.init_on_pad, ps.on_ground, &state_);
     if (!o.send) return;
     estimator::EstimatorCommand c;
     c.t_ns = ctx.t_ns;
     c.init_counter = o.init_counter;
     c.standby = o.standby;
+    c.on_ground = o.on_ground;
     if (!o.standby) {
       // On the pad the heading and position are known better than the sensors give them: the
       // pad is surveyed, and its metal disturbs the magnetometer.

@@ -78,6 +78,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
     if (command_.seq() != state_.cmd_seq) {
       state_.cmd_seq = command_.seq();
       const EstimatorCommand& c = command_.Get();
+      f.on_ground = c.on_ground;
       if (c.init_counter != state_.init_counter) {
         state_.init_counter = c.init_counter;
         InitHint hint;

@@ -22,6 +22,7 @@ struct EstimatorCommand {
   bool position_hint_valid = false;
   Eigen::Vector3d p_hint_W_m = Eigen::Vector3d::Zero();
   bool standby = false;
+  bool on_ground = false;  // on the legs (the autopilot's touch-down or motors off): no drag fusion
   static constexpr std::string_view kTypeName = "roost.estimator.EstimatorCommand";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -32,6 +33,7 @@ struct EstimatorCommand {
     v(5, "position_hint_valid", s.position_hint_valid, {.doc = "true when resting on the pad"});
     v(6, "p_hint_W_m", s.p_hint_W_m, {.unit = "m", .doc = "IMU position on the pad, site ENU"});
     v(7, "standby", s.standby, {.doc = "true: stop filtering until the next initialisation (landed, motors off)"});
+    v(8, "on_ground", s.on_ground, {.doc = "true: the vehicle rests on its legs; rotor drag is not fused"});
   }
 };
 

@@ -256,6 +256,7 @@ struct Reflection<estimator::EskfState> {
     v(48, "gust_var_m2ps2", s.gust_var_m2ps2, {.unit = "m^2/s^2"});
     v(49, "init_calibration_carried", s.init_calibration_carried);
     v(50, "previous_yaw_sigma_rad", s.previous_yaw_sigma_rad, {.unit = "rad"});
+    v(51, "on_ground", s.on_ground);
   }
 };
 

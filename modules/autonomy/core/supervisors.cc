@@ -5,8 +5,15 @@
 namespace roost::autonomy {
 
 EstimatorOrder SuperviseEstimator(bool standby_when_idle, bool pilot_idle, int32_t estimator_inits,
-                                  bool init_on_pad, EstimatorSupervisorState* s) {
+                                  bool init_on_pad, bool on_ground, EstimatorSupervisorState* s) {
   EstimatorOrder o;
+  if (on_ground != s->on_ground) {
+    // Repeats the last order's counter and standby: only the ground flag is news.
+    s->on_ground = on_ground;
+    o.send = true;
+    o.standby = s->standby;
+    o.init_counter = s->init_counter;
+  }
   if (standby_when_idle && pilot_idle && !s->standby) {
     o.send = true;
     o.standby = true;
@@ -21,6 +28,7 @@ EstimatorOrder SuperviseEstimator(bool standby_when_idle, bool pilot_idle, int32
     o.init_counter = ++s->init_counter;
     o.position_hint = init_on_pad;
   }
+  o.on_ground = s->on_ground;
   return o;
 }
 

@@ -73,28 +73,52 @@ TEST(MissionManager, EachTakeoffPointIsStoredOnce) {
 TEST(EstimatorSupervisor, StandbyOncePerIdleStretchAndEveryInitialisationRequest) {
   EstimatorSupervisorState s;
   // Idle on the pad: one standby command, not one per tick.
-  EstimatorOrder o = SuperviseEstimator(true, true, 0, false, &s);
+  EstimatorOrder o = SuperviseEstimator(true, true, 0, false, false, &s);
   EXPECT_TRUE(o.send);
   EXPECT_TRUE(o.standby);
-  EXPECT_FALSE(SuperviseEstimator(true, true, 0, false, &s).send);
+  EXPECT_FALSE(SuperviseEstimator(true, true, 0, false, false, &s).send);
   // The take-off asks for an initialisation on the pad.
-  o = SuperviseEstimator(true, false, 1, true, &s);
+  o = SuperviseEstimator(true, false, 1, true, false, &s);
   EXPECT_TRUE(o.send);
   EXPECT_FALSE(o.standby);
   EXPECT_EQ(o.init_counter, 1);
   EXPECT_TRUE(o.position_hint);
-  EXPECT_FALSE(SuperviseEstimator(true, false, 1, true, &s).send);
+  EXPECT_FALSE(SuperviseEstimator(true, false, 1, true, false, &s).send);
   // A second request in the air (a re-initialisation away from the pad): no position hint.
-  o = SuperviseEstimator(true, false, 2, false, &s);
+  o = SuperviseEstimator(true, false, 2, false, false, &s);
   EXPECT_EQ(o.init_counter, 2);
   EXPECT_FALSE(o.position_hint);
   // Landed again: standby again, carrying the last counter (not a new initialisation).
-  o = SuperviseEstimator(true, true, 2, false, &s);
+  o = SuperviseEstimator(true, true, 2, false, false, &s);
   EXPECT_TRUE(o.standby);
   EXPECT_EQ(o.init_counter, 2);
   // With standby off, idling sends nothing.
   EstimatorSupervisorState t;
-  EXPECT_FALSE(SuperviseEstimator(false, true, 0, false, &t).send);
+  EXPECT_FALSE(SuperviseEstimator(false, true, 0, false, false, &t).send);
+}
+
+// The ground flag (issue 17, campaign 1400000 run 97: drag fused on the legs pulled the estimate
+// to the wind's speed while the vehicle sat on the pad): a command when it changes, carrying the
+// last counter and standby so that it neither re-initialises nor wakes the filter.
+TEST(EstimatorSupervisor, TheGroundFlagIsSentWhenItChanges) {
+  EstimatorSupervisorState s;
+  EstimatorOrder o = SuperviseEstimator(true, false, 1, true, false, &s);  // the take-off's init
+  EXPECT_TRUE(o.send);
+  EXPECT_FALSE(o.on_ground);
+  EXPECT_FALSE(SuperviseEstimator(true, false, 1, true, false, &s).send);
+  o = SuperviseEstimator(true, false, 1, true, true, &s);  // a touch-down being confirmed
+  EXPECT_TRUE(o.send);
+  EXPECT_TRUE(o.on_ground);
+  EXPECT_EQ(o.init_counter, 1);
+  EXPECT_FALSE(o.standby);
+  EXPECT_FALSE(SuperviseEstimator(true, false, 1, true, true, &s).send);
+  o = SuperviseEstimator(true, true, 1, true, true, &s);  // motors off, idle: standby, still on the ground
+  EXPECT_TRUE(o.standby);
+  EXPECT_TRUE(o.on_ground);
+  o = SuperviseEstimator(true, false, 1, true, false, &s);  // a re-landing lifts off
+  EXPECT_TRUE(o.send);
+  EXPECT_FALSE(o.on_ground);
+  EXPECT_TRUE(o.standby);  // the filter is not woken by the flag
 }
 
 TEST(Payload, CapturesOnlyAtCaptureWaypointsOncePerEvent) {

@@ -353,6 +353,11 @@ struct EskfState {
   bool had_estimate = false;         // a previous run of the filter left a yaw estimate
   double previous_yaw_rad = 0.0;
   double previous_yaw_sigma_rad = 0.0;  // its 1σ when it was left; 0: not usable (failed, never)
+  // Set by the caller: the vehicle rests on its legs (the autopilot's touch-down). No rotor drag
+  // is fused then, whatever the estimated height says (campaign 1400000 run 97: 0.4 m of height
+  // error after a GPS outage let drag fuse on the pad, and the estimate ran off at the wind's
+  // 3.5 m/s while the vehicle sat still).
+  bool on_ground = false;
 };
 
 // ---- the filter's operations (time is the samples' own) -------------------------------------

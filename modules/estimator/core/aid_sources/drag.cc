@@ -59,7 +59,7 @@ bool FuseDrag(const EskfParams& p, const Vector3d& accel_mean_mps2, const Vector
   const double f_z = accel_mean_mps2.z() - s->x.b_a_mps2.z();
   // Only in free flight on the rotors: the legs, the ground cushion and fast rotations (rotor
   // lag) break the model, and so would a free fall (no thrust, no rotor drag).
-  if (s->x.p_WI_m.z() < p.drag_min_height_m || f_z < 0.5 * p.gravity_mps2 ||
+  if (s->on_ground || s->x.p_WI_m.z() < p.drag_min_height_m || f_z < 0.5 * p.gravity_mps2 ||
       f_z > 2.0 * p.gravity_mps2 ||
       (gyro_mean_radps - s->x.b_g_radps).norm() > p.drag_max_rate_radps) {
     ++h.excluded;
