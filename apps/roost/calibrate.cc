@@ -191,6 +191,22 @@ calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int
 // The downward camera's frames recorded in a flight's log (`input.camera`), with the intrinsics
 // and the bundle's tag list from the log's own parameters (the vision instance). Every
 // `every`-th frame is used: consecutive frames at 20 Hz add little geometry.
+// vision.pad's `camera` parameter as a log's parameters carry it (throws YAML::Exception).
+vision::Intrinsics IntrinsicsOf(const YAML::Node& c) {
+  vision::Intrinsics k;
+  k.width = c["width"].as<int>();
+  k.height = c["height"].as<int>();
+  k.fx = c["fx"].as<double>();
+  k.fy = c["fy"].as<double>();
+  k.cx = c["cx"].as<double>();
+  k.cy = c["cy"].as<double>();
+  k.k1 = c["k1"].as<double>();
+  k.k2 = c["k2"].as<double>();
+  k.p1 = c["p1"].as<double>();
+  k.p2 = c["p2"].as<double>();
+  return k;
+}
+
 calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32_t master_id, int every,
                                                   std::vector<vision::BundleTag>* nominal, int* frames_read) {
   std::string err;
@@ -206,17 +222,7 @@ calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32
     if (tags.empty()) {
       try {
         const YAML::Node v = YAML::Load(f.meta().stack_params_yaml)["vision"];
-        const YAML::Node c = v["camera"];
-        k.width = c["width"].as<int>();
-        k.height = c["height"].as<int>();
-        k.fx = c["fx"].as<double>();
-        k.fy = c["fy"].as<double>();
-        k.cx = c["cx"].as<double>();
-        k.cy = c["cy"].as<double>();
-        k.k1 = c["k1"].as<double>();
-        k.k2 = c["k2"].as<double>();
-        k.p1 = c["p1"].as<double>();
-        k.p2 = c["p2"].as<double>();
+        k = IntrinsicsOf(v["camera"]);
         for (const YAML::Node& t : v["bundle"]) {
           vision::BundleTag b;
           b.id = t["id"].as<int>();
@@ -297,17 +303,7 @@ CameraMountRead ReadCameraMountFlight(const std::string& path) {
     if (!rect) {
       try {
         const YAML::Node v = YAML::Load(f.meta().stack_params_yaml)["vision"];
-        const YAML::Node c = v["camera"];
-        k.width = c["width"].as<int>();
-        k.height = c["height"].as<int>();
-        k.fx = c["fx"].as<double>();
-        k.fy = c["fy"].as<double>();
-        k.cx = c["cx"].as<double>();
-        k.cy = c["cy"].as<double>();
-        k.k1 = c["k1"].as<double>();
-        k.k2 = c["k2"].as<double>();
-        k.p1 = c["p1"].as<double>();
-        k.p2 = c["p2"].as<double>();
+        k = IntrinsicsOf(v["camera"]);
         for (const YAML::Node& t : v["bundle"]) {
           layout.tags.push_back({t["id"].as<int>(), t["size_m"].as<double>(), t["x_m"].as<double>(),
                                  t["y_m"].as<double>(), t["yaw_rad"].as<double>()});

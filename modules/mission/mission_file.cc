@@ -126,24 +126,17 @@ MissionPlan ParseMissionChecked(const std::string& text, const std::string& file
     const double zero = 0.0;
     wp.yaw_rad = c.Number(w, "yaw_deg", k + ".yaw_deg", -720, 720, &zero) * M_PI / 180.0;
     wp.hover_s = c.Number(w, "hover_s", k + ".hover_s", 0, 3600, &zero);
-    bool cap = capture == "waypoints";
-    if (w["capture"]) {
+    const auto flag = [&](const char* key, bool fallback) {
+      if (!w[key]) return fallback;
       try {
-        cap = w["capture"].as<bool>();
+        return w[key].as<bool>();
       } catch (const YAML::Exception&) {
-        c.Fail(w["capture"], k + ".capture", "expected true or false");
+        c.Fail(w[key], k + "." + key, "expected true or false");
       }
-    }
-    m.capture.push_back(cap);
-    bool cam = false;
-    if (w["camera"]) {
-      try {
-        cam = w["camera"].as<bool>();
-      } catch (const YAML::Exception&) {
-        c.Fail(w["camera"], k + ".camera", "expected true or false");
-      }
-    }
-    m.camera.push_back(cam);
+      return fallback;
+    };
+    m.capture.push_back(flag("capture", capture == "waypoints"));
+    m.camera.push_back(flag("camera", false));
     if (wp.p_W_m.head<2>().norm() > m.geofence_radius_m) {
       c.Fail(w, k, "outside the geofence: " + std::to_string(wp.p_W_m.head<2>().norm()) + " m from home > radius " +
                        std::to_string(m.geofence_radius_m));
