@@ -555,6 +555,163 @@ calibration::LeverArmInput ReadLeverArmFlight(const std::string& path) {
   return in;
 }
 
+std::string CalibrateExtrinsics(const std::string& log, const std::string& out, double window_s) {
+  int nav = 0;
+  const auto samples = ReadMagFlight(log, &nav);
+  std::printf("%zu magnetometer samples in flight (of %d estimator states)\n", samples.size(), nav);
+  const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(samples);
+  if (!r.ok) throw ConfigError(log + ": extrinsics: " + r.error + "; no calibration file written");
+  calibration::LeverArmInput lin = ReadLeverArmFlight(log);
+  lin.window_s = window_s;
+  const calibration::LeverArmResult l = calibration::CalibrateLeverArms(lin);
+  if (!l.ok) throw ConfigError(log + ": extrinsics: " + l.error + "; no calibration file written");
+  // A parameter the motion did not observe keeps its nominal value (the log's calibration).
+  Eigen::Vector3d p_IG = l.p_IG_m, p_IP = l.p_IP_m;
+  for (int i = 0; i < 3; ++i) {
+    if (!l.p_IG_observable[i]) p_IG(i) = lin.p_IG_nominal_m(i);
+    if (!l.p_IP_observable[i]) p_IP(i) = lin.p_IP_nominal_m(i);
+  }
+  const std::string dir = fs::is_directory(log) ? log : fs::path(log).parent_path().string();
+  const std::string path = out.empty() ? dir + "/calibration.yaml" : out;
+  std::ofstream f(path);
+  f.precision(6);
+  f << std::fixed;
+  f << "# roost calibrate extrinsics " << log << "\n# magnetometer: " << r.samples << " samples, RMS " << r.rms_ut
+    << " uT; 1σ rpy_IM (" << r.sigma_rpy_rad.transpose() << ") rad, m_W (" << r.sigma_m_W_ut.transpose()
+    << ") uT, hard iron (" << r.sigma_hard_iron_ut.transpose() << ") uT.\n"
+    << "# GPS and baro: " << l.windows << " pre-integrated windows, " << l.gps_used << " GPS velocities (RMS "
+    << l.rms_vel_mps << " m/s), " << l.baro_used << " pressure heights (RMS " << l.rms_baro_m << " m);\n"
+    << "# 1σ p_IG (" << l.sigma_p_IG_m.transpose() << ") m, p_IP (" << l.sigma_p_IP_m.transpose() << ") m.\n"
+    << "# baro bias b_p " << l.b_p_m << " m (1σ " << l.sigma_b_p_m
+    << "): not a calibration, it drifts; the estimator re-aligns it at every initialisation.\n";
+  for (const std::string& w : r.warnings) f << "# warning: " << w << "\n";
+  for (const std::string& w : l.warnings) f << "# warning: " << w << "\n";
+  f << "p_IG_m: [" << p_IG.x() << ", " << p_IG.y() << ", " << p_IG.z() << "]\n"
+    << "rpy_IM_rad: [" << r.rpy_IM_rad.x() << ", " << r.rpy_IM_rad.y() << ", " << r.rpy_IM_rad.z() << "]\n"
+    << "m_W_ut: [" << r.m_W_ut.x() << ", " << r.m_W_ut.y() << ", " << r.m_W_ut.z() << "]\n"
+    << "hard_iron_M_ut: [" << r.hard_iron_ut.x() << ", " << r.hard_iron_ut.y() << ", " << r.hard_iron_ut.z() << "]\n"
+    << "p_IP_m: [" << p_IP.x() << ", " << p_IP.y() << ", " << p_IP.z() << "]\n";
+  {
+    const Provenance pv = ProvenanceOf(log);
+    f << "provenance: {airframe_id: \"" << pv.airframe_id << "\", source: \"" << log << "\", source_xxh64: \""
+      << pv.hash << "\", files: " << pv.files << ", mag_rms_ut: " << r.rms_ut << ", gps_vel_rms_mps: " << l.rms_vel_mps
+      << ", baro_rms_m: " << l.rms_baro_m << ", tool: \"roost " << ROOST_VERSION << " " << ROOST_GIT_HASH << "\"}\n";
+  }
+  {
+    const Eigen::Matrix3d& S = r.soft_iron;  // column-major, as the estimator's parameter reads it
+    f << "soft_iron_M: [" << S(0, 0) << ", " << S(1, 0) << ", " << S(2, 0) << ", " << S(0, 1) << ", " << S(1, 1)
+      << ", " << S(2, 1) << ", " << S(0, 2) << ", " << S(1, 2) << ", " << S(2, 2) << "]\n";
+  }
+  if (!f) throw ConfigError(path + ": cannot write");
+  std::printf("rpy_IM %+.3f %+.3f %+.3f deg (1σ %.3f %.3f %.3f)\n", r.rpy_IM_rad.x() * 180 / M_PI,
+              r.rpy_IM_rad.y() * 180 / M_PI, r.rpy_IM_rad.z() * 180 / M_PI, r.sigma_rpy_rad.x() * 180 / M_PI,
+              r.sigma_rpy_rad.y() * 180 / M_PI, r.sigma_rpy_rad.z() * 180 / M_PI);
+  std::printf("m_W    %+.3f %+.3f %+.3f uT (1σ %.3f %.3f %.3f)\n", r.m_W_ut.x(), r.m_W_ut.y(), r.m_W_ut.z(),
+              r.sigma_m_W_ut.x(), r.sigma_m_W_ut.y(), r.sigma_m_W_ut.z());
+  std::printf("hard   %+.3f %+.3f %+.3f uT (1σ %.3f %.3f %.3f); residual RMS %.3f uT, correlated over %.0f samples\n",
+              r.hard_iron_ut.x(), r.hard_iron_ut.y(), r.hard_iron_ut.z(), r.sigma_hard_iron_ut.x(),
+              r.sigma_hard_iron_ut.y(), r.sigma_hard_iron_ut.z(), r.rms_ut, r.correlation_samples);
+  std::printf("soft   diag %+.4f %+.4f %+.4f, off %+.4f %+.4f %+.4f (1σ %.4f %.4f %.4f, %.4f %.4f %.4f); "
+              "%d samples left out by the second pass\n",
+              r.soft_iron(0, 0), r.soft_iron(1, 1), r.soft_iron(2, 2), r.soft_iron(0, 1), r.soft_iron(0, 2),
+              r.soft_iron(1, 2), r.sigma_soft_iron(0), r.sigma_soft_iron(1), r.sigma_soft_iron(2),
+              r.sigma_soft_iron(3), r.sigma_soft_iron(4), r.sigma_soft_iron(5), r.rejected);
+  std::printf("p_IG   %+.4f %+.4f %+.4f m (1σ %.4f %.4f %.4f); %d windows, %d GPS velocities, RMS %.3f m/s\n",
+              l.p_IG_m.x(), l.p_IG_m.y(), l.p_IG_m.z(), l.sigma_p_IG_m.x(), l.sigma_p_IG_m.y(), l.sigma_p_IG_m.z(),
+              l.windows, l.gps_used, l.rms_vel_mps);
+  std::printf("       rotation rate RMS %.2f %.2f %.2f rad/s about x y z; start-tilt corrections RMS %.3f deg; "
+              "residuals correlated over %.1f samples\n", l.rms_rate_radps.x(), l.rms_rate_radps.y(),
+              l.rms_rate_radps.z(), l.rms_tilt_correction_rad * 180 / M_PI, l.correlation_samples);
+  std::printf("p_IP   %+.4f %+.4f (z held %+.4f) m (1σ %.4f %.4f); %d pressure heights, RMS %.3f m\n", l.p_IP_m.x(),
+              l.p_IP_m.y(), l.p_IP_m.z(), l.sigma_p_IP_m.x(), l.sigma_p_IP_m.y(), l.baro_used, l.rms_baro_m);
+  std::printf("b_p    %+.3f m (1σ %.3f), reported only; accel bias %+.3f %+.3f %+.3f m/s^2; solved in %.2f s\n",
+              l.b_p_m, l.sigma_b_p_m, l.b_a_mps2.x(), l.b_a_mps2.y(), l.b_a_mps2.z(), l.solve_s);
+  for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
+  for (const std::string& w : l.warnings) std::printf("warning: %s\n", w.c_str());
+  std::printf("wrote %s\n", path.c_str());
+  return path;
+}
+
+std::string CalibrateCameraMount(const std::string& log, const std::string& out, bool hold_intrinsics) {
+  const int64_t t0 = WallClockNs();
+  CameraMountRead rd = ReadCameraMountFlight(log);
+  rd.in.solve_intrinsics = !hold_intrinsics;
+  std::printf("%d camera frames, %d with the bundle placed; %zu estimator states (%.1f s of detection)\n", rd.frames,
+              rd.frames_with_tags, rd.in.trajectory.size(), static_cast<double>(WallClockNs() - t0) * 1e-9);
+  const calibration::CameraMountResult r = calibration::CalibrateCameraMount(rd.in);
+  if (!r.ok) throw ConfigError(log + ": camera-mount: " + r.error + "; no file written");
+  const double offset_s = r.time_offset_observable ? r.time_offset_s : rd.offset_nominal_ns * 1e-9;
+  const std::string dir = fs::is_directory(log) ? log : fs::path(log).parent_path().string();
+  const std::string path = out.empty() ? dir + "/camera_mount.yaml" : out;
+  const Provenance pv = ProvenanceOf(log);
+  std::ofstream f(path);
+  f.precision(6);
+  f << std::fixed;
+  f << "# roost calibrate camera-mount " << log << "\n# " << r.frames << " frames, " << r.corners << " corners ("
+    << r.outliers << " left out), " << r.segments << " pad segments, reprojection RMS " << r.rms_px << " px\n"
+    << "# 1σ of the rotation about the camera's x, y, z: (" << (r.sigma_delta_C_rad * 180 / M_PI).transpose()
+    << ") deg; time offset 1σ " << r.sigma_time_offset_s * 1e3 << " ms\n";
+  const char* axes[3] = {"x", "y", "z (optical axis)"};
+  for (int i = 0; i < 3; ++i) {
+    if (!r.observable[i]) f << "# warning: rotation about the camera's " << axes[i] << " not observable with this flight: nominal kept\n";
+  }
+  if (!r.time_offset_observable) f << "# warning: time offset not observable with this flight (rotate over the pad): nominal kept\n";
+  f << "# intrinsics: fx fy cx cy 1σ (" << r.sigma_intrinsics.transpose() << ") px; distortion the log's\n";
+  const vision::Intrinsics& k = rd.camera;
+  f << "camera: {width: " << k.width << ", height: " << k.height << ", fx: " << r.intrinsics(0) << ", fy: "
+    << r.intrinsics(1) << ", cx: " << r.intrinsics(2) << ", cy: " << r.intrinsics(3) << ", k1: " << k.k1
+    << ", k2: " << k.k2 << ", p1: " << k.p1 << ", p2: " << k.p2 << "}\n";
+  f << "rpy_BC_rad: [" << r.rpy_BC_rad.x() << ", " << r.rpy_BC_rad.y() << ", " << r.rpy_BC_rad.z() << "]\n"
+    << "camera_time_offset_ns: " << static_cast<int64_t>(std::llround(offset_s * 1e9)) << "\n"
+    << "provenance: {airframe_id: \"" << pv.airframe_id << "\", source: \"" << log << "\", source_xxh64: \"" << pv.hash
+    << "\", files: " << pv.files << ", rms_px: " << r.rms_px << ", frames: " << r.frames << ", tool: \"roost "
+    << ROOST_VERSION << " " << ROOST_GIT_HASH << "\"}\n";
+  if (!f) throw ConfigError(path + ": cannot write");
+  std::printf("rotation correction about the camera's x y z: %+.3f %+.3f %+.3f deg (1σ %.3f %.3f %.3f)%s\n",
+              r.delta_C_rad.x() * 180 / M_PI, r.delta_C_rad.y() * 180 / M_PI, r.delta_C_rad.z() * 180 / M_PI,
+              r.sigma_delta_C_rad.x() * 180 / M_PI, r.sigma_delta_C_rad.y() * 180 / M_PI,
+              r.sigma_delta_C_rad.z() * 180 / M_PI, r.observable[2] ? "" : " (z not observable: nominal)");
+  std::printf("intrinsics fx %.2f fy %.2f cx %.2f cy %.2f px (1σ %.2f %.2f %.2f %.2f; nominal %.2f %.2f %.2f %.2f)\n",
+              r.intrinsics(0), r.intrinsics(1), r.intrinsics(2), r.intrinsics(3), r.sigma_intrinsics(0),
+              r.sigma_intrinsics(1), r.sigma_intrinsics(2), r.sigma_intrinsics(3), rd.camera.fx, rd.camera.fy,
+              rd.camera.cx, rd.camera.cy);
+  std::printf("time offset %.2f ms (1σ %.2f)%s; RMS %.3f px over %d corners, %d left out; residuals correlated over "
+              "%.1f frames, design effect %.1f; %d iterations, %.1f s\n",
+              r.time_offset_s * 1e3, r.sigma_time_offset_s * 1e3, r.time_offset_observable ? "" : " (not observable: nominal)",
+              r.rms_px, r.corners, r.outliers, r.residual_autocorrelation, r.design_effect, r.iterations,
+              static_cast<double>(WallClockNs() - t0) * 1e-9);
+  // Scored against the simulator's truth when the flight left one.
+  const std::string truth = dir + "/truth.yaml";
+  if (fs::exists(truth)) {
+    try {
+      const YAML::Node c = YAML::LoadFile(truth)["camera"];
+      Eigen::Vector3d e;
+      for (int i = 0; i < 3; ++i) e(i) = c["mount_rpy_rad"][i].as<double>();
+      auto zyx = [](const Eigen::Vector3d& a) {
+        return (Eigen::AngleAxisd(a.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a.y(), Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(a.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
+      };
+      const Eigen::Matrix3d R_true = zyx(e) * zyx(rd.in.rpy_BC_nominal_rad), R_est = zyx(r.rpy_BC_rad);
+      const Eigen::AngleAxisd d(R_est.transpose() * R_true), d0(zyx(rd.in.rpy_BC_nominal_rad).transpose() * R_true);
+      const Eigen::Vector3d err = d.axis() * d.angle() * 180 / M_PI, err0 = d0.axis() * d0.angle() * 180 / M_PI;
+      const double dt_true = c["time_offset_ns"].as<double>() * 1e-9;
+      const double fe = c["focal_error"].as<double>();
+      const double ox = c["principal_offset_px"][0].as<double>(), oy = c["principal_offset_px"][1].as<double>();
+      std::printf("against truth.yaml: intrinsics error fx %+.2f fy %+.2f cx %+.2f cy %+.2f px\n",
+                  r.intrinsics(0) - rd.camera.fx * (1 + fe), r.intrinsics(1) - rd.camera.fy * (1 + fe),
+                  r.intrinsics(2) - rd.camera.cx - ox, r.intrinsics(3) - rd.camera.cy - oy);
+      std::printf("against truth.yaml: rotation error about x y z %+.3f %+.3f %+.3f deg (%.3f deg; the nominal was "
+                  "%.3f off: %+.3f %+.3f %+.3f), time offset error %+.2f ms (truth %.2f ms)\n",
+                  err.x(), err.y(), err.z(), d.angle() * 180 / M_PI, d0.angle() * 180 / M_PI, err0.x(), err0.y(), err0.z(),
+                  (offset_s - dt_true) * 1e3, dt_true * 1e3);
+    } catch (const YAML::Exception& ex) {
+      std::printf("truth.yaml: no camera mount in it (%s)\n", ex.what());
+    }
+  }
+  std::printf("wrote %s\n", path.c_str());
+  return path;
+}
+
 void AddCalibrateCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("calibrate", "Offline calibration with Ceres: the tag bundle and the sensor extrinsics");
   cmd->require_subcommand(1);
@@ -654,81 +811,7 @@ void AddCalibrateCommand(CLI::App& app) {
   auto* window_s = Keep<double>(6.0);
   e->add_option("--window-s", *window_s, "IMU pre-integration window (s); longer windows carry more rotation each, "
                                          "shorter ones less IMU drift")->check(CLI::Range(1.0, 30.0));
-  e->callback([edir, eout, window_s] {
-    int nav = 0;
-    const auto samples = ReadMagFlight(*edir, &nav);
-    std::printf("%zu magnetometer samples in flight (of %d estimator states)\n", samples.size(), nav);
-    const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(samples);
-    if (!r.ok) throw ConfigError(*edir + ": extrinsics: " + r.error + "; no calibration file written");
-    calibration::LeverArmInput lin = ReadLeverArmFlight(*edir);
-    lin.window_s = *window_s;
-    const calibration::LeverArmResult l = calibration::CalibrateLeverArms(lin);
-    if (!l.ok) throw ConfigError(*edir + ": extrinsics: " + l.error + "; no calibration file written");
-    // A parameter the motion did not observe keeps its nominal value (the log's calibration).
-    Eigen::Vector3d p_IG = l.p_IG_m, p_IP = l.p_IP_m;
-    for (int i = 0; i < 3; ++i) {
-      if (!l.p_IG_observable[i]) p_IG(i) = lin.p_IG_nominal_m(i);
-      if (!l.p_IP_observable[i]) p_IP(i) = lin.p_IP_nominal_m(i);
-    }
-    const std::string dir = fs::is_directory(*edir) ? *edir : fs::path(*edir).parent_path().string();
-    const std::string path = eout->empty() ? dir + "/calibration.yaml" : *eout;
-    std::ofstream f(path);
-    f.precision(6);
-    f << std::fixed;
-    f << "# roost calibrate extrinsics " << *edir << "\n# magnetometer: " << r.samples << " samples, RMS " << r.rms_ut
-      << " uT; 1σ rpy_IM (" << r.sigma_rpy_rad.transpose() << ") rad, m_W (" << r.sigma_m_W_ut.transpose()
-      << ") uT, hard iron (" << r.sigma_hard_iron_ut.transpose() << ") uT.\n"
-      << "# GPS and baro: " << l.windows << " pre-integrated windows, " << l.gps_used << " GPS velocities (RMS "
-      << l.rms_vel_mps << " m/s), " << l.baro_used << " pressure heights (RMS " << l.rms_baro_m << " m);\n"
-      << "# 1σ p_IG (" << l.sigma_p_IG_m.transpose() << ") m, p_IP (" << l.sigma_p_IP_m.transpose() << ") m.\n"
-      << "# baro bias b_p " << l.b_p_m << " m (1σ " << l.sigma_b_p_m
-      << "): not a calibration, it drifts; the estimator re-aligns it at every initialisation.\n";
-    for (const std::string& w : r.warnings) f << "# warning: " << w << "\n";
-    for (const std::string& w : l.warnings) f << "# warning: " << w << "\n";
-    f << "p_IG_m: [" << p_IG.x() << ", " << p_IG.y() << ", " << p_IG.z() << "]\n"
-      << "rpy_IM_rad: [" << r.rpy_IM_rad.x() << ", " << r.rpy_IM_rad.y() << ", " << r.rpy_IM_rad.z() << "]\n"
-      << "m_W_ut: [" << r.m_W_ut.x() << ", " << r.m_W_ut.y() << ", " << r.m_W_ut.z() << "]\n"
-      << "hard_iron_M_ut: [" << r.hard_iron_ut.x() << ", " << r.hard_iron_ut.y() << ", " << r.hard_iron_ut.z() << "]\n"
-      << "p_IP_m: [" << p_IP.x() << ", " << p_IP.y() << ", " << p_IP.z() << "]\n";
-    {
-      const Provenance pv = ProvenanceOf(*edir);
-      f << "provenance: {airframe_id: \"" << pv.airframe_id << "\", source: \"" << *edir << "\", source_xxh64: \""
-        << pv.hash << "\", files: " << pv.files << ", mag_rms_ut: " << r.rms_ut << ", gps_vel_rms_mps: " << l.rms_vel_mps
-        << ", baro_rms_m: " << l.rms_baro_m << ", tool: \"roost " << ROOST_VERSION << " " << ROOST_GIT_HASH << "\"}\n";
-    }
-    {
-      const Eigen::Matrix3d& S = r.soft_iron;  // column-major, as the estimator's parameter reads it
-      f << "soft_iron_M: [" << S(0, 0) << ", " << S(1, 0) << ", " << S(2, 0) << ", " << S(0, 1) << ", " << S(1, 1)
-        << ", " << S(2, 1) << ", " << S(0, 2) << ", " << S(1, 2) << ", " << S(2, 2) << "]\n";
-    }
-    if (!f) throw ConfigError(path + ": cannot write");
-    std::printf("rpy_IM %+.3f %+.3f %+.3f deg (1σ %.3f %.3f %.3f)\n", r.rpy_IM_rad.x() * 180 / M_PI,
-                r.rpy_IM_rad.y() * 180 / M_PI, r.rpy_IM_rad.z() * 180 / M_PI, r.sigma_rpy_rad.x() * 180 / M_PI,
-                r.sigma_rpy_rad.y() * 180 / M_PI, r.sigma_rpy_rad.z() * 180 / M_PI);
-    std::printf("m_W    %+.3f %+.3f %+.3f uT (1σ %.3f %.3f %.3f)\n", r.m_W_ut.x(), r.m_W_ut.y(), r.m_W_ut.z(),
-                r.sigma_m_W_ut.x(), r.sigma_m_W_ut.y(), r.sigma_m_W_ut.z());
-    std::printf("hard   %+.3f %+.3f %+.3f uT (1σ %.3f %.3f %.3f); residual RMS %.3f uT, correlated over %.0f samples\n",
-                r.hard_iron_ut.x(), r.hard_iron_ut.y(), r.hard_iron_ut.z(), r.sigma_hard_iron_ut.x(),
-                r.sigma_hard_iron_ut.y(), r.sigma_hard_iron_ut.z(), r.rms_ut, r.correlation_samples);
-    std::printf("soft   diag %+.4f %+.4f %+.4f, off %+.4f %+.4f %+.4f (1σ %.4f %.4f %.4f, %.4f %.4f %.4f); "
-                "%d samples left out by the second pass\n",
-                r.soft_iron(0, 0), r.soft_iron(1, 1), r.soft_iron(2, 2), r.soft_iron(0, 1), r.soft_iron(0, 2),
-                r.soft_iron(1, 2), r.sigma_soft_iron(0), r.sigma_soft_iron(1), r.sigma_soft_iron(2),
-                r.sigma_soft_iron(3), r.sigma_soft_iron(4), r.sigma_soft_iron(5), r.rejected);
-    std::printf("p_IG   %+.4f %+.4f %+.4f m (1σ %.4f %.4f %.4f); %d windows, %d GPS velocities, RMS %.3f m/s\n",
-                l.p_IG_m.x(), l.p_IG_m.y(), l.p_IG_m.z(), l.sigma_p_IG_m.x(), l.sigma_p_IG_m.y(), l.sigma_p_IG_m.z(),
-                l.windows, l.gps_used, l.rms_vel_mps);
-    std::printf("       rotation rate RMS %.2f %.2f %.2f rad/s about x y z; start-tilt corrections RMS %.3f deg; "
-                "residuals correlated over %.1f samples\n", l.rms_rate_radps.x(), l.rms_rate_radps.y(),
-                l.rms_rate_radps.z(), l.rms_tilt_correction_rad * 180 / M_PI, l.correlation_samples);
-    std::printf("p_IP   %+.4f %+.4f (z held %+.4f) m (1σ %.4f %.4f); %d pressure heights, RMS %.3f m\n", l.p_IP_m.x(),
-                l.p_IP_m.y(), l.p_IP_m.z(), l.sigma_p_IP_m.x(), l.sigma_p_IP_m.y(), l.baro_used, l.rms_baro_m);
-    std::printf("b_p    %+.3f m (1σ %.3f), reported only; accel bias %+.3f %+.3f %+.3f m/s^2; solved in %.2f s\n",
-                l.b_p_m, l.sigma_b_p_m, l.b_a_mps2.x(), l.b_a_mps2.y(), l.b_a_mps2.z(), l.solve_s);
-    for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
-    for (const std::string& w : l.warnings) std::printf("warning: %s\n", w.c_str());
-    std::printf("wrote %s\n", path.c_str());
-  });
+  e->callback([edir, eout, window_s] { CalibrateExtrinsics(*edir, *eout, *window_s); });
 
   auto* cdir = Keep<std::string>();
   auto* cout_path = Keep<std::string>();
@@ -740,84 +823,7 @@ void AddCalibrateCommand(CLI::App& app) {
   cm->add_option("--out", *cout_path, "file to write (default: beside the log, camera_mount.yaml)");
   auto* hold_k = Keep<bool>(false);
   cm->add_flag("--hold-intrinsics", *hold_k, "keep the log's focal length and principal point (calibrated elsewhere)");
-  cm->callback([cdir, cout_path, hold_k] {
-    const int64_t t0 = WallClockNs();
-    CameraMountRead rd = ReadCameraMountFlight(*cdir);
-    rd.in.solve_intrinsics = !*hold_k;
-    std::printf("%d camera frames, %d with the bundle placed; %zu estimator states (%.1f s of detection)\n", rd.frames,
-                rd.frames_with_tags, rd.in.trajectory.size(), static_cast<double>(WallClockNs() - t0) * 1e-9);
-    const calibration::CameraMountResult r = calibration::CalibrateCameraMount(rd.in);
-    if (!r.ok) throw ConfigError(*cdir + ": camera-mount: " + r.error + "; no file written");
-    const double offset_s = r.time_offset_observable ? r.time_offset_s : rd.offset_nominal_ns * 1e-9;
-    const std::string dir = fs::is_directory(*cdir) ? *cdir : fs::path(*cdir).parent_path().string();
-    const std::string path = cout_path->empty() ? dir + "/camera_mount.yaml" : *cout_path;
-    const Provenance pv = ProvenanceOf(*cdir);
-    std::ofstream f(path);
-    f.precision(6);
-    f << std::fixed;
-    f << "# roost calibrate camera-mount " << *cdir << "\n# " << r.frames << " frames, " << r.corners << " corners ("
-      << r.outliers << " left out), " << r.segments << " pad segments, reprojection RMS " << r.rms_px << " px\n"
-      << "# 1σ of the rotation about the camera's x, y, z: (" << (r.sigma_delta_C_rad * 180 / M_PI).transpose()
-      << ") deg; time offset 1σ " << r.sigma_time_offset_s * 1e3 << " ms\n";
-    const char* axes[3] = {"x", "y", "z (optical axis)"};
-    for (int i = 0; i < 3; ++i) {
-      if (!r.observable[i]) f << "# warning: rotation about the camera's " << axes[i] << " not observable with this flight: nominal kept\n";
-    }
-    if (!r.time_offset_observable) f << "# warning: time offset not observable with this flight (rotate over the pad): nominal kept\n";
-    f << "# intrinsics: fx fy cx cy 1σ (" << r.sigma_intrinsics.transpose() << ") px; distortion the log's\n";
-    const vision::Intrinsics& k = rd.camera;
-    f << "camera: {width: " << k.width << ", height: " << k.height << ", fx: " << r.intrinsics(0) << ", fy: "
-      << r.intrinsics(1) << ", cx: " << r.intrinsics(2) << ", cy: " << r.intrinsics(3) << ", k1: " << k.k1
-      << ", k2: " << k.k2 << ", p1: " << k.p1 << ", p2: " << k.p2 << "}\n";
-    f << "rpy_BC_rad: [" << r.rpy_BC_rad.x() << ", " << r.rpy_BC_rad.y() << ", " << r.rpy_BC_rad.z() << "]\n"
-      << "camera_time_offset_ns: " << static_cast<int64_t>(std::llround(offset_s * 1e9)) << "\n"
-      << "provenance: {airframe_id: \"" << pv.airframe_id << "\", source: \"" << *cdir << "\", source_xxh64: \"" << pv.hash
-      << "\", files: " << pv.files << ", rms_px: " << r.rms_px << ", frames: " << r.frames << ", tool: \"roost "
-      << ROOST_VERSION << " " << ROOST_GIT_HASH << "\"}\n";
-    if (!f) throw ConfigError(path + ": cannot write");
-    std::printf("rotation correction about the camera's x y z: %+.3f %+.3f %+.3f deg (1σ %.3f %.3f %.3f)%s\n",
-                r.delta_C_rad.x() * 180 / M_PI, r.delta_C_rad.y() * 180 / M_PI, r.delta_C_rad.z() * 180 / M_PI,
-                r.sigma_delta_C_rad.x() * 180 / M_PI, r.sigma_delta_C_rad.y() * 180 / M_PI,
-                r.sigma_delta_C_rad.z() * 180 / M_PI, r.observable[2] ? "" : " (z not observable: nominal)");
-    std::printf("intrinsics fx %.2f fy %.2f cx %.2f cy %.2f px (1σ %.2f %.2f %.2f %.2f; nominal %.2f %.2f %.2f %.2f)\n",
-                r.intrinsics(0), r.intrinsics(1), r.intrinsics(2), r.intrinsics(3), r.sigma_intrinsics(0),
-                r.sigma_intrinsics(1), r.sigma_intrinsics(2), r.sigma_intrinsics(3), rd.camera.fx, rd.camera.fy,
-                rd.camera.cx, rd.camera.cy);
-    std::printf("time offset %.2f ms (1σ %.2f)%s; RMS %.3f px over %d corners, %d left out; residuals correlated over "
-                "%.1f frames, design effect %.1f; %d iterations, %.1f s\n",
-                r.time_offset_s * 1e3, r.sigma_time_offset_s * 1e3, r.time_offset_observable ? "" : " (not observable: nominal)",
-                r.rms_px, r.corners, r.outliers, r.residual_autocorrelation, r.design_effect, r.iterations,
-                static_cast<double>(WallClockNs() - t0) * 1e-9);
-    // Scored against the simulator's truth when the flight left one.
-    const std::string truth = dir + "/truth.yaml";
-    if (fs::exists(truth)) {
-      try {
-        const YAML::Node c = YAML::LoadFile(truth)["camera"];
-        Eigen::Vector3d e;
-        for (int i = 0; i < 3; ++i) e(i) = c["mount_rpy_rad"][i].as<double>();
-        auto zyx = [](const Eigen::Vector3d& a) {
-          return (Eigen::AngleAxisd(a.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a.y(), Eigen::Vector3d::UnitY()) *
-                  Eigen::AngleAxisd(a.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
-        };
-        const Eigen::Matrix3d R_true = zyx(e) * zyx(rd.in.rpy_BC_nominal_rad), R_est = zyx(r.rpy_BC_rad);
-        const Eigen::AngleAxisd d(R_est.transpose() * R_true), d0(zyx(rd.in.rpy_BC_nominal_rad).transpose() * R_true);
-        const Eigen::Vector3d err = d.axis() * d.angle() * 180 / M_PI, err0 = d0.axis() * d0.angle() * 180 / M_PI;
-        const double dt_true = c["time_offset_ns"].as<double>() * 1e-9;
-        const double fe = c["focal_error"].as<double>();
-        const double ox = c["principal_offset_px"][0].as<double>(), oy = c["principal_offset_px"][1].as<double>();
-        std::printf("against truth.yaml: intrinsics error fx %+.2f fy %+.2f cx %+.2f cy %+.2f px\n",
-                    r.intrinsics(0) - rd.camera.fx * (1 + fe), r.intrinsics(1) - rd.camera.fy * (1 + fe),
-                    r.intrinsics(2) - rd.camera.cx - ox, r.intrinsics(3) - rd.camera.cy - oy);
-        std::printf("against truth.yaml: rotation error about x y z %+.3f %+.3f %+.3f deg (%.3f deg; the nominal was "
-                    "%.3f off: %+.3f %+.3f %+.3f), time offset error %+.2f ms (truth %.2f ms)\n",
-                    err.x(), err.y(), err.z(), d.angle() * 180 / M_PI, d0.angle() * 180 / M_PI, err0.x(), err0.y(), err0.z(),
-                    (offset_s - dt_true) * 1e3, dt_true * 1e3);
-      } catch (const YAML::Exception& ex) {
-        std::printf("truth.yaml: no camera mount in it (%s)\n", ex.what());
-      }
-    }
-    std::printf("wrote %s\n", path.c_str());
-  });
+  cm->callback([cdir, cout_path, hold_k] { CalibrateCameraMount(*cdir, *cout_path, *hold_k); });
 }
 
 }  // namespace roost::app

@@ -446,6 +446,18 @@ void RunCampaign(const CampaignOptions& opt) {
   if (binary.empty()) binary = fs::read_symlink("/proc/self/exe").string();
   std::fprintf(stderr, "roost campaign: %s, %zu of %d runs (shard %d/%d), %d jobs, out %s\n", opt.file.c_str(),
                todo.size(), spec.runs, shard.index, shard.count, jobs, out.c_str());
+  if (spec.calibrate) {
+    // Calibrate-then-fly: each airframe this shard flies is calibrated once, before the runs.
+    std::set<uint64_t> airframes;
+    for (const int32_t i : todo) airframes.insert(sim::DrawRun(spec, i).airframe_seed);
+    int n = 0;
+    for (const uint64_t a : airframes) {
+      const int64_t ta = WallClockNs();
+      const auto files = AirframeCalibration(spec.calibration_cache, a);
+      std::fprintf(stderr, "airframe %d of %zu (seed %" PRIu64 "): %s, %s (%.0f s)\n", ++n, airframes.size(), a,
+                   files.first.c_str(), files.second.c_str(), static_cast<double>(WallClockNs() - ta) * 1e-9);
+    }
+  }
   std::map<int32_t, std::string> lines;  // by run: written in run order
   std::map<int32_t, std::string> timing;
   std::map<std::string, int64_t> counts;

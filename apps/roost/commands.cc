@@ -200,6 +200,44 @@ void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t tick
   rec.Finish();
 }
 
+void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64_t airframe_seed) {
+  SimOverrides o;
+  o.airframe_seed = airframe_seed;
+  o.mission_file = "config/missions/camera_calibration.yaml";
+  o.stack_sets.push_back("master.sorties=1");
+  SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", seed, o);
+  logs::RecorderOptions ro;
+  ro.dir = dir;
+  ro.world = s.world.get();
+  ro.lossless = true;
+  logs::Recorder rec(*s.system, MakeLogMeta(s, seed, "camflight"), ro);
+  std::string err;
+  if (!rec.Start(0, &err)) throw ConfigError(err);
+  for (int64_t t = 0; t < 200'000; ++t) s.system->Step(t);
+  rec.Finish();
+}
+
+std::pair<std::string, std::string> AirframeCalibration(const std::string& cache, uint64_t airframe_seed) {
+  namespace fs = std::filesystem;
+  const std::string dir = cache + "/airframe-" + std::to_string(airframe_seed);
+  const std::string cal = dir + "/calibration.yaml", cam = dir + "/camera_mount.yaml";
+  if (fs::exists(cal) && fs::exists(cam)) return {cal, cam};
+  fs::create_directories(dir);
+  // The flights' seeds follow the airframe's, so every process that fills the cache writes the
+  // same values (the provenance names its own scratch directory); that directory keeps two
+  // processes apart until the rename.
+  const std::string work = dir + "/work-" + std::to_string(::getpid());
+  fs::remove_all(work);
+  RecordCalibrationFlight(work + "/calflight", airframe_seed % 1'000'000'007ULL, 650'000, airframe_seed);
+  CalibrateExtrinsics(work + "/calflight", work + "/calibration.yaml", 6.0);
+  RecordCameraCalibrationFlight(work + "/camflight", airframe_seed % 1'000'000'009ULL, airframe_seed);
+  CalibrateCameraMount(work + "/camflight", work + "/camera_mount.yaml", false);
+  fs::rename(work + "/calibration.yaml", cal);
+  fs::rename(work + "/camera_mount.yaml", cam);
+  fs::remove_all(work);
+  return {cal, cam};
+}
+
 void AddSimCommand(CLI::App& app) {
   auto* o = Keep<CommonOptions>();
   auto* quiet = Keep<bool>(false);
@@ -269,6 +307,13 @@ void AddSimCommand(CLI::App& app) {
       const sim::RunDraw d = sim::DrawRun(spec, *campaign_run);
       o->seed = d.seed;
       o->overrides.airframe_seed = d.airframe_seed;
+      if (spec.calibrate && d.airframe_seed != 0) {
+        // Calibrate-then-fly: the airframe's own calibration, made once (roost campaign makes
+        // them before the runs; a lone run makes its airframe's if the cache lacks it).
+        const auto [cal, cam] = AirframeCalibration(spec.calibration_cache, d.airframe_seed);
+        o->overrides.calibration_file = cal;
+        o->overrides.camera_mount_file = cam;
+      }
       *sorties_max = spec.sorties;
       *hours = spec.hours;
       if (!d.mission.empty()) o->overrides.mission_file = d.mission;

@@ -155,7 +155,7 @@ CampaignSpec ParseCampaign(const std::string& text, const std::string& file) {
   if (!root.IsMap()) throw ConfigError(file + ":1: a campaign is a YAML map (campaign:, runs:, faults:, ...)");
   try {
     c.Keys(root, {"campaign", "description", "runs", "seed_base", "mission", "missions", "sorties", "hours", "wind",
-                  "faults", "set", "world_set", "airframes"},
+                  "faults", "set", "world_set", "airframes", "calibrate", "calibration_cache"},
            "");
     CampaignSpec s;
     s.file = file;
@@ -184,6 +184,15 @@ CampaignSpec ParseCampaign(const std::string& text, const std::string& file) {
       if (!r.integer || !root["airframes"].IsScalar()) c.Fail(root["airframes"], "airframes", "expected a whole number");
       s.airframes = static_cast<int32_t>(r.lo);
     }
+    if (const YAML::Node n = root["calibrate"]) {
+      try {
+        s.calibrate = n.as<bool>();
+      } catch (const YAML::Exception&) {
+        c.Fail(n, "calibrate", "expected true or false");
+      }
+      if (s.calibrate && s.airframes == 0) c.Fail(n, "calibrate", "needs airframes: K (the nominal airframe is the stack's)");
+    }
+    if (root["calibration_cache"]) s.calibration_cache = c.Text(root["calibration_cache"], "calibration_cache");
     if (root["hours"]) {
       s.hours = c.Range(root["hours"], "hours", 0.01, 1000).lo;
       if (!root["hours"].IsScalar()) c.Fail(root["hours"], "hours", "expected a number");

@@ -66,6 +66,11 @@ struct CampaignSpec {
   std::vector<CampaignFaultSpec> faults;
   std::vector<std::string> stack_sets, world_sets;  // constant overrides for every run
   int32_t airframes = 0;  // > 0: runs fly this many drawn airframes in turn (0: the nominal one)
+  // With airframes: each airframe is calibrated once (its calibration flight and camera flight,
+  // roost calibrate extrinsics and camera-mount), cached under calibration_cache by airframe
+  // seed, and its runs fly with the files (calibrate-then-fly). false: the stack flies nominal.
+  bool calibrate = false;
+  std::string calibration_cache = "out/airframes";
 };
 
 struct DrawnFault {

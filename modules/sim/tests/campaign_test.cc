@@ -83,6 +83,16 @@ TEST(Campaign, AirframesAreDrawnInTurnAndLeaveTheOtherDrawsAlone) {
   EXPECT_NE(ErrorOf(std::string(kSmall) + "airframes: 1.5\n").find("airframes"), std::string::npos);
 }
 
+TEST(Campaign, CalibrateThenFlyNeedsDrawnAirframes) {
+  const CampaignSpec c = ParseCampaign(std::string(kSmall) + "airframes: 2\ncalibrate: true\ncalibration_cache: /tmp/x\n", "c.yaml");
+  EXPECT_TRUE(c.calibrate);
+  EXPECT_EQ(c.calibration_cache, "/tmp/x");
+  EXPECT_FALSE(ParseCampaign(kSmall, "c.yaml").calibrate);
+  EXPECT_NE(ErrorOf(std::string(kSmall) + "calibrate: true\n").find("calibrate: needs airframes"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kSmall) + "airframes: 2\ncalibrate: often\n").find("calibrate: expected true or false"),
+            std::string::npos);
+}
+
 TEST(Campaign, ChangingOneProbabilityKeepsTheOtherFaultsDraws) {
   CampaignSpec a = ParseCampaign(kSmall, "c.yaml");
   CampaignSpec b = a;
