@@ -100,6 +100,8 @@ struct Reflection<estimator::EskfParams> {
     v(57, "init_sigma_wind_mps", s.init_sigma_wind_mps, {.unit = "m/s", .min = 0.01, .max = 50});
     v(58, "init_sigma_drag_coef", s.init_sigma_drag_coef, {.unit = "1/s", .min = 1e-4, .max = 5});
     v(59, "gate_drag", s.gate_drag, {.min = 1, .max = 1e6, .doc = "2 dof"});
+    v(69, "ground_zero_velocity_sigma_mps", s.ground_zero_velocity_sigma_mps, {.unit = "m/s", .min = 0, .max = 10,
+        .doc = "on the legs: zero-velocity update at the drag cadence with this sigma; 0: off"});
     v(66, "drag_reset_sigma_v_mps", s.drag_reset_sigma_v_mps, {.unit = "m/s", .min = 0, .max = 50,
         .doc = "velocity sigma after 3 s of rejected drag samples without GPS; 0: no reset"});
     v(60, "gust_sigma_mps", s.gust_sigma_mps, {.unit = "m/s", .min = 0.01, .max = 20,
@@ -257,6 +259,7 @@ struct Reflection<estimator::EskfState> {
     v(49, "init_calibration_carried", s.init_calibration_carried);
     v(50, "previous_yaw_sigma_rad", s.previous_yaw_sigma_rad, {.unit = "rad"});
     v(51, "on_ground", s.on_ground);
+    v(52, "zero_velocity", s.zero_velocity);
   }
 };
 

@@ -120,6 +120,11 @@ struct EskfParams {
   double drag_min_height_m = 0.5;        // legs and ground effect below this: not fused
   double drag_max_rate_radps = 2.0;      // fast rotations: the rotors lag the model
   double drag_reset_sigma_v_mps = 2.0;   // velocity σ after sustained drag rejection without GPS
+  // On the legs (on_ground) the drag cadence fuses zero velocity instead, at this σ per update
+  // (PX4 EKF2 fuses zero velocity at rest); 0: off. Without it a tilt error (an airframe's IMU
+  // axes, 1°) ran the estimate 1.2 m over the pad in 6 s while the vehicle sat still, and the
+  // re-landing lifted off 0.4 m/s wrong (airframes campaign run 305).
+  double ground_zero_velocity_sigma_mps = 0.1;  // 0.05 moved the yaw 2.2° on the pad (flight_sitl_test)
   double wind_walk_mps = 0.02;           // m/s/√s: slow changes of the mean wind
   // Gusts (per horizontal axis): their σ is learnt while GPS aids, from the gust estimates'
   // mean square over gust_learn_tau_s, within [gust_sigma_min_mps, gust_sigma_mps].
@@ -358,6 +363,7 @@ struct EskfState {
   // error after a GPS outage let drag fuse on the pad, and the estimate ran off at the wind's
   // 3.5 m/s while the vehicle sat still).
   bool on_ground = false;
+  SensorHealth zero_velocity;  // the zero-velocity updates on the legs (see drag_samples)
 };
 
 // ---- the filter's operations (time is the samples' own) -------------------------------------

@@ -162,6 +162,28 @@ TEST(EskfFilter, APadHeadingHintThatDisagreesWithThePreviousYawGivesWay) {
   EXPECT_LT(near_err, 0.05);
 }
 
+// On the legs the drag cadence fuses zero velocity (airframes campaign run 305: a tilt error ran
+// the estimate 1.2 m over the pad in 6 s while the vehicle sat still). A velocity error set into
+// a resting filter without GPS is taken out within a second; without the ground flag it stays.
+TEST(EskfFilter, OnTheLegsZeroVelocityIsFused) {
+  auto residual_speed = [](bool on_ground) {
+    Flight r(4);
+    r.f.rest_s = 40.0;
+    r.p.drag_fusion = true;  // the zero-velocity update rides the drag cadence
+    r.Until(12.0);
+    EXPECT_EQ(r.s.status, Status::kOk);
+    r.s.on_ground = on_ground;
+    r.w.gps_outage = true;  // nothing else knows the velocity (the fixes in flight drain first)
+    r.Until(13.0);
+    r.s.x.v_W_mps += Eigen::Vector3d(0.4, -0.3, 0.0);
+    r.s.P.block<3, 3>(kV, kV) += Eigen::Matrix3d::Identity() * 0.25;
+    r.Until(14.0);
+    return r.s.x.v_W_mps.head<2>().norm();
+  };
+  EXPECT_LT(residual_speed(true), 0.05);
+  EXPECT_GT(residual_speed(false), 0.3);
+}
+
 // An airframe with installed hard iron of tens of µT and 6 % soft iron: with its calibration
 // the field is fused all flight; with the hard iron alone the soft iron's error (≈ 3 µT) is left
 // in every sample and the consistency gate or the filter refuses the field.

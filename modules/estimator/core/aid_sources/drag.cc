@@ -56,6 +56,22 @@ Eigen::Matrix<double, 2, kN> JacobianDrag(const EskfParams& p, const Nominal& x,
 bool FuseDrag(const EskfParams& p, const Vector3d& accel_mean_mps2, const Vector3d& gyro_mean_radps,
               EskfState* s) {
   SensorHealth& h = H(s, Sensor::kDrag);
+  if (s->on_ground) {
+    // Still on the legs: no drag, but the velocity is known to be zero, which also holds the
+    // tilt and the horizontal bias against the accelerometer. Not while it turns (a yaw at the
+    // motor cut) or the legs slide.
+    ++h.excluded;
+    if (p.ground_zero_velocity_sigma_mps > 0.0 && gyro_mean_radps.allFinite() &&
+        (gyro_mean_radps - s->x.b_g_radps).norm() < 0.1) {
+      Eigen::Matrix<double, 3, kN> Hv = Eigen::Matrix<double, 3, kN>::Zero();
+      Hv.block<3, 3>(0, kV).setIdentity();
+      const Eigen::Matrix3d R =
+          Eigen::Matrix3d::Identity() * (p.ground_zero_velocity_sigma_mps * p.ground_zero_velocity_sigma_mps);
+      s->zero_velocity.last_t_ns = s->t_ns;
+      return Fuse<3>(Vector3d(-s->x.v_W_mps), Hv, R, p.gate_gps_vel, &s->zero_velocity, s->t_ns, s);
+    }
+    return false;
+  }
   const double f_z = accel_mean_mps2.z() - s->x.b_a_mps2.z();
   // Only in free flight on the rotors: the legs, the ground cushion and fast rotations (rotor
   // lag) break the model, and so would a free fall (no thrust, no rotor drag).
