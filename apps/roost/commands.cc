@@ -183,38 +183,35 @@ void ApplyCalibrationFlight(SimOverrides* ov) {
                                                  "mission.vehicle.max_rate_z_radps=3.5"});
 }
 
-void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks, uint64_t airframe_seed) {
-  SimOverrides o;
-  o.airframe_seed = airframe_seed;
-  ApplyCalibrationFlight(&o);
+namespace {
+// One sortie of the stack in lockstep, recorded losslessly into dir for `ticks`.
+void RecordOneSortie(const std::string& dir, uint64_t seed, int64_t ticks, SimOverrides o, const char* tag) {
   o.stack_sets.push_back("master.sorties=1");
   SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", seed, o);
   logs::RecorderOptions ro;
   ro.dir = dir;
   ro.world = s.world.get();
   ro.lossless = true;
-  logs::Recorder rec(*s.system, MakeLogMeta(s, seed, "calflight"), ro);
+  logs::Recorder rec(*s.system, MakeLogMeta(s, seed, tag), ro);
   std::string err;
   if (!rec.Start(0, &err)) throw ConfigError(err);
   for (int64_t t = 0; t < ticks; ++t) s.system->Step(t);
   rec.Finish();
+}
+}  // namespace
+
+void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks, uint64_t airframe_seed) {
+  SimOverrides o;
+  o.airframe_seed = airframe_seed;
+  ApplyCalibrationFlight(&o);
+  RecordOneSortie(dir, seed, ticks, o, "calflight");
 }
 
 void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64_t airframe_seed) {
   SimOverrides o;
   o.airframe_seed = airframe_seed;
   o.mission_file = "config/missions/camera_calibration.yaml";
-  o.stack_sets.push_back("master.sorties=1");
-  SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", seed, o);
-  logs::RecorderOptions ro;
-  ro.dir = dir;
-  ro.world = s.world.get();
-  ro.lossless = true;
-  logs::Recorder rec(*s.system, MakeLogMeta(s, seed, "camflight"), ro);
-  std::string err;
-  if (!rec.Start(0, &err)) throw ConfigError(err);
-  for (int64_t t = 0; t < 200'000; ++t) s.system->Step(t);
-  rec.Finish();
+  RecordOneSortie(dir, seed, 200'000, o, "camflight");
 }
 
 std::pair<std::string, std::string> AirframeCalibration(const std::string& cache, uint64_t airframe_seed) {
