@@ -37,6 +37,15 @@ void CheckProvenance(const Schedule& stack_sched, const std::string& file, YAML:
   node->remove("provenance");
 }
 
+// A YAML file, or a ConfigError naming file:line.
+YAML::Node LoadYamlFile(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
 }  // namespace
 
 
@@ -70,12 +79,7 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   if (!o.calibration_file.empty()) {
     // Validated like any parameters when the estimator is built (unknown keys, ranges, with
     // the calibration file's keys in the messages); recorded in the log with the rest.
-    YAML::Node cal;
-    try {
-      cal = YAML::LoadFile(o.calibration_file);
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(o.calibration_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
+    YAML::Node cal = LoadYamlFile(o.calibration_file);
     if (!cal.IsMap()) throw ConfigError(o.calibration_file + ": a calibration is a map (p_IG_m: ...)");
     CheckProvenance(stack_sched, o.calibration_file, &cal);
     LoadParams<estimator::Calibration>(cal, ParamContext{o.calibration_file, ""});  // errors name the file
@@ -83,24 +87,14 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   }
   if (!o.bundle_file.empty()) {
     // `bundle:` of a roost calibrate bundle file; validated as the vision module's parameter.
-    YAML::Node b;
-    try {
-      b = YAML::LoadFile(o.bundle_file);
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(o.bundle_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
+    YAML::Node b = LoadYamlFile(o.bundle_file);
     if (!b.IsMap() || !b["bundle"] || !b["bundle"].IsSequence()) {
       throw ConfigError(o.bundle_file + ": expected bundle: [{id, size_m, x_m, y_m, yaw_rad}, ...]");
     }
     SetParam(&stack_sched, "vision", "bundle", b["bundle"], o.bundle_file);
   }
   if (!o.camera_mount_file.empty()) {
-    YAML::Node c;
-    try {
-      c = YAML::LoadFile(o.camera_mount_file);
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(o.camera_mount_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
+    YAML::Node c = LoadYamlFile(o.camera_mount_file);
     if (!c.IsMap() || !c["rpy_BC_rad"] || !c["camera_time_offset_ns"]) {
       throw ConfigError(o.camera_mount_file + ": expected rpy_BC_rad: [r, p, y] and camera_time_offset_ns: N");
     }
