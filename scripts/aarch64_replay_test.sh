@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Replay across CPU architectures (issue 22, item 4): the README's x86-64 build records a 6-DoF
+# flight with vision landings and an aarch64 cross build of `roost` replays it under
+# qemu-aarch64; the aarch64 build records one and x86-64 replays it; both simulate the same seed
+# and their output digest chains are compared.
+#   scripts/aarch64_replay_test.sh X86_BUILD_DIR [ARM64_BUILD_DIR] [SEED] [HOURS]
+# Installs crossbuild-essential-arm64 and qemu-user when missing and makes the sysroot with
+# scripts/aarch64_sysroot.sh (ROOST_ARM64_SYSROOT, default /opt/roost-arm64-sysroot).
+# Exit status: 0 when every replay is bit-exact and the digests agree; 1 otherwise, after
+# printing where it diverged.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+x86_roost="$(realpath "$1")/roost"
+arm_dir="${2:-$here/build-arm64}"
+seed="${3:-$(( $(date +%s) % 100000 + 600000 ))}"   # a seed no test uses, printed for a rerun
+hours="${4:-0.1}"
+sysroot="${ROOST_ARM64_SYSROOT:-/opt/roost-arm64-sysroot}"
+SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+missing=()
+command -v aarch64-linux-gnu-g++-12 > /dev/null 2>&1 || missing+=(crossbuild-essential-arm64)
+command -v qemu-aarch64 > /dev/null 2>&1 || missing+=(qemu-user)
+if [ ${#missing[@]} -gt 0 ]; then
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
+fi
+start=$(date +%s)
+[ -f "$sysroot.apt/var/lib/dpkg/status" ] && [ -d "$sysroot/usr/include/eigen3" ] || $SUDO bash "$here/scripts/aarch64_sysroot.sh" "$sysroot"
+echo "aarch64_replay: sysroot ready in $(( $(date +%s) - start )) s"
+start=$(date +%s)
+cmake -S "$here" -B "$arm_dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE="$here/cmake/aarch64-toolchain.cmake" \
+  -DROOST_ARM64_SYSROOT="$sysroot" > "$arm_dir.configure.log" 2>&1 || { tail -30 "$arm_dir.configure.log"; exit 1; }
+cmake --build "$arm_dir" -j "$(nproc)" --target roost > "$arm_dir.build.log" 2>&1 || { tail -30 "$arm_dir.build.log"; exit 1; }
+echo "aarch64_replay: cross build of roost in $(( $(date +%s) - start )) s ($(file -b "$arm_dir/roost" | cut -d, -f1-2))"
+arm_roost=(qemu-aarch64 -L "$sysroot" "$arm_dir/roost")
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+cd "$here"
+status=0
+run() {  # NAME ARGS...: one build of roost
+  if [ "$1" = x86-64 ]; then shift; "$x86_roost" "$@"; else shift; "${arm_roost[@]}" "$@"; fi
+}
+for pair in "x86-64:aarch64" "aarch64:x86-64"; do
+  IFS=: read -r rec repl <<< "$pair"
+  t0=$(date +%s)
+  run "$rec" sim --hours "$hours" --seed "$seed" --quiet --out "$work/$rec" > "$work/$rec.txt"
+  run "$repl" replay "$work/$rec" > "$work/$rec.replay" 2>&1 || true
+  if grep -q '^bit-exact' "$work/$rec.replay"; then
+    echo "aarch64_replay: $rec record -> $repl replay, seed $seed: $(grep '^bit-exact' "$work/$rec.replay") ($(( $(date +%s) - t0 )) s)"
+  else
+    echo "aarch64_replay: FAIL: $rec record -> $repl replay, seed $seed:"
+    grep -v '^warning: log made by another build' "$work/$rec.replay" | head -12
+    status=1
+  fi
+done
+a=$(grep 'output digest chain' "$work/x86-64.txt")
+b=$(grep 'output digest chain' "$work/aarch64.txt")
+if [ "$a" = "$b" ]; then
+  echo "aarch64_replay: the same simulation on both architectures ($a)"
+else
+  echo "aarch64_replay: FAIL: x86-64 '$a', aarch64 '$b'"
+  status=1
+fi
+exit $status
