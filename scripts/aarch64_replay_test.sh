@@ -23,13 +23,21 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
 fi
 start=$(date +%s)
-[ -f "$sysroot.apt/var/lib/dpkg/status" ] && [ -d "$sysroot/usr/include/eigen3" ] || $SUDO bash "$here/scripts/aarch64_sysroot.sh" "$sysroot"
+[ -f "$sysroot.apt/src/apriltag.done" ] && [ -d "$sysroot/usr/include/eigen3" ] || $SUDO bash "$here/scripts/aarch64_sysroot.sh" "$sysroot"
 echo "aarch64_replay: sysroot ready in $(( $(date +%s) - start )) s"
 start=$(date +%s)
 cmake -S "$here" -B "$arm_dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE="$here/cmake/aarch64-toolchain.cmake" \
   -DROOST_ARM64_SYSROOT="$sysroot" > "$arm_dir.configure.log" 2>&1 || { tail -30 "$arm_dir.configure.log"; exit 1; }
 cmake --build "$arm_dir" -j "$(nproc)" --target roost > "$arm_dir.build.log" 2>&1 || { tail -30 "$arm_dir.build.log"; exit 1; }
 echo "aarch64_replay: cross build of roost in $(( $(date +%s) - start )) s ($(file -b "$arm_dir/roost" | cut -d, -f1-2))"
+# What the determinism rules forbid on this target: a fused multiply-add in Roost's code or in
+# the rebuilt libapriltag (cmake/aarch64/, scripts/aarch64_sysroot.sh).
+for bin in "$arm_dir/roost" "$sysroot/usr/lib/aarch64-linux-gnu/libapriltag.so.3.3.0"; do
+  fused=$(aarch64-linux-gnu-objdump -d --no-show-raw-insn "$bin" | grep -cP '\tf(n?madd|n?msub|mla|mls)\t' || true)
+  echo "aarch64_replay: fused multiply-add instructions in $(basename "$bin"): $fused"
+  [ "$fused" = 0 ] || status_fused=1
+done
+[ -z "${status_fused:-}" ] || { echo "aarch64_replay: FAIL: fused multiply-adds in the aarch64 build"; exit 1; }
 arm_roost=(qemu-aarch64 -L "$sysroot" "$arm_dir/roost")
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

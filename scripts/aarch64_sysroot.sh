@@ -5,6 +5,12 @@
 # whole dependency closure and unpacks each .deb with `dpkg -x`. This sidesteps bookworm's -dev
 # packages that are not Multi-Arch: same (glog, yaml-cpp, GeographicLib), which cannot be
 # installed as :arm64 beside the amd64 ones the native build uses.
+# One library is then rebuilt: libapriltag, from Debian's own source package (the same 3.3.0-1
+# the binary package was built from), cross-compiled with -ffp-contract=off. Debian's arm64
+# build contracts a*b+c into fused multiply-adds, as gcc does by default on aarch64, and its
+# corners then differed from the amd64 build's by up to 0.02 px on the same image: a log
+# replayed across the two diverged at its first camera frame. x86-64 has no FMA in its
+# baseline, so Debian's amd64 build rounds every operation apart, as this one does.
 #   scripts/aarch64_sysroot.sh [SYSROOT_DIR]     (default: /opt/roost-arm64-sysroot)
 # The result is used by cmake/aarch64-toolchain.cmake (ROOST_ARM64_SYSROOT) and by
 # `qemu-aarch64 -L SYSROOT`. Rerunning on an existing sysroot only refreshes what changed.
@@ -73,4 +79,32 @@ done
 grep -rl '[";]/usr/lib/aarch64-linux-gnu/' "$lib/cmake" 2>/dev/null | while read -r f; do
   sed -i "s#\([\";]\)/usr/lib/aarch64-linux-gnu/#\1$sysroot/usr/lib/aarch64-linux-gnu/#g" "$f"
 done
+
+# libapriltag from source (see the top). deb-src lines for the same archives, in the private
+# state only.
+mkdir -p "$state/src"
+for f in "$state"/etc/apt/sources.list.d/*.sources; do
+  [ -f "$f" ] || continue
+  sed 's/^Types: deb$/Types: deb-src/' "$f" > "$state/etc/apt/sources.list.d/src-$(basename "$f")"
+done
+[ -f "$state/etc/apt/sources.list" ] && sed -n 's/^deb /deb-src /p' "$state/etc/apt/sources.list" > "$state/etc/apt/sources.list.d/src.list"
+apriltag_version="$(dpkg-deb -f "$(ls "$state"/var/cache/apt/archives/libapriltag3_*_arm64.deb | head -1)" Version)"
+if [ ! -f "$state/src/apriltag.done" ]; then
+  command -v dpkg-source > /dev/null || DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq dpkg-dev > /dev/null
+  apt-get "${apt_opts[@]}" update -qq
+  rm -rf "$state/src/apriltag" "$state/src/build"
+  (cd "$state/src" && apt-get "${apt_opts[@]}" source --download-only -qq apriltag > download.log 2>&1 &&
+    dpkg-source -x --no-check apriltag_*.dsc apriltag > unpack.log 2>&1)
+  here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  cmake -S "$state/src/apriltag" -B "$state/src/build" -DCMAKE_TOOLCHAIN_FILE="$here/cmake/aarch64-toolchain.cmake" \
+    -DROOST_ARM64_SYSROOT="$sysroot" -DCMAKE_BUILD_TYPE=None -DCMAKE_C_FLAGS="-g -O2 -ffp-contract=off" \
+    -DBUILD_PYTHON_WRAPPER=OFF -DBUILD_EXAMPLES=OFF > "$state/src/configure.log" 2>&1
+  cmake --build "$state/src/build" -j "$(nproc)" --target apriltag apriltag-utils > "$state/src/build.log" 2>&1 ||
+    { tail -20 "$state/src/build.log"; exit 1; }
+  for so in libapriltag.so.3.3.0 libapriltag-utils.so.3.3.0; do
+    install -m 0644 "$state/src/build/$so" "$lib/$so"
+  done
+  touch "$state/src/apriltag.done"
+fi
+echo "aarch64_sysroot: libapriltag $apriltag_version rebuilt with -ffp-contract=off"
 echo "aarch64_sysroot: $n packages unpacked into $sysroot ($(du -sh "$sysroot" | cut -f1))"

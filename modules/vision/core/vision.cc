@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "modules/math/core/rotation.h"
+#include "modules/vision/core/ippe.h"
 
 namespace roost::vision {
 namespace {
@@ -287,7 +288,6 @@ PnpResult SolveBundlePnP(const std::vector<TagDetection>& dets, const BundleLayo
   const Correspondences c = Collect(dets, bundle, &res.tags);
   res.corners = static_cast<int32_t>(c.p_P.size());
   if (res.tags == 0) return res;
-  const cv::Mat K = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
   // Candidates: both IPPE solutions of every tag, expressed as the pad's pose.
   struct Candidate {
     Matrix3d R;
@@ -300,22 +300,13 @@ PnpResult SolveBundlePnP(const std::vector<TagDetection>& dets, const BundleLayo
   for (const TagDetection& d : dets) {
     const BundleTag* tag = bundle.Find(d.id);
     if (!tag) continue;
-    const double h = tag->size_m / 2;
-    const std::vector<cv::Point3d> obj = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
-    std::vector<cv::Point2d> img;
-    for (const Vector2d& q : d.corners_px) img.emplace_back(q.x(), q.y());
-    std::vector<cv::Mat> rvecs, tvecs;
-    cv::solvePnPGeneric(obj, img, K, cv::Mat(), rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
-    for (size_t s = 0; s < rvecs.size(); ++s) {
-      cv::Mat Rcv;
-      cv::Rodrigues(rvecs[s], Rcv);
-      Matrix3d R_CT;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) R_CT(i, j) = Rcv.at<double>(i, j);
+    std::array<IppePose, 2> sols;
+    const int n_sol = IppeSquare(d.corners_px, tag->size_m / 2, k.fx, k.fy, k.cx, k.cy, &sols);
+    for (int s = 0; s < n_sol; ++s) {
       // IPPE's square is (−h, h), (h, h), (h, −h), (−h, −h) in its own frame; against our corner
       // order that frame is the tag frame turned 180° about x (y and z reversed).
-      R_CT = R_CT * Eigen::Vector3d(1, -1, -1).asDiagonal();
-      const Vector3d t_CT(tvecs[s].at<double>(0), tvecs[s].at<double>(1), tvecs[s].at<double>(2));
+      const Matrix3d R_CT = sols[s].R_CT * Eigen::Vector3d(1, -1, -1).asDiagonal();
+      const Vector3d t_CT = sols[s].t_CT_m;
       // T_CP = T_CT · T_TP, with T_PT = (Rz(yaw), (x, y, 0)).
       const Matrix3d R_PT = RotZ(tag->yaw_rad);
       const Vector3d p_PT(tag->x_m, tag->y_m, 0.0);
