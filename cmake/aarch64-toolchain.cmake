@@ -6,9 +6,16 @@
 #         [-DROOST_ARM64_SYSROOT=/opt/roost-arm64-sysroot]
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)
+if(NOT ROOST_ARM64_SYSROOT AND DEFINED ENV{ROOST_ARM64_SYSROOT})
+  set(ROOST_ARM64_SYSROOT $ENV{ROOST_ARM64_SYSROOT})
+endif()
 if(NOT ROOST_ARM64_SYSROOT)
   set(ROOST_ARM64_SYSROOT /opt/roost-arm64-sysroot)
 endif()
+# The compiler checks run in try_compile projects, which see only what is listed here: without
+# it they probe the default sysroot, and the real one's /usr/include is then not recognised as
+# implicit (an -isystem before the C++ headers breaks <filesystem>).
+set(CMAKE_TRY_COMPILE_PLATFORM_VARIABLES ROOST_ARM64_SYSROOT)
 set(CMAKE_SYSROOT ${ROOST_ARM64_SYSROOT})
 set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc-12)
 set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++-12)

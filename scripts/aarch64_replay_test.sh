@@ -28,7 +28,7 @@ echo "aarch64_replay: sysroot ready in $(( $(date +%s) - start )) s"
 start=$(date +%s)
 cmake -S "$here" -B "$arm_dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE="$here/cmake/aarch64-toolchain.cmake" \
   -DROOST_ARM64_SYSROOT="$sysroot" > "$arm_dir.configure.log" 2>&1 || { tail -30 "$arm_dir.configure.log"; exit 1; }
-cmake --build "$arm_dir" -j "$(nproc)" --target roost > "$arm_dir.build.log" 2>&1 || { tail -30 "$arm_dir.build.log"; exit 1; }
+cmake --build "$arm_dir" -j "$(nproc)" --target roost eigen_bits_test > "$arm_dir.build.log" 2>&1 || { tail -30 "$arm_dir.build.log"; exit 1; }
 echo "aarch64_replay: cross build of roost in $(( $(date +%s) - start )) s ($(file -b "$arm_dir/roost" | cut -d, -f1-2))"
 # What the determinism rules forbid on this target: a fused multiply-add in Roost's code or in
 # the rebuilt libapriltag (cmake/aarch64/, scripts/aarch64_sysroot.sh).
@@ -38,6 +38,11 @@ for bin in "$arm_dir/roost" "$sysroot/usr/lib/aarch64-linux-gnu/libapriltag.so.3
   [ "$fused" = 0 ] || status_fused=1
 done
 [ -z "${status_fused:-}" ] || { echo "aarch64_replay: FAIL: fused multiply-adds in the aarch64 build"; exit 1; }
+# The Eigen kernels' pinned bits (modules/math/tests/eigen_bits_test.cc): a failing row names
+# the operation before any flight does.
+qemu-aarch64 -L "$sysroot" "$arm_dir/modules/math/eigen_bits_test" > "$arm_dir.eigen_bits.log" 2>&1 ||
+  { grep -E 'FAILED|Which is|Expected' "$arm_dir.eigen_bits.log"; echo "aarch64_replay: FAIL: eigen_bits_test"; exit 1; }
+echo "aarch64_replay: eigen_bits_test passed under qemu-aarch64"
 arm_roost=(qemu-aarch64 -L "$sysroot" "$arm_dir/roost")
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
