@@ -47,29 +47,6 @@ arm_roost=(qemu-aarch64 -L "$sysroot" "$arm_dir/roost")
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cd "$here"
-status=0
-run() {  # NAME ARGS...: one build of roost
-  if [ "$1" = x86-64 ]; then shift; "$x86_roost" "$@"; else shift; "${arm_roost[@]}" "$@"; fi
-}
-for pair in "x86-64:aarch64" "aarch64:x86-64"; do
-  IFS=: read -r rec repl <<< "$pair"
-  t0=$(date +%s)
-  run "$rec" sim --hours "$hours" --seed "$seed" --quiet --out "$work/$rec" > "$work/$rec.txt"
-  run "$repl" replay "$work/$rec" > "$work/$rec.replay" 2>&1 || true
-  if grep -q '^bit-exact' "$work/$rec.replay"; then
-    echo "aarch64_replay: $rec record -> $repl replay, seed $seed: $(grep '^bit-exact' "$work/$rec.replay") ($(( $(date +%s) - t0 )) s)"
-  else
-    echo "aarch64_replay: FAIL: $rec record -> $repl replay, seed $seed:"
-    grep -v '^warning: log made by another build' "$work/$rec.replay" | head -12
-    status=1
-  fi
-done
-a=$(grep 'output digest chain' "$work/x86-64.txt")
-b=$(grep 'output digest chain' "$work/aarch64.txt")
-if [ "$a" = "$b" ]; then
-  echo "aarch64_replay: the same simulation on both architectures ($a)"
-else
-  echo "aarch64_replay: FAIL: x86-64 '$a', aarch64 '$b'"
-  status=1
-fi
-exit $status
+# shellcheck source=scripts/replay_pair.sh
+source "$here/scripts/replay_pair.sh"
+replay_pair aarch64_replay x86-64 "$x86_roost" aarch64 "${arm_roost[*]}" "$seed" "$hours" "$work"

@@ -20,25 +20,6 @@ clang_roost="$clang_dir/roost"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cd "$here"
-status=0
-for pair in "gcc:$gcc_roost:clang:$clang_roost" "clang:$clang_roost:gcc:$gcc_roost"; do
-  IFS=: read -r rec_name rec repl_name repl <<< "$pair"
-  "$rec" sim --hours 0.2 --seed "$seed" --quiet --out "$work/$rec_name" > "$work/$rec_name.txt"
-  "$repl" replay "$work/$rec_name" > "$work/$rec_name.replay" 2>&1 || true
-  if grep -q '^bit-exact' "$work/$rec_name.replay"; then
-    echo "compiler_replay: $rec_name record -> $repl_name replay, seed $seed: $(grep '^bit-exact' "$work/$rec_name.replay")"
-  else
-    echo "compiler_replay: FAIL: $rec_name record -> $repl_name replay, seed $seed:"
-    head -12 "$work/$rec_name.replay"
-    status=1
-  fi
-done
-a=$(grep 'output digest chain' "$work/gcc.txt")
-b=$(grep 'output digest chain' "$work/clang.txt")
-if [ "$a" = "$b" ]; then
-  echo "compiler_replay: the same simulation from both builds ($a)"
-else
-  echo "compiler_replay: FAIL: gcc '$a', clang '$b'"
-  status=1
-fi
-exit $status
+# shellcheck source=scripts/replay_pair.sh
+source "$here/scripts/replay_pair.sh"
+replay_pair compiler_replay gcc "$gcc_roost" clang "$clang_roost" "$seed" 0.2 "$work"

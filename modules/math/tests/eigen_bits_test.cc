@@ -8,9 +8,9 @@
 #include <cstring>
 #include <string>
 
+#include <gtest/gtest.h>
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
-#include <gtest/gtest.h>
 
 namespace {
 

@@ -51,7 +51,8 @@ int IppeSquare(const std::array<Vector2d, 4>& corners_px, double half_size_m, do
                double cx, double cy, std::array<IppePose, 2>* poses) {
   if (!(half_size_m > 0.0) || !(fx > 0.0) || !(fy > 0.0)) return 0;
   std::array<Vector2d, 4> n;
-  for (int i = 0; i < 4; ++i) n[i] = Vector2d((corners_px[i].x() - cx) / fx, (corners_px[i].y() - cy) / fy);
+  for (int i = 0; i < 4; ++i)
+    n[i] = Vector2d((corners_px[i].x() - cx) / fx, (corners_px[i].y() - cy) / fy);
 
   // Homography from the unit square to the normalised image (h33 = 1), by its 8 equations.
   Eigen::Matrix<double, 8, 8> M;
@@ -97,8 +98,10 @@ int IppeSquare(const std::array<Vector2d, 4>& corners_px, double half_size_m, do
   Binv << B(1, 1), -B(0, 1), -B(1, 0), B(0, 0);
   Binv /= detB;
   const Matrix2d A = Binv * J;
-  const double s1 = std::sqrt((A(0, 0) + A(1, 1)) * (A(0, 0) + A(1, 1)) + (A(0, 1) - A(1, 0)) * (A(0, 1) - A(1, 0)));
-  const double s2 = std::sqrt((A(0, 0) - A(1, 1)) * (A(0, 0) - A(1, 1)) + (A(0, 1) + A(1, 0)) * (A(0, 1) + A(1, 0)));
+  const double s1 = std::sqrt((A(0, 0) + A(1, 1)) * (A(0, 0) + A(1, 1)) +
+                              (A(0, 1) - A(1, 0)) * (A(0, 1) - A(1, 0)));
+  const double s2 = std::sqrt((A(0, 0) - A(1, 1)) * (A(0, 0) - A(1, 1)) +
+                              (A(0, 1) + A(1, 0)) * (A(0, 1) + A(1, 0)));
   const double gamma = 0.5 * (s1 + s2);
   if (!(gamma > 0.0) || !std::isfinite(gamma)) return 0;
   const Matrix2d R22 = A / gamma;

@@ -5,8 +5,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 
 namespace roost::vision {
@@ -14,7 +14,8 @@ namespace {
 
 constexpr double kFx = 315.0, kFy = 316.5, kCx = 321.0, kCy = 239.0;
 
-std::array<Eigen::Vector2d, 4> Project(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double h) {
+std::array<Eigen::Vector2d, 4> Project(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                       double h) {
   const double sq[4][2] = {{-h, h}, {h, h}, {h, -h}, {-h, -h}};
   std::array<Eigen::Vector2d, 4> px;
   for (int i = 0; i < 4; ++i) {
@@ -32,8 +33,9 @@ TEST(Ippe, RecoversThePoseAndAgreesWithOpenCv) {
     const double h = 0.02 + 0.3 * (u(rng) + 1.0);
     // Looking down at the square from 0.5–8 m, tilted up to ~40°, anywhere in the image.
     const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), 0.3 * u(rng)).normalized();
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7 * u(rng), axis).toRotationMatrix() *
-                              Eigen::AngleAxisd(M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(0.7 * u(rng), axis).toRotationMatrix() *
+        Eigen::AngleAxisd(M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const double z = 0.5 + 3.75 * (u(rng) + 1.0);
     const Eigen::Vector3d t(0.4 * z * u(rng), 0.3 * z * u(rng), z);
     std::array<Eigen::Vector2d, 4> px = Project(R, t, h);
