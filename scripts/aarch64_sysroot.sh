@@ -93,6 +93,8 @@ if [ ! -f "$state/src/apriltag.done" ]; then
   command -v dpkg-source > /dev/null || DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq dpkg-dev > /dev/null
   apt-get "${apt_opts[@]}" update -qq
   rm -rf "$state/src/apriltag" "$state/src/build"
+  # apt checks the source files against the archive's signed Release file; --no-check only skips
+  # the uploader's .dsc signature, whose keyring (debian-keyring) is not needed otherwise.
   (cd "$state/src" && apt-get "${apt_opts[@]}" source --download-only -qq apriltag > download.log 2>&1 &&
     dpkg-source -x --no-check apriltag_*.dsc apriltag > unpack.log 2>&1)
   here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
