@@ -29,7 +29,7 @@ start=$(date +%s)
 cmake -S "$here" -B "$arm_dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE="$here/cmake/aarch64-toolchain.cmake" \
   -DROOST_ARM64_SYSROOT="$sysroot" > "$arm_dir.configure.log" 2>&1 || { tail -30 "$arm_dir.configure.log"; exit 1; }
 cmake --build "$arm_dir" -j "$(nproc)" --target roost eigen_bits_test > "$arm_dir.build.log" 2>&1 || { tail -30 "$arm_dir.build.log"; exit 1; }
-echo "aarch64_replay: cross build of roost in $(( $(date +%s) - start )) s ($(file -b "$arm_dir/roost" | cut -d, -f1-2))"
+echo "aarch64_replay: cross build of roost in $(( $(date +%s) - start )) s ($(aarch64-linux-gnu-readelf -h "$arm_dir/roost" | sed -n 's/^ *Machine: *//p'))"
 # What the determinism rules forbid on this target: a fused multiply-add in Roost's code or in
 # the rebuilt libapriltag (cmake/aarch64/, scripts/aarch64_sysroot.sh).
 for bin in "$arm_dir/roost" "$sysroot/usr/lib/aarch64-linux-gnu/libapriltag.so.3.3.0"; do
