@@ -76,7 +76,7 @@ for so in libblas.so.3 liblapack.so.3 libblas.so liblapack.so; do
 done
 # CMake package files that name libraries by absolute path (Ceres names its BLAS and LAPACK):
 # those paths are the target's, so move them into the sysroot.
-grep -rl '[";]/usr/lib/aarch64-linux-gnu/' "$lib/cmake" 2>/dev/null | while read -r f; do
+{ grep -rl '[";]/usr/lib/aarch64-linux-gnu/' "$lib/cmake" 2>/dev/null || true; } | while read -r f; do
   sed -i "s#\([\";]\)/usr/lib/aarch64-linux-gnu/#\1$sysroot/usr/lib/aarch64-linux-gnu/#g" "$f"
 done
 
