@@ -113,8 +113,7 @@ int IppeSquare(const std::array<Vector2d, 4>& corners_px, double half_size_m, do
   if (b0 >= b1) {
     if (b0 > 0.0) b1 = -off / b0;
   } else {
-    const double b0_from_b1 = -off / b1;
-    b0 = b0_from_b1;
+    b0 = -off / b1;
   }
   for (int sol = 0; sol < 2; ++sol) {
     const double sign = sol == 0 ? 1.0 : -1.0;
