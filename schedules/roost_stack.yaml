@@ -30,7 +30,7 @@ inputs:    # the input boundary: every value that enters this graph, recorded wi
 
 outputs:   # output sinks: every value that leaves
   - {name: motors, from: attitude.motors}
-  - {name: camera_control, from: pilots.camera_control}
+  - {name: camera_control, from: payload.camera_control}
   - {name: camera_window, from: vision.window}     # readout window while tracking the pad
   - {name: payload_trigger, from: payload.trigger}
   - {name: home, from: mission.home}
@@ -79,13 +79,16 @@ instances:
       origin_lat_deg: *site_lat_deg
       origin_lon_deg: *site_lon_deg
       origin_alt_m: *site_alt_m
+  - name: rotor_monitor       # thrust against hover, rotor speeds against commands
+    module: autonomy.rotor_monitor
+    rate_hz: 20
   - name: pilots
     module: autonomy.pilots
     rate_hz: 20
   - name: estimator_control   # standby on the pad, re-initialisation at take-off
     module: autonomy.estimator_control
     rate_hz: 20
-  - name: payload             # capture triggers at the route's capture waypoints
+  - name: payload             # capture triggers at the route's capture waypoints; the pad camera on/off
     module: autonomy.payload
     rate_hz: 20
   - name: trajectory
@@ -112,8 +115,9 @@ connections:
   - {from: pilots.mode, to: position.mode, delay: 1}
   - {from: estimator.nav, to: pilots.nav}
   - {from: trajectory.status, to: pilots.trajectory_status, delay: 1}
-  - {from: attitude.status, to: pilots.control_status}
-  - {from: input.rotors, to: pilots.rotors}
+  - {from: attitude.status, to: rotor_monitor.control_status}
+  - {from: input.rotors, to: rotor_monitor.rotors}
+  - {from: rotor_monitor.report, to: pilots.rotor_report}
   - {from: pilots.trajectory_request, to: trajectory.request}
   - {from: estimator.nav, to: trajectory.nav}
   - {from: input.camera, to: vision.camera}

@@ -79,6 +79,25 @@ struct AutopilotRequest {
   }
 };
 
+// Rotor monitor → pilots (20 Hz): the collective thrust against hover, and how well the
+// measured rotor speeds follow the commands (the take-off's spin-up check reads it).
+struct RotorReport {
+  int64_t t_ns = 0;
+  double thrust_n = 0;
+  double hover_thrust_n = 0;      // the controller's hover estimate (0: not known yet)
+  bool rotors_commanded = false;  // every rotor commanded to turn
+  double worst_rotor_error = 0;   // largest |measured − commanded| / commanded
+  static constexpr std::string_view kTypeName = "roost.autonomy.RotorReport";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "thrust_n", s.thrust_n, {.unit = "N", .doc = "collective thrust commanded"});
+    v(3, "hover_thrust_n", s.hover_thrust_n, {.unit = "N", .doc = "the controller's hover thrust (0: not known)"});
+    v(4, "rotors_commanded", s.rotors_commanded, {.doc = "every rotor commanded to turn"});
+    v(5, "worst_rotor_error", s.worst_rotor_error, {.doc = "largest |measured - commanded| / commanded"});
+  }
+};
+
 // Pilots → master: the awake pilot's phase and result for request `seq`.
 struct AutopilotStatus {
   int64_t t_ns = 0;

@@ -1,8 +1,9 @@
 // Adapters of the autopilots and what surrounds them (20 Hz, in this order after the master):
-// autonomy.mission (the mission and home) → autonomy.pilots (take-off, mission, landing,
-// emergency) → autonomy.estimator_control and autonomy.payload (acting on the pilots' events).
-// The pilots were one module with 18 ports (issue 17): the mission and home store, the estimator
-// commands and the payload triggers are now modules of their own, each logic in core/.
+// autonomy.mission (the mission and home) and autonomy.rotor_monitor (thrust and rotor speeds)
+// → autonomy.pilots (take-off, mission, landing, emergency) → autonomy.estimator_control and
+// autonomy.payload (acting on the pilots' status: the estimator's orders, the payload's triggers
+// and the pad camera's streaming). The pilots were one module with 18 ports (issue 17); each
+// part's logic is in core/, and the pilots keep ten ports.
 #include <cmath>
 #include <string>
 
@@ -231,6 +232,32 @@ struct PilotsModuleState {
   }
 };
 
+// ---- autonomy.rotor_monitor ----------------------------------------------------------------------
+
+class RotorMonitorModule final : public Module {
+ public:
+  explicit RotorMonitorModule(ModuleInit& init) {
+    init.Declare("control_status", &control_status_);
+    init.Declare("rotors", &rotors_);
+    init.Declare("report", &report_);
+  }
+  void Step(const TickContext& ctx) override {
+    const control::ControlStatus& cs = control_status_.Get();
+    const io::MotorFeedback& fb = rotors_.Get();
+    std::array<double, 4> measured_radps{};
+    for (int i = 0; i < 4; ++i) measured_radps[i] = fb.rpm[i] * 2.0 * M_PI / 60.0;
+    const RotorFollowing f = CompareRotors(cs.rotor_cmd_radps, measured_radps);
+    report_.Write({ctx.t_ns, cs.thrust_n, cs.hover_thrust_n, f.commanded, f.worst_error}, ctx);
+  }
+
+ private:
+  Input<control::ControlStatus> control_status_;
+  Input<io::MotorFeedback> rotors_;
+  Output<RotorReport> report_;
+};
+
+// ---- autonomy.pilots -----------------------------------------------------------------------------
+
 class PilotsModule final : public StatefulModule<PilotsModuleState> {
  public:
   explicit PilotsModule(ModuleInit& init) : p_(init.Params<PilotsModuleParams>()) {
@@ -239,12 +266,10 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     init.Declare("health", &health_);
     init.Declare("nav", &nav_);
     init.Declare("trajectory_status", &traj_status_);
-    init.Declare("control_status", &control_status_);
-    init.Declare("rotors", &rotors_);
+    init.Declare("rotor_report", &rotor_report_);
     init.Declare("pad", &pad_);
     init.Declare("trajectory_request", &traj_request_);
     init.Declare("mode", &mode_);
-    init.Declare("camera_control", &camera_);
     init.Declare("status", &status_);
   }
 
@@ -299,7 +324,6 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
       case MotorMode::kDescend: m = control::Motors::kDescend; break;
     }
     mode_.Write({ctx.t_ns, m}, ctx);
-    camera_.Write({ctx.t_ns, out.camera_on}, ctx);
     status_.Write(Status(ctx, out), ctx);
   }
 
@@ -345,14 +369,11 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     in.traj_rejected = mine && t.state == trajectory::TrajectoryState::kRejected;
     in.traj_waypoint = mine ? t.waypoint_index : -1;
     in.z_ref_m = t.z_ref_m;
-    const control::ControlStatus& cs = control_status_.Get();
-    in.thrust_n = cs.thrust_n;
-    in.hover_thrust_n = cs.hover_thrust_n > 0 ? cs.hover_thrust_n : 1.0;
-    const io::MotorFeedback& fb = rotors_.Get();
-    for (int i = 0; i < 4; ++i) {
-      in.rotor_cmd_radps[i] = cs.rotor_cmd_radps[i];
-      in.rotor_radps[i] = fb.rpm[i] * 2.0 * M_PI / 60.0;
-    }
+    const RotorReport& rr = rotor_report_.Get();
+    in.thrust_n = rr.thrust_n;
+    in.hover_thrust_n = rr.hover_thrust_n > 0 ? rr.hover_thrust_n : 1.0;
+    in.rotors_commanded = rr.rotors_commanded;
+    in.worst_rotor_error = rr.worst_rotor_error;
     const HealthReport& h = health_.Get();
     in.contact = h.contact;
     in.charge_current_a = h.charge_current_a;
@@ -443,12 +464,10 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
   Input<HealthReport> health_;
   Input<estimator::NavState> nav_;
   Input<trajectory::TrajectoryStatus> traj_status_;
-  Input<control::ControlStatus> control_status_;
-  Input<io::MotorFeedback> rotors_;
+  Input<RotorReport> rotor_report_;
   Input<vision::PadEstimate> pad_;
   Output<trajectory::TrajectoryRequest> traj_request_;
   Output<control::ControlMode> mode_;
-  Output<io::CameraControl> camera_;
   Output<AutopilotStatus> status_;
 };
 
@@ -512,10 +531,13 @@ class PayloadModule final : public StatefulModule<PayloadState> {
     init.Declare("route", &route_);
     init.Declare("nav", &nav_);
     init.Declare("trigger", &trigger_);
+    init.Declare("camera_control", &camera_);
   }
   void Step(const TickContext& ctx) override {
     if (ctx.tick == 0) trigger_.Write({ctx.t_ns, 0}, ctx);  // capture id 0: none requested yet
     const AutopilotStatus& ps = pilot_status_.Get();
+    // The pad camera streams while a pilot asks for it (it runs before this, in the same tick).
+    camera_.Write({ctx.t_ns, ps.camera_on}, ctx);
     const uint32_t id = CaptureOnEvent(ps.waypoint_events, ps.event_waypoint, route_.Get().capture, &state_);
     if (id == 0) return;
     // The trigger carries the metadata the onboard store keeps with the image: the estimate
@@ -536,6 +558,7 @@ class PayloadModule final : public StatefulModule<PayloadState> {
   Input<ActiveRoute> route_;
   Input<estimator::NavState> nav_;
   Output<io::PayloadTrigger> trigger_;
+  Output<io::CameraControl> camera_;
 };
 
 }  // namespace
@@ -544,12 +567,15 @@ void RegisterPilotModules(ModuleRegistry* r) {
   r->Add({"autonomy.mission",
           "stack: mission manager - the flown mission, new missions taken up between sorties, home and the home store (20 Hz)",
           &Make<MissionModule>});
+  r->Add({"autonomy.rotor_monitor",
+          "stack: thrust against hover and the rotor speeds against their commands, for the pilots (20 Hz)",
+          &Make<RotorMonitorModule>});
   r->Add({"autonomy.pilots", "stack: take-off, mission, landing and emergency-landing autopilots (20 Hz)",
           &Make<PilotsModule>});
   r->Add({"autonomy.estimator_control",
           "stack: estimator standby on the pad and re-initialisation at take-off, from the pilots' status (20 Hz)",
           &Make<EstimatorControlModule>});
-  r->Add({"autonomy.payload", "stack: payload capture triggers at the route's capture waypoints (20 Hz)",
+  r->Add({"autonomy.payload", "stack: payload capture triggers at the route's capture waypoints, and the pad camera's streaming (20 Hz)",
           &Make<PayloadModule>});
 }
 

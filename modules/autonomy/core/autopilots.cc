@@ -154,12 +154,7 @@ PilotResult StepTakeoff(const PilotParams& p, const Route& r, const PilotInputs&
     case TakeoffPhase::kSpinUp:
       out->motors = MotorMode::kIdle;
       if (dt > 0.75 * p.spinup_s) {
-        bool ok = true;
-        for (int i = 0; i < 4; ++i) {
-          const double want = in.rotor_cmd_radps[i];
-          ok = ok && want > 0 && std::abs(in.rotor_radps[i] - want) <= p.spinup_tolerance * want;
-        }
-        s->spinup_ok = ok;
+        s->spinup_ok = in.rotors_commanded && in.worst_rotor_error <= p.spinup_tolerance;
       }
       if (dt >= p.spinup_s) {
         if (s->spinup_ok && NavUsable(in)) {

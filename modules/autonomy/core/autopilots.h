@@ -46,7 +46,10 @@ struct PilotInputs {
   int32_t traj_waypoint = -1;  // last waypoint of that request reached
   double z_ref_m = 0;       // the generator's current reference height
   double thrust_n = 0, hover_thrust_n = 1;
-  std::array<double, 4> rotor_cmd_radps{}, rotor_radps{};
+  // The rotor monitor: every rotor commanded to turn, and the worst one's speed error as a
+  // fraction of its command (supervisors.h, CompareRotors).
+  bool rotors_commanded = false;
+  double worst_rotor_error = 0;
   bool contact = false;     // the charger sees the legs
   double charge_current_a = 0;
   bool pad_valid = false, pad_initialised = false;

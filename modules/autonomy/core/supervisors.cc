@@ -1,8 +1,22 @@
 #include "modules/autonomy/core/supervisors.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 namespace roost::autonomy {
+
+RotorFollowing CompareRotors(const std::array<double, 4>& command_radps, const std::array<double, 4>& measured_radps) {
+  RotorFollowing f;
+  for (int i = 0; i < 4; ++i) {
+    if (!(command_radps[i] > 0)) return {};
+  }
+  f.commanded = true;
+  for (int i = 0; i < 4; ++i) {
+    f.worst_error = std::max(f.worst_error, std::abs(measured_radps[i] - command_radps[i]) / command_radps[i]);
+  }
+  return f;
+}
 
 EstimatorOrder SuperviseEstimator(bool standby_when_idle, bool pilot_idle, int32_t estimator_inits,
                                   bool init_on_pad, bool on_ground, EstimatorSupervisorState* s) {

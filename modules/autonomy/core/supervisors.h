@@ -1,13 +1,24 @@
-// What follows the autopilots, decided from their status (AutopilotStatus's event counters):
-// the estimator's standby and re-initialisation (autonomy.estimator_control) and the payload's
-// capture triggers (autonomy.payload). Paper §III-A: every take-off initialises the estimator
-// from rest; between sorties it is stopped.
+// What surrounds the autopilots: the rotors' report they read (autonomy.rotor_monitor), and
+// what follows from their status (AutopilotStatus's event counters): the estimator's standby
+// and re-initialisation (autonomy.estimator_control) and the payload's capture triggers
+// (autonomy.payload). Paper §III-A: every take-off initialises the estimator from rest; between
+// sorties it is stopped.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 namespace roost::autonomy {
+
+// How far the measured rotor speeds are from the controller's commands: the largest
+// |measured − commanded| / commanded over the four rotors. `commanded` is false (and the error
+// 0) while any rotor is commanded to stand still, so a spin-up check cannot pass on it.
+struct RotorFollowing {
+  bool commanded = false;
+  double worst_error = 0;  // fraction of the command
+};
+RotorFollowing CompareRotors(const std::array<double, 4>& command_radps, const std::array<double, 4>& measured_radps);
 
 struct EstimatorSupervisorState {
   int32_t init_counter = 0;  // EstimatorCommand.init_counter last sent

@@ -176,8 +176,8 @@ TEST(Autopilots, TakeoffTable) {
       {"rotors follow", TakeoffPhase::kSpinUp,
        [](PilotInputs* in, TakeoffState* s, bool*) {
          s->since_ns = in->t_ns - 2 * kSec;
-         in->rotor_cmd_radps = {100, 100, 100, 100};
-         in->rotor_radps = {104, 97, 100, 110};
+         in->rotors_commanded = true;
+         in->worst_rotor_error = 0.10;  // within spinup_tolerance (0.15)
          in->p_W_m = {0.1, 0.0, 0.12};
        },
        TakeoffPhase::kClimb, [](const PilotOutputs& o, const TakeoffState&) {
@@ -192,8 +192,8 @@ TEST(Autopilots, TakeoffTable) {
       {"rotor mismatch", TakeoffPhase::kSpinUp,
        [](PilotInputs* in, TakeoffState* s, bool*) {
          s->since_ns = in->t_ns - 2 * kSec;
-         in->rotor_cmd_radps = {100, 100, 100, 100};
-         in->rotor_radps = {100, 100, 60, 100};  // one ESC lags: 40 % off
+         in->rotors_commanded = true;
+         in->worst_rotor_error = 0.40;  // one ESC lags: 40 % off
        },
        TakeoffPhase::kFailed, [](const PilotOutputs& o, const TakeoffState& s) {
          EXPECT_EQ(s.reason, Reason::kSpinUpFailed);

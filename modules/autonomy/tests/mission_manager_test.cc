@@ -1,5 +1,7 @@
 // The logic around the autopilots: the mission manager, the estimator supervisor and the
 // payload's capture decision (core/mission_manager.h, core/supervisors.h).
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "modules/autonomy/core/mission_manager.h"
@@ -133,6 +135,18 @@ TEST(Payload, CapturesOnlyAtCaptureWaypointsOncePerEvent) {
   EXPECT_EQ(CaptureOnEvent(5, -1, capture, &s), 0u);
   EXPECT_EQ(CaptureOnEvent(6, 0, {}, &s), 0u);        // a route without captures
   EXPECT_EQ(s.captures, 2u);
+}
+
+TEST(RotorMonitor, TheWorstRotorsErrorAsAFractionOfItsCommand) {
+  const RotorFollowing f = CompareRotors({100, 200, 100, 100}, {104, 170, 100, 110});
+  EXPECT_TRUE(f.commanded);
+  EXPECT_DOUBLE_EQ(f.worst_error, 0.15);  // rotor 2: 30 of 200 (rotor 4's 10 of 100 is less)
+  EXPECT_DOUBLE_EQ(CompareRotors({50, 50, 50, 50}, {50, 50, 50, 50}).worst_error, 0.0);
+  // One rotor commanded to stand still: nothing to compare, and a spin-up check cannot pass.
+  const RotorFollowing idle = CompareRotors({100, 0, 100, 100}, {100, 0, 100, 100});
+  EXPECT_FALSE(idle.commanded);
+  EXPECT_EQ(idle.worst_error, 0.0);
+  EXPECT_FALSE(CompareRotors({100, std::nan(""), 100, 100}, {100, 100, 100, 100}).commanded);
 }
 
 }  // namespace
