@@ -113,6 +113,12 @@ std::string ApplyAirframe(Schedule* world, uint64_t airframe_seed, const std::st
       Rng r = d.For(inst.name + ".intrinsics");
       const double focal = Draw::Sym(r, 0.03);
       const double cx = Draw::Sym(r, 15.0), cy = Draw::Sym(r, 15.0);
+      // The lens: facts.md gives no range ("unknown until calibrated"). Lenses of one model
+      // differ by a few per cent in their radial terms; the tangential ones come from the
+      // lens's centring in its mount.
+      Rng l = d.For(inst.name + ".distortion");
+      const double dk1 = Draw::Sym(l, 0.0125), dk2 = Draw::Sym(l, 0.006);  // 5 %, 10 % of the nominal
+      const double dp1 = Draw::Sym(l, 0.0003), dp2 = Draw::Sym(l, 0.0003);
       const Eigen::Vector3d rpy = d.Sym3(inst.name + ".mount_rotation", 3.0 * kDeg);
       const Eigen::Vector3d off = d.Sym3(inst.name + ".mount_offset", 0.005);
       Rng t = d.For(inst.name + ".timing");
@@ -121,6 +127,7 @@ std::string ApplyAirframe(Schedule* world, uint64_t airframe_seed, const std::st
       YAML::Node& p = inst.params;
       p["focal_error"] = focal;
       p["principal_offset_px"] = std::vector<double>{cx, cy};
+      p["distortion_error"] = std::vector<double>{dk1, dk2, dp1, dp2};
       p["mount_rpy_rad"] = std::vector<double>{rpy.x(), rpy.y(), rpy.z()};
       p["mount_offset_m"] = std::vector<double>{off.x(), off.y(), off.z()};
       p["time_offset_ns"] = offset_ns;
@@ -130,7 +137,7 @@ std::string ApplyAirframe(Schedule* world, uint64_t airframe_seed, const std::st
       p["tag_yaw_sigma_rad"] = 0.5 * kDeg;
       p["tag_scale_sigma"] = 0.0025;
       out << inst.name << ": {focal_error: " << focal << ", principal_offset_px: [" << cx << ", " << cy
-          << "], mount_rpy_rad: [" << rpy.x() << ", " << rpy.y() << ", " << rpy.z() << "], mount_offset_m: ["
+          << "], distortion_error: [" << dk1 << ", " << dk2 << ", " << dp1 << ", " << dp2 << "], mount_rpy_rad: [" << rpy.x() << ", " << rpy.y() << ", " << rpy.z() << "], mount_offset_m: ["
           << off.x() << ", " << off.y() << ", " << off.z() << "], time_offset_ms: " << offset_ns * 1e-6
           << ", time_jitter_ms: " << jitter_ns * 1e-6 << "}\n";
     }

@@ -12,11 +12,13 @@
 //            iron ±5 % scale and ±5 % symmetric off-diagonal; mount ±3° per axis
 //   gps      antenna position ±2 cm per axis
 //   baro     static port position ±2 cm per axis
-//   camera   focal length ±3 %, principal point ±15 px, mount ±3° and ±5 mm per axis,
+//   camera   focal length ±3 %, principal point ±15 px, lens distortion k1 ±0.0125 (5 % of the
+//            nominal), k2 ±0.006 (10 %), p1 and p2 ±0.0003 (facts.md gives no range), mount ±3°
+//            and ±5 mm per axis,
 //            camera–IMU time offset 5–30 ms with per-frame jitter σ 1–3 ms; printed tags
 //            Gaussian σ 1.5 mm, 0.5° yaw, print scale 0.25 % (half the range)
 // Not drawn (the world does not model them yet): cross-axis sensitivity, the motor-current
-// field on the magnetometer, the prop-wash pressure offset, lens distortion, per-rotor
+// field on the magnetometer, the prop-wash pressure offset, per-rotor
 // constants, the centre of gravity. The IMU's turn-on biases are drawn per power-on from the
 // run seed (modules/sim/core/sensors.h), not per airframe.
 #pragma once

@@ -405,6 +405,7 @@ struct CameraModuleParams {
   // zero: the nominal camera exactly. Drawn by the airframe (modules/sim/airframe.h).
   double focal_error = 0.0;                             // fx, fy = nominal × (1 + this)
   Eigen::Vector2d principal_offset_px{0, 0};            // cx, cy shift
+  Eigen::Vector4d distortion_error{0, 0, 0, 0};         // added to k1, k2, p1, p2
   Eigen::Vector3d mount_rpy_rad{0, 0, 0};               // camera rotation error, in the body, z-y-x
   Eigen::Vector3d mount_offset_m{0, 0, 0};              // camera position error, in the body
   double time_offset_ns = 0.0;  // a frame stamped at t shows the scene at t − this (USB latency)
@@ -439,6 +440,8 @@ struct CameraModuleParams {
     v(16, "tag_position_sigma_m", s.tag_position_sigma_m, {.unit = "m", .min = 0, .max = 0.05});
     v(17, "tag_yaw_sigma_rad", s.tag_yaw_sigma_rad, {.unit = "rad", .min = 0, .max = 0.2});
     v(18, "tag_scale_sigma", s.tag_scale_sigma, {.min = 0, .max = 0.05});
+    v(19, "distortion_error", s.distortion_error, {.min = -0.1, .max = 0.1,
+                                                   .doc = "this lens against the data sheet: added to k1, k2, p1, p2"});
   }
 };
 
@@ -449,6 +452,10 @@ CameraModel TrueCamera(const CameraModuleParams& p) {
   m.fy *= 1.0 + p.focal_error;
   m.cx += p.principal_offset_px.x();
   m.cy += p.principal_offset_px.y();
+  m.k1 += p.distortion_error(0);
+  m.k2 += p.distortion_error(1);
+  m.p1 += p.distortion_error(2);
+  m.p2 += p.distortion_error(3);
   m.R_BC = RotationZYX(p.mount_rpy_rad) * m.R_BC;
   m.p_BC_m += p.mount_offset_m;
   return m;
