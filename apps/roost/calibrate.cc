@@ -18,6 +18,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "apps/roost/commands.h"
+#include "apps/roost/yaml_files.h"
 #include "logs/log_file.h"
 #include "modules/calibration/core/bundle_calibration.h"
 #include "modules/calibration/core/camera_mount_calibration.h"
@@ -38,26 +39,6 @@ namespace roost::app {
 namespace {
 
 namespace fs = std::filesystem;
-
-YAML::Node LoadYaml(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot read");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-}
-
-template <class T>
-T Required(const YAML::Node& n, const std::string& key, const std::string& file) {
-  if (!n[key]) throw ConfigError(file + ": " + key + ": required");
-  try {
-    return n[key].as<T>();
-  } catch (const YAML::Exception&) {
-    throw ConfigError(file + ":" + std::to_string(n[key].Mark().line + 1) + ": " + key + ": not a valid value");
-  }
-}
 
 }  // namespace
 
@@ -824,6 +805,7 @@ void AddCalibrateCommand(CLI::App& app) {
   auto* hold_k = Keep<bool>(false);
   cm->add_flag("--hold-intrinsics", *hold_k, "keep the log's focal length and principal point (calibrated elsewhere)");
   cm->callback([cdir, cout_path, hold_k] { CalibrateCameraMount(*cdir, *cout_path, *hold_k); });
+  AddCalibrateCameraCommand(cmd);
 }
 
 }  // namespace roost::app

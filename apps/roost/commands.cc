@@ -261,11 +261,14 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_option("--link-key", *link_key, "pre-shared key file of the link (mode 0600)")->capture_default_str();
   cmd->add_option("--scenario", *scenario,
                   "fault and command scenario (YAML, e.g. tests/data/scenarios/...), bundle-survey (views of the "
-                  "pad with a master tag for roost calibrate bundle), calibration-flight (for roost calibrate "
+                  "pad with a master tag for roost calibrate bundle), camera-survey (views of a tag grid with the "
+                  "airframe's camera for roost calibrate camera), calibration-flight (for roost calibrate "
                   "extrinsics) or camera-calibration (for roost calibrate camera-mount)");
   auto* survey_views = Keep<int>(200);
-  cmd->add_option("--survey-views", *survey_views, "bundle-survey: views to render")->check(CLI::Range(3, 100000));
+  cmd->add_option("--survey-views", *survey_views, "bundle-survey, camera-survey: views to render")->check(CLI::Range(3, 100000));
   cmd->add_option("--bundle", o->overrides.bundle_file, "tag bundle file (roost calibrate bundle) for the vision module");
+  cmd->add_option("--camera", o->overrides.camera_file,
+                  "camera intrinsics file (roost calibrate camera): vision's focal lengths, principal point, distortion");
   cmd->add_option("--camera-mount", o->overrides.camera_mount_file,
                   "camera mount file (roost calibrate camera-mount): vision's camera rotation and time offset");
   cmd->add_option("--out", o->log_dir, "run directory: logs, summary.txt, summary.json (default out/runs/<run id>)");
@@ -325,6 +328,13 @@ void AddSimCommand(CLI::App& app) {
       std::filesystem::create_directories(o->log_dir);
       *scenario = o->log_dir + "/scenario.yaml";
       WriteTextFile(*scenario, sim::ScenarioYaml(spec, d));
+    }
+    if (*scenario == "camera-survey") {
+      // Not a flight either: the camera held over a printed grid, as its intrinsics are calibrated.
+      if (o->log_dir.empty()) throw ConfigError("--scenario camera-survey needs --out DIR");
+      WriteCameraSurvey(o->log_dir, *survey_views, o->seed, o->schedule, o->overrides.world_sets,
+                        o->overrides.airframe_seed);
+      return;
     }
     if (*scenario == "bundle-survey") {
       // Not a flight: the camera carried over the pad by hand, as the bundle is calibrated.

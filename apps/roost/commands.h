@@ -35,7 +35,7 @@ void AddBenchCommand(CLI::App& app);     // roost bench scheduler|log
 void AddReplayCommand(CLI::App& app);    // roost replay
 void AddLogCommand(CLI::App& app);       // roost log info|export|recover|schema
 void AddReportCommand(CLI::App& app);    // roost report RUN_DIR
-void AddCalibrateCommand(CLI::App& app); // roost calibrate bundle|extrinsics
+void AddCalibrateCommand(CLI::App& app); // roost calibrate bundle|extrinsics|camera|camera-mount
 void AddBaseCommand(CLI::App& app);      // roost base serve|export|keygen|end-mission|send-mission|status
 void AddLinkCommand(CLI::App& app);      // roost link downlink|status
 // Writes a base store's records as PNG with a CSV index.
@@ -87,6 +87,14 @@ uint64_t ExportChannelCsv(const logs::LogFile& f, const std::string& path, const
 
 // roost sim --scenario bundle-survey: rendered views of the pad with a master tag, and their truth.
 void WriteBundleSurvey(const std::string& dir, int views, uint64_t seed);
+// roost sim --scenario camera-survey: rendered views of a flat tag grid taken with the true camera
+// of the world `stack_schedule` flies in (its --world-set values and airframe draw applied).
+void WriteCameraSurvey(const std::string& dir, int views, uint64_t seed, const std::string& stack_schedule,
+                       const std::vector<std::string>& world_sets, uint64_t airframe_seed);
+// roost calibrate camera DIR: the intrinsics file written (out, or DIR/intrinsics.yaml); throws
+// ConfigError naming the file, key or what the views leave unobserved.
+std::string CalibrateCamera(const std::string& dir, const std::string& out);
+void AddCalibrateCameraCommand(CLI::App* calibrate);
 // Reads a survey folder and detects every listed tag in every frame (throws ConfigError naming
 // the file or key).
 calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int* frames_read);

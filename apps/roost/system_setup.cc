@@ -13,6 +13,7 @@
 #include "runtime/data_path.h"
 #include "roost_git_hash.h"  // generated at build time
 
+#include <cmath>
 #include <ctime>
 
 namespace roost::app {
@@ -93,6 +94,23 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     }
     SetParam(&stack_sched, "vision", "bundle", b["bundle"], o.bundle_file);
   }
+  YAML::Node intrinsics;
+  if (!o.camera_file.empty()) {
+    // `camera:` of a roost calibrate camera file; validated as the vision module's parameter.
+    YAML::Node c = LoadYamlFile(o.camera_file);
+    if (!c.IsMap() || !c["camera"] || !c["camera"].IsMap()) {
+      throw ConfigError(o.camera_file + ": expected camera: {width, height, fx, fy, cx, cy, k1, k2, p1, p2}");
+    }
+    CheckProvenance(stack_sched, o.camera_file, &c);
+    for (const auto& kv : c) {
+      const std::string key = kv.first.as<std::string>();
+      if (key != "camera" && key != "sigma") {
+        throw ConfigError(o.camera_file + ": " + key + ": unknown key (camera, sigma, provenance)");
+      }
+    }
+    intrinsics = c["camera"];
+    SetParam(&stack_sched, "vision", "camera", intrinsics, o.camera_file);
+  }
   if (!o.camera_mount_file.empty()) {
     YAML::Node c = LoadYamlFile(o.camera_mount_file);
     if (!c.IsMap() || !c["rpy_BC_rad"] || !c["camera_time_offset_ns"]) {
@@ -104,6 +122,18 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
       if (key != "rpy_BC_rad" && key != "camera_time_offset_ns" && key != "camera") {
         throw ConfigError(o.camera_mount_file + ": " + key +
                           ": unknown key (camera, rpy_BC_rad, camera_time_offset_ns, provenance)");
+      }
+    }
+    if (c["camera"] && intrinsics) {
+      // A mount solved with its own intrinsics does not go with another calibration's: the two
+      // trade against each other (the principal point against the rotation).
+      for (const auto& kv : intrinsics) {
+        const std::string key = kv.first.as<std::string>();
+        if (!c["camera"][key] || std::abs(c["camera"][key].as<double>() - kv.second.as<double>()) > 1e-6 * (1 + std::abs(kv.second.as<double>()))) {
+          throw ConfigError(o.camera_mount_file + ": camera." + key + ": differs from " + o.camera_file +
+                            ": the mount was solved with intrinsics of its own; calibrate it with --hold-intrinsics "
+                            "on a flight flown with --camera " + o.camera_file);
+        }
       }
     }
     if (c["camera"]) SetParam(&stack_sched, "vision", "camera", c["camera"], o.camera_mount_file);

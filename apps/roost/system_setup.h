@@ -32,6 +32,7 @@ struct SimOverrides {
   std::string mission_text;             // a mission given as text (benchmarks), "" = none
   std::string bundle_file;              // "" = the vision module's bundle (the real pad's layout)
   std::string camera_mount_file;        // roost calibrate camera-mount: vision's rpy_BC_rad and time offset
+  std::string camera_file;              // roost calibrate camera: vision's intrinsics
   // ≠ 0: the world flies this airframe, its true parameters drawn around nominal
   // (modules/sim/airframe.h) after world_sets are applied; 0: the nominal airframe exactly.
   uint64_t airframe_seed = 0;

@@ -11,6 +11,7 @@
 #include "modules/sim/faults.h"
 #include "modules/sim/msgs.h"
 #include "modules/sim/reflection.h"
+#include "runtime/config_error.h"
 
 namespace roost::sim {
 namespace {
@@ -769,6 +770,15 @@ class FaultsModule final : public StatefulModule<FaultsModuleState> {
 };
 
 }  // namespace
+
+CameraModel TrueCameraOf(const Schedule& world, const std::string& where) {
+  for (const ScheduleInstance& inst : world.instances) {
+    if (inst.module != "sim.camera") continue;
+    const YAML::Node p = inst.params ? inst.params : YAML::Node(YAML::NodeType::Map);
+    return TrueCamera(LoadParams<CameraModuleParams>(p, ParamContext{where, inst.name}));
+  }
+  throw ConfigError(where + ": the world has no sim.camera instance");
+}
 
 void RegisterModules(ModuleRegistry* r) {
   r->Add({"sim.faults", "world: scheduled faults from a scenario file", &Make<FaultsModule>});

@@ -205,22 +205,19 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
     return res;
   }
 
-  double sq = 0, sq_views = 0;
+  double sq = 0;
   int32_t m = 0;
   for (size_t i = 0; i < views.size(); ++i) {
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     double sq_i = 0;
     int32_t k = 0;
     for (size_t c = 0; c < views[i]->corners.size(); ++c) {
       Eigen::Vector2d e;
       if (!keep[i][c] || !residual(i, c, &e)) continue;
       sq_i += e.squaredNorm();
-      sum += e;
       ++k;
     }
     if (k == 0) continue;
     sq += sq_i;
-    sq_views += sum.squaredNorm() / k;
     m += 2 * k;
     res.view_rms_px.push_back(std::sqrt(sq_i / k));
     // The view's tilt: the target's normal against the optical axis.
@@ -228,6 +225,32 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
     ceres::AngleAxisToRotationMatrix(poses[i].data(), ceres::ColumnMajorAdapter3x3(R.data()));
     res.max_tilt_deg = std::max(res.max_tilt_deg, std::acos(std::clamp(std::abs(R(2, 2)), 0.0, 1.0)) * 180 / M_PI);
   }
+  // Corners in one region of the image share what the model gets wrong there (the lens is never
+  // exactly the model; a detector's corner bias depends on the tag's size and slant there), and
+  // that does not average out over views: the design effect of the image's cells.
+  std::array<Eigen::Vector2d, kCellsX * kCellsY> cell_sum;
+  std::array<int32_t, kCellsX * kCellsY> cell_n{};
+  cell_sum.fill(Eigen::Vector2d::Zero());
+  for (size_t i = 0; i < views.size(); ++i) {
+    for (size_t c = 0; c < views[i]->corners.size(); ++c) {
+      Eigen::Vector2d e;
+      if (!keep[i][c] || !residual(i, c, &e)) continue;
+      const Eigen::Vector2d& uv = views[i]->corners[c].uv_px;
+      const int cx = std::clamp(static_cast<int>(uv.x() * kCellsX / in.width), 0, kCellsX - 1);
+      const int cy = std::clamp(static_cast<int>(uv.y() * kCellsY / in.height), 0, kCellsY - 1);
+      cell_sum[cy * kCellsX + cx] += e;
+      ++cell_n[cy * kCellsX + cx];
+    }
+  }
+  double sq_cells = 0, sq_cell_means = 0;
+  int32_t cells_used = 0;
+  for (int j = 0; j < kCellsX * kCellsY; ++j) {
+    if (cell_n[j] == 0) continue;
+    sq_cells += cell_sum[j].squaredNorm() / cell_n[j];
+    sq_cell_means += (cell_sum[j] / cell_n[j]).squaredNorm();
+    ++cells_used;
+  }
+  res.systematic_px = cells_used > 0 ? std::sqrt(sq_cell_means / cells_used) : 0.0;
   const int32_t n_params = 8 + 6 * static_cast<int32_t>(views.size());
   if (m <= n_params) {
     res.error = "too few corners for the unknowns";
@@ -236,22 +259,61 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
   res.corners = m / 2;
   res.rms_px = std::sqrt(sq / (m / 2));
   res.views = static_cast<int32_t>(views.size());
-  // A view's pose absorbs its corners' common error; what is left of it is shared by them.
-  res.design_effect = std::max(1.0, sq_views / std::max(sq, 1e-300));
-  const double s2 = sq / (m - n_params) / (in.pixel_sigma_px * in.pixel_sigma_px) * res.design_effect;
-  ceres::Covariance::Options copt;
-  copt.algorithm_type = ceres::SPARSE_QR;
-  ceres::Covariance cov(copt);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{K, K}};
-  if (!cov.Compute(blocks, problem.get())) {
+  // Kish's design effect 1 + (k − 1) ρ of groups of k corners with intra-group correlation ρ:
+  // E[k ē²] = σ² (1 + (k − 1) ρ) per group, so it is Σ k ē² / Σ e² times the corners per group.
+  const double corners_n = m / 2;
+  res.cell_design_effect = std::max(1.0, sq_cells / std::max(sq, 1e-300) * corners_n / std::max(cells_used, 1));
+  // The covariance, clustered by view (the sandwich, or Huber–White, estimator): whatever the
+  // corners of a view share — the tag detections' errors, the pose's — is counted from the
+  // residuals instead of assumed white. Each view's pose is eliminated (Schur complement):
+  //   S = Σ_v (B_vᵀB_v − W_vᵀ U_v⁻¹ W_v),  g_v = B_vᵀ r_v − W_vᵀ U_v⁻¹ A_vᵀ r_v,
+  //   Cov(K) = S⁻¹ (Σ_v g_v g_vᵀ) S⁻¹ · V / (V − 1),
+  // with A_v, B_v the view's Jacobians in its pose and the intrinsics, U_v = A_vᵀA_v,
+  // W_v = A_vᵀB_v. Errors shared across views by a region of the image are not in it: those
+  // scale it by the image cells' design effect.
+  Eigen::Matrix<double, 8, 8> S = Eigen::Matrix<double, 8, 8>::Zero(), meat = S;
+  for (size_t i = 0; i < views.size(); ++i) {
+    Eigen::Matrix<double, 6, 6> U = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 8> W = Eigen::Matrix<double, 6, 8>::Zero();
+    Eigen::Matrix<double, 8, 8> V = Eigen::Matrix<double, 8, 8>::Zero();
+    Eigen::Matrix<double, 6, 1> a = Eigen::Matrix<double, 6, 1>::Zero();
+    Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
+    for (size_t c = 0; c < views[i]->corners.size(); ++c) {
+      if (!keep[i][c]) continue;
+      const auto cost = TargetCornerCost(views[i]->corners[c], in.pixel_sigma_px);
+      const double* params[2] = {poses[i].data(), K};
+      double r[2];
+      Eigen::Matrix<double, 2, 6, Eigen::RowMajor> A;
+      Eigen::Matrix<double, 2, 8, Eigen::RowMajor> B;
+      double* jac[2] = {A.data(), B.data()};
+      if (!cost->Evaluate(params, r, jac)) continue;
+      const Eigen::Vector2d rv(r[0], r[1]);
+      U += A.transpose() * A;
+      W += A.transpose() * B;
+      V += B.transpose() * B;
+      a += A.transpose() * rv;
+      b += B.transpose() * rv;
+    }
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> Ui(U);
+    S += V - W.transpose() * Ui.solve(W);
+    const Eigen::Matrix<double, 8, 1> g = b - W.transpose() * Ui.solve(a);
+    meat += g * g.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 8, 8>> eig(S);
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues()(0) > 1e-12 * eig.eigenvalues()(7))) {
     res.error = "the covariance could not be computed: the views leave the intrinsics rank-deficient";
     return res;
   }
-  double c[64];
-  cov.GetCovarianceBlock(K, K, c);
+  const Eigen::Matrix<double, 8, 8> Si = eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                                         eig.eigenvectors().transpose();
+  const double nv = static_cast<double>(views.size());
+  const Eigen::Matrix<double, 8, 8> cov = Si * meat * Si * (nv / (nv - 1)) * res.cell_design_effect;
+  // The white-noise covariance, for the report: S⁻¹ times the residual variance.
+  const double s2 = sq / (m - n_params) / (in.pixel_sigma_px * in.pixel_sigma_px);
   for (int i = 0; i < 8; ++i) {
     res.intrinsics(i) = K[i];
-    res.sigma(i) = std::sqrt(std::max(0.0, c[i * 9] * s2));
+    res.sigma(i) = std::sqrt(std::max(0.0, cov(i, i)));
+    res.sigma_white(i) = std::sqrt(std::max(0.0, Si(i, i) * s2));
   }
   const char* names[8] = {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2"};
   const double limits[8] = {in.max_sigma_focal_px, in.max_sigma_focal_px, in.max_sigma_principal_px,

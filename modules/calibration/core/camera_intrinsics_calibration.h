@@ -12,8 +12,11 @@
 // What makes it observable: the focal lengths from the views' tilt (a fronto-parallel view ties
 // f to the distance only), the principal point and the distortion from corners spread over the
 // whole image, into its corners. The tool reports the coverage and refuses a survey that leaves
-// a parameter unobserved. The covariance is scaled by the residual variance and the corners'
-// design effect within a view (they share its pose error). Pure library: Eigen and Ceres.
+// a parameter unobserved. The covariance is the sandwich estimator clustered by view (what the
+// corners of a view share, a tag's detection error or the pose's, comes from the residuals),
+// scaled by the design effect of the image's cells (8 × 6): the model's error in one region of
+// the image, which more views do not average out.
+// Pure library: Eigen and Ceres.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +38,7 @@ using IntrinsicVector = Eigen::Matrix<double, 8, 1>;
 struct TargetCorner {
   Eigen::Vector2d p_T_m = Eigen::Vector2d::Zero();  // on the target's plane (z = 0)
   Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();  // where it was seen, raw (distorted) image
+  int32_t tag = 0;  // the tag's id (for reports; a view's corners are clustered together)
 };
 
 struct TargetView {
@@ -62,9 +66,12 @@ struct CameraIntrinsicsResult {
   std::string error;
   std::vector<std::string> warnings;
   IntrinsicVector intrinsics = IntrinsicVector::Zero();
-  IntrinsicVector sigma = IntrinsicVector::Zero();
+  IntrinsicVector sigma = IntrinsicVector::Zero();        // clustered by view, times the cells' design effect
+  IntrinsicVector sigma_white = IntrinsicVector::Zero();  // as if every corner's error were independent
   int32_t views = 0, views_dropped = 0, corners = 0, outliers = 0, iterations = 0;
-  double rms_px = 0.0, coverage = 0.0, max_tilt_deg = 0.0, design_effect = 1.0;
+  double rms_px = 0.0, coverage = 0.0, max_tilt_deg = 0.0;
+  double cell_design_effect = 1.0;  // corners in one region of the image share the model's error there
+  double systematic_px = 0.0;       // RMS over the image's cells of their mean residual
   std::vector<double> view_rms_px;  // per view used, in input order of the views kept
 };
 

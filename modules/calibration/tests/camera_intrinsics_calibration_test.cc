@@ -34,7 +34,7 @@ std::vector<Eigen::Vector2d> GridCorners() {
   for (int r = 0; r < 6; ++r) {
     for (int c = 0; c < 6; ++c) {
       const Eigen::Vector2d centre(c * pitch, r * pitch);
-      for (const Eigen::Vector2d d : {Eigen::Vector2d(-1, 1), Eigen::Vector2d(1, 1), Eigen::Vector2d(1, -1),
+      for (const Eigen::Vector2d& d : {Eigen::Vector2d(-1, 1), Eigen::Vector2d(1, 1), Eigen::Vector2d(1, -1),
                                       Eigen::Vector2d(-1, -1)}) {
         p.push_back(centre + d * s / 2);
       }
@@ -68,11 +68,11 @@ CameraIntrinsicsInput Survey(int n, double max_tilt_rad, double edge, double noi
     ceres::RotationMatrixToAngleAxis(R.data(), pose);
     for (int i = 0; i < 3; ++i) pose[3 + i] = t(i);
     TargetView v;
-    for (const Eigen::Vector2d& p : grid) {
+    for (size_t j = 0; j < grid.size(); ++j) {
       Eigen::Vector2d uv;
-      if (!ProjectTargetCorner(pose, k.data(), p, &uv)) continue;
+      if (!ProjectTargetCorner(pose, k.data(), grid[j], &uv)) continue;
       if (uv.x() < 2 || uv.y() < 2 || uv.x() > in.width - 3 || uv.y() > in.height - 3) continue;
-      v.corners.push_back({p, uv + Eigen::Vector2d(noise(g), noise(g))});
+      v.corners.push_back({grid[j], uv + Eigen::Vector2d(noise(g), noise(g)), static_cast<int32_t>(j / 4)});
     }
     if (v.corners.size() >= 16) in.views.push_back(v);
   }
@@ -155,7 +155,8 @@ TEST(CameraIntrinsicsCalibration, SurveysThatCannotObserveTheIntrinsicsAreRefuse
     // Fronto-parallel views: the focal length trades against the distance.
     const CameraIntrinsicsResult r = CalibrateCameraIntrinsics(Survey(60, 0.0, 1.0, 0.2, 13));
     EXPECT_FALSE(r.ok);
-    EXPECT_NE(r.error.find("not observed"), std::string::npos) << r.error;
+    EXPECT_TRUE(r.error.find("not observed") != std::string::npos || r.error.find("rank-deficient") != std::string::npos)
+        << r.error;
   }
 }
 
