@@ -10,6 +10,9 @@
 #   316 @ 1400000: a 56 s GPS outage flown on in the mission (fly-away 125 m before it came home)
 #   939 @ 1400000: turned 32° on the pad at the motor cut; the pad-heading yaw hint then taught
 #     the wind 2.6 m/s of error, and a 59 s outage flew 150 m on it
+#   753 @ 3100000: no charge current, a re-landing inside a GPS outage; the touch-down flag
+#     outlived the descent, the estimator fused zero velocity through the lift-off, and the
+#     vehicle climbed to 90 m and crashed
 set -euo pipefail
 roost="$(realpath "$1")"
 tmp=$(mktemp -d)
@@ -39,5 +42,6 @@ done <<'RUNS'
 97 1400000 any
 316 1400000 pad
 939 1400000 pad
+753 3100000 pad
 RUNS
 exit $status

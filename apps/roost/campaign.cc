@@ -454,8 +454,9 @@ void RunCampaign(const CampaignOptions& opt) {
     for (const uint64_t a : airframes) {
       const int64_t ta = WallClockNs();
       const auto files = AirframeCalibration(spec.calibration_cache, a);
-      std::fprintf(stderr, "airframe %d of %zu (seed %" PRIu64 "): %s, %s (%.0f s)\n", ++n, airframes.size(), a,
-                   files.first.c_str(), files.second.c_str(), static_cast<double>(WallClockNs() - ta) * 1e-9);
+      std::fprintf(stderr, "airframe %d of %zu (seed %" PRIu64 "): %s, %s, %s (%.0f s)\n", ++n, airframes.size(), a,
+                   files.calibration.c_str(), files.camera.c_str(), files.camera_mount.c_str(),
+                   static_cast<double>(WallClockNs() - ta) * 1e-9);
     }
   }
   std::map<int32_t, std::string> lines;  // by run: written in run order

@@ -207,18 +207,20 @@ void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t tick
   RecordOneSortie(dir, seed, ticks, o, "calflight");
 }
 
-void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64_t airframe_seed) {
+void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64_t airframe_seed,
+                                   const std::string& camera_file) {
   SimOverrides o;
   o.airframe_seed = airframe_seed;
+  o.camera_file = camera_file;
   o.mission_file = "config/missions/camera_calibration.yaml";
   RecordOneSortie(dir, seed, 200'000, o, "camflight");
 }
 
-std::pair<std::string, std::string> AirframeCalibration(const std::string& cache, uint64_t airframe_seed) {
+AirframeFiles AirframeCalibration(const std::string& cache, uint64_t airframe_seed) {
   namespace fs = std::filesystem;
   const std::string dir = cache + "/airframe-" + std::to_string(airframe_seed);
-  const std::string cal = dir + "/calibration.yaml", cam = dir + "/camera_mount.yaml";
-  if (fs::exists(cal) && fs::exists(cam)) return {cal, cam};
+  const AirframeFiles f{dir + "/calibration.yaml", dir + "/intrinsics.yaml", dir + "/camera_mount.yaml"};
+  if (fs::exists(f.calibration) && fs::exists(f.camera) && fs::exists(f.camera_mount)) return f;
   fs::create_directories(dir);
   // The flights' seeds follow the airframe's, so every process that fills the cache writes the
   // same values (the provenance names its own scratch directory); that directory keeps two
@@ -227,12 +229,17 @@ std::pair<std::string, std::string> AirframeCalibration(const std::string& cache
   fs::remove_all(work);
   RecordCalibrationFlight(work + "/calflight", airframe_seed % 1'000'000'007ULL, 650'000, airframe_seed);
   CalibrateExtrinsics(work + "/calflight", work + "/calibration.yaml", 6.0);
-  RecordCameraCalibrationFlight(work + "/camflight", airframe_seed % 1'000'000'009ULL, airframe_seed);
-  CalibrateCameraMount(work + "/camflight", work + "/camera_mount.yaml", false);
-  fs::rename(work + "/calibration.yaml", cal);
-  fs::rename(work + "/camera_mount.yaml", cam);
+  WriteCameraSurvey(work + "/survey", 200, airframe_seed % 1'000'000'021ULL, "schedules/roost_stack.yaml", {},
+                    airframe_seed);
+  CalibrateCamera(work + "/survey", work + "/intrinsics.yaml");
+  RecordCameraCalibrationFlight(work + "/camflight", airframe_seed % 1'000'000'009ULL, airframe_seed,
+                                work + "/intrinsics.yaml");
+  CalibrateCameraMount(work + "/camflight", work + "/camera_mount.yaml", true);
+  fs::rename(work + "/calibration.yaml", f.calibration);
+  fs::rename(work + "/intrinsics.yaml", f.camera);
+  fs::rename(work + "/camera_mount.yaml", f.camera_mount);
   fs::remove_all(work);
-  return {cal, cam};
+  return f;
 }
 
 void AddSimCommand(CLI::App& app) {
@@ -310,9 +317,10 @@ void AddSimCommand(CLI::App& app) {
       if (spec.calibrate && d.airframe_seed != 0) {
         // Calibrate-then-fly: the airframe's own calibration, made once (roost campaign makes
         // them before the runs; a lone run makes its airframe's if the cache lacks it).
-        const auto [cal, cam] = AirframeCalibration(spec.calibration_cache, d.airframe_seed);
-        o->overrides.calibration_file = cal;
-        o->overrides.camera_mount_file = cam;
+        const AirframeFiles f = AirframeCalibration(spec.calibration_cache, d.airframe_seed);
+        o->overrides.calibration_file = f.calibration;
+        o->overrides.camera_file = f.camera;
+        o->overrides.camera_mount_file = f.camera_mount;
       }
       *sorties_max = spec.sorties;
       *hours = spec.hours;

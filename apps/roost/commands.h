@@ -115,15 +115,20 @@ void ApplyCalibrationFlight(SimOverrides* ov);
 void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks = 650'000,
                              uint64_t airframe_seed = 0);
 // The camera calibration flight (`--scenario camera-calibration`), 200 s: take-off, the block over
-// the pad, landing.
-void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64_t airframe_seed);
+// the pad, landing; vision flies with `camera_file`'s intrinsics when one is given.
+void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64_t airframe_seed,
+                                   const std::string& camera_file = "");
 // roost calibrate extrinsics / camera-mount on a log; "" out: beside it. Returns the file written.
 std::string CalibrateExtrinsics(const std::string& log, const std::string& out, double window_s);
 std::string CalibrateCameraMount(const std::string& log, const std::string& out, bool hold_intrinsics);
-// A drawn airframe's calibration (--calibration and --camera-mount files) from its own two
-// calibration flights, made once and cached under `cache`/airframe-SEED/ (the files appear
-// whole, by rename, so concurrent runs of one campaign can share the cache).
-std::pair<std::string, std::string> AirframeCalibration(const std::string& cache, uint64_t airframe_seed);
+// A drawn airframe's calibration from its camera survey and its own two calibration flights:
+// the --calibration, --camera and --camera-mount files (the mount solved with the survey's
+// intrinsics held), made once and cached under `cache`/airframe-SEED/ (the files appear whole,
+// by rename, so concurrent runs of one campaign can share the cache).
+struct AirframeFiles {
+  std::string calibration, camera, camera_mount;
+};
+AirframeFiles AirframeCalibration(const std::string& cache, uint64_t airframe_seed);
 
 // Writes a whole text file; throws ConfigError naming it when it cannot.
 void WriteTextFile(const std::string& path, const std::string& text);

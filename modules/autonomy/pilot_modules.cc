@@ -417,8 +417,8 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     st.pilot = s.pilot;
     st.result = s.result;
     st.airborne = out.motors == MotorMode::kFly || out.motors == MotorMode::kDescend;
-    const bool touching = (static_cast<Pilot>(s.pilot) == Pilot::kLanding && s.landing.touchdown_since_ns >= 0) ||
-                          (static_cast<Pilot>(s.pilot) == Pilot::kEmergency && s.emergency.touchdown_since_ns >= 0);
+    const bool touching = (static_cast<Pilot>(s.pilot) == Pilot::kLanding && TouchdownBeingConfirmed(s.landing)) ||
+                          (static_cast<Pilot>(s.pilot) == Pilot::kEmergency && TouchdownBeingConfirmed(s.emergency));
     st.on_ground = !st.airborne || touching;
     st.camera_on = out.camera_on;
     st.invalid_transitions = s.invalid_before + Invalid();

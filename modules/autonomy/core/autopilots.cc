@@ -112,6 +112,14 @@ const char* ReasonName(Reason r) {
   return "?";
 }
 
+bool TouchdownBeingConfirmed(const LandingState& s) {
+  return s.phase == LandingPhase::kDescend && s.touchdown_since_ns >= 0;
+}
+
+bool TouchdownBeingConfirmed(const EmergencyState& s) {
+  return s.phase == EmergencyPhase::kDescend && s.touchdown_since_ns >= 0;
+}
+
 bool TouchdownNow(double speed_mps, double ref_below_m, double thrust_ratio, const PilotInputs& in) {
   const bool still = std::abs(in.v_W_mps.z()) < speed_mps;
   const bool blocked = in.z_ref_m < in.p_W_m.z() - ref_below_m;

@@ -233,6 +233,14 @@ struct EmergencyState {
 extern const MachineSpec kEmergencySpec;
 PilotResult StepEmergency(const PilotParams& p, const PilotInputs& in, EmergencyState* s, PilotOutputs* out);
 
+// A touch-down being confirmed now (the legs on the ground, motors still on): only in the
+// descent. The time of a confirmed touch-down stays in the state through the wait for charge
+// current and the lift-off of a re-landing, when the vehicle is in the air again (campaign run
+// 753 @ 3100000: the estimator, told the vehicle was on its legs, clamped its velocity to zero
+// through the climb and the vehicle climbed to 90 m).
+bool TouchdownBeingConfirmed(const LandingState& s);
+bool TouchdownBeingConfirmed(const EmergencyState& s);
+
 // Touch-down: the vehicle has stopped sinking although its reference keeps descending, and the
 // controller has backed off its thrust, for touchdown_hold_s. Exposed for the tests.
 bool TouchdownNow(double speed_mps, double ref_below_m, double thrust_ratio, const PilotInputs& in);

@@ -712,6 +712,43 @@ TEST(Autopilots, LandingTable) {
   ExpectCovered(kLandingSpec);
 }
 
+// The touch-down flag (AutopilotStatus.on_ground: the estimator fuses zero velocity on it) is
+// set while a touch-down is being confirmed only, not through the wait for charge current and
+// the re-landing's lift-off after it (campaign run 753 @ 3100000 climbed to 90 m on it).
+TEST(Autopilots, TheTouchdownFlagDoesNotOutliveTheDescent) {
+  const PilotParams p;
+  const Route r = TestRoute();
+  PilotInputs in = Hovering();
+  OnGround(&in);
+  LandingState s;
+  s.phase = LandingPhase::kDescend;
+  s.since_ns = in.t_ns;
+  PilotOutputs out;
+  StepLanding(p, r, in, &s, &out);
+  EXPECT_TRUE(TouchdownBeingConfirmed(s));
+  in.t_ns += kSec;
+  out = {};
+  StepLanding(p, r, in, &s, &out);
+  ASSERT_EQ(s.phase, LandingPhase::kWaitCharge);
+  EXPECT_FALSE(TouchdownBeingConfirmed(s));
+  // No charge current: the re-landing lifts off, with the touch-down's time still in the state.
+  in.airborne = false;
+  in.contact = true;
+  in.t_ns += 6 * kSec;
+  out = {};
+  StepLanding(p, r, in, &s, &out);
+  ASSERT_EQ(s.phase, LandingPhase::kLiftOff);
+  EXPECT_GE(s.touchdown_since_ns, 0);
+  EXPECT_FALSE(TouchdownBeingConfirmed(s));
+
+  EmergencyState e;
+  e.phase = EmergencyPhase::kDone;
+  e.touchdown_since_ns = in.t_ns;
+  EXPECT_FALSE(TouchdownBeingConfirmed(e));
+  e.phase = EmergencyPhase::kDescend;
+  EXPECT_TRUE(TouchdownBeingConfirmed(e));
+}
+
 TEST(Autopilots, EmergencyTable) {
   const PilotParams p;
   {
