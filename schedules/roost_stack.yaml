@@ -102,6 +102,7 @@ connections:
   - {from: input.mag, to: estimator.mag}
   - {from: estimator_control.command, to: estimator.command, delay: 1}   # 20 Hz -> 1 kHz
   - {from: vision.fix, to: estimator.pad_fix, delay: 1}   # GPS lost: the tags fix the vehicle against the held pad
+  - {from: vision.flow, to: estimator.flow, delay: 1}     # GPS lost: the ground velocity from the camera's flow
   - {from: position.target, to: attitude.target, delay: 1}             # 200 Hz -> 1 kHz
   - {from: estimator.nav, to: attitude.nav}
   - {from: estimator.nav, to: failure.nav}

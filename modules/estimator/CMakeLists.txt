@@ -2,7 +2,7 @@
 add_library(roost_estimator_core
   core/eskf.cc core/eskf_math.cc core/propagation.cc core/init.cc core/health.cc
   core/aid_sources/gnss.cc core/aid_sources/barometer.cc core/aid_sources/magnetometer.cc
-  core/aid_sources/pad.cc core/aid_sources/drag.cc)
+  core/aid_sources/pad.cc core/aid_sources/drag.cc core/aid_sources/flow.cc)
 target_include_directories(roost_estimator_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
 target_link_libraries(roost_estimator_core PUBLIC Eigen3::Eigen roost_math_core)

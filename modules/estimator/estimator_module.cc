@@ -34,7 +34,7 @@ struct EkfModuleParams {
 
 struct EkfModuleState {
   EskfState filter;
-  int64_t imu_seq = 0, gps_seq = 0, baro_seq = 0, mag_seq = 0, cmd_seq = 0, pad_seq = 0;
+  int64_t imu_seq = 0, gps_seq = 0, baro_seq = 0, mag_seq = 0, cmd_seq = 0, pad_seq = 0, flow_seq = 0;
   int32_t init_counter = 0;
   int64_t input_invalid = 0;
   bool standby = false;     // stopped by command until the next initialisation
@@ -53,6 +53,7 @@ struct EkfModuleState {
     v(9, "standby", s.standby);
     v(10, "standbys", s.standbys);
     v(11, "pad_seq", s.pad_seq);
+    v(12, "flow_seq", s.flow_seq);
   }
 };
 
@@ -67,6 +68,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
     init.Declare("mag", &mag_);
     init.Declare("command", &command_);
     init.Declare("pad_fix", &pad_fix_);
+    init.Declare("flow", &flow_);
     init.Declare("nav", &nav_);
     init.Declare("health", &health_);
     init.Declare("covariance", &covariance_);
@@ -101,6 +103,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
       state_.mag_seq = mag_.seq();
       state_.imu_seq = imu_.seq();
       state_.pad_seq = pad_fix_.seq();
+      state_.flow_seq = flow_.seq();
       PublishNav(ctx);
       if (ctx.tick % 50 == 0) PublishHealth(ctx);
       return;
@@ -146,6 +149,11 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
       state_.pad_seq = pad_fix_.seq();
       const PadFix& pf = pad_fix_.Get();
       AddPadFix(fp, {pf.t_ns, pf.p_WB_m, pf.sigma_m}, &f);  // the IMU is the body origin
+    }
+    if (flow_.seq() != state_.flow_seq) {
+      state_.flow_seq = flow_.seq();
+      const FlowVelocity& fv = flow_.Get();
+      AddFlow(fp, {fv.t_ns, fv.v_W_mps, fv.sigma_mps}, &f);
     }
     if (imu_.seq() != state_.imu_seq) {
       state_.imu_seq = imu_.seq();
@@ -208,6 +216,10 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
       h.nis[i] = std::isfinite(f.health[i].last_nis) ? f.health[i].last_nis : -1.0;
     }
     h.mag_excluded = f.health[static_cast<int>(Sensor::kMag)].excluded;
+    h.flow_accepted = f.flow.accepted;
+    h.flow_rejected = f.flow.rejected;
+    h.flow_excluded = f.flow.excluded;
+    h.flow_late = f.flow.late;
     h.imu_invalid = f.imu_invalid;
     h.imu_out_of_order = f.imu_out_of_order;
     h.imu_overflow = f.imu_overflow;
@@ -240,6 +252,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
   Input<io::MagSample> mag_;
   Input<EstimatorCommand> command_;
   Input<PadFix> pad_fix_;
+  Input<FlowVelocity> flow_;
   Output<NavState> nav_;
   Output<EstimatorHealth> health_;
   Output<EstimatorCovariance> covariance_;

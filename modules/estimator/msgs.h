@@ -91,6 +91,22 @@ struct PadFix {
   }
 };
 
+// The downward camera's ground velocity while GPS is lost (vision.pad → estimator; core/flow.h).
+struct FlowVelocity {
+  int64_t t_ns = 0;  // midway between the two exposures (the velocity's validity)
+  Eigen::Vector2d v_W_mps = Eigen::Vector2d::Zero();
+  double sigma_mps = 0.0;
+  double height_m = 0.0;  // the camera above the ground
+  static constexpr std::string_view kTypeName = "roost.estimator.FlowVelocity";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns", .doc = "between the two exposures"});
+    v(2, "v_W_mps", s.v_W_mps, {.unit = "m/s", .doc = "camera ground velocity, site ENU (x, y)"});
+    v(3, "sigma_mps", s.sigma_mps, {.unit = "m/s", .doc = "1σ per axis"});
+    v(4, "height_m", s.height_m, {.unit = "m", .doc = "camera above the ground"});
+  }
+};
+
 struct EstimatorHealth {
   int64_t t_ns = 0;
   int32_t status = 0;
@@ -121,6 +137,7 @@ struct EstimatorHealth {
   double k_drag_per_s = 0.0;
   int64_t drag_excluded = 0;
   double gust_sigma_mps = 0.0;
+  int64_t flow_accepted = 0, flow_rejected = 0, flow_excluded = 0, flow_late = 0;
   static constexpr std::string_view kTypeName = "roost.estimator.EstimatorHealth";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -152,6 +169,10 @@ struct EstimatorHealth {
     v(26, "k_drag_per_s", s.k_drag_per_s, {.unit = "1/s", .doc = "rotor drag coefficient at hover thrust"});
     v(27, "drag_excluded", s.drag_excluded, {.doc = "drag samples outside free flight: not fused"});
     v(28, "gust_sigma_mps", s.gust_sigma_mps, {.unit = "m/s", .doc = "gust strength the filter assumes (learnt)"});
+    v(29, "flow_accepted", s.flow_accepted, {.doc = "camera ground velocities fused"});
+    v(30, "flow_rejected", s.flow_rejected, {.doc = "... failed the chi-square gate"});
+    v(31, "flow_excluded", s.flow_excluded, {.doc = "... not fused: GPS aiding, or on the legs"});
+    v(32, "flow_late", s.flow_late, {.doc = "... older than the delayed horizon"});
   }
 };
 

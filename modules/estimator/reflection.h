@@ -100,6 +100,7 @@ struct Reflection<estimator::EskfParams> {
     v(57, "init_sigma_wind_mps", s.init_sigma_wind_mps, {.unit = "m/s", .min = 0.01, .max = 50});
     v(58, "init_sigma_drag_coef", s.init_sigma_drag_coef, {.unit = "1/s", .min = 1e-4, .max = 5});
     v(59, "gate_drag", s.gate_drag, {.min = 1, .max = 1e6, .doc = "2 dof"});
+    v(70, "gate_flow", s.gate_flow, {.min = 1, .max = 1e6, .doc = "camera ground velocity (while GPS is lost), 2 dof"});
     v(69, "ground_zero_velocity_sigma_mps", s.ground_zero_velocity_sigma_mps, {.unit = "m/s", .min = 0, .max = 10,
         .doc = "on the legs: zero-velocity update at the drag cadence with this sigma; 0: off"});
     v(66, "drag_reset_sigma_v_mps", s.drag_reset_sigma_v_mps, {.unit = "m/s", .min = 0, .max = 50,
@@ -260,6 +261,7 @@ struct Reflection<estimator::EskfState> {
     v(50, "previous_yaw_sigma_rad", s.previous_yaw_sigma_rad, {.unit = "rad"});
     v(51, "on_ground", s.on_ground);
     v(52, "zero_velocity", s.zero_velocity);
+    v(53, "flow", s.flow);
   }
 };
 

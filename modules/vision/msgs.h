@@ -49,6 +49,8 @@ struct VisionStatus {
   int64_t detections = 0, pnp_failures = 0;
   int64_t not_in_bundle = 0, weak = 0, clipped = 0;
   float last_decimate = 1.0f;
+  int64_t flows = 0;                 // ground velocities published (GPS lost, full frames)
+  int64_t flow_flat = 0, flow_ambiguous = 0, flow_off_frame = 0;  // matches refused, by reason
   static constexpr std::string_view kTypeName = "roost.vision.VisionStatus";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -64,6 +66,10 @@ struct VisionStatus {
     v(10, "weak", s.weak);
     v(11, "clipped", s.clipped);
     v(12, "last_decimate", s.last_decimate);
+    v(13, "flows", s.flows, {.doc = "camera ground velocities published (GPS lost)"});
+    v(14, "flow_flat", s.flow_flat, {.doc = "flow refused: too little texture"});
+    v(15, "flow_ambiguous", s.flow_ambiguous, {.doc = "flow refused: no clear match"});
+    v(16, "flow_off_frame", s.flow_off_frame, {.doc = "flow refused: the search left the frame"});
   }
 };
 

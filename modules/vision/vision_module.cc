@@ -7,6 +7,7 @@
 #include "modules/estimator/msgs.h"
 #include "modules/io/msgs.h"
 #include "modules/math/core/rotation.h"
+#include "modules/vision/core/flow.h"
 #include "modules/vision/core/vision.h"
 #include "modules/vision/msgs.h"
 
@@ -109,6 +110,9 @@ struct PadModuleParams {
   // A frame stamped t shows the scene at t − this (exposure to stamp: the sensor's readout and
   // the USB transfer); `roost calibrate camera-mount` measures it. 0: the stamp is the exposure.
   int64_t camera_time_offset_ns = 0;
+  // Ground velocity from consecutive full frames while GPS is lost (core/flow.h).
+  bool flow = true;
+  FlowParams flow_params;
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -137,6 +141,11 @@ struct PadModuleParams {
         .doc = "regions of less local black-to-white contrast are not searched for tags (the tags': 150-210 DN)"});
     v(20, "camera_time_offset_ns", s.camera_time_offset_ns, {.unit = "ns", .min = -1e8, .max = 1e8,
         .doc = "a frame stamped t shows the scene at t - this (roost calibrate camera-mount)"});
+    v(21, "flow", s.flow, {.doc = "GPS lost: the ground velocity from consecutive full frames (optical flow)"});
+    v(22, "flow_match_sigma_px", s.flow_params.match_sigma_px, {.unit = "px", .min = 0.05, .max = 20,
+        .doc = "1σ of the flow's matched shift"});
+    v(23, "flow_search_px", s.flow_params.search_px, {.unit = "px", .min = 2, .max = 40,
+        .doc = "flow search, in pixels of the 4x shrunk frame, around the rotation's prediction"});
   }
 };
 
@@ -151,6 +160,11 @@ struct PadModuleState {
   // The navigation state at each of the last steps: a frame is placed in the world with the pose
   // of its exposure, not of the step that processes it (the camera's and vision's latency).
   std::vector<estimator::NavState> nav_history;
+  // The last full frame shrunk for the flow, with its exposure's time, attitude and height.
+  Blob flow_frame;
+  int64_t flow_t_ns = -1;
+  Eigen::Quaterniond flow_q_WC = Eigen::Quaterniond::Identity();
+  double flow_height_m = 0.0;
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -162,6 +176,10 @@ struct PadModuleState {
     v(6, "window", s.window);
     v(7, "anchor", s.anchor);
     v(8, "nav_history", s.nav_history);
+    v(9, "flow_frame", s.flow_frame);
+    v(10, "flow_t_ns", s.flow_t_ns, {.unit = "ns"});
+    v(11, "flow_q_WC", s.flow_q_WC);
+    v(12, "flow_height_m", s.flow_height_m, {.unit = "m"});
   }
 };
 
@@ -188,6 +206,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
     init.Declare("status", &status_);
     init.Declare("window", &window_);
     init.Declare("fix", &fix_);
+    init.Declare("flow", &flow_);
   }
 
   void Step(const TickContext& ctx) override {
@@ -288,6 +307,12 @@ class PadModule final : public StatefulModule<PadModuleState> {
     const float decimate = ChooseDecimation(layout_, k, height);
     st.last_decimate = decimate;
     rect_.Rectify(image, x0, y0, w, h, rectified_.data());
+    const bool full_frame = x0 == 0 && y0 == 0 && w == k.width && h == k.height && fw == k.width && fh == k.height;
+    if (full_frame) {
+      Flow(ctx, nav, t_exposure_ns, R_WC, height);
+    } else {
+      state_.flow_t_ns = -1;  // a window: the next full frame starts a new pair
+    }
     DetectStats ds;
     const std::vector<TagDetection> dets = detector_.Detect(rectified_.data(), w, h, w, x0, y0, decimate, &ds);
     st.detections += static_cast<int64_t>(dets.size());
@@ -308,6 +333,50 @@ class PadModule final : public StatefulModule<PadModuleState> {
     *out = PadInWorld(r, nav.p_WB_m, nav.q_WB, p_.p_BC_m, R_BC_, t_exposure_ns, p_.pose_jitter_sigma_m, att_sigma);
     meas_p_WB_ = nav.p_WB_m;
     return true;
+  }
+
+  // The ground velocity between the last full frame and this one (rectified_ holds it), while
+  // GPS is lost: core/flow.h. The frame is kept for the next one either way.
+  void Flow(const TickContext& ctx, const estimator::NavState& nav, int64_t t_exposure_ns, const Eigen::Matrix3d& R_WC,
+            double height_m) {
+    const Intrinsics& k = p_.camera;
+    if (!p_.flow || nav.gps_aiding || height_m < p_.flow_params.min_height_m) {
+      state_.flow_t_ns = -1;
+      return;
+    }
+    ShrinkFrame(rectified_.data(), k.width, k.height, p_.flow_params.shrink, &shrunk_);
+    const int64_t dt_ns = t_exposure_ns - state_.flow_t_ns;
+    if (state_.flow_t_ns >= 0 && dt_ns > 0 && dt_ns <= 150'000'000 &&
+        state_.flow_frame.bytes.size() == shrunk_.size()) {
+      const Eigen::Matrix3d R_WC1 = state_.flow_q_WC.toRotationMatrix();
+      const Eigen::Vector2d c1 = FlowPatchCentre(p_.flow_params, k.width, k.height);
+      const FlowMatch m = MatchFlow(p_.flow_params, reinterpret_cast<const uint8_t*>(state_.flow_frame.bytes.data()),
+                                    shrunk_.data(), shrunk_.size(), k.width, k.height,
+                                    RotationOnlyPixel(k, R_WC1, R_WC, c1));
+      VisionStatus& st = state_.status;
+      Eigen::Vector2d v;
+      const double dt_s = static_cast<double>(dt_ns) * 1e-9;
+      if (m.ok && FlowVelocity(k, R_WC1, R_WC, state_.flow_height_m, height_m, dt_s, m.c1_px, m.c2_px, &v)) {
+        estimator::FlowVelocity& out = flow_.Mutable();
+        out.t_ns = state_.flow_t_ns + dt_ns / 2;
+        out.v_W_mps = v;
+        // The matched shift's σ at this height, over the frame interval.
+        out.sigma_mps = p_.flow_params.match_sigma_px * 0.5 * (state_.flow_height_m + height_m) / k.fx / dt_s;
+        out.height_m = height_m;
+        flow_.Commit(ctx);
+        ++st.flows;
+      } else if (m.reason == 1) {
+        ++st.flow_flat;
+      } else if (m.reason == 2) {
+        ++st.flow_ambiguous;
+      } else {
+        ++st.flow_off_frame;
+      }
+    }
+    state_.flow_frame.bytes.assign(shrunk_.begin(), shrunk_.end());
+    state_.flow_t_ns = t_exposure_ns;
+    state_.flow_q_WC = Eigen::Quaterniond(R_WC);
+    state_.flow_height_m = height_m;
   }
 
   static constexpr size_t kNavHistory = 8;     // 400 ms at 20 Hz
@@ -380,6 +449,8 @@ class PadModule final : public StatefulModule<PadModuleState> {
   Output<VisionStatus> status_;
   Output<io::CameraWindow> window_;
   Output<estimator::PadFix> fix_;
+  Output<estimator::FlowVelocity> flow_;
+  std::vector<uint8_t> shrunk_;  // scratch for the flow, sized at the first use
   Eigen::Vector3d meas_p_WB_ = Eigen::Vector3d::Zero();  // the estimate the last measurement used (set before use)
 };
 

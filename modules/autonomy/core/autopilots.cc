@@ -388,6 +388,8 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
       }
       break;
     case LandingPhase::kReturn:
+      // GPS lost: the camera streams on the way home, for its ground velocity (vision's flow).
+      out->camera_on = !in.gps_aiding;
       if (in.traj_done || in.traj_rejected) {
         if (p.vision_landing) {
           Go(m, LandingPhase::kApproach, in.t_ns, s);

@@ -24,6 +24,7 @@ bool FuseDue(const EskfParams& p, EskfState* s, ErrVec* dx) {
     if (m.kind == kKindBaro) FuseBaro(p, m, s);
     if (m.kind == kKindMag) FuseMag(p, m, s);
     if (m.kind == kKindPad) FusePad(p, m, s);
+    if (m.kind == kKindFlow) FuseFlow(p, m, s);
     *dx += BoxMinus(s->x, before);
     fused_any = true;
   }
@@ -110,9 +111,11 @@ void PushRing(const ImuMeas& m, EskfState* s) {
 
 }  // namespace
 
-void QueueMeasurement(const Pending& m, Sensor sensor, EskfState* s) {
+void QueueMeasurement(const Pending& m, Sensor sensor, EskfState* s) { QueueMeasurement(m, &H(s, sensor), s); }
+
+void QueueMeasurement(const Pending& m, SensorHealth* h, EskfState* s) {
   if (m.t_ns < s->t_ns) {
-    ++H(s, sensor).late;  // the horizon already passed it: counted, never fused out of order
+    ++h->late;  // the horizon already passed it: counted, never fused out of order
     return;
   }
   if (s->pending_count == kPendingCap) {

@@ -145,6 +145,7 @@ struct EskfParams {
   double gate_mag = 16.27;
   double gate_pad = 16.27;
   double gate_drag = 13.82;              // 2 dof
+  double gate_flow = 13.82;              // 2 dof
   // Sustained rejection for this long resets the affected states.
   int64_t reset_after_ns = 3'000'000'000;
   // No GPS position reset below this height (site frame): in the touch-down a reset's step is
@@ -255,9 +256,19 @@ struct PadFixMeas {
   Eigen::Vector3d sigma_m = Eigen::Vector3d::Constant(0.1);
 };
 
+// The horizontal ground velocity of the camera from the downward camera's flow (vision.pad,
+// core/flow.h; validity: between its two exposures), with its 1σ per axis. Fused only while GPS
+// does not aid and the vehicle is not on its legs; the camera's lever arm (ω × p_BC, 6 cm) is
+// neglected.
+struct FlowMeas {
+  int64_t t_ns = 0;
+  Eigen::Vector2d v_W_mps = Eigen::Vector2d::Zero();
+  double sigma_mps = 0.2;
+};
+
 // A measurement waiting for the delayed horizon to reach its time.
 struct Pending {
-  int32_t kind = 0;  // 0 GPS, 1 baro, 2 mag, 3 pad fix (b: its σ)
+  int32_t kind = 0;  // 0 GPS, 1 baro, 2 mag, 3 pad fix (b: its σ), 4 flow (a: v_x, v_y, σ)
   int64_t t_ns = 0;
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  // GPS position, mag field, baro (x)
   Eigen::Vector3d b = Eigen::Vector3d::Zero();  // GPS velocity
@@ -364,6 +375,7 @@ struct EskfState {
   // 3.5 m/s while the vehicle sat still).
   bool on_ground = false;
   SensorHealth zero_velocity;  // the zero-velocity updates on the legs (see drag_samples)
+  SensorHealth flow;           // the camera's ground velocity (excluded: while GPS aids)
 };
 
 // ---- the filter's operations (time is the samples' own) -------------------------------------
@@ -381,6 +393,7 @@ void AddGps(const EskfParams& p, const GpsMeas& m, EskfState* s);
 void AddBaro(const EskfParams& p, const BaroMeas& m, EskfState* s);
 void AddMag(const EskfParams& p, const MagMeas& m, EskfState* s);
 void AddPadFix(const EskfParams& p, const PadFixMeas& m, EskfState* s);
+void AddFlow(const EskfParams& p, const FlowMeas& m, EskfState* s);
 // The gust σ the process noise uses now (learnt, or the prior).
 double GustSigma(const EskfParams& p, const EskfState& s);
 // GPS position is aiding the filter: received within gps_timeout_ns and not rejected for long.
@@ -425,6 +438,8 @@ double PredictBaro(const Nominal& x);
 Eigen::Matrix<double, 1, kN> JacobianBaro(const Nominal& x);
 Eigen::Vector3d PredictPadFix(const Nominal& x);
 Eigen::Matrix<double, 3, kN> JacobianPadFix(const Nominal& x);
+Eigen::Vector2d PredictFlow(const Nominal& x);
+Eigen::Matrix<double, 2, kN> JacobianFlow(const Nominal& x);
 Eigen::Vector3d PredictMag(const Nominal& x);
 Eigen::Matrix<double, 3, kN> JacobianMag(const Nominal& x);
 // Drag: the horizontal specific force for a thrust per mass f_z (m/s², a known input).

@@ -14,7 +14,7 @@
 namespace roost::estimator {
 
 // Kinds of queued measurements (Pending::kind).
-inline constexpr int kKindGps = 0, kKindBaro = 1, kKindMag = 2, kKindPad = 3;
+inline constexpr int kKindGps = 0, kKindBaro = 1, kKindMag = 2, kKindPad = 3, kKindFlow = 4;
 
 // e^(−x) for the small x of one filter step (dt/τ ≈ 1e-5): the series to x³ differs from exp
 // by under x⁴/24, far below double precision there.
@@ -98,6 +98,7 @@ void FuseGps(const EskfParams& p, const Pending& m, EskfState* s);
 void FuseBaro(const EskfParams& p, const Pending& m, EskfState* s);
 void FuseMag(const EskfParams& p, const Pending& m, EskfState* s);
 void FusePad(const EskfParams& p, const Pending& m, EskfState* s);
+void FuseFlow(const EskfParams& p, const Pending& m, EskfState* s);
 // Drag: fuses the mean of the IMU samples accumulated at the horizon (not queued: the samples
 // are the horizon's own). Returns true if the state changed.
 bool FuseDrag(const EskfParams& p, const Eigen::Vector3d& accel_mean_mps2,
@@ -119,5 +120,6 @@ bool CompleteInit(const EskfParams& p, int64_t t_ns, EskfState* s);
 // ---- the delayed horizon and the output predictor (eskf_horizon.cc) ----------------------------
 void Repropagate(const EskfParams& p, EskfState* s);
 void QueueMeasurement(const Pending& m, Sensor sensor, EskfState* s);
+void QueueMeasurement(const Pending& m, SensorHealth* h, EskfState* s);
 
 }  // namespace roost::estimator

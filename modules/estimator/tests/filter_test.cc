@@ -184,6 +184,46 @@ TEST(EskfFilter, OnTheLegsZeroVelocityIsFused) {
   EXPECT_GT(residual_speed(false), 0.3);
 }
 
+// The camera's ground velocity (vision.pad's flow) pulls a wrong velocity back while GPS is
+// lost, and is left out while GPS aids.
+TEST(EskfFilter, FlowVelocityIsFusedOnlyWithoutGps) {
+  auto residual = [](bool gps_lost, bool with_flow, int64_t* excluded) {
+    Flight r(6);
+    r.Until(20.0);
+    EXPECT_EQ(r.s.status, Status::kOk);
+    r.w.gps_outage = gps_lost;
+    r.Until(22.0);  // the fixes in flight drain, GPS stops aiding
+    r.s.x.v_W_mps += Eigen::Vector3d(0.6, -0.5, 0.0);
+    r.s.P.block<3, 3>(kV, kV) += Eigen::Matrix3d::Identity() * 0.5;
+    for (int i = 0; i < 40; ++i) {  // 20 Hz for 2 s, each 60 ms old when it arrives
+      const double t = 22.0 + 0.05 * (i + 1);
+      r.Until(t);
+      if (with_flow) {
+        const int64_t t_meas = static_cast<int64_t>((t - 0.06) * 1e9);
+        const Eigen::Vector3d v = testing::Truth(r.f, t - 0.06).v_W_mps;
+        AddFlow(r.p, {t_meas, v.head<2>(), 0.2}, &r.s);
+      }
+    }
+    r.Until(24.5);
+    *excluded = r.s.flow.excluded;
+    return (r.s.x.v_W_mps - testing::Truth(r.f, 24.5).v_W_mps).head<2>().norm();
+  };
+  int64_t excluded = 0;
+  const double with = residual(true, true, &excluded);
+  EXPECT_EQ(excluded, 0);
+  const double without = residual(true, false, &excluded);
+  EXPECT_LT(with, 0.15);
+  EXPECT_GT(without, 0.4);
+  residual(false, true, &excluded);
+  EXPECT_EQ(excluded, 40);  // GPS aids: every one left out
+  // Bad samples are counted, never fused.
+  Flight r(7);
+  r.Until(12.0);
+  AddFlow(r.p, {r.s.t_ns, Eigen::Vector2d(std::nan(""), 0.0), 0.2}, &r.s);
+  AddFlow(r.p, {r.s.t_ns, Eigen::Vector2d(0.1, 0.0), 0.0}, &r.s);
+  EXPECT_EQ(r.s.flow.invalid, 2);
+}
+
 // An airframe with installed hard iron of tens of µT and 6 % soft iron: with its calibration
 // the field is fused all flight; with the hard iron alone the soft iron's error (≈ 3 µT) is left
 // in every sample and the consistency gate or the filter refuses the field.

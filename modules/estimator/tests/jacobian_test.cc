@@ -94,6 +94,9 @@ TEST(EskfJacobian, MeasurementModelsMatchFiniteDifferences) {
       ExpectClose(JacobianPadFix(x),
                   NumericJacobian<3>(x, [](const Nominal& y) { return PredictPadFix(y); }), 1e-7,
                   "pad fix", id);
+      ExpectClose(JacobianFlow(x),
+                  NumericJacobian<2>(x, [](const Nominal& y) { return PredictFlow(y); }), 1e-7,
+                  "camera ground velocity (flow)", id);
       EskfParams p;
       const double f_z = U(g, 5.0, 15.0);
       ExpectClose(JacobianDrag(p, x, f_z),
