@@ -665,22 +665,35 @@ std::string CalibrateCameraMount(const std::string& log, const std::string& out,
   const std::string truth = dir + "/truth.yaml";
   if (fs::exists(truth)) {
     try {
-      const YAML::Node c = YAML::LoadFile(truth)["camera"];
+      const YAML::Node all = YAML::LoadFile(truth);
+      const YAML::Node c = all["camera"];
       Eigen::Vector3d e;
       for (int i = 0; i < 3; ++i) e(i) = c["mount_rpy_rad"][i].as<double>();
       auto zyx = [](const Eigen::Vector3d& a) {
         return (Eigen::AngleAxisd(a.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a.y(), Eigen::Vector3d::UnitY()) *
                 Eigen::AngleAxisd(a.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
       };
-      const Eigen::Matrix3d R_true = zyx(e) * zyx(rd.in.rpy_BC_nominal_rad), R_est = zyx(r.rpy_BC_rad);
+      // The estimator's attitude is the IMU's: the mount the stack needs is the camera's in the
+      // IMU frame, which a drawn airframe's IMU axes (±1°) move off the body's.
+      Eigen::Matrix3d R_BI = Eigen::Matrix3d::Identity();
+      if (all["imu"] && all["imu"]["misalignment_rpy_rad"]) {
+        Eigen::Vector3d mis;
+        for (int i = 0; i < 3; ++i) mis(i) = all["imu"]["misalignment_rpy_rad"][i].as<double>();
+        R_BI = zyx(mis);
+      }
+      const Eigen::Matrix3d R_true = R_BI.transpose() * zyx(e) * zyx(rd.in.rpy_BC_nominal_rad),
+                            R_est = zyx(r.rpy_BC_rad);
       const Eigen::AngleAxisd d(R_est.transpose() * R_true), d0(zyx(rd.in.rpy_BC_nominal_rad).transpose() * R_true);
       const Eigen::Vector3d err = d.axis() * d.angle() * 180 / M_PI, err0 = d0.axis() * d0.angle() * 180 / M_PI;
       const double dt_true = c["time_offset_ns"].as<double>() * 1e-9;
       const double fe = c["focal_error"].as<double>();
       const double ox = c["principal_offset_px"][0].as<double>(), oy = c["principal_offset_px"][1].as<double>();
-      std::printf("against truth.yaml: intrinsics error fx %+.2f fy %+.2f cx %+.2f cy %+.2f px\n",
-                  r.intrinsics(0) - rd.camera.fx * (1 + fe), r.intrinsics(1) - rd.camera.fy * (1 + fe),
-                  r.intrinsics(2) - rd.camera.cx - ox, r.intrinsics(3) - rd.camera.cy - oy);
+      const vision::Intrinsics sheet;  // the world's camera is the data sheet's with the airframe's errors
+      std::printf("against truth.yaml: intrinsics error fx %+.2f fy %+.2f cx %+.2f cy %+.2f px%s\n",
+                  r.intrinsics(0) - sheet.fx * (1 + fe), r.intrinsics(1) - sheet.fy * (1 + fe),
+                  r.intrinsics(2) - sheet.cx - ox, r.intrinsics(3) - sheet.cy - oy,
+                  hold_intrinsics ? " (held: the log's)" : "");
+      std::printf("against truth.yaml: the mount in the IMU frame (the estimator's attitude)\n");
       std::printf("against truth.yaml: rotation error about x y z %+.3f %+.3f %+.3f deg (%.3f deg; the nominal was "
                   "%.3f off: %+.3f %+.3f %+.3f), time offset error %+.2f ms (truth %.2f ms)\n",
                   err.x(), err.y(), err.z(), d.angle() * 180 / M_PI, d0.angle() * 180 / M_PI, err0.x(), err0.y(), err0.z(),

@@ -208,10 +208,11 @@ void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t tick
 }
 
 void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64_t airframe_seed,
-                                   const std::string& camera_file) {
+                                   const std::string& camera_file, const std::string& calibration_file) {
   SimOverrides o;
   o.airframe_seed = airframe_seed;
   o.camera_file = camera_file;
+  o.calibration_file = calibration_file;
   o.mission_file = "config/missions/camera_calibration.yaml";
   RecordOneSortie(dir, seed, 200'000, o, "camflight");
 }
@@ -233,7 +234,7 @@ AirframeFiles AirframeCalibration(const std::string& cache, uint64_t airframe_se
                     airframe_seed);
   CalibrateCamera(work + "/survey", work + "/intrinsics.yaml");
   RecordCameraCalibrationFlight(work + "/camflight", airframe_seed % 1'000'000'009ULL, airframe_seed,
-                                work + "/intrinsics.yaml");
+                                work + "/intrinsics.yaml", work + "/calibration.yaml");
   CalibrateCameraMount(work + "/camflight", work + "/camera_mount.yaml", true);
   fs::rename(work + "/calibration.yaml", f.calibration);
   fs::rename(work + "/intrinsics.yaml", f.camera);

@@ -115,9 +115,11 @@ void ApplyCalibrationFlight(SimOverrides* ov);
 void RecordCalibrationFlight(const std::string& dir, uint64_t seed, int64_t ticks = 650'000,
                              uint64_t airframe_seed = 0);
 // The camera calibration flight (`--scenario camera-calibration`), 200 s: take-off, the block over
-// the pad, landing; vision flies with `camera_file`'s intrinsics when one is given.
+// the pad, landing; the stack flies with `calibration_file` (roost calibrate extrinsics: the
+// estimator's yaw is the mount's reference about the optical axis) and vision with
+// `camera_file`'s intrinsics, when given.
 void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64_t airframe_seed,
-                                   const std::string& camera_file = "");
+                                   const std::string& camera_file = "", const std::string& calibration_file = "");
 // roost calibrate extrinsics / camera-mount on a log; "" out: beside it. Returns the file written.
 std::string CalibrateExtrinsics(const std::string& log, const std::string& out, double window_s);
 std::string CalibrateCameraMount(const std::string& log, const std::string& out, bool hold_intrinsics);

@@ -324,10 +324,12 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
     }
     res.rms_px = std::sqrt(sq / (m / 2));
     res.corners = m / 2;
-    // Corners of one frame share its pose error: the design effect Σ k ē² / Σ e² (1 for
-    // independent corners, k for a frame's common shift) times the correlation over frames.
+    // Corners of one frame share its pose error: Kish's design effect 1 + (k − 1) ρ, which is
+    // Σ k ē² / Σ e² (1/k for independent corners, 1 for a frame's common shift) times the k
+    // corners per frame; and the frames' errors are correlated over time.
     const double tau = std::max(IntegratedAutocorrelation(fu), IntegratedAutocorrelation(fv));
-    const double design = std::max(1.0, sq_frames / std::max(sq, 1e-300));
+    const double corners_per_frame = fu.empty() ? 1.0 : 0.5 * m / static_cast<double>(fu.size());
+    const double design = std::max(1.0, sq_frames / std::max(sq, 1e-300) * corners_per_frame);
     res.residual_autocorrelation = tau;
     res.design_effect = design;
     const double s2 = sq / (m - n_params) / (in.pixel_sigma_px * in.pixel_sigma_px) * tau * design;
