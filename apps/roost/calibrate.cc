@@ -121,18 +121,7 @@ calibration::BundleCalibrationInput DetectBundle(const vision::Intrinsics& k, co
 calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int* frames_read) {
   const std::string cfile = dir + "/camera.yaml", tfile = dir + "/tags.yaml";
   const YAML::Node c = LoadYaml(cfile), t = LoadYaml(tfile);
-  vision::Intrinsics k;
-  k.width = Required<int>(c, "width", cfile);
-  k.height = Required<int>(c, "height", cfile);
-  k.fx = Required<double>(c, "fx", cfile);
-  k.fy = Required<double>(c, "fy", cfile);
-  k.cx = Required<double>(c, "cx", cfile);
-  k.cy = Required<double>(c, "cy", cfile);
-  k.k1 = Required<double>(c, "k1", cfile);
-  k.k2 = Required<double>(c, "k2", cfile);
-  k.p1 = Required<double>(c, "p1", cfile);
-  k.p2 = Required<double>(c, "p2", cfile);
-  if (k.width < 16 || k.height < 16 || !(k.fx > 0) || !(k.fy > 0)) throw ConfigError(cfile + ": implausible intrinsics");
+  const vision::Intrinsics k = ReadIntrinsicsYaml(c, cfile);
   const int32_t master_id = Required<int>(t, "master_id", tfile);
   if (!t["tags"] || !t["tags"].IsSequence()) throw ConfigError(tfile + ": tags: expected a list of {id, size_m}");
   std::map<int32_t, double> tags;
@@ -144,14 +133,7 @@ calibration::BundleCalibrationInput ReadBundleSurvey(const std::string& dir, int
     if (id < 0 || id > 586 || !(size > 0.01 && size < 5)) throw ConfigError(where + ": id 0..586 and size_m 0.01..5 m");
     tags[id] = size;
   }
-  std::vector<fs::path> files;
-  if (fs::is_directory(dir + "/frames")) {
-    for (const auto& e : fs::directory_iterator(dir + "/frames")) {
-      if (e.path().extension() == ".png" || e.path().extension() == ".pgm") files.push_back(e.path());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw ConfigError(dir + "/frames: no camera frames (*.png, *.pgm)");
+  const std::vector<fs::path> files = SurveyFrames(dir);
   size_t i = 0;
   return DetectBundle(
       k, tags, master_id,

@@ -62,21 +62,6 @@ void WriteCameraYaml(std::ostream& f, const vision::Intrinsics& k) {
     << ", p2: " << k.p2 << "}\n";
 }
 
-vision::Intrinsics ReadIntrinsics(const YAML::Node& c, const std::string& file) {
-  vision::Intrinsics k;
-  k.width = Required<int>(c, "width", file);
-  k.height = Required<int>(c, "height", file);
-  k.fx = Required<double>(c, "fx", file);
-  k.fy = Required<double>(c, "fy", file);
-  k.cx = Required<double>(c, "cx", file);
-  k.cy = Required<double>(c, "cy", file);
-  k.k1 = Required<double>(c, "k1", file);
-  k.k2 = Required<double>(c, "k2", file);
-  k.p1 = Required<double>(c, "p1", file);
-  k.p2 = Required<double>(c, "p2", file);
-  if (k.width < 16 || k.height < 16 || !(k.fx > 0) || !(k.fy > 0)) throw ConfigError(file + ": implausible intrinsics");
-  return k;
-}
 
 struct CameraSurvey {
   calibration::CameraIntrinsicsInput in;  // views: filled by DetectGrid
@@ -144,7 +129,7 @@ CameraSurvey ReadCameraSurvey(const std::string& dir) {
   CameraSurvey s;
   const std::string cfile = dir + "/camera.yaml", tfile = dir + "/target.yaml";
   const YAML::Node c = LoadYaml(cfile), t = LoadYaml(tfile);
-  s.nominal = ReadIntrinsics(c, cfile);
+  s.nominal = ReadIntrinsicsYaml(c, cfile);
   if (c["airframe_id"]) s.airframe_id = Required<std::string>(c, "airframe_id", cfile);
   if (!t["tags"] || !t["tags"].IsSequence() || t["tags"].size() == 0) {
     throw ConfigError(tfile + ": tags: expected a list of {id, size_m, x_m, y_m}");
@@ -164,14 +149,7 @@ CameraSurvey ReadCameraSurvey(const std::string& dir) {
     if (s.grid.Find(tag.id)) throw ConfigError(where + ": id " + std::to_string(tag.id) + " listed twice");
     s.grid.tags.push_back(tag);
   }
-  std::vector<fs::path> files;
-  if (fs::is_directory(dir + "/frames")) {
-    for (const auto& e : fs::directory_iterator(dir + "/frames")) {
-      if (e.path().extension() == ".png" || e.path().extension() == ".pgm") files.push_back(e.path());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw ConfigError(dir + "/frames: no camera frames (*.png, *.pgm)");
+  const std::vector<fs::path> files = SurveyFrames(dir);
   const vision::Intrinsics& k = s.nominal;
   s.in.width = k.width;
   s.in.height = k.height;
@@ -197,6 +175,34 @@ CameraSurvey ReadCameraSurvey(const std::string& dir) {
 }
 
 }  // namespace
+
+std::vector<std::filesystem::path> SurveyFrames(const std::string& dir) {
+  std::vector<fs::path> files;
+  if (fs::is_directory(dir + "/frames")) {
+    for (const auto& e : fs::directory_iterator(dir + "/frames")) {
+      if (e.path().extension() == ".png" || e.path().extension() == ".pgm") files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw ConfigError(dir + "/frames: no camera frames (*.png, *.pgm)");
+  return files;
+}
+
+vision::Intrinsics ReadIntrinsicsYaml(const YAML::Node& c, const std::string& file) {
+  vision::Intrinsics k;
+  k.width = Required<int>(c, "width", file);
+  k.height = Required<int>(c, "height", file);
+  k.fx = Required<double>(c, "fx", file);
+  k.fy = Required<double>(c, "fy", file);
+  k.cx = Required<double>(c, "cx", file);
+  k.cy = Required<double>(c, "cy", file);
+  k.k1 = Required<double>(c, "k1", file);
+  k.k2 = Required<double>(c, "k2", file);
+  k.p1 = Required<double>(c, "p1", file);
+  k.p2 = Required<double>(c, "p2", file);
+  if (k.width < 16 || k.height < 16 || !(k.fx > 0) || !(k.fy > 0)) throw ConfigError(file + ": implausible intrinsics");
+  return k;
+}
 
 void WriteCameraSurvey(const std::string& dir, int views, uint64_t seed, const std::string& stack_schedule,
                        const std::vector<std::string>& world_sets, uint64_t airframe_seed) {

@@ -1,6 +1,7 @@
 // Subcommands of the roost CLI. Each Add* registers one subcommand and its callback.
 #pragma once
 
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <utility>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "logs/log_file.h"
 #include "modules/calibration/core/bundle_calibration.h"
@@ -91,6 +93,11 @@ void WriteBundleSurvey(const std::string& dir, int views, uint64_t seed);
 // of the world `stack_schedule` flies in (its --world-set values and airframe draw applied).
 void WriteCameraSurvey(const std::string& dir, int views, uint64_t seed, const std::string& stack_schedule,
                        const std::vector<std::string>& world_sets, uint64_t airframe_seed);
+// A camera.yaml's intrinsics (width, height, fx, fy, cx, cy, k1, k2, p1, p2); throws ConfigError
+// naming the file and key.
+vision::Intrinsics ReadIntrinsicsYaml(const YAML::Node& c, const std::string& file);
+// A survey folder's frames (DIR/frames/*.png, *.pgm) in name order; throws ConfigError if none.
+std::vector<std::filesystem::path> SurveyFrames(const std::string& dir);
 // roost calibrate camera DIR: the intrinsics file written (out, or DIR/intrinsics.yaml); throws
 // ConfigError naming the file, key or what the views leave unobserved.
 std::string CalibrateCamera(const std::string& dir, const std::string& out);
