@@ -21,6 +21,10 @@ set_tests_properties(cpu_features_replay PROPERTIES LABELS determinism)
 add_test(NAME campaign_regressions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_regressions_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign_regressions PROPERTIES LABELS sitl)
+# GPS lost in gusts with the pad hidden: the camera's flow bounds the drift (about 25 s).
+add_test(NAME flow_sitl COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flow_sitl_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(flow_sitl PROPERTIES LABELS sitl)
 # Logs made by earlier builds load and replay through today's schedule (about 1 s).
 add_test(NAME old_logs_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/old_log_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -96,6 +96,11 @@ bool FuseDrag(const EskfParams& p, const Vector3d& accel_mean_mps2, const Vector
     s->gust_var_m2ps2 = s->gust_var_m2ps2 < 0.0 ? g2 : s->gust_var_m2ps2 + a * (g2 - s->gust_var_m2ps2);
   }
   if (Fuse<2>(r, JacobianDrag(p, s->x, f_z), R, p.gate_drag, &h, s->t_ns, s)) return true;
+  // The clock of the reset below runs only while GPS is lost: rejections with GPS aiding (gusts
+  // the gust states do not follow) say nothing of a drifted velocity, and counted from before
+  // the outage they opened the velocity up within a second of it (3300000-class gusts: a drag
+  // sample then pulled it 4 m/s off).
+  if (GpsAiding(p, *s, s->t_ns)) h.rejecting_since_ns = s->t_ns;
   // Sustained rejection while GPS is lost: the velocity has drifted further than its covariance
   // admits, and the gate now refuses the one measurement that could bring it back (a campaign
   // run flew 55 m from the pad at 3 m/s while the estimate hovered over it). The velocity is

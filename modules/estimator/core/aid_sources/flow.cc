@@ -17,7 +17,17 @@ void FuseFlow(const EskfParams& p, const Pending& m, EskfState* s) {
   }
   const Eigen::Vector2d r = m.a.head<2>() - PredictFlow(s->x);
   const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * (m.a.z() * m.a.z());
-  Fuse<2>(r, JacobianFlow(s->x), R, p.gate_flow, &h, m.t_ns, s);
+  if (!Fuse<2>(r, JacobianFlow(s->x), R, p.gate_flow, &h, m.t_ns, s) && SustainedRejection(p, h, m.t_ns)) {
+    // The ground keeps disagreeing with a velocity that ran off while GPS was lost (a gate
+    // rejects the one measurement that could bring it back): the camera's velocity is taken.
+    const Eigen::Vector3d v_old = s->x.v_W_mps;
+    s->x.v_W_mps.head<2>() = m.a.head<2>();
+    ZeroCrossCovariance(kV, 2, &s->P);
+    for (int i = 0; i < 2; ++i) s->P(kV + i, kV + i) = m.a.z() * m.a.z();
+    ++h.resets;
+    h.rejecting_since_ns = -1;
+    ReportReset(s, Eigen::Vector3d::Zero(), s->x.v_W_mps - v_old, 0.0, 0.0);
+  }
 }
 
 Eigen::Vector2d PredictFlow(const Nominal& x) { return x.v_W_mps.head<2>(); }
