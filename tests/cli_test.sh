@@ -86,6 +86,30 @@ grep -qF "cal5.yaml: provenance.airframe_id: made for airframe 'airframe-5', thi
   || fail "another airframe's calibration: message $err"
 "$roost" sim --seconds 1 --airframe-seed 5 --calibration "$tmp/cal5.yaml" --no-log --quiet --out "$tmp/a5" > /dev/null \
   || fail "the airframe's own calibration was refused"
+# Camera intrinsics (roost calibrate camera): another airframe's file and an unknown key are
+# refused, named; a survey without frames is refused and writes nothing.
+printf 'camera: {width: 752, height: 480, fx: 320, fy: 320, cx: 376, cy: 240, k1: -0.25, k2: 0.06, p1: 0, p2: 0}\nprovenance: {airframe_id: "airframe-7"}\n' > "$tmp/k7.yaml"
+set +e
+err=$("$roost" sim --seconds 1 --camera "$tmp/k7.yaml" --no-log --quiet 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -qF "k7.yaml: provenance.airframe_id: made for airframe 'airframe-7'" <<< "$err" \
+  || fail "another airframe's intrinsics: exit $rc, $err"
+printf 'camera: {width: 752, height: 480, fx: 320, fy: 320, cx: 376, cy: 240, k1: -0.25, k2: 0.06, p1: 0, p2: 0}\nfocal: 3\n' > "$tmp/kbad.yaml"
+set +e
+err=$("$roost" sim --seconds 1 --camera "$tmp/kbad.yaml" --no-log --quiet 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -qF "kbad.yaml: focal: unknown key" <<< "$err" || fail "an unknown intrinsics key: exit $rc, $err"
+mkdir -p "$tmp/survey"
+printf 'width: 752\nheight: 480\nfx: 315.5\nfy: 315.5\ncx: 375.5\ncy: 239.5\nk1: -0.25\nk2: 0.06\np1: 0\np2: 0\n' > "$tmp/survey/camera.yaml"
+printf 'tags:\n  - {id: 0, size_m: 0.088, x_m: 0, y_m: 0}\n' > "$tmp/survey/target.yaml"
+set +e
+err=$("$roost" calibrate camera "$tmp/survey" 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -qF "survey/frames: no camera frames" <<< "$err" && [ ! -e "$tmp/survey/intrinsics.yaml" ] \
+  || fail "a survey without frames: exit $rc, $err"
 # The stack may not be given the simulator's truth: a roost.sim.* input is refused, named.
 sed 's/^inputs:.*/&\n  - {name: truth, type: roost.sim.Truth}/' schedules/roost_stack.yaml > "$tmp/peek.yaml"
 set +e
