@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
+#include <xxhash.h>
+#include <yaml-cpp/yaml.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <xxhash.h>
-#include <yaml-cpp/yaml.h>
 
 #include "apps/roost/commands.h"
 #include "apps/roost/yaml_files.h"
@@ -25,11 +25,11 @@
 #include "modules/sim/core/camera.h"
 #include "modules/sim/sim_modules.h"
 #include "modules/vision/core/vision.h"
+#include "roost_git_hash.h"  // generated at build time
 #include "runtime/config_error.h"
 #include "runtime/data_path.h"
 #include "runtime/schedule.h"
 #include "runtime/wall_clock.h"
-#include "roost_git_hash.h"  // generated at build time
 
 namespace roost::app {
 namespace {
@@ -45,7 +45,8 @@ std::vector<vision::BundleTag> SurveyGrid() {
   std::vector<vision::BundleTag> tags;
   const double size = 0.088, pitch = 0.088 * 1.3;
   for (int r = 0; r < 6; ++r) {
-    for (int c = 0; c < 6; ++c) tags.push_back({r * 6 + c, size, (c - 2.5) * pitch, (2.5 - r) * pitch, 0.0});
+    for (int c = 0; c < 6; ++c)
+      tags.push_back({r * 6 + c, size, (c - 2.5) * pitch, (2.5 - r) * pitch, 0.0});
   }
   return tags;
 }
@@ -57,11 +58,10 @@ calibration::IntrinsicVector ToVector(const vision::Intrinsics& k) {
 }
 
 void WriteCameraYaml(std::ostream& f, const vision::Intrinsics& k) {
-  f << "camera: {width: " << k.width << ", height: " << k.height << ", fx: " << k.fx << ", fy: " << k.fy
-    << ", cx: " << k.cx << ", cy: " << k.cy << ", k1: " << k.k1 << ", k2: " << k.k2 << ", p1: " << k.p1
-    << ", p2: " << k.p2 << "}\n";
+  f << "camera: {width: " << k.width << ", height: " << k.height << ", fx: " << k.fx
+    << ", fy: " << k.fy << ", cx: " << k.cx << ", cy: " << k.cy << ", k1: " << k.k1
+    << ", k2: " << k.k2 << ", p1: " << k.p1 << ", p2: " << k.p2 << "}\n";
 }
-
 
 struct CameraSurvey {
   calibration::CameraIntrinsicsInput in;  // views: filled by DetectGrid
@@ -90,12 +90,15 @@ void DetectGrid(const vision::Intrinsics& k, CameraSurvey* s) {
   }
   cv::undistortPoints(border, undist, K, dist);
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-  for (const cv::Point2d& q : undist) x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+  for (const cv::Point2d& q : undist)
+    x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
   const double cx = -x0 * k.fx + 2, cy = -y0 * k.fy + 2;
-  const int w = static_cast<int>(std::ceil((x1 - x0) * k.fx)) + 4, h = static_cast<int>(std::ceil((y1 - y0) * k.fy)) + 4;
+  const int w = static_cast<int>(std::ceil((x1 - x0) * k.fx)) + 4,
+            h = static_cast<int>(std::ceil((y1 - y0) * k.fy)) + 4;
   const cv::Matx33d Kc(k.fx, 0, cx, 0, k.fy, cy, 0, 0, 1);
   cv::Mat map1, map2;
-  cv::initUndistortRectifyMap(K, dist, cv::Matx33d::eye(), Kc, cv::Size(w, h), CV_32FC1, map1, map2);
+  cv::initUndistortRectifyMap(K, dist, cv::Matx33d::eye(), Kc, cv::Size(w, h), CV_32FC1, map1,
+                              map2);
   vision::DetectorParams dp;
   const vision::TagDetector det(dp, s->grid);
   vision::Intrinsics back = k;  // the canvas's pinhole, distorted by the model onto the raw image
@@ -111,8 +114,10 @@ void DetectGrid(const vision::Intrinsics& k, CameraSurvey* s) {
       const std::array<Eigen::Vector3d, 4> p = s->grid.Corners(*tag);
       for (int i = 0; i < 4; ++i) {
         // Canvas pixel → normalised → the raw image through the model.
-        const Eigen::Vector2d n((d.corners_px[i].x() - cx) / k.fx, (d.corners_px[i].y() - cy) / k.fy);
-        const Eigen::Vector2d raw = vision::DistortPixel(back, {n.x() * k.fx + k.cx, n.y() * k.fy + k.cy});
+        const Eigen::Vector2d n((d.corners_px[i].x() - cx) / k.fx,
+                                (d.corners_px[i].y() - cy) / k.fy);
+        const Eigen::Vector2d raw =
+            vision::DistortPixel(back, {n.x() * k.fx + k.cx, n.y() * k.fy + k.cy});
         if (raw.x() < 0 || raw.y() < 0 || raw.x() > k.width - 1 || raw.y() > k.height - 1) continue;
         v.corners.push_back({p[i].head<2>(), raw, d.id});
       }
@@ -146,7 +151,8 @@ CameraSurvey ReadCameraSurvey(const std::string& dir) {
     if (tag.id < 0 || tag.id > 586 || !(tag.size_m > 0.005 && tag.size_m < 5)) {
       throw ConfigError(where + ": id 0..586 and size_m 0.005..5 m");
     }
-    if (s.grid.Find(tag.id)) throw ConfigError(where + ": id " + std::to_string(tag.id) + " listed twice");
+    if (s.grid.Find(tag.id))
+      throw ConfigError(where + ": id " + std::to_string(tag.id) + " listed twice");
     s.grid.tags.push_back(tag);
   }
   const std::vector<fs::path> files = SurveyFrames(dir);
@@ -160,8 +166,8 @@ CameraSurvey ReadCameraSurvey(const std::string& dir) {
     cv::Mat img = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
     if (img.empty() || img.cols != k.width || img.rows != k.height || !img.isContinuous()) {
       XXH64_freeState(st);
-      throw ConfigError(f.string() + ": not a " + std::to_string(k.width) + "x" + std::to_string(k.height) +
-                        " grey image (camera.yaml)");
+      throw ConfigError(f.string() + ": not a " + std::to_string(k.width) + "x" +
+                        std::to_string(k.height) + " grey image (camera.yaml)");
     }
     XXH64_update(st, img.data, img.total());
     s.images.push_back(std::move(img));
@@ -180,7 +186,8 @@ std::vector<std::filesystem::path> SurveyFrames(const std::string& dir) {
   std::vector<fs::path> files;
   if (fs::is_directory(dir + "/frames")) {
     for (const auto& e : fs::directory_iterator(dir + "/frames")) {
-      if (e.path().extension() == ".png" || e.path().extension() == ".pgm") files.push_back(e.path());
+      if (e.path().extension() == ".png" || e.path().extension() == ".pgm")
+        files.push_back(e.path());
     }
   }
   std::sort(files.begin(), files.end());
@@ -200,15 +207,18 @@ vision::Intrinsics ReadIntrinsicsYaml(const YAML::Node& c, const std::string& fi
   k.k2 = Required<double>(c, "k2", file);
   k.p1 = Required<double>(c, "p1", file);
   k.p2 = Required<double>(c, "p2", file);
-  if (k.width < 16 || k.height < 16 || !(k.fx > 0) || !(k.fy > 0)) throw ConfigError(file + ": implausible intrinsics");
+  if (k.width < 16 || k.height < 16 || !(k.fx > 0) || !(k.fy > 0))
+    throw ConfigError(file + ": implausible intrinsics");
   return k;
 }
 
-void WriteCameraSurvey(const std::string& dir, int views, uint64_t seed, const std::string& stack_schedule,
+void WriteCameraSurvey(const std::string& dir, int views, uint64_t seed,
+                       const std::string& stack_schedule,
                        const std::vector<std::string>& world_sets, uint64_t airframe_seed) {
   // The world this stack flies in, with the airframe's draw: its camera is the one surveyed.
   const Schedule stack = LoadScheduleFile(stack_schedule);
-  if (stack.world.empty()) throw ConfigError(stack_schedule + ": no world: key (the camera to survey)");
+  if (stack.world.empty())
+    throw ConfigError(stack_schedule + ": no world: key (the camera to survey)");
   Schedule world = LoadScheduleFile(stack.world);
   for (const std::string& set : world_sets) ApplySet(&world, set, stack.world);
   if (airframe_seed != 0) sim::ApplyAirframe(&world, airframe_seed, stack.world);
@@ -216,7 +226,8 @@ void WriteCameraSurvey(const std::string& dir, int views, uint64_t seed, const s
   sim::PadScene scene;
   scene.pad_size_m = 0.8;
   scene.tags.clear();
-  for (const vision::BundleTag& t : SurveyGrid()) scene.tags.push_back({t.id, t.size_m, t.x_m, t.y_m, t.yaw_rad});
+  for (const vision::BundleTag& t : SurveyGrid())
+    scene.tags.push_back({t.id, t.size_m, t.x_m, t.y_m, t.yaw_rad});
   const sim::GroundRenderer renderer(cam, scene, seed);
   fs::create_directories(dir + "/frames");
   std::mt19937_64 g(seed);
@@ -251,25 +262,31 @@ void WriteCameraSurvey(const std::string& dir, int views, uint64_t seed, const s
   const vision::Intrinsics nominal;  // the data sheet's, as vision.pad's defaults
   std::ofstream c(dir + "/camera.yaml");
   c.precision(9);
-  c << "# The camera's data sheet intrinsics (radial-tangential), the calibration's starting point,\n"
+  c << "# The camera's data sheet intrinsics (radial-tangential), the calibration's starting "
+       "point,\n"
     << "# and the airframe the camera belongs to (the calibration file's provenance).\n"
-    << "airframe_id: \"" << (airframe_seed != 0 ? "airframe-" + std::to_string(airframe_seed) : std::string("nominal"))
-    << "\"\nwidth: " << nominal.width << "\nheight: " << nominal.height << "\nfx: " << nominal.fx << "\nfy: " << nominal.fy
-    << "\ncx: " << nominal.cx << "\ncy: " << nominal.cy << "\nk1: " << nominal.k1 << "\nk2: " << nominal.k2
-    << "\np1: " << nominal.p1 << "\np2: " << nominal.p2 << "\n";
+    << "airframe_id: \""
+    << (airframe_seed != 0 ? "airframe-" + std::to_string(airframe_seed) : std::string("nominal"))
+    << "\"\nwidth: " << nominal.width << "\nheight: " << nominal.height << "\nfx: " << nominal.fx
+    << "\nfy: " << nominal.fy << "\ncx: " << nominal.cx << "\ncy: " << nominal.cy
+    << "\nk1: " << nominal.k1 << "\nk2: " << nominal.k2 << "\np1: " << nominal.p1
+    << "\np2: " << nominal.p2 << "\n";
   std::ofstream t(dir + "/target.yaml");
-  t << "# The calibration target: a flat grid of tag36h11 tags (Kalibr's AprilGrid 6x6, 88 mm, spacing 0.3).\n"
+  t << "# The calibration target: a flat grid of tag36h11 tags (Kalibr's AprilGrid 6x6, 88 mm, "
+       "spacing 0.3).\n"
        "tags:\n";
   for (const vision::BundleTag& tag : SurveyGrid()) {
-    t << "  - {id: " << tag.id << ", size_m: " << tag.size_m << ", x_m: " << tag.x_m << ", y_m: " << tag.y_m << "}\n";
+    t << "  - {id: " << tag.id << ", size_m: " << tag.size_m << ", x_m: " << tag.x_m
+      << ", y_m: " << tag.y_m << "}\n";
   }
   std::ofstream tr(dir + "/truth.yaml");
   tr.precision(9);
-  tr << "# Simulator truth: the camera rendered.\ncamera: {fx: " << cam.fx << ", fy: " << cam.fy << ", cx: " << cam.cx
-     << ", cy: " << cam.cy << ", k1: " << cam.k1 << ", k2: " << cam.k2 << ", p1: " << cam.p1 << ", p2: " << cam.p2
-     << "}\n";
+  tr << "# Simulator truth: the camera rendered.\ncamera: {fx: " << cam.fx << ", fy: " << cam.fy
+     << ", cx: " << cam.cx << ", cy: " << cam.cy << ", k1: " << cam.k1 << ", k2: " << cam.k2
+     << ", p1: " << cam.p1 << ", p2: " << cam.p2 << "}\n";
   if (!c || !t || !tr) throw ConfigError(dir + ": cannot write the survey files");
-  std::printf("camera survey: %d views, camera.yaml, target.yaml, truth.yaml in %s\n", views, dir.c_str());
+  std::printf("camera survey: %d views, camera.yaml, target.yaml, truth.yaml in %s\n", views,
+              dir.c_str());
 }
 
 std::string CalibrateCamera(const std::string& dir, const std::string& out) {
@@ -282,8 +299,8 @@ std::string CalibrateCamera(const std::string& dir, const std::string& out) {
   for (int pass = 0; pass < kDetectionPasses; ++pass) {
     const int64_t t1 = WallClockNs();
     DetectGrid(k, &s);
-    std::printf("pass %d: %d frames, %d with the grid (%.1f s of detection)\n", pass + 1, s.frames, s.frames_with_grid,
-                static_cast<double>(WallClockNs() - t1) * 1e-9);
+    std::printf("pass %d: %d frames, %d with the grid (%.1f s of detection)\n", pass + 1, s.frames,
+                s.frames_with_grid, static_cast<double>(WallClockNs() - t1) * 1e-9);
     r = calibration::CalibrateCameraIntrinsics(s.in);
     if (!r.ok) throw ConfigError(dir + ": camera: " + r.error + "; no file written");
     k.fx = r.intrinsics(0), k.fy = r.intrinsics(1), k.cx = r.intrinsics(2), k.cy = r.intrinsics(3);
@@ -292,28 +309,35 @@ std::string CalibrateCamera(const std::string& dir, const std::string& out) {
   const std::string path = out.empty() ? dir + "/intrinsics.yaml" : out;
   std::ofstream f(path);
   f.precision(8);
-  f << "# roost calibrate camera " << dir << "\n# " << r.views << " views (" << r.views_dropped << " dropped), "
-    << r.corners << " corners (" << r.outliers << " left out), reprojection RMS " << r.rms_px << " px, image coverage "
-    << 100 * r.coverage << " %, largest tilt " << r.max_tilt_deg << " deg\n# systematic residual " << r.systematic_px
-    << " px; 1σ clustered by view, times the image cells' design effect " << r.cell_design_effect << "\n";
+  f << "# roost calibrate camera " << dir << "\n# " << r.views << " views (" << r.views_dropped
+    << " dropped), " << r.corners << " corners (" << r.outliers << " left out), reprojection RMS "
+    << r.rms_px << " px, image coverage " << 100 * r.coverage << " %, largest tilt "
+    << r.max_tilt_deg << " deg\n# systematic residual " << r.systematic_px
+    << " px; 1σ clustered by view, times the image cells' design effect " << r.cell_design_effect
+    << "\n";
   for (const std::string& w : r.warnings) f << "# warning: " << w << "\n";
   WriteCameraYaml(f, k);
   f << "sigma: {";
   for (int i = 0; i < 8; ++i) f << (i ? ", " : "") << kNames[i] << ": " << r.sigma(i);
-  f << "}\nprovenance: {airframe_id: \"" << s.airframe_id << "\", source: \"" << dir << "\", source_xxh64: \"" << s.hash
-    << "\", files: " << s.frames << ", rms_px: " << r.rms_px << ", views: " << r.views << ", tool: \"roost "
-    << ROOST_VERSION << " " << ROOST_GIT_HASH << "\"}\n";
+  f << "}\nprovenance: {airframe_id: \"" << s.airframe_id << "\", source: \"" << dir
+    << "\", source_xxh64: \"" << s.hash << "\", files: " << s.frames << ", rms_px: " << r.rms_px
+    << ", views: " << r.views << ", tool: \"roost " << ROOST_VERSION << " " << ROOST_GIT_HASH
+    << "\"}\n";
   if (!f) throw ConfigError(path + ": cannot write");
   const calibration::IntrinsicVector nominal = ToVector(s.nominal);
   for (int i = 0; i < 8; ++i) {
-    std::printf("%s %+11.5f (1σ %.5f; data sheet %+.5f)\n", kNames[i], r.intrinsics(i), r.sigma(i), nominal(i));
+    std::printf("%s %+11.5f (1σ %.5f; data sheet %+.5f)\n", kNames[i], r.intrinsics(i), r.sigma(i),
+                nominal(i));
   }
-  std::printf("RMS %.3f px over %d corners in %d views, %d left out; coverage %.0f %%, largest tilt %.0f deg; "
-              "systematic %.3f px (RMS of the image cells' mean residual); σ clustered by view, times the cells' "
-              "design effect %.2f: %.1f× the white-noise σ (fx); %d iterations, %.1f s in all\n",
-              r.rms_px, r.corners, r.views, r.outliers, 100 * r.coverage, r.max_tilt_deg, r.systematic_px,
-              r.cell_design_effect, r.sigma(0) / std::max(r.sigma_white(0), 1e-300), r.iterations,
-              static_cast<double>(WallClockNs() - t0) * 1e-9);
+  std::printf(
+      "RMS %.3f px over %d corners in %d views, %d left out; coverage %.0f %%, largest tilt %.0f "
+      "deg; "
+      "systematic %.3f px (RMS of the image cells' mean residual); σ clustered by view, times the "
+      "cells' "
+      "design effect %.2f: %.1f× the white-noise σ (fx); %d iterations, %.1f s in all\n",
+      r.rms_px, r.corners, r.views, r.outliers, 100 * r.coverage, r.max_tilt_deg, r.systematic_px,
+      r.cell_design_effect, r.sigma(0) / std::max(r.sigma_white(0), 1e-300), r.iterations,
+      static_cast<double>(WallClockNs() - t0) * 1e-9);
   for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
   // Scored against the simulator's truth when the survey left one.
   const std::string truth = dir + "/truth.yaml";
@@ -336,10 +360,13 @@ void AddCalibrateCameraCommand(CLI::App* calibrate) {
   auto* dir = Keep<std::string>();
   auto* out = Keep<std::string>();
   CLI::App* c = calibrate->add_subcommand(
-      "camera", "The downward camera's intrinsics (focal lengths, principal point, radial-tangential distortion) from a "
-                "survey of a flat tag grid (roost sim --scenario camera-survey --out DIR); writes a file for "
-                "roost sim --camera");
-  c->add_option("dir", *dir, "survey folder: camera.yaml (data sheet), target.yaml, frames/*.png")->required();
+      "camera",
+      "The downward camera's intrinsics (focal lengths, principal point, radial-tangential "
+      "distortion) from a "
+      "survey of a flat tag grid (roost sim --scenario camera-survey --out DIR); writes a file for "
+      "roost sim --camera");
+  c->add_option("dir", *dir, "survey folder: camera.yaml (data sheet), target.yaml, frames/*.png")
+      ->required();
   c->add_option("--out", *out, "file to write (default: DIR/intrinsics.yaml)");
   c->callback([dir, out] { CalibrateCamera(*dir, *out); });
 }

@@ -25,7 +25,8 @@ T Required(const YAML::Node& n, const std::string& key, const std::string& file)
   try {
     return n[key].as<T>();
   } catch (const YAML::Exception&) {
-    throw ConfigError(file + ":" + std::to_string(n[key].Mark().line + 1) + ": " + key + ": not a valid value");
+    throw ConfigError(file + ":" + std::to_string(n[key].Mark().line + 1) + ": " + key +
+                      ": not a valid value");
   }
 }
 

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <memory>
 
-#include <Eigen/Dense>
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <Eigen/Dense>
 
 namespace roost::calibration {
 namespace {
@@ -15,7 +15,8 @@ namespace {
 constexpr int kCellsX = 8, kCellsY = 6;
 
 struct CornerCost {
-  CornerCost(const TargetCorner& c, double sigma_px) : p_T(c.p_T_m), uv(c.uv_px), inv_sigma(1.0 / sigma_px) {}
+  CornerCost(const TargetCorner& c, double sigma_px)
+      : p_T(c.p_T_m), uv(c.uv_px), inv_sigma(1.0 / sigma_px) {}
 
   template <typename T>
   static bool Project(const T* pose, const T* K, const Eigen::Vector2d& p_T, T* u, T* v) {
@@ -70,8 +71,10 @@ bool ProjectTargetCorner(const double* pose, const double* intrinsics, const Eig
   return CornerCost::Project(pose, intrinsics, p_T_m, &uv_px->x(), &uv_px->y());
 }
 
-std::unique_ptr<ceres::CostFunction> TargetCornerCost(const TargetCorner& c, double pixel_sigma_px) {
-  return std::make_unique<ceres::AutoDiffCostFunction<CornerCost, 2, 6, 8>>(new CornerCost(c, pixel_sigma_px));
+std::unique_ptr<ceres::CostFunction> TargetCornerCost(const TargetCorner& c,
+                                                      double pixel_sigma_px) {
+  return std::make_unique<ceres::AutoDiffCostFunction<CornerCost, 2, 6, 8>>(
+      new CornerCost(c, pixel_sigma_px));
 }
 
 bool InitialTargetPose(const TargetView& v, const IntrinsicVector& intrinsics, double* pose) {
@@ -124,7 +127,8 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
   std::vector<std::array<double, 6>> poses;
   for (const TargetView& v : in.views) {
     std::array<double, 6> pose{};
-    if (static_cast<int32_t>(v.corners.size()) < in.min_corners_per_view || !InitialTargetPose(v, in.nominal, pose.data())) {
+    if (static_cast<int32_t>(v.corners.size()) < in.min_corners_per_view ||
+        !InitialTargetPose(v, in.nominal, pose.data())) {
       ++res.views_dropped;
       continue;
     }
@@ -132,7 +136,8 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
     poses.push_back(pose);
   }
   if (static_cast<int32_t>(views.size()) < in.min_views) {
-    res.error = "too few usable views (" + std::to_string(views.size()) + ", need " + std::to_string(in.min_views) + ")";
+    res.error = "too few usable views (" + std::to_string(views.size()) + ", need " +
+                std::to_string(in.min_views) + ")";
     return res;
   }
   // Coverage of the image.
@@ -140,16 +145,20 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
   for (const TargetView* v : views) {
     for (const TargetCorner& c : v->corners) {
       const int cx = std::clamp(static_cast<int>(c.uv_px.x() * kCellsX / in.width), 0, kCellsX - 1);
-      const int cy = std::clamp(static_cast<int>(c.uv_px.y() * kCellsY / in.height), 0, kCellsY - 1);
+      const int cy =
+          std::clamp(static_cast<int>(c.uv_px.y() * kCellsY / in.height), 0, kCellsY - 1);
       cell[cy * kCellsX + cx] = true;
     }
   }
   res.coverage = static_cast<double>(std::count(cell.begin(), cell.end(), true)) / cell.size();
-  const bool corners_seen = cell[0] && cell[kCellsX - 1] && cell[(kCellsY - 1) * kCellsX] && cell[kCellsY * kCellsX - 1];
+  const bool corners_seen =
+      cell[0] && cell[kCellsX - 1] && cell[(kCellsY - 1) * kCellsX] && cell[kCellsY * kCellsX - 1];
   if (res.coverage < in.min_coverage || !corners_seen) {
     char buf[200];
-    std::snprintf(buf, sizeof buf, "the views cover %.0f %% of the image%s (need %.0f %% and every corner of it)",
-                  100 * res.coverage, corners_seen ? "" : ", not all its corners", 100 * in.min_coverage);
+    std::snprintf(buf, sizeof buf,
+                  "the views cover %.0f %% of the image%s (need %.0f %% and every corner of it)",
+                  100 * res.coverage, corners_seen ? "" : ", not all its corners",
+                  100 * in.min_coverage);
     res.error = buf;
     return res;
   }
@@ -171,9 +180,11 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
     for (size_t i = 0; i < views.size(); ++i) {
       for (size_t c = 0; c < views[i]->corners.size(); ++c) {
         if (!keep[i][c]) continue;
-        ceres::LossFunction* loss = robust ? new ceres::HuberLoss(in.huber_px / in.pixel_sigma_px) : nullptr;
-        problem->AddResidualBlock(TargetCornerCost(views[i]->corners[c], in.pixel_sigma_px).release(), loss,
-                                  poses[i].data(), K);
+        ceres::LossFunction* loss =
+            robust ? new ceres::HuberLoss(in.huber_px / in.pixel_sigma_px) : nullptr;
+        problem->AddResidualBlock(
+            TargetCornerCost(views[i]->corners[c], in.pixel_sigma_px).release(), loss,
+            poses[i].data(), K);
       }
     }
     ceres::Solver::Options opt;
@@ -223,7 +234,8 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
     // The view's tilt: the target's normal against the optical axis.
     Eigen::Matrix3d R;
     ceres::AngleAxisToRotationMatrix(poses[i].data(), ceres::ColumnMajorAdapter3x3(R.data()));
-    res.max_tilt_deg = std::max(res.max_tilt_deg, std::acos(std::clamp(std::abs(R(2, 2)), 0.0, 1.0)) * 180 / M_PI);
+    res.max_tilt_deg =
+        std::max(res.max_tilt_deg, std::acos(std::clamp(std::abs(R(2, 2)), 0.0, 1.0)) * 180 / M_PI);
   }
   // Corners in one region of the image share what the model gets wrong there (the lens is never
   // exactly the model; a detector's corner bias depends on the tag's size and slant there), and
@@ -262,7 +274,8 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
   // Kish's design effect 1 + (k − 1) ρ of groups of k corners with intra-group correlation ρ:
   // E[k ē²] = σ² (1 + (k − 1) ρ) per group, so it is Σ k ē² / Σ e² times the corners per group.
   const double corners_n = m / 2;
-  res.cell_design_effect = std::max(1.0, sq_cells / std::max(sq, 1e-300) * corners_n / std::max(cells_used, 1));
+  res.cell_design_effect =
+      std::max(1.0, sq_cells / std::max(sq, 1e-300) * corners_n / std::max(cells_used, 1));
   // The covariance, clustered by view (the sandwich, or Huber–White, estimator): whatever the
   // corners of a view share — the tag detections' errors, the pose's — is counted from the
   // residuals instead of assumed white. Each view's pose is eliminated (Schur complement):
@@ -301,10 +314,12 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 8, 8>> eig(S);
   if (eig.info() != Eigen::Success || !(eig.eigenvalues()(0) > 1e-12 * eig.eigenvalues()(7))) {
-    res.error = "the covariance could not be computed: the views leave the intrinsics rank-deficient";
+    res.error =
+        "the covariance could not be computed: the views leave the intrinsics rank-deficient";
     return res;
   }
-  const Eigen::Matrix<double, 8, 8> Si = eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+  const Eigen::Matrix<double, 8, 8> Si = eig.eigenvectors() *
+                                         eig.eigenvalues().cwiseInverse().asDiagonal() *
                                          eig.eigenvectors().transpose();
   const double nv = static_cast<double>(views.size());
   const Eigen::Matrix<double, 8, 8> cov = Si * meat * Si * (nv / (nv - 1)) * res.cell_design_effect;
@@ -316,18 +331,26 @@ CameraIntrinsicsResult CalibrateCameraIntrinsics(const CameraIntrinsicsInput& in
     res.sigma_white(i) = std::sqrt(std::max(0.0, Si(i, i) * s2));
   }
   const char* names[8] = {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2"};
-  const double limits[8] = {in.max_sigma_focal_px, in.max_sigma_focal_px, in.max_sigma_principal_px,
-                            in.max_sigma_principal_px, in.max_sigma_k, in.max_sigma_k, in.max_sigma_p, in.max_sigma_p};
+  const double limits[8] = {in.max_sigma_focal_px,
+                            in.max_sigma_focal_px,
+                            in.max_sigma_principal_px,
+                            in.max_sigma_principal_px,
+                            in.max_sigma_k,
+                            in.max_sigma_k,
+                            in.max_sigma_p,
+                            in.max_sigma_p};
   std::string unobserved;
   for (int i = 0; i < 8; ++i) {
-    if (!(res.sigma(i) <= limits[i])) unobserved += std::string(unobserved.empty() ? "" : ", ") + names[i];
+    if (!(res.sigma(i) <= limits[i]))
+      unobserved += std::string(unobserved.empty() ? "" : ", ") + names[i];
   }
   if (!unobserved.empty()) {
     res.error = "not observed by these views (1σ above the limit): " + unobserved +
                 "; tilt the camera more and bring the target into the image's corners";
     return res;
   }
-  if (res.max_tilt_deg < 20) res.warnings.push_back("no view tilted more than 20°: the focal length rests on few views");
+  if (res.max_tilt_deg < 20)
+    res.warnings.push_back("no view tilted more than 20°: the focal length rests on few views");
   res.ok = true;
   return res;
 }

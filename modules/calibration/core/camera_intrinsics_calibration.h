@@ -47,18 +47,20 @@ struct TargetView {
 
 struct CameraIntrinsicsInput {
   int32_t width = 752, height = 480;
-  IntrinsicVector nominal = (IntrinsicVector() << 315.5, 315.5, 375.5, 239.5, -0.25, 0.06, 0.0005, -0.0003).finished();
+  IntrinsicVector nominal =
+      (IntrinsicVector() << 315.5, 315.5, 375.5, 239.5, -0.25, 0.06, 0.0005, -0.0003).finished();
   std::vector<TargetView> views;
   double pixel_sigma_px = 0.3;  // prior corner σ (the covariance is rescaled by the residuals)
   double huber_px = 1.0;
-  double outlier_px = 2.0;      // corners beyond this after the first solve are dropped
+  double outlier_px = 2.0;  // corners beyond this after the first solve are dropped
   int32_t min_views = 10;
   int32_t min_corners_per_view = 8;
   // Coverage: the image in a grid of 8 × 6 cells; at least this fraction of them must hold a
   // corner, and each of the four corner cells one (the distortion is largest there).
   double min_coverage = 0.6;
   // Above these 1σ the survey is refused (the parameter is not observed).
-  double max_sigma_focal_px = 1.0, max_sigma_principal_px = 1.0, max_sigma_k = 0.005, max_sigma_p = 0.0005;
+  double max_sigma_focal_px = 1.0, max_sigma_principal_px = 1.0, max_sigma_k = 0.005,
+         max_sigma_p = 0.0005;
 };
 
 struct CameraIntrinsicsResult {
@@ -66,12 +68,15 @@ struct CameraIntrinsicsResult {
   std::string error;
   std::vector<std::string> warnings;
   IntrinsicVector intrinsics = IntrinsicVector::Zero();
-  IntrinsicVector sigma = IntrinsicVector::Zero();        // clustered by view, times the cells' design effect
-  IntrinsicVector sigma_white = IntrinsicVector::Zero();  // as if every corner's error were independent
+  IntrinsicVector sigma =
+      IntrinsicVector::Zero();  // clustered by view, times the cells' design effect
+  IntrinsicVector sigma_white =
+      IntrinsicVector::Zero();  // as if every corner's error were independent
   int32_t views = 0, views_dropped = 0, corners = 0, outliers = 0, iterations = 0;
   double rms_px = 0.0, coverage = 0.0, max_tilt_deg = 0.0;
-  double cell_design_effect = 1.0;  // corners in one region of the image share the model's error there
-  double systematic_px = 0.0;       // RMS over the image's cells of their mean residual
+  double cell_design_effect =
+      1.0;                     // corners in one region of the image share the model's error there
+  double systematic_px = 0.0;  // RMS over the image's cells of their mean residual
   std::vector<double> view_rms_px;  // per view used, in input order of the views kept
 };
 

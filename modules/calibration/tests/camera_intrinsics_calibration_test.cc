@@ -34,8 +34,8 @@ std::vector<Eigen::Vector2d> GridCorners() {
   for (int r = 0; r < 6; ++r) {
     for (int c = 0; c < 6; ++c) {
       const Eigen::Vector2d centre(c * pitch, r * pitch);
-      for (const Eigen::Vector2d& d : {Eigen::Vector2d(-1, 1), Eigen::Vector2d(1, 1), Eigen::Vector2d(1, -1),
-                                      Eigen::Vector2d(-1, -1)}) {
+      for (const Eigen::Vector2d& d : {Eigen::Vector2d(-1, 1), Eigen::Vector2d(1, 1),
+                                       Eigen::Vector2d(1, -1), Eigen::Vector2d(-1, -1)}) {
         p.push_back(centre + d * s / 2);
       }
     }
@@ -45,7 +45,8 @@ std::vector<Eigen::Vector2d> GridCorners() {
 
 // Views with the grid's centre at a random pixel, 0.45–1.1 m away, tilted up to `max_tilt`.
 // `edge` is how far into the image the centre may fall (1: anywhere).
-CameraIntrinsicsInput Survey(int n, double max_tilt_rad, double edge, double noise_px, uint32_t seed) {
+CameraIntrinsicsInput Survey(int n, double max_tilt_rad, double edge, double noise_px,
+                             uint32_t seed) {
   const IntrinsicVector k = TrueCamera();
   CameraIntrinsicsInput in;
   std::mt19937 g(seed);
@@ -60,7 +61,8 @@ CameraIntrinsicsInput Survey(int n, double max_tilt_rad, double edge, double noi
                                Eigen::AngleAxisd(tilt, axis.normalized()))
                                   .toRotationMatrix();
     // The grid's centre on the ray of a random pixel.
-    const Eigen::Vector2d px(k(2) + edge * 0.5 * in.width * u(g), k(3) + edge * 0.5 * in.height * u(g));
+    const Eigen::Vector2d px(k(2) + edge * 0.5 * in.width * u(g),
+                             k(3) + edge * 0.5 * in.height * u(g));
     const double dist = 0.45 + 0.65 * (0.5 + 0.5 * u(g));
     const Eigen::Vector3d ray((px.x() - k(2)) / k(0), (px.y() - k(3)) / k(1), 1.0);
     const Eigen::Vector3d t = ray.normalized() * dist - R * Eigen::Vector3d(mid.x(), mid.y(), 0);
@@ -72,7 +74,8 @@ CameraIntrinsicsInput Survey(int n, double max_tilt_rad, double edge, double noi
       Eigen::Vector2d uv;
       if (!ProjectTargetCorner(pose, k.data(), grid[j], &uv)) continue;
       if (uv.x() < 2 || uv.y() < 2 || uv.x() > in.width - 3 || uv.y() > in.height - 3) continue;
-      v.corners.push_back({grid[j], uv + Eigen::Vector2d(noise(g), noise(g)), static_cast<int32_t>(j / 4)});
+      v.corners.push_back(
+          {grid[j], uv + Eigen::Vector2d(noise(g), noise(g)), static_cast<int32_t>(j / 4)});
     }
     if (v.corners.size() >= 16) in.views.push_back(v);
   }
@@ -155,7 +158,8 @@ TEST(CameraIntrinsicsCalibration, SurveysThatCannotObserveTheIntrinsicsAreRefuse
     // Fronto-parallel views: the focal length trades against the distance.
     const CameraIntrinsicsResult r = CalibrateCameraIntrinsics(Survey(60, 0.0, 1.0, 0.2, 13));
     EXPECT_FALSE(r.ok);
-    EXPECT_TRUE(r.error.find("not observed") != std::string::npos || r.error.find("rank-deficient") != std::string::npos)
+    EXPECT_TRUE(r.error.find("not observed") != std::string::npos ||
+                r.error.find("rank-deficient") != std::string::npos)
         << r.error;
   }
 }

@@ -34,14 +34,17 @@ struct Rig {
 };
 
 Eigen::Matrix3d Down(double yaw, double roll, double pitch) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
 
 // The velocity between two frames Δt apart, or NaN when refused.
-Eigen::Vector2d Measure(Rig& r, const Eigen::Vector3d& p1, const Eigen::Matrix3d& R1, const Eigen::Vector3d& p2,
-                        const Eigen::Matrix3d& R2, double dt, FlowMatch* match = nullptr) {
+Eigen::Vector2d Measure(Rig& r, const Eigen::Vector3d& p1, const Eigen::Matrix3d& R1,
+                        const Eigen::Vector3d& p2, const Eigen::Matrix3d& R2, double dt,
+                        FlowMatch* match = nullptr) {
   const std::vector<uint8_t> a = r.Shot(p1, R1, 1), b = r.Shot(p2, R2, 2);
   const Eigen::Vector2d c1 = FlowPatchCentre(r.p, r.k.width, r.k.height);
   const FlowMatch m = MatchFlow(r.p, a.data(), b.data(), a.size(), r.k.width, r.k.height,
@@ -58,17 +61,22 @@ TEST(Flow, TheVelocityOverTheGroundWithinItsSigma) {
   const double dt = 0.05;
   struct Case {
     double h, vx, vy, yaw, droll, dpitch;
-  } cases[] = {{4.0, 1.2, -0.4, 0.3, 0.0, 0.0}, {4.0, -0.3, 0.8, -1.0, 0.01, -0.008},
-               {2.0, 0.5, 0.5, 2.0, -0.01, 0.0}, {7.0, 2.0, 1.0, 0.0, 0.005, 0.01}};
+  } cases[] = {{4.0, 1.2, -0.4, 0.3, 0.0, 0.0},
+               {4.0, -0.3, 0.8, -1.0, 0.01, -0.008},
+               {2.0, 0.5, 0.5, 2.0, -0.01, 0.0},
+               {7.0, 2.0, 1.0, 0.0, 0.005, 0.01}};
   for (const Case& c : cases) {
     const Eigen::Vector3d p1(3.0, -2.0, c.h), p2 = p1 + Eigen::Vector3d(c.vx, c.vy, 0.0) * dt;
-    const Eigen::Matrix3d R1 = Down(c.yaw, 0.05, -0.03), R2 = Down(c.yaw + 0.01, 0.05 + c.droll, -0.03 + c.dpitch);
+    const Eigen::Matrix3d R1 = Down(c.yaw, 0.05, -0.03),
+                          R2 = Down(c.yaw + 0.01, 0.05 + c.droll, -0.03 + c.dpitch);
     FlowMatch m;
     const Eigen::Vector2d v = Measure(r, p1, R1, p2, R2, dt, &m);
-    ASSERT_TRUE(m.ok) << "h " << c.h << " reason " << m.reason << " texture " << m.texture << " ratio " << m.sad_ratio;
+    ASSERT_TRUE(m.ok) << "h " << c.h << " reason " << m.reason << " texture " << m.texture
+                      << " ratio " << m.sad_ratio;
     const double sigma = r.p.match_sigma_px * c.h / r.k.fx / dt;
     EXPECT_LT((v - Eigen::Vector2d(c.vx, c.vy)).norm(), 2.0 * sigma)
-        << "h " << c.h << ": " << v.transpose() << " against " << c.vx << " " << c.vy << " (σ " << sigma << ")";
+        << "h " << c.h << ": " << v.transpose() << " against " << c.vx << " " << c.vy << " (σ "
+        << sigma << ")";
   }
 }
 
@@ -91,11 +99,16 @@ TEST(Flow, FlatFramesAndSearchesOffTheFrameAreRefused) {
   const Eigen::Vector2d c = FlowPatchCentre(p, k.width, k.height);
   EXPECT_EQ(MatchFlow(p, flat.data(), flat.data(), flat.size(), k.width, k.height, c).reason, 1);
   std::vector<uint8_t> noise(flat.size());
-  for (size_t i = 0; i < noise.size(); ++i) noise[i] = static_cast<uint8_t>((i * 2654435761u) >> 24);
-  EXPECT_EQ(MatchFlow(p, noise.data(), noise.data(), noise.size(), k.width, k.height, c + Eigen::Vector2d(400, 0)).reason,
+  for (size_t i = 0; i < noise.size(); ++i)
+    noise[i] = static_cast<uint8_t>((i * 2654435761u) >> 24);
+  EXPECT_EQ(MatchFlow(p, noise.data(), noise.data(), noise.size(), k.width, k.height,
+                      c + Eigen::Vector2d(400, 0))
+                .reason,
             3);
-  EXPECT_EQ(MatchFlow(p, noise.data(), noise.data(), noise.size() - 1, k.width, k.height, c).reason, 3);
-  const FlowMatch same = MatchFlow(p, noise.data(), noise.data(), noise.size(), k.width, k.height, c);
+  EXPECT_EQ(MatchFlow(p, noise.data(), noise.data(), noise.size() - 1, k.width, k.height, c).reason,
+            3);
+  const FlowMatch same =
+      MatchFlow(p, noise.data(), noise.data(), noise.size(), k.width, k.height, c);
   ASSERT_TRUE(same.ok);
   EXPECT_NEAR((same.c2_px - same.c1_px).norm(), 0.0, 0.01);
 }
@@ -117,7 +130,8 @@ TEST(Flow, ShrinkAveragesBlocksAndTheGeometryMeetsTheGround) {
   const Eigen::Vector3d ray_x = R * Eigen::Vector3d(10.0 / k.fx, 0.0, 1.0);
   EXPECT_NEAR(v.x(), -5.0 * ray_x.x() / -ray_x.z() / 0.1, 1e-12);
   EXPECT_NEAR(v.y(), -5.0 * ray_x.y() / -ray_x.z() / 0.1, 1e-12);
-  EXPECT_FALSE(FlowVelocity(k, Down(0.0, 1.5, 0.0), R, 5.0, 5.0, 0.1, {k.cx, k.cy}, {k.cx, k.cy}, &v));
+  EXPECT_FALSE(
+      FlowVelocity(k, Down(0.0, 1.5, 0.0), R, 5.0, 5.0, 0.1, {k.cx, k.cy}, {k.cx, k.cy}, &v));
 }
 
 }  // namespace

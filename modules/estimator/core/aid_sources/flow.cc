@@ -17,7 +17,8 @@ void FuseFlow(const EskfParams& p, const Pending& m, EskfState* s) {
   }
   const Eigen::Vector2d r = m.a.head<2>() - PredictFlow(s->x);
   const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * (m.a.z() * m.a.z());
-  if (!Fuse<2>(r, JacobianFlow(s->x), R, p.gate_flow, &h, m.t_ns, s) && SustainedRejection(p, h, m.t_ns)) {
+  if (!Fuse<2>(r, JacobianFlow(s->x), R, p.gate_flow, &h, m.t_ns, s) &&
+      SustainedRejection(p, h, m.t_ns)) {
     // The ground keeps disagreeing with a velocity that ran off while GPS was lost (a gate
     // rejects the one measurement that could bring it back): the camera's velocity is taken.
     const Eigen::Vector3d v_old = s->x.v_W_mps;
@@ -41,12 +42,15 @@ Eigen::Matrix<double, 2, kN> JacobianFlow(const Nominal& /*x*/) {
 
 void AddFlow(const EskfParams& /*p*/, const FlowMeas& m, EskfState* s) {
   SensorHealth& h = s->flow;
-  if (!m.v_W_mps.allFinite() || !std::isfinite(m.sigma_mps) || m.sigma_mps <= 0.0 || m.v_W_mps.norm() > 50.0) {
+  if (!m.v_W_mps.allFinite() || !std::isfinite(m.sigma_mps) || m.sigma_mps <= 0.0 ||
+      m.v_W_mps.norm() > 50.0) {
     ++h.invalid;
     return;
   }
   h.last_t_ns = m.t_ns;
-  if (Running(*s)) QueueMeasurement({kKindFlow, m.t_ns, Eigen::Vector3d(m.v_W_mps.x(), m.v_W_mps.y(), m.sigma_mps)}, &h, s);
+  if (Running(*s))
+    QueueMeasurement(
+        {kKindFlow, m.t_ns, Eigen::Vector3d(m.v_W_mps.x(), m.v_W_mps.y(), m.sigma_mps)}, &h, s);
 }
 
 }  // namespace roost::estimator
