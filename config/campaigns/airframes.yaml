@@ -1,8 +1,9 @@
 # Drawn airframes, calibrated then flown (issues 17 and 18): each of 8 airframes (modules/sim/
-# airframe.h: IMU, magnetometer, GPS antenna, baro port, camera and rotor tolerances) flies its
-# calibration flight and its camera flight once, `roost calibrate extrinsics` and `camera-mount`
-# make its files (cached in out/airframes), and its runs fly with them. Faults: the navigation
-# and landing ones of default.yaml. Run it with
+# airframe.h: IMU, magnetometer, antenna, camera, lens, rotor and mass tolerances) flies its
+# calibration flight once (`roost calibrate extrinsics`), has its camera surveyed once (`roost
+# calibrate camera`) and flies its camera flight with both (`roost calibrate camera-mount
+# --hold-intrinsics`); the files are cached in out/airframes, and its runs fly with them.
+# Faults: the navigation and landing ones of default.yaml. Run it with
 #   roost campaign config/campaigns/airframes.yaml --jobs 2
 campaign: airframes
 description: 8 drawn airframes, calibrated; GPS outages, jumps and gusts; wind to 6 m/s
