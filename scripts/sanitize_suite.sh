@@ -16,7 +16,7 @@ cd "$(dirname "$0")/.."
 dir=${1:-build-sanitize}
 targets=(runtime_test logs_test autonomy_core_test estimator_core_test trajectory_core_test
          control_core_test hover1d_core_test link_frame_test link_store_test link_driver_test mission_file_test
-         home_store_test sim_core_test mavlink_codec_test dmath_test eigen_bits_test ippe_test)
+         home_store_test sim_core_test mavlink_codec_test dmath_test eigen_bits_test ippe_test flow_test)
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 flags+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 start=$(date +%s)
