@@ -613,7 +613,8 @@ std::string CalibrateCameraMount(const std::string& log, const std::string& out,
   f << "# roost calibrate camera-mount " << log << "\n# " << r.frames << " frames, " << r.corners << " corners ("
     << r.outliers << " left out), " << r.segments << " pad segments, reprojection RMS " << r.rms_px << " px\n"
     << "# 1σ of the rotation about the camera's x, y, z: (" << (r.sigma_delta_C_rad * 180 / M_PI).transpose()
-    << ") deg; time offset 1σ " << r.sigma_time_offset_s * 1e3 << " ms\n";
+    << ") deg; time offset 1σ " << r.sigma_time_offset_s * 1e3 << " ms (the larger of the solve's and the spread of "
+    << r.batches << " stretches solved alone)\n";
   const char* axes[3] = {"x", "y", "z (optical axis)"};
   for (int i = 0; i < 3; ++i) {
     if (!r.observable[i]) f << "# warning: rotation about the camera's " << axes[i] << " not observable with this flight: nominal kept\n";
@@ -638,6 +639,9 @@ std::string CalibrateCameraMount(const std::string& log, const std::string& out,
               r.intrinsics(0), r.intrinsics(1), r.intrinsics(2), r.intrinsics(3), r.sigma_intrinsics(0),
               r.sigma_intrinsics(1), r.sigma_intrinsics(2), r.sigma_intrinsics(3), rd.camera.fx, rd.camera.fy,
               rd.camera.cx, rd.camera.cy);
+  std::printf("batch means over %d stretches: 1σ rotation %.3f %.3f %.3f deg, time offset %.2f ms\n", r.batches,
+              r.batch_sigma_delta_C_rad.x() * 180 / M_PI, r.batch_sigma_delta_C_rad.y() * 180 / M_PI,
+              r.batch_sigma_delta_C_rad.z() * 180 / M_PI, r.batch_sigma_time_offset_s * 1e3);
   std::printf("time offset %.2f ms (1σ %.2f)%s; RMS %.3f px over %d corners, %d left out; residuals correlated over "
               "%.1f frames, design effect %.1f; %d iterations, %.1f s\n",
               r.time_offset_s * 1e3, r.sigma_time_offset_s * 1e3, r.time_offset_observable ? "" : " (not observable: nominal)",

@@ -179,7 +179,9 @@ std::unique_ptr<ceres::CostFunction> CameraMountCornerCost(const CameraMountInpu
   return std::make_unique<ceres::AutoDiffCostFunction<CornerCost, 2, 3, 1, 3, 3, 4>>(new CornerCost(in, at, dt0_s, c));
 }
 
-CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
+namespace {
+
+CameraMountResult SolveCameraMount(const CameraMountInput& in) {
   CameraMountResult res;
   std::vector<const CameraMountFrame*> frames;
   for (const CameraMountFrame& f : in.frames) {
@@ -388,6 +390,55 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
   res.pad_rotvec_W = Eigen::Vector3d(x.pad_rot[0], x.pad_rot[1], x.pad_rot[2]);
   res.frames = static_cast<int32_t>(frames.size());
   res.segments = n_seg;
+  return res;
+}
+
+}  // namespace
+
+CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
+  CameraMountResult res = SolveCameraMount(in);
+  if (!res.ok || in.time_batches < 2) return res;
+  // Batch means: the flight cut into time_batches stretches, each solved alone. What the
+  // estimator's attitude error does to the mount wanders over tens of seconds, longer than the
+  // residuals' correlation shows; the batches' spread, over √batches, is the σ it leaves.
+  std::vector<CameraMountFrame> sorted = in.frames;
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.t_ns < b.t_ns; });
+  std::vector<Eigen::Vector3d> deltas;
+  std::vector<double> offsets;
+  const size_t n = sorted.size(), b_count = static_cast<size_t>(in.time_batches);
+  for (size_t b = 0; b < b_count; ++b) {
+    CameraMountInput sub = in;
+    sub.time_batches = 0;
+    sub.frames.assign(sorted.begin() + static_cast<std::ptrdiff_t>(b * n / b_count),
+                      sorted.begin() + static_cast<std::ptrdiff_t>((b + 1) * n / b_count));
+    sub.min_frames = std::min<int32_t>(in.min_frames, static_cast<int32_t>(sub.frames.size()));
+    const CameraMountResult r = SolveCameraMount(sub);
+    if (!r.ok) continue;
+    // Each batch about the full solve's mount, in the same camera axes.
+    deltas.push_back(r.delta_C_rad);
+    if (r.time_offset_observable) offsets.push_back(r.time_offset_s);
+  }
+  res.batches = static_cast<int32_t>(deltas.size());
+  auto spread = [](const std::vector<double>& v) {
+    double mean = 0;
+    for (double x : v) mean += x;
+    mean /= static_cast<double>(v.size());
+    double ss = 0;
+    for (double x : v) ss += (x - mean) * (x - mean);
+    return std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
+  };
+  if (deltas.size() >= 3) {
+    for (int i = 0; i < 3; ++i) {
+      std::vector<double> axis;
+      for (const Eigen::Vector3d& d : deltas) axis.push_back(d(i));
+      res.batch_sigma_delta_C_rad(i) = spread(axis);
+      res.sigma_delta_C_rad(i) = std::max(res.sigma_delta_C_rad(i), res.batch_sigma_delta_C_rad(i));
+    }
+  }
+  if (offsets.size() >= 3) {
+    res.batch_sigma_time_offset_s = spread(offsets);
+    res.sigma_time_offset_s = std::max(res.sigma_time_offset_s, res.batch_sigma_time_offset_s);
+  }
   return res;
 }
 

@@ -88,6 +88,10 @@ struct CameraMountInput {
   double max_sigma_rotation_rad = 0.005;   // 0.29°
   double max_sigma_time_offset_s = 0.002;
   int32_t min_frames = 100;
+  // The flight is also cut into this many stretches, each solved alone; their spread (batch
+  // means) raises the reported σ where the errors are correlated longer than the residuals show.
+  // What is observable is decided on the full solve's σ. 0 or 1: off.
+  int32_t time_batches = 6;
 };
 
 struct CameraMountResult {
@@ -106,6 +110,10 @@ struct CameraMountResult {
   double design_effect = 1.0;             // corners of a frame share its pose error: scaled by it too
   int32_t frames = 0, corners = 0, outliers = 0, segments = 0, iterations = 0;
   double rms_px = 0.0;
+  // Batch means (CameraMountInput::time_batches): the stretches solved, and their σ of the mean.
+  int32_t batches = 0;
+  Eigen::Vector3d batch_sigma_delta_C_rad = Eigen::Vector3d::Zero();
+  double batch_sigma_time_offset_s = 0.0;
 };
 
 CameraMountResult CalibrateCameraMount(const CameraMountInput& in);
