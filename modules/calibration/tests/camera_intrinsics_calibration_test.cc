@@ -4,6 +4,7 @@
 // distortion) within 3σ, an outlier dropped, and surveys that cannot observe the intrinsics
 // (too few views, the image's corners never reached, fronto-parallel views only) refused.
 #include "modules/calibration/core/camera_intrinsics_calibration.h"
+#include "modules/calibration/tests/derivatives.h"
 
 #include <cmath>
 #include <random>
@@ -96,10 +97,7 @@ TEST(CameraIntrinsicsCalibration, CostDerivativesAgreeWithNumericDifferentiation
       // The checker's Ridders steps start at 1 % of a parameter: 1.3 mm of a view's depth
       // bends the projection enough to leave a 0.3 % error in its extrapolation.
       nd.ridders_relative_initial_step_size = 1e-4;
-      const std::vector<const ceres::Manifold*>* euclidean = nullptr;
-      ceres::GradientChecker checker(cost.get(), euclidean, nd);
-      ceres::GradientChecker::ProbeResults r;
-      EXPECT_TRUE(checker.Probe(blocks.data(), 1e-5, &r)) << r.error_log;
+      EXPECT_TRUE(testing::DerivativesAgree(*cost, blocks, nd));
       ++checked;
     }
   }

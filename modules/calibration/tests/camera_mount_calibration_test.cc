@@ -4,6 +4,7 @@
 // outlier pass, and a hover without rotation, where the time offset is reported unobservable
 // instead of being made up.
 #include "modules/calibration/core/camera_mount_calibration.h"
+#include "modules/calibration/tests/derivatives.h"
 
 #include <cmath>
 #include <random>
@@ -131,11 +132,7 @@ TEST(CameraMountCalibration, CostDerivativesAgreeWithNumericDifferentiation) {
       double delta[3] = {0.01, -0.02, 0.005}, dt[1] = {0.01}, rot[3] = {0.01, 0.02, 0.3}, pad[3] = {0.2, -0.1, 0.05};
       double K[4] = {320.0, 318.0, 380.0, 230.0};
       std::vector<const double*> blocks = {delta, dt, rot, pad, K};
-      ceres::NumericDiffOptions nd;
-      const std::vector<const ceres::Manifold*>* euclidean = nullptr;
-      ceres::GradientChecker checker(cost.get(), euclidean, nd);
-      ceres::GradientChecker::ProbeResults r;
-      EXPECT_TRUE(checker.Probe(blocks.data(), 1e-5, &r)) << r.error_log;
+      EXPECT_TRUE(testing::DerivativesAgree(*cost, blocks));
       ++checked;
     }
   }
