@@ -5,9 +5,11 @@
 #include <cmath>
 #include <memory>
 
+#include <Eigen/Dense>
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
-#include <Eigen/Dense>
+
+#include "modules/calibration/core/radtan.h"
 
 namespace roost::calibration {
 namespace {
@@ -25,12 +27,8 @@ struct CornerCost {
     ceres::AngleAxisRotatePoint(pose, p, pC);
     for (int i = 0; i < 3; ++i) pC[i] += pose[3 + i];
     if (!(pC[2] > T(1e-3))) return false;
-    // vision.pad's radial-tangential model (vision::DistortPixel).
-    const T x = pC[0] / pC[2], y = pC[1] / pC[2];
-    const T r2 = x * x + y * y;
-    const T radial = T(1.0) + K[4] * r2 + K[5] * r2 * r2;
-    const T xd = x * radial + T(2.0) * K[6] * x * y + K[7] * (r2 + T(2.0) * x * x);
-    const T yd = y * radial + K[6] * (r2 + T(2.0) * y * y) + T(2.0) * K[7] * x * y;
+    T xd, yd;
+    DistortRadTan(pC[0] / pC[2], pC[1] / pC[2], K[4], K[5], K[6], K[7], &xd, &yd);
     *u = K[0] * xd + K[2];
     *v = K[1] * yd + K[3];
     return true;

@@ -9,6 +9,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "modules/calibration/core/radtan.h"
 #include "modules/calibration/core/statistics.h"
 
 namespace roost::calibration {
@@ -56,12 +57,9 @@ struct CornerCost {
     T dC[3];
     ceres::AngleAxisRotatePoint(nd, dC0, dC);
     if (!(dC[2] > T(1e-3))) return false;
-    // Radial-tangential distortion (vision::DistortPixel's), then the intrinsics.
-    const T x = dC[0] / dC[2], y = dC[1] / dC[2];
-    const T r2 = x * x + y * y;
-    const T radial = T(1.0) + T(k1) * r2 + T(k2) * r2 * r2;
-    const T xd = x * radial + T(2 * p1) * x * y + T(p2) * (r2 + T(2.0) * x * x);
-    const T yd = y * radial + T(p1) * (r2 + T(2.0) * y * y) + T(2 * p2) * x * y;
+    // The lens (held), then the intrinsics.
+    T xd, yd;
+    DistortRadTan(dC[0] / dC[2], dC[1] / dC[2], T(k1), T(k2), T(p1), T(p2), &xd, &yd);
     *u = K[0] * xd + K[2];
     *v = K[1] * yd + K[3];
     return true;
