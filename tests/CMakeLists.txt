@@ -13,7 +13,11 @@ add_test(NAME determinism_lint_catches_violations
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/determinism_lint.sh --self-test)
 set_tests_properties(determinism_lint_catches_violations PROPERTIES LABELS lint)
 
-# The CLI as a user meets it.
+# The CLI as a user meets it. The main job's airframe (1) is calibrated once (its calibration
+# flights, about 40 s) into out/airframes before the tests that fly it.
+add_test(NAME main_airframe_calibration COMMAND $<TARGET_FILE:roost> sim --seconds 0.001 --no-log --quiet
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(main_airframe_calibration PROPERTIES LABELS cli FIXTURES_SETUP main_airframe)
 add_test(NAME cpu_features_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cpu_features_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cpu_features_replay PROPERTIES LABELS determinism)
@@ -80,3 +84,6 @@ if(ROOST_FUZZ)
   # The MAVLink parser (modules/mavlink), seeded with frames mavlink_tool writes.
   add_dependencies(fuzz_parsers mavlink_fuzz mavlink_tool)
 endif()
+
+set_tests_properties(cpu_features_replay flow_sitl cli_help resume_after_kill mcap_conformance foxglove_views
+                     PROPERTIES FIXTURES_REQUIRED main_airframe)

@@ -47,6 +47,18 @@ has "^   4  1000Hz\[estimator\]  20Hz\[sequencer\]$" "$roost" schedule slots sch
 has "hover_altitude_m = 2 \[m\]" "$roost" modules hover1d.sequencer || fail "modules"
 out=$("$roost" sim --seconds 20 --quiet --no-log)
 grep -q "output digest chain:" <<< "$out" || fail "sim prints no digest"
+# The main job flies a drawn airframe (1) with its own calibration files, made by its
+# calibration flights; --airframe-seed 0 is the nominal airframe, --no-calibrate the CAD files.
+grep -qF "airframe: 1 (drawn); flies with out/airframes/airframe-1/calibration.yaml, out/airframes/airframe-1/intrinsics.yaml, out/airframes/airframe-1/camera_mount.yaml, out/airframes/airframe-1/bundle.yaml" <<< "$out" \
+  || fail "the main job does not fly airframe 1 calibrated: $out"
+for f in calibration intrinsics camera_mount bundle; do
+  grep -q "^provenance: {airframe_id: \"airframe-1\", source: " "out/airframes/airframe-1/$f.yaml" \
+    || fail "out/airframes/airframe-1/$f.yaml: no provenance naming airframe-1"
+done
+has "airframe: nominal (the world is the stack's CAD values); the stack's nominal calibration" \
+  "$roost" sim --seconds 1 --quiet --no-log --airframe-seed 0 || fail "--airframe-seed 0"
+has "airframe: 1 (drawn); the stack's nominal calibration" "$roost" sim --seconds 1 --quiet --no-log --no-calibrate \
+  || fail "--no-calibrate"
 out2=$("$roost" sim --seconds 20 --quiet --no-log)
 [ "$(echo "$out" | grep chain)" = "$(echo "$out2" | grep chain)" ] || fail "two sims differ"
 # Paced by the wall clock or not, the same graph computes the same bits.
@@ -82,7 +94,7 @@ err=$("$roost" sim --seconds 1 --calibration "$tmp/cal5.yaml" --no-log --quiet 2
 rc=$?
 set -e
 [ "$rc" -eq 2 ] || fail "another airframe's calibration: exit $rc, want 2"
-grep -qF "cal5.yaml: provenance.airframe_id: made for airframe 'airframe-5', this stack is airframe 'nominal'" <<< "$err" \
+grep -qF "cal5.yaml: provenance.airframe_id: made for airframe 'airframe-5', this stack is airframe 'airframe-1'" <<< "$err" \
   || fail "another airframe's calibration: message $err"
 "$roost" sim --seconds 1 --airframe-seed 5 --calibration "$tmp/cal5.yaml" --no-log --quiet --out "$tmp/a5" > /dev/null \
   || fail "the airframe's own calibration was refused"
@@ -101,6 +113,13 @@ err=$("$roost" sim --seconds 1 --camera "$tmp/kbad.yaml" --no-log --quiet 2>&1)
 rc=$?
 set -e
 [ "$rc" -eq 2 ] && grep -qF "kbad.yaml: focal: unknown key" <<< "$err" || fail "an unknown intrinsics key: exit $rc, $err"
+printf 'bundle:\n  - {id: 5, size_m: 0.15, x_m: -0.25, y_m: 0.49, yaw_rad: 0}\ntags: 3\n' > "$tmp/bbad.yaml"
+set +e
+err=$("$roost" sim --seconds 1 --bundle "$tmp/bbad.yaml" --no-log --quiet 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -qF "bbad.yaml: tags: unknown key (bundle, provenance)" <<< "$err" \
+  || fail "an unknown bundle key: exit $rc, $err"
 mkdir -p "$tmp/survey"
 printf 'width: 752\nheight: 480\nfx: 315.5\nfy: 315.5\ncx: 375.5\ncy: 239.5\nk1: -0.25\nk2: 0.06\np1: 0\np2: 0\n' > "$tmp/survey/camera.yaml"
 printf 'tags:\n  - {id: 0, size_m: 0.088, x_m: 0, y_m: 0}\n' > "$tmp/survey/target.yaml"

@@ -692,6 +692,86 @@ std::string CalibrateCameraMount(const std::string& log, const std::string& out,
   return path;
 }
 
+std::string CalibrateBundleFrom(const std::string& dir, const std::string& out, bool six, int master, int every) {
+  const int64_t t0 = WallClockNs();
+  int frames = 0;
+  const bool from_log = !fs::exists(dir + "/camera.yaml");
+  std::vector<vision::BundleTag> nominal;
+  calibration::BundleCalibrationInput in =
+      from_log ? ReadBundleLog(dir, master, every, &nominal, &frames) : ReadBundleSurvey(dir, &frames);
+  in.full_6dof = six;
+  const double detect_s = static_cast<double>(WallClockNs() - t0) * 1e-9;
+  std::printf("%d frames, %zu tag detections (%.1f s)\n", frames, in.observations.size(), detect_s);
+  calibration::BundleCalibrationResult r = calibration::CalibrateBundle(in);
+  if (!r.ok) throw ConfigError(dir + ": bundle calibration: " + r.error + "; no bundle file written");
+  if (from_log) {
+    // The gauge: the master keeps its pose in the log's bundle, so the landing point stays
+    // where the vehicle has been landing (a survey puts a master tag on it instead).
+    for (const vision::BundleTag& m : nominal) {
+      if (m.id != in.master_id) continue;
+      const Eigen::Rotation2Dd R(m.yaw_rad);
+      for (auto& t : r.tags) {
+        const Eigen::Vector2d xy = R * t.p_PT_m.head<2>() + Eigen::Vector2d(m.x_m, m.y_m);
+        t.p_PT_m.head<2>() = xy;
+        t.yaw_rad = std::remainder(t.yaw_rad + m.yaw_rad, 2 * M_PI);
+        const Eigen::Matrix2d C = R.toRotationMatrix() * t.sigma_p_m.head<2>().cwiseAbs2().asDiagonal() *
+                                  R.toRotationMatrix().transpose();
+        t.sigma_p_m.head<2>() = C.diagonal().cwiseSqrt();
+      }
+    }
+  }
+  const std::string out_dir = fs::is_directory(dir) ? dir : fs::path(dir).parent_path().string();
+  const std::string path = out.empty() ? out_dir + "/bundle.yaml" : out;
+  std::ofstream f(path);
+  f.precision(6);
+  f << std::fixed;
+  f << "# roost calibrate bundle " << dir << ": " << r.frames_used << " frames, " << r.corners_used
+    << " corners, reprojection RMS " << r.rms_px << " px, " << r.outliers << " outlier corners\n"
+    << "# Load with roost sim --bundle " << path << " (the vision module's bundle). 1σ per tag in comments.\n"
+    << "bundle:\n";
+  for (const auto& t : r.tags) {
+    f << "  - {id: " << t.id << ", size_m: " << t.size_m << ", x_m: " << t.p_PT_m.x() << ", y_m: " << t.p_PT_m.y()
+      << ", yaw_rad: " << t.yaw_rad << "}  # z " << t.p_PT_m.z() << " m; 1σ x " << t.sigma_p_m.x() << " y "
+      << t.sigma_p_m.y() << " z " << t.sigma_p_m.z() << " m, yaw " << t.sigma_yaw_rad << " rad; " << t.views
+      << " views\n";
+  }
+  if (from_log) {
+    // Where the bundle was flown: a pad serves any vehicle, so the stack reads this without
+    // refusing another airframe's (unlike the sensor calibrations).
+    const Provenance pv = ProvenanceOf(dir);
+    f << "provenance: {airframe_id: \"" << pv.airframe_id << "\", source: \"" << dir << "\", source_xxh64: \""
+      << pv.hash << "\", files: " << pv.files << ", rms_px: " << r.rms_px << ", frames: " << r.frames_used
+      << ", tool: \"roost " << ROOST_VERSION << " " << ROOST_GIT_HASH << "\"}\n";
+  }
+  if (!f) throw ConfigError(path + ": cannot write");
+  std::printf("reprojection RMS %.3f px over %d corners in %d frames; %d outlier corners; solved in %.2f s (%d iterations)\n",
+              r.rms_px, r.corners_used, r.frames_used, r.outliers, r.solve_s, r.iterations);
+  YAML::Node truth;
+  if (!from_log && fs::exists(dir + "/truth.yaml")) truth = LoadYaml(dir + "/truth.yaml");
+  for (const auto& t : r.tags) {
+    std::printf("  tag %3d  x %+.4f  y %+.4f  z %+.4f m  yaw %+8.3f deg   1σ %.1f %.1f %.1f mm %.3f deg", t.id,
+                t.p_PT_m.x(), t.p_PT_m.y(), t.p_PT_m.z(), t.yaw_rad * 180 / M_PI, 1e3 * t.sigma_p_m.x(),
+                1e3 * t.sigma_p_m.y(), 1e3 * t.sigma_p_m.z(), t.sigma_yaw_rad * 180 / M_PI);
+    for (const vision::BundleTag& n : nominal) {
+      if (n.id != t.id) continue;
+      std::printf("   change from the log's bundle %+.1f %+.1f mm %+.3f deg", 1e3 * (t.p_PT_m.x() - n.x_m),
+                  1e3 * (t.p_PT_m.y() - n.y_m), std::remainder(t.yaw_rad - n.yaw_rad, 2 * M_PI) * 180 / M_PI);
+    }
+    if (truth && truth["tags"]) {
+      for (const auto& n : truth["tags"]) {
+        if (n["id"].as<int>() != t.id) continue;
+        const double ex = t.p_PT_m.x() - n["x_m"].as<double>(), ey = t.p_PT_m.y() - n["y_m"].as<double>();
+        const double ez = t.p_PT_m.z() - n["z_m"].as<double>();
+        const double eyaw = std::remainder(t.yaw_rad - n["yaw_rad"].as<double>(), 2 * M_PI);
+        std::printf("   truth error %+.1f %+.1f %+.1f mm %+.3f deg", 1e3 * ex, 1e3 * ey, 1e3 * ez, eyaw * 180 / M_PI);
+      }
+    }
+    std::printf("\n");
+  }
+  std::printf("wrote %s\n", path.c_str());
+  return path;
+}
+
 void AddCalibrateCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("calibrate", "Offline calibration with Ceres: the tag bundle and the sensor extrinsics");
   cmd->require_subcommand(1);
@@ -710,76 +790,7 @@ void AddCalibrateCommand(CLI::App& app) {
   b->add_option("--master", *master, "from a log: the tag that fixes the gauge, kept at its pose in the log's bundle "
                                      "(default: the bundle's first)");
   b->add_option("--every", *every, "from a log: use every N-th camera frame")->check(CLI::Range(1, 1000));
-  b->callback([dir, out, six, master, every] {
-    const int64_t t0 = WallClockNs();
-    int frames = 0;
-    const bool from_log = !fs::exists(*dir + "/camera.yaml");
-    std::vector<vision::BundleTag> nominal;
-    calibration::BundleCalibrationInput in =
-        from_log ? ReadBundleLog(*dir, *master, *every, &nominal, &frames) : ReadBundleSurvey(*dir, &frames);
-    in.full_6dof = *six;
-    const double detect_s = static_cast<double>(WallClockNs() - t0) * 1e-9;
-    std::printf("%d frames, %zu tag detections (%.1f s)\n", frames, in.observations.size(), detect_s);
-    calibration::BundleCalibrationResult r = calibration::CalibrateBundle(in);
-    if (!r.ok) throw ConfigError(*dir + ": bundle calibration: " + r.error + "; no bundle file written");
-    if (from_log) {
-      // The gauge: the master keeps its pose in the log's bundle, so the landing point stays
-      // where the vehicle has been landing (a survey puts a master tag on it instead).
-      for (const vision::BundleTag& m : nominal) {
-        if (m.id != in.master_id) continue;
-        const Eigen::Rotation2Dd R(m.yaw_rad);
-        for (auto& t : r.tags) {
-          const Eigen::Vector2d xy = R * t.p_PT_m.head<2>() + Eigen::Vector2d(m.x_m, m.y_m);
-          t.p_PT_m.head<2>() = xy;
-          t.yaw_rad = std::remainder(t.yaw_rad + m.yaw_rad, 2 * M_PI);
-          const Eigen::Matrix2d C = R.toRotationMatrix() * t.sigma_p_m.head<2>().cwiseAbs2().asDiagonal() *
-                                    R.toRotationMatrix().transpose();
-          t.sigma_p_m.head<2>() = C.diagonal().cwiseSqrt();
-        }
-      }
-    }
-    const std::string out_dir = fs::is_directory(*dir) ? *dir : fs::path(*dir).parent_path().string();
-    const std::string path = out->empty() ? out_dir + "/bundle.yaml" : *out;
-    std::ofstream f(path);
-    f.precision(6);
-    f << std::fixed;
-    f << "# roost calibrate bundle " << *dir << ": " << r.frames_used << " frames, " << r.corners_used
-      << " corners, reprojection RMS " << r.rms_px << " px, " << r.outliers << " outlier corners\n"
-      << "# Load with roost sim --bundle " << path << " (the vision module's bundle). 1σ per tag in comments.\n"
-      << "bundle:\n";
-    for (const auto& t : r.tags) {
-      f << "  - {id: " << t.id << ", size_m: " << t.size_m << ", x_m: " << t.p_PT_m.x() << ", y_m: " << t.p_PT_m.y()
-        << ", yaw_rad: " << t.yaw_rad << "}  # z " << t.p_PT_m.z() << " m; 1σ x " << t.sigma_p_m.x() << " y "
-        << t.sigma_p_m.y() << " z " << t.sigma_p_m.z() << " m, yaw " << t.sigma_yaw_rad << " rad; " << t.views
-        << " views\n";
-    }
-    if (!f) throw ConfigError(path + ": cannot write");
-    std::printf("reprojection RMS %.3f px over %d corners in %d frames; %d outlier corners; solved in %.2f s (%d iterations)\n",
-                r.rms_px, r.corners_used, r.frames_used, r.outliers, r.solve_s, r.iterations);
-    YAML::Node truth;
-    if (!from_log && fs::exists(*dir + "/truth.yaml")) truth = LoadYaml(*dir + "/truth.yaml");
-    for (const auto& t : r.tags) {
-      std::printf("  tag %3d  x %+.4f  y %+.4f  z %+.4f m  yaw %+8.3f deg   1σ %.1f %.1f %.1f mm %.3f deg", t.id,
-                  t.p_PT_m.x(), t.p_PT_m.y(), t.p_PT_m.z(), t.yaw_rad * 180 / M_PI, 1e3 * t.sigma_p_m.x(),
-                  1e3 * t.sigma_p_m.y(), 1e3 * t.sigma_p_m.z(), t.sigma_yaw_rad * 180 / M_PI);
-      for (const vision::BundleTag& n : nominal) {
-        if (n.id != t.id) continue;
-        std::printf("   change from the log's bundle %+.1f %+.1f mm %+.3f deg", 1e3 * (t.p_PT_m.x() - n.x_m),
-                    1e3 * (t.p_PT_m.y() - n.y_m), std::remainder(t.yaw_rad - n.yaw_rad, 2 * M_PI) * 180 / M_PI);
-      }
-      if (truth && truth["tags"]) {
-        for (const auto& n : truth["tags"]) {
-          if (n["id"].as<int>() != t.id) continue;
-          const double ex = t.p_PT_m.x() - n["x_m"].as<double>(), ey = t.p_PT_m.y() - n["y_m"].as<double>();
-          const double ez = t.p_PT_m.z() - n["z_m"].as<double>();
-          const double eyaw = std::remainder(t.yaw_rad - n["yaw_rad"].as<double>(), 2 * M_PI);
-          std::printf("   truth error %+.1f %+.1f %+.1f mm %+.3f deg", 1e3 * ex, 1e3 * ey, 1e3 * ez, eyaw * 180 / M_PI);
-        }
-      }
-      std::printf("\n");
-    }
-    std::printf("wrote %s\n", path.c_str());
-  });
+  b->callback([dir, out, six, master, every] { CalibrateBundleFrom(*dir, *out, *six, *master, *every); });
 
   auto* edir = Keep<std::string>();
   auto* eout = Keep<std::string>();

@@ -454,8 +454,8 @@ void RunCampaign(const CampaignOptions& opt) {
     for (const uint64_t a : airframes) {
       const int64_t ta = WallClockNs();
       const auto files = AirframeCalibration(spec.calibration_cache, a);
-      std::fprintf(stderr, "airframe %d of %zu (seed %" PRIu64 "): %s, %s, %s (%.0f s)\n", ++n, airframes.size(), a,
-                   files.calibration.c_str(), files.camera.c_str(), files.camera_mount.c_str(),
+      std::fprintf(stderr, "airframe %d of %zu (seed %" PRIu64 "): %s, %s, %s, %s (%.0f s)\n", ++n, airframes.size(),
+                   a, files.calibration.c_str(), files.camera.c_str(), files.camera_mount.c_str(), files.bundle.c_str(),
                    static_cast<double>(WallClockNs() - ta) * 1e-9);
     }
   }

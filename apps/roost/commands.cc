@@ -40,7 +40,14 @@ struct CommonOptions {
   double log_budget_mb = 0;   // retention: disk budget of the run's logs (0: none)
   int32_t threads = 0;        // LET worker threads (0: inline); results do not depend on it
   SimOverrides overrides;
+  CLI::Option* airframe_option = nullptr;  // given on the command line?
+  bool no_calibrate = false;
+  std::string calibration_cache = "out/airframes";
 };
+
+// The airframe the main job flies when none is named: a drawn one, since no built vehicle is its
+// CAD model (issue 18). Any seed ≠ 0 draws one; this one is the documented default.
+constexpr uint64_t kDefaultAirframeSeed = 1;
 
 void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
   o->seconds = default_seconds;
@@ -66,10 +73,20 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
   cmd->add_option("--calibration", o->overrides.calibration_file,
                   "sensor calibration (YAML, e.g. config/calibration/pelican_sim.yaml) for the estimator");
   cmd->add_option("--set", o->overrides.stack_sets, "stack parameter: instance.param=value (repeatable)");
-  cmd->add_option("--airframe-seed", o->overrides.airframe_seed,
-                  "fly a drawn airframe: the world's true parameters around nominal (facts.md tolerances; "
-                  "0: the nominal airframe exactly)")
+  o->airframe_option = cmd->add_option(
+      "--airframe-seed", o->overrides.airframe_seed,
+      "fly a drawn airframe: the world's true parameters around nominal (facts.md tolerances; 0: the "
+      "nominal airframe exactly). Default with the shipped schedules: airframe 1, calibrated then flown");
+  cmd->add_flag("--no-calibrate", o->no_calibrate,
+                "fly the drawn airframe on the stack's nominal (CAD) calibration instead of its own");
+  cmd->add_option("--calibration-cache", o->calibration_cache,
+                  "where each airframe's calibration files are made once and kept (airframe-SEED/)")
       ->capture_default_str();
+  cmd->add_option("--bundle", o->overrides.bundle_file, "tag bundle file (roost calibrate bundle) for the vision module");
+  cmd->add_option("--camera", o->overrides.camera_file,
+                  "camera intrinsics file (roost calibrate camera): vision's focal lengths, principal point, distortion");
+  cmd->add_option("--camera-mount", o->overrides.camera_mount_file,
+                  "camera mount file (roost calibrate camera-mount): vision's camera rotation and time offset");
   cmd->add_option("--world-set", o->overrides.world_sets,
                   "world parameter: instance.param=value, e.g. vehicle.wind_mean_W_mps=[5,0,0]");
   cmd->add_option("--threads", o->threads,
@@ -220,8 +237,11 @@ void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64
 AirframeFiles AirframeCalibration(const std::string& cache, uint64_t airframe_seed) {
   namespace fs = std::filesystem;
   const std::string dir = cache + "/airframe-" + std::to_string(airframe_seed);
-  const AirframeFiles f{dir + "/calibration.yaml", dir + "/intrinsics.yaml", dir + "/camera_mount.yaml"};
-  if (fs::exists(f.calibration) && fs::exists(f.camera) && fs::exists(f.camera_mount)) return f;
+  const AirframeFiles f{dir + "/calibration.yaml", dir + "/intrinsics.yaml", dir + "/camera_mount.yaml",
+                        dir + "/bundle.yaml"};
+  if (fs::exists(f.calibration) && fs::exists(f.camera) && fs::exists(f.camera_mount) && fs::exists(f.bundle)) {
+    return f;
+  }
   fs::create_directories(dir);
   // The flights' seeds follow the airframe's, so every process that fills the cache writes the
   // same values (the provenance names its own scratch directory); that directory keeps two
@@ -236,12 +256,50 @@ AirframeFiles AirframeCalibration(const std::string& cache, uint64_t airframe_se
   RecordCameraCalibrationFlight(work + "/camflight", airframe_seed % 1'000'000'009ULL, airframe_seed,
                                 work + "/intrinsics.yaml", work + "/calibration.yaml");
   CalibrateCameraMount(work + "/camflight", work + "/camera_mount.yaml", true);
+  // The pad as printed and laid, from the same flight's frames (its block over the pad).
+  CalibrateBundleFrom(work + "/camflight", work + "/bundle.yaml", false, -1, 5);
   fs::rename(work + "/calibration.yaml", f.calibration);
   fs::rename(work + "/intrinsics.yaml", f.camera);
   fs::rename(work + "/camera_mount.yaml", f.camera_mount);
+  fs::rename(work + "/bundle.yaml", f.bundle);
   fs::remove_all(work);
   return f;
 }
+
+namespace {
+// Calibrate-then-fly, the main job's default (issue 18): with the shipped schedules and no
+// --airframe-seed the world flies airframe 1; a drawn airframe flies with its own calibration
+// files (made once, by its calibration flights, into the cache) unless the command names files
+// of its own or says --no-calibrate. `calibrate` false: the run is itself a calibration input.
+void ResolveAirframe(CommonOptions* o, bool calibrate) {
+  const bool shipped = o->schedule == "schedules/roost_stack.yaml" && o->world.empty();
+  if (o->airframe_option->count() == 0 && shipped) o->overrides.airframe_seed = kDefaultAirframeSeed;
+  SimOverrides& ov = o->overrides;
+  if (!calibrate || o->no_calibrate || ov.airframe_seed == 0) return;
+  if (!ov.calibration_file.empty() || !ov.camera_file.empty() || !ov.camera_mount_file.empty() ||
+      !ov.bundle_file.empty()) {
+    return;  // the user's own files, and only those
+  }
+  const AirframeFiles f = AirframeCalibration(o->calibration_cache, ov.airframe_seed);
+  ov.calibration_file = f.calibration;
+  ov.camera_file = f.camera;
+  ov.camera_mount_file = f.camera_mount;
+  ov.bundle_file = f.bundle;
+}
+
+// One line naming the airframe flown and the files the stack flies with.
+std::string AirframeLine(const CommonOptions& o) {
+  const SimOverrides& ov = o.overrides;
+  std::string line = ov.airframe_seed == 0 ? "airframe: nominal (the world is the stack's CAD values)"
+                                           : "airframe: " + std::to_string(ov.airframe_seed) + " (drawn)";
+  std::string files;
+  for (const std::string* f : {&ov.calibration_file, &ov.camera_file, &ov.camera_mount_file, &ov.bundle_file}) {
+    if (!f->empty()) files += (files.empty() ? "" : ", ") + *f;
+  }
+  line += files.empty() ? "; the stack's nominal calibration" : "; flies with " + files;
+  return line + "\n";
+}
+}  // namespace
 
 void AddSimCommand(CLI::App& app) {
   auto* o = Keep<CommonOptions>();
@@ -274,11 +332,6 @@ void AddSimCommand(CLI::App& app) {
                   "extrinsics) or camera-calibration (for roost calibrate camera-mount)");
   auto* survey_views = Keep<int>(200);
   cmd->add_option("--survey-views", *survey_views, "bundle-survey, camera-survey: views to render")->check(CLI::Range(3, 100000));
-  cmd->add_option("--bundle", o->overrides.bundle_file, "tag bundle file (roost calibrate bundle) for the vision module");
-  cmd->add_option("--camera", o->overrides.camera_file,
-                  "camera intrinsics file (roost calibrate camera): vision's focal lengths, principal point, distortion");
-  cmd->add_option("--camera-mount", o->overrides.camera_mount_file,
-                  "camera mount file (roost calibrate camera-mount): vision's camera rotation and time offset");
   cmd->add_option("--out", o->log_dir, "run directory: logs, summary.txt, summary.json (default out/runs/<run id>)");
   cmd->add_flag("--quiet", *quiet, "print only the summary");
   cmd->add_flag("--verbose", *verbose, "print every master transition");
@@ -322,6 +375,7 @@ void AddSimCommand(CLI::App& app) {
         o->overrides.calibration_file = f.calibration;
         o->overrides.camera_file = f.camera;
         o->overrides.camera_mount_file = f.camera_mount;
+        o->overrides.bundle_file = f.bundle;
       }
       *sorties_max = spec.sorties;
       *hours = spec.hours;
@@ -337,6 +391,9 @@ void AddSimCommand(CLI::App& app) {
       std::filesystem::create_directories(o->log_dir);
       *scenario = o->log_dir + "/scenario.yaml";
       WriteTextFile(*scenario, sim::ScenarioYaml(spec, d));
+    } else {
+      ResolveAirframe(o, *scenario != "camera-survey" && *scenario != "bundle-survey" &&
+                             *scenario != "calibration-flight" && *scenario != "camera-calibration");
     }
     if (*scenario == "camera-survey") {
       // Not a flight either: the camera held over a printed grid, as its intrinsics are calibrated.
@@ -461,6 +518,7 @@ void AddSimCommand(CLI::App& app) {
                   s.stack->schedule().file.c_str(), s.world->schedule().file.c_str(), o->seed,
                   until_done ? 90.0 : o->seconds, ticks);
     }
+    std::fputs(AirframeLine(*o).c_str(), stdout);
     const int64_t t0 = WallClockNs();
     int64_t ran = 0;
     const bool tty = isatty(fileno(stdout));
@@ -562,6 +620,7 @@ void AddRunCommand(CLI::App& app) {
                   "late at its deadline is published late, recorded, and replays so)")
       ->check(CLI::Range(int64_t{0}, int64_t{10'000'000}));
   cmd->callback([o, rt, min_job_us] {
+    ResolveAirframe(o, true);
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime,
                                  o->threads, *min_job_us * 1000);
     DigestChain chain;
@@ -582,6 +641,7 @@ void AddRunCommand(CLI::App& app) {
     };
     std::printf("roost run: %s in %s, %.1f s at 1 kHz\n", s.stack->schedule().file.c_str(),
                 s.world->schedule().file.c_str(), o->seconds);
+    std::fputs(AirframeLine(*o).c_str(), stdout);
     const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
     std::fputs(r.Format().c_str(), stdout);
     std::fputs(LetExceptionsLine(s).c_str(), stdout);

@@ -130,12 +130,15 @@ void RecordCameraCalibrationFlight(const std::string& dir, uint64_t seed, uint64
 // roost calibrate extrinsics / camera-mount on a log; "" out: beside it. Returns the file written.
 std::string CalibrateExtrinsics(const std::string& log, const std::string& out, double window_s);
 std::string CalibrateCameraMount(const std::string& log, const std::string& out, bool hold_intrinsics);
+// roost calibrate bundle on a survey folder or a flight's log (master < 0: the bundle's first
+// tag; every: use every N-th frame of a log). "" out: DIR/bundle.yaml. Returns the file written.
+std::string CalibrateBundleFrom(const std::string& dir, const std::string& out, bool six, int master, int every);
 // A drawn airframe's calibration from its camera survey and its own two calibration flights:
-// the --calibration, --camera and --camera-mount files (the mount solved with the survey's
-// intrinsics held), made once and cached under `cache`/airframe-SEED/ (the files appear whole,
+// the --calibration, --camera, --camera-mount and --bundle files (the mount solved with the
+// survey's intrinsics held, the bundle from the camera flight's frames), made once and cached under `cache`/airframe-SEED/ (the files appear whole,
 // by rename, so concurrent runs of one campaign can share the cache).
 struct AirframeFiles {
-  std::string calibration, camera, camera_mount;
+  std::string calibration, camera, camera_mount, bundle;
 };
 AirframeFiles AirframeCalibration(const std::string& cache, uint64_t airframe_seed);
 

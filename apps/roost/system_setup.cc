@@ -92,6 +92,12 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     if (!b.IsMap() || !b["bundle"] || !b["bundle"].IsSequence()) {
       throw ConfigError(o.bundle_file + ": expected bundle: [{id, size_m, x_m, y_m, yaw_rad}, ...]");
     }
+    for (const auto& kv : b) {
+      const std::string key = kv.first.as<std::string>();
+      if (key != "bundle" && key != "provenance") {
+        throw ConfigError(o.bundle_file + ": " + key + ": unknown key (bundle, provenance)");
+      }
+    }
     SetParam(&stack_sched, "vision", "bundle", b["bundle"], o.bundle_file);
   }
   YAML::Node intrinsics;

@@ -2,7 +2,8 @@
 # airframe.h: IMU, magnetometer, antenna, camera, lens, rotor and mass tolerances) flies its
 # calibration flight once (`roost calibrate extrinsics`), has its camera surveyed once (`roost
 # calibrate camera`) and flies its camera flight with both (`roost calibrate camera-mount
-# --hold-intrinsics`); the files are cached in out/airframes, and its runs fly with them.
+# --hold-intrinsics`, and `roost calibrate bundle` from the same frames); the files are cached
+# in out/airframes, and its runs fly with them (the main job, `roost sim`, does the same).
 # Faults: the navigation and landing ones of default.yaml. Run it with
 #   roost campaign config/campaigns/airframes.yaml --jobs 2
 campaign: airframes
