@@ -113,6 +113,18 @@ err=$("$roost" sim --seconds 1 --camera "$tmp/kbad.yaml" --no-log --quiet 2>&1)
 rc=$?
 set -e
 [ "$rc" -eq 2 ] && grep -qF "kbad.yaml: focal: unknown key" <<< "$err" || fail "an unknown intrinsics key: exit $rc, $err"
+set +e
+err=$("$roost" sim --seconds 1 --camera-profile foggy --no-log --quiet 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -qF -- "--camera-profile foggy: no such profile (ideal, default, paper, or a file)" <<< "$err" \
+  || fail "an unknown camera profile: exit $rc, $err"
+printf 'camera: {noise_dn: 0, blur_sample: 3}\n' > "$tmp/prof.yaml"
+set +e
+err=$("$roost" sim --seconds 1 --camera-profile "$tmp/prof.yaml" --no-log --quiet 2>&1)
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -qF "blur_sample" <<< "$err" || fail "a camera profile with a wrong key: exit $rc, $err"
 printf 'bundle:\n  - {id: 5, size_m: 0.15, x_m: -0.25, y_m: 0.49, yaw_rad: 0}\ntags: 3\n' > "$tmp/bbad.yaml"
 set +e
 err=$("$roost" sim --seconds 1 --bundle "$tmp/bbad.yaml" --no-log --quiet 2>&1)

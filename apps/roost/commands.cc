@@ -82,6 +82,10 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
   cmd->add_option("--calibration-cache", o->calibration_cache,
                   "where each airframe's calibration files are made once and kept (airframe-SEED/)")
       ->capture_default_str();
+  cmd->add_option("--camera-profile", o->overrides.camera_profile,
+                  "the world camera's realism: ideal (no noise, blur or stamp errors), default (blueFOX class "
+                  "outdoors), paper (the paper's indoor flights), or a profile file (config/camera_profiles/)")
+      ->capture_default_str();
   cmd->add_option("--bundle", o->overrides.bundle_file, "tag bundle file (roost calibrate bundle) for the vision module");
   cmd->add_option("--camera", o->overrides.camera_file,
                   "camera intrinsics file (roost calibrate camera): vision's focal lengths, principal point, distortion");

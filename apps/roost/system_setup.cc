@@ -1,5 +1,6 @@
 #include "apps/roost/system_setup.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -18,6 +19,38 @@
 
 namespace roost::app {
 namespace {
+
+YAML::Node LoadYamlFile(const std::string& path);
+
+// The world camera's realism profile (config/camera_profiles/): its camera: map becomes the
+// parameters of the world's sim.camera instance. A world without one takes no profile; naming
+// one for it is an error.
+void ApplyCameraProfile(Schedule* world, const std::string& profile, const std::string& world_file) {
+  if (profile.empty()) return;
+  ScheduleInstance* camera = nullptr;
+  for (ScheduleInstance& inst : world->instances) {
+    if (inst.module == "sim.camera") camera = &inst;
+  }
+  if (camera == nullptr) {
+    if (profile == "default") return;
+    throw ConfigError(world_file + ": no sim.camera instance for the camera profile '" + profile + "'");
+  }
+  const bool named = profile.find('/') == std::string::npos && profile.find(".yaml") == std::string::npos;
+  const std::string file = named ? ResolveDataFile("config/camera_profiles/" + profile + ".yaml") : profile;
+  if (named && !std::filesystem::exists(file)) {
+    throw ConfigError("--camera-profile " + profile + ": no such profile (ideal, default, paper, or a file)");
+  }
+  const YAML::Node root = LoadYamlFile(file);
+  if (!root.IsMap() || !root["camera"] || !root["camera"].IsMap()) {
+    throw ConfigError(file + ": expected camera: {sim.camera parameter: value, ...}");
+  }
+  for (const auto& kv : root) {
+    if (kv.first.as<std::string>() != "camera") {
+      throw ConfigError(file + ": " + kv.first.as<std::string>() + ": unknown key (camera)");
+    }
+  }
+  for (const auto& kv : root["camera"]) SetParam(world, camera->name, kv.first.as<std::string>(), kv.second, file);
+}
 
 // A file made by roost calibrate is for one airframe only: its provenance must name the airframe
 // this stack is configured for (estimator.airframe_id). Removes the provenance from the node.
@@ -160,6 +193,7 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
                       ": no world to fly in: give --world or a 'world:' key in the schedule");
   }
   Schedule world_sched = LoadScheduleFile(world_file);
+  ApplyCameraProfile(&world_sched, o.camera_profile, world_file);
   for (const std::string& set : o.world_sets) ApplySet(&world_sched, set, world_file);
   if (o.airframe_seed != 0) s.airframe_yaml = sim::ApplyAirframe(&world_sched, o.airframe_seed, world_file);
   // The stack never sees the simulator's truth: no roost.sim.* value may enter its boundary.

@@ -33,6 +33,9 @@ struct SimOverrides {
   std::string bundle_file;              // "" = the vision module's bundle (the real pad's layout)
   std::string camera_mount_file;        // roost calibrate camera-mount: vision's rpy_BC_rad and time offset
   std::string camera_file;              // roost calibrate camera: vision's intrinsics
+  // The world camera's realism profile: ideal, default, paper (config/camera_profiles/NAME.yaml)
+  // or a file of that form; applied to the world's sim.camera instance before world_sets.
+  std::string camera_profile = "default";
   // ≠ 0: the world flies this airframe, its true parameters drawn around nominal
   // (modules/sim/airframe.h) after world_sets are applied; 0: the nominal airframe exactly.
   uint64_t airframe_seed = 0;

@@ -23,6 +23,7 @@ struct VehicleModuleParams {
   Eigen::Vector3d initial_p_W_m{0, 0, 0};  // z 0: resting on its legs
   double initial_yaw_rad = 0.0;
   Eigen::Vector3d initial_omega_B_radps{0, 0, 0};
+  Eigen::Vector3d initial_v_W_mps{0, 0, 0};
   Eigen::Vector3d wind_mean_W_mps{0, 0, 0};
   double gust_sigma_mps = 0.0;  // Gauss–Markov gusts per axis, steady-state σ
   double gust_tau_s = 2.0;
@@ -44,6 +45,7 @@ struct VehicleModuleParams {
     v(10, "crash_body_height_m", s.crash_body_height_m, {.unit = "m", .min = -1, .max = 0.1,
         .doc = "centre of mass below this height: the body hit the ground (resting on the legs: 0.12 m)"});
     v(9, "initial_omega_B_radps", s.initial_omega_B_radps, {.unit = "rad/s", .min = -50, .max = 50});
+    v(11, "initial_v_W_mps", s.initial_v_W_mps, {.unit = "m/s", .min = -50, .max = 50});
   }
 };
 
@@ -86,6 +88,7 @@ class VehicleModule final : public StatefulModule<VehicleModuleState> {
           v.leg_height_m - v.mass_kg * v.gravity_mps2 / (4 * v.ground_stiffness_npm);
       state_.vehicle.body.q_WB = dmath::QuatYaw(p_.initial_yaw_rad);
       state_.vehicle.body.omega_B_radps = p_.initial_omega_B_radps;
+      state_.vehicle.body.v_W_mps = p_.initial_v_W_mps;
       state_.initialised = true;
     }
     const double dt = ctx.dt_s();
@@ -401,7 +404,11 @@ struct CameraModuleParams {
   double gain_walk_sigma = 0.02;  // frame-to-frame exposure/gain variation (Gauss–Markov)
   double gain_tau_s = 5.0;
   double pad_x_m = 0.0, pad_y_m = 0.0, pad_yaw_rad = 0.0;  // landing point in the site frame
-  int32_t blur_samples = 1;  // > 1: motion blur, averaging sub-exposures along the motion
+  // Motion blur: sub-exposures along the motion, one per blur_px_per_sample of the image's
+  // largest displacement over the exposure, at most blur_samples (1: no blur).
+  int32_t blur_samples = 16;
+  double blur_px_per_sample = 0.5;
+  bool stamp_errors = true;  // false: frames stamped at their exposure (time_offset, jitter ignored)
   // This airframe's camera against the nominal (CAD, data sheet) one the stack is given; all
   // zero: the nominal camera exactly. Drawn by the airframe (modules/sim/airframe.h).
   double focal_error = 0.0;                             // fx, fy = nominal × (1 + this)
@@ -427,8 +434,11 @@ struct CameraModuleParams {
     v(5, "pad_x_m", s.pad_x_m, {.unit = "m", .min = -1e4, .max = 1e4});
     v(6, "pad_y_m", s.pad_y_m, {.unit = "m", .min = -1e4, .max = 1e4});
     v(7, "pad_yaw_rad", s.pad_yaw_rad, {.unit = "rad", .min = -7, .max = 7});
-    v(8, "blur_samples", s.blur_samples, {.min = 1, .max = 16,
-                                          .doc = "1: no motion blur (each sample costs a render)"});
+    v(8, "blur_samples", s.blur_samples, {.min = 1, .max = 32,
+                                          .doc = "most sub-exposures of the motion blur (each costs a render); 1: none"});
+    v(20, "blur_px_per_sample", s.blur_px_per_sample, {.unit = "px", .min = 0.05, .max = 10,
+                                                       .doc = "one sub-exposure per this much image motion"});
+    v(21, "stamp_errors", s.stamp_errors, {.doc = "false: time_offset_ns and time_jitter_ns are not applied"});
     v(9, "focal_error", s.focal_error, {.min = -0.2, .max = 0.2, .doc = "focal length error, fraction"});
     v(10, "principal_offset_px", s.principal_offset_px, {.unit = "px", .min = -100, .max = 100});
     v(11, "mount_rpy_rad", s.mount_rpy_rad, {.unit = "rad", .min = -0.3, .max = 0.3,
@@ -520,7 +530,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     state_.rng = rng.state();
     if (!control_.Get().stream) return;
     Truth t = truth_.Get();
-    if (p_.time_offset_ns != 0.0 || p_.time_jitter_ns > 0.0) {
+    if (p_.stamp_errors && (p_.time_offset_ns != 0.0 || p_.time_jitter_ns > 0.0)) {
       // The exposure was this long before the stamp: the scene of then, from the motion now
       // (constant velocity and body rate over a few milliseconds).
       Rng jitter(MixSeed(seed_ ^ 0x7a11e4ULL, static_cast<uint64_t>(state_.frames)));
@@ -533,12 +543,11 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     const Eigen::Matrix3d R_WB = t.q_WB.toRotationMatrix();
     io::CameraFrame& f = frame_.Mutable();
     const size_t full_px = static_cast<size_t>(m.width) * m.height;
-    if (f.pixels.bytes.capacity() < full_px) {  // once: later windows fit without allocating
-      f.pixels.bytes.reserve(full_px);
-      if (p_.blur_samples > 1) {
-        sub_.assign(full_px, 0);
-        acc_.assign(full_px, 0);
-      }
+    if (f.pixels.bytes.capacity() < full_px) f.pixels.bytes.reserve(full_px);  // once: windows fit
+    if (p_.blur_samples > 1 && sub_.size() < full_px) {
+      // Apart from the frame: a frame restored from a snapshot has its capacity already.
+      sub_.assign(full_px, 0);
+      acc_.assign(full_px, 0);
     }
     const io::CameraWindow& req = window_.Get();
     const PixelWindow win = ClampWindow(m, {static_cast<int32_t>(std::min<uint32_t>(req.x0, m.width)),
@@ -555,16 +564,17 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     const uint64_t frame = static_cast<uint64_t>(state_.frames++);
     uint8_t* px = reinterpret_cast<uint8_t*>(f.pixels.bytes.data());
     const double gain = 1.0 + state_.gain_offset;
-    if (p_.blur_samples <= 1) {
+    const double exposure_s = p_.exposure_ns * gain * 1e-9;
+    const int32_t samples = BlurSamples(m, t, R_WB, exposure_s);
+    if (samples <= 1) {
       renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, gain, frame, win, px,
                        faults_.Get().tag_occlusion);
     } else {
       // Sub-exposures spread over the exposure time along the current velocity and body rate
       // (noise once, on the average).
       std::fill(acc_.begin(), acc_.begin() + static_cast<std::ptrdiff_t>(npx), 0);
-      const double exposure_s = p_.exposure_ns * gain * 1e-9;
-      for (int32_t k = 0; k < p_.blur_samples; ++k) {
-        const double dt = exposure_s * ((k + 0.5) / p_.blur_samples - 0.5);
+      for (int32_t k = 0; k < samples; ++k) {
+        const double dt = exposure_s * ((k + 0.5) / samples - 0.5);
         const Eigen::Vector3d w = t.omega_B_radps * dt;
         const Eigen::Matrix3d R = R_WB * (w.norm() > 0 ? dmath::QuatRotationVector(w).toRotationMatrix()
                                                        : Eigen::Matrix3d::Identity());
@@ -576,13 +586,30 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
       // window order: a window's noise is not the full frame's crop here).
       Rng noise(MixSeed(seed_, frame));
       for (size_t i = 0; i < npx; ++i) {
-        const double v = static_cast<double>(acc_[i]) / p_.blur_samples + noise.Normal(p_.noise_dn);
+        const double v = static_cast<double>(acc_[i]) / samples + noise.Normal(p_.noise_dn);
         px[i] = static_cast<uint8_t>(std::clamp(v + 0.5, 0.0, 255.0));
       }
     }
     f.t_ns = ctx.t_ns;
     f.exposure_ns = static_cast<int64_t>(p_.exposure_ns * (1.0 + state_.gain_offset));
     frame_.Commit(ctx);
+  }
+
+  // How many sub-exposures the motion needs: a bound on the largest image displacement over
+  // the exposure (flat ground below; translation at the centre plus the zoom and the roll
+  // about the optical axis at the corners, rotation about the other axes at the centre).
+  int32_t BlurSamples(const CameraModel& m, const Truth& t, const Eigen::Matrix3d& R_WB, double exposure_s) const {
+    if (p_.blur_samples <= 1) return 1;
+    const Eigen::Matrix3d R_WC = R_WB * m.R_BC;
+    const double h_m = std::max((t.p_WB_m + R_WB * m.p_BC_m).z(), 0.05);
+    const Eigen::Vector3d v_C = R_WC.transpose() * t.v_W_mps;
+    const Eigen::Vector3d w_C = m.R_BC.transpose() * t.omega_B_radps;
+    const double f_px = std::max(m.fx, m.fy);
+    const double r_px = 0.5 * std::sqrt(static_cast<double>(m.width) * m.width + static_cast<double>(m.height) * m.height);
+    const double speed_pxps = f_px * v_C.head<2>().norm() / h_m + r_px * std::abs(v_C.z()) / h_m +
+                              f_px * w_C.head<2>().norm() + r_px * std::abs(w_C.z());
+    const double n = std::ceil(speed_pxps * exposure_s / p_.blur_px_per_sample);
+    return static_cast<int32_t>(std::clamp(n, 1.0, static_cast<double>(p_.blur_samples)));
   }
 
  private:

@@ -213,15 +213,86 @@ TEST(WorldTest, MotionBlurSmearsAFastRotatingView) {
   };
   // Spinning at 10 rad/s in yaw; a 20 ms exposure sweeps 0.2 rad.
   const std::string pose = "vehicle: {initial_p_W_m: [0, 0, 1.5], initial_omega_B_radps: [0, 0, 10]}\n";
-  const double sharp = sharpness(pose + "camera: {noise_dn: 0, exposure_ns: 2e7}");
+  const double sharp = sharpness(pose + "camera: {noise_dn: 0, exposure_ns: 2e7, blur_samples: 1}");
   const double blurred = sharpness(pose + "camera: {noise_dn: 0, exposure_ns: 2e7, blur_samples: 8}");
   EXPECT_GT(sharp, 0);
   // Without rotation (the vehicle only falls, 0.6 m/s) the same settings change the image far less.
   const std::string still = "vehicle: {initial_p_W_m: [0, 0, 1.5]}\n";
-  const double s0 = sharpness(still + "camera: {noise_dn: 0, exposure_ns: 2e7}");
+  const double s0 = sharpness(still + "camera: {noise_dn: 0, exposure_ns: 2e7, blur_samples: 1}");
   const double s1 = sharpness(still + "camera: {noise_dn: 0, exposure_ns: 2e7, blur_samples: 8}");
   std::printf("sharpness ratio blurred/sharp: spinning %.3f, not spinning %.3f\n", blurred / sharp, s1 / s0);
   EXPECT_LT(blurred / sharp, s1 / s0 - 0.15);
+}
+
+// The camera's first frame and the truth at its tick (no stamp offset in the nominal world).
+struct FirstFrame {
+  io::CameraFrame frame;
+  Truth truth;
+};
+FirstFrame RenderFirstFrame(const std::string& overrides) {
+  World w(overrides);
+  io::CameraControl on{0, true};
+  FirstFrame out;
+  std::vector<Truth> truths;
+  for (int64_t t = 0; t < 50; ++t) {  // the first frame is published at its release + 40 ticks
+    w.g->BeginTick(t);
+    w.g->WriteInput(w.g->InputIndex("camera_control"), &on, t);
+    w.g->Step(t);
+    truths.push_back(w.Out<Truth>("truth"));
+  }
+  out.frame = w.Out<io::CameraFrame>("camera");
+  const int64_t tick = out.frame.t_ns / 1'000'000;
+  EXPECT_LT(tick, 10) << "the first frame";
+  out.truth = truths[static_cast<size_t>(tick)];
+  return out;
+}
+
+TEST(WorldTest, MotionBlurLengthIsImageVelocityTimesExposure) {
+  // Level flight at 3 m/s, 2 m up, a 20 ms exposure: the ground slides fx·v/h·T ≈ 9 px across
+  // the image centre. The blur length is measured as the box filter along an image axis that
+  // turns the sharp frame (the scene at mid-exposure) into the blurred one best.
+  const std::string pose = "vehicle: {initial_p_W_m: [0, 0, 2], initial_v_W_mps: [3, 0, 0]}\n";
+  const std::string cam = "camera: {noise_dn: 0, gain_walk_sigma: 0, exposure_ns: 2e7, ";
+  const FirstFrame sharp = RenderFirstFrame(pose + cam + "blur_samples: 1}");
+  const FirstFrame blurred = RenderFirstFrame(pose + cam + "blur_samples: 32, blur_px_per_sample: 0.25}");
+  const CameraModel m;
+  const double h_m = sharp.truth.p_WB_m.z() + m.p_BC_m.z();  // level: the camera's height
+  const double expected_px = m.fx * sharp.truth.v_W_mps.norm() / h_m * 0.02;
+  const int32_t W = static_cast<int32_t>(sharp.frame.width);
+  auto at = [W](const io::CameraFrame& f, double x, double y) {  // bilinear
+    const int32_t x0 = static_cast<int32_t>(std::floor(x)), y0 = static_cast<int32_t>(std::floor(y));
+    const double ax = x - x0, ay = y - y0;
+    auto p = [&](int32_t u, int32_t v) { return static_cast<double>(static_cast<uint8_t>(f.pixels.bytes[v * W + u])); };
+    return (1 - ay) * ((1 - ax) * p(x0, y0) + ax * p(x0 + 1, y0)) + ay * ((1 - ax) * p(x0, y0 + 1) + ax * p(x0 + 1, y0 + 1));
+  };
+  double best_sse = 1e300, best_px = 0;
+  int best_axis = -1;
+  for (int axis = 0; axis < 2; ++axis) {
+    for (double len = 0.5; len <= 20.0; len += 0.05) {
+      double sse = 0;
+      for (int32_t v = 180; v < 300; v += 2) {
+        for (int32_t u = 316; u < 436; u += 2) {
+          double box = 0;
+          constexpr int kTaps = 48;
+          for (int k = 0; k < kTaps; ++k) {
+            const double d = len * ((k + 0.5) / kTaps - 0.5);
+            box += at(sharp.frame, u + (axis == 0 ? d : 0), v + (axis == 1 ? d : 0));
+          }
+          const double e = box / kTaps - static_cast<uint8_t>(blurred.frame.pixels.bytes[v * W + u]);
+          sse += e * e;
+        }
+      }
+      if (sse < best_sse) best_sse = sse, best_px = len, best_axis = axis;
+    }
+  }
+  std::printf("blur: expected %.2f px (fx v T / h), measured %.2f px along image %c\n", expected_px, best_px,
+              best_axis == 0 ? 'x' : 'y');
+  EXPECT_EQ(best_axis, 1) << "flying along the body's x moves the image along its y (R_BC)";
+  EXPECT_NEAR(best_px, expected_px, 0.1 * expected_px);
+  // Hovering, the same settings need one exposure: the frame is the sharp one, byte for byte.
+  const std::string still = "vehicle: {initial_p_W_m: [0, 0, 2]}\n";
+  EXPECT_EQ(RenderFirstFrame(still + cam + "blur_samples: 32}").frame.pixels.bytes,
+            RenderFirstFrame(still + cam + "blur_samples: 1}").frame.pixels.bytes);
 }
 
 TEST(WorldTest, SameSeedSameBytesOtherSeedOtherNoise) {
