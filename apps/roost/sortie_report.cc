@@ -47,7 +47,23 @@ SortieReport::SortieReport(const Graph& world, const Graph& stack, Eigen::Vector
       health_(stack.FindValue<autonomy::HealthReport>("health.report")),
       faults_(world.FindValue<sim::FaultState>("faults.faults")),
       link_status_(world.FindValue<io::DriverStatus>("link.driver_status")),
-      home_status_(world.FindValue<io::DriverStatus>("home_store.status")) {}
+      home_status_(world.FindValue<io::DriverStatus>("home_store.status")),
+      vision_pad_(stack.FindValue<vision::PadEstimate>("vision.pad")) {}
+
+std::string SortieReport::BundleHeightLine() const {
+  std::string out;
+  char b[64];
+  for (size_t i = 0; i < height_bins_.size(); ++i) {
+    const HeightBin& h = height_bins_[i];
+    if (h.n < 20) continue;
+    const double mean = h.sum_m / h.n;
+    const double sd = std::sqrt(std::max(0.0, h.sq_m2 / h.n - mean * mean));
+    std::snprintf(b, sizeof b, "%s%.1f-%.1f m %.3f", out.empty() ? "" : ", ", i * kHeightBinM, (i + 1) * kHeightBinM,
+                  2 * sd);
+    out += b;
+  }
+  return out.empty() ? "" : "bundle height error per frame against truth (paper Fig. 7), 2σ by height: " + out + " m\n";
+}
 
 int64_t SortieReport::data_lost() const {
   return (link_status_ ? link_status_->lost : 0) + (home_status_ ? home_status_->lost : 0);
@@ -179,6 +195,22 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
   const auto& target = *target_;
   const double t = static_cast<double>(tick) * 1e-3;
   last_t_s_ = t;
+  truth_z_[static_cast<size_t>(tick) & 511] = truth.p_WB_m.z();
+  if (vision_pad_ && vision_pad_->frame_t_ns != 0 && vision_pad_->frame_t_ns != last_frame_t_ns_) {
+    last_frame_t_ns_ = vision_pad_->frame_t_ns;
+    const int64_t ft = (vision_pad_->frame_t_ns + 500'000) / 1'000'000;
+    if (ft >= 0 && ft <= tick && tick - ft < 512) {
+      const double h = truth_z_[static_cast<size_t>(ft) & 511];  // the pad's surface is the ground, z = 0
+      const double e = vision_pad_->frame_height_m - h;
+      const int64_t bin = static_cast<int64_t>(std::floor(h / kHeightBinM));
+      if (bin >= 0 && bin < static_cast<int64_t>(height_bins_.size())) {
+        HeightBin& hb = height_bins_[static_cast<size_t>(bin)];
+        ++hb.n;
+        hb.sum_m += e;
+        hb.sq_m2 += e * e;
+      }
+    }
+  }
   const int32_t s = st.state;
   char line[512];
   if (ps.airborne && !airborne_ && !sortie_open_) {
@@ -364,6 +396,16 @@ std::string SortieReport::Json(double sim_s, double wall_s, uint64_t seed, const
                   fired_[i].index, fired_[i].t_s, sim::PhaseNames()[fired_[i].phase].c_str(), fired_[i].sortie);
     j += b;
   }
+  j += "],\n  \"bundle_height_error\": [";
+  bool first_bin = true;
+  for (size_t i = 0; i < height_bins_.size(); ++i) {
+    const HeightBin& h = height_bins_[i];
+    if (h.n == 0) continue;
+    std::snprintf(b, sizeof b, "%s{\"from_m\": %.1f, \"n\": %lld, \"sum_m\": %.6g, \"sum_sq_m2\": %.6g}",
+                  first_bin ? "" : ", ", i * kHeightBinM, static_cast<long long>(h.n), h.sum_m, h.sq_m2);
+    first_bin = false;
+    j += b;
+  }
   j += "],\n  \"sortie\": [\n";
   for (size_t i = 0; i < sorties_.size(); ++i) {
     const SortieRecord& r = sorties_[i];
@@ -414,6 +456,7 @@ std::string SortieReport::Summary() const {
   out += line;
   std::snprintf(line, sizeof line, "tracking on the estimate (mission RMSE): %.3f m\n", tracking_rmse_m());
   out += line;
+  out += BundleHeightLine();
   return out;
 }
 

@@ -5,6 +5,7 @@
 // `roost report` draws the figures from the logs instead.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "modules/io/msgs.h"
 #include "modules/sim/faults.h"
 #include "modules/sim/msgs.h"
+#include "modules/vision/msgs.h"
 #include "runtime/system.h"
 
 namespace roost::app {
@@ -72,6 +74,17 @@ class SortieReport final : public TickObserver {
   double est_yaw_rmse_rad() const;
   // Reference-model position against the estimate, while flying the mission.
   double tracking_rmse_m() const;
+  // The bundle's per-frame height of the vehicle above the landing point against truth (paper
+  // Fig. 7), binned by true height in 0.5 m steps from 0: frames, mean and 2σ of the error. The
+  // truth is taken at the exposure time the stack assigns the frame. A resumed run's bins hold
+  // its last process's frames only.
+  struct HeightBin {
+    int64_t n = 0;
+    double sum_m = 0, sq_m2 = 0;
+  };
+  static constexpr double kHeightBinM = 0.5;
+  const std::array<HeightBin, 14>& bundle_height_bins() const { return height_bins_; }
+  std::string BundleHeightLine() const;
   // Master state of the last tick (autonomy::MasterState).
   int32_t state() const { return last_state_; }
   // The campaign cannot go on without a command: done, or landed in alert, for 5 s.
@@ -121,6 +134,10 @@ class SortieReport final : public TickObserver {
   int64_t n_est_ = 0;
   double sq_track_ = 0;
   int64_t n_track_ = 0;
+  const vision::PadEstimate* vision_pad_ = nullptr;
+  std::array<double, 512> truth_z_{};  // truth height by tick, the last 512 ticks
+  int64_t last_frame_t_ns_ = 0;
+  std::array<HeightBin, 14> height_bins_{};
   std::string events_;
   int64_t trace_every_ = 0;
 };

@@ -22,6 +22,11 @@ struct PadEstimate {
   double quality_rms_px = 0.0;    // reprojection RMS of the last solution
   int32_t tags_seen = 0;          // in the last frame
   int32_t accepted = 0, rejected = 0;
+  // This step's bundle solution before the filter (paper Fig. 7): its exposure time (0: no
+  // solution this step) and the vehicle's height above the landing point it gives, with the
+  // estimator's attitude at the exposure.
+  int64_t frame_t_ns = 0;
+  double frame_height_m = 0.0;
   static constexpr std::string_view kTypeName = "roost.vision.PadEstimate";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -37,6 +42,8 @@ struct PadEstimate {
     v(10, "tags_seen", s.tags_seen);
     v(11, "accepted", s.accepted, {.doc = "measurements fused by the pad filter"});
     v(12, "rejected", s.rejected, {.doc = "outliers refused by its gate"});
+    v(13, "frame_t_ns", s.frame_t_ns, {.unit = "ns", .doc = "this step's bundle solution's exposure; 0: none"});
+    v(14, "frame_height_m", s.frame_height_m, {.unit = "m", .doc = "the vehicle above the landing point, from it"});
   }
 };
 

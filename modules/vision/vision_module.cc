@@ -248,6 +248,8 @@ class PadModule final : public StatefulModule<PadModuleState> {
     e.tags_seen = state_.last_tags;
     e.accepted = f.accepted;
     e.rejected = f.rejected;
+    e.frame_t_ns = m ? m->t_ns : 0;
+    e.frame_height_m = m ? meas_p_WB_.z() - m->p_WP_m.z() : 0.0;
     pad_.Commit(ctx);
   }
 
