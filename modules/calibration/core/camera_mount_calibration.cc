@@ -401,8 +401,11 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
   // residuals' correlation shows; the batches' spread, over √batches, is the σ it leaves.
   std::vector<CameraMountFrame> sorted = in.frames;
   std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.t_ns < b.t_ns; });
-  std::vector<Eigen::Vector3d> deltas;
+  // Per axis, only the batches that observed it: an axis a batch could not see is kept at
+  // nominal there (0), which is no sample of the spread.
+  std::array<std::vector<double>, 3> axes;
   std::vector<double> offsets;
+  int32_t solved = 0;
   const size_t n = sorted.size(), b_count = static_cast<size_t>(in.time_batches);
   for (size_t b = 0; b < b_count; ++b) {
     CameraMountInput sub = in;
@@ -413,10 +416,13 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
     const CameraMountResult r = SolveCameraMount(sub);
     if (!r.ok) continue;
     // Each batch about the full solve's mount, in the same camera axes.
-    deltas.push_back(r.delta_C_rad);
+    ++solved;
+    for (int i = 0; i < 3; ++i) {
+      if (r.observable[i]) axes[static_cast<size_t>(i)].push_back(r.delta_C_rad(i));
+    }
     if (r.time_offset_observable) offsets.push_back(r.time_offset_s);
   }
-  res.batches = static_cast<int32_t>(deltas.size());
+  res.batches = solved;
   auto spread = [](const std::vector<double>& v) {
     double mean = 0;
     for (double x : v) mean += x;
@@ -425,13 +431,11 @@ CameraMountResult CalibrateCameraMount(const CameraMountInput& in) {
     for (double x : v) ss += (x - mean) * (x - mean);
     return std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
   };
-  if (deltas.size() >= 3) {
-    for (int i = 0; i < 3; ++i) {
-      std::vector<double> axis;
-      for (const Eigen::Vector3d& d : deltas) axis.push_back(d(i));
-      res.batch_sigma_delta_C_rad(i) = spread(axis);
-      res.sigma_delta_C_rad(i) = std::max(res.sigma_delta_C_rad(i), res.batch_sigma_delta_C_rad(i));
-    }
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<double>& axis = axes[static_cast<size_t>(i)];
+    if (axis.size() < 3) continue;
+    res.batch_sigma_delta_C_rad(i) = spread(axis);
+    res.sigma_delta_C_rad(i) = std::max(res.sigma_delta_C_rad(i), res.batch_sigma_delta_C_rad(i));
   }
   if (offsets.size() >= 3) {
     res.batch_sigma_time_offset_s = spread(offsets);
