@@ -20,3 +20,6 @@ camera:
   # Frame stamps: the USB camera's latency and jitter, drawn per airframe (5-30 ms, jitter σ
   # 1-3 ms; facts.md "Airframe tolerances"), are applied.
   stamp_errors: true
+  # The lens (an M12 at f/2 on 6 µm pixels: MTF50 0.25-0.35 cycles/px): a Gaussian point
+  # spread of σ 0.7 px.
+  lens_psf_sigma_px: 0.7

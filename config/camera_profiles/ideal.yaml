@@ -8,3 +8,4 @@ camera:
   blur_samples: 1         # no motion blur
   blur_px_per_sample: 0.5
   stamp_errors: false     # frames stamped at their exposure
+  lens_psf_sigma_px: 0.0  # a perfect lens

@@ -14,3 +14,5 @@ camera:
   blur_px_per_sample: 0.5
   # Stamps unsynchronised over USB, as on the Odroid (the airframe's drawn latency and jitter).
   stamp_errors: true
+  # The same lens as the default profile.
+  lens_psf_sigma_px: 0.7

@@ -409,6 +409,9 @@ struct CameraModuleParams {
   int32_t blur_samples = 16;
   double blur_px_per_sample = 0.5;
   bool stamp_errors = true;  // false: frames stamped at their exposure (time_offset, jitter ignored)
+  // The lens's point spread (optics and sensor MTF), a Gaussian of this σ; 0: a perfect lens.
+  // An M12 lens at f/2 on 6 µm pixels resolves MTF50 at 0.25-0.35 cycles/px: σ 0.55-0.75 px.
+  double lens_psf_sigma_px = 0.7;
   // This airframe's camera against the nominal (CAD, data sheet) one the stack is given; all
   // zero: the nominal camera exactly. Drawn by the airframe (modules/sim/airframe.h).
   double focal_error = 0.0;                             // fx, fy = nominal × (1 + this)
@@ -439,6 +442,8 @@ struct CameraModuleParams {
     v(20, "blur_px_per_sample", s.blur_px_per_sample, {.unit = "px", .min = 0.05, .max = 10,
                                                        .doc = "one sub-exposure per this much image motion"});
     v(21, "stamp_errors", s.stamp_errors, {.doc = "false: time_offset_ns and time_jitter_ns are not applied"});
+    v(22, "lens_psf_sigma_px", s.lens_psf_sigma_px, {.unit = "px", .min = 0, .max = 5,
+                                                     .doc = "the lens's blur, Gaussian σ; 0: a perfect lens"});
     v(9, "focal_error", s.focal_error, {.min = -0.2, .max = 0.2, .doc = "focal length error, fraction"});
     v(10, "principal_offset_px", s.principal_offset_px, {.unit = "px", .min = -100, .max = 100});
     v(11, "mount_rpy_rad", s.mount_rpy_rad, {.unit = "rad", .min = -0.3, .max = 0.3,
@@ -516,6 +521,19 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
   explicit CameraModule(ModuleInit& init)
       : p_(init.Params<CameraModuleParams>()), seed_(init.seed()),
         renderer_(TrueCamera(p_), SceneOf(p_), init.seed()) {
+    if (p_.lens_psf_sigma_px > 0.0) {
+      // A Gaussian to 3σ in integer taps summing to kPsfOne (the centre takes the rounding).
+      const int32_t r = static_cast<int32_t>(std::ceil(3.0 * p_.lens_psf_sigma_px));
+      std::vector<double> g(static_cast<size_t>(2 * r + 1));
+      double sum = 0;
+      for (int32_t k = -r; k <= r; ++k) {
+        sum += g[static_cast<size_t>(k + r)] = dmath::Exp(-0.5 * k * k / (p_.lens_psf_sigma_px * p_.lens_psf_sigma_px));
+      }
+      psf_taps_.resize(g.size());
+      int64_t total = 0;
+      for (size_t i = 0; i < g.size(); ++i) total += psf_taps_[i] = static_cast<uint32_t>(std::llround(g[i] / sum * kPsfOne));
+      psf_taps_[static_cast<size_t>(r)] += static_cast<uint32_t>(static_cast<int64_t>(kPsfOne) - total);
+    }
     init.Declare("truth", &truth_);
     init.Declare("faults", &faults_);
     init.Declare("control", &control_);
@@ -544,10 +562,11 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     io::CameraFrame& f = frame_.Mutable();
     const size_t full_px = static_cast<size_t>(m.width) * m.height;
     if (f.pixels.bytes.capacity() < full_px) f.pixels.bytes.reserve(full_px);  // once: windows fit
-    if (p_.blur_samples > 1 && sub_.size() < full_px) {
+    if ((p_.blur_samples > 1 || !psf_taps_.empty()) && sub_.size() < full_px) {
       // Apart from the frame: a frame restored from a snapshot has its capacity already.
       sub_.assign(full_px, 0);
       acc_.assign(full_px, 0);
+      rows_.assign(full_px, 0);
     }
     const io::CameraWindow& req = window_.Get();
     const PixelWindow win = ClampWindow(m, {static_cast<int32_t>(std::min<uint32_t>(req.x0, m.width)),
@@ -566,28 +585,61 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     const double gain = 1.0 + state_.gain_offset;
     const double exposure_s = p_.exposure_ns * gain * 1e-9;
     const int32_t samples = BlurSamples(m, t, R_WB, exposure_s);
-    if (samples <= 1) {
+    const int32_t r = static_cast<int32_t>(psf_taps_.size() / 2);  // 0: a perfect lens
+    if (samples <= 1 && r == 0) {
       renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, gain, frame, win, px,
                        faults_.Get().tag_occlusion);
     } else {
-      // Sub-exposures spread over the exposure time along the current velocity and body rate
-      // (noise once, on the average).
-      std::fill(acc_.begin(), acc_.begin() + static_cast<std::ptrdiff_t>(npx), 0);
+      // The exposure over the window grown by the lens's blur radius: sub-exposures spread over
+      // the exposure time along the current velocity and body rate, summed; then the lens's
+      // point spread; then the sensor's noise, once, as the full frame's at each pixel (a
+      // window's pixels stay the full frame's crop).
+      const PixelWindow e{std::max(win.x0 - r, 0), std::max(win.y0 - r, 0),
+                          std::min(win.x0 + win.w + r, m.width) - std::max(win.x0 - r, 0),
+                          std::min(win.y0 + win.h + r, m.height) - std::max(win.y0 - r, 0)};
+      const size_t ne = static_cast<size_t>(e.w) * e.h;
+      std::fill(acc_.begin(), acc_.begin() + static_cast<std::ptrdiff_t>(ne), 0);
       for (int32_t k = 0; k < samples; ++k) {
-        const double dt = exposure_s * ((k + 0.5) / samples - 0.5);
+        const double dt = samples > 1 ? exposure_s * ((k + 0.5) / samples - 0.5) : 0.0;
         const Eigen::Vector3d w = t.omega_B_radps * dt;
         const Eigen::Matrix3d R = R_WB * (w.norm() > 0 ? dmath::QuatRotationVector(w).toRotationMatrix()
                                                        : Eigen::Matrix3d::Identity());
-        renderer_.Render(t.p_WB_m + t.v_W_mps * dt + R * m.p_BC_m, R * m.R_BC, 0.0, gain, frame, win,
+        renderer_.Render(t.p_WB_m + t.v_W_mps * dt + R * m.p_BC_m, R * m.R_BC, 0.0, gain, frame, e,
                          sub_.data(), faults_.Get().tag_occlusion);
-        for (size_t i = 0; i < npx; ++i) acc_[i] += sub_[i];
+        for (size_t i = 0; i < ne; ++i) acc_[i] += sub_[i];
       }
-      // Sensor noise is added once, to the averaged exposure, as a real sensor would (drawn in
-      // window order: a window's noise is not the full frame's crop here).
-      Rng noise(MixSeed(seed_, frame));
-      for (size_t i = 0; i < npx; ++i) {
-        const double v = static_cast<double>(acc_[i]) / samples + noise.Normal(p_.noise_dn);
-        px[i] = static_cast<uint8_t>(std::clamp(v + 0.5, 0.0, 255.0));
+      const GroundRenderer::NoiseStream noise = renderer_.NoiseOf(frame);
+      const double noise_scale = p_.noise_dn / 32.0;
+      const int32_t ox = win.x0 - e.x0, oy = win.y0 - e.y0;  // the window inside e
+      double norm = 1.0 / samples;
+      if (r > 0) {
+        // Separable, in integers (exact everywhere): the rows over the window's columns, then
+        // the columns over its rows; the sensor's edge repeats its pixel.
+        for (int32_t y = 0; y < e.h; ++y) {
+          const uint32_t* row = acc_.data() + static_cast<size_t>(y) * e.w;
+          for (int32_t x = ox; x < ox + win.w; ++x) {
+            uint32_t sum = 0;
+            for (int32_t k = -r; k <= r; ++k) sum += psf_taps_[k + r] * row[std::clamp(x + k, 0, e.w - 1)];
+            rows_[static_cast<size_t>(y) * e.w + x] = sum;
+          }
+        }
+        norm /= static_cast<double>(kPsfOne) * kPsfOne;
+      }
+      for (int32_t y = 0; y < win.h; ++y) {
+        for (int32_t x = 0; x < win.w; ++x) {
+          uint64_t v = 0;
+          if (r > 0) {
+            for (int32_t k = -r; k <= r; ++k) {
+              const int32_t yy = std::clamp(oy + y + k, 0, e.h - 1);
+              v += static_cast<uint64_t>(psf_taps_[k + r]) * rows_[static_cast<size_t>(yy) * e.w + ox + x];
+            }
+          } else {
+            v = acc_[static_cast<size_t>(oy + y) * e.w + ox + x];
+          }
+          const size_t full_i = static_cast<size_t>(win.y0 + y) * m.width + win.x0 + x;
+          const double value = static_cast<double>(v) * norm + noise_scale * noise.At(full_i);
+          px[static_cast<size_t>(y) * win.w + x] = static_cast<uint8_t>(std::clamp(value + 0.5, 0.0, 255.0));
+        }
       }
     }
     f.t_ns = ctx.t_ns;
@@ -618,6 +670,9 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
   GroundRenderer renderer_;
   std::vector<uint8_t> sub_;   // blur scratch, sized once
   std::vector<uint32_t> acc_;
+  std::vector<uint32_t> rows_;  // the lens blur's row pass
+  static constexpr uint32_t kPsfOne = 4096;  // the taps' sum
+  std::vector<uint32_t> psf_taps_;  // the lens's point spread, 2r + 1 taps; empty: none
   Input<Truth> truth_;
   Input<FaultState> faults_;
   Input<io::CameraControl> control_;

@@ -259,6 +259,13 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
   Render(p_WC, R_WC, noise_dn, gain, frame_index, FullWindow(model_), out, occlusion);
 }
 
+GroundRenderer::NoiseStream GroundRenderer::NoiseOf(uint64_t frame_index) const {
+  Rng rng(MixSeed(seed_, frame_index));
+  const uint32_t offset = static_cast<uint32_t>(rng.NextU64());
+  const uint32_t stride = static_cast<uint32_t>(rng.NextU64() | 1);
+  return {noise_.data(), offset, stride};
+}
+
 PixelWindow FullWindow(const CameraModel& m) { return {0, 0, m.width, m.height}; }
 
 PixelWindow ClampWindow(const CameraModel& m, PixelWindow w, int32_t min_size) {
@@ -302,9 +309,8 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
   const float cxw = static_cast<float>(p_WC.x()), cyw = static_cast<float>(p_WC.y()),
               czw = static_cast<float>(p_WC.z());
   const float ox = static_cast<float>(scene_.pad_origin_W_m.x()), oy = static_cast<float>(scene_.pad_origin_W_m.y());
-  Rng rng(MixSeed(seed_, frame_index));
-  const uint32_t offset = static_cast<uint32_t>(rng.NextU64());
-  const uint32_t stride = static_cast<uint32_t>(rng.NextU64() | 1);
+  const NoiseStream ns = NoiseOf(frame_index);
+  const uint32_t offset = ns.offset, stride = ns.stride;
   const float noise_scale = static_cast<float>(noise_dn / 32.0);
   const float g = static_cast<float>(gain);
   // The ground point of a pixel's ray, in the site frame (wx, wy) and the pad frame (px, py);

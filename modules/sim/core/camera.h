@@ -86,6 +86,15 @@ class GroundRenderer {
 
   const CameraModel& model() const { return model_; }
 
+  // The pixel noise Render adds to a frame: pixel i of the full sensor gets noise_dn / 32 ×
+  // At(i), the same for every window of that frame.
+  struct NoiseStream {
+    const int8_t* table;
+    uint32_t offset, stride;
+    int8_t At(size_t i) const { return table[(offset + stride * static_cast<uint32_t>(i)) & 0xffff]; }
+  };
+  NoiseStream NoiseOf(uint64_t frame_index) const;
+
  private:
   struct Level {
     int32_t w, h;

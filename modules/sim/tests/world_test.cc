@@ -229,7 +229,7 @@ struct FirstFrame {
   io::CameraFrame frame;
   Truth truth;
 };
-FirstFrame RenderFirstFrame(const std::string& overrides) {
+FirstFrame RenderFirstFrame(const std::string& overrides, const io::CameraWindow& window = {}) {
   World w(overrides);
   io::CameraControl on{0, true};
   FirstFrame out;
@@ -237,6 +237,7 @@ FirstFrame RenderFirstFrame(const std::string& overrides) {
   for (int64_t t = 0; t < 50; ++t) {  // the first frame is published at its release + 40 ticks
     w.g->BeginTick(t);
     w.g->WriteInput(w.g->InputIndex("camera_control"), &on, t);
+    if (t == 0) w.g->WriteInput(w.g->InputIndex("camera_window"), &window, t);
     w.g->Step(t);
     truths.push_back(w.Out<Truth>("truth"));
   }
@@ -293,6 +294,54 @@ TEST(WorldTest, MotionBlurLengthIsImageVelocityTimesExposure) {
   const std::string still = "vehicle: {initial_p_W_m: [0, 0, 2]}\n";
   EXPECT_EQ(RenderFirstFrame(still + cam + "blur_samples: 32}").frame.pixels.bytes,
             RenderFirstFrame(still + cam + "blur_samples: 1}").frame.pixels.bytes);
+}
+
+TEST(WorldTest, TheLensBlursByItsPointSpreadAndWindowsStayTheFullFramesCrop) {
+  // Hovering 2 m over the pad: the frame through a σ 0.7 px lens is the perfect lens's frame
+  // under a Gaussian of that σ (fitted over σ, about the image centre).
+  const std::string pose = "vehicle: {initial_p_W_m: [0.3, 0.2, 2]}\n";
+  const std::string cam = "camera: {noise_dn: 0, gain_walk_sigma: 0, ";
+  const FirstFrame sharp = RenderFirstFrame(pose + cam + "lens_psf_sigma_px: 0}");
+  const FirstFrame lens = RenderFirstFrame(pose + cam + "lens_psf_sigma_px: 0.7}");
+  const int32_t W = static_cast<int32_t>(sharp.frame.width);
+  auto px = [W](const io::CameraFrame& f, int32_t u, int32_t v) {
+    return static_cast<double>(static_cast<uint8_t>(f.pixels.bytes[v * W + u]));
+  };
+  double best_sse = 1e300, best_sigma = 0;
+  for (double sigma = 0.2; sigma <= 1.6; sigma += 0.02) {
+    double g[9], sum = 0;
+    for (int k = -4; k <= 4; ++k) sum += g[k + 4] = std::exp(-0.5 * k * k / (sigma * sigma));
+    double sse = 0;
+    for (int32_t v = 140; v < 340; v += 3) {
+      for (int32_t u = 276; u < 476; u += 3) {
+        double b = 0;
+        for (int dy = -4; dy <= 4; ++dy) {
+          for (int dx = -4; dx <= 4; ++dx) b += g[dx + 4] * g[dy + 4] * px(sharp.frame, u + dx, v + dy);
+        }
+        const double e = b / (sum * sum) - px(lens.frame, u, v);
+        sse += e * e;
+      }
+    }
+    if (sse < best_sse) best_sse = sse, best_sigma = sigma;
+  }
+  std::printf("lens: σ 0.70 px set, %.2f px fitted\n", best_sigma);
+  EXPECT_NEAR(best_sigma, 0.7, 0.07);
+  // With the lens's blur, motion blur and noise, a readout window is still the full frame's crop.
+  const std::string moving = "vehicle: {initial_p_W_m: [0.3, 0.2, 2], initial_v_W_mps: [2, 1, 0]}\n";
+  const std::string noisy = "camera: {noise_dn: 3, exposure_ns: 1e7, lens_psf_sigma_px: 0.9}";
+  const FirstFrame full = RenderFirstFrame(moving + noisy);
+  io::CameraWindow win;
+  win.x0 = 200, win.y0 = 100, win.width = 120, win.height = 90;
+  const FirstFrame cut = RenderFirstFrame(moving + noisy, win);
+  ASSERT_EQ(cut.frame.width, 120u);
+  ASSERT_EQ(cut.frame.height, 90u);
+  int differ = 0;
+  for (int32_t y = 0; y < 90; ++y) {
+    for (int32_t x = 0; x < 120; ++x) {
+      differ += cut.frame.pixels.bytes[y * 120 + x] != full.frame.pixels.bytes[(100 + y) * W + 200 + x];
+    }
+  }
+  EXPECT_EQ(differ, 0);
 }
 
 TEST(WorldTest, SameSeedSameBytesOtherSeedOtherNoise) {
