@@ -1,13 +1,14 @@
-# Camera realism profile "paper": the paper's camera as it flew indoors (the 10.6 h, 48-sortie
-# run whose tag heights Fig. 7 shows). The paper states the camera (MatrixVision blueFOX-200wG,
-# 100 deg lens) but not its settings; these are what that sensor needs under hall lighting of
-# a few hundred lux, and are assumptions, not the paper's numbers:
+# Camera realism profile "paper": the paper's camera as it flew. Fig. 7 (bundle height error
+# against altitude) comes from an outdoor flight with RTK-GPS as truth; the paper states the
+# camera (MatrixVision blueFOX-200wG, 100 deg lens) but none of its settings. These are what
+# that sensor runs at under an overcast sky with auto-exposure and raised gain, and are
+# assumptions, not the paper's numbers:
 camera:
-  # Analogue gain raised for the light: noise ×2 against daylight.
+  # Analogue gain raised for the light: noise ×2 against bright daylight.
   noise_dn: 4.0
-  # Exposure 10 ms (5× daylight): blur 5× longer for the same motion.
+  # Exposure 10 ms (5× bright daylight): blur 5× longer for the same motion.
   exposure_ns: 1.0e7
-  # Auto-exposure hunting under mains-flicker and changing view: 8 % σ, 2 s.
+  # Auto-exposure hunting as the view and the sky change: 8 % σ, 2 s.
   gain_walk_sigma: 0.08
   gain_tau_s: 2.0
   blur_samples: 16
