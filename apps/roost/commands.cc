@@ -782,27 +782,34 @@ void AddBenchCommand(CLI::App& app) {
                 "per tag size and for the bundle, cost per frame full-frame and with a region of interest");
   vis->add_option("--frames", *vframes, "frames per altitude")->capture_default_str()->check(CLI::Range(2, 10000));
   vis->add_option("--csv", *vcsv, "CSV output")->capture_default_str();
-  auto* landings = Keep<int>(25);
-  auto* wind = Keep<double>(0.0);
-  auto* lcsv = Keep<std::string>("out/bench/landing.csv");
+  auto* lo = Keep<LandingBenchOptions>();
   CLI::App* land = cmd->add_subcommand(
-      "landing", "The paper's Fig. 9: seeded vision landings from the approach height; the 2 sigma "
-                 "touch-down ellipse about the pad centre, calm or in gusty wind");
-  land->add_option("--landings", *landings, "seeded landings")->capture_default_str()->check(CLI::Range(2, 10000));
-  land->add_option("--wind", *wind, "mean wind (m/s, from the west), gusts σ 0.3 × wind")
+      "landing", "The paper's Figs. 8-9: seeded vision landings approaching from a ring of waypoints; the 2 sigma "
+                 "touch-down ellipse about its mean and about the pad centre, with confidence intervals, calm or in "
+                 "gusty wind, on the nominal or on drawn and calibrated airframes");
+  land->add_option("--landings", lo->landings, "seeded landings")->capture_default_str()->check(CLI::Range(2, 10000));
+  land->add_option("--wind", lo->wind_mps, "mean wind (m/s, from the west), gusts σ 0.3 × wind")
       ->capture_default_str()->check(CLI::Range(0.0, 15.0));
-  land->add_option("--csv", *lcsv, "CSV output")->capture_default_str();
-  auto* lsets = Keep<std::vector<std::string>>();
-  land->add_option("--set", *lsets, "stack parameter for every landing: instance.param=value (repeatable)");
-  auto* lschedule = Keep<std::string>("schedules/roost_stack.yaml");
-  land->add_option("--schedule", *lschedule, "stack schedule to fly (e.g. one without LET, to compare)")
+  land->add_option("--csv", lo->csv_path, "CSV output")->capture_default_str();
+  land->add_option("--set", lo->extra_sets, "stack parameter for every landing: instance.param=value (repeatable)");
+  land->add_option("--schedule", lo->schedule, "stack schedule to fly (e.g. one without LET, to compare)")
       ->capture_default_str();
-  auto* lseed_base = Keep<uint64_t>(0);
-  land->add_option("--seed-base", *lseed_base, "landings fly seeds seed-base + 1 ... seed-base + landings")
+  land->add_option("--seed-base", lo->seed_base, "landings fly seeds seed-base + 1 ... seed-base + landings")
       ->capture_default_str();
-  land->callback([landings, wind, lcsv, lsets, lschedule, lseed_base] {
-    std::filesystem::create_directories(std::filesystem::path(*lcsv).parent_path());
-    RunLandingBench(*landings, *wind, *lcsv, *lsets, *lschedule, *lseed_base);
+  land->add_option("--approaches", lo->approaches,
+                   "waypoints on a ring around the pad the landings approach from in turn (paper Fig. 8)")
+      ->capture_default_str()->check(CLI::Range(1, 360));
+  land->add_option("--approach-radius-m", lo->approach_radius_m, "the ring's radius")
+      ->capture_default_str()->check(CLI::Range(1.0, 25.0));
+  land->add_option("--airframes", lo->airframes,
+                   "fly drawn airframes in turn, each calibrated then flown (0: the nominal airframe)")
+      ->capture_default_str()->check(CLI::Range(0, 1000));
+  land->add_option("--airframe-base", lo->airframe_base, "the first drawn airframe's seed")->capture_default_str();
+  land->add_option("--calibration-cache", lo->cache, "where the airframes' calibration files are kept")
+      ->capture_default_str();
+  land->callback([lo] {
+    std::filesystem::create_directories(std::filesystem::path(lo->csv_path).parent_path());
+    RunLandingBench(*lo);
   });
   auto* chours = Keep<double>(10.6);
   auto* cmission = Keep<std::string>();

@@ -77,10 +77,24 @@ void RunCalibrationBench(int views, uint64_t seed);
 // `threads`: LET workers (the digest chain it prints is the same for any count).
 void RunCampaignBench(double hours, const std::string& mission_file, const std::vector<std::string>& sets,
                       int threads);
-// Seeds seed_base + 1 .. seed_base + landings; `schedule`: the stack schedule to fly.
-void RunLandingBench(int landings, double wind_mps, const std::string& csv_path,
-                     const std::vector<std::string>& extra_sets, const std::string& schedule = "schedules/roost_stack.yaml",
-                     uint64_t seed_base = 0);
+// Seeds seed_base + 1 .. seed_base + landings; `schedule`: the stack schedule to fly. Landing i
+// approaches from waypoint i mod `approaches` of a ring around the pad (paper Fig. 8; 1: the
+// old single waypoint's bearing) and, with airframes > 0, flies drawn airframe
+// airframe_base + i mod airframes with its own calibration files (made once into `cache`).
+struct LandingBenchOptions {
+  int landings = 25;
+  double wind_mps = 0.0;
+  std::string csv_path = "out/bench/landing.csv";
+  std::vector<std::string> extra_sets;
+  std::string schedule = "schedules/roost_stack.yaml";
+  uint64_t seed_base = 0;
+  int approaches = 8;
+  double approach_radius_m = 6.0;
+  int airframes = 0;
+  uint64_t airframe_base = 1;
+  std::string cache = "out/airframes";
+};
+void RunLandingBench(const LandingBenchOptions& o);
 
 // Writes one logged channel as CSV rows (with the header if `header`); returns the rows written.
 // Throws ConfigError naming `path` if the channel is not in the log.
