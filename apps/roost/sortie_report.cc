@@ -221,6 +221,9 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
     PrintPending();
   }
   airborne_ = ps.airborne;
+  const bool contact = truth.leg_contact[0] || truth.leg_contact[1] || truth.leg_contact[2] || truth.leg_contact[3];
+  if (contact && !in_contact_ && sortie_open_) contact_W_m_ = truth.p_WB_m.head<2>() - pad_;
+  in_contact_ = contact;
   if (s != last_state_) {
     const auto to = static_cast<MasterState>(s);
     const auto cause = static_cast<MasterEvent>(st.last_event);
@@ -237,6 +240,7 @@ void SortieReport::OnTickEnd(int64_t tick, const Graph&) {
       r.takeoff_s = takeoff_s_;
       r.touchdown_s = t;
       r.touchdown_W_m = truth.p_WB_m.head<2>() - pad_;
+      r.contact_W_m = contact_W_m_;
       r.on_pad = power_ && power_->on_pad;
       r.vision = ps.vision_landing;
       r.fallback = ps.fallback;
@@ -411,11 +415,12 @@ std::string SortieReport::Json(double sim_s, double wall_s, uint64_t seed, const
     const SortieRecord& r = sorties_[i];
     std::snprintf(b, sizeof b,
                   "    {\"sortie\": %d, \"takeoff_s\": %.2f, \"touchdown_s\": %.2f, \"flight_s\": %.2f, "
-                  "\"touchdown_x_m\": %.4f, \"touchdown_y_m\": %.4f, \"miss_m\": %.4f, \"charge_s\": %.1f, "
+                  "\"touchdown_x_m\": %.4f, \"touchdown_y_m\": %.4f, \"miss_m\": %.4f, \"contact_x_m\": %.4f, "
+                  "\"contact_y_m\": %.4f, \"charge_s\": %.1f, "
                   "\"soc_takeoff\": %.4f, \"soc_landing\": %.4f, \"on_pad\": %s, \"vision\": %s, "
                   "\"fallback\": %s, \"emergency\": %s, \"tag_retries\": %d, \"relands\": %d, \"events\": \"%s\"}%s\n",
                   r.sortie, r.takeoff_s, r.touchdown_s, r.touchdown_s - r.takeoff_s, r.touchdown_W_m.x(),
-                  r.touchdown_W_m.y(), r.touchdown_W_m.norm(), r.charge_s, r.soc_takeoff, r.soc_landing,
+                  r.touchdown_W_m.y(), r.touchdown_W_m.norm(), r.contact_W_m.x(), r.contact_W_m.y(), r.charge_s, r.soc_takeoff, r.soc_landing,
                   r.on_pad ? "true" : "false", r.vision ? "true" : "false", r.fallback ? "true" : "false",
                   r.emergency ? "true" : "false", r.tag_retries, r.relands, r.events.c_str(),
                   i + 1 < sorties_.size() ? "," : "");

@@ -27,6 +27,10 @@ struct SortieRecord {
   int32_t sortie = 0;
   double takeoff_s = 0, touchdown_s = 0;
   Eigen::Vector2d touchdown_W_m = Eigen::Vector2d::Zero();  // truth, relative to the pad
+  // Truth at the first leg contact of the sortie's last descent, relative to the pad: what the
+  // vehicle moved between it and touchdown_W_m (motors off) it moved on its legs. Not carried
+  // across a resume (0 there).
+  Eigen::Vector2d contact_W_m = Eigen::Vector2d::Zero();
   double charge_s = -1;          // on the charger after this sortie, until the next take-off
   double soc_takeoff = 0, soc_landing = 0;  // truth
   bool on_pad = false;           // the legs rest on the pad (the charger sees them)
@@ -110,6 +114,8 @@ class SortieReport final : public TickObserver {
   const sim::PowerTruth* power_ = nullptr;
   bool airborne_ = false;
   bool sortie_open_ = false;  // taken off, not yet landed
+  bool in_contact_ = true;    // a leg touches the ground (the world's truth)
+  Eigen::Vector2d contact_W_m_ = Eigen::Vector2d::Zero();
   std::string sortie_events_;
   double soc_takeoff_pending_ = 0;
   size_t printed_ = 0;  // sortie lines already in events_
