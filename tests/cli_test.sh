@@ -13,6 +13,16 @@ has() {
   out=$("$@") || return 1
   grep -q -- "$pattern" <<< "$out"
 }
+# refused WHAT MESSAGE CMD...: CMD exits 2 and its output contains MESSAGE (fixed string).
+refused() {
+  local what="$1" want="$2" err rc
+  shift 2
+  set +e
+  err=$("$@" 2>&1)
+  rc=$?
+  set -e
+  [ "$rc" -eq 2 ] && grep -qF -- "$want" <<< "$err" || fail "$what: exit $rc, want 2 and '$want': $err"
+}
 
 has "sim" "$roost" --help || fail "top-level help lists no sim"
 # --help on every subcommand, found by walking each command's own "Subcommands:" list, so a new
@@ -101,37 +111,19 @@ grep -qF "cal5.yaml: provenance.airframe_id: made for airframe 'airframe-5', thi
 # Camera intrinsics (roost calibrate camera): another airframe's file and an unknown key are
 # refused, named; a survey without frames is refused and writes nothing.
 printf 'camera: {width: 752, height: 480, fx: 320, fy: 320, cx: 376, cy: 240, k1: -0.25, k2: 0.06, p1: 0, p2: 0}\nprovenance: {airframe_id: "airframe-7"}\n' > "$tmp/k7.yaml"
-set +e
-err=$("$roost" sim --seconds 1 --camera "$tmp/k7.yaml" --no-log --quiet 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] && grep -qF "k7.yaml: provenance.airframe_id: made for airframe 'airframe-7'" <<< "$err" \
-  || fail "another airframe's intrinsics: exit $rc, $err"
+refused "another airframe's intrinsics" "k7.yaml: provenance.airframe_id: made for airframe 'airframe-7'" \
+  "$roost" sim --seconds 1 --camera "$tmp/k7.yaml" --no-log --quiet
 printf 'camera: {width: 752, height: 480, fx: 320, fy: 320, cx: 376, cy: 240, k1: -0.25, k2: 0.06, p1: 0, p2: 0}\nfocal: 3\n' > "$tmp/kbad.yaml"
-set +e
-err=$("$roost" sim --seconds 1 --camera "$tmp/kbad.yaml" --no-log --quiet 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] && grep -qF "kbad.yaml: focal: unknown key" <<< "$err" || fail "an unknown intrinsics key: exit $rc, $err"
-set +e
-err=$("$roost" sim --seconds 1 --camera-profile foggy --no-log --quiet 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] && grep -qF -- "--camera-profile foggy: no such profile (ideal, default, paper, or a file)" <<< "$err" \
-  || fail "an unknown camera profile: exit $rc, $err"
+refused "an unknown intrinsics key" "kbad.yaml: focal: unknown key" \
+  "$roost" sim --seconds 1 --camera "$tmp/kbad.yaml" --no-log --quiet
+refused "an unknown camera profile" "--camera-profile foggy: no such profile (ideal, default, paper, or a file)" \
+  "$roost" sim --seconds 1 --camera-profile foggy --no-log --quiet
 printf 'camera: {noise_dn: 0, blur_sample: 3}\n' > "$tmp/prof.yaml"
-set +e
-err=$("$roost" sim --seconds 1 --camera-profile "$tmp/prof.yaml" --no-log --quiet 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] && grep -qF "blur_sample" <<< "$err" || fail "a camera profile with a wrong key: exit $rc, $err"
+refused "a camera profile with a wrong key" "camera.params.blur_sample: unknown parameter" \
+  "$roost" sim --seconds 1 --camera-profile "$tmp/prof.yaml" --no-log --quiet
 printf 'bundle:\n  - {id: 5, size_m: 0.15, x_m: -0.25, y_m: 0.49, yaw_rad: 0}\ntags: 3\n' > "$tmp/bbad.yaml"
-set +e
-err=$("$roost" sim --seconds 1 --bundle "$tmp/bbad.yaml" --no-log --quiet 2>&1)
-rc=$?
-set -e
-[ "$rc" -eq 2 ] && grep -qF "bbad.yaml: tags: unknown key (bundle, provenance)" <<< "$err" \
-  || fail "an unknown bundle key: exit $rc, $err"
+refused "an unknown bundle key" "bbad.yaml: tags: unknown key (bundle, provenance)" \
+  "$roost" sim --seconds 1 --bundle "$tmp/bbad.yaml" --no-log --quiet
 mkdir -p "$tmp/survey"
 printf 'width: 752\nheight: 480\nfx: 315.5\nfy: 315.5\ncx: 375.5\ncy: 239.5\nk1: -0.25\nk2: 0.06\np1: 0\np2: 0\n' > "$tmp/survey/camera.yaml"
 printf 'tags:\n  - {id: 0, size_m: 0.088, x_m: 0, y_m: 0}\n' > "$tmp/survey/target.yaml"
