@@ -441,7 +441,12 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
       }
       break;
     case LandingPhase::kDescend: {
-      const double height_m = in.p_W_m.z() - r.home_W_m.z();
+      // Over the pad the camera has measured the landing point in the estimator's frame: the
+      // height over it, not over the home stored at take-off. The estimator's vertical wanders
+      // with GPS and baro over a sortie (0.76 m after a 10 min survey, seed 48001 sortie 21:
+      // on the ground it read 0.88 m, called the tags lost, climbed and retried twice).
+      const double height_m =
+          s->on_vision && in.pad_initialised ? in.p_W_m.z() - in.p_WP_m.z() : in.p_W_m.z() - r.home_W_m.z();
       out->camera_on = s->on_vision && height_m > p.camera_off_height_m;
       if (s->on_vision && in.pad_initialised && (in.p_WP_m.head<2>() - s->target_W_m).norm() > 0.005) {
         // The estimate moved (converging, or the vehicle's own position drifting): follow it.

@@ -556,6 +556,18 @@ TEST(Autopilots, LandingTable) {
          EXPECT_EQ(s.tag_retries, 0);
          EXPECT_TRUE(o.camera_on);  // 0.5 m: above camera_off_height_m
        }},
+      {"the estimator's height drifted from home: the height over the pad decides", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         in->p_WP_m.z() = 0.76;  // the vertical 0.76 m off since take-off, the pad measured in it
+         in->pad_age_s = 1.5;
+         in->p_W_m.z() = 0.88;  // resting on the pad, 0.88 m over the home of take-off
+         s->on_vision = true;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_EQ(s.tag_retries, 0);
+         EXPECT_FALSE(o.camera_on);
+       }},
       {"below the camera's last useful height: camera off, on the last estimate", LandingPhase::kDescend,
        [&](PilotInputs* in, LandingState* s, PilotParams*) {
          pad_seen(in);
