@@ -54,7 +54,8 @@ for wind in calm gust; do
   for c in full imaging_off stamps_off nominal uncalibrated nominal_gps_off nominal_imu_off nominal_imaging_off nominal_all_off; do
     [ -n "$(ls -d "$out/$wind-$c-"* 2>/dev/null)" ] || continue
     printf '%-5s %-13s ' "$wind" "$c"
-    /usr/bin/python3 "$here/scripts/pool_landings.py" "$out/$wind-$c-*/summary.json" | head -2 | tr '\n' ' '
+    pooled=$(/usr/bin/python3 "$here/scripts/pool_landings.py" "$out/$wind-$c-*/summary.json")
+    sed -n '1,2p' <<< "$pooled" | tr '\n' ' '
     echo
   done
 done
