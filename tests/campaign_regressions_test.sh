@@ -13,6 +13,9 @@
 #   753 @ 3100000: no charge current, a re-landing inside a GPS outage; the touch-down flag
 #     outlived the descent, the estimator fused zero velocity through the lift-off, and the
 #     vehicle climbed to 90 m and crashed
+#   17 @ 3700000: a GPS jump accepted by a sustained-rejection reset at 0.9 m in the vision
+#     descent stepped the height 3.3 m down with it (the baro undid it 50 ms later, the
+#     references had moved): a 1.4 m/s plunge and a crash
 set -euo pipefail
 roost="$(realpath "$1")"
 tmp=$(mktemp -d)
@@ -43,5 +46,6 @@ done <<'RUNS'
 316 1400000 pad
 939 1400000 pad
 753 3100000 pad
+17 3700000 pad
 RUNS
 exit $status

@@ -38,6 +38,10 @@ struct GeneratorState {
   bool have_setpoint = false;
   Eigen::Vector3d last_p_W_m = Eigen::Vector3d::Zero();
   double last_yaw_rad = 0.0;
+  // The estimator's resets since the plan was made, summed: the plan is in the frame it was
+  // made in, the setpoint in the estimator's frame of now.
+  int32_t nav_reset_counter = -1;  // -1: not yet seen
+  Eigen::Vector3d plan_offset_W_m = Eigen::Vector3d::Zero();
   static constexpr std::string_view kTypeName = "roost.trajectory.GeneratorState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -56,6 +60,8 @@ struct GeneratorState {
     v(13, "have_setpoint", s.have_setpoint);
     v(14, "last_p_W_m", s.last_p_W_m, {.unit = "m"});
     v(15, "last_yaw_rad", s.last_yaw_rad, {.unit = "rad"});
+    v(16, "nav_reset_counter", s.nav_reset_counter);
+    v(17, "plan_offset_W_m", s.plan_offset_W_m, {.unit = "m"});
   }
 };
 
@@ -69,6 +75,7 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
   }
 
   void Step(const TickContext& ctx) override {
+    FollowNavReset();
     if (request_.seq() != state_.request_seq) {
       state_.request_seq = request_.seq();
       const TrajectoryRequest& r = request_.Get();
@@ -87,7 +94,7 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
     int32_t wp_index = -1;
     if (state_.kind == RequestKind::kWaypoints && state_.state == TrajectoryState::kActive) {
       const Sample s = Evaluate(state_.traj, t, p_.vehicle.gravity_mps2);
-      sp.p_W_m = s.p_W_m;
+      sp.p_W_m = s.p_W_m + state_.plan_offset_W_m;
       sp.v_W_mps = s.v_W_mps;
       sp.a_W_mps2 = s.a_W_mps2;
       sp.j_W_mps3 = s.j_W_mps3;
@@ -99,7 +106,7 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
       }
       if (t >= state_.traj.duration_s) {
         state_.state = TrajectoryState::kDone;
-        state_.hold_p_W_m = s.p_W_m;
+        state_.hold_p_W_m = sp.p_W_m;
         state_.hold_yaw_rad = s.yaw_rad;
       }
     } else if (state_.kind == RequestKind::kVertical && state_.state == TrajectoryState::kActive) {
@@ -124,8 +131,29 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
   }
 
  private:
+  // A deliberate step of the estimate (estimator.nav reset_dp_W_m) steps every point of the
+  // plan and the hold with it: a point in the estimator's frame stays on the same spot of the
+  // world. (The position controller's reference model steps too, control_modules.cc.) Without
+  // it a GPS jump accepted in the final descent left the setpoint metres off: campaign 3700000
+  // run 17, a 33° lunge at 0.9 m and a crash.
+  void FollowNavReset() {
+    const estimator::NavState& n = nav_.Get();
+    if (state_.nav_reset_counter < 0 || n.reset_counter < state_.nav_reset_counter) {
+      state_.nav_reset_counter = n.reset_counter;
+      return;
+    }
+    if (n.reset_counter == state_.nav_reset_counter) return;
+    state_.nav_reset_counter = n.reset_counter;
+    const Eigen::Vector3d& dp = n.reset_dp_W_m;
+    state_.plan_offset_W_m += dp;
+    state_.hold_p_W_m += dp;
+    state_.last_p_W_m += dp;
+    state_.z_stop_m += dp.z();
+  }
+
   void Start(const TrajectoryRequest& r, int64_t t_ns) {
     state_.request_id = r.id;
+    state_.plan_offset_W_m.setZero();  // planned from now, in the frame of now
     state_.start_t_ns = t_ns;
     state_.reject_code = 0;
     // Continue from where the reference is, or from the estimate when there is none yet or the

@@ -165,6 +165,9 @@ struct PadModuleState {
   int64_t flow_t_ns = -1;
   Eigen::Quaterniond flow_q_WC = Eigen::Quaterniond::Identity();
   double flow_height_m = 0.0;
+  // The estimator's reset counter the pad was last expressed against (-1: not yet seen).
+  int32_t nav_reset_counter = -1;
+  int64_t nav_resets_unshifted = 0;  // more than one reset between two steps: the pad dropped
   static constexpr std::string_view kTypeName = "roost.vision.PadModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -180,6 +183,8 @@ struct PadModuleState {
     v(10, "flow_t_ns", s.flow_t_ns, {.unit = "ns"});
     v(11, "flow_q_WC", s.flow_q_WC);
     v(12, "flow_height_m", s.flow_height_m, {.unit = "m"});
+    v(13, "nav_reset_counter", s.nav_reset_counter);
+    v(14, "nav_resets_unshifted", s.nav_resets_unshifted);
   }
 };
 
@@ -211,6 +216,7 @@ class PadModule final : public StatefulModule<PadModuleState> {
 
   void Step(const TickContext& ctx) override {
     RememberNav();
+    FollowNavReset();
     const PadMeasurement* m = nullptr;
     PadMeasurement meas;
     if (camera_.seq() != state_.frame_seq) {
@@ -383,6 +389,25 @@ class PadModule final : public StatefulModule<PadModuleState> {
 
   static constexpr size_t kNavHistory = 8;     // 400 ms at 20 Hz
   static constexpr int64_t kNavMatchNs = 25'000'000;  // half a step
+
+  // The pad lives in the estimator's frame: when that frame steps, so does the pad.
+  void FollowNavReset() {
+    const estimator::NavState& n = nav_.Get();
+    if (state_.nav_reset_counter < 0 || n.reset_counter < state_.nav_reset_counter) {
+      state_.nav_reset_counter = n.reset_counter;  // the first state seen, or a restarted estimator
+      return;
+    }
+    const int32_t steps = n.reset_counter - state_.nav_reset_counter;
+    state_.nav_reset_counter = n.reset_counter;
+    if (steps == 1) {
+      ShiftPadForReset(n.reset_dp_W_m, &state_.filter, &state_.anchor);
+    } else if (steps > 1) {
+      // Only the last step's size is published: the pad is searched for again.
+      state_.filter.initialised = false;
+      state_.anchor.have = false;
+      ++state_.nav_resets_unshifted;
+    }
+  }
 
   void RememberNav() {
     auto& h = state_.nav_history;

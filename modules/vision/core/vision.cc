@@ -466,6 +466,13 @@ bool PadAnchorStep(const PadAnchorParams& p, const PadFilterParams& fp, bool gps
   return true;
 }
 
+void ShiftPadForReset(const Eigen::Vector3d& dp_W_m, PadFilterState* f, PadAnchor* a) {
+  if (f->initialised) f->theta.head<3>() += dp_W_m;
+  // An anchor held in GPS's frame moves with the frame; one held in an outage's drifted frame
+  // moves with it too (the reset is a step of that same frame).
+  if (a->have) a->theta.head<3>() += dp_W_m;
+}
+
 void NotePadEstimate(const PadAnchorParams& p, const PadFilterParams& fp, const PadFilterState& f, bool gps_aiding,
                      int64_t now_ns, PadAnchor* a) {
   if (!PadValid(fp, f, now_ns)) return;

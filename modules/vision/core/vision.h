@@ -254,6 +254,12 @@ bool PadAnchorStep(const PadAnchorParams& p, const PadFilterParams& fp, bool gps
 // such an anchor is dropped when GPS returns).
 void NotePadEstimate(const PadAnchorParams& p, const PadFilterParams& fp, const PadFilterState& f, bool gps_aiding,
                      int64_t now_ns, PadAnchor* a);
+// The estimator stepped its position by dp_W_m (a deliberate reset: a GPS jump accepted, a
+// re-initialisation): the pad, a point in the estimator's frame, steps with it, as do the held
+// anchor and the filter's last measurement time is kept. Without this the new frame's sightings
+// are outliers to the old estimate and the landing follows a pad metres off (campaign
+// 3700000 run 17: a 4.8 m step at 0.9 m in the descent, a 33° lunge and a crash).
+void ShiftPadForReset(const Eigen::Vector3d& dp_W_m, PadFilterState* f, PadAnchor* a);
 // The vehicle fix from a measurement while anchored (p_WB_m the estimate the measurement used).
 void PadFixFromAnchor(const PadAnchorParams& p, const PadAnchor& a, const PadMeasurement& m,
                       const Eigen::Vector3d& p_WB_m, Eigen::Vector3d* fix_p_WB_m, Eigen::Vector3d* fix_sigma_m);

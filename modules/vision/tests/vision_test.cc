@@ -251,6 +251,38 @@ TEST(Vision, PadAnchorHoldsThePadAndFixesTheVehicleWhileGpsIsLost) {
   EXPECT_TRUE(a.have);
 }
 
+TEST(Vision, ThePadStepsWithTheEstimatorsFrame) {
+  PadFilterParams fp;
+  PadAnchorParams ap;
+  PadFilterState f;
+  PadAnchor a;
+  const Vector3d pad(0.3, -0.2, 0.1), dp(-3.5, 3.8, -0.3);  // the step of an accepted GPS jump
+  int i = 0;
+  auto meas = [&](const Vector3d& p) {
+    PadMeasurement m;
+    m.t_ns = i * 50'000'000LL;
+    m.p_WP_m = p;
+    m.R = Eigen::Matrix4d::Identity() * 0.01 * 0.01;
+    return m;
+  };
+  for (; i < 20; ++i) {
+    const PadMeasurement m = meas(pad);
+    if (StepPadFilter(fp, &m, &f)) NotePadEstimate(ap, fp, f, true, m.t_ns, &a);
+  }
+  ASSERT_TRUE(PadValid(fp, f, i * 50'000'000LL));
+  ShiftPadForReset(dp, &f, &a);
+  EXPECT_LT((f.theta.head<3>() - (pad + dp)).norm(), 1e-3);
+  EXPECT_LT((a.theta.head<3>() - (pad + dp)).norm(), 1e-3);
+  // The sightings in the new frame agree with the shifted pad: none is refused as an outlier.
+  const int32_t rejected = f.rejected;
+  for (int k = 0; k < 10; ++k, ++i) {
+    const PadMeasurement m = meas(pad + dp);
+    EXPECT_TRUE(StepPadFilter(fp, &m, &f)) << k;
+  }
+  EXPECT_EQ(f.rejected, rejected);
+  EXPECT_LT((f.theta.head<3>() - (pad + dp)).norm(), 0.01);
+}
+
 // Lost before the pad was ever seen with GPS: the first valid estimate of the outage is held
 // (drift relative to the pad stops there), and it is dropped when GPS returns.
 TEST(Vision, PadAnchorFromTheFirstSightingOfAnOutage) {

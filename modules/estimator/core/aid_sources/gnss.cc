@@ -80,8 +80,14 @@ void FuseGps(const EskfParams& p, const Pending& m, EskfState* s) {
       SustainedRejection(p, hp, m.t_ns) && s->x.p_WI_m.z() >= p.gps_reset_min_height_m) {
     // (Below gps_reset_min_height_m the reset waits: a metres-long step in the touch-down made
     // the landing chase it along the ground and tip over, issue 17.)
-    // The receiver and the filter disagree for too long: believe the receiver.
-    ReportReset(s, ResetPositionToGps(p, m, 3, &hp, s), Vector3d::Zero(), 0.0, 0.0);
+    // The receiver and the filter disagree for too long: believe the receiver, in the
+    // horizontal only while the baro holds the height (a GPS jump's 3.3 m height step in the
+    // final descent, undone by the baro 50 ms later, had already moved the references down
+    // with it: campaign 3700000 run 17 plunged at 1.4 m/s and crashed).
+    const SensorHealth& hb = H(s, Sensor::kBaro);
+    const bool baro_holds = hb.last_t_ns >= 0 && m.t_ns - hb.last_t_ns <= p.baro_timeout_ns &&
+                            (hb.rejecting_since_ns < 0 || m.t_ns - hb.rejecting_since_ns <= 1'000'000'000);
+    ReportReset(s, ResetPositionToGps(p, m, baro_holds ? 2 : 3, &hp, s), Vector3d::Zero(), 0.0, 0.0);
   }
   const Vector3d rv = m.b - PredictGpsVel(s->x, s->horizon_gyro_radps);
   const Eigen::Matrix3d Rv = Eigen::Matrix3d::Identity() * (svel * svel);
