@@ -68,11 +68,7 @@ void RunLandingBench(const LandingBenchOptions& lo) {
     }
     if (lo.airframes > 0) {
       o.airframe_seed = lo.airframe_base + static_cast<uint64_t>(i % lo.airframes);
-      const AirframeFiles f = AirframeCalibration(lo.cache, o.airframe_seed);
-      o.calibration_file = f.calibration;
-      o.camera_file = f.camera;
-      o.camera_mount_file = f.camera_mount;
-      o.bundle_file = f.bundle;
+      FlyCalibrated(lo.cache, &o);
     }
     SimSystem s = BuildSimSystem(lo.schedule, "", seed, o);
     SortieReport report(*s.world, *s.stack);

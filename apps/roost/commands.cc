@@ -270,6 +270,14 @@ AirframeFiles AirframeCalibration(const std::string& cache, uint64_t airframe_se
   return f;
 }
 
+void FlyCalibrated(const std::string& cache, SimOverrides* o) {
+  const AirframeFiles f = AirframeCalibration(cache, o->airframe_seed);
+  o->calibration_file = f.calibration;
+  o->camera_file = f.camera;
+  o->camera_mount_file = f.camera_mount;
+  o->bundle_file = f.bundle;
+}
+
 namespace {
 // Calibrate-then-fly, the main job's default (issue 18): with the shipped schedules and no
 // --airframe-seed the world flies airframe 1; a drawn airframe flies with its own calibration
@@ -284,11 +292,7 @@ void ResolveAirframe(CommonOptions* o, bool calibrate) {
       !ov.bundle_file.empty()) {
     return;  // the user's own files, and only those
   }
-  const AirframeFiles f = AirframeCalibration(o->calibration_cache, ov.airframe_seed);
-  ov.calibration_file = f.calibration;
-  ov.camera_file = f.camera;
-  ov.camera_mount_file = f.camera_mount;
-  ov.bundle_file = f.bundle;
+  FlyCalibrated(o->calibration_cache, &ov);
 }
 
 // One line naming the airframe flown and the files the stack flies with.
@@ -375,11 +379,7 @@ void AddSimCommand(CLI::App& app) {
       if (spec.calibrate && d.airframe_seed != 0) {
         // Calibrate-then-fly: the airframe's own calibration, made once (roost campaign makes
         // them before the runs; a lone run makes its airframe's if the cache lacks it).
-        const AirframeFiles f = AirframeCalibration(spec.calibration_cache, d.airframe_seed);
-        o->overrides.calibration_file = f.calibration;
-        o->overrides.camera_file = f.camera;
-        o->overrides.camera_mount_file = f.camera_mount;
-        o->overrides.bundle_file = f.bundle;
+        FlyCalibrated(spec.calibration_cache, &o->overrides);
       }
       *sorties_max = spec.sorties;
       *hours = spec.hours;

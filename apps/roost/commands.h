@@ -155,6 +155,8 @@ struct AirframeFiles {
   std::string calibration, camera, camera_mount, bundle;
 };
 AirframeFiles AirframeCalibration(const std::string& cache, uint64_t airframe_seed);
+// Flies `o`'s airframe (o->airframe_seed ≠ 0) with its own files from `cache` (made if missing).
+void FlyCalibrated(const std::string& cache, SimOverrides* o);
 
 // Writes a whole text file; throws ConfigError naming it when it cannot.
 void WriteTextFile(const std::string& path, const std::string& text);
