@@ -77,5 +77,36 @@ TEST(GeneratorModule, ATakeOffStartsAtTheEstimateNotAtThePreviousLandingsReferen
   }
 }
 
+TEST(GeneratorModule, ThePlanStepsWithAnEstimatorReset) {
+  // A vertical descent and a waypoint plan, each with the estimate stepping (-3.5, 3.8, 0) m
+  // on purpose halfway: the setpoint steps by the same amount, so the vehicle is not sent back
+  // to the old frame's point.
+  const Eigen::Vector3d dp(-3.5, 3.8, 0.0);
+  for (const bool waypoints : {false, true}) {
+    SCOPED_TRACE(waypoints ? "waypoints" : "vertical");
+    Generator gen;
+    estimator::NavState nav;
+    nav.status = 2;
+    nav.p_WB_m = {0.3, -0.2, 2.0};
+    TrajectoryRequest req = Vertical(1, -0.5, -0.25, true);
+    if (waypoints) {
+      req.kind = RequestKind::kWaypoints;
+      WaypointMsg w;
+      w.p_W_m = {3.0, 1.0, 2.0};
+      req.waypoints.push_back(w);
+    }
+    const Eigen::Vector3d before = gen.Run(1.0, nav, &req).p_W_m;
+    nav.reset_counter = 1;
+    nav.reset_dp_W_m = dp;
+    nav.p_WB_m += dp;
+    const Eigen::Vector3d after = gen.Run(0.05, nav, nullptr).p_W_m;
+    // 50 ms more of the plan moves the setpoint by centimetres at most; the step is the reset.
+    EXPECT_LT((after - before - dp).norm(), 0.1) << (after - before).transpose();
+    // And a later state of the same plan stays in the new frame.
+    const Eigen::Vector3d later = gen.Run(0.5, nav, nullptr).p_W_m;
+    EXPECT_LT((later - after).norm(), 1.0);
+  }
+}
+
 }  // namespace
 }  // namespace roost::trajectory
