@@ -80,6 +80,53 @@ TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
   EXPECT_LT(pad->p_WP_m.head<2>().norm(), 0.02);  // the landing point is the site origin
 }
 
+// The pad estimate lives in the estimator's frame: when the estimate steps on purpose (a reset,
+// reset_dp_W_m), the pad steps with it, and the next frame, placed with the new estimate,
+// agrees with it instead of being refused as an outlier.
+TEST(VisionModule, ThePadStepsWithAnEstimatorReset) {
+  auto g = VisionGraph();
+  estimator::NavState nav;
+  nav.status = 2;
+  nav.p_WB_m = Eigen::Vector3d(0.05, 0.6, 2.0);
+  sim::CameraModel cam;
+  sim::PadScene scene;
+  sim::GroundRenderer renderer(cam, scene, 3);
+  io::CameraFrame frame;
+  frame.width = 752;
+  frame.height = 480;
+  frame.pixels.bytes.resize(752 * 480);
+  renderer.Render(nav.p_WB_m + cam.p_BC_m, cam.R_BC, 2.0, 1.0, 1,
+                  reinterpret_cast<uint8_t*>(frame.pixels.bytes.data()));
+  int64_t tick = 0;
+  auto feed = [&](const estimator::NavState& n) {
+    io::CameraFrame fr = frame;
+    fr.t_ns = tick * 1'000'000;
+    for (int k = 0; k < 50; ++k, ++tick) {
+      g->BeginTick(tick);
+      if (k == 0) g->WriteInput(0, &fr, tick);
+      estimator::NavState now = n;
+      now.t_ns = tick * 1'000'000;
+      g->WriteInput(1, &now, tick);
+      g->Step(tick);
+    }
+  };
+  for (int i = 0; i < 6; ++i) feed(nav);
+  const auto* pad = g->FindValue<PadEstimate>("vision.pad");
+  ASSERT_TRUE(pad);
+  const Eigen::Vector3d before = pad->p_WP_m;
+  EXPECT_LT(before.head<2>().norm(), 0.02);
+  // The same view, the estimate stepped (-3.5, 3.8, 0) m by a reset.
+  const Eigen::Vector3d dp(-3.5, 3.8, 0.0);
+  nav.reset_counter = 1;
+  nav.reset_dp_W_m = dp;
+  nav.p_WB_m += dp;
+  const int32_t rejected = pad->rejected;
+  for (int i = 0; i < 4; ++i) feed(nav);
+  EXPECT_LT((pad->p_WP_m - (before + dp)).norm(), 0.02) << pad->p_WP_m.transpose();
+  EXPECT_EQ(pad->rejected, rejected);
+  EXPECT_TRUE(pad->valid);
+}
+
 // Tracking through a readout window: after a full frame with the bundle, vision asks for a
 // window around it (containing every tag corner of the next frame, smaller than the sensor),
 // measures from the windowed frame, and asks for the full frame again once a window shows no tag.
