@@ -29,21 +29,29 @@ connections:
   return g;
 }
 
-TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
-  auto g = VisionGraph();
-  // A level vehicle 2 m above the bundle's middle, estimate ok.
+// A level vehicle 2 m above the bundle's middle, estimate ok, and the full frame it sees.
+estimator::NavState LevelOverThePad() {
   estimator::NavState nav;
   nav.status = 2;
   nav.p_WB_m = Eigen::Vector3d(0.05, 0.6, 2.0);
+  return nav;
+}
+io::CameraFrame ViewFrom(const estimator::NavState& nav) {
   sim::CameraModel cam;
-  sim::PadScene scene;
-  sim::GroundRenderer renderer(cam, scene, 3);
-  io::CameraFrame good;
-  good.width = 752;
-  good.height = 480;
-  good.pixels.bytes.resize(752 * 480);
+  sim::GroundRenderer renderer(cam, sim::PadScene{}, 3);
+  io::CameraFrame f;
+  f.width = 752;
+  f.height = 480;
+  f.pixels.bytes.resize(752 * 480);
   renderer.Render(nav.p_WB_m + cam.p_BC_m, cam.R_BC, 2.0, 1.0, 1,
-                  reinterpret_cast<uint8_t*>(good.pixels.bytes.data()));
+                  reinterpret_cast<uint8_t*>(f.pixels.bytes.data()));
+  return f;
+}
+
+TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
+  auto g = VisionGraph();
+  const estimator::NavState nav = LevelOverThePad();
+  const io::CameraFrame good = ViewFrom(nav);
   io::CameraFrame small = good;
   small.width = 640;  // a window that runs off the sensor
   small.x0 = 200;
@@ -85,18 +93,8 @@ TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
 // agrees with it instead of being refused as an outlier.
 TEST(VisionModule, ThePadStepsWithAnEstimatorReset) {
   auto g = VisionGraph();
-  estimator::NavState nav;
-  nav.status = 2;
-  nav.p_WB_m = Eigen::Vector3d(0.05, 0.6, 2.0);
-  sim::CameraModel cam;
-  sim::PadScene scene;
-  sim::GroundRenderer renderer(cam, scene, 3);
-  io::CameraFrame frame;
-  frame.width = 752;
-  frame.height = 480;
-  frame.pixels.bytes.resize(752 * 480);
-  renderer.Render(nav.p_WB_m + cam.p_BC_m, cam.R_BC, 2.0, 1.0, 1,
-                  reinterpret_cast<uint8_t*>(frame.pixels.bytes.data()));
+  estimator::NavState nav = LevelOverThePad();
+  const io::CameraFrame frame = ViewFrom(nav);
   int64_t tick = 0;
   auto feed = [&](const estimator::NavState& n) {
     io::CameraFrame fr = frame;
