@@ -22,13 +22,14 @@ namespace {
 
 // A short mission to a waypoint of the ring, then the return to the approach height over the
 // home and the vision landing.
-std::string LandingMission(double x_m, double y_m) {
+std::string LandingMission(double x_m, double y_m, double descent_speed_mps) {
   char b[512];
   std::snprintf(b, sizeof b,
                 "mission: landing-bench\nframe: enu\ntakeoff_altitude_m: 4.0\napproach_altitude_m: 4.0\n"
+                "descent_speed_mps: %.3f\n"
                 "geofence: {radius_m: 30, min_altitude_m: 1.0, max_altitude_m: 20}\n"
                 "waypoints:\n  - {x: %.3f, y: %.3f, z: 4, yaw_deg: 45, hover_s: 1}\n",
-                x_m, y_m);
+                descent_speed_mps, x_m, y_m);
   return b;
 }
 
@@ -47,8 +48,10 @@ Ellipse2 TwoSigmaAbout(const std::vector<Eigen::Vector2d>& pts, const Eigen::Vec
 
 void RunLandingBench(const LandingBenchOptions& lo) {
   std::vector<Eigen::Vector2d> pts;
+  std::vector<double> slide_x;  // x (downwind) moved on the legs, last leg contact to motors off
   std::ofstream csv(lo.csv_path);
-  csv << "seed,airframe,approach_x_m,approach_y_m,wind_mps,vision,touchdown_x_m,touchdown_y_m,miss_m,crashed\n";
+  csv << "seed,airframe,approach_x_m,approach_y_m,wind_mps,vision,touchdown_x_m,touchdown_y_m,miss_m,crashed,"
+         "contact_x_m,contact_y_m\n";
   int vision_count = 0, crashed = 0;
   const int64_t t0 = WallClockNs();
   double sim_s = 0;
@@ -59,7 +62,7 @@ void RunLandingBench(const LandingBenchOptions& lo) {
     // The ring's waypoints in turn, the first at the old bench's bearing (3, 2).
     const double bearing = std::atan2(2.0, 3.0) + 2 * M_PI * (i % lo.approaches) / lo.approaches;
     const double ax = lo.approach_radius_m * std::cos(bearing), ay = lo.approach_radius_m * std::sin(bearing);
-    o.mission_text = LandingMission(ax, ay);
+    o.mission_text = LandingMission(ax, ay, lo.descent_speed_mps);
     o.stack_sets = {"master.sorties=1"};
     o.stack_sets.insert(o.stack_sets.end(), lo.extra_sets.begin(), lo.extra_sets.end());
     if (wind_mps > 0) {
@@ -90,9 +93,13 @@ void RunLandingBench(const LandingBenchOptions& lo) {
                 p.norm(), report.sorties()[0].vision ? "" : "  [GPS fallback]", report.crashed() ? "  CRASH" : "");
     csv << seed << "," << o.airframe_seed << "," << ax << "," << ay << "," << wind_mps << ","
         << report.sorties()[0].vision << "," << p.x() << "," << p.y() << "," << p.norm() << "," << report.crashed()
-        << "\n";
+        << "," << report.sorties()[0].contact_W_m.x() << "," << report.sorties()[0].contact_W_m.y() << "\n";
+    slide_x.push_back(p.x() - report.sorties()[0].contact_W_m.x());
   }
   if (pts.size() < 2) return;
+  double slide_mean = 0, slide_var = 0;
+  for (const double d : slide_x) slide_mean += d / static_cast<double>(slide_x.size());
+  for (const double d : slide_x) slide_var += (d - slide_mean) * (d - slide_mean) / static_cast<double>(slide_x.size() - 1);
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : pts) mean += p / static_cast<double>(pts.size());
   double worst = 0;
@@ -115,6 +122,9 @@ void RunLandingBench(const LandingBenchOptions& lo) {
               "(%+.3f, %+.3f) m; worst miss %.3f m\n",
               about_mean.major, about_mean.minor, 100 * ci, mean.x(), mean.y(), worst);
   std::printf("2σ error ellipse about the pad centre: major %.3f m, minor %.3f m\n", about_pad.major, about_pad.minor);
+  std::printf("moved downwind (+x) on the legs between the last leg contact and the motors' stop: mean %+.3f m, "
+              "σ %.3f m\n",
+              slide_mean, std::sqrt(slide_var));
   std::printf("paper: 0.11 × 0.08 m indoor, 0.37 × 0.28 m outdoor; goal ≤ 0.05 m calm, ≤ 0.15 m gusty\n");
   std::printf("simulated %.0f s in %.1f s wall (%.0fx real time); CSV: %s\n", sim_s, wall, sim_s / wall, lo.csv_path.c_str());
 }

@@ -801,6 +801,9 @@ void AddBenchCommand(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(1, 360));
   land->add_option("--approach-radius-m", lo->approach_radius_m, "the ring's radius")
       ->capture_default_str()->check(CLI::Range(1.0, 25.0));
+  land->add_option("--descent-speed-mps", lo->descent_speed_mps,
+                   "the mission's descent speed onto the pad (descent_speed_mps; PX4 MPC_LAND_SPEED)")
+      ->capture_default_str()->check(CLI::Range(0.1, 3.0));
   land->add_option("--airframes", lo->airframes,
                    "fly drawn airframes in turn, each calibrated then flown (0: the nominal airframe)")
       ->capture_default_str()->check(CLI::Range(0, 1000));

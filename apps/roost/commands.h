@@ -90,6 +90,7 @@ struct LandingBenchOptions {
   uint64_t seed_base = 0;
   int approaches = 8;
   double approach_radius_m = 6.0;
+  double descent_speed_mps = 0.7;  // the mission's constant-speed descent onto the pad
   int airframes = 0;
   uint64_t airframe_base = 1;
   std::string cache = "out/airframes";
