@@ -116,6 +116,7 @@ struct AutopilotStatus {
   int32_t landing_reason = 0;  // Reason of the last landing's fallback or failure
   int32_t descent_pauses = 0;  // the last landing's descent held height for lateral motion
   bool descent_paused = false;
+  bool precision_landing = false;  // the landing's descent on vision runs (the estimator is told)
   // Events for the modules downstream, each a counter that steps when it happens (a module acts
   // when the counter differs from the last it saw):
   int32_t waypoint_events = 0;  // a waypoint reached (autonomy.payload captures if the route says)
@@ -176,6 +177,7 @@ struct AutopilotStatus {
     v(33, "takeoff_W_m", s.takeoff_W_m, {.unit = "m", .doc = "estimate at that take-off"});
     v(34, "sortie", s.sortie);
     v(35, "on_ground", s.on_ground, {.doc = "motors off, or a touch-down being confirmed"});
+    v(36, "precision_landing", s.precision_landing, {.doc = "the landing's descent on vision runs"});
   }
 };
 

@@ -435,6 +435,9 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
     st.tag_retries = s.landing.tag_retries;
     st.relands = s.landing.relands;
     st.descent_pauses = s.landing.descent_pauses;
+    // The descent on vision lands on the pad: the estimator is told, and vision holds the pad.
+    st.precision_landing = static_cast<Pilot>(s.pilot) == Pilot::kLanding &&
+                           s.landing.phase == LandingPhase::kDescend && s.landing.on_vision;
     st.descent_paused = s.landing.paused && static_cast<Pilot>(s.pilot) == Pilot::kLanding;
     st.landing_reason = static_cast<int32_t>(s.landing.reason);
     st.passes = s.mission.passes;
@@ -496,13 +499,15 @@ class EstimatorControlModule final : public StatefulModule<EstimatorSupervisorSt
   void Step(const TickContext& ctx) override {
     const AutopilotStatus& ps = pilot_status_.Get();
     const EstimatorOrder o = SuperviseEstimator(p_.standby_landed, static_cast<Pilot>(ps.pilot) == Pilot::kNone,
-                                                ps.estimator_inits, ps.init_on_pad, ps.on_ground, &state_);
+                                                ps.estimator_inits, ps.init_on_pad, ps.on_ground, &state_,
+                                                ps.precision_landing);
     if (!o.send) return;
     estimator::EstimatorCommand c;
     c.t_ns = ctx.t_ns;
     c.init_counter = o.init_counter;
     c.standby = o.standby;
     c.on_ground = o.on_ground;
+    c.precision_landing = o.precision_landing;
     if (!o.standby) {
       // On the pad the heading and position are known better than the sensors give them: the
       // pad is surveyed, and its metal disturbs the magnetometer.

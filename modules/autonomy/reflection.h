@@ -229,6 +229,8 @@ struct Reflection<autonomy::EstimatorSupervisorState> {
     v(1, "init_counter", s.init_counter);
     v(2, "inits_seen", s.inits_seen);
     v(3, "standby", s.standby);
+    v(4, "on_ground", s.on_ground);
+    v(5, "precision_landing", s.precision_landing);
   }
 };
 

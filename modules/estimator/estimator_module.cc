@@ -39,6 +39,7 @@ struct EkfModuleState {
   int64_t input_invalid = 0;
   bool standby = false;     // stopped by command until the next initialisation
   int32_t standbys = 0;
+  bool precision_landing = false;  // the command's flag, passed on to vision in NavState
   static constexpr std::string_view kTypeName = "roost.estimator.EkfModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -54,6 +55,7 @@ struct EkfModuleState {
     v(10, "standbys", s.standbys);
     v(11, "pad_seq", s.pad_seq);
     v(12, "flow_seq", s.flow_seq);
+    v(13, "precision_landing", s.precision_landing);
   }
 };
 
@@ -81,6 +83,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
       state_.cmd_seq = command_.seq();
       const EstimatorCommand& c = command_.Get();
       f.on_ground = c.on_ground;
+      state_.precision_landing = c.precision_landing;
       if (c.init_counter != state_.init_counter) {
         state_.init_counter = c.init_counter;
         InitHint hint;
@@ -192,6 +195,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
     n.reset_dv_W_mps = f.reset.dv_W_mps;
     n.reset_dyaw_rad = f.reset.dyaw_rad;
     n.gps_aiding = GpsAiding(p_.filter, f, ctx.t_ns);
+    n.precision_landing = state_.precision_landing;
     nav_.Commit(ctx);
   }
 

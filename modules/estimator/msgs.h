@@ -23,6 +23,7 @@ struct EstimatorCommand {
   Eigen::Vector3d p_hint_W_m = Eigen::Vector3d::Zero();
   bool standby = false;
   bool on_ground = false;  // on the legs (the autopilot's touch-down or motors off): no drag fusion
+  bool precision_landing = false;  // the landing's descent on vision: vision fixes the vehicle on the pad
   static constexpr std::string_view kTypeName = "roost.estimator.EstimatorCommand";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -34,6 +35,8 @@ struct EstimatorCommand {
     v(6, "p_hint_W_m", s.p_hint_W_m, {.unit = "m", .doc = "IMU position on the pad, site ENU"});
     v(7, "standby", s.standby, {.doc = "true: stop filtering until the next initialisation (landed, motors off)"});
     v(8, "on_ground", s.on_ground, {.doc = "true: the vehicle rests on its legs; rotor drag is not fused"});
+    v(9, "precision_landing", s.precision_landing,
+      {.doc = "true: the landing's descent on vision; passed on in NavState, for vision to fix the vehicle against the held pad"});
   }
 };
 
@@ -55,6 +58,7 @@ struct NavState {
   Eigen::Vector3d reset_dv_W_mps = Eigen::Vector3d::Zero();
   double reset_dyaw_rad = 0.0;
   bool gps_aiding = false;  // GPS position fused recently (vision anchors on the pad without it)
+  bool precision_landing = false;  // the command's flag, for vision (it anchors on the pad then too)
   static constexpr std::string_view kTypeName = "roost.estimator.NavState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -73,6 +77,7 @@ struct NavState {
     v(13, "reset_dv_W_mps", s.reset_dv_W_mps, {.unit = "m/s"});
     v(14, "reset_dyaw_rad", s.reset_dyaw_rad, {.unit = "rad"});
     v(15, "gps_aiding", s.gps_aiding, {.doc = "GPS position fused recently"});
+    v(16, "precision_landing", s.precision_landing, {.doc = "a landing's descent on vision (EstimatorCommand)"});
   }
 };
 

@@ -48,7 +48,7 @@ struct Reflection<estimator::EskfParams> {
     v(18, "gate_gps_vel", s.gate_gps_vel, {.min = 1, .max = 1e6});
     v(19, "gate_baro", s.gate_baro, {.min = 1, .max = 1e6});
     v(20, "gate_mag", s.gate_mag, {.min = 1, .max = 1e6});
-    v(48, "gate_pad", s.gate_pad, {.min = 1, .max = 1e6, .doc = "pad fixes (vision while GPS is lost), 3 dof"});
+    v(48, "gate_pad", s.gate_pad, {.min = 1, .max = 1e6, .doc = "pad fixes (vision while GPS is lost or landing), 3 dof"});
     v(21, "reset_after_ns", s.reset_after_ns, {.unit = "ns", .min = 1e8, .max = 1e11});
     v(64, "gps_reset_min_height_m", s.gps_reset_min_height_m, {.unit = "m", .min = -1e4, .max = 1e4,
         .doc = "no GPS position reset below this height: the touch-down would chase its step"});

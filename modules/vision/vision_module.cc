@@ -137,6 +137,10 @@ struct PadModuleParams {
         .doc = "GPS lost: the held pad's σ beyond its filter σ (the receiver's error between sorties)"});
     v(18, "anchor_max_age_ns", s.anchor.max_age_ns, {.unit = "ns", .min = 1e9, .max = 1e14,
         .doc = "GPS lost: a held pad older than this is not used"});
+    v(24, "precision_landing", s.anchor.precision_landing,
+      {.doc = "the landing's descent on vision holds the pad and fixes the vehicle against it (GPS aiding)"});
+    v(25, "landing_extra_sigma_m", s.anchor.landing_extra_sigma_m, {.unit = "m", .min = 0, .max = 10,
+        .doc = "a precision landing's fix: σ beyond the measurement's"});
     v(19, "min_white_black_diff_dn", s.min_white_black_diff_dn, {.unit = "DN", .min = 1, .max = 255,
         .doc = "regions of less local black-to-white contrast are not searched for tags (the tags': 150-210 DN)"});
     v(20, "camera_time_offset_ns", s.camera_time_offset_ns, {.unit = "ns", .min = -1e8, .max = 1e8,
@@ -224,12 +228,15 @@ class PadModule final : public StatefulModule<PadModuleState> {
       if (Process(ctx, &meas)) m = &meas;
     }
     const estimator::NavState& nav = nav_.Get();
-    if (PadAnchorStep(p_.anchor, filter_params_, nav.gps_aiding, ctx.t_ns, &state_.filter, &state_.anchor)) {
-      // GPS lost: the pad holds still and the sighting fixes the vehicle instead.
+    // A precision landing holds the pad like an outage does, in GPS's frame (see PadAnchorParams).
+    const bool landing = p_.anchor.precision_landing && nav.precision_landing && nav.gps_aiding;
+    if (PadAnchorStep(p_.anchor, filter_params_, nav.gps_aiding && !landing, ctx.t_ns, &state_.filter,
+                      &state_.anchor)) {
+      // GPS lost, or landing: the pad holds still and the sighting fixes the vehicle instead.
       if (m) {
         estimator::PadFix& fx = fix_.Mutable();
         fx.t_ns = m->t_ns;
-        PadFixFromAnchor(p_.anchor, state_.anchor, *m, meas_p_WB_, &fx.p_WB_m, &fx.sigma_m);
+        PadFixFromAnchor(p_.anchor, state_.anchor, *m, landing, meas_p_WB_, &fx.p_WB_m, &fx.sigma_m);
         fix_.Commit(ctx);
         state_.filter.last_t_ns = m->t_ns;  // seen: the held pad stays valid
         ++state_.anchor.fixes;

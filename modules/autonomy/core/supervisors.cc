@@ -19,11 +19,13 @@ RotorFollowing CompareRotors(const std::array<double, 4>& command_radps, const s
 }
 
 EstimatorOrder SuperviseEstimator(bool standby_when_idle, bool pilot_idle, int32_t estimator_inits,
-                                  bool init_on_pad, bool on_ground, EstimatorSupervisorState* s) {
+                                  bool init_on_pad, bool on_ground, EstimatorSupervisorState* s,
+                                  bool precision_landing) {
   EstimatorOrder o;
-  if (on_ground != s->on_ground) {
-    // Repeats the last order's counter and standby: only the ground flag is news.
+  if (on_ground != s->on_ground || precision_landing != s->precision_landing) {
+    // Repeats the last order's counter and standby: only the flags are news.
     s->on_ground = on_ground;
+    s->precision_landing = precision_landing;
     o.send = true;
     o.standby = s->standby;
     o.init_counter = s->init_counter;
@@ -43,6 +45,7 @@ EstimatorOrder SuperviseEstimator(bool standby_when_idle, bool pilot_idle, int32
     o.position_hint = init_on_pad;
   }
   o.on_ground = s->on_ground;
+  o.precision_landing = s->precision_landing;
   return o;
 }
 

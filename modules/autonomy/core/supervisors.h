@@ -25,6 +25,7 @@ struct EstimatorSupervisorState {
   int32_t inits_seen = 0;    // the pilots' estimator_inits last acted on
   bool standby = false;      // the estimator was last told to stop
   bool on_ground = false;    // ... and that the vehicle is on its legs
+  bool precision_landing = false;  // ... and that a landing's descent on vision runs
 };
 
 struct EstimatorOrder {
@@ -33,13 +34,16 @@ struct EstimatorOrder {
   int32_t init_counter = 0;    // ... or re-initialising it under this counter
   bool position_hint = false;  // ... on the pad (position and heading hints apply)
   bool on_ground = false;      // every command: the vehicle is on its legs (no drag fusion)
+  bool precision_landing = false;  // every command: a landing's descent on vision
 };
 
 // `pilot_idle`: no pilot runs (landed, motors off). `estimator_inits`, `init_on_pad`: the
 // pilots' status. Standby is sent once per idle stretch (when enabled); a new initialisation
 // request always wins and clears it.
+// `on_ground`, `precision_landing`: the pilots' flags, sent on every change.
 EstimatorOrder SuperviseEstimator(bool standby_when_idle, bool pilot_idle, int32_t estimator_inits,
-                                  bool init_on_pad, bool on_ground, EstimatorSupervisorState* s);
+                                  bool init_on_pad, bool on_ground, EstimatorSupervisorState* s,
+                                  bool precision_landing = false);
 
 struct PayloadState {
   uint32_t captures = 0;   // capture ids handed out

@@ -123,6 +123,26 @@ TEST(EstimatorSupervisor, TheGroundFlagIsSentWhenItChanges) {
   EXPECT_TRUE(o.standby);  // the filter is not woken by the flag
 }
 
+// The precision-landing flag the same way: a command on each change, nothing else in it new.
+TEST(EstimatorSupervisor, ThePrecisionLandingFlagIsSentWhenItChanges) {
+  EstimatorSupervisorState s;
+  EstimatorOrder o = SuperviseEstimator(true, false, 1, true, false, &s);
+  EXPECT_FALSE(o.precision_landing);
+  o = SuperviseEstimator(true, false, 1, true, false, &s, true);  // the descent on vision starts
+  EXPECT_TRUE(o.send);
+  EXPECT_TRUE(o.precision_landing);
+  EXPECT_EQ(o.init_counter, 1);
+  EXPECT_FALSE(o.standby);
+  EXPECT_FALSE(SuperviseEstimator(true, false, 1, true, false, &s, true).send);
+  o = SuperviseEstimator(true, false, 1, true, true, &s, true);  // touch-down being confirmed
+  EXPECT_TRUE(o.send);
+  EXPECT_TRUE(o.on_ground);
+  EXPECT_TRUE(o.precision_landing);
+  o = SuperviseEstimator(true, false, 1, true, false, &s, false);  // tags lost: the retry climbs
+  EXPECT_TRUE(o.send);
+  EXPECT_FALSE(o.precision_landing);
+}
+
 TEST(Payload, CapturesOnlyAtCaptureWaypointsOncePerEvent) {
   PayloadState s;
   const std::vector<int32_t> capture = {1, 0, 1};

@@ -484,11 +484,12 @@ void NotePadEstimate(const PadAnchorParams& p, const PadFilterParams& fp, const 
   a->t_ns = now_ns;
 }
 
-void PadFixFromAnchor(const PadAnchorParams& p, const PadAnchor& a, const PadMeasurement& m,
+void PadFixFromAnchor(const PadAnchorParams& p, const PadAnchor& a, const PadMeasurement& m, bool landing,
                       const Vector3d& p_WB_m, Vector3d* fix_p_WB_m, Vector3d* fix_sigma_m) {
   *fix_p_WB_m = a.theta.head<3>() - (m.p_WP_m - p_WB_m);
   for (int i = 0; i < 3; ++i) {
-    const double s = a.sigma_m[i] * a.sigma_m[i] + p.anchor_extra_sigma_m * p.anchor_extra_sigma_m + m.R(i, i);
+    const double s = landing ? p.landing_extra_sigma_m * p.landing_extra_sigma_m + m.R(i, i)
+                             : a.sigma_m[i] * a.sigma_m[i] + p.anchor_extra_sigma_m * p.anchor_extra_sigma_m + m.R(i, i);
     (*fix_sigma_m)[i] = std::sqrt(s);
   }
 }

@@ -227,9 +227,19 @@ PadMeasurement PadInWorld(const PnpResult& r, const Eigen::Vector3d& p_WB, const
 // offset enters; it is rotated by the estimated attitude. The fix's σ is the measurement's plus
 // the anchor's. The anchor's σ is its filter σ plus `anchor_extra_sigma_m`, because the
 // GPS-aligned frame moves by the receiver's correlated error between sorties.
+//
+// The same hold lands on the pad rather than in GPS's frame (`nav.precision_landing`, the
+// landing's descent on vision): the pad is held where the last GPS-aided estimate put it, and
+// every sighting fixes the vehicle against it. The anchor's own error is the same in every fix of
+// that descent, an offset of the frame the landing happens in rather than noise, so a landing
+// fix carries only the measurement's σ plus `landing_extra_sigma_m`: the estimate then follows
+// the tags, and GPS's white error no longer moves the vehicle relative to the pad (79 % of the
+// calm landing variance, docs/ERROR_BUDGET.md).
 struct PadAnchorParams {
   double anchor_extra_sigma_m = 0.5;
   int64_t max_age_ns = 3'600'000'000'000;  // an anchor older than an hour is not used
+  bool precision_landing = true;           // hold the pad through a landing's descent on vision
+  double landing_extra_sigma_m = 0.01;
 };
 
 struct PadAnchor {
@@ -261,7 +271,8 @@ void NotePadEstimate(const PadAnchorParams& p, const PadFilterParams& fp, const 
 // 3700000 run 17: a 4.8 m step at 0.9 m in the descent, a 33° lunge and a crash).
 void ShiftPadForReset(const Eigen::Vector3d& dp_W_m, PadFilterState* f, PadAnchor* a);
 // The vehicle fix from a measurement while anchored (p_WB_m the estimate the measurement used).
-void PadFixFromAnchor(const PadAnchorParams& p, const PadAnchor& a, const PadMeasurement& m,
+// `landing`: a precision landing's fix (the measurement's σ, see PadAnchorParams).
+void PadFixFromAnchor(const PadAnchorParams& p, const PadAnchor& a, const PadMeasurement& m, bool landing,
                       const Eigen::Vector3d& p_WB_m, Eigen::Vector3d* fix_p_WB_m, Eigen::Vector3d* fix_sigma_m);
 
 }  // namespace roost::vision

@@ -125,6 +125,52 @@ TEST(VisionModule, ThePadStepsWithAnEstimatorReset) {
   EXPECT_TRUE(pad->valid);
 }
 
+// A precision landing (nav.precision_landing, GPS aiding): the pad is held where GPS put it and
+// each sighting fixes the vehicle against it, so a step of the estimate (GPS's white error) does
+// not move the landing point; without the flag the pad follows the estimate.
+TEST(VisionModule, APrecisionLandingHoldsThePadAndFixesTheVehicle) {
+  for (const bool landing : {false, true}) {
+    SCOPED_TRACE(landing ? "precision landing" : "GPS-frame landing");
+    auto g = VisionGraph();
+    estimator::NavState nav = LevelOverThePad();
+    nav.gps_aiding = true;
+    const io::CameraFrame frame = ViewFrom(nav);
+    int64_t tick = 0;
+    auto feed = [&](const estimator::NavState& n) {
+      io::CameraFrame fr = frame;
+      fr.t_ns = tick * 1'000'000;
+      for (int k = 0; k < 50; ++k, ++tick) {
+        g->BeginTick(tick);
+        if (k == 0) g->WriteInput(0, &fr, tick);
+        estimator::NavState now = n;
+        now.t_ns = tick * 1'000'000;
+        g->WriteInput(1, &now, tick);
+        g->Step(tick);
+      }
+    };
+    for (int i = 0; i < 6; ++i) feed(nav);
+    const auto* pad = g->FindValue<PadEstimate>("vision.pad");
+    const auto* fix = g->FindValue<estimator::PadFix>("vision.fix");
+    ASSERT_TRUE(pad && fix);
+    ASSERT_TRUE(pad->valid);
+    const Eigen::Vector3d before = pad->p_WP_m;
+    const Eigen::Vector3d p_true = nav.p_WB_m;
+    nav.precision_landing = landing;
+    nav.p_WB_m += Eigen::Vector3d(0.04, -0.03, 0.0);  // the estimate steps; the vehicle and its view do not
+    for (int i = 0; i < 6; ++i) feed(nav);
+    const double moved = (pad->p_WP_m - before).norm();
+    if (landing) {
+      EXPECT_LT(moved, 1e-9);
+      EXPECT_TRUE(pad->valid);
+      EXPECT_LT((fix->p_WB_m - p_true).norm(), 0.01) << fix->p_WB_m.transpose();  // where the vehicle is
+      EXPECT_LT(fix->sigma_m.maxCoeff(), 0.05);
+    } else {
+      EXPECT_GT(moved, 0.03);  // the pad followed the estimate's step
+      EXPECT_EQ(fix->t_ns, 0);  // no fixes while GPS aids
+    }
+  }
+}
+
 // Tracking through a readout window: after a full frame with the bundle, vision asks for a
 // window around it (containing every tag corner of the next frame, smaller than the sensor),
 // measures from the windowed frame, and asks for the full frame again once a window shows no tag.

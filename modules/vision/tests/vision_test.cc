@@ -239,7 +239,7 @@ TEST(Vision, PadAnchorHoldsThePadAndFixesTheVehicleWhileGpsIsLost) {
     ASSERT_TRUE(PadAnchorStep(ap, fp, false, m.t_ns, &f, &a));
     Vector3d fix, sigma;
     const Vector3d p_WB_est = pad + offset + err;  // where the drifting estimate puts the vehicle
-    PadFixFromAnchor(ap, a, m, p_WB_est, &fix, &sigma);
+    PadFixFromAnchor(ap, a, m, false, p_WB_est, &fix, &sigma);
     EXPECT_LT((fix - (pad + offset)).norm(), 0.02) << i;  // the true position, not the drifted one
     EXPECT_GT(sigma.minCoeff(), ap.anchor_extra_sigma_m);
     f.last_t_ns = m.t_ns;
@@ -249,6 +249,29 @@ TEST(Vision, PadAnchorHoldsThePadAndFixesTheVehicleWhileGpsIsLost) {
   EXPECT_EQ(a.activations, 1);
   EXPECT_FALSE(PadAnchorStep(ap, fp, true, i * 50'000'000LL, &f, &a));  // GPS back
   EXPECT_TRUE(a.have);
+}
+
+// A precision landing's fix carries the measurement's σ only (plus landing_extra_sigma_m): the
+// anchor's error is one offset for the whole descent, not noise of each fix.
+TEST(Vision, APrecisionLandingFixCarriesTheMeasurementsSigma) {
+  PadAnchorParams ap;
+  PadAnchor a;
+  a.have = true;
+  a.theta << 1.0, -2.0, 0.0, 0.0;
+  a.sigma_m = Vector3d(0.3, 0.3, 0.5);  // the filter's σ at the anchor
+  PadMeasurement m;
+  m.p_WP_m = Vector3d(1.02, -2.01, 0.0);
+  m.R = Eigen::Vector4d(0.004 * 0.004, 0.005 * 0.005, 0.003 * 0.003, 1e-4).asDiagonal();
+  const Vector3d p_WB_est(0.6, -2.3, 3.5);
+  Vector3d fix, sigma, fix_outage, sigma_outage;
+  PadFixFromAnchor(ap, a, m, true, p_WB_est, &fix, &sigma);
+  PadFixFromAnchor(ap, a, m, false, p_WB_est, &fix_outage, &sigma_outage);
+  EXPECT_EQ(fix, fix_outage);  // the same position: the held pad minus the measured offset
+  EXPECT_LT((fix - Vector3d(0.58, -2.29, 3.5)).norm(), 1e-12);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(sigma[i], std::sqrt(m.R(i, i) + ap.landing_extra_sigma_m * ap.landing_extra_sigma_m), 1e-12);
+    EXPECT_GT(sigma_outage[i], ap.anchor_extra_sigma_m);
+  }
 }
 
 TEST(Vision, ThePadStepsWithTheEstimatorsFrame) {
