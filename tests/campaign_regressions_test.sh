@@ -16,6 +16,9 @@
 #   17 @ 3700000: a GPS jump accepted by a sustained-rejection reset at 0.9 m in the vision
 #     descent stepped the height 3.3 m down with it (the baro undid it 50 ms later, the
 #     references had moved): a 1.4 m/s plunge and a crash
+#   32 @ 4100000: a 51 s GPS outage ran the estimate 3 m off; each reset onto a pad fix shifted
+#     the held pad and the plan with it, three resets walked them 16 m off, and the landing came
+#     down 6.9 m from the pad (found with the precision landing, which changed the draw's path)
 set -euo pipefail
 roost="$(realpath "$1")"
 tmp=$(mktemp -d)
@@ -47,5 +50,6 @@ done <<'RUNS'
 939 1400000 pad
 753 3100000 pad
 17 3700000 pad
+32 4100000 pad
 RUNS
 exit $status

@@ -323,7 +323,7 @@ class PilotsModule final : public StatefulModule<PilotsModuleState> {
       case MotorMode::kFly: m = control::Motors::kFly; break;
       case MotorMode::kDescend: m = control::Motors::kDescend; break;
     }
-    mode_.Write({ctx.t_ns, m}, ctx);
+    mode_.Write({ctx.t_ns, m, out.level}, ctx);
     status_.Write(Status(ctx, out), ctx);
   }
 

@@ -126,6 +126,10 @@ struct Reflection<autonomy::PilotParams> {
     v(50, "search_height_m", s.search_height_m,
       {.unit = "m", .min = 0, .max = 50, .doc = "GPS lost, no pad: search from this height over home (PX4 PLD_SRCH_ALT); 0: no climb"});
     v(51, "search_after_s", s.search_after_s, {.unit = "s", .min = 0, .max = 600});
+    v(52, "touchdown_level_height_m", s.touchdown_level_height_m,
+      {.unit = "m", .min = 0, .max = 2, .doc = "descent on vision: fly level below this height over the pad (0: never)"});
+    v(53, "touchdown_level_max_s", s.touchdown_level_max_s,
+      {.unit = "s", .min = 0.05, .max = 5, .doc = "... for at most this long"});
   }
 };
 
@@ -184,6 +188,7 @@ struct Reflection<autonomy::LandingState> {
     v(18, "settled_since_ns", s.settled_since_ns, {.unit = "ns"});
     v(19, "descent_pauses", s.descent_pauses);
     v(20, "search_climb", s.search_climb);
+    v(21, "level_since_ns", s.level_since_ns, {.unit = "ns"});
   }
 };
 

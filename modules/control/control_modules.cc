@@ -92,6 +92,7 @@ class PositionModule final : public StatefulModule<PositionModuleState> {
     const double sigma_xy_m = std::sqrt(0.5 * n.sigma_p_m.head<2>().squaredNorm());  // RMS of the two
     const PositionGains gains = GainsForUncertainty(p_.gains, sigma_xy_m, p_.full_gain_sigma_m);
     out.a_cmd_W_mps2 = PositionControl(gains, p_.gravity_mps2, ctx.dt_s(), r, n.p_WB_m, n.v_W_mps, &state_.pos);
+    if (mode_.Get().level) out.a_cmd_W_mps2.head<2>().setZero();
     out.active = true;
     out.yaw_rad = r.yaw_rad;
     out.omega_ff_B_radps = sp.omega_ff_B_radps;

@@ -19,11 +19,13 @@ enum class Motors : int32_t { kOff = 0, kIdle = 1, kFly = 2, kDescend = 3 };
 struct ControlMode {
   int64_t t_ns = 0;
   Motors motors = Motors::kOff;
+  bool level = false;  // the last centimetres of a landing: no horizontal command, the vehicle level
   static constexpr std::string_view kTypeName = "roost.control.ControlMode";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "t_ns", s.t_ns, {.unit = "ns"});
     v(2, "motors", s.motors, {.doc = "0 off, 1 armed at idle, 2 fly (track the setpoint), 3 emergency descent (level, vertical speed only)"});
+    v(3, "level", s.level, {.doc = "kFly: the horizontal command zeroed (a landing's last centimetres)"});
   }
 };
 

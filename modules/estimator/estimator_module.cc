@@ -192,6 +192,7 @@ class EkfModule final : public StatefulModule<EkfModuleState> {
     }
     n.reset_counter = f.reset.counter;
     n.reset_dp_W_m = f.reset.dp_W_m;
+    n.reset_onto_pad = f.reset.onto_pad;
     n.reset_dv_W_mps = f.reset.dv_W_mps;
     n.reset_dyaw_rad = f.reset.dyaw_rad;
     n.gps_aiding = GpsAiding(p_.filter, f, ctx.t_ns);

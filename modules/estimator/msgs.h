@@ -59,6 +59,7 @@ struct NavState {
   double reset_dyaw_rad = 0.0;
   bool gps_aiding = false;  // GPS position fused recently (vision anchors on the pad without it)
   bool precision_landing = false;  // the command's flag, for vision (it anchors on the pad then too)
+  bool reset_onto_pad = false;     // the last reset was onto a pad fix: the pad and the plan stay
   static constexpr std::string_view kTypeName = "roost.estimator.NavState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -78,6 +79,8 @@ struct NavState {
     v(14, "reset_dyaw_rad", s.reset_dyaw_rad, {.unit = "rad"});
     v(15, "gps_aiding", s.gps_aiding, {.doc = "GPS position fused recently"});
     v(16, "precision_landing", s.precision_landing, {.doc = "a landing's descent on vision (EstimatorCommand)"});
+    v(17, "reset_onto_pad", s.reset_onto_pad,
+      {.doc = "the last reset moved the vehicle onto the held pad's fix: the estimate was wrong, not the frame; the pad and the plan stay"});
   }
 };
 

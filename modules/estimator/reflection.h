@@ -188,6 +188,7 @@ struct Reflection<estimator::ResetEvent> {
     v(3, "dv_W_mps", s.dv_W_mps, {.unit = "m/s"});
     v(4, "dyaw_rad", s.dyaw_rad, {.unit = "rad"});
     v(5, "db_p_m", s.db_p_m, {.unit = "m"});
+    v(6, "onto_pad", s.onto_pad);
   }
 };
 

@@ -144,6 +144,9 @@ class GeneratorModule final : public StatefulModule<GeneratorState> {
     }
     if (n.reset_counter == state_.nav_reset_counter) return;
     state_.nav_reset_counter = n.reset_counter;
+    // A reset onto a pad fix moved the vehicle, not the frame: the plan (over the pad) stays, and
+    // the position loop's reference model carries the vehicle over to it.
+    if (n.reset_onto_pad) return;
     const Eigen::Vector3d& dp = n.reset_dp_W_m;
     state_.plan_offset_W_m += dp;
     state_.hold_p_W_m += dp;

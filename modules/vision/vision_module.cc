@@ -407,7 +407,11 @@ class PadModule final : public StatefulModule<PadModuleState> {
     const int32_t steps = n.reset_counter - state_.nav_reset_counter;
     state_.nav_reset_counter = n.reset_counter;
     if (steps == 1) {
-      ShiftPadForReset(n.reset_dp_W_m, &state_.filter, &state_.anchor);
+      // A reset onto a pad fix corrected the vehicle against the held pad: shifting the pad with
+      // it would re-create the disagreement, reset after reset (campaign 4100000 run 32: three
+      // resets of 4-6 m in 10 s walked the held pad 16 m off, and the landing came down 6.9 m
+      // away).
+      if (!n.reset_onto_pad) ShiftPadForReset(n.reset_dp_W_m, &state_.filter, &state_.anchor);
     } else if (steps > 1) {
       // Only the last step's size is published: the pad is searched for again.
       state_.filter.initialised = false;

@@ -308,6 +308,7 @@ void StartDescent(const Route& r, const PilotInputs& in, bool on_vision, Landing
   }  // (retries used up: keep the last pad estimate as the target)
   s->on_vision = on_vision;
   s->touchdown_since_ns = -1;
+  s->level_since_ns = -1;
   s->paused = false;
   Emit(DescentMotion(r, s->target_W_m, s->target_yaw_rad), out);
 }
@@ -347,6 +348,25 @@ void PaceDescent(const PilotParams& p, const Route& r, const PilotInputs& in, La
   s->paused = false;
   s->touchdown_since_ns = -1;
   Emit(DescentMotion(r, s->target_W_m, s->target_yaw_rad), out);
+}
+
+// The last centimetres of the descent on vision are flown level. Leaning into the wind, the
+// vehicle touched with its upwind leg first; the impact swung it level about that leg and
+// kicked it downwind (seed 778, 5 m/s: +0.19 m/s in 30 ms, +0.026 m), and the wind, no longer
+// leaned against, pushed it further while it settled. Level from just above the legs' contact
+// the wind drifts it a few millimetres before they touch. Never in a pause (holding height
+// level, the wind carried it away: with the level height at 0.35 m and no such guard, five
+// 30 s pauses in 5 m/s ended in a GPS landing that tipped over, seed 9510, airframe 362), and
+// for at most touchdown_level_max_s.
+void FlyLevelAtTheEnd(const PilotParams& p, const PilotInputs& in, double height_m, LandingState* s,
+                      PilotOutputs* out) {
+  const bool low = s->on_vision && in.pad_initialised && height_m < p.touchdown_level_height_m;
+  if (!low || s->paused) {
+    s->level_since_ns = -1;
+    return;
+  }
+  if (s->level_since_ns < 0) s->level_since_ns = in.t_ns;
+  out->level = Since(s->level_since_ns, in.t_ns) < p.touchdown_level_max_s;
 }
 
 // Hover where the pad estimate (or home) is, at the approach height.
@@ -469,6 +489,7 @@ PilotResult StepLanding(const PilotParams& p, const Route& r, const PilotInputs&
         StartDescent(r, in, false, s, out);
       }
       if (s->phase == LandingPhase::kDescend) PaceDescent(p, r, in, s, out);
+      if (s->phase == LandingPhase::kDescend) FlyLevelAtTheEnd(p, in, height_m, s, out);
       if (!s->paused &&
           TouchdownNow(p.touchdown_speed_mps, p.touchdown_ref_below_m, p.touchdown_thrust_ratio, in)) {
         if (s->touchdown_since_ns < 0) s->touchdown_since_ns = in.t_ns;

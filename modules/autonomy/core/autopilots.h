@@ -76,6 +76,7 @@ struct Motion {
 struct PilotOutputs {
   MotorMode motors = MotorMode::kOff;
   bool camera_on = false;
+  bool level = false;          // the landing's last centimetres: fly level (control::ControlMode.level)
   bool new_motion = false;     // start `motion` under a new id
   bool update_motion = false;  // move the running request's hold point (same id)
   Motion motion;
@@ -150,6 +151,13 @@ struct PilotParams {
   double touchdown_ref_below_m = 0.25;
   double touchdown_thrust_ratio = 0.8;
   double touchdown_hold_s = 0.5;
+  // The descent on vision flies level below this height over the pad (0: never), for at most
+  // touchdown_level_max_s (FlyLevelAtTheEnd in autopilots.cc says why). The legs touch at
+  // 0.12-0.14 m over the pad; 0.26 m is 0.17 s before that at 0.7 m/s. The level flight lasts
+  // through the touch-down's confirmation: re-engaged on the legs, the horizontal loop tilted
+  // the vehicle about a leg again (capped at 0.6 s: 2σ 0.128 m against 0.104 m uncapped).
+  double touchdown_level_height_m = 0.26;
+  double touchdown_level_max_s = 2.0;
   // emergency
   double emergency_descent_mps = 0.5;
   double emergency_touchdown_speed_mps = 0.1;  // |v| near zero ...
@@ -211,6 +219,7 @@ struct LandingState {
   bool paused = false;           // descent: holding height until the lateral motion settles
   int64_t pause_since_ns = -1, settled_since_ns = -1;
   int32_t descent_pauses = 0;
+  int64_t level_since_ns = -1;   // descent: flying level since (the last centimetres)
   Eigen::Vector2d target_W_m = Eigen::Vector2d::Zero();
   double target_yaw_rad = 0;
   Eigen::Vector3d touchdown_W_m = Eigen::Vector3d::Zero();  // estimate at touch-down

@@ -597,6 +597,52 @@ TEST(Autopilots, LandingTable) {
          EXPECT_EQ(s.reason, Reason::kTagLossRetriesExhausted);
          EXPECT_NEAR(o.motion.hold_p_W_m.x(), 0.3, 1e-12);  // the last pad estimate, not home
        }},
+      {"the descent on vision's last centimetres: level", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         in->p_W_m.z() = 0.2;
+         s->on_vision = true;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_TRUE(o.level);
+         EXPECT_EQ(s.level_since_ns, 100 * kSec);
+       }},
+      {"above the level height: leaning into the wind as usual", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         in->p_W_m.z() = 0.3;
+         s->on_vision = true;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState&) { EXPECT_FALSE(o.level); }},
+      {"a pause holds height leaning into the wind, never level", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         in->p_W_m.z() = 0.2;
+         in->v_W_mps.x() = 0.8;  // blown sideways: the descent pauses
+         s->on_vision = true;
+         s->level_since_ns = in->t_ns - kSec / 5;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState& s) {
+         EXPECT_TRUE(s.paused);
+         EXPECT_FALSE(o.level);
+         EXPECT_LT(s.level_since_ns, 0);
+       }},
+      {"level for at most touchdown_level_max_s", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         in->p_W_m.z() = 0.2;
+         s->on_vision = true;
+         s->level_since_ns = in->t_ns - 3 * kSec;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState&) { EXPECT_FALSE(o.level); }},
+      {"a GPS landing is not levelled (its height over home may have wandered)", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         in->p_W_m.z() = 0.2;
+         s->on_vision = false;
+         s->fallback = true;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState&) { EXPECT_FALSE(o.level); }},
       {"touch-down held", LandingPhase::kDescend,
        [](PilotInputs* in, LandingState* s, PilotParams*) {
          OnGround(in);

@@ -297,6 +297,10 @@ struct ResetEvent {
   Eigen::Vector3d dv_W_mps = Eigen::Vector3d::Zero();
   double dyaw_rad = 0.0;
   double db_p_m = 0.0;
+  // The step put the vehicle where the tags say it is against the held pad (a pad fix reset):
+  // the estimate was wrong, not the frame, so what is held in the frame (the pad, the plan)
+  // stays where it is.
+  bool onto_pad = false;
 };
 
 // Hints for (re-)initialisation, e.g. the pad heading when the pad disturbs the magnetometer.

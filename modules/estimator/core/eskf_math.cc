@@ -50,6 +50,7 @@ void ReportReset(EskfState* s, const Vector3d& dp, const Vector3d& dv, double dy
   s->reset.dv_W_mps = dv;
   s->reset.dyaw_rad = dyaw;
   s->reset.db_p_m = dbp;
+  s->reset.onto_pad = false;
 }
 
 void SetBlockVariance(int idx, int n, double var, Cov* P) {

@@ -108,5 +108,23 @@ TEST(GeneratorModule, ThePlanStepsWithAnEstimatorReset) {
   }
 }
 
+// A reset onto a pad fix moved the vehicle, not the frame: the plan over the pad stays (shifting
+// it sent the landing off with each reset, campaign 4100000 run 32).
+TEST(GeneratorModule, ThePlanStaysForAResetOntoThePad) {
+  Generator gen;
+  estimator::NavState nav;
+  nav.status = 2;
+  nav.p_WB_m = {0.3, -0.2, 2.0};
+  TrajectoryRequest req = Vertical(1, -0.5, -0.25, true);
+  const Eigen::Vector3d before = gen.Run(1.0, nav, &req).p_W_m;
+  nav.reset_counter = 1;
+  nav.reset_dp_W_m = {0.5, -4.2, 0.0};
+  nav.reset_onto_pad = true;
+  nav.p_WB_m += nav.reset_dp_W_m;
+  const Eigen::Vector3d after = gen.Run(0.05, nav, nullptr).p_W_m;
+  EXPECT_LT((after - before).head<2>().norm(), 1e-9) << (after - before).transpose();
+  EXPECT_LT(std::abs(after.z() - before.z()), 0.05);  // 50 ms more of the 0.5 m/s descent
+}
+
 }  // namespace
 }  // namespace roost::trajectory

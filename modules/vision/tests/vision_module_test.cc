@@ -125,6 +125,36 @@ TEST(VisionModule, ThePadStepsWithAnEstimatorReset) {
   EXPECT_TRUE(pad->valid);
 }
 
+// A reset onto a pad fix (the estimate corrected against the held pad) leaves the pad where it is:
+// shifting it would re-create the disagreement, reset after reset (campaign 4100000 run 32).
+TEST(VisionModule, ThePadStaysForAResetOntoIt) {
+  auto g = VisionGraph();
+  estimator::NavState nav = LevelOverThePad();
+  const io::CameraFrame frame = ViewFrom(nav);
+  int64_t tick = 0;
+  auto feed = [&](const estimator::NavState& n) {
+    io::CameraFrame fr = frame;
+    fr.t_ns = tick * 1'000'000;
+    for (int k = 0; k < 50; ++k, ++tick) {
+      g->BeginTick(tick);
+      if (k == 0) g->WriteInput(0, &fr, tick);
+      estimator::NavState now = n;
+      now.t_ns = tick * 1'000'000;
+      g->WriteInput(1, &now, tick);
+      g->Step(tick);
+    }
+  };
+  for (int i = 0; i < 6; ++i) feed(nav);
+  const auto* pad = g->FindValue<PadEstimate>("vision.pad");
+  ASSERT_TRUE(pad && pad->valid);
+  const Eigen::Vector3d before = pad->p_WP_m;
+  nav.reset_counter = 1;
+  nav.reset_dp_W_m = Eigen::Vector3d(0.5, -4.2, 0.0);
+  nav.reset_onto_pad = true;
+  feed(nav);  // the reset seen, the same view: the vehicle had been where the tags said
+  EXPECT_LT((pad->p_WP_m - before).norm(), 0.02) << pad->p_WP_m.transpose();
+}
+
 // A precision landing (nav.precision_landing, GPS aiding): the pad is held where GPS put it and
 // each sighting fixes the vehicle against it, so a step of the estimate (GPS's white error) does
 // not move the landing point; without the flag the pad follows the estimate.

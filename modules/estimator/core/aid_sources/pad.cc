@@ -20,6 +20,7 @@ void FusePad(const EskfParams& p, const Pending& m, EskfState* s) {
     ++h.resets;
     h.rejecting_since_ns = -1;
     ReportReset(s, s->x.p_WI_m - p_old, Vector3d::Zero(), 0.0, 0.0);
+    s->reset.onto_pad = true;
   }
 }
 
