@@ -48,6 +48,21 @@ io::CameraFrame ViewFrom(const estimator::NavState& nav) {
   return f;
 }
 
+// One 20 Hz period of vision.pad: `frame` written on its first tick, `n` on every tick, stamped
+// with the tick (vision matches frames to the estimator's states by time).
+void FeedPeriod(Graph* g, const io::CameraFrame& frame, const estimator::NavState& n, int64_t* tick) {
+  io::CameraFrame fr = frame;
+  fr.t_ns = *tick * 1'000'000;
+  for (int k = 0; k < 50; ++k, ++*tick) {
+    g->BeginTick(*tick);
+    if (k == 0) g->WriteInput(0, &fr, *tick);
+    estimator::NavState now = n;
+    now.t_ns = *tick * 1'000'000;
+    g->WriteInput(1, &now, *tick);
+    g->Step(*tick);
+  }
+}
+
 TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
   auto g = VisionGraph();
   const estimator::NavState nav = LevelOverThePad();
@@ -61,18 +76,7 @@ TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
   estimator::NavState lost = nav;
   lost.status = 4;
   int64_t tick = 0;
-  auto feed = [&](const io::CameraFrame& f, const estimator::NavState& n) {
-    io::CameraFrame fr = f;
-    fr.t_ns = tick * 1'000'000;
-    for (int k = 0; k < 50; ++k, ++tick) {  // one 20 Hz period, the frame written on its first tick
-      g->BeginTick(tick);
-      if (k == 0) g->WriteInput(0, &fr, tick);
-      estimator::NavState now = n;
-      now.t_ns = tick * 1'000'000;  // the estimator stamps each state (vision matches frames to them)
-      g->WriteInput(1, &now, tick);
-      g->Step(tick);
-    }
-  };
+  auto feed = [&](const io::CameraFrame& f, const estimator::NavState& n) { FeedPeriod(g.get(), f, n, &tick); };
   feed(small, nav);
   feed(truncated, nav);
   feed(good, lost);
@@ -90,69 +94,35 @@ TEST(VisionModule, BadFramesAreRejectedAndCountedAndAGoodOneMeasures) {
 
 // The pad estimate lives in the estimator's frame: when the estimate steps on purpose (a reset,
 // reset_dp_W_m), the pad steps with it, and the next frame, placed with the new estimate,
-// agrees with it instead of being refused as an outlier.
-TEST(VisionModule, ThePadStepsWithAnEstimatorReset) {
-  auto g = VisionGraph();
-  estimator::NavState nav = LevelOverThePad();
-  const io::CameraFrame frame = ViewFrom(nav);
-  int64_t tick = 0;
-  auto feed = [&](const estimator::NavState& n) {
-    io::CameraFrame fr = frame;
-    fr.t_ns = tick * 1'000'000;
-    for (int k = 0; k < 50; ++k, ++tick) {
-      g->BeginTick(tick);
-      if (k == 0) g->WriteInput(0, &fr, tick);
-      estimator::NavState now = n;
-      now.t_ns = tick * 1'000'000;
-      g->WriteInput(1, &now, tick);
-      g->Step(tick);
-    }
-  };
-  for (int i = 0; i < 6; ++i) feed(nav);
-  const auto* pad = g->FindValue<PadEstimate>("vision.pad");
-  ASSERT_TRUE(pad);
-  const Eigen::Vector3d before = pad->p_WP_m;
-  EXPECT_LT(before.head<2>().norm(), 0.02);
-  // The same view, the estimate stepped (-3.5, 3.8, 0) m by a reset.
-  const Eigen::Vector3d dp(-3.5, 3.8, 0.0);
-  nav.reset_counter = 1;
-  nav.reset_dp_W_m = dp;
-  nav.p_WB_m += dp;
-  const int32_t rejected = pad->rejected;
-  for (int i = 0; i < 4; ++i) feed(nav);
-  EXPECT_LT((pad->p_WP_m - (before + dp)).norm(), 0.02) << pad->p_WP_m.transpose();
-  EXPECT_EQ(pad->rejected, rejected);
-  EXPECT_TRUE(pad->valid);
-}
-
-// A reset onto a pad fix (the estimate corrected against the held pad) leaves the pad where it is:
-// shifting it would re-create the disagreement, reset after reset (campaign 4100000 run 32).
-TEST(VisionModule, ThePadStaysForAResetOntoIt) {
-  auto g = VisionGraph();
-  estimator::NavState nav = LevelOverThePad();
-  const io::CameraFrame frame = ViewFrom(nav);
-  int64_t tick = 0;
-  auto feed = [&](const estimator::NavState& n) {
-    io::CameraFrame fr = frame;
-    fr.t_ns = tick * 1'000'000;
-    for (int k = 0; k < 50; ++k, ++tick) {
-      g->BeginTick(tick);
-      if (k == 0) g->WriteInput(0, &fr, tick);
-      estimator::NavState now = n;
-      now.t_ns = tick * 1'000'000;
-      g->WriteInput(1, &now, tick);
-      g->Step(tick);
-    }
-  };
-  for (int i = 0; i < 6; ++i) feed(nav);
-  const auto* pad = g->FindValue<PadEstimate>("vision.pad");
-  ASSERT_TRUE(pad && pad->valid);
-  const Eigen::Vector3d before = pad->p_WP_m;
-  nav.reset_counter = 1;
-  nav.reset_dp_W_m = Eigen::Vector3d(0.5, -4.2, 0.0);
-  nav.reset_onto_pad = true;
-  feed(nav);  // the reset seen, the same view: the vehicle had been where the tags said
-  EXPECT_LT((pad->p_WP_m - before).norm(), 0.02) << pad->p_WP_m.transpose();
+// agrees with it instead of being refused as an outlier. A reset onto a pad fix (the estimate
+// corrected against the held pad) leaves the pad where it is: stepping it would re-create the
+// disagreement, reset after reset (campaign 4100000 run 32).
+TEST(VisionModule, ThePadStepsWithAnEstimatorResetUnlessOntoIt) {
+  for (const bool onto_pad : {false, true}) {
+    SCOPED_TRACE(onto_pad ? "reset onto a pad fix" : "reset of the frame");
+    auto g = VisionGraph();
+    estimator::NavState nav = LevelOverThePad();
+    const io::CameraFrame frame = ViewFrom(nav);
+    int64_t tick = 0;
+    for (int i = 0; i < 6; ++i) FeedPeriod(g.get(), frame, nav, &tick);
+    const auto* pad = g->FindValue<PadEstimate>("vision.pad");
+    ASSERT_TRUE(pad);
+    const Eigen::Vector3d before = pad->p_WP_m;
+    EXPECT_LT(before.head<2>().norm(), 0.02);
+    const Eigen::Vector3d dp(-3.5, 3.8, 0.0);
+    nav.reset_counter = 1;
+    nav.reset_dp_W_m = dp;
+    nav.reset_onto_pad = onto_pad;
+    // A frame step: the same view, the estimate stepped with the frame. Onto the pad: the
+    // estimate had been wrong and the view is where the tags said (the estimate's frame stays).
+    if (!onto_pad) nav.p_WB_m += dp;
+    const int32_t rejected = pad->rejected;
+    for (int i = 0; i < 4; ++i) FeedPeriod(g.get(), frame, nav, &tick);
+    const Eigen::Vector3d want = onto_pad ? before : Eigen::Vector3d(before + dp);
+    EXPECT_LT((pad->p_WP_m - want).norm(), 0.02) << pad->p_WP_m.transpose();
+    EXPECT_EQ(pad->rejected, rejected);
+    EXPECT_TRUE(pad->valid);
+  }
 }
 
 // A precision landing (nav.precision_landing, GPS aiding): the pad is held where GPS put it and
@@ -166,18 +136,7 @@ TEST(VisionModule, APrecisionLandingHoldsThePadAndFixesTheVehicle) {
     nav.gps_aiding = true;
     const io::CameraFrame frame = ViewFrom(nav);
     int64_t tick = 0;
-    auto feed = [&](const estimator::NavState& n) {
-      io::CameraFrame fr = frame;
-      fr.t_ns = tick * 1'000'000;
-      for (int k = 0; k < 50; ++k, ++tick) {
-        g->BeginTick(tick);
-        if (k == 0) g->WriteInput(0, &fr, tick);
-        estimator::NavState now = n;
-        now.t_ns = tick * 1'000'000;
-        g->WriteInput(1, &now, tick);
-        g->Step(tick);
-      }
-    };
+    auto feed = [&](const estimator::NavState& n) { FeedPeriod(g.get(), frame, n, &tick); };
     for (int i = 0; i < 6; ++i) feed(nav);
     const auto* pad = g->FindValue<PadEstimate>("vision.pad");
     const auto* fix = g->FindValue<estimator::PadFix>("vision.fix");
