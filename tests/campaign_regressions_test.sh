@@ -19,6 +19,9 @@
 #   32 @ 4100000: a 51 s GPS outage ran the estimate 3 m off; each reset onto a pad fix shifted
 #     the held pad and the plan with it, three resets walked them 16 m off, and the landing came
 #     down 6.9 m from the pad (found with the precision landing, which changed the draw's path)
+#   176 @ 4100000: a 31 s GPS outage in the approach; the landing flew level from a height over
+#     the pad the baro had 0.17 m low, gusts σ 1.85 m/s blew it 4.9 m off, and it tipped over
+#     (the level touch-down's first version; it now needs GPS aiding)
 set -euo pipefail
 roost="$(realpath "$1")"
 tmp=$(mktemp -d)
@@ -51,5 +54,6 @@ done <<'RUNS'
 753 3100000 pad
 17 3700000 pad
 32 4100000 pad
+176 4100000 pad
 RUNS
 exit $status

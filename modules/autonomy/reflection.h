@@ -129,7 +129,7 @@ struct Reflection<autonomy::PilotParams> {
     v(52, "touchdown_level_height_m", s.touchdown_level_height_m,
       {.unit = "m", .min = 0, .max = 2, .doc = "descent on vision: fly level below this height over the pad (0: never)"});
     v(53, "touchdown_level_max_s", s.touchdown_level_max_s,
-      {.unit = "s", .min = 0.05, .max = 5, .doc = "... for at most this long"});
+      {.unit = "s", .min = 0.05, .max = 5, .doc = "... for at most this long unless the legs are down (then until the motors stop)"});
   }
 };
 
@@ -189,6 +189,7 @@ struct Reflection<autonomy::LandingState> {
     v(19, "descent_pauses", s.descent_pauses);
     v(20, "search_climb", s.search_climb);
     v(21, "level_since_ns", s.level_since_ns, {.unit = "ns"});
+    v(22, "level_on_legs", s.level_on_legs);
   }
 };
 

@@ -309,6 +309,7 @@ void StartDescent(const Route& r, const PilotInputs& in, bool on_vision, Landing
   s->on_vision = on_vision;
   s->touchdown_since_ns = -1;
   s->level_since_ns = -1;
+  s->level_on_legs = false;
   s->paused = false;
   Emit(DescentMotion(r, s->target_W_m, s->target_yaw_rad), out);
 }
@@ -354,19 +355,32 @@ void PaceDescent(const PilotParams& p, const Route& r, const PilotInputs& in, La
 // vehicle touched with its upwind leg first; the impact swung it level about that leg and
 // kicked it downwind (seed 778, 5 m/s: +0.19 m/s in 30 ms, +0.026 m), and the wind, no longer
 // leaned against, pushed it further while it settled. Level from just above the legs' contact
-// the wind drifts it a few millimetres before they touch. Never in a pause (holding height
-// level, the wind carried it away: with the level height at 0.35 m and no such guard, five
-// 30 s pauses in 5 m/s ended in a GPS landing that tipped over, seed 9510, airframe 362), and
-// for at most touchdown_level_max_s.
+// the wind drifts it a few millimetres before they touch. Only while GPS aids: then the height
+// over the pad is the tags' (in an outage it is the baro's against an old anchor: campaign
+// 4100000 run 176 read 0.17 m low, flew level from 0.43 m in gusts σ 1.85 m/s, was blown 4.9 m
+// off the pad and tipped over). Never in a pause (holding height level, the wind carried it
+// away: seed 9510, airframe 362). For at most touchdown_level_max_s unless the legs are down,
+// then until the motors stop, since a horizontal loop re-engaged there tilts the vehicle about
+// a leg (a 0.5 s cap with this latch: 2σ about the pad 0.151 m against 0.137 m at 2 s).
 void FlyLevelAtTheEnd(const PilotParams& p, const PilotInputs& in, double height_m, LandingState* s,
                       PilotOutputs* out) {
-  const bool low = s->on_vision && in.pad_initialised && height_m < p.touchdown_level_height_m;
+  const bool low = s->on_vision && in.pad_initialised && in.gps_aiding && height_m < p.touchdown_level_height_m;
   if (!low || s->paused) {
     s->level_since_ns = -1;
+    s->level_on_legs = false;
     return;
   }
   if (s->level_since_ns < 0) s->level_since_ns = in.t_ns;
-  out->level = Since(s->level_since_ns, in.t_ns) < p.touchdown_level_max_s;
+  // On the legs: the sink stopped although the reference descends (the touch-down's test
+  // without its thrust condition, which takes the controller a few tenths to meet). Latched:
+  // the legs' bounces flicker the estimated sink, and a loop re-engaged between them tilted
+  // the vehicle about a leg (2σ about the pad 0.184 m unlatched against 0.137 m).
+  if (!s->level_on_legs) {
+    s->level_on_legs = s->touchdown_since_ns >= 0 ||
+                       (Since(s->level_since_ns, in.t_ns) < p.touchdown_level_max_s &&
+                        TouchdownNow(p.touchdown_speed_mps, p.touchdown_ref_below_m, 1.0e9, in));
+  }
+  out->level = s->level_on_legs || Since(s->level_since_ns, in.t_ns) < p.touchdown_level_max_s;
 }
 
 // Hover where the pad estimate (or home) is, at the approach height.

@@ -151,11 +151,10 @@ struct PilotParams {
   double touchdown_ref_below_m = 0.25;
   double touchdown_thrust_ratio = 0.8;
   double touchdown_hold_s = 0.5;
-  // The descent on vision flies level below this height over the pad (0: never), for at most
-  // touchdown_level_max_s (FlyLevelAtTheEnd in autopilots.cc says why). The legs touch at
-  // 0.12-0.14 m over the pad; 0.26 m is 0.17 s before that at 0.7 m/s. The level flight lasts
-  // through the touch-down's confirmation: re-engaged on the legs, the horizontal loop tilted
-  // the vehicle about a leg again (capped at 0.6 s: 2σ 0.128 m against 0.104 m uncapped).
+  // The descent on vision flies level below this height over the pad (0: never), with GPS
+  // aiding, for at most touchdown_level_max_s unless the legs are down, then until the motors stop
+  // (FlyLevelAtTheEnd in autopilots.cc says why). The legs touch at 0.12-0.14 m over the pad;
+  // 0.26 m is 0.17 s before that at 0.7 m/s.
   double touchdown_level_height_m = 0.26;
   double touchdown_level_max_s = 2.0;
   // emergency
@@ -220,6 +219,7 @@ struct LandingState {
   int64_t pause_since_ns = -1, settled_since_ns = -1;
   int32_t descent_pauses = 0;
   int64_t level_since_ns = -1;   // descent: flying level since (the last centimetres)
+  bool level_on_legs = false;    // ... and the legs are down: level until the motors stop
   Eigen::Vector2d target_W_m = Eigen::Vector2d::Zero();
   double target_yaw_rad = 0;
   Eigen::Vector3d touchdown_W_m = Eigen::Vector3d::Zero();  // estimate at touch-down

@@ -627,12 +627,29 @@ TEST(Autopilots, LandingTable) {
          EXPECT_FALSE(o.level);
          EXPECT_LT(s.level_since_ns, 0);
        }},
-      {"level for at most touchdown_level_max_s", LandingPhase::kDescend,
+      {"in the air level for at most touchdown_level_max_s", LandingPhase::kDescend,
        [&](PilotInputs* in, LandingState* s, PilotParams*) {
          pad_seen(in);
          in->p_W_m.z() = 0.2;
          s->on_vision = true;
          s->level_since_ns = in->t_ns - 3 * kSec;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState&) { EXPECT_FALSE(o.level); }},
+      {"on the legs level until the motors stop", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         OnGround(in);
+         s->on_vision = true;
+         s->level_since_ns = in->t_ns - 3 * kSec;
+         s->touchdown_since_ns = in->t_ns - kSec / 5;
+       },
+       LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState&) { EXPECT_TRUE(o.level); }},
+      {"GPS lost: the height over the pad is not the tags', not levelled", LandingPhase::kDescend,
+       [&](PilotInputs* in, LandingState* s, PilotParams*) {
+         pad_seen(in);
+         in->p_W_m.z() = 0.2;
+         in->gps_aiding = false;
+         s->on_vision = true;
        },
        LandingPhase::kDescend, [](const PilotOutputs& o, const LandingState&) { EXPECT_FALSE(o.level); }},
       {"a GPS landing is not levelled (its height over home may have wandered)", LandingPhase::kDescend,
