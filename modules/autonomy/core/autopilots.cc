@@ -120,11 +120,15 @@ bool TouchdownBeingConfirmed(const EmergencyState& s) {
   return s.phase == EmergencyPhase::kDescend && s.touchdown_since_ns >= 0;
 }
 
-bool TouchdownNow(double speed_mps, double ref_below_m, double thrust_ratio, const PilotInputs& in) {
+bool SinkStopped(double speed_mps, double ref_below_m, const PilotInputs& in) {
   const bool still = std::abs(in.v_W_mps.z()) < speed_mps;
   const bool blocked = in.z_ref_m < in.p_W_m.z() - ref_below_m;
+  return still && blocked;
+}
+
+bool TouchdownNow(double speed_mps, double ref_below_m, double thrust_ratio, const PilotInputs& in) {
   const bool light = in.thrust_n < thrust_ratio * in.hover_thrust_n;
-  return still && blocked && light;
+  return SinkStopped(speed_mps, ref_below_m, in) && light;
 }
 
 // ---- take-off ---------------------------------------------------------------------------------
@@ -372,13 +376,13 @@ void FlyLevelAtTheEnd(const PilotParams& p, const PilotInputs& in, double height
   }
   if (s->level_since_ns < 0) s->level_since_ns = in.t_ns;
   // On the legs: the sink stopped although the reference descends (the touch-down's test
-  // without its thrust condition, which takes the controller a few tenths to meet). Latched:
+  // without its thrust condition, which the controller takes a few tenths to meet). Latched:
   // the legs' bounces flicker the estimated sink, and a loop re-engaged between them tilted
   // the vehicle about a leg (2σ about the pad 0.184 m unlatched against 0.137 m).
   if (!s->level_on_legs) {
     s->level_on_legs = s->touchdown_since_ns >= 0 ||
                        (Since(s->level_since_ns, in.t_ns) < p.touchdown_level_max_s &&
-                        TouchdownNow(p.touchdown_speed_mps, p.touchdown_ref_below_m, 1.0e9, in));
+                        SinkStopped(p.touchdown_speed_mps, p.touchdown_ref_below_m, in));
   }
   out->level = s->level_on_legs || Since(s->level_since_ns, in.t_ns) < p.touchdown_level_max_s;
 }

@@ -253,5 +253,7 @@ bool TouchdownBeingConfirmed(const EmergencyState& s);
 // Touch-down: the vehicle has stopped sinking although its reference keeps descending, and the
 // controller has backed off its thrust, for touchdown_hold_s. Exposed for the tests.
 bool TouchdownNow(double speed_mps, double ref_below_m, double thrust_ratio, const PilotInputs& in);
+// Its first two conditions: the vehicle has stopped sinking although its reference descends.
+bool SinkStopped(double speed_mps, double ref_below_m, const PilotInputs& in);
 
 }  // namespace roost::autonomy
