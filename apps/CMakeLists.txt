@@ -2,7 +2,7 @@ add_library(roost_app roost/commands.cc roost/log_commands.cc roost/bench_log.cc
   roost/flight_report.cc roost/sortie_report.cc roost/checkpoint.cc
   roost/bench_vision.cc roost/bench_landing.cc roost/bench_calibration.cc roost/report.cc
   roost/bench_campaign.cc roost/foxglove_export.cc roost/campaign.cc roost/calibrate.cc roost/calibrate_camera.cc roost/base.cc roost/bench_link.cc)
-target_link_libraries(roost_app PUBLIC roost_modules roost_link roost_vision_core roost_calibration_core opencv_imgcodecs roost_runtime roost_logs roost_replay
+target_link_libraries(roost_app PUBLIC roost_modules roost_link roost_mavlink roost_vision_core roost_calibration_core opencv_imgcodecs roost_runtime roost_logs roost_replay
   CLI11::CLI11 benchmark::benchmark)
 target_compile_definitions(roost_app PRIVATE ROOST_BUILD_FLAGS="${ROOST_BUILD_FLAGS}" ROOST_VERSION="${PROJECT_VERSION}")
 target_include_directories(roost_app PRIVATE ${PROJECT_BINARY_DIR}/generated)

@@ -11,6 +11,7 @@ add_library(roost_runtime
   rate_group.cc
   realtime.cc
   schedule.cc
+  stream_endpoint.cc
   system.cc
   wire.cc
 )
@@ -26,6 +27,7 @@ target_include_directories(roost_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
 roost_test(runtime_test
   SOURCES tests/rate_group_test.cc tests/reflect_test.cc tests/params_test.cc
           tests/graph_test.cc tests/realtime_test.cc tests/io_facility_test.cc tests/let_test.cc
+          tests/stream_endpoint_test.cc
   LIBS roost_runtime roost_alloc_counter)
 
 add_library(roost_runtime_bench bench/scheduler_bench.cc)

@@ -164,6 +164,7 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
   Timer timer(&r.groups, &options);
   const int64_t start = NowNs() + kNsPerTick;  // first deadline one period out
   int64_t next_status = start + kNsPerSecond;
+  int64_t next_stop_check = start + kNsPerSecond;
   int64_t stat_missed = 0, stat_overruns = 0;
   for (int64_t k = 0; k < count; ++k) {
     const int64_t deadline = start + k * kNsPerTick;
@@ -210,6 +211,10 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
       stat_overruns = r.tick_overruns;
       options.status(line);
       next_status += kNsPerSecond;
+    }
+    if (end >= next_stop_check) {
+      next_stop_check += kNsPerSecond;
+      if (options.stop && options.stop()) break;
     }
   }
   r.wall_ns = NowNs() - start + kNsPerTick;

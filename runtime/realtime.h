@@ -47,6 +47,9 @@ struct RealtimeOptions {
   // Whether a LET job is running on a worker (the system's graphs); ticks started late while one
   // runs are counted apart from those late with the workers idle (what the VM does on its own).
   std::function<bool()> let_busy;
+  // Checked about once a second, with the status line: true ends the run early (a HIL peer
+  // that closed its link). The ticks run so far are reported.
+  std::function<bool()> stop;
 };
 
 struct GroupTiming {

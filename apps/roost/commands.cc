@@ -3,6 +3,8 @@
 #include "modules/sim/campaign.h"
 
 #include <cinttypes>
+#include <cmath>
+#include <utility>
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -18,6 +20,8 @@
 #include "apps/roost/sortie_report.h"
 #include "apps/roost/system_setup.h"
 #include "modules/autonomy/core/master.h"
+#include "modules/mavlink/hil_link.h"
+#include "modules/sim/msgs.h"
 #include "logs/recorder.h"
 #include "modules/registry.h"
 #include "runtime/config_error.h"
@@ -608,48 +612,152 @@ void AddSimCommand(CLI::App& app) {
   });
 }
 
+// Where the world is when the stack runs over a HIL link (--mavlink), and the world's end of it.
+struct HilOptions {
+  std::string url;         // "" = the world in this process
+  double wait_s = 60.0;    // for the peer to connect
+};
+
+// World side of the link: sensor-to-actuator latency (HIL_SENSOR sent → the HIL_ACTUATOR_CONTROLS
+// computed from it received), from the wall clock, for the report only.
+struct HilLatency {
+  static constexpr size_t kRing = 1 << 16;
+  std::vector<int64_t> sent_ns = std::vector<int64_t>(kRing, -1);
+  std::vector<uint64_t> sent_us = std::vector<uint64_t>(kRing, 0);
+  LatencyHistogram hist;
+  uint64_t last_echo = 0;
+  static void Sent(void* ctx, uint64_t time_us) {
+    auto* l = static_cast<HilLatency*>(ctx);
+    const size_t i = static_cast<size_t>(time_us / 1000) % kRing;
+    l->sent_ns[i] = WallClockNs();
+    l->sent_us[i] = time_us;
+  }
+  static void Echo(void* ctx, uint64_t time_us) {
+    auto* l = static_cast<HilLatency*>(ctx);
+    if (time_us == 0 || time_us == l->last_echo) return;  // the same sample answered again
+    l->last_echo = time_us;
+    const size_t i = static_cast<size_t>(time_us / 1000) % kRing;
+    if (l->sent_us[i] == time_us && l->sent_ns[i] >= 0) l->hist.Add(WallClockNs() - l->sent_ns[i]);
+  }
+};
+
+// World side: each touch-down from truth alone (legs down, still, rotors stopped after flying),
+// against the pad centre at the site origin, as `roost sim` measures them.
+class HilTouchdowns final : public TickObserver {
+ public:
+  explicit HilTouchdowns(const Graph& world) {
+    const int o = world.OutputIndex("truth");
+    if (o >= 0) truth_ = &world.output_channel(o);
+  }
+  void OnTickEnd(int64_t tick, const Graph&) override {
+    if (!truth_) return;
+    const auto& t = *static_cast<const sim::Truth*>(truth_->data());
+    if (t.p_WB_m.z() > 1.0) flying_ = true;
+    double rotors = 0;
+    for (double w : t.rotor_radps) rotors = std::max(rotors, std::abs(w));
+    int legs = 0;
+    for (bool c : t.leg_contact) legs += c;
+    if (flying_ && legs >= 3 && t.v_W_mps.norm() < 0.05 && rotors < 1.0) {
+      flying_ = false;
+      points_.push_back(t.p_WB_m.head<2>());
+      char line[160];
+      std::snprintf(line, sizeof line, "touch-down %zu at t=%.1f s: (%+.3f, %+.3f) m from the pad centre%s\n",
+                    points_.size(), tick * 1e-3, t.p_WB_m.x(), t.p_WB_m.y(), t.crashed ? " (crashed)" : "");
+      events_ += line;
+    }
+  }
+  std::string TakeEvents() { return std::exchange(events_, std::string()); }
+  std::string Summary() const {
+    if (points_.empty()) return "touch-downs: none\n";
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero(), ms = Eigen::Vector2d::Zero();
+    for (const auto& p : points_) {
+      mean += p;
+      ms += p.cwiseProduct(p);
+    }
+    mean /= static_cast<double>(points_.size());
+    ms /= static_cast<double>(points_.size());
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "touch-downs: %zu, mean (%+.3f, %+.3f) m, 2σ about the pad centre %.3f × %.3f m (x × y)\n",
+                  points_.size(), mean.x(), mean.y(), 2 * std::sqrt(ms.x()), 2 * std::sqrt(ms.y()));
+    return line;
+  }
+
+ private:
+  const Channel* truth_ = nullptr;
+  bool flying_ = false;
+  std::vector<Eigen::Vector2d> points_;
+  std::string events_;
+};
+
 void AddRunCommand(CLI::App& app) {
   auto* o = Keep<CommonOptions>();
   auto* rt = Keep<RealtimeOptions>();
+  auto* hil = Keep<HilOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "run", "Onboard execution paced by the wall clock (the world is the simulator until drivers "
-             "exist); prints live status and the lateness and overrun report");
+      "run", "Onboard execution paced by the wall clock, with the simulated world in this process or, "
+             "with --mavlink, in another (roost world serve); prints live status and the lateness and "
+             "overrun report");
   AddCommon(cmd, o, 10.0);
   cmd->add_option("--rt-priority", rt->rt_priority, "request SCHED_FIFO at this priority (1-99)")
       ->check(CLI::Range(0, 99));
   cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
+  cmd->add_option("--mavlink", hil->url,
+                  "fly against a HIL simulator (roost world serve) over MAVLink at this URL (tcp://127.0.0.1:4560 "
+                  "or udp://...); side values and camera frames use the next two TCP ports");
+  cmd->add_option("--hil-wait-s", hil->wait_s, "with --mavlink: how long to retry connecting")->capture_default_str();
   auto* min_job_us = Keep<int64_t>(0);
   cmd->add_option("--let-min-job-us", *min_job_us,
                   "emulate a slower computer: every LET job takes at least this long (timing only; a job "
                   "late at its deadline is published late, recorded, and replays so)")
       ->check(CLI::Range(int64_t{0}, int64_t{10'000'000}));
-  cmd->callback([o, rt, min_job_us] {
+  cmd->callback([o, rt, hil, min_job_us] {
+    const bool over_hil = !hil->url.empty();
+    // Over HIL the stack's calibration files are its own business (the world process flies the
+    // airframe); in one process the airframe is resolved as for roost sim.
     ResolveAirframe(o, true);
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime,
-                                 o->threads, *min_job_us * 1000);
+                                 o->threads, *min_job_us * 1000, over_hil ? SimPart::kStack : SimPart::kBoth);
+    std::unique_ptr<mavlink::HilLink> link;
+    if (over_hil) {
+      std::printf("roost run: connecting to the HIL simulator at %s\n", hil->url.c_str());
+      std::fflush(stdout);
+      link = std::make_unique<mavlink::HilLink>(
+          s.stack.get(), mavlink::HilSide::kStack, mavlink::HilLink::Open(hil->url, mavlink::HilSide::kStack, hil->wait_s));
+      s.world_note = "HIL link " + hil->url;
+      s.system = std::make_unique<System>(s.stack.get(), link.get());
+      s.system->AddSink(link.get());
+      rt->stop = [&link] { return link->peer_closed(); };
+    }
     DigestChain chain;
     s.system->AddTickObserver(&chain);
-    Hover1dReport report(*s.world, *s.stack);
-    if (report.enabled()) s.system->AddTickObserver(&report);
+    std::unique_ptr<Hover1dReport> report;
+    if (s.world) {
+      report = std::make_unique<Hover1dReport>(*s.world, *s.stack);
+      if (report->enabled()) s.system->AddTickObserver(report.get());
+    }
+    const bool reporting = report && report->enabled();
     auto rec = StartRecorder(s, *o, /*lockstep=*/false);
     if (rec) {
       rt->on_overrun = [&rec](int64_t tick, int32_t rate, int64_t exec_ns, int64_t budget_ns) {
         rec->RecordOverrun(tick, rate, exec_ns, budget_ns);
       };
     }
-    rt->let_busy = [&s] { return s.stack->LetBusy() || s.world->LetBusy(); };
-    rt->status = [&report](const std::string& line) {
+    rt->let_busy = [&s] { return s.stack->LetBusy() || (s.world && s.world->LetBusy()); };
+    rt->status = [&report, reporting](const std::string& line) {
       std::printf("%s\n", line.c_str());
-      if (report.enabled()) std::fputs(report.TakeEvents().c_str(), stdout);
+      if (reporting) std::fputs(report->TakeEvents().c_str(), stdout);
       std::fflush(stdout);
     };
     std::printf("roost run: %s in %s, %.1f s at 1 kHz\n", s.stack->schedule().file.c_str(),
-                s.world->schedule().file.c_str(), o->seconds);
+                s.world ? s.world->schedule().file.c_str() : s.world_note.c_str(), o->seconds);
     std::fputs(AirframeLine(*o).c_str(), stdout);
+    if (link) link->Start(hil->wait_s);  // last: the world's clock starts with the answer
     const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
     std::fputs(r.Format().c_str(), stdout);
     std::fputs(LetExceptionsLine(s).c_str(), stdout);
     for (const Graph* g : {s.stack.get(), s.world.get()}) {
+      if (g == nullptr) continue;
       const LetStats& l = g->let_stats();
       if (l.releases == 0) continue;
       std::printf("LET jobs of %s on %d worker thread(s): %lld releases, %lld published late (%lld ticks "
@@ -658,10 +766,67 @@ void AddRunCommand(CLI::App& app) {
                   static_cast<long long>(l.late), static_cast<long long>(l.late_ticks),
                   static_cast<long long>(l.release_stalls));
     }
-    if (report.enabled()) std::fputs(report.Summary().c_str(), stdout);
-    FinishRecorder(rec, o->seconds);
+    if (reporting) std::fputs(report->Summary().c_str(), stdout);
+    if (link) {
+      if (r.ticks < Ticks(o->seconds)) std::printf("the HIL link closed after %lld ticks\n", static_cast<long long>(r.ticks));
+      link->Flush();
+      std::fputs(link->Report().c_str(), stdout);
+    }
+    FinishRecorder(rec, static_cast<double>(r.ticks) * 1e-3);
     std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
+  });
+}
+
+void AddWorldCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("world", "The simulated world on its own");
+  cmd->require_subcommand(1);
+  auto* o = Keep<CommonOptions>();
+  auto* hil = Keep<HilOptions>();
+  hil->url = "tcp://127.0.0.1:4560";
+  CLI::App* serve = cmd->add_subcommand(
+      "serve", "Run the world as a HIL simulator paced by the wall clock: sensors out over MAVLink (HIL_SENSOR, "
+               "HIL_GPS), actuator outputs in (HIL_ACTUATOR_CONTROLS); a stack connects with roost run --mavlink");
+  AddCommon(serve, o, 0.0);
+  serve->add_option("--mavlink", hil->url, "listen here (tcp:// or udp://; side and camera streams on the next two "
+                                           "TCP ports)")->capture_default_str();
+  serve->add_option("--hil-wait-s", hil->wait_s, "how long to wait for the stack to connect")->capture_default_str();
+  serve->callback([o, hil] {
+    ResolveAirframe(o, false);  // the world flies the airframe; the stack brings its own calibration
+    SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime,
+                                 o->threads, 0, SimPart::kWorld);
+    std::printf("roost world serve: %s, seed %llu; waiting for a stack on %s (and the next two ports)\n",
+                s.world->schedule().file.c_str(), static_cast<unsigned long long>(o->seed), hil->url.c_str());
+    std::fputs(AirframeLine(*o).c_str(), stdout);
+    std::fflush(stdout);
+    mavlink::HilLink link(s.world.get(), mavlink::HilSide::kWorld,
+                          mavlink::HilLink::Open(hil->url, mavlink::HilSide::kWorld, hil->wait_s));
+    HilLatency latency;
+    link.set_on_sensor_sent(&HilLatency::Sent, &latency);
+    link.set_on_actuator_echo(&HilLatency::Echo, &latency);
+    System system(s.world.get(), &link);
+    system.AddSink(&link);
+    system.AddTickObserver(&link);
+    HilTouchdowns touchdowns(*s.world);
+    system.AddTickObserver(&touchdowns);
+    RealtimeOptions rt;
+    rt.stop = [&link] { return link.peer_closed(); };
+    rt.status = [&touchdowns](const std::string& line) {
+      std::printf("%s\n", line.c_str());
+      std::fputs(touchdowns.TakeEvents().c_str(), stdout);
+      std::fflush(stdout);
+    };
+    link.Start(hil->wait_s);
+    std::printf("stack connected: the world runs\n");
+    std::fflush(stdout);
+    const int64_t ticks = o->seconds > 0 ? Ticks(o->seconds) : Ticks(3 * 3600.0);
+    const RealtimeReport r = RunRealtime(system, 0, ticks, rt);
+    std::fputs(touchdowns.TakeEvents().c_str(), stdout);
+    std::fputs(r.Format().c_str(), stdout);
+    link.Flush();
+    std::fputs(link.Report().c_str(), stdout);
+    std::fputs(latency.hist.Format("sensor-to-actuator latency (HIL_SENSOR sent to the controls computed from it received)").c_str(), stdout);
+    std::fputs(touchdowns.Summary().c_str(), stdout);
   });
 }
 

@@ -30,6 +30,7 @@ T* Keep(A&&... args) {
 
 void AddSimCommand(CLI::App& app);       // roost sim
 void AddRunCommand(CLI::App& app);       // roost run
+void AddWorldCommand(CLI::App& app);     // roost world serve (HIL simulator)
 void AddScheduleCommand(CLI::App& app);  // roost schedule check|slots
 void AddAutonomyCommand(CLI::App& app);  // roost autonomy dot
 void AddModulesCommand(CLI::App& app);   // roost modules

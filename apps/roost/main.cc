@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   roost::app::AddSimCommand(app);
   roost::app::AddRunCommand(app);
+  roost::app::AddWorldCommand(app);
   roost::app::AddScheduleCommand(app);
   roost::app::AddAutonomyCommand(app);
   roost::app::AddModulesCommand(app);

@@ -85,7 +85,7 @@ YAML::Node LoadYamlFile(const std::string& path) {
 
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
                          uint64_t seed, const SimOverrides& o, IoFacility::Mode io_mode,
-                         int let_threads, int64_t let_min_job_ns) {
+                         int let_threads, int64_t let_min_job_ns, SimPart part) {
   SimSystem s;
   s.io = std::make_unique<IoFacility>(io_mode);
   s.let = std::make_unique<LetExecutor>(let_threads);
@@ -203,15 +203,16 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
                         ": the stack may not see the world's truth");
     }
   }
-  s.stack = Graph::Build(stack_sched, AllModules(), seed, s.io.get(), s.let.get());
-  s.world = Graph::Build(world_sched, AllModules(), seed, s.io.get(), s.let.get());
+  if (part != SimPart::kWorld) s.stack = Graph::Build(stack_sched, AllModules(), seed, s.io.get(), s.let.get());
+  if (part != SimPart::kStack) s.world = Graph::Build(world_sched, AllModules(), seed, s.io.get(), s.let.get());
   if (io_mode == IoFacility::Mode::kRealtime) {
     // Real time never waits for a late LET job at its deadline: the stack's late publications
     // are recorded (LetEvent) so that replay reproduces them; the world's reach the stack as
     // inputs at the ticks they arrive, which are recorded anyway.
-    s.stack->set_let_lateness(LetLateness::kDefer);
-    s.world->set_let_lateness(LetLateness::kDefer);
+    if (s.stack) s.stack->set_let_lateness(LetLateness::kDefer);
+    if (s.world) s.world->set_let_lateness(LetLateness::kDefer);
   }
+  if (part != SimPart::kBoth) return s;  // the caller binds the graph to its HIL link
   s.source = std::make_unique<WorldSource>(s.world.get(), *s.stack);
   s.system = std::make_unique<System>(s.stack.get(), s.source.get());
   s.system->AddSink(s.source.get());
@@ -227,16 +228,20 @@ logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& 
   m.stack_schedule_file = s.stack->schedule().file;
   m.stack_schedule_yaml = s.stack->schedule().text;
   m.stack_params_yaml = s.stack->EffectiveParamsYaml();
-  m.world_schedule_file = s.world->schedule().file;
-  m.world_schedule_yaml = s.world->schedule().text;
-  m.world_params_yaml = s.world->EffectiveParamsYaml();
+  if (s.world) {
+    m.world_schedule_file = s.world->schedule().file;
+    m.world_schedule_yaml = s.world->schedule().text;
+    m.world_params_yaml = s.world->EffectiveParamsYaml();
+  } else {
+    m.world_schedule_file = "(another process: " + s.world_note + ")";
+  }
   auto records = [](const Graph& g) {
     std::vector<logs::PluginRecord> r;
     for (const LoadedPlugin& p : g.plugins()) r.push_back({p.name, p.version, p.path, p.file_xxh64});
     return r;
   };
   m.stack_plugins = records(*s.stack);
-  m.world_plugins = records(*s.world);
+  if (s.world) m.world_plugins = records(*s.world);
   m.seed = seed;
   m.run_id = run_id;
   return m;

@@ -21,7 +21,12 @@ struct SimSystem {
   std::unique_ptr<Graph> world;
   std::unique_ptr<WorldSource> source;
   std::unique_ptr<System> system;
+  std::string world_note;  // SimPart::kStack: where the world is ("HIL link tcp://...")
 };
+
+// What BuildSimSystem builds: both graphs bound in one process, or one of them for a HIL link
+// (modules/mavlink/hil_link.h), which the caller then binds (no source, no system).
+enum class SimPart { kBoth, kStack, kWorld };
 
 // Overrides applied to the schedules before they are built (so the log records them).
 struct SimOverrides {
@@ -49,7 +54,7 @@ struct SimOverrides {
 SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& world_override,
                          uint64_t seed, const SimOverrides& overrides = {},
                          IoFacility::Mode io_mode = IoFacility::Mode::kInline, int let_threads = 0,
-                         int64_t let_min_job_ns = 0);
+                         int64_t let_min_job_ns = 0, SimPart part = SimPart::kBoth);
 
 // The log header of a run: build identity, both schedules with their effective parameters, seed.
 logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id);

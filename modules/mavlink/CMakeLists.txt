@@ -5,6 +5,10 @@ target_include_directories(roost_mavlink_core PUBLIC $<BUILD_INTERFACE:${PROJECT
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/roost>)
 target_link_libraries(roost_mavlink_core PUBLIC PkgConfig::SODIUM Eigen3::Eigen roost_math_core)
 
+# The HIL link (hil_link.h): one end of the two-process boundary, stack or world side.
+add_library(roost_mavlink hil_link.cc)
+target_link_libraries(roost_mavlink PUBLIC roost_mavlink_core roost_runtime roost_io)
+
 roost_test(mavlink_codec_test SOURCES tests/codec_test.cc tests/hil_test.cc LIBS roost_mavlink_core)
 
 # The C++ side of the interoperability test against node-mavlink (tests/interop/).
