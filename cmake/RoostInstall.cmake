@@ -14,6 +14,9 @@ include(CMakePackageConfigHelpers)
 install(TARGETS roost RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/schedules ${PROJECT_SOURCE_DIR}/config
         DESTINATION ${CMAKE_INSTALL_DATADIR}/roost COMPONENT runtime)
+# The vehicle computer's service unit (copied to /etc/systemd/system by whoever installs it).
+install(FILES ${PROJECT_SOURCE_DIR}/deploy/systemd/roost-stack.service
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/roost/systemd COMPONENT runtime)
 install(FILES ${PROJECT_SOURCE_DIR}/apps/report/report.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/roost/apps/report COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/logs/proto DESTINATION ${CMAKE_INSTALL_DATADIR}/roost/logs

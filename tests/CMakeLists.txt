@@ -25,6 +25,11 @@ set_tests_properties(cpu_features_replay PROPERTIES LABELS determinism)
 add_test(NAME campaign_regressions COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_regressions_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign_regressions PROPERTIES LABELS sitl)
+# The world and the stack in two processes over the HIL link (issue 21): TCP for 20 s with a
+# bit-exact replay, a refused hello, UDP under garbage (about 40 s, real time).
+add_test(NAME hil_link COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_test.sh $<TARGET_FILE:roost>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil_link PROPERTIES LABELS sitl)
 # GPS lost in gusts with the pad hidden: the camera's flow bounds the drift (about 25 s).
 add_test(NAME flow_sitl COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/flow_sitl_test.sh $<TARGET_FILE:roost>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

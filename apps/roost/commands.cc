@@ -20,6 +20,7 @@
 #include "apps/roost/sortie_report.h"
 #include "apps/roost/system_setup.h"
 #include "modules/autonomy/core/master.h"
+#include "modules/link/session.h"
 #include "modules/mavlink/hil_link.h"
 #include "modules/sim/msgs.h"
 #include "logs/recorder.h"
@@ -616,7 +617,24 @@ void AddSimCommand(CLI::App& app) {
 struct HilOptions {
   std::string url;         // "" = the world in this process
   double wait_s = 60.0;    // for the peer to connect
+  std::string key_file;    // "" = unsigned MAVLink
 };
+
+void AddHilKeyOption(CLI::App* cmd, HilOptions* h) {
+  cmd->add_option("--mavlink-key", h->key_file,
+                  "sign every MAVLink frame with this pre-shared key (64 hex digits, mode 0600; roost base keygen "
+                  "makes one) and drop unsigned, forged or replayed ones; both ends need the same file");
+}
+
+// Signs the link's MAVLink when asked; the signing clock starts at the calendar time now.
+void MaybeSign(mavlink::HilLink* hil_link, const HilOptions& h, uint8_t link_id) {
+  if (h.key_file.empty()) return;
+  mavlink::SigningKey k;
+  const link::Key secret = link::LoadKeyFile(h.key_file);
+  std::copy(secret.begin(), secret.end(), k.secret.begin());
+  k.link_id = link_id;
+  hil_link->EnableSigning(k, mavlink::SigningTimestamp(UnixTimeS() * 1'000'000'000));
+}
 
 // World side of the link: sensor-to-actuator latency (HIL_SENSOR sent → the HIL_ACTUATOR_CONTROLS
 // computed from it received), from the wall clock, for the report only.
@@ -706,6 +724,7 @@ void AddRunCommand(CLI::App& app) {
                   "fly against a HIL simulator (roost world serve) over MAVLink at this URL (tcp://127.0.0.1:4560 "
                   "or udp://...); side values and camera frames use the next two TCP ports");
   cmd->add_option("--hil-wait-s", hil->wait_s, "with --mavlink: how long to retry connecting")->capture_default_str();
+  AddHilKeyOption(cmd, hil);
   auto* min_job_us = Keep<int64_t>(0);
   cmd->add_option("--let-min-job-us", *min_job_us,
                   "emulate a slower computer: every LET job takes at least this long (timing only; a job "
@@ -752,7 +771,10 @@ void AddRunCommand(CLI::App& app) {
     std::printf("roost run: %s in %s, %.1f s at 1 kHz\n", s.stack->schedule().file.c_str(),
                 s.world ? s.world->schedule().file.c_str() : s.world_note.c_str(), o->seconds);
     std::fputs(AirframeLine(*o).c_str(), stdout);
-    if (link) link->Start(hil->wait_s);  // last: the world's clock starts with the answer
+    if (link) {
+      MaybeSign(link.get(), *hil, 1);
+      link->Start(hil->wait_s);  // last: the world's clock starts with the answer
+    }
     const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
     std::fputs(r.Format().c_str(), stdout);
     std::fputs(LetExceptionsLine(s).c_str(), stdout);
@@ -791,6 +813,7 @@ void AddWorldCommand(CLI::App& app) {
   serve->add_option("--mavlink", hil->url, "listen here (tcp:// or udp://; side and camera streams on the next two "
                                            "TCP ports)")->capture_default_str();
   serve->add_option("--hil-wait-s", hil->wait_s, "how long to wait for the stack to connect")->capture_default_str();
+  AddHilKeyOption(serve, hil);
   serve->callback([o, hil] {
     ResolveAirframe(o, false);  // the world flies the airframe; the stack brings its own calibration
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime,
@@ -816,6 +839,7 @@ void AddWorldCommand(CLI::App& app) {
       std::fputs(touchdowns.TakeEvents().c_str(), stdout);
       std::fflush(stdout);
     };
+    MaybeSign(&link, *hil, 0);
     link.Start(hil->wait_s);
     std::printf("stack connected: the world runs\n");
     std::fflush(stdout);

@@ -162,6 +162,24 @@ HilLink::HilLink(Graph* graph, HilSide side, Endpoints eps, const HilDriverScale
   tx_buf_.resize(kMaxRecord);
 }
 
+void HilLink::EnableSigning(const SigningKey& key, uint64_t start_timestamp) {
+  key_ = key;
+  signing_ = true;
+  sign_start_ = start_timestamp;
+  Parser::Options po;
+  po.key = &key_;
+  po.require_signed = true;
+  parser_ = Parser(po);
+}
+
+uint64_t HilLink::SignTimestamp(int64_t tick) {
+  // Strictly increasing per stream, as the receiver's replay protection requires.
+  uint64_t t = sign_start_ + static_cast<uint64_t>(std::max<int64_t>(tick, 0)) * 100;
+  if (t <= last_tx_timestamp_) t = last_tx_timestamp_ + 1;
+  last_tx_timestamp_ = t;
+  return t;
+}
+
 void HilLink::Start(double timeout_s) {
   if (side_ == HilSide::kStack) {
     HandshakeStack(timeout_s);
@@ -357,7 +375,9 @@ void HilLink::DrainMavlink(int64_t tick) {
   for (;;) {
     const size_t n = eps_.mavlink->Read(buf, sizeof buf);
     if (n == 0) break;
-    parser_.Feed(buf, n, 0, [&](const Frame& f) { OnFrame(f, tick); });
+    // The local signing clock, a tick ahead: a peer that started a little later is not "future".
+    const uint64_t now = signing_ ? sign_start_ + static_cast<uint64_t>(std::max<int64_t>(tick + 1, 0)) * 100 : 0;
+    parser_.Feed(buf, n, now, [&](const Frame& f) { OnFrame(f, tick); });
   }
   stats_.mavlink = parser_.stats();
 }
@@ -522,7 +542,7 @@ void HilLink::SendHeartbeat() {
   h.system_status = 4;                              // MAV_STATE_ACTIVE
   h.mavlink_version = 3;
   uint8_t frame[kMaxFrame];
-  SendMavlink(frame, Pack(h, tx_seq_++, sysid_, compid_, frame));
+  SendMavlink(frame, Pack(h, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
 }
 
 void HilLink::SendRecord(StreamEndpoint* ep, int stream, int64_t tick, const Channel& value) {
@@ -558,7 +578,7 @@ void HilLink::OnOutput(int64_t tick, int sink, const Channel& value) {
     }
     m.mode = armed ? 128 : 0;  // MAV_MODE_FLAG_SAFETY_ARMED
     uint8_t frame[kMaxFrame];
-    SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame));
+    SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
     return;
   }
   if (side_ == HilSide::kWorld) {
@@ -583,7 +603,7 @@ void HilLink::OnOutput(int64_t tick, int sink, const Channel& value) {
       m.cog = 65535;  // not needed by the stack (it has the velocity)
       m.satellites_visible = static_cast<uint8_t>(std::min<uint32_t>(g.satellites, 254));
       uint8_t frame[kMaxFrame];
-      SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame));
+      SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
       return;
     }
     if (sink == out_imu_ || sink == out_mag_ || sink == out_baro_) sensor_pending_ = true;
@@ -621,7 +641,7 @@ void HilLink::OnTickEnd(int64_t tick, const Graph& /*graph*/) {
   }
   const HilSensor m = ToHilSensor(r);
   uint8_t frame[kMaxFrame];
-  SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame));
+  SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
   sensor_sent_(m.time_usec);
 }
 
@@ -640,11 +660,14 @@ std::string HilLink::Report() const {
   std::string out;
   std::snprintf(line, sizeof line,
                 "HIL link (%s side): MAVLink in: %llu HIL_SENSOR, %llu HIL_GPS, %llu HIL_ACTUATOR_CONTROLS, %llu "
-                "HEARTBEAT, %llu other; lost (sequence gaps) %llu, CRC errors %llu, bytes skipped %llu, unknown %llu\n",
+                "HEARTBEAT, %llu other; lost (sequence gaps) %llu, CRC errors %llu, bytes skipped %llu, unknown %llu; "
+                "%s: unsigned dropped %llu, bad signatures %llu, replayed %llu\n",
                 side_ == HilSide::kStack ? "stack" : "world", (unsigned long long)s.hil_sensor,
                 (unsigned long long)s.hil_gps, (unsigned long long)s.hil_actuator, (unsigned long long)s.heartbeats,
                 (unsigned long long)s.other_mavlink, (unsigned long long)p.seq_gaps, (unsigned long long)p.crc_errors,
-                (unsigned long long)p.bytes_skipped, (unsigned long long)p.unknown_msgid);
+                (unsigned long long)p.bytes_skipped, (unsigned long long)p.unknown_msgid,
+                signing_ ? "signed" : "unsigned", (unsigned long long)p.unsigned_rejected,
+                (unsigned long long)p.bad_signature, (unsigned long long)p.replayed);
   out += line;
   std::snprintf(line, sizeof line,
                 "  side records in %llu, camera records in %llu; malformed %llu, unknown stream %llu, queue overflow "

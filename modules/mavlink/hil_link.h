@@ -88,6 +88,13 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
 
   // Binds to `graph` (the stack's or the world's).
   HilLink(Graph* graph, HilSide side, Endpoints eps, const HilDriverScales& scales = {});
+  // Signs every MAVLink frame sent with `key` and drops every frame received unsigned or
+  // signed otherwise, replayed or far off in time (counted). `start_timestamp`: the signing
+  // timestamp (10 µs units since 2015, SigningTimestamp) at tick 0, from the caller's clock;
+  // the link's own advance by 100 per tick, so both ends of a pair agree within their start
+  // skew. The side and camera streams are not signed: they are the simulator's wiring, the
+  // part of HIL a real vehicle does not have.
+  void EnableSigning(const SigningKey& key, uint64_t start_timestamp);
   // Runs the hello over the side stream (blocking), last before the first tick: the world's
   // clock starts when it answers, the stack's when it reads the answer. Throws ConfigError
   // with the binding error.
@@ -153,6 +160,10 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   Endpoints eps_;
   HilDriverScales scales_;
   Parser parser_;
+  SigningKey key_;
+  bool signing_ = false;
+  uint64_t sign_start_ = 0, last_tx_timestamp_ = 0;
+  uint64_t SignTimestamp(int64_t tick);
   HilLinkStats stats_;
   uint8_t tx_seq_ = 0;
   uint8_t sysid_, compid_;

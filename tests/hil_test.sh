@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# The HIL link end to end (issue 21): the world and the stack in two processes over loopback.
+#  1. TCP, signed: 20 s on the pad and the take-off; nothing lost or malformed either way,
+#     HIL_SENSOR at 1 kHz, every frame signed and verified, and the stack's log replays bit for bit.
+#  2. A world that cannot feed the stack's inputs refuses the hello, and both ends say why.
+#  3. UDP, with a stranger spraying garbage and a corrupted frame at the world's port: counted,
+#     dropped, and the flight goes on.
+#   tests/hil_test.sh ROOST_BINARY        (run from the repository root)
+set -euo pipefail
+roost=$(realpath "${1:?usage: hil_test.sh ROOST}")
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+tmp=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# Ports of this test's own: ctest may run another HIL test beside it.
+base=$((20000 + ($$ % 20000)))
+
+# 1 ------------------------------------------------------------------------------------------
+"$roost" base keygen "$tmp/key" > /dev/null
+MAVLINK_URL=tcp://127.0.0.1:$base ROOST=$roost STACK_ARGS="--mavlink-key $tmp/key" WORLD_ARGS="--mavlink-key $tmp/key" \
+  bash scripts/hil_pair.sh "$tmp/tcp" 20 --seed 3 --airframe-seed 0 > "$tmp/pair.txt" 2>&1 ||
+  { cat "$tmp/pair.txt"; fail "the two-process run failed"; }
+stack="$tmp/tcp/stack.txt"
+world="$tmp/tcp/world.txt"
+grep -q "bit-exact: 20000 ticks" "$tmp/tcp/replay.txt" || fail "replay: $(tail -2 "$tmp/tcp/replay.txt")"
+for f in "$stack" "$world"; do
+  grep -q "lost (sequence gaps) 0, CRC errors 0, bytes skipped 0" "$f" || fail "$f: $(grep 'HIL link' "$f")"
+  grep -q "malformed 0, unknown stream 0, queue overflow 0" "$f" || fail "$f: $(grep 'side records' "$f")"
+  grep -q "sends refused 0 " "$f" || fail "$f: $(grep 'side records' "$f")"
+  grep -q "signed: unsigned dropped 0, bad signatures 0, replayed 0" "$f" || fail "$f: $(grep 'HIL link' "$f")"
+done
+sensors=$(sed -n 's/.*MAVLink in: \([0-9]*\) HIL_SENSOR.*/\1/p' "$stack")
+[ "$sensors" -ge 19900 ] || fail "the stack got $sensors HIL_SENSOR in 20 s"
+actuators=$(sed -n 's/.*HIL_GPS, \([0-9]*\) HIL_ACTUATOR_CONTROLS.*/\1/p' "$world")
+[ "$actuators" -ge 19900 ] || fail "the world got $actuators HIL_ACTUATOR_CONTROLS in 20 s"
+grep -q "sensor-to-actuator latency" "$world" || fail "no latency report"
+echo "ok: 20 s over TCP, signed, $sensors HIL_SENSOR, $actuators HIL_ACTUATOR_CONTROLS, nothing lost, replay bit-exact"
+
+# 2 ------------------------------------------------------------------------------------------
+p2=$((base + 10))
+"$roost" world serve --world schedules/hover1d_world.yaml --mavlink tcp://127.0.0.1:$p2 --hil-wait-s 20 \
+  --no-log > "$tmp/refuse_world.txt" 2>&1 &
+wpid=$!
+if "$roost" run --mavlink tcp://127.0.0.1:$p2 --hil-wait-s 20 --airframe-seed 0 --seconds 5 --no-log \
+    > "$tmp/refuse_stack.txt" 2>&1; then
+  fail "the stack flew against a world without its sensors"
+fi
+if wait "$wpid"; then fail "the world accepted a stack it cannot feed"; fi
+for f in "$tmp/refuse_stack.txt" "$tmp/refuse_world.txt"; do
+  grep -q "stack input 'imu': world schedule schedules/hover1d_world.yaml has no output of that name" "$f" ||
+    { cat "$f"; fail "$f does not name the unbound input"; }
+done
+echo "ok: a world that cannot feed the stack refuses it, naming the input"
+
+# 3 ------------------------------------------------------------------------------------------
+p3=$((base + 20))
+"$roost" world serve --mavlink udp://127.0.0.1:$p3 --hil-wait-s 20 --airframe-seed 0 --seed 4 --no-log \
+  > "$tmp/udp_world.txt" 2>&1 &
+wpid=$!
+"$roost" run --mavlink udp://127.0.0.1:$p3 --hil-wait-s 20 --airframe-seed 0 --seed 4 --seconds 8 --no-log \
+  > "$tmp/udp_stack.txt" 2>&1 &
+spid=$!
+sleep 3
+python3 - "$p3" <<'EOF'
+import socket, sys
+port = int(sys.argv[1])
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+# Garbage, a MAVLink 2 frame with a wrong CRC, a truncated frame, a MAVLink 1 frame.
+frames = [bytes(range(256)) * 4,
+          bytes([0xFD, 9, 0, 0, 7, 1, 1, 0, 0, 0]) + bytes(9) + b'\x00\x00',
+          bytes([0xFD, 30, 0, 0, 8, 1, 1, 93, 0, 0]) + bytes(5),
+          bytes([0xFE, 9, 0, 1, 1, 0]) + bytes(9) + b'\x12\x34']
+for i in range(50):
+    for f in frames:
+        s.sendto(f, ('127.0.0.1', port))
+EOF
+wait "$spid" || { cat "$tmp/udp_stack.txt"; fail "the stack's UDP run failed"; }
+wait "$wpid" || { cat "$tmp/udp_world.txt"; fail "the world's UDP run failed"; }
+line=$(grep "HIL link (world side)" "$tmp/udp_world.txt")
+skipped=$(echo "$line" | sed -n 's/.*bytes skipped \([0-9]*\).*/\1/p')
+crc=$(echo "$line" | sed -n 's/.*CRC errors \([0-9]*\).*/\1/p')
+[ "$skipped" -gt 1000 ] || fail "garbage not counted: $line"
+actuators=$(echo "$line" | sed -n 's/.*HIL_GPS, \([0-9]*\) HIL_ACTUATOR_CONTROLS.*/\1/p')
+[ "$actuators" -ge 7000 ] || fail "the flight stopped under garbage: $line"
+echo "ok: UDP under garbage: $skipped bytes skipped, $crc CRC errors, $actuators actuator frames taken"
+
+# 4 ------------------------------------------------------------------------------------------
+# The stack requires signed frames; a world without the key is not heard.
+p4=$((base + 30))
+"$roost" world serve --mavlink tcp://127.0.0.1:$p4 --hil-wait-s 20 --airframe-seed 0 --no-log > "$tmp/unsigned_world.txt" 2>&1 &
+wpid=$!
+"$roost" run --mavlink tcp://127.0.0.1:$p4 --mavlink-key "$tmp/key" --hil-wait-s 20 --airframe-seed 0 --seconds 4 --no-log \
+  > "$tmp/unsigned_stack.txt" 2>&1 || { cat "$tmp/unsigned_stack.txt"; fail "the signed stack's run failed"; }
+wait "$wpid" || true
+line=$(grep "HIL link (stack side)" "$tmp/unsigned_stack.txt")
+dropped=$(echo "$line" | sed -n 's/.*unsigned dropped \([0-9]*\).*/\1/p')
+echo "$line" | grep -q "MAVLink in: 0 HIL_SENSOR" || fail "unsigned sensor frames were taken: $line"
+[ "$dropped" -ge 3900 ] || fail "unsigned frames not counted: $line"
+echo "ok: a signed stack drops the $dropped unsigned frames of a world without the key"
