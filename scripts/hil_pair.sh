@@ -3,7 +3,7 @@
 # `roost world serve` and `roost run --mavlink`, then replays the stack's log bit for bit.
 #
 #   scripts/hil_pair.sh OUT SECONDS [ARGS...]
-#     OUT       directory: world.txt, stack.txt, replay.txt, the stack's log in OUT/stack
+#     OUT       directory: world.txt, stack.txt, replay.txt; the logs in OUT/stack, OUT/world (truth)
 #     SECONDS   how long the stack runs (the world stops when the stack's link closes)
 #     ARGS      passed to both commands (--seed N, --airframe-seed N, --world-set ...)
 #
@@ -17,10 +17,10 @@ shift 2
 roost=${ROOST:-build/roost}
 url=${MAVLINK_URL:-tcp://127.0.0.1:4560}
 mkdir -p "$out"
-rm -rf "$out/stack"
+rm -rf "$out/stack" "$out/world"
 
 # shellcheck disable=SC2086
-"$roost" world serve "$@" ${WORLD_ARGS:-} --mavlink "$url" --no-log --hil-wait-s 60 > "$out/world.txt" 2>&1 &
+"$roost" world serve "$@" ${WORLD_ARGS:-} --mavlink "$url" --log "$out/world" --hil-wait-s 60 > "$out/world.txt" 2>&1 &
 world=$!
 # shellcheck disable=SC2086
 if ! "$roost" run "$@" ${STACK_ARGS:-} --mavlink "$url" --hil-wait-s 60 \

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The HIL link end to end (issue 21): the world and the stack in two processes over loopback.
 #  1. TCP, signed: 20 s on the pad and the take-off; nothing lost or malformed either way,
-#     HIL_SENSOR at 1 kHz, every frame signed and verified, and the stack's log replays bit for bit.
+#     HIL_SENSOR at 1 kHz, every frame signed and verified, and both processes' logs (the
+#     stack's; the world's with its truth) replay bit for bit.
 #  2. A world that cannot feed the stack's inputs refuses the hello, and both ends say why.
 #  3. UDP, with a stranger spraying garbage and a corrupted frame at the world's port: counted,
 #     dropped, and the flight goes on.
@@ -25,6 +26,11 @@ MAVLINK_URL=tcp://127.0.0.1:$base ROOST=$roost STACK_ARGS="--mavlink-key $tmp/ke
 stack="$tmp/tcp/stack.txt"
 world="$tmp/tcp/world.txt"
 grep -q "bit-exact: 20000 ticks" "$tmp/tcp/replay.txt" || fail "replay: $(tail -2 "$tmp/tcp/replay.txt")"
+# The world's own log (truth included) replays too: the world is a function of what it received.
+"$roost" replay "$tmp/tcp/world" > "$tmp/world_replay.txt" 2>&1 || { tail -3 "$tmp/world_replay.txt"; fail "world replay"; }
+grep -q "bit-exact" "$tmp/world_replay.txt" || fail "world replay: $(tail -2 "$tmp/world_replay.txt")"
+"$roost" log export "$tmp/tcp/world/log-000.mcap" --channel /roost/sink/truth > "$tmp/truth.csv" 2>&1 ||
+  fail "no truth in the world's log: $(head -2 "$tmp/truth.csv")"
 for f in "$stack" "$world"; do
   grep -q "lost (sequence gaps) 0, CRC errors 0, bytes skipped 0" "$f" || fail "$f: $(grep 'HIL link' "$f")"
   grep -q "malformed 0, unknown stream 0, queue overflow 0" "$f" || fail "$f: $(grep 'side records' "$f")"
@@ -50,7 +56,7 @@ fi
 if wait "$wpid"; then fail "the world accepted a stack it cannot feed"; fi
 for f in "$tmp/refuse_stack.txt" "$tmp/refuse_world.txt"; do
   grep -q "stack input 'imu': world schedule schedules/hover1d_world.yaml has no output of that name" "$f" ||
-    { cat "$f"; fail "$f does not name the unbound input"; }
+    { cat "$tmp/refuse_world.txt" "$tmp/refuse_stack.txt"; fail "$f does not name the unbound input"; }
 done
 echo "ok: a world that cannot feed the stack refuses it, naming the input"
 

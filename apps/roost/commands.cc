@@ -832,6 +832,21 @@ void AddWorldCommand(CLI::App& app) {
     system.AddTickObserver(&link);
     HilTouchdowns touchdowns(*s.world);
     system.AddTickObserver(&touchdowns);
+    // The world's own log: what the stack sent, and everything the world produced, its truth
+    // (pose, rates, velocity, acceleration: what HIL_STATE_QUATERNION would carry, and more)
+    // included. Truth stays in this process: the link never sends it.
+    std::unique_ptr<logs::Recorder> rec;
+    if (!o->no_log) {
+      const std::string run_id = MakeRunId(o->seed);
+      logs::RecorderOptions ro;
+      ro.dir = o->log_dir.empty() ? "out/runs/world-" + run_id : o->log_dir;
+      ro.keep_files = o->log_keep;
+      ro.budget_bytes = static_cast<uint64_t>(o->log_budget_mb * 1e6);
+      rec = std::make_unique<logs::Recorder>(system, MakeWorldLogMeta(*s.world, o->seed, run_id, "HIL link " + hil->url), ro);
+      std::string err;
+      if (!rec->Start(0, &err)) throw ConfigError(err);
+      std::printf("recording the world (truth included) to %s\n", ro.dir.c_str());
+    }
     RealtimeOptions rt;
     rt.stop = [&link] { return link.peer_closed(); };
     rt.status = [&touchdowns](const std::string& line) {
@@ -851,6 +866,7 @@ void AddWorldCommand(CLI::App& app) {
     std::fputs(link.Report().c_str(), stdout);
     std::fputs(latency.hist.Format("sensor-to-actuator latency (HIL_SENSOR sent to the controls computed from it received)").c_str(), stdout);
     std::fputs(touchdowns.Summary().c_str(), stdout);
+    FinishRecorder(rec, static_cast<double>(r.ticks) * 1e-3);
   });
 }
 

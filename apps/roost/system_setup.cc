@@ -219,6 +219,24 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   return s;
 }
 
+logs::LogMeta MakeWorldLogMeta(const Graph& world, uint64_t seed, const std::string& run_id,
+                               const std::string& note) {
+  logs::LogMeta m;
+  m.roost_version = ROOST_VERSION;
+  m.git_hash = ROOST_GIT_HASH;
+  m.compiler = __VERSION__;
+  m.build_flags = ROOST_BUILD_FLAGS;
+  // The recorded graph is the world: its inputs are what the stack sent over the link.
+  m.stack_schedule_file = world.schedule().file;
+  m.stack_schedule_yaml = world.schedule().text;
+  m.stack_params_yaml = world.EffectiveParamsYaml();
+  m.world_schedule_file = "(another process: " + note + ")";
+  for (const LoadedPlugin& p : world.plugins()) m.stack_plugins.push_back({p.name, p.version, p.path, p.file_xxh64});
+  m.seed = seed;
+  m.run_id = run_id;
+  return m;
+}
+
 logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id) {
   logs::LogMeta m;
   m.roost_version = ROOST_VERSION;

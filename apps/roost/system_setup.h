@@ -59,6 +59,10 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
 // The log header of a run: build identity, both schedules with their effective parameters, seed.
 logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& run_id);
 
+// The log header of `roost world serve`: the world graph recorded as a graph of its own (its
+// inputs the stack's commands over the HIL link, its outputs truth included).
+logs::LogMeta MakeWorldLogMeta(const Graph& world, uint64_t seed, const std::string& run_id, const std::string& note);
+
 // "20261214-051500-s1": wall-clock start and seed, to name a run directory.
 std::string MakeRunId(uint64_t seed);
 
