@@ -108,6 +108,7 @@ connections:
   - {from: estimator.nav, to: failure.nav}
   - {from: input.imu, to: failure.imu}
   - {from: pilots.mode, to: failure.mode, delay: 1}
+  - {from: input.command, to: failure.command}      # the operator's kill switch, at 1 kHz
   - {from: failure.report, to: attitude.failure}
   - {from: failure.report, to: master.failure}
   - {from: pilots.mode, to: attitude.mode, delay: 1}

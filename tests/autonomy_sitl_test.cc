@@ -19,6 +19,7 @@
 #include "apps/roost/system_setup.h"
 #include "logs/recorder.h"
 #include "modules/autonomy/core/autopilots.h"
+#include "modules/autonomy/core/failure_detector.h"
 #include "modules/autonomy/core/master.h"
 #include "modules/autonomy/msgs.h"
 #include "modules/io/home_store.h"
@@ -194,6 +195,17 @@ TEST(AutonomySitl, EmergencyLandCommandDescendsInPlace) {
   EXPECT_GT(o.sorties[0].touchdown_W_m.norm(), 3.0);
   EXPECT_EQ(o.status.state, static_cast<int32_t>(MasterState::kAlert));
   EXPECT_FALSE(o.crashed);
+  EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
+}
+
+// The operator's kill switch at 50 s, in the mission: the motors stop on the tick the command
+// arrives (at 1 kHz, ahead of the mixer), the vehicle falls, the alert is raised.
+TEST(AutonomySitl, TheKillSwitchStopsTheMotorsInFlight) {
+  const Outcome o = Fly("kill", Sets({}, {"faults.scenario=tests/data/scenarios/cmd_kill.yaml"}), 70);
+  ASSERT_EQ(o.sorties.size(), 1u);
+  EXPECT_EQ(o.status.state, static_cast<int32_t>(MasterState::kAlert));
+  EXPECT_EQ(o.status.failure_reason, static_cast<int32_t>(autonomy::FailureReason::kKill));
+  EXPECT_TRUE(o.crashed);  // from mission height, without rotors
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
 }
 

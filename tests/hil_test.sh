@@ -6,6 +6,8 @@
 #  2. A world that cannot feed the stack's inputs refuses the hello, and both ends say why.
 #  3. UDP, with a stranger spraying garbage and a corrupted frame at the world's port: counted,
 #     dropped, and the flight goes on.
+#  4. A signed stack does not hear an unsigned world.
+#  5. The ground station's kill switch: unsigned denied; signed, the motors stop in flight.
 #   tests/hil_test.sh ROOST_BINARY        (run from the repository root)
 set -euo pipefail
 roost=$(realpath "${1:?usage: hil_test.sh ROOST}")
@@ -105,3 +107,32 @@ dropped=$(echo "$line" | sed -n 's/.*unsigned dropped \([0-9]*\).*/\1/p')
 echo "$line" | grep -q "MAVLink in: 0 HIL_SENSOR" || fail "unsigned sensor frames were taken: $line"
 [ "$dropped" -ge 3900 ] || fail "unsigned frames not counted: $line"
 echo "ok: a signed stack drops the $dropped unsigned frames of a world without the key"
+
+# 5 ------------------------------------------------------------------------------------------
+# The operator's kill switch from a ground station: unsigned, denied and counted; signed, the
+# motors stop (failure reason 4 in the stack's log) and the world sees the vehicle fall.
+p5=$((base + 40))
+g5=$((base + 50))
+"$roost" world serve --mavlink tcp://127.0.0.1:$p5 --mavlink-key "$tmp/key" --hil-wait-s 20 --airframe-seed 0 --seed 2 \
+  --no-log > "$tmp/kill_world.txt" 2>&1 &
+wpid=$!
+"$roost" gcs udp://127.0.0.1:$g5 --kill-after-s 5 --seconds 20 > "$tmp/gcs_unsigned.txt" 2>&1 &
+gpid=$!
+"$roost" run --mavlink tcp://127.0.0.1:$p5 --gcs udp://127.0.0.1:$g5 --mavlink-key "$tmp/key" --hil-wait-s 20 \
+  --airframe-seed 0 --seed 2 --seconds 35 --log "$tmp/kill_stack" > "$tmp/kill_stack.txt" 2>&1 &
+spid=$!
+if wait "$gpid"; then cat "$tmp/gcs_unsigned.txt"; fail "an unsigned kill switch was accepted"; fi
+grep -q "kill switch: denied" "$tmp/gcs_unsigned.txt" || { cat "$tmp/gcs_unsigned.txt"; fail "no denial"; }
+"$roost" gcs udp://127.0.0.1:$g5 --mavlink-key "$tmp/key" --kill-after-s 25 --seconds 33 > "$tmp/gcs_signed.txt" 2>&1 ||
+  { cat "$tmp/gcs_signed.txt"; fail "the signed kill switch was not accepted"; }
+wait "$spid" || { tail -5 "$tmp/kill_stack.txt"; fail "the stack's run failed"; }
+wait "$wpid" || true
+grep -q "kill switch: accepted" "$tmp/gcs_signed.txt" || { cat "$tmp/gcs_signed.txt"; fail "no acceptance"; }
+grep -q "kill commands 2 (1 unauthenticated, denied)" "$tmp/kill_stack.txt" ||
+  fail "$(grep 'ground station' "$tmp/kill_stack.txt")"
+reason=$("$roost" log export "$tmp/kill_stack/log-000.mcap" --channel /roost/output/master.status 2>/dev/null |
+  awk -F, 'NR==1{for(i=1;i<=NF;i++) if($i=="failure_reason") c=i} NR>1 && $c!=0 && !r {r=$c} END{print r}')
+[ "$reason" = "4" ] || fail "the stack's failure reason after the kill: '$reason' (want 4, operator kill)"
+grep -q "touch-down 1 .*(crashed)" "$tmp/kill_world.txt" || grep -q "^touch-down" "$tmp/kill_world.txt" ||
+  fail "the world did not see the vehicle come down: $(grep touch "$tmp/kill_world.txt")"
+echo "ok: the kill switch: unsigned denied, signed accepted, motors stopped (failure reason 4), the vehicle fell"

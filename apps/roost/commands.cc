@@ -27,6 +27,7 @@
 #include "modules/registry.h"
 #include "runtime/config_error.h"
 #include "runtime/realtime.h"
+#include "runtime/stream_endpoint.h"
 #include "runtime/wall_clock.h"
 
 namespace roost::app {
@@ -618,6 +619,7 @@ struct HilOptions {
   std::string url;         // "" = the world in this process
   double wait_s = 60.0;    // for the peer to connect
   std::string key_file;    // "" = unsigned MAVLink
+  std::string gcs_url;     // "" = no ground station
 };
 
 void AddHilKeyOption(CLI::App* cmd, HilOptions* h) {
@@ -725,6 +727,9 @@ void AddRunCommand(CLI::App& app) {
                   "or udp://...); side values and camera frames use the next two TCP ports");
   cmd->add_option("--hil-wait-s", hil->wait_s, "with --mavlink: how long to retry connecting")->capture_default_str();
   AddHilKeyOption(cmd, hil);
+  cmd->add_option("--gcs", hil->gcs_url,
+                  "with --mavlink: a ground station at udp://HOST:PORT (roost gcs, QGroundControl): HEARTBEAT at 1 Hz, "
+                  "its signed forced-disarm command is the kill switch");
   auto* min_job_us = Keep<int64_t>(0);
   cmd->add_option("--let-min-job-us", *min_job_us,
                   "emulate a slower computer: every LET job takes at least this long (timing only; a job "
@@ -743,10 +748,19 @@ void AddRunCommand(CLI::App& app) {
       std::fflush(stdout);
       link = std::make_unique<mavlink::HilLink>(
           s.stack.get(), mavlink::HilSide::kStack, mavlink::HilLink::Open(hil->url, mavlink::HilSide::kStack, hil->wait_s));
+      MaybeSign(link.get(), *hil, 1);
       s.world_note = "HIL link " + hil->url;
       s.system = std::make_unique<System>(s.stack.get(), link.get());
       s.system->AddSink(link.get());
       rt->stop = [&link] { return link->peer_closed(); };
+      if (!hil->gcs_url.empty()) {
+        const StreamUrl g = ParseStreamUrl(hil->gcs_url);
+        if (!g.udp) throw ConfigError(hil->gcs_url + ": a ground station link is udp://HOST:PORT");
+        StreamEndpoint::Options go;
+        link->AttachGcs(StreamEndpoint::Open(g, StreamEndpoint::Role::kConnect, go));
+      }
+    } else if (!hil->gcs_url.empty()) {
+      throw ConfigError("--gcs needs --mavlink: the ground station talks to the stack of a HIL pair");
     }
     DigestChain chain;
     s.system->AddTickObserver(&chain);
@@ -771,10 +785,7 @@ void AddRunCommand(CLI::App& app) {
     std::printf("roost run: %s in %s, %.1f s at 1 kHz\n", s.stack->schedule().file.c_str(),
                 s.world ? s.world->schedule().file.c_str() : s.world_note.c_str(), o->seconds);
     std::fputs(AirframeLine(*o).c_str(), stdout);
-    if (link) {
-      MaybeSign(link.get(), *hil, 1);
-      link->Start(hil->wait_s);  // last: the world's clock starts with the answer
-    }
+    if (link) link->Start(hil->wait_s);  // last: the world's clock starts with the answer
     const RealtimeReport r = RunRealtime(*s.system, 0, Ticks(o->seconds), *rt);
     std::fputs(r.Format().c_str(), stdout);
     std::fputs(LetExceptionsLine(s).c_str(), stdout);
@@ -797,6 +808,87 @@ void AddRunCommand(CLI::App& app) {
     FinishRecorder(rec, static_cast<double>(r.ticks) * 1e-3);
     std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);
     std::printf("output digest chain: %016" PRIx64 "\n", chain.value());
+  });
+}
+
+void AddGcsCommand(CLI::App& app) {
+  auto* url = Keep<std::string>("udp://127.0.0.1:14550");
+  auto* key_file = Keep<std::string>();
+  auto* kill_after_s = Keep<double>(-1.0);
+  auto* seconds = Keep<double>(30.0);
+  CLI::App* cmd = app.add_subcommand(
+      "gcs", "A minimal ground station: listens for a vehicle's HEARTBEAT (roost run --gcs) and prints its state; "
+             "with --kill-after-s sends the kill switch (a signed forced disarm) and prints the answer");
+  cmd->add_option("url", *url, "listen here (udp://HOST:PORT)")->capture_default_str();
+  cmd->add_option("--mavlink-key", *key_file, "sign with this pre-shared key (the vehicle's --mavlink-key)");
+  cmd->add_option("--kill-after-s", *kill_after_s, "send the kill switch this long after the first heartbeat");
+  cmd->add_option("--seconds", *seconds, "stop listening after this long")->capture_default_str();
+  cmd->callback([url, key_file, kill_after_s, seconds] {
+    const StreamUrl u = ParseStreamUrl(*url);
+    if (!u.udp) throw ConfigError(*url + ": a ground station listens on udp://HOST:PORT");
+    auto ep = StreamEndpoint::Open(u, StreamEndpoint::Role::kListen, StreamEndpoint::Options{});
+    mavlink::SigningKey key;
+    const bool signing = !key_file->empty();
+    if (signing) {
+      const link::Key secret = link::LoadKeyFile(*key_file);
+      std::copy(secret.begin(), secret.end(), key.secret.begin());
+      key.link_id = 7;
+    }
+    mavlink::Parser::Options po;
+    if (signing) po.key = &key;
+    mavlink::Parser parser(po);
+    const int64_t t0 = WallClockNs();
+    int64_t first_hb = -1;
+    bool sent = false, acked = false;
+    uint8_t seq = 0, last_base_mode = 255;
+    int heartbeats = 0;
+    std::printf("roost gcs: listening on %s%s\n", url->c_str(), signing ? " (signed)" : "");
+    std::fflush(stdout);
+    while (WallClockNs() - t0 < static_cast<int64_t>(*seconds * 1e9) && !acked) {
+      uint8_t buf[2048];
+      const size_t n = ep->Read(buf, sizeof buf);
+      const uint64_t now = mavlink::SigningTimestamp(UnixTimeS() * 1'000'000'000);
+      parser.Feed(buf, n, now, [&](const mavlink::Frame& f) {
+        if (f.header.msgid == mavlink::Heartbeat::kId) {
+          mavlink::Heartbeat h;
+          f.Decode(&h);
+          ++heartbeats;
+          if (first_hb < 0) first_hb = WallClockNs();
+          if (h.base_mode != last_base_mode) {
+            std::printf("vehicle %d: %s%s\n", f.header.sysid, (h.base_mode & 128) ? "armed" : "disarmed",
+                        f.is_signed ? " (signed)" : "");
+            std::fflush(stdout);
+            last_base_mode = h.base_mode;
+          }
+        } else if (f.header.msgid == mavlink::CommandAck::kId) {
+          mavlink::CommandAck a;
+          f.Decode(&a);
+          const char* names[] = {"accepted", "temporarily rejected", "denied", "unsupported", "failed", "in progress"};
+          std::printf("kill switch: %s (MAV_RESULT %d)\n", a.result < 6 ? names[a.result] : "?", a.result);
+          acked = true;
+          if (a.result != 0) SetExitCode(5);
+        }
+      });
+      if (!sent && first_hb >= 0 && *kill_after_s >= 0 &&
+          WallClockNs() - first_hb >= static_cast<int64_t>(*kill_after_s * 1e9)) {
+        mavlink::CommandLong c;
+        c.target_system = 1;
+        c.target_component = 1;
+        c.command = 400;  // MAV_CMD_COMPONENT_ARM_DISARM
+        c.param1 = 0;
+        c.param2 = 21196;  // forced: in flight too
+        uint8_t frame[mavlink::kMaxFrame];
+        const size_t len = mavlink::Pack(c, seq++, 255, 190, frame, signing ? &key : nullptr, signing ? now : 0);
+        ep->Write(frame, len);
+        sent = true;
+        std::printf("kill switch sent%s\n", signing ? " (signed)" : " (unsigned)");
+        std::fflush(stdout);
+      }
+      if (n == 0) ep->WaitReadable(1, 0.01);
+    }
+    std::printf("roost gcs: %d heartbeat(s)%s\n", heartbeats, sent && !acked ? "; the kill switch was not answered" : "");
+    if (sent && !acked) SetExitCode(5);
+    if (heartbeats == 0) SetExitCode(5);
   });
 }
 

@@ -31,6 +31,7 @@ T* Keep(A&&... args) {
 void AddSimCommand(CLI::App& app);       // roost sim
 void AddRunCommand(CLI::App& app);       // roost run
 void AddWorldCommand(CLI::App& app);     // roost world serve (HIL simulator)
+void AddGcsCommand(CLI::App& app);       // roost gcs (a minimal ground station, the kill switch)
 void AddScheduleCommand(CLI::App& app);  // roost schedule check|slots
 void AddAutonomyCommand(CLI::App& app);  // roost autonomy dot
 void AddModulesCommand(CLI::App& app);   // roost modules

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   roost::app::AddSimCommand(app);
   roost::app::AddRunCommand(app);
   roost::app::AddWorldCommand(app);
+  roost::app::AddGcsCommand(app);
   roost::app::AddScheduleCommand(app);
   roost::app::AddAutonomyCommand(app);
   roost::app::AddModulesCommand(app);

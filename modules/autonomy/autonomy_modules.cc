@@ -228,11 +228,23 @@ class FailureModule final : public StatefulModule<FailureDetectorState> {
     init.Declare("nav", &nav_);
     init.Declare("imu", &imu_);
     init.Declare("mode", &mode_);
+    init.Declare("command", &command_);
     init.Declare("report", &report_);
   }
   void Step(const TickContext& ctx) override {
     FailureInputs in;
     in.t_ns = ctx.t_ns;
+    // The kill switch acts here, at 1 kHz, ahead of the mixer: not through the master's 20 Hz.
+    const io::Command& c = command_.Get();
+    if (command_.ever_written() && c.counter != state_.kill_counter &&
+        static_cast<io::CommandKind>(c.kind) == io::CommandKind::kKill) {
+      state_.kill_counter = c.counter;
+      if (c.authenticated) {
+        in.kill = true;
+      } else {
+        ++state_.kills_refused;  // never obeyed; the master counts it rejected as well
+      }
+    }
     in.armed = mode_.Get().motors != control::Motors::kOff;
     const estimator::NavState& n = nav_.Get();
     in.attitude_valid = n.status >= 2 && n.status <= 3;
@@ -250,6 +262,7 @@ class FailureModule final : public StatefulModule<FailureDetectorState> {
     r.tilt_rad = state_.tilt_rad;
     r.peak_force_mps2 = state_.peak_force_mps2;
     r.detections = state_.detections;
+    r.kills_refused = state_.kills_refused;
     report_.Commit(ctx);
   }
 
@@ -258,6 +271,7 @@ class FailureModule final : public StatefulModule<FailureDetectorState> {
   Input<estimator::NavState> nav_;
   Input<io::ImuSample> imu_;
   Input<control::ControlMode> mode_;
+  Input<io::Command> command_;
   Output<FailureReport> report_;
 };
 
@@ -354,6 +368,7 @@ class MasterModule final : public StatefulModule<MasterModuleState> {
           case io::CommandKind::kEmergencyLand: ev |= Bit(MasterEvent::kCmdEmergencyLand); break;
           case io::CommandKind::kEndMission: ev |= Bit(MasterEvent::kCmdMissionEnd); break;
           case io::CommandKind::kNewMission: break;  // the pilots validate it and apply it between sorties
+          case io::CommandKind::kKill: break;        // the failure detector stops the motors (1 kHz)
           default: ++st.commands_rejected; break;
         }
       }

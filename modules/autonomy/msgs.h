@@ -23,15 +23,17 @@ struct FailureReport {
   double tilt_rad = 0;
   double peak_force_mps2 = 0;    // largest specific force seen while armed
   int32_t detections = 0;
+  int32_t kills_refused = 0;     // kill commands refused: not authenticated
   static constexpr std::string_view kTypeName = "roost.autonomy.FailureReport";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
     v(1, "t_ns", s.t_ns, {.unit = "ns"});
-    v(2, "reason", s.reason, {.doc = "0 none, 1 flip, 2 tip-over, 3 impact (latched until motors off)"});
+    v(2, "reason", s.reason, {.doc = "0 none, 1 flip, 2 tip-over, 3 impact, 4 operator kill (latched until motors off)"});
     v(3, "detected_t_ns", s.detected_t_ns, {.unit = "ns"});
     v(4, "tilt_rad", s.tilt_rad, {.unit = "rad"});
     v(5, "peak_force_mps2", s.peak_force_mps2, {.unit = "m/s^2"});
     v(6, "detections", s.detections);
+    v(7, "kills_refused", s.kills_refused);
   }
 };
 

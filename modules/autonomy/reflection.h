@@ -62,6 +62,9 @@ struct Reflection<autonomy::FailureDetectorState> {
     v(9, "raw_flip_since_ns", s.raw_flip_since_ns, {.unit = "ns"});
     v(10, "raw_tip_since_ns", s.raw_tip_since_ns, {.unit = "ns"});
     v(11, "ground_tip_since_ns", s.ground_tip_since_ns, {.unit = "ns"});
+    v(12, "kill_counter", s.kill_counter);
+    v(13, "kills", s.kills);
+    v(14, "kills_refused", s.kills_refused);
   }
 };
 

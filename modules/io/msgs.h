@@ -270,7 +270,7 @@ struct MotorCommand {
 // Command.kind values.
 enum class CommandKind : int32_t {
   kNone = 0, kForceTakeoff = 1, kForceLand = 2, kReturnToHome = 3, kEmergencyLand = 4, kEndMission = 5,
-  kNewMission = 6
+  kNewMission = 6, kKill = 7  // kKill: stop the motors now, in flight too (the operator's kill switch)
 };
 
 // A command from the operator or the base station, after the link layer checked it. A new

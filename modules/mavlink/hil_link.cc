@@ -180,6 +180,61 @@ uint64_t HilLink::SignTimestamp(int64_t tick) {
   return t;
 }
 
+void HilLink::AttachGcs(std::unique_ptr<StreamEndpoint> gcs) {
+  if (side_ != HilSide::kStack) throw ConfigError("a ground station link belongs to the stack's side");
+  in_command_ = graph_->InputIndex("command");
+  if (in_command_ < 0) throw ConfigError(graph_->schedule().file + ": no 'command' input for the ground station's kill switch");
+  gcs_ = std::move(gcs);
+  Parser::Options po;
+  if (signing_) po.key = &key_;  // verified when signed; unsigned frames pass, unauthenticated
+  gcs_parser_ = Parser(po);
+}
+
+void HilLink::DrainGcs(int64_t tick) {
+  uint8_t buf[2048];
+  const uint64_t now = signing_ ? sign_start_ + static_cast<uint64_t>(std::max<int64_t>(tick + 1, 0)) * 100 : 0;
+  for (;;) {
+    const size_t n = gcs_->Read(buf, sizeof buf);
+    if (n == 0) break;
+    gcs_parser_.Feed(buf, n, now, [&](const Frame& f) { OnGcsFrame(f, tick); });
+  }
+}
+
+void HilLink::OnGcsFrame(const Frame& f, int64_t tick) {
+  ++stats_.gcs_frames;
+  if (f.header.msgid != CommandLong::kId) return;  // heartbeats and the rest: seen, counted
+  CommandLong m;
+  f.Decode(&m);
+  if (m.target_system != 0 && m.target_system != sysid_) return;  // another vehicle's
+  CommandAck ack;
+  ack.command = m.command;
+  ack.target_system = f.header.sysid;
+  ack.target_component = f.header.compid;
+  constexpr uint16_t kArmDisarm = 400;
+  const bool kill = m.command == kArmDisarm && m.param1 == 0.0f && m.param2 == 21196.0f;
+  if (!kill) {
+    ++stats_.gcs_unsupported;
+    ack.result = 3;  // MAV_RESULT_UNSUPPORTED
+  } else {
+    const bool authenticated = signing_ && f.is_signed;
+    ++stats_.gcs_kills;
+    if (!authenticated) ++stats_.gcs_kills_unauthenticated;
+    ack.result = authenticated ? 0 : 2;  // MAV_RESULT_ACCEPTED, _DENIED
+    if (Channel* c = Slot(in_command_)) {
+      auto& cmd = *static_cast<io::Command*>(c->mutable_data());
+      cmd.t_ns = tick * kTickNs;
+      cmd.counter = (uint64_t{1} << 40) + ++gcs_counter_;  // apart from the world's counters
+      cmd.kind = static_cast<int32_t>(io::CommandKind::kKill);
+      cmd.authenticated = authenticated;
+      cmd.payload.clear();
+    }
+  }
+  uint8_t frame[kMaxFrame];
+  const size_t n = Pack(ack, gcs_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr,
+                        signing_ ? SignTimestamp(tick) : 0);
+  if (!gcs_->Write(frame, n)) Refused(*gcs_);
+}
+
 void HilLink::Start(double timeout_s) {
   if (side_ == HilSide::kStack) {
     HandshakeStack(timeout_s);
@@ -291,11 +346,18 @@ void HilLink::HandshakeWorld(double timeout_s) {
 
 Channel* HilLink::Slot(int input) {
   Queue& q = queues_[static_cast<size_t>(input)];
-  Channel* c = q.PushSlot();
-  if (c == nullptr) {
+  if (q.size == q.slots.size()) {
+    // Full: the tick thread stalled for as many ticks as the queue is deep (the machine, not the
+    // link). The IMU's samples fold into one, as a FIFO read late would give them, so the
+    // filter integrates over the gap; other streams give up their oldest value (counted).
     ++stats_.queue_overflow;
-    return nullptr;
+    if (side_ == HilSide::kStack && input == in_imu_) {
+      MergeImuBacklog(&q);
+    } else {
+      q.Pop();
+    }
   }
+  Channel* c = q.PushSlot();
   stats_.max_queue_depth = std::max(stats_.max_queue_depth, static_cast<int32_t>(q.size));
   return c;
 }
@@ -311,6 +373,7 @@ void HilLink::Produce(int64_t tick, InputBoundary& boundary) {
   DrainMavlink(tick);
   DrainRecords(&side_rx_, tick, &stats_.side_records);
   DrainRecords(&camera_rx_, tick, &stats_.camera_records);
+  if (gcs_) DrainGcs(tick);
   for (size_t i = 0; i < queues_.size(); ++i) {
     Queue& q = queues_[i];
     if (q.Front() == nullptr) continue;
@@ -543,6 +606,13 @@ void HilLink::SendHeartbeat() {
   h.mavlink_version = 3;
   uint8_t frame[kMaxFrame];
   SendMavlink(frame, Pack(h, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
+  if (gcs_) {
+    h.base_mode = armed_ ? 128 : 0;  // MAV_MODE_FLAG_SAFETY_ARMED
+    h.system_status = armed_ ? 4 : 3;  // MAV_STATE_ACTIVE, _STANDBY
+    const size_t n = Pack(h, gcs_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr,
+                          signing_ ? SignTimestamp(tick_) : 0);
+    if (!gcs_->Write(frame, n)) Refused(*gcs_);
+  }
 }
 
 void HilLink::SendRecord(StreamEndpoint* ep, int stream, int64_t tick, const Channel& value) {
@@ -577,6 +647,7 @@ void HilLink::OnOutput(int64_t tick, int sink, const Channel& value) {
       armed |= cmd.throttle[k] != 0;
     }
     m.mode = armed ? 128 : 0;  // MAV_MODE_FLAG_SAFETY_ARMED
+    armed_ = armed;
     uint8_t frame[kMaxFrame];
     SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
     return;
@@ -685,6 +756,17 @@ std::string HilLink::Report() const {
     out += line;
   }
   out += "\n";
+  if (gcs_) {
+    const ParserStats& g = gcs_parser_.stats();
+    std::snprintf(line, sizeof line,
+                  "  ground station %s: %llu frames in, kill commands %llu (%llu unauthenticated, denied), "
+                  "unsupported %llu; CRC errors %llu, bad signatures %llu, replayed %llu\n",
+                  gcs_->url().text.c_str(), (unsigned long long)s.gcs_frames, (unsigned long long)s.gcs_kills,
+                  (unsigned long long)s.gcs_kills_unauthenticated, (unsigned long long)s.gcs_unsupported,
+                  (unsigned long long)g.crc_errors, (unsigned long long)g.bad_signature,
+                  (unsigned long long)g.replayed);
+    out += line;
+  }
   for (const StreamEndpoint* e : {eps_.mavlink.get(), eps_.side.get(), eps_.camera.get()}) {
     const StreamEndpoint::Stats t = e->stats();
     std::snprintf(line, sizeof line,

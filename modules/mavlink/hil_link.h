@@ -66,10 +66,11 @@ struct HilLinkStats {
   uint64_t side_records = 0, camera_records = 0;
   uint64_t malformed_records = 0;   // bad length or a value that does not decode
   uint64_t unknown_streams = 0;     // a record for a stream the hello did not name
-  uint64_t queue_overflow = 0;      // received values dropped: their input's queue was full
+  uint64_t queue_overflow = 0;      // a full queue: IMU samples folded, or another input's oldest dropped
   uint64_t late_samples = 0;        // stack: HIL_SENSOR delivered > 2 ms after its (mapped) time
   uint64_t imu_merged = 0;          // stack: IMU samples merged into the tick's one (see above)
   uint64_t motors_superseded = 0;   // world: commands replaced by a newer one in the same tick
+  uint64_t gcs_frames = 0, gcs_kills = 0, gcs_kills_unauthenticated = 0, gcs_unsupported = 0;
   uint64_t tx_refused = 0;          // writes the transmit ring refused
   uint64_t tx_after_close = 0;      // writes after the peer closed (not sent)
   int32_t max_queue_depth = 0;
@@ -95,6 +96,14 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   // skew. The side and camera streams are not signed: they are the simulator's wiring, the
   // part of HIL a real vehicle does not have.
   void EnableSigning(const SigningKey& key, uint64_t start_timestamp);
+  // Stack side: a ground station's MAVLink link (udp://HOST:PORT, sent to; its replies come back
+  // on the same socket). The stack sends HEARTBEAT at 1 Hz (armed flag from the motors) and
+  // takes COMMAND_LONG MAV_CMD_COMPONENT_ARM_DISARM with param1 0, param2 21196 (forced disarm)
+  // as the operator's kill switch: an io::Command kKill into the `command` input, authenticated
+  // only when the frame was signed with the link's key (EnableSigning), answered by
+  // COMMAND_ACK (accepted, or denied when unauthenticated: the failure detector refuses it and
+  // counts it too). Other commands are answered unsupported.
+  void AttachGcs(std::unique_ptr<StreamEndpoint> gcs);
   // Runs the hello over the side stream (blocking), last before the first tick: the world's
   // clock starts when it answers, the stack's when it reads the answer. Throws ConfigError
   // with the binding error.
@@ -150,6 +159,8 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   void SendRecord(StreamEndpoint* ep, int stream, int64_t tick, const Channel& value);
   void SendMavlink(const uint8_t* frame, size_t n);
   void SendHeartbeat();
+  void DrainGcs(int64_t tick);
+  void OnGcsFrame(const Frame& f, int64_t tick);
   Channel* Slot(int input);
   void MergeImuBacklog(Queue* q);
   void Refused(const StreamEndpoint& ep);
@@ -188,6 +199,12 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   int64_t tick_ = 0;
 
   RecordStream side_rx_, camera_rx_;
+  std::unique_ptr<StreamEndpoint> gcs_;
+  Parser gcs_parser_;
+  uint8_t gcs_seq_ = 0;
+  uint64_t gcs_counter_ = 0;
+  bool armed_ = false;
+  int in_command_ = -1;
   std::vector<uint8_t> tx_buf_;
   Hook sensor_sent_, actuator_echo_;
 };

@@ -197,7 +197,7 @@ SortiePhase ClassifyPhase(int32_t master_state, double horizontal_m, double heig
 
 const std::vector<std::string>& CommandNames() {
   static const std::vector<std::string> k = {"none", "force_takeoff", "force_land", "return_to_home",
-                                             "emergency_land", "end_mission"};
+                                             "emergency_land", "end_mission", "", "kill"};  // 6: missions come from the base
   return k;
 }
 
@@ -243,11 +243,13 @@ Scenario ParseScenarioChecked(const std::string& text, const std::string& file) 
       const auto& names = CommandNames();
       c.command = -1;
       for (size_t k = 1; k < names.size(); ++k) {
-        if (names[k] == name) c.command = static_cast<int32_t>(k);
+        if (!names[k].empty() && names[k] == name) c.command = static_cast<int32_t>(k);
       }
       if (c.command < 0) {
         std::string known;
-        for (size_t k = 1; k < names.size(); ++k) known += (known.empty() ? "" : ", ") + names[k];
+        for (size_t k = 1; k < names.size(); ++k) {
+          if (!names[k].empty()) known += (known.empty() ? "" : ", ") + names[k];
+        }
         throw ConfigError(where + ".command: unknown command '" + name + "' (known: " + known + ")");
       }
       c.line = n.Mark().line + 1;

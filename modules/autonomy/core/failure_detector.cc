@@ -13,6 +13,7 @@ const char* FailureReasonName(FailureReason r) {
     case FailureReason::kFlip: return "flip";
     case FailureReason::kTipOver: return "tip_over";
     case FailureReason::kImpact: return "impact";
+    case FailureReason::kKill: return "kill";
   }
   return "?";
 }
@@ -32,6 +33,14 @@ bool StepFailureDetector(const FailureDetectorParams& p, const FailureInputs& in
     return false;
   }
   if (s->reason != 0) return false;
+  if (in.kill) {
+    // The motors stop now, in flight too: the operator decided the vehicle falls.
+    s->reason = static_cast<int32_t>(FailureReason::kKill);
+    s->detected_t_ns = in.t_ns;
+    ++s->detections;
+    ++s->kills;
+    return true;
+  }
   const int64_t persist_ns = static_cast<int64_t>(std::llround(p.persist_s * 1e9));
   auto held_for = [&](bool cond, int64_t* since, int64_t ns) {
     if (!cond) {

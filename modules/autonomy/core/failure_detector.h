@@ -27,7 +27,8 @@
 
 namespace roost::autonomy {
 
-enum class FailureReason : int32_t { kNone = 0, kFlip = 1, kTipOver = 2, kImpact = 3 };
+// kKill: the operator's kill switch (an authenticated io::CommandKind::kKill), not a detection.
+enum class FailureReason : int32_t { kNone = 0, kFlip = 1, kTipOver = 2, kImpact = 3, kKill = 4 };
 const char* FailureReasonName(FailureReason r);
 
 struct FailureDetectorParams {
@@ -59,6 +60,7 @@ struct FailureInputs {
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
   double height_m = 0;             // estimated height above the landing point
   Eigen::Vector3d f_B_mps2 = Eigen::Vector3d::Zero();  // the IMU's specific force, body axes
+  bool kill = false;               // the operator's kill switch, this tick (authenticated)
 };
 
 struct FailureDetectorState {
@@ -70,6 +72,8 @@ struct FailureDetectorState {
   double tilt_rad = 0;             // last evaluated tilt
   double peak_force_mps2 = 0;      // largest specific force while armed (information)
   int32_t detections = 0;          // failures latched since start
+  uint64_t kill_counter = 0;       // the last kill command's counter (the adapter's)
+  int32_t kills = 0, kills_refused = 0;  // kill commands obeyed, and refused unauthenticated
 };
 
 // One step; returns true on the tick a failure is latched.

@@ -67,6 +67,29 @@ TEST(FailureDetector, UpsideDownLatchesAFlipAfterThePersistenceTime) {
   EXPECT_EQ(s.detections, 1);
 }
 
+TEST(FailureDetector, TheKillSwitchStopsTheMotorsOnItsTickInLevelFlight) {
+  FailureDetectorParams p;
+  FailureDetectorState s;
+  FailureInputs in = Level(0, 20.0);
+  EXPECT_EQ(Feed(p, in, 0, 100, &s), -1);
+  in.kill = true;
+  EXPECT_EQ(Feed(p, in, 100, 1, &s), 0);  // this tick, no persistence time
+  EXPECT_EQ(s.reason, static_cast<int32_t>(FailureReason::kKill));
+  EXPECT_EQ(s.detected_t_ns, 100 * kMs);
+  EXPECT_STREQ(FailureReasonName(FailureReason::kKill), "kill");
+  in.kill = false;
+  EXPECT_EQ(Feed(p, in, 101, 100, &s), -1);  // latched while armed
+  EXPECT_EQ(s.reason, static_cast<int32_t>(FailureReason::kKill));
+  in.armed = false;
+  EXPECT_EQ(Feed(p, in, 201, 1, &s), -1);
+  EXPECT_EQ(s.reason, 0);
+  // Disarmed, a kill has nothing to stop and latches nothing.
+  in.kill = true;
+  EXPECT_EQ(Feed(p, in, 202, 1, &s), -1);
+  EXPECT_EQ(s.reason, 0);
+  EXPECT_EQ(s.kills, 1);
+}
+
 TEST(FailureDetector, TipOverOnlyNearTheGround) {
   FailureDetectorParams p;
   FailureDetectorState s;
