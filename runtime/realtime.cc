@@ -80,10 +80,10 @@ int64_t LatencyHistogram::Percentile(double p) const {
 std::string LatencyHistogram::Format(const std::string& title) const {
   std::ostringstream os;
   char line[160];
-  std::snprintf(line, sizeof line, "%s: n=%lld mean=%.1f us max=%.1f us\n", title.c_str(),
-                static_cast<long long>(count_), mean_ns() / 1000.0,
-                static_cast<double>(max_) / 1000.0);
-  os << line;
+  // The title apart: a long one must not cut the numbers off.
+  std::snprintf(line, sizeof line, ": n=%lld mean=%.1f us max=%.1f us\n", static_cast<long long>(count_),
+                mean_ns() / 1000.0, static_cast<double>(max_) / 1000.0);
+  os << title << line;
   int64_t lo = 0;
   for (size_t i = 0; i < buckets_.size(); ++i) {
     if (buckets_[i] > 0) {

@@ -957,6 +957,13 @@ void AddWorldCommand(CLI::App& app) {
     link.Flush();
     std::fputs(link.Report().c_str(), stdout);
     std::fputs(latency.hist.Format("sensor-to-actuator latency (HIL_SENSOR sent to the controls computed from it received)").c_str(), stdout);
+    if (latency.hist.count() > 0) {
+      auto ms = [](int64_t ns) {
+        return ns == INT64_MAX ? std::string("> 10 ms") : "<= " + std::to_string(ns / 1'000'000.0).substr(0, 4) + " ms";
+      };
+      std::printf("sensor-to-actuator latency p99 %s, p99.9 %s (bucket upper bounds)\n",
+                  ms(latency.hist.Percentile(0.99)).c_str(), ms(latency.hist.Percentile(0.999)).c_str());
+    }
     std::fputs(touchdowns.Summary().c_str(), stdout);
     FinishRecorder(rec, static_cast<double>(r.ticks) * 1e-3);
   });
