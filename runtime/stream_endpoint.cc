@@ -196,7 +196,10 @@ StreamEndpoint::~StreamEndpoint() {
 
 void StreamEndpoint::Fail(const std::string& why) {
   bool expected = false;
-  if (error_set_.compare_exchange_strong(expected, true)) error_ = why;
+  if (error_set_.compare_exchange_strong(expected, true)) {
+    error_ = why;
+    error_ready_.store(true, std::memory_order_release);
+  }
   closed_.store(true, std::memory_order_release);
 }
 
@@ -250,7 +253,7 @@ StreamEndpoint::Stats StreamEndpoint::stats() const {
   s.rx_dropped = rx_dropped_.load();
   s.rx_stalls = rx_stalls_.load();
   s.closed = closed_.load(std::memory_order_acquire);
-  if (s.closed && error_set_.load()) s.error = error_;
+  if (error_ready_.load(std::memory_order_acquire)) s.error = error_;
   return s;
 }
 

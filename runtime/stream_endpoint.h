@@ -112,9 +112,9 @@ class StreamEndpoint {
   std::atomic<uint64_t> rx_bytes_{0}, tx_bytes_{0}, rx_datagrams_{0}, tx_messages_{0}, tx_dropped_{0},
       rx_dropped_{0}, rx_stalls_{0}, queued_{0}, sent_{0};
   std::atomic<int64_t> last_rx_wall_ns_{0};
-  // Written once by the failing thread before closed_ is set; read after closed_.
+  // Written once, by the first thread to fail (error_set_), then published by error_ready_.
   std::string error_;
-  std::atomic<bool> error_set_{false};
+  std::atomic<bool> error_set_{false}, error_ready_{false};
   // UDP, listening: the first peer heard from (sockaddr_storage bytes).
   alignas(8) uint8_t peer_[128] = {};
   uint32_t peer_len_ = 0;
