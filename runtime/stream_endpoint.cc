@@ -81,15 +81,19 @@ StreamUrl WithPort(const StreamUrl& u, int port) {
 
 ByteRing::ByteRing(size_t capacity) : buf_(RoundUpPow2(capacity < 64 ? 64 : capacity)), mask_(buf_.size() - 1) {}
 
-bool ByteRing::Push(const uint8_t* p, size_t n) {
+bool ByteRing::Push(const uint8_t* a, size_t na, const uint8_t* b, size_t nb) {
   const uint64_t head = head_.load(std::memory_order_relaxed);
   const uint64_t tail = tail_.load(std::memory_order_acquire);
-  if (buf_.size() - (head - tail) < n) return false;
-  const size_t at = head & mask_;
-  const size_t first = std::min(n, buf_.size() - at);
-  std::memcpy(buf_.data() + at, p, first);
-  std::memcpy(buf_.data(), p + first, n - first);
-  head_.store(head + n, std::memory_order_release);
+  if (buf_.size() - (head - tail) < na + nb) return false;
+  auto copy = [this](uint64_t at_pos, const uint8_t* p, size_t n) {
+    const size_t at = at_pos & mask_;
+    const size_t first = std::min(n, buf_.size() - at);
+    std::memcpy(buf_.data() + at, p, first);
+    std::memcpy(buf_.data(), p + first, n - first);
+  };
+  copy(head, a, na);
+  if (nb > 0) copy(head + na, b, nb);
+  head_.store(head + na + nb, std::memory_order_release);  // one publication for both
   return true;
 }
 
@@ -211,9 +215,9 @@ bool StreamEndpoint::Write(const uint8_t* p, size_t n) {
   const uint32_t len = static_cast<uint32_t>(n);
   uint8_t hdr[4];
   std::memcpy(hdr, &len, 4);
-  // Header and body are pushed by this one thread: check room for both first.
-  const size_t room = tx_.capacity() - (queued_.load(std::memory_order_relaxed) - sent_.load(std::memory_order_acquire));
-  if (closed_.load(std::memory_order_relaxed) || room < n + 4 || !tx_.Push(hdr, 4) || !tx_.Push(p, n)) {
+  // Header and body in one publication: the writer must never see a header whose body is not
+  // there yet (it did, under load, and sent stale bytes: the peer's parser skipped 80 kB).
+  if (closed_.load(std::memory_order_relaxed) || !tx_.Push(hdr, 4, p, n)) {
     tx_dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
@@ -317,7 +321,7 @@ void StreamEndpoint::WriterLoop() {
     uint32_t len = 0;
     tx_.Pop(reinterpret_cast<uint8_t*>(&len), 4);
     if (msg.size() < len) msg.resize(len);
-    // The producer pushed the body before it counted the message; it is all there.
+    // Header and body were published together: the body is all there.
     tx_.Pop(msg.data(), len);
     if (url_.udp && !udp_peer_known_.load(std::memory_order_acquire)) {
       // Nobody to answer yet: a listening UDP end learns its peer from the first datagram.

@@ -42,7 +42,9 @@ class ByteRing {
  public:
   explicit ByteRing(size_t capacity);
   // Producer: all n bytes or none.
-  bool Push(const uint8_t* p, size_t n);
+  bool Push(const uint8_t* p, size_t n) { return Push(p, n, nullptr, 0); }
+  // Producer: a then b, published together (a consumer never sees a without b), or neither.
+  bool Push(const uint8_t* a, size_t na, const uint8_t* b, size_t nb);
   // Consumer: up to cap bytes; returns how many.
   size_t Pop(uint8_t* out, size_t cap);
   // Consumer: bytes readable now.

@@ -815,6 +815,7 @@ void AddGcsCommand(CLI::App& app) {
   auto* url = Keep<std::string>("udp://127.0.0.1:14550");
   auto* key_file = Keep<std::string>();
   auto* kill_after_s = Keep<double>(-1.0);
+  auto* kill_after_armed_s = Keep<double>(-1.0);
   auto* seconds = Keep<double>(30.0);
   CLI::App* cmd = app.add_subcommand(
       "gcs", "A minimal ground station: listens for a vehicle's HEARTBEAT (roost run --gcs) and prints its state; "
@@ -822,8 +823,10 @@ void AddGcsCommand(CLI::App& app) {
   cmd->add_option("url", *url, "listen here (udp://HOST:PORT)")->capture_default_str();
   cmd->add_option("--mavlink-key", *key_file, "sign with this pre-shared key (the vehicle's --mavlink-key)");
   cmd->add_option("--kill-after-s", *kill_after_s, "send the kill switch this long after the first heartbeat");
+  cmd->add_option("--kill-after-armed-s", *kill_after_armed_s,
+                  "send the kill switch this long after the first heartbeat that says armed");
   cmd->add_option("--seconds", *seconds, "stop listening after this long")->capture_default_str();
-  cmd->callback([url, key_file, kill_after_s, seconds] {
+  cmd->callback([url, key_file, kill_after_s, kill_after_armed_s, seconds] {
     const StreamUrl u = ParseStreamUrl(*url);
     if (!u.udp) throw ConfigError(*url + ": a ground station listens on udp://HOST:PORT");
     auto ep = StreamEndpoint::Open(u, StreamEndpoint::Role::kListen, StreamEndpoint::Options{});
@@ -838,7 +841,7 @@ void AddGcsCommand(CLI::App& app) {
     if (signing) po.key = &key;
     mavlink::Parser parser(po);
     const int64_t t0 = WallClockNs();
-    int64_t first_hb = -1;
+    int64_t first_hb = -1, first_armed = -1;
     bool sent = false, acked = false;
     uint8_t seq = 0, last_base_mode = 255;
     int heartbeats = 0;
@@ -854,6 +857,7 @@ void AddGcsCommand(CLI::App& app) {
           f.Decode(&h);
           ++heartbeats;
           if (first_hb < 0) first_hb = WallClockNs();
+          if (first_armed < 0 && (h.base_mode & 128)) first_armed = WallClockNs();
           if (h.base_mode != last_base_mode) {
             std::printf("vehicle %d: %s%s\n", f.header.sysid, (h.base_mode & 128) ? "armed" : "disarmed",
                         f.is_signed ? " (signed)" : "");
@@ -869,8 +873,11 @@ void AddGcsCommand(CLI::App& app) {
           if (a.result != 0) SetExitCode(5);
         }
       });
-      if (!sent && first_hb >= 0 && *kill_after_s >= 0 &&
-          WallClockNs() - first_hb >= static_cast<int64_t>(*kill_after_s * 1e9)) {
+      const bool after_first = first_hb >= 0 && *kill_after_s >= 0 &&
+                               WallClockNs() - first_hb >= static_cast<int64_t>(*kill_after_s * 1e9);
+      const bool after_armed = first_armed >= 0 && *kill_after_armed_s >= 0 &&
+                               WallClockNs() - first_armed >= static_cast<int64_t>(*kill_after_armed_s * 1e9);
+      if (!sent && (after_first || after_armed)) {
         mavlink::CommandLong c;
         c.target_system = 1;
         c.target_component = 1;

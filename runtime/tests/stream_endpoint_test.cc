@@ -62,14 +62,21 @@ int FreePort(bool udp) {
   return port;
 }
 
+// Reads until `want` bytes came, the peer closed with nothing left, or 5 s without a byte.
 std::vector<uint8_t> ReadAll(StreamEndpoint* e, size_t want) {
   std::vector<uint8_t> got;
   uint8_t buf[4096];
   EXPECT_TRUE(e->WaitReadable(1, 5.0) || want == 0);
-  for (int i = 0; i < 5000 && got.size() < want; ++i) {
+  for (int idle = 0; idle < 5000 && got.size() < want;) {
     const size_t n = e->Read(buf, sizeof buf);
     got.insert(got.end(), buf, buf + n);
-    if (n == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (n > 0) {
+      idle = 0;
+      continue;
+    }
+    if (e->stats().closed && !e->WaitReadable(1, 0.0)) break;
+    ++idle;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return got;
 }
@@ -102,6 +109,34 @@ TEST(StreamEndpoint, TcpCarriesEveryByteInOrderBothWays) {
   EXPECT_NE(srv->stats().error.find("closed"), std::string::npos) << srv->stats().error;
   EXPECT_FALSE(srv->Write(back, 3));
   EXPECT_EQ(srv->stats().tx_dropped, 1u);
+}
+
+// The writer thread drains while the tick thread writes: a message is never seen by halves (a
+// header whose body was not yet in the ring went out with stale bytes behind it).
+TEST(StreamEndpoint, HundredsOfThousandsOfMessagesArriveWholeWhileTheWriterDrains) {
+  const StreamUrl url = ParseStreamUrl("tcp://127.0.0.1:" + std::to_string(FreePort(false)));
+  StreamEndpoint::Options o;
+  o.open_timeout_s = 5;
+  o.tx_bytes = 1 << 16;  // small: wraps often, and the writer keeps up just behind the producer
+  auto server = std::async(std::launch::async, [&] { return StreamEndpoint::Open(url, StreamEndpoint::Role::kListen, o); });
+  auto client = StreamEndpoint::Open(url, StreamEndpoint::Role::kConnect, o);
+  auto srv = server.get();
+  constexpr int kMessages = 300000;
+  std::vector<uint8_t> sent;
+  sent.reserve(kMessages * 40);
+  auto reader = std::async(std::launch::async, [&] { return ReadAll(srv.get(), size_t{0} - 1); });
+  for (int m = 0; m < kMessages; ++m) {
+    uint8_t msg[64];
+    const size_t len = 1 + static_cast<size_t>(m * 31 % 63);
+    for (size_t k = 0; k < len; ++k) msg[k] = static_cast<uint8_t>(m + k * 13);
+    while (!client->Write(msg, len)) std::this_thread::yield();  // full: the writer catches up
+    sent.insert(sent.end(), msg, msg + len);
+  }
+  ASSERT_TRUE(client->Flush(10.0));
+  client.reset();  // closes: the reader's ReadAll ends once the bytes stop
+  const std::vector<uint8_t> got = reader.get();
+  ASSERT_EQ(got.size(), sent.size());
+  EXPECT_TRUE(got == sent);
 }
 
 TEST(StreamEndpoint, AFullTransmitRingRefusesAndCounts) {
