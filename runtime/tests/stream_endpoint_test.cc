@@ -111,8 +111,10 @@ TEST(StreamEndpoint, TcpCarriesEveryByteInOrderBothWays) {
   EXPECT_EQ(srv->stats().tx_dropped, 1u);
 }
 
-// The writer thread drains while the tick thread writes: a message is never seen by halves (a
-// header whose body was not yet in the ring went out with stale bytes behind it).
+// The writer thread drains while the tick thread writes, through many wrap-arounds, and every
+// byte arrives in order. (It does not reproduce the half-published message of 1e605f1 on an idle
+// machine: that needed the tick thread preempted between two pushes, seen only under load. The
+// fix is structural, one publication per message.)
 TEST(StreamEndpoint, HundredsOfThousandsOfMessagesArriveWholeWhileTheWriterDrains) {
   const StreamUrl url = ParseStreamUrl("tcp://127.0.0.1:" + std::to_string(FreePort(false)));
   StreamEndpoint::Options o;
