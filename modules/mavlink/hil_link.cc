@@ -104,10 +104,9 @@ void HilLink::Queue::Pop() {
 
 HilLink::Endpoints HilLink::Open(const std::string& url, HilSide side, double timeout_s) {
   const StreamUrl mav = ParseStreamUrl(url);
-  StreamUrl side_url = WithPort(mav, mav.port + 1), cam_url = WithPort(mav, mav.port + 2);
-  side_url.udp = cam_url.udp = false;  // records need a stream; frames exceed a datagram
-  side_url = WithPort(side_url, side_url.port);
-  cam_url = WithPort(cam_url, cam_url.port);
+  StreamUrl tcp = mav;
+  tcp.udp = false;  // records need a stream, and a frame exceeds a datagram
+  const StreamUrl side_url = WithPort(tcp, mav.port + 1), cam_url = WithPort(tcp, mav.port + 2);
   const StreamEndpoint::Role role =
       side == HilSide::kWorld ? StreamEndpoint::Role::kListen : StreamEndpoint::Role::kConnect;
   StreamEndpoint::Options o;
