@@ -95,6 +95,7 @@ Channel* HilLink::Queue::PushSlot() {
   return c;
 }
 const Channel* HilLink::Queue::Front() const { return size ? slots[head].get() : nullptr; }
+void HilLink::Queue::DropBack() { --size; }
 void HilLink::Queue::Pop() {
   head = (head + 1) % slots.size();
   --size;
@@ -370,8 +371,8 @@ void HilLink::ShiftTime(int input, Channel* value) const {
 void HilLink::Produce(int64_t tick, InputBoundary& boundary) {
   tick_ = tick;
   DrainMavlink(tick);
-  DrainRecords(&side_rx_, tick, &stats_.side_records);
-  DrainRecords(&camera_rx_, tick, &stats_.camera_records);
+  DrainRecords(&side_rx_, &stats_.side_records);
+  DrainRecords(&camera_rx_, &stats_.camera_records);
   if (gcs_) DrainGcs(tick);
   for (size_t i = 0; i < queues_.size(); ++i) {
     Queue& q = queues_[i];
@@ -388,9 +389,7 @@ void HilLink::Produce(int64_t tick, InputBoundary& boundary) {
       const auto& s = *static_cast<const io::ImuSample*>(q.Front()->data());
       if (s.t_ns < tick * kTickNs - 2 * kTickNs) ++stats_.late_samples;
       last_sensor_time_us_ = static_cast<uint64_t>(s.t_ns - stats_.time_offset_ns) / 1000;
-    }
-    if (side_ == HilSide::kStack && static_cast<int>(i) == in_imu_) {
-      last_imu_t_ns_ = static_cast<const io::ImuSample*>(q.Front()->data())->t_ns;
+      last_imu_t_ns_ = s.t_ns;
     }
     boundary.Deliver(tick, static_cast<int>(i), q.Front()->data());
     q.Pop();
@@ -539,7 +538,7 @@ void HilLink::OnFrame(const Frame& f, int64_t tick) {
   ++stats_.other_mavlink;
 }
 
-void HilLink::DrainRecords(RecordStream* rs, int64_t /*tick*/, uint64_t* counter) {
+void HilLink::DrainRecords(RecordStream* rs, uint64_t* counter) {
   for (;;) {
     const size_t room = rs->buf.size() - rs->have;
     const size_t n = room ? rs->ep->Read(rs->buf.data() + rs->have, room) : 0;
@@ -570,7 +569,7 @@ void HilLink::DrainRecords(RecordStream* rs, int64_t /*tick*/, uint64_t* counter
       const std::string_view body(reinterpret_cast<const char*>(p) + kRecordHeader, len - 10);
       if (!c->type().decode(body, c->mutable_data())) {
         ++stats_.malformed_records;
-        queues_[static_cast<size_t>(input)].size--;  // give the slot back
+        queues_[static_cast<size_t>(input)].DropBack();  // give the slot back
         continue;
       }
       ShiftTime(input, c);

@@ -137,6 +137,7 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
     Channel* PushSlot();           // nullptr when full
     const Channel* Front() const;
     void Pop();
+    void DropBack();               // the newest slot, taken by PushSlot, given back
   };
   struct Hook {
     void (*fn)(void*, uint64_t) = nullptr;
@@ -154,7 +155,7 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   void HandshakeStack(double timeout_s);
   void HandshakeWorld(double timeout_s);
   void DrainMavlink(int64_t tick);
-  void DrainRecords(RecordStream* rs, int64_t tick, uint64_t* counter);
+  void DrainRecords(RecordStream* rs, uint64_t* counter);
   void OnFrame(const Frame& f, int64_t tick);
   void SendRecord(StreamEndpoint* ep, int stream, int64_t tick, const Channel& value);
   void SendMavlink(const uint8_t* frame, size_t n);
