@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "runtime/config_error.h"
@@ -258,11 +259,32 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& bui
     edges.push_back({from, to, c.delay, c.line});
   }
 
-  // 4. Every input port needs exactly one producer; every boundary stream a consumer.
+  // 4. Every input port needs exactly one producer, unless the schedule leaves it unconnected
+  // by name; every boundary stream a consumer.
+  std::set<std::pair<int, int>> unconnected;
+  for (const ScheduleUnconnected& u : s.unconnected) {
+    int inst = -1, port = -1;
+    for (size_t i = 0; i < g->instances_.size() && inst < 0; ++i) {
+      if (g->instances_[i].name != u.port.instance) continue;
+      inst = static_cast<int>(i);
+      for (size_t p = 0; p < g->instances_[i].ports.size(); ++p) {
+        const auto& d = g->instances_[i].ports[p];
+        if (d.name == u.port.port && d.dir == PortDecl::Dir::kInput) port = static_cast<int>(p);
+      }
+    }
+    const std::string name = u.port.instance + "." + u.port.port;
+    if (inst < 0 || port < 0) throw ConfigError(s.At(u.line) + "unconnected: '" + name + "' is not an input port of an instance");
+    if (producer_line.count({inst, port})) {
+      throw ConfigError(s.At(u.line) + "unconnected: '" + name + "' has a producer (line " +
+                        std::to_string(producer_line.at({inst, port})) + ")");
+    }
+    unconnected.insert({inst, port});
+  }
   for (size_t i = 0; i < g->instances_.size(); ++i) {
     const auto& inst = g->instances_[i];
     for (size_t p = 0; p < inst.ports.size(); ++p) {
       if (inst.ports[p].dir != PortDecl::Dir::kInput) continue;
+      if (unconnected.count({static_cast<int>(i), static_cast<int>(p)})) continue;
       if (!producer_line.count({static_cast<int>(i), static_cast<int>(p)})) {
         throw ConfigError(s.At(s.instances[i].line) + "instance '" + inst.name + "': input '" +
                           inst.ports[p].name + "' (" + std::string(inst.ports[p].type->name) +
@@ -323,7 +345,14 @@ std::unique_ptr<Graph> Graph::Build(const Schedule& s, const ModuleRegistry& bui
                       "reorder them or declare the edge with 'delay: 1'");
   }
 
-  // 6. Bind inputs; delayed edges read a latched copy updated at the end of each tick.
+  // 6. Bind inputs; delayed edges read a latched copy updated at the end of each tick. An input
+  // left unconnected reads a channel of its own that nothing writes.
+  for (const auto& [inst, port] : unconnected) {
+    PortDecl& d = g->instances_[inst].ports[port];
+    Channel* c = g->AddChannel(d.type->make_channel(), g->instances_[inst].name + "." + d.name + "@unconnected");
+    c->set_on_write(nullptr, nullptr);
+    d.bind(d.port, c);
+  }
   std::map<const Channel*, Channel*> latch_of;
   std::map<std::pair<int, const Channel*>, Channel*> let_input_of;  // (job, source) → latched copy
   for (const auto& e : edges) {

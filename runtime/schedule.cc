@@ -117,15 +117,19 @@ class Parser {
     return {s.substr(0, dot), s.substr(dot + 1)};
   }
 
-  // A later document of the text: a schedule that extends the one before it. It adds
-  // plugins, instances, connections and outputs, and may rename the schedule; the rate groups,
-  // inputs, world and log policy stay the base's.
+  // A later document of the text: a schedule that extends the one before it. It may remove
+  // instances, inputs and outputs of the base (`remove:`), then adds plugins, inputs,
+  // instances, connections, outputs and log records, and may rename the schedule and name a
+  // world of its own; the rate groups and log policy stay the base's.
   void ParseExtension(const YAML::Node& root) {
     if (!root || !root.IsMap()) throw ConfigError(s_->At(Line(root)) + "a schedule must be a YAML map");
-    CheckKeys(root, {"schedule", "description", "extends", "plugins", "instances", "connections",
-                     "outputs", "defines", "log"},
+    CheckKeys(root, {"schedule", "description", "extends", "world", "remove", "plugins", "instances",
+                     "connections", "unconnected", "inputs", "outputs", "defines", "log"},
               "schedule (extending " + s_->name + ")");
     s_->name = Str(root, "schedule", "schedule");
+    if (root["world"]) s_->world = Str(root, "world", "schedule");  // resolved by the loader
+    Remove(root);
+    Inputs(root);
     Plugins(root);
     Instances(root, false);
     Connections(root);
@@ -141,7 +145,7 @@ class Parser {
     // `defines:` holds YAML anchors that several instances' params share (a station's
     // position, say); the parser ignores its content.
     CheckKeys(root, {"schedule", "description", "world", "groups", "inputs", "outputs",
-                     "instances", "connections", "log", "defines", "plugins"},
+                     "instances", "connections", "unconnected", "log", "defines", "plugins"},
               "schedule");
     s_->name = Str(root, "schedule", "schedule");
     if (root["world"]) s_->world = Str(root, "world", "schedule");
@@ -174,18 +178,7 @@ class Parser {
       for (int32_t r : kAllowedRatesHz) s_->groups.push_back({r, DefaultPhase(r), 1'000'000, false, 0, 0});
     }
 
-    if (const YAML::Node in = root["inputs"]) {
-      if (!in.IsSequence()) Fail(in, "inputs: expected a list");
-      std::set<std::string> seen;
-      for (const auto& n : in) {
-        const std::string what = "inputs[" + std::to_string(s_->inputs.size()) + "]";
-        CheckKeys(n, {"name", "type", "description"}, what);
-        ScheduleInput i{Str(n, "name", what), Str(n, "type", what), Line(n)};
-        if (!seen.insert(i.name).second) Fail(n, what + ": input '" + i.name + "' listed twice");
-        s_->inputs.push_back(i);
-      }
-    }
-
+    Inputs(root);
     Plugins(root);
     Instances(root, true);
     Connections(root);
@@ -194,6 +187,74 @@ class Parser {
   }
 
  private:
+  void Inputs(const YAML::Node& root) {
+    const YAML::Node in = root["inputs"];
+    if (!in) return;
+    if (!in.IsSequence()) Fail(in, "inputs: expected a list");
+    std::set<std::string> seen;
+    for (const auto& i : s_->inputs) seen.insert(i.name);
+    for (const auto& n : in) {
+      const std::string what = "inputs[" + std::to_string(s_->inputs.size()) + "]";
+      CheckKeys(n, {"name", "type", "description"}, what);
+      ScheduleInput i{Str(n, "name", what), Str(n, "type", what), Line(n)};
+      if (!seen.insert(i.name).second) Fail(n, what + ": input '" + i.name + "' listed twice");
+      s_->inputs.push_back(i);
+    }
+  }
+
+  // An extension's `remove: {instances: [...], inputs: [...], outputs: [...]}`: taken out of the
+  // base before anything is added, with every connection, output and log record that names
+  // them (a role that hands a base's job to another processor: issue 21's companion).
+  void Remove(const YAML::Node& root) {
+    const YAML::Node r = root["remove"];
+    if (!r) return;
+    if (!r.IsMap()) Fail(r, "remove: expected a map of instances, inputs, outputs");
+    CheckKeys(r, {"instances", "inputs", "outputs"}, "remove");
+    auto names = [&](const char* key) {
+      std::vector<std::pair<std::string, YAML::Node>> v;
+      if (const YAML::Node l = r[key]) {
+        if (!l.IsSequence()) Fail(l, std::string("remove.") + key + ": expected a list of names");
+        for (const auto& n : l) {
+          if (!n.IsScalar() || n.Scalar().empty()) Fail(n, std::string("remove.") + key + ": each entry is a name");
+          v.push_back({n.Scalar(), n});
+        }
+      }
+      return v;
+    };
+    for (const auto& [name, node] : names("instances")) {
+      auto it = std::find_if(s_->instances.begin(), s_->instances.end(),
+                             [&](const ScheduleInstance& i) { return i.name == name; });
+      if (it == s_->instances.end()) Fail(node, "remove.instances: no instance '" + name + "' in the base");
+      for (const std::string* f : {&s_->log.rotate_on, &s_->log.keep_if}) {
+        if (f->rfind(name + ".", 0) == 0) Fail(node, "remove.instances: '" + name + "' is the base's log." + (f == &s_->log.rotate_on ? "rotate_on" : "keep_if"));
+      }
+      // Rebuilt, not erased: erase would assign YAML::Nodes over each other, and a Node's
+      // assignment writes into the node it refers to (another instance's params).
+      std::vector<ScheduleInstance> kept;
+      for (auto i = s_->instances.begin(); i != s_->instances.end(); ++i) {
+        if (i != it) kept.push_back(*i);
+      }
+      s_->instances.swap(kept);
+      std::erase_if(s_->connections, [&](const ScheduleConnection& c) { return c.from.instance == name || c.to.instance == name; });
+      std::erase_if(s_->outputs, [&](const ScheduleOutput& o) { return o.from.instance == name; });
+      std::erase_if(s_->unconnected, [&](const ScheduleUnconnected& u) { return u.port.instance == name; });
+      std::erase_if(s_->log.record, [&](const ScheduleRecord& rec) { return rec.channel.rfind(name + ".", 0) == 0; });
+    }
+    for (const auto& [name, node] : names("inputs")) {
+      const size_t before = s_->inputs.size();
+      std::erase_if(s_->inputs, [&](const ScheduleInput& i) { return i.name == name; });
+      if (s_->inputs.size() == before) Fail(node, "remove.inputs: no input '" + name + "' in the base");
+      std::erase_if(s_->connections, [&](const ScheduleConnection& c) {
+        return c.from.instance == kInputInstance && c.from.port == name;
+      });
+    }
+    for (const auto& [name, node] : names("outputs")) {
+      const size_t before = s_->outputs.size();
+      std::erase_if(s_->outputs, [&](const ScheduleOutput& o) { return o.name == name; });
+      if (s_->outputs.size() == before) Fail(node, "remove.outputs: no output '" + name + "' in the base");
+    }
+  }
+
   void Plugins(const YAML::Node& root) {
     const YAML::Node p = root["plugins"];
     if (!p) return;
@@ -253,6 +314,17 @@ class Parser {
         conn.delay = static_cast<int>(d);
         conn.line = Line(n);
         s_->connections.push_back(conn);
+      }
+    }
+    if (const YAML::Node u = root["unconnected"]) {
+      if (!u.IsSequence()) Fail(u, "unconnected: expected a list of instance.port inputs");
+      for (size_t k = 0; k < u.size(); ++k) {
+        const std::string what = "unconnected[" + std::to_string(k) + "]";
+        if (!u[k].IsScalar()) Fail(u[k], what + ": expected 'instance.port'");
+        YAML::Node wrap;
+        wrap["port"] = u[k];
+        ScheduleUnconnected e{Endpoint(wrap, "port", what), Line(u[k])};
+        s_->unconnected.push_back(e);
       }
     }
   }
@@ -442,8 +514,10 @@ Schedule LoadScheduleFileAt(const std::string& path, int depth) {
 
   // `extends: base.yaml` (relative to this file): the base's text first, then this file's.
   std::string base_path;
+  bool own_world = false;  // an extension that names a world of its own
   try {
     const YAML::Node root = YAML::Load(own);
+    own_world = root && root.IsMap() && root["world"];
     if (root && root.IsMap() && root["extends"]) {
       if (!root["extends"].IsScalar() || root["extends"].Scalar().empty()) {
         throw ConfigError(path + ":" + std::to_string(root["extends"].Mark().line + 1) +
@@ -473,7 +547,8 @@ Schedule LoadScheduleFileAt(const std::string& path, int depth) {
     text += "---\n" + own;
     segs.push_back({base_lines + 2, path});
     s = ParseSchedule(text, path, segs);
-    s.world = base.world;  // resolved against the base's own directory
+    // The base's world resolved against the base's own directory; an extension's against its.
+    s.world = own_world ? (dir / s.world).lexically_normal().string() : base.world;
   }
   for (SchedulePlugin& p : s.plugins) {
     std::string owner = path;

@@ -51,6 +51,14 @@ struct ScheduleConnection {
   int line = 0;
 };
 
+// An input port deliberately left without a producer (`unconnected:`): it reads its type's
+// defaults. A module reused where part of its inputs do not exist (a flight controller's
+// estimator has no camera) says so in the schedule instead of being fed a stand-in.
+struct ScheduleUnconnected {
+  ScheduleEndpoint port;
+  int line = 0;
+};
+
 struct ScheduleInput {
   std::string name;
   std::string type;  // message type name, checked against the consuming ports
@@ -105,6 +113,7 @@ struct Schedule {
   std::vector<ScheduleGroup> groups;
   std::vector<ScheduleInstance> instances;
   std::vector<ScheduleConnection> connections;
+  std::vector<ScheduleUnconnected> unconnected;
   std::vector<ScheduleInput> inputs;
   std::vector<ScheduleOutput> outputs;
   ScheduleLog log;

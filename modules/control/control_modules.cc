@@ -109,6 +109,32 @@ class PositionModule final : public StatefulModule<PositionModuleState> {
   Output<AttitudeTarget> target_;
 };
 
+// Body rates, mixer and motor map: an attitude command to the four throttles, and the status.
+void Drive(const VehicleModel& m, const AttitudeGains& g, const AttitudeCommand& ac, const Eigen::Vector3d& omega_B,
+           io::MotorCommand* cmd, ControlStatus* st) {
+  const MixerOutput o = Mix(m, ac.thrust_n, RateControl(m, g, ac.omega_ref_B_radps, omega_B));
+  for (int i = 0; i < 4; ++i) {
+    cmd->throttle[i] = ThrottleForSpeed(m, o.rotor_radps[i]);
+    st->rotor_cmd_radps[i] = o.rotor_radps[i];
+  }
+  st->thrust_n = o.thrust_applied_n;
+  st->torque_B_nm = o.torque_applied_B;
+  st->saturated_rp = o.saturated_rp;
+  st->saturated_yaw = o.saturated_yaw;
+  st->saturated_thrust = o.saturated_thrust;
+}
+
+// Armed, no control authority used: every rotor at idle.
+void Idle(const VehicleModel& m, io::MotorCommand* cmd, ControlStatus* st) {
+  for (int i = 0; i < 4; ++i) {
+    cmd->throttle[i] = ThrottleForSpeed(m, m.rotor_idle_radps);
+    st->rotor_cmd_radps[i] = m.rotor_idle_radps;
+  }
+  st->thrust_n = 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps;
+}
+
+double MaxThrust(const VehicleModel& m) { return 4 * m.k_thrust * m.rotor_max_radps * m.rotor_max_radps; }
+
 // ---- control.attitude -------------------------------------------------------------------------
 
 struct AttitudeModuleParams {
@@ -166,41 +192,19 @@ class AttitudeModule final : public StatefulModule<AttitudeModuleState> {
       if (stale) ++state_.stale_ticks;
       const AttitudeCommand ac = AttitudeControl(m, p_.gains, a_cmd, yaw,
                                                  stale ? Eigen::Vector3d::Zero() : t.omega_ff_B_radps, n.q_WB);
-      const Eigen::Vector3d tau = RateControl(m, p_.gains, ac.omega_ref_B_radps, n.omega_B_radps);
-      const MixerOutput o = Mix(m, ac.thrust_n, tau);
-      for (int i = 0; i < 4; ++i) {
-        cmd.throttle[i] = ThrottleForSpeed(m, o.rotor_radps[i]);
-        st.rotor_cmd_radps[i] = o.rotor_radps[i];
-      }
-      st.thrust_n = o.thrust_applied_n;
-      st.torque_B_nm = o.torque_applied_B;
-      st.saturated_rp = o.saturated_rp;
-      st.saturated_yaw = o.saturated_yaw;
-      st.saturated_thrust = o.saturated_thrust;
+      Drive(m, p_.gains, ac, n.omega_B_radps, &cmd, &st);
       st.target_stale = stale;
     } else if (mode == Motors::kDescend && n.status != 0 && n.q_WB.coeffs().allFinite() &&
                n.v_W_mps.allFinite()) {
       // Emergency descent without a position solution: level at the current heading, thrust
       // from the vertical speed error alone; the gyro-propagated attitude outlives the rest.
-      const double a_z = p_.descend_gain_hz * (-p_.descend_speed_mps - n.v_W_mps.z());
-      const double thrust = std::clamp(m.mass_kg * (m.gravity_mps2 + a_z), 0.3 * st.hover_thrust_n,
-                                       1.5 * st.hover_thrust_n);
+      const double thrust = DescendThrust(m, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z());
       const Eigen::Quaterniond q_level = dmath::QuatYaw(estimator::Yaw(n.q_WB));
       const AttitudeCommand ac = AttitudeControlQ(m, p_.gains, q_level, thrust, Eigen::Vector3d::Zero(), n.q_WB);
-      const MixerOutput o = Mix(m, ac.thrust_n, RateControl(m, p_.gains, ac.omega_ref_B_radps, n.omega_B_radps));
-      for (int i = 0; i < 4; ++i) {
-        cmd.throttle[i] = ThrottleForSpeed(m, o.rotor_radps[i]);
-        st.rotor_cmd_radps[i] = o.rotor_radps[i];
-      }
-      st.thrust_n = o.thrust_applied_n;
-      st.torque_B_nm = o.torque_applied_B;
+      Drive(m, p_.gains, ac, n.omega_B_radps, &cmd, &st);
     } else if (mode != Motors::kOff) {
       // Armed without a usable estimate, or at idle: rotors at idle, no control authority used.
-      for (int i = 0; i < 4; ++i) {
-        cmd.throttle[i] = ThrottleForSpeed(m, m.rotor_idle_radps);
-        st.rotor_cmd_radps[i] = m.rotor_idle_radps;
-      }
-      st.thrust_n = 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps;
+      Idle(m, &cmd, &st);
     } else {
       cmd.throttle = {0, 0, 0, 0};
     }
@@ -218,6 +222,253 @@ class AttitudeModule final : public StatefulModule<AttitudeModuleState> {
   Output<ControlStatus> status_;
 };
 
+// ---- control.offboard ---------------------------------------------------------------------------
+
+struct OffboardModuleParams {
+  VehicleModel vehicle;
+  AttitudeGains gains;
+  int64_t target_timeout_ns = 50'000'000;
+  double descend_speed_mps = 0.5;
+  double descend_gain_hz = 2.0;
+  int32_t send_every_ticks = 5;  // 200 Hz: each position-loop target, once
+  static constexpr std::string_view kTypeName = "roost.control.OffboardModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "vehicle", s.vehicle);
+    v(2, "gains", s.gains);
+    v(3, "target_timeout_ns", s.target_timeout_ns, {.unit = "ns", .min = 5e6, .max = 1e9});
+    v(4, "descend_speed_mps", s.descend_speed_mps, {.unit = "m/s", .min = 0.1, .max = 3});
+    v(5, "descend_gain_hz", s.descend_gain_hz, {.unit = "1/s", .min = 0.1, .max = 20});
+    v(6, "send_every_ticks", s.send_every_ticks, {.unit = "ticks", .min = 1, .max = 100});
+  }
+};
+
+struct OffboardModuleState {
+  int64_t stale_ticks = 0;
+  bool sent_armed = false, sent_force = false;
+  static constexpr std::string_view kTypeName = "roost.control.OffboardModuleState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "stale_ticks", s.stale_ticks);
+    v(2, "sent_armed", s.sent_armed);
+    v(3, "sent_force", s.sent_force);
+  }
+};
+
+// The companion role's end of the attitude loop: what control.attitude decides per mode, sent
+// as an attitude and thrust setpoint to a flight controller that closes the loop itself.
+class OffboardModule final : public StatefulModule<OffboardModuleState> {
+ public:
+  explicit OffboardModule(ModuleInit& init) : p_(init.Params<OffboardModuleParams>()) {
+    init.Declare("target", &target_);
+    init.Declare("nav", &nav_);
+    init.Declare("mode", &mode_);
+    init.Declare("failure", &failure_);
+    init.Declare("fc", &fc_);
+    init.Declare("setpoint", &setpoint_);
+    init.Declare("status", &status_);
+  }
+  void Step(const TickContext& ctx) override {
+    const VehicleModel& m = p_.vehicle;
+    const bool cut = failure_.Get().reason != 0;
+    const Motors mode = cut ? Motors::kOff : mode_.Get().motors;
+    const estimator::NavState& n = nav_.Get();
+    io::AttitudeSetpoint sp;
+    sp.t_ns = ctx.t_ns;
+    sp.armed = mode != Motors::kOff;
+    sp.force = cut;
+    bool stale = false;
+    if (mode == Motors::kFly && NavUsable(n)) {
+      const AttitudeTarget& t = target_.Get();
+      stale = !t.active || ctx.t_ns - t.t_ns > p_.target_timeout_ns;
+      if (stale) ++state_.stale_ticks;
+      const AttitudeCommand ac =
+          AttitudeControl(m, p_.gains, stale ? Eigen::Vector3d::Zero() : t.a_cmd_W_mps2,
+                          stale ? estimator::Yaw(n.q_WB) : t.yaw_rad, Eigen::Vector3d::Zero(), n.q_WB);
+      sp.q_WB = ac.q_des_WB;
+      sp.thrust = ac.thrust_n / MaxThrust(m);
+      if (!stale) sp.omega_ff_B_radps = t.omega_ff_B_radps;
+    } else if (mode == Motors::kDescend && n.status != 0 && n.q_WB.coeffs().allFinite() && n.v_W_mps.allFinite()) {
+      sp.q_WB = dmath::QuatYaw(estimator::Yaw(n.q_WB));
+      sp.thrust = DescendThrust(m, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z()) / MaxThrust(m);
+    } else if (n.q_WB.coeffs().allFinite()) {
+      sp.q_WB = dmath::QuatYaw(estimator::Yaw(n.q_WB));  // idle or off: level, thrust 0
+    }
+    // Every position-loop target once, and at once whatever changes the arming.
+    const bool arming_changed = sp.armed != state_.sent_armed || sp.force != state_.sent_force;
+    if (arming_changed || ctx.tick % p_.send_every_ticks == 0) {
+      state_.sent_armed = sp.armed;
+      state_.sent_force = sp.force;
+      setpoint_.Write(sp, ctx);
+    }
+    if (ctx.tick % 5 == 0) {
+      // For the rotor monitor: the controller's rotors from what it reports (ATTITUDE_TARGET's
+      // thrust and HEARTBEAT's armed flag): its mixer's per-rotor split is not on the link, so
+      // every rotor is given the collective's share. At idle, the spin-up check's case, exact.
+      const io::FcStatus& fc = fc_.Get();
+      ControlStatus st;
+      st.t_ns = ctx.t_ns;
+      st.motors = mode;
+      st.hover_thrust_n = m.mass_kg * m.gravity_mps2;
+      st.target_stale = stale;
+      if (fc.armed) {
+        const double idle_n = 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps;
+        st.thrust_n = std::max(fc.thrust * MaxThrust(m), idle_n);
+        const double w = std::sqrt(st.thrust_n / (4 * m.k_thrust));
+        st.rotor_cmd_radps = {w, w, w, w};
+      }
+      status_.Write(st, ctx);
+    }
+  }
+
+ private:
+  OffboardModuleParams p_;
+  Input<AttitudeTarget> target_;
+  Input<estimator::NavState> nav_;
+  Input<ControlMode> mode_;
+  Input<autonomy::FailureReport> failure_;
+  Input<io::FcStatus> fc_;
+  Output<io::AttitudeSetpoint> setpoint_;
+  Output<ControlStatus> status_;
+};
+
+// ---- control.fc_attitude ------------------------------------------------------------------------
+
+struct FcAttitudeModuleParams {
+  VehicleModel vehicle;
+  AttitudeGains gains;
+  OffboardLossParams loss;
+  double descend_speed_mps = 0.5;
+  double descend_gain_hz = 2.0;
+  int32_t status_every_ticks = 20;  // 50 Hz, PX4's ATTITUDE_TARGET stream rate
+  // The heading it rests at when it starts (the pad's): its estimator's first yaw where the
+  // magnetometer is disturbed, as on a charging pad (the stack's estimator gets the same hint
+  // from its mission). NaN: none, the magnetometer's or nothing.
+  double rest_yaw_hint_rad = 0.0;
+  static constexpr std::string_view kTypeName = "roost.control.FcAttitudeModuleParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "vehicle", s.vehicle);
+    v(2, "gains", s.gains);
+    v(3, "loss", s.loss);
+    v(4, "descend_speed_mps", s.descend_speed_mps, {.unit = "m/s", .min = 0.1, .max = 3});
+    v(5, "descend_gain_hz", s.descend_gain_hz, {.unit = "1/s", .min = 0.1, .max = 20});
+    v(6, "status_every_ticks", s.status_every_ticks, {.unit = "ticks", .min = 1, .max = 1000});
+    v(7, "rest_yaw_hint_rad", s.rest_yaw_hint_rad, {.unit = "rad", .doc = "site ENU, from east; NaN: none"});
+  }
+};
+
+struct FcAttitudeModuleState {
+  OffboardLossState loss;
+  bool armed = false;
+  bool on_ground = true;
+  int32_t failsafes = 0;  // landings on the controller's own
+  int32_t estimator_inits = 0;
+  int64_t arm_refused_ticks = 0;  // the companion asked to arm, its estimate not ready
+  static constexpr std::string_view kTypeName = "roost.control.FcAttitudeModuleState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "loss", s.loss);
+    v(2, "armed", s.armed);
+    v(3, "failsafes", s.failsafes);
+    v(4, "on_ground", s.on_ground);
+    v(5, "estimator_inits", s.estimator_inits);
+    v(6, "arm_refused_ticks", s.arm_refused_ticks);
+  }
+};
+
+// A flight controller's attitude loop on its companion's setpoints (SET_ATTITUDE_TARGET): the
+// same attitude, rate and mixer code as control.attitude, on the controller's own estimate,
+// with the offboard-loss failsafe. The companion role's emulated controller (world side).
+class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
+ public:
+  explicit FcAttitudeModule(ModuleInit& init) : p_(init.Params<FcAttitudeModuleParams>()) {
+    init.Declare("setpoint", &setpoint_);
+    init.Declare("nav", &nav_);
+    init.Declare("motors", &motors_);
+    init.Declare("status", &status_);
+    init.Declare("control", &control_);
+    init.Declare("estimator_command", &estimator_command_);
+  }
+  void Step(const TickContext& ctx) override {
+    const VehicleModel& m = p_.vehicle;
+    const io::AttitudeSetpoint& sp = setpoint_.Get();
+    const estimator::NavState& n = nav_.Get();
+    const double idle_n = 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps;
+    const double thrust_n = sp.thrust * MaxThrust(m);
+    const bool idle = !(thrust_n > idle_n);
+    // Its estimate ok or degraded (initialising has no attitude yet): arming waits for it, as a
+    // flight controller's pre-arm check does; once flying, losing it leaves the rotors at idle.
+    const bool attitude_ok = NavUsable(n) && n.q_WB.coeffs().allFinite() && n.omega_B_radps.allFinite();
+    const OffboardFailsafe before = state_.loss.failsafe;
+    const OffboardFailsafe fs = SuperviseOffboard(p_.loss, sp.armed, idle, ctx.t_ns - sp.t_ns,
+                                                  attitude_ok ? n.v_W_mps.z() : 0.0, ctx.t_ns, &state_.loss);
+    if (fs == OffboardFailsafe::kLanding && before != OffboardFailsafe::kLanding) ++state_.failsafes;
+    const bool armed = sp.armed && fs != OffboardFailsafe::kLanded && (state_.armed || attitude_ok);
+    if (sp.armed && !armed && !state_.armed && fs == OffboardFailsafe::kNone) ++state_.arm_refused_ticks;
+    const bool changed = armed != state_.armed || fs != before;
+    state_.armed = armed;
+    io::MotorCommand& cmd = motors_.Mutable();
+    cmd.t_ns = ctx.t_ns;
+    ControlStatus st;
+    st.t_ns = ctx.t_ns;
+    st.motors = !armed ? Motors::kOff : fs == OffboardFailsafe::kLanding ? Motors::kDescend
+                : idle                                                 ? Motors::kIdle
+                                                                       : Motors::kFly;
+    st.hover_thrust_n = m.mass_kg * m.gravity_mps2;
+    if (!armed) {
+      cmd.throttle = {0, 0, 0, 0};
+    } else if (fs == OffboardFailsafe::kLanding && attitude_ok && n.v_W_mps.allFinite()) {
+      const double t = DescendThrust(m, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z());
+      const Eigen::Quaterniond q_level = dmath::QuatYaw(estimator::Yaw(n.q_WB));
+      Drive(m, p_.gains, AttitudeControlQ(m, p_.gains, q_level, t, Eigen::Vector3d::Zero(), n.q_WB), n.omega_B_radps,
+            &cmd, &st);
+    } else if (idle || !attitude_ok || !sp.q_WB.coeffs().allFinite() || !std::isfinite(thrust_n)) {
+      Idle(m, &cmd, &st);
+    } else {
+      Drive(m, p_.gains,
+            AttitudeControlQ(m, p_.gains, sp.q_WB.normalized(), thrust_n, sp.omega_ff_B_radps, n.q_WB),
+            n.omega_B_radps, &cmd, &st);
+    }
+    motors_.Commit(ctx);
+    if (ctx.tick % 5 == 0) control_.Write(st, ctx);
+    // Its land detector, for its estimator: disarmed or at idle, the vehicle is on its legs. The
+    // estimator starts on the first order (it waits for rest itself), and starts again if it
+    // failed while the vehicle is on the ground, as a flight controller's EKF does at boot.
+    const bool on_ground = st.motors == Motors::kOff || st.motors == Motors::kIdle;
+    const bool restart = state_.estimator_inits == 0 || (on_ground && n.status == 4);
+    if (on_ground != state_.on_ground || restart) {
+      state_.on_ground = on_ground;
+      if (restart) ++state_.estimator_inits;
+      estimator::EstimatorCommand c;
+      c.t_ns = ctx.t_ns;
+      c.init_counter = state_.estimator_inits;
+      c.yaw_hint_valid = std::isfinite(p_.rest_yaw_hint_rad);
+      c.yaw_hint_rad = c.yaw_hint_valid ? p_.rest_yaw_hint_rad : 0.0;
+      c.on_ground = on_ground;
+      estimator_command_.Write(c, ctx);
+    }
+    if (changed || ctx.tick % p_.status_every_ticks == 0) {
+      io::FcStatus& s = status_.Mutable();
+      s.t_ns = ctx.t_ns;
+      s.armed = armed;
+      s.failsafe = static_cast<int32_t>(fs);
+      s.thrust = st.thrust_n / MaxThrust(m);
+      s.q_target_WB = sp.q_WB;
+      status_.Commit(ctx);
+    }
+  }
+
+ private:
+  FcAttitudeModuleParams p_;
+  Input<io::AttitudeSetpoint> setpoint_;
+  Input<estimator::NavState> nav_;
+  Output<io::MotorCommand> motors_;
+  Output<io::FcStatus> status_;
+  Output<ControlStatus> control_;
+  Output<estimator::EstimatorCommand> estimator_command_;
+};
+
 }  // namespace
 
 void RegisterModules(ModuleRegistry* r) {
@@ -226,6 +477,14 @@ void RegisterModules(ModuleRegistry* r) {
   r->Add({"control.attitude",
           "stack: tilt-prioritised attitude, body-rate control, mixer and motor map (1 kHz)",
           &Make<AttitudeModule>});
+  r->Add({"control.offboard",
+          "stack, companion role: the attitude and thrust setpoint (and arming) for a flight controller that closes the "
+          "attitude loop (200 Hz over MAVLink)",
+          &Make<OffboardModule>});
+  r->Add({"control.fc_attitude",
+          "flight controller: attitude, body-rate control and mixer on a companion's setpoints, its own estimate, the "
+          "offboard-loss failsafe (the companion role's emulated controller)",
+          &Make<FcAttitudeModule>});
 }
 
 }  // namespace roost::control

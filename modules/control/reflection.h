@@ -72,4 +72,25 @@ struct Reflection<control::PositionState> {
   }
 };
 
+template <>
+struct Reflection<control::OffboardLossParams> {
+  static constexpr std::string_view kTypeName = "roost.control.OffboardLossParams";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "timeout_ns", s.timeout_ns, {.unit = "ns", .min = 2e7, .max = 1e10, .doc = "setpoints older than this start the failsafe"});
+    v(2, "landed_speed_mps", s.landed_speed_mps, {.unit = "m/s", .min = 0.01, .max = 1});
+    v(3, "landed_ns", s.landed_ns, {.unit = "ns", .min = 1e8, .max = 1e10, .doc = "that long below the speed: landed, disarmed"});
+  }
+};
+
+template <>
+struct Reflection<control::OffboardLossState> {
+  static constexpr std::string_view kTypeName = "roost.control.OffboardLossState";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "failsafe", s.failsafe, {.doc = "0 none, 1 landing, 2 landed"});
+    v(2, "still_since_ns", s.still_since_ns, {.unit = "ns"});
+  }
+};
+
 }  // namespace roost

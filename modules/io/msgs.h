@@ -267,6 +267,48 @@ struct MotorCommand {
   }
 };
 
+// The companion role (issue 21): what the stack sends a flight controller that closes the
+// attitude loop itself (MAVLink SET_ATTITUDE_TARGET, and COMMAND_LONG ARM_DISARM when `armed`
+// changes). Frames W site ENU, B body FLU; the link converts to NED/FRD.
+struct AttitudeSetpoint {
+  int64_t t_ns = 0;
+  bool armed = false;
+  bool force = false;  // disarm in flight too (the failure detector's cut, the kill switch)
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_ff_B_radps = Eigen::Vector3d::Zero();
+  double thrust = 0.0;  // collective, normalised to the vehicle's maximum (0..1); 0 while armed: idle
+  static constexpr std::string_view kTypeName = "roost.io.AttitudeSetpoint";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "armed", s.armed);
+    v(3, "force", s.force, {.doc = "a forced disarm (MAV_CMD_COMPONENT_ARM_DISARM param2 21196)"});
+    v(4, "q_WB", s.q_WB, {.doc = "desired attitude, body FLU to site ENU"});
+    v(5, "omega_ff_B_radps", s.omega_ff_B_radps, {.unit = "rad/s", .doc = "body-rate feed-forward"});
+    v(6, "thrust", s.thrust, {.unit = "1", .doc = "collective thrust / maximum thrust"});
+  }
+};
+
+// The flight controller's report to its companion (MAVLink ATTITUDE_TARGET at 50 Hz: the target
+// it flies and the thrust it applies; HEARTBEAT: armed, and its failsafe as the system status).
+enum class FcFailsafe : int32_t { kNone = 0, kLanding = 1, kLanded = 2 };
+struct FcStatus {
+  int64_t t_ns = 0;
+  bool armed = false;
+  int32_t failsafe = 0;  // FcFailsafe: 1 setpoints lost, landing on its own estimate; 2 landed, disarmed
+  double thrust = 0.0;   // normalised, as applied
+  Eigen::Quaterniond q_target_WB = Eigen::Quaterniond::Identity();
+  static constexpr std::string_view kTypeName = "roost.io.FcStatus";
+  template <class S, class V>
+  static void Fields(S& s, V&& v) {
+    v(1, "t_ns", s.t_ns, {.unit = "ns"});
+    v(2, "armed", s.armed);
+    v(3, "failsafe", s.failsafe, {.doc = "0 none, 1 companion lost: landing, 2 landed and disarmed"});
+    v(4, "thrust", s.thrust, {.unit = "1", .doc = "collective thrust applied / maximum"});
+    v(5, "q_target_WB", s.q_target_WB);
+  }
+};
+
 // Command.kind values.
 enum class CommandKind : int32_t {
   kNone = 0, kForceTakeoff = 1, kForceLand = 2, kReturnToHome = 3, kEmergencyLand = 4, kEndMission = 5,

@@ -198,4 +198,33 @@ uint16_t ThrottleForSpeed(const VehicleModel& m, double radps) {
   return static_cast<uint16_t>(std::lround(u * 65535.0));
 }
 
+double DescendThrust(const VehicleModel& m, double speed_mps, double gain_hz, double v_z_mps) {
+  const double hover = m.mass_kg * m.gravity_mps2;
+  const double a_z = gain_hz * (-speed_mps - v_z_mps);
+  return std::clamp(m.mass_kg * (m.gravity_mps2 + a_z), 0.3 * hover, 1.5 * hover);
+}
+
+OffboardFailsafe SuperviseOffboard(const OffboardLossParams& p, bool armed_cmd, bool idle, int64_t setpoint_age_ns,
+                                   double v_z_mps, int64_t t_ns, OffboardLossState* s) {
+  if (!armed_cmd) {
+    // The companion disarmed: whatever happened is over, the next arming starts clean.
+    *s = {};
+    return OffboardFailsafe::kNone;
+  }
+  if (s->failsafe == OffboardFailsafe::kNone && setpoint_age_ns > p.timeout_ns) {
+    s->failsafe = idle ? OffboardFailsafe::kLanded : OffboardFailsafe::kLanding;
+    s->still_since_ns = -1;
+  }
+  if (s->failsafe == OffboardFailsafe::kLanding) {
+    // A NaN speed is not stillness: the landing goes on.
+    if (std::abs(v_z_mps) < p.landed_speed_mps) {
+      if (s->still_since_ns < 0) s->still_since_ns = t_ns;
+      if (t_ns - s->still_since_ns >= p.landed_ns) s->failsafe = OffboardFailsafe::kLanded;
+    } else {
+      s->still_since_ns = -1;
+    }
+  }
+  return s->failsafe;
+}
+
 }  // namespace roost::control

@@ -134,6 +134,30 @@ struct MixerOutput {
 };
 // Rotor thrust bounds from the speed range, then mixing with roll/pitch priority.
 MixerOutput Mix(const VehicleModel& m, double thrust_n, const Eigen::Vector3d& torque_B);
+// The emergency descent's collective thrust: holds a sink rate of speed_mps on the estimated
+// vertical velocity with a proportional gain, bounded to 0.3..1.5 hover thrust. Flown level at
+// the current heading (Motors::kDescend, and a flight controller whose companion went silent).
+double DescendThrust(const VehicleModel& m, double speed_mps, double gain_hz, double v_z_mps);
+
+// A flight controller's watch over its companion's setpoints (companion role, issue 21; PX4's
+// offboard-loss failsafe, COM_OF_LOSS_T, with its land detector): setpoints older than
+// timeout_ns while armed start a landing on the controller's own estimate, unless the vehicle
+// was at idle (on the ground), which disarms at once; the landing ends, disarmed, once the
+// vertical speed has stayed under landed_speed_mps for landed_ns. The failsafe holds until the
+// companion disarms, so a companion that comes back does not snatch a landing vehicle.
+enum class OffboardFailsafe : int32_t { kNone = 0, kLanding = 1, kLanded = 2 };
+struct OffboardLossParams {
+  int64_t timeout_ns = 500'000'000;
+  double landed_speed_mps = 0.1;
+  int64_t landed_ns = 1'000'000'000;
+};
+struct OffboardLossState {
+  OffboardFailsafe failsafe = OffboardFailsafe::kNone;
+  int64_t still_since_ns = -1;  // the landing's first tick below the landed speed
+};
+OffboardFailsafe SuperviseOffboard(const OffboardLossParams& p, bool armed_cmd, bool idle, int64_t setpoint_age_ns,
+                                   double v_z_mps, int64_t t_ns, OffboardLossState* s);
+
 // The motor map: rotor speed (rad/s) → throttle (0..65535) as the ESC takes it.
 uint16_t ThrottleForSpeed(const VehicleModel& m, double radps);
 
