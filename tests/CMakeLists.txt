@@ -69,6 +69,7 @@ roost_test(flight_sitl_test SOURCES flight_sitl_test.cc LIBS roost_app roost_all
 roost_test(autonomy_sitl_test SOURCES autonomy_sitl_test.cc LIBS roost_app LABELS sitl)
 roost_test(calibration_sim_test SOURCES calibration_sim_test.cc LIBS roost_app)
 roost_test(link_kill_test SOURCES link_kill_test.cc LIBS roost_app)
+roost_test(companion_test SOURCES companion_test.cc LIBS roost_app LABELS sitl)
 
 # libFuzzer targets of the configuration parsers (clang only; CI runs scripts/fuzz_parsers.sh):
 #   cmake -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DROOST_FUZZ=ON && cmake --build build-fuzz --target fuzz_parsers

@@ -117,7 +117,8 @@ TEST(ScheduleValidationTest, ShapeErrors) {
 }
 
 TEST(ScheduleValidationTest, ShippedSchedulesAreValid) {
-  for (const char* f : {"schedules/hover1d_stack.yaml", "schedules/hover1d_world.yaml"}) {
+  for (const char* f : {"schedules/hover1d_stack.yaml", "schedules/hover1d_world.yaml", "schedules/roost_companion.yaml",
+                        "schedules/world_6dof_fc.yaml"}) {
     EXPECT_NO_THROW(Graph::Build(LoadScheduleFile(f), AllModules())) << f;
   }
 }
@@ -156,6 +157,48 @@ TEST(ScheduleValidationTest, ExtensionInstanceNamedLikeABaseInstance) {
 TEST(ScheduleValidationTest, ExtensionConnectionNamedWithItsLine) {
   EXPECT_ERROR("extends_bad_connection.yaml", "extends_bad_connection.yaml:5: ");
   EXPECT_ERROR("extends_bad_connection.yaml", "nobody");
+}
+
+// `remove:` (issue 21's companion role): a base's instance taken out with everything naming it,
+// and `unconnected:`, an input left without a producer by name.
+TEST(ScheduleValidationTest, ExtensionRemovesFromItsBase) {
+  const Schedule base = LoadScheduleFile("schedules/roost_stack.yaml");
+  const Schedule s = LoadScheduleFile("schedules/roost_companion.yaml");
+  for (const ScheduleInstance& i : s.instances) EXPECT_NE(i.name, "attitude");
+  for (const ScheduleConnection& c : s.connections) {
+    EXPECT_NE(c.from.instance, "attitude");
+    EXPECT_NE(c.to.instance, "attitude");
+  }
+  for (const ScheduleOutput& o : s.outputs) EXPECT_NE(o.name, "motors");
+  for (const ScheduleRecord& r : s.log.record) EXPECT_NE(r.channel, "attitude.status");
+  EXPECT_EQ(s.inputs.size(), base.inputs.size() + 1);
+  EXPECT_EQ(s.inputs.back().name, "fc");
+  EXPECT_EQ(s.world, "schedules/world_6dof_fc.yaml");  // its own world, against its own directory
+  // The other instances keep their own parameters (removal copies, never assigns, YAML nodes).
+  for (const ScheduleInstance& i : s.instances) {
+    for (const ScheduleInstance& b : base.instances) {
+      if (i.name == b.name) {
+        EXPECT_EQ(YAML::Dump(i.params), YAML::Dump(b.params)) << i.name;
+      }
+    }
+  }
+  EXPECT_NO_THROW(Graph::Build(s, AllModules()));
+  const Schedule w = LoadScheduleFile("schedules/world_6dof_fc.yaml");
+  ASSERT_EQ(w.unconnected.size(), 2u);
+  EXPECT_NO_THROW(Graph::Build(w, AllModules()));
+}
+
+TEST(ScheduleValidationTest, RemovingWhatTheBaseLacks) {
+  EXPECT_ERROR("extends_remove_unknown.yaml",
+               "extends_remove_unknown.yaml:5: remove.instances: no instance 'atitude' in the base");
+  EXPECT_ERROR("extends_remove_leaves_consumer.yaml",
+               "instance 'rotor_monitor': input 'control_status' (roost.control.ControlStatus) has no producer");
+}
+
+TEST(ScheduleValidationTest, UnconnectedMustBeAnUnfedInput) {
+  EXPECT_ERROR("unconnected_has_producer.yaml", "unconnected_has_producer.yaml:5: unconnected: 'estimator.imu' has a producer");
+  EXPECT_ERROR("unconnected_not_an_input.yaml",
+               "unconnected_not_an_input.yaml:5: unconnected: 'estimator.nav' is not an input port of an instance");
 }
 
 // yaml-cpp 0.7's LoadAll never returns on this input (libFuzzer, schedule target); the

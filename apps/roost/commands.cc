@@ -38,6 +38,10 @@ int g_exit_code = 0;
 struct CommonOptions {
   std::string schedule = "schedules/roost_stack.yaml";
   std::string world;
+  // autopilot: the stack closes the attitude loop and drives the rotors; companion: a flight
+  // controller does, on the stack's attitude setpoints (schedules/roost_companion.yaml).
+  std::string role = "autopilot";
+  CLI::Option* schedule_option = nullptr;
   uint64_t seed = 1;
   double seconds = 0;
   std::string log_dir;  // "" = out/runs/<run id>
@@ -57,7 +61,13 @@ constexpr uint64_t kDefaultAirframeSeed = 1;
 
 void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
   o->seconds = default_seconds;
-  cmd->add_option("--schedule", o->schedule, "stack schedule (YAML)")->capture_default_str();
+  o->schedule_option = cmd->add_option("--schedule", o->schedule, "stack schedule (YAML)")->capture_default_str();
+  cmd->add_option("--role", o->role,
+                  "autopilot: the stack flies the rotors (1 kHz attitude loop, HIL_ACTUATOR_CONTROLS over --mavlink); "
+                  "companion: a flight controller closes the attitude loop on the stack's attitude setpoints "
+                  "(SET_ATTITUDE_TARGET): schedules/roost_companion.yaml, whose world emulates the controller")
+      ->check(CLI::IsMember({"autopilot", "companion"}))
+      ->capture_default_str();
   cmd->add_option("--world", o->world, "world schedule (default: the schedule's world: key)");
   cmd->add_option("--seed", o->seed, "run seed for the simulated world")->capture_default_str();
   cmd->add_option("--seconds", o->seconds,
@@ -290,7 +300,16 @@ namespace {
 // files (made once, by its calibration flights, into the cache) unless the command names files
 // of its own or says --no-calibrate. `calibrate` false: the run is itself a calibration input.
 void ResolveAirframe(CommonOptions* o, bool calibrate) {
-  const bool shipped = o->schedule == "schedules/roost_stack.yaml" && o->world.empty();
+  // First, as every command that flies calls this before it builds: the role's schedule.
+  if (o->role == "companion") {
+    if (o->schedule_option->count() > 0 && o->schedule != "schedules/roost_companion.yaml") {
+      throw ConfigError("--role companion flies schedules/roost_companion.yaml; to fly --schedule " + o->schedule +
+                        ", leave --role out");
+    }
+    o->schedule = "schedules/roost_companion.yaml";
+  }
+  const bool shipped = (o->schedule == "schedules/roost_stack.yaml" || o->schedule == "schedules/roost_companion.yaml") &&
+                       o->world.empty();
   if (o->airframe_option->count() == 0 && shipped) o->overrides.airframe_seed = kDefaultAirframeSeed;
   SimOverrides& ov = o->overrides;
   if (!calibrate || o->no_calibrate || ov.airframe_seed == 0) return;

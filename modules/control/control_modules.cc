@@ -345,6 +345,11 @@ struct FcAttitudeModuleParams {
   // magnetometer is disturbed, as on a charging pad (the stack's estimator gets the same hint
   // from its mission). NaN: none, the magnetometer's or nothing.
   double rest_yaw_hint_rad = 0.0;
+  // Disarmed this long, its estimator starts again (0: never). A filter left at rest for minutes
+  // lost its covariance's definiteness at the next take-off (a roll variance of −2e-7 after a
+  // 5 min charge, seed 7, nominal airframe: its failure left the rotors at idle 5 m up). The
+  // stack's own estimator never rests running: it stands by on the pad and starts at take-off.
+  double rest_reinit_s = 60.0;
   static constexpr std::string_view kTypeName = "roost.control.FcAttitudeModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -355,6 +360,7 @@ struct FcAttitudeModuleParams {
     v(5, "descend_gain_hz", s.descend_gain_hz, {.unit = "1/s", .min = 0.1, .max = 20});
     v(6, "status_every_ticks", s.status_every_ticks, {.unit = "ticks", .min = 1, .max = 1000});
     v(7, "rest_yaw_hint_rad", s.rest_yaw_hint_rad, {.unit = "rad", .doc = "site ENU, from east; NaN: none"});
+    v(8, "rest_reinit_s", s.rest_reinit_s, {.unit = "s", .min = 0, .max = 86400, .doc = "disarmed this long: its estimator restarts (0: never)"});
   }
 };
 
@@ -365,6 +371,7 @@ struct FcAttitudeModuleState {
   int32_t failsafes = 0;  // landings on the controller's own
   int32_t estimator_inits = 0;
   int64_t arm_refused_ticks = 0;  // the companion asked to arm, its estimate not ready
+  int64_t disarmed_since_ns = 0;    // or since its estimator last restarted at rest
   static constexpr std::string_view kTypeName = "roost.control.FcAttitudeModuleState";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -374,6 +381,7 @@ struct FcAttitudeModuleState {
     v(4, "on_ground", s.on_ground);
     v(5, "estimator_inits", s.estimator_inits);
     v(6, "arm_refused_ticks", s.arm_refused_ticks);
+    v(7, "disarmed_since_ns", s.disarmed_since_ns, {.unit = "ns"});
   }
 };
 
@@ -407,6 +415,7 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
     const bool armed = sp.armed && fs != OffboardFailsafe::kLanded && (state_.armed || attitude_ok);
     if (sp.armed && !armed && !state_.armed && fs == OffboardFailsafe::kNone) ++state_.arm_refused_ticks;
     const bool changed = armed != state_.armed || fs != before;
+    const bool was_armed = state_.armed;
     state_.armed = armed;
     io::MotorCommand& cmd = motors_.Mutable();
     cmd.t_ns = ctx.t_ns;
@@ -433,10 +442,16 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
     motors_.Commit(ctx);
     if (ctx.tick % 5 == 0) control_.Write(st, ctx);
     // Its land detector, for its estimator: disarmed or at idle, the vehicle is on its legs. The
-    // estimator starts on the first order (it waits for rest itself), and starts again if it
-    // failed while the vehicle is on the ground, as a flight controller's EKF does at boot.
+    // estimator starts on the first order (it waits for rest itself), again at each disarm (a
+    // fresh filter for each flight, as the stack's estimator gets at each take-off), and again
+    // if it failed on the ground. A filter left running across sorties failed in flight: its
+    // covariance lost definiteness (a pitch variance of −7e-8 after three sorties and two
+    // charges, seed 8, nominal airframe) and the rotors fell to idle at 5 m.
     const bool on_ground = st.motors == Motors::kOff || st.motors == Motors::kIdle;
-    const bool restart = state_.estimator_inits == 0 || (on_ground && n.status == 4);
+    if (armed || was_armed) state_.disarmed_since_ns = ctx.t_ns;
+    const bool rested = !armed && p_.rest_reinit_s > 0 && ctx.t_ns - state_.disarmed_since_ns >= p_.rest_reinit_s * 1e9;
+    if (rested) state_.disarmed_since_ns = ctx.t_ns;
+    const bool restart = state_.estimator_inits == 0 || (on_ground && n.status == 4) || (was_armed && !armed) || rested;
     if (on_ground != state_.on_ground || restart) {
       state_.on_ground = on_ground;
       if (restart) ++state_.estimator_inits;

@@ -150,13 +150,41 @@ HilLink::HilLink(Graph* graph, HilSide side, Endpoints eps, const HilDriverScale
     in_baro_ = in_index("baro");
     in_gps_ = in_index("gps");
     out_motors_ = out_index("motors");
+    out_setpoint_ = out_index("attitude_setpoint");
+    in_fc_ = in_index("fc");
   } else {
     out_imu_ = out_index("imu");
     out_mag_ = out_index("mag");
     out_baro_ = out_index("baro");
     out_gps_ = out_index("gps");
     in_motors_ = in_index("motors");
+    in_setpoint_ = in_index("attitude_setpoint");
+    out_fc_ = out_index("fc");
   }
+  // The MAVLink mapping reads these by name: a stream of that name and another type is an error.
+  auto check = [&](int idx, bool input, std::string_view want) {
+    if (idx < 0) return;
+    const std::string_view have = input ? graph_->input_channel_type(idx).name : graph_->output_channel(idx).type().name;
+    if (have != want) {
+      throw ConfigError(graph_->schedule().file + ": " + (input ? "input '" : "output '") +
+                        (input ? graph_->input_names() : graph_->output_names())[static_cast<size_t>(idx)] + "' is " +
+                        std::string(have) + "; the HIL link carries that name as " + std::string(want));
+    }
+  };
+  check(in_imu_, true, io::ImuSample::kTypeName);
+  check(in_mag_, true, io::MagSample::kTypeName);
+  check(in_baro_, true, io::BaroSample::kTypeName);
+  check(in_gps_, true, io::GpsFix::kTypeName);
+  check(in_motors_, true, io::MotorCommand::kTypeName);
+  check(in_setpoint_, true, io::AttitudeSetpoint::kTypeName);
+  check(in_fc_, true, io::FcStatus::kTypeName);
+  check(out_imu_, false, io::ImuSample::kTypeName);
+  check(out_mag_, false, io::MagSample::kTypeName);
+  check(out_baro_, false, io::BaroSample::kTypeName);
+  check(out_gps_, false, io::GpsFix::kTypeName);
+  check(out_motors_, false, io::MotorCommand::kTypeName);
+  check(out_setpoint_, false, io::AttitudeSetpoint::kTypeName);
+  check(out_fc_, false, io::FcStatus::kTypeName);
   side_rx_ = {eps_.side.get(), std::vector<uint8_t>(kMaxRecord + 65536), 0};
   camera_rx_ = {eps_.camera.get(), std::vector<uint8_t>(kMaxRecord + 65536), 0};
   tx_buf_.resize(kMaxRecord);
@@ -245,21 +273,31 @@ void HilLink::Start(double timeout_s) {
 
 HilLink::~HilLink() = default;
 
+bool HilLink::IsMavlinkInput(int i) const {
+  return i >= 0 && (i == in_imu_ || i == in_mag_ || i == in_baro_ || i == in_gps_ || i == in_motors_ ||
+                    i == in_setpoint_ || i == in_fc_);
+}
+
+bool HilLink::IsMavlinkOutput(int o) const {
+  return o >= 0 && (o == out_imu_ || o == out_mag_ || o == out_baro_ || o == out_gps_ || o == out_motors_ ||
+                    o == out_setpoint_ || o == out_fc_);
+}
+
 void HilLink::HandshakeStack(double timeout_s) {
   const auto& ins = graph_->input_names();
   const auto& outs = graph_->output_names();
   std::string hello = "roost-hil 1\n";
   for (size_t i = 0; i < ins.size(); ++i) {
     hello += "in " + ins[i] + " " + std::string(graph_->input_channel_type(static_cast<int>(i)).name) + "\n";
-    const bool mav = static_cast<int>(i) == in_imu_ || static_cast<int>(i) == in_mag_ ||
-                     static_cast<int>(i) == in_baro_ || static_cast<int>(i) == in_gps_;
-    in_route_[i] = mav ? Route::kMavlink : IsCameraStream(ins[i]) ? Route::kCamera : Route::kSide;
+    in_route_[i] = IsMavlinkInput(static_cast<int>(i)) ? Route::kMavlink
+                   : IsCameraStream(ins[i])                ? Route::kCamera
+                                                           : Route::kSide;
   }
   for (size_t o = 0; o < outs.size(); ++o) {
     hello += "out " + outs[o] + " " + std::string(graph_->output_channel(static_cast<int>(o)).type().name) + "\n";
-    out_route_[o] = static_cast<int>(o) == out_motors_ ? Route::kMavlink
-                    : IsCameraStream(outs[o])          ? Route::kCamera
-                                                       : Route::kSide;
+    out_route_[o] = IsMavlinkOutput(static_cast<int>(o)) ? Route::kMavlink
+                    : IsCameraStream(outs[o])                ? Route::kCamera
+                                                             : Route::kSide;
     out_wire_id_[o] = static_cast<int>(o);
   }
   wire_to_input_.resize(ins.size());
@@ -310,9 +348,7 @@ void HilLink::HandshakeWorld(double timeout_s) {
         break;
       }
       out_wire_id_[o] = wire;
-      out_route_[o] = o == out_imu_ || o == out_mag_ || o == out_baro_ || o == out_gps_ ? Route::kMavlink
-                      : IsCameraStream(name)                                             ? Route::kCamera
-                                                                                         : Route::kSide;
+      out_route_[o] = IsMavlinkOutput(o) ? Route::kMavlink : IsCameraStream(name) ? Route::kCamera : Route::kSide;
     } else if (dir == "out") {
       const int wire = n_out++;
       wire_to_input_.resize(static_cast<size_t>(n_out), -1);
@@ -325,7 +361,7 @@ void HilLink::HandshakeWorld(double timeout_s) {
       }
       wire_to_input_[wire] = i;
       world_input_bound[i] = true;
-      in_route_[i] = i == in_motors_ ? Route::kMavlink : IsCameraStream(name) ? Route::kCamera : Route::kSide;
+      in_route_[i] = IsMavlinkInput(i) ? Route::kMavlink : IsCameraStream(name) ? Route::kCamera : Route::kSide;
     } else {
       error = "bad hello line '" + lines[l] + "'";
     }
@@ -377,8 +413,8 @@ void HilLink::Produce(int64_t tick, InputBoundary& boundary) {
   for (size_t i = 0; i < queues_.size(); ++i) {
     Queue& q = queues_[i];
     if (q.Front() == nullptr) continue;
-    if (side_ == HilSide::kWorld && static_cast<int>(i) == in_motors_) {
-      // Actuator commands supersede each other: the newest one drives the rotors.
+    if (side_ == HilSide::kWorld && (static_cast<int>(i) == in_motors_ || static_cast<int>(i) == in_setpoint_)) {
+      // Actuator commands (and setpoints) supersede each other: the newest one drives the rotors.
       while (q.size > 1) {
         q.Pop();
         ++stats_.motors_superseded;
@@ -445,9 +481,87 @@ void HilLink::DrainMavlink(int64_t tick) {
 
 void HilLink::OnFrame(const Frame& f, int64_t tick) {
   switch (f.header.msgid) {
-    case Heartbeat::kId:
+    case Heartbeat::kId: {
       ++stats_.heartbeats;
+      if (side_ == HilSide::kStack && in_fc_ >= 0) {
+        // The controller's arming and failsafe (custom_mode), news the moment they change.
+        Heartbeat h;
+        f.Decode(&h);
+        const bool armed = (h.base_mode & 128) != 0;
+        const int32_t failsafe = static_cast<int32_t>(std::min<uint32_t>(h.custom_mode, 2));
+        if (armed != fc_armed_ || failsafe != fc_failsafe_) {
+          fc_armed_ = armed;
+          fc_failsafe_ = failsafe;
+          PushFcStatus(tick);
+        }
+      }
       return;
+    }
+    case SetAttitudeTarget::kId: {
+      if (side_ != HilSide::kWorld || in_setpoint_ < 0) break;
+      ++stats_.set_attitude_target;
+      SetAttitudeTarget m;
+      f.Decode(&m);
+      bool finite = std::isfinite(m.thrust) && std::isfinite(m.body_roll_rate) && std::isfinite(m.body_pitch_rate) &&
+                    std::isfinite(m.body_yaw_rate);
+      for (float v : m.q) finite = finite && std::isfinite(v);
+      if (!finite) {
+        ++stats_.nonfinite;
+        return;
+      }
+      actuator_echo_(uint64_t{m.time_boot_ms} * 1000);
+      last_setpoint_ = m;
+      setpoint_t_ns_ = tick * kTickNs;
+      PushSetpoint(tick, setpoint_t_ns_);
+      return;
+    }
+    case CommandLong::kId: {
+      if (side_ != HilSide::kWorld || in_setpoint_ < 0) break;
+      CommandLong m;
+      f.Decode(&m);
+      constexpr uint16_t kArmDisarm = 400;
+      CommandAck ack;
+      ack.command = m.command;
+      ack.target_system = f.header.sysid;
+      ack.target_component = f.header.compid;
+      if (m.command != kArmDisarm || (m.target_system != 0 && m.target_system != sysid_)) {
+        ack.result = 3;  // MAV_RESULT_UNSUPPORTED
+        ++stats_.other_mavlink;
+      } else {
+        ++stats_.arm_commands;
+        const bool armed = m.param1 == 1.0f, force = m.param2 == 21196.0f;
+        ack.result = 0;
+        if (armed != setpoint_armed_ || force != setpoint_force_) {
+          setpoint_armed_ = armed;
+          setpoint_force_ = force;
+          // The arming reaches the controller at once, with the setpoint it last had (its age
+          // unchanged: an arming is not a setpoint).
+          PushSetpoint(tick, setpoint_t_ns_);
+        }
+      }
+      uint8_t frame[kMaxFrame];
+      SendMavlink(frame, Pack(ack, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr,
+                              signing_ ? SignTimestamp(tick) : 0));
+      return;
+    }
+    case AttitudeTarget::kId: {
+      if (side_ != HilSide::kStack || in_fc_ < 0) break;
+      ++stats_.attitude_target;
+      AttitudeTarget m;
+      f.Decode(&m);
+      bool finite = std::isfinite(m.thrust);
+      for (float v : m.q) finite = finite && std::isfinite(v);
+      if (!finite) {
+        ++stats_.nonfinite;
+        return;
+      }
+      last_attitude_target_ = m;
+      PushFcStatus(tick);
+      return;
+    }
+    case CommandAck::kId:
+      if (side_ != HilSide::kStack) break;
+      return;  // the controller's answer to an arming: its HEARTBEAT tells what it did
     case HilSensor::kId: {
       if (side_ != HilSide::kStack) break;
       ++stats_.hil_sensor;
@@ -538,6 +652,49 @@ void HilLink::OnFrame(const Frame& f, int64_t tick) {
   ++stats_.other_mavlink;
 }
 
+void HilLink::PushSetpoint(int64_t tick, int64_t t_ns) {
+  (void)tick;
+  Channel* c = Slot(in_setpoint_);
+  if (c == nullptr) return;
+  auto& sp = *static_cast<io::AttitudeSetpoint*>(c->mutable_data());
+  const SetAttitudeTarget& m = last_setpoint_;
+  sp.t_ns = t_ns;
+  sp.armed = setpoint_armed_;
+  sp.force = setpoint_force_;
+  const Eigen::Quaterniond q_ned(m.q[0], m.q[1], m.q[2], m.q[3]);
+  sp.q_WB = QuatEnuFluFromNedFrd(q_ned.norm() > 1e-6 ? q_ned.normalized() : Eigen::Quaterniond::Identity());
+  sp.omega_ff_B_radps = FrdFromFlu(Eigen::Vector3d(m.body_roll_rate, m.body_pitch_rate, m.body_yaw_rate));
+  sp.thrust = std::clamp(static_cast<double>(m.thrust), 0.0, 1.0);
+}
+
+void HilLink::PushFcStatus(int64_t tick) {
+  Channel* c = Slot(in_fc_);
+  if (c == nullptr) return;
+  auto& st = *static_cast<io::FcStatus*>(c->mutable_data());
+  const AttitudeTarget& m = last_attitude_target_;
+  st.t_ns = tick * kTickNs;  // arrival, on the stack's clock
+  st.armed = fc_armed_;
+  st.failsafe = fc_failsafe_;
+  st.thrust = std::clamp(static_cast<double>(m.thrust), 0.0, 1.0);
+  const Eigen::Quaterniond q_ned(m.q[0], m.q[1], m.q[2], m.q[3]);
+  st.q_target_WB = QuatEnuFluFromNedFrd(q_ned.norm() > 1e-6 ? q_ned.normalized() : Eigen::Quaterniond::Identity());
+}
+
+void HilLink::SendArm(bool armed, bool force) {
+  CommandLong c;
+  c.target_system = kWorldSysid;  // the flight controller (the world process stands in for it)
+  c.target_component = kCompAutopilot;
+  c.command = 400;  // MAV_CMD_COMPONENT_ARM_DISARM
+  c.param1 = armed ? 1.0f : 0.0f;
+  c.param2 = force ? 21196.0f : 0.0f;
+  uint8_t frame[kMaxFrame];
+  SendMavlink(frame, Pack(c, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr,
+                          signing_ ? SignTimestamp(tick_) : 0));
+  arm_sent_ = armed;
+  force_sent_ = force;
+  arm_sent_tick_ = tick_;
+}
+
 void HilLink::DrainRecords(RecordStream* rs, uint64_t* counter) {
   for (;;) {
     const size_t room = rs->buf.size() - rs->have;
@@ -602,6 +759,14 @@ void HilLink::SendHeartbeat() {
   h.autopilot = side_ == HilSide::kStack ? 0 : 8;  // MAV_AUTOPILOT_GENERIC, _INVALID
   h.system_status = 4;                              // MAV_STATE_ACTIVE
   h.mavlink_version = 3;
+  if (side_ == HilSide::kWorld && out_fc_ >= 0) {
+    // The flight controller's: armed, and its failsafe in custom_mode (1 landing, 2 landed).
+    h.type = 2;
+    h.autopilot = 0;
+    h.base_mode = fc_armed_ ? 128 : 0;
+    h.custom_mode = static_cast<uint32_t>(fc_failsafe_);
+    h.system_status = fc_failsafe_ == 1 ? 5 : fc_armed_ ? 4 : 3;  // MAV_STATE_CRITICAL, _ACTIVE, _STANDBY
+  }
   uint8_t frame[kMaxFrame];
   SendMavlink(frame, Pack(h, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
   if (gcs_) {
@@ -648,6 +813,45 @@ void HilLink::OnOutput(int64_t tick, int sink, const Channel& value) {
     armed_ = armed;
     uint8_t frame[kMaxFrame];
     SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
+    return;
+  }
+  if (side_ == HilSide::kStack && sink == out_setpoint_) {
+    const auto& sp = *static_cast<const io::AttitudeSetpoint*>(value.data());
+    armed_ = sp.armed;
+    // The arming when it changes, and again each second while it stands (a lost command, on
+    // UDP, is not a lost vehicle; the controller takes a repeat as what it already has).
+    if (sp.armed != arm_sent_ || sp.force != force_sent_ || tick - arm_sent_tick_ >= 1000) SendArm(sp.armed, sp.force);
+    SetAttitudeTarget m;
+    m.time_boot_ms = static_cast<uint32_t>(last_sensor_time_us_ / 1000);  // the sensor data it was computed from
+    m.target_system = kWorldSysid;
+    m.target_component = kCompAutopilot;
+    const Eigen::Quaterniond q = QuatNedFrdFromEnuFlu(sp.q_WB);
+    m.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    const Eigen::Vector3d w = FrdFromFlu(sp.omega_ff_B_radps);
+    m.body_roll_rate = static_cast<float>(w.x());
+    m.body_pitch_rate = static_cast<float>(w.y());
+    m.body_yaw_rate = static_cast<float>(w.z());
+    m.thrust = static_cast<float>(sp.thrust);
+    uint8_t frame[kMaxFrame];
+    SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
+    return;
+  }
+  if (side_ == HilSide::kWorld && sink == out_fc_) {
+    const auto& st = *static_cast<const io::FcStatus*>(value.data());
+    AttitudeTarget m;
+    m.time_boot_ms = static_cast<uint32_t>(st.t_ns / 1'000'000);
+    m.type_mask = 7;  // body rates not given
+    const Eigen::Quaterniond q = QuatNedFrdFromEnuFlu(st.q_target_WB);
+    m.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    m.thrust = static_cast<float>(st.thrust);
+    uint8_t frame[kMaxFrame];
+    SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));
+    if (st.armed != fc_armed_ || st.failsafe != fc_failsafe_) {
+      fc_armed_ = st.armed;
+      fc_failsafe_ = st.failsafe;
+      SendHeartbeat();  // the companion hears an arming or a failsafe at once, not within a second
+      last_heartbeat_tick_ = tick;
+    }
     return;
   }
   if (side_ == HilSide::kWorld) {
@@ -738,6 +942,14 @@ std::string HilLink::Report() const {
                 signing_ ? "signed" : "unsigned", (unsigned long long)p.unsigned_rejected,
                 (unsigned long long)p.bad_signature, (unsigned long long)p.replayed);
   out += line;
+  if (in_setpoint_ >= 0 || in_fc_ >= 0) {
+    std::snprintf(line, sizeof line,
+                  "  companion role: SET_ATTITUDE_TARGET in %llu, arming commands in %llu, ATTITUDE_TARGET in %llu, "
+                  "non-finite dropped %llu\n",
+                  (unsigned long long)s.set_attitude_target, (unsigned long long)s.arm_commands,
+                  (unsigned long long)s.attitude_target, (unsigned long long)s.nonfinite);
+    out += line;
+  }
   std::snprintf(line, sizeof line,
                 "  side records in %llu, camera records in %llu; malformed %llu, unknown stream %llu, queue overflow "
                 "%llu (deepest queue %d), late samples %llu, IMU samples merged %llu, motor commands superseded %llu, sends refused %llu (and %llu "

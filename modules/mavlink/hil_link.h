@@ -63,13 +63,16 @@ struct HilDriverScales {
 struct HilLinkStats {
   ParserStats mavlink;
   uint64_t hil_sensor = 0, hil_gps = 0, hil_actuator = 0, heartbeats = 0, other_mavlink = 0;
+  // Companion role: setpoints and arming commands (world side), the controller's reports (stack).
+  uint64_t set_attitude_target = 0, attitude_target = 0, arm_commands = 0;
+  uint64_t nonfinite = 0;           // a setpoint or report with a NaN or infinite field, dropped
   uint64_t side_records = 0, camera_records = 0;
   uint64_t malformed_records = 0;   // bad length or a value that does not decode
   uint64_t unknown_streams = 0;     // a record for a stream the hello did not name
   uint64_t queue_overflow = 0;      // a full queue: IMU samples folded, or another input's oldest dropped
   uint64_t late_samples = 0;        // stack: HIL_SENSOR delivered > 2 ms after its (mapped) time
   uint64_t imu_merged = 0;          // stack: IMU samples merged into the tick's one (see above)
-  uint64_t motors_superseded = 0;   // world: commands replaced by a newer one in the same tick
+  uint64_t motors_superseded = 0;   // world: commands (or setpoints) replaced by a newer one in the same tick
   uint64_t gcs_frames = 0, gcs_kills = 0, gcs_kills_unauthenticated = 0, gcs_unsupported = 0;
   uint64_t tx_refused = 0;          // writes the transmit ring refused
   uint64_t tx_after_close = 0;      // writes after the peer closed (not sent)
@@ -193,6 +196,24 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   // Named inputs/outputs used by the MAVLink mapping (-1 when the graph lacks them).
   int in_imu_ = -1, in_mag_ = -1, in_baro_ = -1, in_gps_ = -1, in_motors_ = -1;
   int out_imu_ = -1, out_mag_ = -1, out_baro_ = -1, out_gps_ = -1, out_motors_ = -1;
+  // Companion role: the stack's attitude_setpoint output and fc input, the world's
+  // attitude_setpoint input and fc output (io::AttitudeSetpoint, io::FcStatus).
+  int in_setpoint_ = -1, out_setpoint_ = -1, in_fc_ = -1, out_fc_ = -1;
+  bool IsMavlinkInput(int i) const;
+  bool IsMavlinkOutput(int o) const;
+  void SendArm(bool armed, bool force);
+  void PushSetpoint(int64_t tick, int64_t t_ns);
+  void PushFcStatus(int64_t tick);
+  // Stack: the arming last commanded and when; world: the arming and setpoint last received.
+  bool arm_sent_ = false, force_sent_ = false;
+  int64_t arm_sent_tick_ = -1000000;
+  bool setpoint_armed_ = false, setpoint_force_ = false;
+  int64_t setpoint_t_ns_ = 0;
+  SetAttitudeTarget last_setpoint_{};
+  // Stack: the controller's last HEARTBEAT and ATTITUDE_TARGET; world: its last FcStatus.
+  bool fc_armed_ = false;
+  int32_t fc_failsafe_ = 0;
+  AttitudeTarget last_attitude_target_{};
   bool sensor_pending_ = false;
   uint64_t last_sensor_time_us_ = 0;  // stack: newest HIL_SENSOR delivered
   int64_t last_imu_t_ns_ = -1;         // stack: its time

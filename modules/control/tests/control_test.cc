@@ -190,5 +190,54 @@ TEST(PositionControl, IntegratorDoesNotWindUpWhileSaturated) {
   EXPECT_LT(std::abs(s.integral_mps2.z()), 0.5);
 }
 
+// The flight controller's watch over its companion (companion role): PX4's offboard-loss
+// failsafe with its land detector.
+TEST(OffboardLoss, FreshSetpointsNoFailsafe) {
+  OffboardLossParams p;
+  OffboardLossState s;
+  for (int64_t t = 0; t < 2'000'000'000; t += 1'000'000) {
+    EXPECT_EQ(SuperviseOffboard(p, true, false, 5'000'000, 0.0, t, &s), OffboardFailsafe::kNone);
+  }
+}
+
+TEST(OffboardLoss, SilenceInFlightLandsThenDisarmsWhenStill) {
+  OffboardLossParams p;
+  OffboardLossState s;
+  EXPECT_EQ(SuperviseOffboard(p, true, false, p.timeout_ns, 0.0, 0, &s), OffboardFailsafe::kNone);
+  EXPECT_EQ(SuperviseOffboard(p, true, false, p.timeout_ns + 1, 0.0, 1'000'000, &s), OffboardFailsafe::kLanding);
+  // Descending: not landed however long it takes; a NaN speed is not stillness either.
+  int64_t t = 2'000'000;
+  for (; t < 20'000'000'000; t += 1'000'000) {
+    EXPECT_EQ(SuperviseOffboard(p, true, false, t, t % 7 == 0 ? NAN : -0.5, t, &s), OffboardFailsafe::kLanding);
+  }
+  // On the ground: still for landed_ns, then landed.
+  const int64_t still = t;
+  for (; t < still + p.landed_ns; t += 1'000'000) {
+    EXPECT_EQ(SuperviseOffboard(p, true, false, t, 0.02, t, &s), OffboardFailsafe::kLanding) << t - still;
+  }
+  EXPECT_EQ(SuperviseOffboard(p, true, false, t, 0.02, t, &s), OffboardFailsafe::kLanded);
+  // A companion that comes back does not take the vehicle back: the failsafe holds while armed.
+  EXPECT_EQ(SuperviseOffboard(p, true, false, 0, 0.0, t + 1'000'000, &s), OffboardFailsafe::kLanded);
+  // Its disarm ends it; the next arming starts clean.
+  EXPECT_EQ(SuperviseOffboard(p, false, true, 0, 0.0, t + 2'000'000, &s), OffboardFailsafe::kNone);
+  EXPECT_EQ(SuperviseOffboard(p, true, true, 0, 0.0, t + 3'000'000, &s), OffboardFailsafe::kNone);
+}
+
+TEST(OffboardLoss, SilenceAtIdleDisarmsAtOnce) {
+  OffboardLossParams p;
+  OffboardLossState s;
+  EXPECT_EQ(SuperviseOffboard(p, true, true, p.timeout_ns + 1, 0.0, 0, &s), OffboardFailsafe::kLanded);
+}
+
+TEST(OffboardLoss, DescendThrustHoldsTheSinkRateWithinBounds) {
+  const VehicleModel m;
+  const double hover = m.mass_kg * m.gravity_mps2;
+  EXPECT_NEAR(DescendThrust(m, 0.5, 2.0, -0.5), hover, 1e-12);               // at the sink rate: hover
+  EXPECT_GT(DescendThrust(m, 0.5, 2.0, -1.0), hover);                       // sinking too fast: more
+  EXPECT_LT(DescendThrust(m, 0.5, 2.0, 0.0), hover);                        // not sinking: less
+  EXPECT_DOUBLE_EQ(DescendThrust(m, 0.5, 2.0, -100.0), 1.5 * hover);        // bounded
+  EXPECT_DOUBLE_EQ(DescendThrust(m, 0.5, 2.0, 100.0), 0.3 * hover);
+}
+
 }  // namespace
 }  // namespace roost::control
