@@ -40,5 +40,5 @@ fi
   tail -5 "$out/replay.txt" >&2
   exit 1
 }
-grep -h "^HIL link\|^touch-down\|^sensor-to-actuator\|^lateness p99" "$out/world.txt" || true
+grep -h "^HIL link\|^  companion role\|^touch-down\|^flight controller\|^sensor-to-actuator\|^sensor-to-setpoint\|^lateness p99" "$out/world.txt" || true
 grep -h "bit-exact" "$out/replay.txt"

@@ -92,12 +92,15 @@ TEST(Companion, ControllerLandsOnItsOwnWhenTheCompanionGoesSilent) {
   const auto* fc = s.world->FindValue<io::FcStatus>("fc.status");
   ASSERT_NE(truth, nullptr);
   ASSERT_NE(fc, nullptr);
-  // Fly until into the mission (above 3.5 m and moving), then cut the link.
+  // Fly until into the mission (above 3.5 m, faster than 1.5 m/s), then cut the link.
   int64_t t = 0;
-  for (; t < 200'000 && !(truth->p_WB_m.z() > 3.5 && truth->v_W_mps.head<2>().norm() > 0.5); ++t) s.system->Step(t);
+  for (; t < 200'000 && !(truth->p_WB_m.z() > 3.5 && truth->v_W_mps.head<2>().norm() > 1.5); ++t) s.system->Step(t);
   ASSERT_LT(t, 200'000) << "never airborne";
   const double cut_alt_m = truth->p_WB_m.z();
+  const double cut_speed_mps = truth->v_W_mps.head<2>().norm();
   const int64_t cut_tick = t;
+  const Eigen::Vector2d cut_xy = truth->p_WB_m.head<2>();
+  Eigen::Vector2d touchdown_xy = cut_xy;
   System cut(s.stack.get(), s.source.get());
   CutLink link(s.source.get(), t);
   cut.AddSink(&link);
@@ -112,6 +115,7 @@ TEST(Companion, ControllerLandsOnItsOwnWhenTheCompanionGoesSilent) {
     for (bool c : truth->leg_contact) legs += c;
     if (was_airborne && legs >= 3) {
       touchdown_vz = truth->v_W_mps.z();
+      touchdown_xy = truth->p_WB_m.head<2>();
       was_airborne = false;
     }
     if (fc->failsafe == 2 && !fc->armed) {
@@ -119,9 +123,12 @@ TEST(Companion, ControllerLandsOnItsOwnWhenTheCompanionGoesSilent) {
       break;
     }
   }
-  std::printf("cut at %.1f m; failsafe after %.3f s; landed, disarmed after %.1f s; fastest sink %.2f m/s, "
-              "%.2f m/s at touch-down\n",
-              cut_alt_m, (failsafe_tick - cut_tick) * 1e-3, (landed_tick - cut_tick) * 1e-3, min_vz, touchdown_vz);
+  std::printf("cut at %.1f m, %.1f m/s; failsafe after %.3f s; landed, disarmed after %.1f s; fastest sink %.2f m/s, "
+              "%.2f m/s at touch-down, %.2f m from where it was cut\n",
+              cut_alt_m, cut_speed_mps, (failsafe_tick - cut_tick) * 1e-3, (landed_tick - cut_tick) * 1e-3, min_vz,
+              touchdown_vz, (touchdown_xy - cut_xy).norm());
+  // It brakes on its own estimate: down near where it was, not carried on by its speed.
+  EXPECT_LT((touchdown_xy - cut_xy).norm(), 4.0);
   EXPECT_NEAR((failsafe_tick - cut_tick) * 1e-3, 0.5, 0.03);
   ASSERT_GT(failsafe_tick, 0) << "no failsafe";
   ASSERT_GT(landed_tick, 0) << "never landed and disarmed";

@@ -8,6 +8,9 @@
 #     dropped, and the flight goes on.
 #  4. A signed stack does not hear an unsigned world.
 #  5. The ground station's kill switch: unsigned denied; signed, the motors stop in flight.
+#  6. The companion role: the stack sends attitude setpoints to the world's emulated flight
+#     controller, its log replays bit for bit; when it stops in flight, the controller lands
+#     on its own and disarms, and only then does the world stop.
 #   tests/hil_test.sh ROOST_BINARY        (run from the repository root)
 set -euo pipefail
 roost=$(realpath "${1:?usage: hil_test.sh ROOST}")
@@ -137,3 +140,29 @@ reason=$("$roost" log export "$tmp/kill_stack/log-000.mcap" --channel /roost/out
 grep -q "touch-down 1 .*(crashed)" "$tmp/kill_world.txt" || grep -q "^touch-down" "$tmp/kill_world.txt" ||
   fail "the world did not see the vehicle come down: $(grep touch "$tmp/kill_world.txt")"
 echo "ok: the kill switch: unsigned denied, signed accepted, motors stopped (failure reason 4), the vehicle fell"
+
+# 6 ------------------------------------------------------------------------------------------
+p6=$((base + 60))
+"$roost" world serve --role companion --mavlink tcp://127.0.0.1:$p6 --hil-wait-s 20 --airframe-seed 0 --seed 6 \
+  --log "$tmp/comp_world" > "$tmp/comp_world.txt" 2>&1 &
+wpid=$!
+"$roost" run --role companion --mavlink tcp://127.0.0.1:$p6 --hil-wait-s 20 --airframe-seed 0 --seed 6 --seconds 24 \
+  --log "$tmp/comp_stack" > "$tmp/comp_stack.txt" 2>&1 || { tail -5 "$tmp/comp_stack.txt"; fail "the companion's run failed"; }
+wait "$wpid" || { tail -5 "$tmp/comp_world.txt"; fail "the world (flight controller) failed"; }
+"$roost" replay "$tmp/comp_stack" > "$tmp/comp_replay.txt" 2>&1 || { tail -3 "$tmp/comp_replay.txt"; fail "companion replay"; }
+grep -q "bit-exact: 24000 ticks" "$tmp/comp_replay.txt" || fail "companion replay: $(tail -2 "$tmp/comp_replay.txt")"
+for f in "$tmp/comp_stack.txt" "$tmp/comp_world.txt"; do
+  grep -q "lost (sequence gaps) 0, CRC errors 0, bytes skipped 0" "$f" || fail "$f: $(grep 'HIL link' "$f")"
+  grep -q "non-finite dropped 0" "$f" || fail "$f: $(grep 'companion role' "$f")"
+done
+setpoints=$(sed -n 's/.*SET_ATTITUDE_TARGET in \([0-9]*\),.*/\1/p' "$tmp/comp_world.txt")
+[ "$setpoints" -ge 4750 ] || fail "the controller got $setpoints SET_ATTITUDE_TARGET in 24 s (200 Hz)"
+reports=$(sed -n 's/.*ATTITUDE_TARGET in \([0-9]*\), non-finite.*/\1/p' "$tmp/comp_stack.txt")
+[ "$reports" -ge 1150 ] || fail "the companion got $reports ATTITUDE_TARGET in 24 s (50 Hz)"
+grep -q "^flight controller at .*: armed$" "$tmp/comp_world.txt" || fail "never armed: $(grep 'flight controller' "$tmp/comp_world.txt")"
+grep -q "failsafe: companion lost, landing on its own" "$tmp/comp_world.txt" ||
+  fail "no failsafe when the companion stopped: $(grep 'flight controller' "$tmp/comp_world.txt")"
+grep -q "^flight controller at .*: disarmed, failsafe: landed" "$tmp/comp_world.txt" ||
+  fail "the controller did not land and disarm: $(grep 'flight controller' "$tmp/comp_world.txt")"
+grep "^touch-down" "$tmp/comp_world.txt" | grep -vq "crashed" || fail "no safe touch-down: $(grep touch "$tmp/comp_world.txt")"
+echo "ok: companion role: $setpoints setpoints, $reports reports, replay bit-exact; the controller landed alone: $(grep '^touch-down' "$tmp/comp_world.txt" | tail -1)"

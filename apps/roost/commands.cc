@@ -687,8 +687,22 @@ class HilTouchdowns final : public TickObserver {
   explicit HilTouchdowns(const Graph& world) {
     const int o = world.OutputIndex("truth");
     if (o >= 0) truth_ = &world.output_channel(o);
+    const int f = world.OutputIndex("fc");
+    if (f >= 0) fc_ = static_cast<const io::FcStatus*>(world.output_channel(f).data());
   }
+  // Companion role: the emulated flight controller armed (its companion may have gone).
+  bool fc_armed() const { return fc_ && fc_->armed; }
   void OnTickEnd(int64_t tick, const Graph&) override {
+    if (fc_ && (fc_->armed != fc_armed_ || fc_->failsafe != fc_failsafe_)) {
+      static const char* const kFailsafe[] = {"", ", failsafe: companion lost, landing on its own",
+                                              ", failsafe: landed"};
+      char line[160];
+      std::snprintf(line, sizeof line, "flight controller at %.3f s: %s%s\n", tick * 1e-3,
+                    fc_->armed ? "armed" : "disarmed", kFailsafe[std::clamp(fc_->failsafe, 0, 2)]);
+      events_ += line;
+      fc_armed_ = fc_->armed;
+      fc_failsafe_ = fc_->failsafe;
+    }
     if (!truth_) return;
     const auto& t = *static_cast<const sim::Truth*>(truth_->data());
     if (t.p_WB_m.z() > 1.0) flying_ = true;
@@ -724,6 +738,9 @@ class HilTouchdowns final : public TickObserver {
 
  private:
   const Channel* truth_ = nullptr;
+  const io::FcStatus* fc_ = nullptr;
+  bool fc_armed_ = false;
+  int32_t fc_failsafe_ = 0;
   bool flying_ = false;
   std::vector<Eigen::Vector2d> points_;
   std::string events_;
@@ -966,7 +983,9 @@ void AddWorldCommand(CLI::App& app) {
       std::printf("recording the world (truth included) to %s\n", ro.dir.c_str());
     }
     RealtimeOptions rt;
-    rt.stop = [&link] { return link.peer_closed(); };
+    // A flight controller outlives its companion: the world runs on until it has landed the
+    // vehicle and disarmed (its failsafe), then stops as it does without one.
+    rt.stop = [&link, &touchdowns] { return link.peer_closed() && !touchdowns.fc_armed(); };
     rt.status = [&touchdowns](const std::string& line) {
       std::printf("%s\n", line.c_str());
       std::fputs(touchdowns.TakeEvents().c_str(), stdout);
@@ -982,12 +1001,18 @@ void AddWorldCommand(CLI::App& app) {
     std::fputs(r.Format().c_str(), stdout);
     link.Flush();
     std::fputs(link.Report().c_str(), stdout);
-    std::fputs(latency.hist.Format("sensor-to-actuator latency (HIL_SENSOR sent to the controls computed from it received)").c_str(), stdout);
+    const bool companion = s.world->InputIndex("attitude_setpoint") >= 0;
+    std::fputs(latency.hist
+                   .Format(companion ? "sensor-to-setpoint latency (HIL_SENSOR sent to the SET_ATTITUDE_TARGET computed from it "
+                                       "received; the controller closes its loop in this process)"
+                                     : "sensor-to-actuator latency (HIL_SENSOR sent to the controls computed from it received)")
+                   .c_str(),
+               stdout);
     if (latency.hist.count() > 0) {
       auto ms = [](int64_t ns) {
         return ns == INT64_MAX ? std::string("> 10 ms") : "<= " + std::to_string(ns / 1'000'000.0).substr(0, 4) + " ms";
       };
-      std::printf("sensor-to-actuator latency p99 %s, p99.9 %s (bucket upper bounds)\n",
+      std::printf("%s latency p99 %s, p99.9 %s (bucket upper bounds)\n", companion ? "sensor-to-setpoint" : "sensor-to-actuator",
                   ms(latency.hist.Percentile(0.99)).c_str(), ms(latency.hist.Percentile(0.999)).c_str());
     }
     std::fputs(touchdowns.Summary().c_str(), stdout);

@@ -340,6 +340,8 @@ struct FcAttitudeModuleParams {
   OffboardLossParams loss;
   double descend_speed_mps = 0.5;
   double descend_gain_hz = 2.0;
+  double brake_gain_hz = 1.0;       // failsafe landing: horizontal deceleration per m/s of velocity
+  double brake_max_tilt_rad = 0.3;
   int32_t status_every_ticks = 20;  // 50 Hz, PX4's ATTITUDE_TARGET stream rate
   // The heading it rests at when it starts (the pad's): its estimator's first yaw where the
   // magnetometer is disturbed, as on a charging pad (the stack's estimator gets the same hint
@@ -361,6 +363,8 @@ struct FcAttitudeModuleParams {
     v(6, "status_every_ticks", s.status_every_ticks, {.unit = "ticks", .min = 1, .max = 1000});
     v(7, "rest_yaw_hint_rad", s.rest_yaw_hint_rad, {.unit = "rad", .doc = "site ENU, from east; NaN: none"});
     v(8, "rest_reinit_s", s.rest_reinit_s, {.unit = "s", .min = 0, .max = 86400, .doc = "disarmed this long: its estimator restarts (0: never)"});
+    v(9, "brake_gain_hz", s.brake_gain_hz, {.unit = "1/s", .min = 0, .max = 10, .doc = "failsafe landing: (m/s²)/(m/s) braking"});
+    v(10, "brake_max_tilt_rad", s.brake_max_tilt_rad, {.unit = "rad", .min = 0, .max = 0.8});
   }
 };
 
@@ -428,10 +432,17 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
     if (!armed) {
       cmd.throttle = {0, 0, 0, 0};
     } else if (fs == OffboardFailsafe::kLanding && attitude_ok && n.v_W_mps.allFinite()) {
+      // Down at the sink rate, braking to a stop over the ground on its own estimate's velocity
+      // (PX4's land mode holds position; without braking it came down 16 m on from where its
+      // companion went silent), the tilt bounded.
       const double t = DescendThrust(m, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z());
-      const Eigen::Quaterniond q_level = dmath::QuatYaw(estimator::Yaw(n.q_WB));
-      Drive(m, p_.gains, AttitudeControlQ(m, p_.gains, q_level, t, Eigen::Vector3d::Zero(), n.q_WB), n.omega_B_radps,
-            &cmd, &st);
+      Eigen::Vector3d a_cmd(-p_.brake_gain_hz * n.v_W_mps.x(), -p_.brake_gain_hz * n.v_W_mps.y(),
+                            t / m.mass_kg - m.gravity_mps2);
+      const double a_xy_max = std::tan(p_.brake_max_tilt_rad) * (m.gravity_mps2 + a_cmd.z());
+      if (a_cmd.head<2>().norm() > a_xy_max) a_cmd.head<2>() *= a_xy_max / a_cmd.head<2>().norm();
+      Drive(m, p_.gains,
+            AttitudeControl(m, p_.gains, a_cmd, estimator::Yaw(n.q_WB), Eigen::Vector3d::Zero(), n.q_WB),
+            n.omega_B_radps, &cmd, &st);
     } else if (idle || !attitude_ok || !sp.q_WB.coeffs().allFinite() || !std::isfinite(thrust_n)) {
       Idle(m, &cmd, &st);
     } else {
