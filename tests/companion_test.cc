@@ -87,7 +87,10 @@ TEST(Companion, OneSortieLandsOnThePadAndReplaysBitExactly) {
 }
 
 TEST(Companion, ControllerLandsOnItsOwnWhenTheCompanionGoesSilent) {
-  app::SimSystem s = app::BuildSimSystem("schedules/roost_companion.yaml", "", 4, OneSortie());
+  // A drawn airframe (its true mass and rotor constants off the controller's model), as flown.
+  app::SimOverrides ov = OneSortie();
+  ov.airframe_seed = 2;
+  app::SimSystem s = app::BuildSimSystem("schedules/roost_companion.yaml", "", 4, ov);
   const auto* truth = s.world->FindValue<sim::Truth>("vehicle.truth");
   const auto* fc = s.world->FindValue<io::FcStatus>("fc.status");
   ASSERT_NE(truth, nullptr);
@@ -133,8 +136,9 @@ TEST(Companion, ControllerLandsOnItsOwnWhenTheCompanionGoesSilent) {
   ASSERT_GT(failsafe_tick, 0) << "no failsafe";
   ASSERT_GT(landed_tick, 0) << "never landed and disarmed";
   // The offboard-loss timeout, 0.5 s (and a tick), then a descent at 0.5 m/s to the ground.
+  // At about the 0.5 m/s it holds (on the model's hover thrust alone it sank at 0.9 m/s).
   EXPECT_LT(min_vz, -0.3);
-  EXPECT_GT(min_vz, -1.0);
+  EXPECT_GT(min_vz, -0.7);
   EXPECT_GT(touchdown_vz, -1.0);
   // Disarmed: the rotors run down and stay stopped while the companion is still silent.
   for (int64_t end = t + 3000; t < end; ++t) cut.Step(t);

@@ -10,6 +10,7 @@
 #include "modules/estimator/core/eskf.h"
 #include "modules/estimator/msgs.h"
 #include "modules/io/msgs.h"
+#include "modules/math/core/dmath.h"
 #include "modules/math/core/rotation.h"
 #include "modules/trajectory/msgs.h"
 
@@ -198,7 +199,7 @@ class AttitudeModule final : public StatefulModule<AttitudeModuleState> {
                n.v_W_mps.allFinite()) {
       // Emergency descent without a position solution: level at the current heading, thrust
       // from the vertical speed error alone; the gyro-propagated attitude outlives the rest.
-      const double thrust = DescendThrust(m, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z());
+      const double thrust = DescendThrust(m, st.hover_thrust_n, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z());
       const Eigen::Quaterniond q_level = dmath::QuatYaw(estimator::Yaw(n.q_WB));
       const AttitudeCommand ac = AttitudeControlQ(m, p_.gains, q_level, thrust, Eigen::Vector3d::Zero(), n.q_WB);
       Drive(m, p_.gains, ac, n.omega_B_radps, &cmd, &st);
@@ -290,7 +291,8 @@ class OffboardModule final : public StatefulModule<OffboardModuleState> {
       if (!stale) sp.omega_ff_B_radps = t.omega_ff_B_radps;
     } else if (mode == Motors::kDescend && n.status != 0 && n.q_WB.coeffs().allFinite() && n.v_W_mps.allFinite()) {
       sp.q_WB = dmath::QuatYaw(estimator::Yaw(n.q_WB));
-      sp.thrust = DescendThrust(m, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z()) / MaxThrust(m);
+      sp.thrust = DescendThrust(m, m.mass_kg * m.gravity_mps2, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z()) /
+                  MaxThrust(m);
     } else if (n.q_WB.coeffs().allFinite()) {
       sp.q_WB = dmath::QuatYaw(estimator::Yaw(n.q_WB));  // idle or off: level, thrust 0
     }
@@ -340,6 +342,7 @@ struct FcAttitudeModuleParams {
   OffboardLossParams loss;
   double descend_speed_mps = 0.5;
   double descend_gain_hz = 2.0;
+  double hover_tau_s = 3.0;         // the hover-thrust estimate's time constant
   double brake_gain_hz = 1.0;       // failsafe landing: horizontal deceleration per m/s of velocity
   double brake_max_tilt_rad = 0.3;
   int32_t status_every_ticks = 20;  // 50 Hz, PX4's ATTITUDE_TARGET stream rate
@@ -363,6 +366,7 @@ struct FcAttitudeModuleParams {
     v(6, "status_every_ticks", s.status_every_ticks, {.unit = "ticks", .min = 1, .max = 1000});
     v(7, "rest_yaw_hint_rad", s.rest_yaw_hint_rad, {.unit = "rad", .doc = "site ENU, from east; NaN: none"});
     v(8, "rest_reinit_s", s.rest_reinit_s, {.unit = "s", .min = 0, .max = 86400, .doc = "disarmed this long: its estimator restarts (0: never)"});
+    v(11, "hover_tau_s", s.hover_tau_s, {.unit = "s", .min = 0.1, .max = 100, .doc = "hover-thrust estimate from flight on setpoints"});
     v(9, "brake_gain_hz", s.brake_gain_hz, {.unit = "1/s", .min = 0, .max = 10, .doc = "failsafe landing: (m/s²)/(m/s) braking"});
     v(10, "brake_max_tilt_rad", s.brake_max_tilt_rad, {.unit = "rad", .min = 0, .max = 0.8});
   }
@@ -372,6 +376,7 @@ struct FcAttitudeModuleState {
   OffboardLossState loss;
   bool armed = false;
   bool on_ground = true;
+  double hover_thrust_n = 0.0;  // the model's m g at the first step, then learnt in flight
   int32_t failsafes = 0;  // landings on the controller's own
   int32_t estimator_inits = 0;
   int64_t arm_refused_ticks = 0;  // the companion asked to arm, its estimate not ready
@@ -386,6 +391,7 @@ struct FcAttitudeModuleState {
     v(5, "estimator_inits", s.estimator_inits);
     v(6, "arm_refused_ticks", s.arm_refused_ticks);
     v(7, "disarmed_since_ns", s.disarmed_since_ns, {.unit = "ns"});
+    v(8, "hover_thrust_n", s.hover_thrust_n, {.unit = "N"});
   }
 };
 
@@ -406,6 +412,7 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
     const VehicleModel& m = p_.vehicle;
     const io::AttitudeSetpoint& sp = setpoint_.Get();
     const estimator::NavState& n = nav_.Get();
+    if (state_.estimator_inits == 0) state_.hover_thrust_n = m.mass_kg * m.gravity_mps2;  // the model's, until flown
     const double idle_n = 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps;
     const double thrust_n = sp.thrust * MaxThrust(m);
     const bool idle = !(thrust_n > idle_n);
@@ -435,10 +442,10 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
       // Down at the sink rate, braking to a stop over the ground on its own estimate's velocity
       // (PX4's land mode holds position; without braking it came down 16 m on from where its
       // companion went silent), the tilt bounded.
-      const double t = DescendThrust(m, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z());
+      const double t = DescendThrust(m, state_.hover_thrust_n, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z());
       Eigen::Vector3d a_cmd(-p_.brake_gain_hz * n.v_W_mps.x(), -p_.brake_gain_hz * n.v_W_mps.y(),
                             t / m.mass_kg - m.gravity_mps2);
-      const double a_xy_max = std::tan(p_.brake_max_tilt_rad) * (m.gravity_mps2 + a_cmd.z());
+      const double a_xy_max = dmath::Tan(p_.brake_max_tilt_rad) * (m.gravity_mps2 + a_cmd.z());
       if (a_cmd.head<2>().norm() > a_xy_max) a_cmd.head<2>() *= a_xy_max / a_cmd.head<2>().norm();
       Drive(m, p_.gains,
             AttitudeControl(m, p_.gains, a_cmd, estimator::Yaw(n.q_WB), Eigen::Vector3d::Zero(), n.q_WB),
@@ -449,6 +456,11 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
       Drive(m, p_.gains,
             AttitudeControlQ(m, p_.gains, sp.q_WB.normalized(), thrust_n, sp.omega_ff_B_radps, n.q_WB),
             n.omega_B_radps, &cmd, &st);
+      // The thrust that holds it up, learnt from its companion's flying (PX4's hover-thrust
+      // estimate): the descent of a failsafe on the model's m g alone sank at 0.9 m/s, not 0.5,
+      // on a drawn airframe whose true thrust per rotor speed differs from the model's.
+      const double up = st.thrust_n * (n.q_WB * Eigen::Vector3d::UnitZ()).z();
+      if (std::isfinite(up)) state_.hover_thrust_n += (up - state_.hover_thrust_n) * (1e-3 / p_.hover_tau_s);
     }
     motors_.Commit(ctx);
     if (ctx.tick % 5 == 0) control_.Write(st, ctx);

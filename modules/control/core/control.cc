@@ -198,10 +198,9 @@ uint16_t ThrottleForSpeed(const VehicleModel& m, double radps) {
   return static_cast<uint16_t>(std::lround(u * 65535.0));
 }
 
-double DescendThrust(const VehicleModel& m, double speed_mps, double gain_hz, double v_z_mps) {
-  const double hover = m.mass_kg * m.gravity_mps2;
+double DescendThrust(const VehicleModel& m, double hover_thrust_n, double speed_mps, double gain_hz, double v_z_mps) {
   const double a_z = gain_hz * (-speed_mps - v_z_mps);
-  return std::clamp(m.mass_kg * (m.gravity_mps2 + a_z), 0.3 * hover, 1.5 * hover);
+  return std::clamp(hover_thrust_n * (1.0 + a_z / m.gravity_mps2), 0.3 * hover_thrust_n, 1.5 * hover_thrust_n);
 }
 
 OffboardFailsafe SuperviseOffboard(const OffboardLossParams& p, bool armed_cmd, bool idle, int64_t setpoint_age_ns,

@@ -135,9 +135,10 @@ struct MixerOutput {
 // Rotor thrust bounds from the speed range, then mixing with roll/pitch priority.
 MixerOutput Mix(const VehicleModel& m, double thrust_n, const Eigen::Vector3d& torque_B);
 // The emergency descent's collective thrust: holds a sink rate of speed_mps on the estimated
-// vertical velocity with a proportional gain, bounded to 0.3..1.5 hover thrust. Flown level at
-// the current heading (Motors::kDescend, and a flight controller whose companion went silent).
-double DescendThrust(const VehicleModel& m, double speed_mps, double gain_hz, double v_z_mps);
+// vertical velocity with a proportional gain about hover_thrust_n (the model's m g, or what
+// flight has shown it to be), bounded to 0.3..1.5 of it. Flown level at the current heading
+// (Motors::kDescend, and a flight controller whose companion went silent).
+double DescendThrust(const VehicleModel& m, double hover_thrust_n, double speed_mps, double gain_hz, double v_z_mps);
 
 // A flight controller's watch over its companion's setpoints (companion role, issue 21; PX4's
 // offboard-loss failsafe, COM_OF_LOSS_T, with its land detector): setpoints older than

@@ -232,11 +232,14 @@ TEST(OffboardLoss, SilenceAtIdleDisarmsAtOnce) {
 TEST(OffboardLoss, DescendThrustHoldsTheSinkRateWithinBounds) {
   const VehicleModel m;
   const double hover = m.mass_kg * m.gravity_mps2;
-  EXPECT_NEAR(DescendThrust(m, 0.5, 2.0, -0.5), hover, 1e-12);               // at the sink rate: hover
-  EXPECT_GT(DescendThrust(m, 0.5, 2.0, -1.0), hover);                       // sinking too fast: more
-  EXPECT_LT(DescendThrust(m, 0.5, 2.0, 0.0), hover);                        // not sinking: less
-  EXPECT_DOUBLE_EQ(DescendThrust(m, 0.5, 2.0, -100.0), 1.5 * hover);        // bounded
-  EXPECT_DOUBLE_EQ(DescendThrust(m, 0.5, 2.0, 100.0), 0.3 * hover);
+  EXPECT_NEAR(DescendThrust(m, hover, 0.5, 2.0, -0.5), hover, 1e-12);         // at the sink rate: hover
+  EXPECT_GT(DescendThrust(m, hover, 0.5, 2.0, -1.0), hover);                 // sinking too fast: more
+  EXPECT_LT(DescendThrust(m, hover, 0.5, 2.0, 0.0), hover);                  // not sinking: less
+  EXPECT_DOUBLE_EQ(DescendThrust(m, hover, 0.5, 2.0, -100.0), 1.5 * hover);  // bounded
+  EXPECT_DOUBLE_EQ(DescendThrust(m, hover, 0.5, 2.0, 100.0), 0.3 * hover);
+  // About a hover thrust learnt in flight (a heavier vehicle than the model): scaled with it.
+  EXPECT_NEAR(DescendThrust(m, 1.1 * hover, 0.5, 2.0, -0.5), 1.1 * hover, 1e-12);
+  EXPECT_NEAR(DescendThrust(m, 1.1 * hover, 0.5, 2.0, 0.0), 1.1 * DescendThrust(m, hover, 0.5, 2.0, 0.0), 1e-12);
 }
 
 }  // namespace
