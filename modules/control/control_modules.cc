@@ -355,6 +355,7 @@ struct FcAttitudeModuleParams {
   // 5 min charge, seed 7, nominal airframe: its failure left the rotors at idle 5 m up). The
   // stack's own estimator never rests running: it stands by on the pad and starts at take-off.
   double rest_reinit_s = 60.0;
+  bool restart_at_disarm = true;  // its estimator starts again at each disarm
   static constexpr std::string_view kTypeName = "roost.control.FcAttitudeModuleParams";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -366,6 +367,7 @@ struct FcAttitudeModuleParams {
     v(6, "status_every_ticks", s.status_every_ticks, {.unit = "ticks", .min = 1, .max = 1000});
     v(7, "rest_yaw_hint_rad", s.rest_yaw_hint_rad, {.unit = "rad", .doc = "site ENU, from east; NaN: none"});
     v(8, "rest_reinit_s", s.rest_reinit_s, {.unit = "s", .min = 0, .max = 86400, .doc = "disarmed this long: its estimator restarts (0: never)"});
+    v(12, "restart_at_disarm", s.restart_at_disarm, {.doc = "its estimator starts again at each disarm"});
     v(11, "hover_tau_s", s.hover_tau_s, {.unit = "s", .min = 0.1, .max = 100, .doc = "hover-thrust estimate from flight on setpoints"});
     v(9, "brake_gain_hz", s.brake_gain_hz, {.unit = "1/s", .min = 0, .max = 10, .doc = "failsafe landing: (m/s²)/(m/s) braking"});
     v(10, "brake_max_tilt_rad", s.brake_max_tilt_rad, {.unit = "rad", .min = 0, .max = 0.8});
@@ -474,7 +476,8 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
     if (armed || was_armed) state_.disarmed_since_ns = ctx.t_ns;
     const bool rested = !armed && p_.rest_reinit_s > 0 && ctx.t_ns - state_.disarmed_since_ns >= p_.rest_reinit_s * 1e9;
     if (rested) state_.disarmed_since_ns = ctx.t_ns;
-    const bool restart = state_.estimator_inits == 0 || (on_ground && n.status == 4) || (was_armed && !armed) || rested;
+    const bool restart = state_.estimator_inits == 0 || (on_ground && n.status == 4) ||
+                         (p_.restart_at_disarm && was_armed && !armed) || rested;
     if (on_ground != state_.on_ground || restart) {
       state_.on_ground = on_ground;
       if (restart) ++state_.estimator_inits;

@@ -3,6 +3,10 @@
 //
 //   MAVLink (URL)       world → stack  HIL_SENSOR (imu, mag, baro), HIL_GPS (gps), HEARTBEAT
 //                       stack → world  HIL_ACTUATOR_CONTROLS (motors), HEARTBEAT
+//                       companion role (a stack output `attitude_setpoint`, a world output `fc`):
+//                       stack → world  SET_ATTITUDE_TARGET, COMMAND_LONG ARM_DISARM (on change
+//                                      and each second); world → stack  ATTITUDE_TARGET (fc),
+//                                      HEARTBEAT with the controller's arming and failsafe
 //   side stream (+1)    every other boundary value both ways, as Roost records it in its logs
 //                       (the protobuf wire encoding of the reflected type): power, charger,
 //                       rotors, command, home, status, payload_trigger
