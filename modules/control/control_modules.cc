@@ -350,6 +350,12 @@ struct FcAttitudeModuleParams {
   // magnetometer is disturbed, as on a charging pad (the stack's estimator gets the same hint
   // from its mission). NaN: none, the magnetometer's or nothing.
   double rest_yaw_hint_rad = 0.0;
+  // Where its IMU rests when it starts (the pad, 0.1187 m up on the legs): its estimator's first
+  // position, so that the pad's magnetic exclusion zone is where the pad is (from GPS alone
+  // the start was metres off, the pad's field was taken for the earth's just above it, and the
+  // heading reset 135° at take-off: 5 m/s wind, seed 201). Later restarts take the estimate's
+  // own position and heading. NaN: none.
+  Eigen::Vector3d rest_position_hint_W_m{0.0, 0.0, 0.1187};
   // Disarmed this long, its estimator starts again (0: never). A filter left at rest for minutes
   // lost its covariance's definiteness at the next take-off (a roll variance of −2e-7 after a
   // 5 min charge, seed 7, nominal airframe: its failure left the rotors at idle 5 m up). The
@@ -368,6 +374,7 @@ struct FcAttitudeModuleParams {
     v(7, "rest_yaw_hint_rad", s.rest_yaw_hint_rad, {.unit = "rad", .doc = "site ENU, from east; NaN: none"});
     v(8, "rest_reinit_s", s.rest_reinit_s, {.unit = "s", .min = 0, .max = 86400, .doc = "disarmed this long: its estimator restarts (0: never)"});
     v(12, "restart_at_disarm", s.restart_at_disarm, {.doc = "its estimator starts again at each disarm"});
+    v(13, "rest_position_hint_W_m", s.rest_position_hint_W_m, {.unit = "m", .doc = "IMU at rest when it starts, site ENU; NaN: none"});
     v(11, "hover_tau_s", s.hover_tau_s, {.unit = "s", .min = 0.1, .max = 100, .doc = "hover-thrust estimate from flight on setpoints"});
     v(9, "brake_gain_hz", s.brake_gain_hz, {.unit = "1/s", .min = 0, .max = 10, .doc = "failsafe landing: (m/s²)/(m/s) braking"});
     v(10, "brake_max_tilt_rad", s.brake_max_tilt_rad, {.unit = "rad", .min = 0, .max = 0.8});
@@ -484,8 +491,17 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
       estimator::EstimatorCommand c;
       c.t_ns = ctx.t_ns;
       c.init_counter = state_.estimator_inits;
-      c.yaw_hint_valid = std::isfinite(p_.rest_yaw_hint_rad);
-      c.yaw_hint_rad = c.yaw_hint_valid ? p_.rest_yaw_hint_rad : 0.0;
+      if (NavUsable(n) && n.p_WB_m.allFinite() && n.q_WB.coeffs().allFinite()) {
+        // A restart at rest after flying: it goes on from where and how it stands.
+        c.yaw_hint_valid = c.position_hint_valid = true;
+        c.yaw_hint_rad = estimator::Yaw(n.q_WB);
+        c.p_hint_W_m = n.p_WB_m;
+      } else {
+        c.yaw_hint_valid = std::isfinite(p_.rest_yaw_hint_rad);
+        c.yaw_hint_rad = c.yaw_hint_valid ? p_.rest_yaw_hint_rad : 0.0;
+        c.position_hint_valid = p_.rest_position_hint_W_m.allFinite();
+        if (c.position_hint_valid) c.p_hint_W_m = p_.rest_position_hint_W_m;
+      }
       c.on_ground = on_ground;
       estimator_command_.Write(c, ctx);
     }
