@@ -221,7 +221,10 @@ class Parser {
       }
       return v;
     };
-    for (const auto& [name, node] : names("instances")) {
+    for (const auto& entry : names("instances")) {
+      // Named copies: a lambda may not capture a structured binding (clang before 16).
+      const std::string name = entry.first;
+      const YAML::Node node = entry.second;
       auto it = std::find_if(s_->instances.begin(), s_->instances.end(),
                              [&](const ScheduleInstance& i) { return i.name == name; });
       if (it == s_->instances.end()) Fail(node, "remove.instances: no instance '" + name + "' in the base");
@@ -240,7 +243,9 @@ class Parser {
       std::erase_if(s_->unconnected, [&](const ScheduleUnconnected& u) { return u.port.instance == name; });
       std::erase_if(s_->log.record, [&](const ScheduleRecord& rec) { return rec.channel.rfind(name + ".", 0) == 0; });
     }
-    for (const auto& [name, node] : names("inputs")) {
+    for (const auto& entry : names("inputs")) {
+      const std::string name = entry.first;
+      const YAML::Node node = entry.second;
       const size_t before = s_->inputs.size();
       std::erase_if(s_->inputs, [&](const ScheduleInput& i) { return i.name == name; });
       if (s_->inputs.size() == before) Fail(node, "remove.inputs: no input '" + name + "' in the base");
@@ -248,7 +253,9 @@ class Parser {
         return c.from.instance == kInputInstance && c.from.port == name;
       });
     }
-    for (const auto& [name, node] : names("outputs")) {
+    for (const auto& entry : names("outputs")) {
+      const std::string name = entry.first;
+      const YAML::Node node = entry.second;
       const size_t before = s_->outputs.size();
       std::erase_if(s_->outputs, [&](const ScheduleOutput& o) { return o.name == name; });
       if (s_->outputs.size() == before) Fail(node, "remove.outputs: no output '" + name + "' in the base");
