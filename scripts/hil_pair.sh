@@ -5,7 +5,7 @@
 #   scripts/hil_pair.sh OUT SECONDS [ARGS...]
 #     OUT       directory: world.txt, stack.txt, replay.txt; the logs in OUT/stack, OUT/world (truth)
 #     SECONDS   how long the stack runs (the world stops when the stack's link closes)
-#     ARGS      passed to both commands (--seed N, --airframe-seed N, --world-set ...)
+#     ARGS      passed to both commands (--seed N, --airframe-seed N, --world-set ..., --role companion)
 #
 # Environment: ROOST (default build/roost), MAVLINK_URL (default tcp://127.0.0.1:4560; the
 # side and camera streams take the next two ports), STACK_ARGS / WORLD_ARGS for one side only.
