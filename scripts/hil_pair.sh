@@ -4,7 +4,8 @@
 #
 #   scripts/hil_pair.sh OUT SECONDS [ARGS...]
 #     OUT       directory: world.txt, stack.txt, replay.txt; the logs in OUT/stack, OUT/world (truth)
-#     SECONDS   how long the stack runs (the world stops when the stack's link closes)
+#     SECONDS   how long the stack runs (the world stops when the stack's link closes, and in the
+#               companion role once its flight controller has landed and disarmed)
 #     ARGS      passed to both commands (--seed N, --airframe-seed N, --world-set ..., --role companion)
 #
 # Environment: ROOST (default build/roost), MAVLINK_URL (default tcp://127.0.0.1:4560; the
