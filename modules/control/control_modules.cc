@@ -110,6 +110,10 @@ class PositionModule final : public StatefulModule<PositionModuleState> {
   Output<AttitudeTarget> target_;
 };
 
+// Collective thrust of the four rotors at idle and at full speed (f = k ω²).
+double IdleThrust(const VehicleModel& m) { return 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps; }
+double MaxThrust(const VehicleModel& m) { return 4 * m.k_thrust * m.rotor_max_radps * m.rotor_max_radps; }
+
 // Body rates, mixer and motor map: an attitude command to the four throttles, and the status.
 void Drive(const VehicleModel& m, const AttitudeGains& g, const AttitudeCommand& ac, const Eigen::Vector3d& omega_B,
            io::MotorCommand* cmd, ControlStatus* st) {
@@ -131,10 +135,8 @@ void Idle(const VehicleModel& m, io::MotorCommand* cmd, ControlStatus* st) {
     cmd->throttle[i] = ThrottleForSpeed(m, m.rotor_idle_radps);
     st->rotor_cmd_radps[i] = m.rotor_idle_radps;
   }
-  st->thrust_n = 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps;
+  st->thrust_n = IdleThrust(m);
 }
-
-double MaxThrust(const VehicleModel& m) { return 4 * m.k_thrust * m.rotor_max_radps * m.rotor_max_radps; }
 
 // ---- control.attitude -------------------------------------------------------------------------
 
@@ -274,31 +276,33 @@ class OffboardModule final : public StatefulModule<OffboardModuleState> {
     const bool cut = failure_.Get().reason != 0;
     const Motors mode = cut ? Motors::kOff : mode_.Get().motors;
     const estimator::NavState& n = nav_.Get();
+    const bool flying = mode == Motors::kFly && NavUsable(n);
+    const AttitudeTarget& t = target_.Get();
+    const bool stale = flying && (!t.active || ctx.t_ns - t.t_ns > p_.target_timeout_ns);
+    if (stale) ++state_.stale_ticks;
+    // Every position-loop target once, and at once whatever changes the arming; the setpoint is
+    // made only on the ticks it is sent.
     io::AttitudeSetpoint sp;
-    sp.t_ns = ctx.t_ns;
     sp.armed = mode != Motors::kOff;
     sp.force = cut;
-    bool stale = false;
-    if (mode == Motors::kFly && NavUsable(n)) {
-      const AttitudeTarget& t = target_.Get();
-      stale = !t.active || ctx.t_ns - t.t_ns > p_.target_timeout_ns;
-      if (stale) ++state_.stale_ticks;
-      const AttitudeCommand ac =
-          AttitudeControl(m, p_.gains, stale ? Eigen::Vector3d::Zero() : t.a_cmd_W_mps2,
-                          stale ? estimator::Yaw(n.q_WB) : t.yaw_rad, Eigen::Vector3d::Zero(), n.q_WB);
-      sp.q_WB = ac.q_des_WB;
-      sp.thrust = ac.thrust_n / MaxThrust(m);
-      if (!stale) sp.omega_ff_B_radps = t.omega_ff_B_radps;
-    } else if (mode == Motors::kDescend && n.status != 0 && n.q_WB.coeffs().allFinite() && n.v_W_mps.allFinite()) {
-      sp.q_WB = dmath::QuatYaw(estimator::Yaw(n.q_WB));
-      sp.thrust = DescendThrust(m, m.mass_kg * m.gravity_mps2, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z()) /
-                  MaxThrust(m);
-    } else if (n.q_WB.coeffs().allFinite()) {
-      sp.q_WB = dmath::QuatYaw(estimator::Yaw(n.q_WB));  // idle or off: level, thrust 0
-    }
-    // Every position-loop target once, and at once whatever changes the arming.
     const bool arming_changed = sp.armed != state_.sent_armed || sp.force != state_.sent_force;
     if (arming_changed || ctx.tick % p_.send_every_ticks == 0) {
+      sp.t_ns = ctx.t_ns;
+      if (flying) {
+        const AttitudeCommand ac =
+            AttitudeControl(m, p_.gains, stale ? Eigen::Vector3d::Zero() : t.a_cmd_W_mps2,
+                            stale ? estimator::Yaw(n.q_WB) : t.yaw_rad, Eigen::Vector3d::Zero(), n.q_WB);
+        sp.q_WB = ac.q_des_WB;
+        sp.thrust = ac.thrust_n / MaxThrust(m);
+        if (!stale) sp.omega_ff_B_radps = t.omega_ff_B_radps;
+      } else if (mode == Motors::kDescend && n.status != 0 && n.q_WB.coeffs().allFinite() && n.v_W_mps.allFinite()) {
+        sp.q_WB = dmath::QuatYaw(estimator::Yaw(n.q_WB));
+        sp.thrust =
+            DescendThrust(m, m.mass_kg * m.gravity_mps2, p_.descend_speed_mps, p_.descend_gain_hz, n.v_W_mps.z()) /
+            MaxThrust(m);
+      } else if (n.q_WB.coeffs().allFinite()) {
+        sp.q_WB = dmath::QuatYaw(estimator::Yaw(n.q_WB));  // idle or off: level, thrust 0
+      }
       state_.sent_armed = sp.armed;
       state_.sent_force = sp.force;
       setpoint_.Write(sp, ctx);
@@ -314,8 +318,7 @@ class OffboardModule final : public StatefulModule<OffboardModuleState> {
       st.hover_thrust_n = m.mass_kg * m.gravity_mps2;
       st.target_stale = stale;
       if (fc.armed) {
-        const double idle_n = 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps;
-        st.thrust_n = std::max(fc.thrust * MaxThrust(m), idle_n);
+        st.thrust_n = std::max(fc.thrust * MaxThrust(m), IdleThrust(m));
         const double w = std::sqrt(st.thrust_n / (4 * m.k_thrust));
         st.rotor_cmd_radps = {w, w, w, w};
       }
@@ -373,11 +376,11 @@ struct FcAttitudeModuleParams {
     v(6, "status_every_ticks", s.status_every_ticks, {.unit = "ticks", .min = 1, .max = 1000});
     v(7, "rest_yaw_hint_rad", s.rest_yaw_hint_rad, {.unit = "rad", .doc = "site ENU, from east; NaN: none"});
     v(8, "rest_reinit_s", s.rest_reinit_s, {.unit = "s", .min = 0, .max = 86400, .doc = "disarmed this long: its estimator restarts (0: never)"});
-    v(12, "restart_at_disarm", s.restart_at_disarm, {.doc = "its estimator starts again at each disarm"});
-    v(13, "rest_position_hint_W_m", s.rest_position_hint_W_m, {.unit = "m", .doc = "IMU at rest when it starts, site ENU; NaN: none"});
-    v(11, "hover_tau_s", s.hover_tau_s, {.unit = "s", .min = 0.1, .max = 100, .doc = "hover-thrust estimate from flight on setpoints"});
     v(9, "brake_gain_hz", s.brake_gain_hz, {.unit = "1/s", .min = 0, .max = 10, .doc = "failsafe landing: (m/s²)/(m/s) braking"});
     v(10, "brake_max_tilt_rad", s.brake_max_tilt_rad, {.unit = "rad", .min = 0, .max = 0.8});
+    v(11, "hover_tau_s", s.hover_tau_s, {.unit = "s", .min = 0.1, .max = 100, .doc = "hover-thrust estimate from flight on setpoints"});
+    v(12, "restart_at_disarm", s.restart_at_disarm, {.doc = "its estimator starts again at each disarm"});
+    v(13, "rest_position_hint_W_m", s.rest_position_hint_W_m, {.unit = "m", .doc = "IMU at rest when it starts, site ENU; NaN: none"});
   }
 };
 
@@ -385,7 +388,7 @@ struct FcAttitudeModuleState {
   OffboardLossState loss;
   bool armed = false;
   bool on_ground = true;
-  double hover_thrust_n = 0.0;  // the model's m g at the first step, then learnt in flight
+  double hover_thrust_n = 0.0;  // the model's m g at construction, then learnt in flight
   int32_t failsafes = 0;  // landings on the controller's own
   int32_t estimator_inits = 0;
   int64_t arm_refused_ticks = 0;  // the companion asked to arm, its estimate not ready
@@ -416,15 +419,14 @@ class FcAttitudeModule final : public StatefulModule<FcAttitudeModuleState> {
     init.Declare("status", &status_);
     init.Declare("control", &control_);
     init.Declare("estimator_command", &estimator_command_);
+    state_.hover_thrust_n = p_.vehicle.mass_kg * p_.vehicle.gravity_mps2;  // the model's, until flown
   }
   void Step(const TickContext& ctx) override {
     const VehicleModel& m = p_.vehicle;
     const io::AttitudeSetpoint& sp = setpoint_.Get();
     const estimator::NavState& n = nav_.Get();
-    if (state_.estimator_inits == 0) state_.hover_thrust_n = m.mass_kg * m.gravity_mps2;  // the model's, until flown
-    const double idle_n = 4 * m.k_thrust * m.rotor_idle_radps * m.rotor_idle_radps;
     const double thrust_n = sp.thrust * MaxThrust(m);
-    const bool idle = !(thrust_n > idle_n);
+    const bool idle = !(thrust_n > IdleThrust(m));
     // Its estimate ok or degraded (initialising has no attitude yet): arming waits for it, as a
     // flight controller's pre-arm check does; once flying, losing it leaves the rotors at idle.
     const bool attitude_ok = NavUsable(n) && n.q_WB.coeffs().allFinite() && n.omega_B_radps.allFinite();

@@ -512,7 +512,7 @@ void HilLink::OnFrame(const Frame& f, int64_t tick) {
       actuator_echo_(uint64_t{m.time_boot_ms} * 1000);
       last_setpoint_ = m;
       setpoint_t_ns_ = tick * kTickNs;
-      PushSetpoint(tick, setpoint_t_ns_);
+      PushSetpoint(setpoint_t_ns_);
       return;
     }
     case CommandLong::kId: {
@@ -536,7 +536,7 @@ void HilLink::OnFrame(const Frame& f, int64_t tick) {
           setpoint_force_ = force;
           // The arming reaches the controller at once, with the setpoint it last had (its age
           // unchanged: an arming is not a setpoint).
-          PushSetpoint(tick, setpoint_t_ns_);
+          PushSetpoint(setpoint_t_ns_);
         }
       }
       uint8_t frame[kMaxFrame];
@@ -652,8 +652,7 @@ void HilLink::OnFrame(const Frame& f, int64_t tick) {
   ++stats_.other_mavlink;
 }
 
-void HilLink::PushSetpoint(int64_t tick, int64_t t_ns) {
-  (void)tick;
+void HilLink::PushSetpoint(int64_t t_ns) {
   Channel* c = Slot(in_setpoint_);
   if (c == nullptr) return;
   auto& sp = *static_cast<io::AttitudeSetpoint*>(c->mutable_data());
@@ -661,8 +660,7 @@ void HilLink::PushSetpoint(int64_t tick, int64_t t_ns) {
   sp.t_ns = t_ns;
   sp.armed = setpoint_armed_;
   sp.force = setpoint_force_;
-  const Eigen::Quaterniond q_ned(m.q[0], m.q[1], m.q[2], m.q[3]);
-  sp.q_WB = QuatEnuFluFromNedFrd(q_ned.norm() > 1e-6 ? q_ned.normalized() : Eigen::Quaterniond::Identity());
+  sp.q_WB = EnuFluFromMavQuat(m.q);
   sp.omega_ff_B_radps = FrdFromFlu(Eigen::Vector3d(m.body_roll_rate, m.body_pitch_rate, m.body_yaw_rate));
   sp.thrust = std::clamp(static_cast<double>(m.thrust), 0.0, 1.0);
 }
@@ -676,8 +674,7 @@ void HilLink::PushFcStatus(int64_t tick) {
   st.armed = fc_armed_;
   st.failsafe = fc_failsafe_;
   st.thrust = std::clamp(static_cast<double>(m.thrust), 0.0, 1.0);
-  const Eigen::Quaterniond q_ned(m.q[0], m.q[1], m.q[2], m.q[3]);
-  st.q_target_WB = QuatEnuFluFromNedFrd(q_ned.norm() > 1e-6 ? q_ned.normalized() : Eigen::Quaterniond::Identity());
+  st.q_target_WB = EnuFluFromMavQuat(m.q);
 }
 
 void HilLink::SendArm(bool armed, bool force) {
@@ -825,8 +822,7 @@ void HilLink::OnOutput(int64_t tick, int sink, const Channel& value) {
     m.time_boot_ms = static_cast<uint32_t>(last_sensor_time_us_ / 1000);  // the sensor data it was computed from
     m.target_system = kWorldSysid;
     m.target_component = kCompAutopilot;
-    const Eigen::Quaterniond q = QuatNedFrdFromEnuFlu(sp.q_WB);
-    m.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    m.q = MavQuatFromEnuFlu(sp.q_WB);
     const Eigen::Vector3d w = FrdFromFlu(sp.omega_ff_B_radps);
     m.body_roll_rate = static_cast<float>(w.x());
     m.body_pitch_rate = static_cast<float>(w.y());
@@ -841,8 +837,7 @@ void HilLink::OnOutput(int64_t tick, int sink, const Channel& value) {
     AttitudeTarget m;
     m.time_boot_ms = static_cast<uint32_t>(st.t_ns / 1'000'000);
     m.type_mask = 7;  // body rates not given
-    const Eigen::Quaterniond q = QuatNedFrdFromEnuFlu(st.q_target_WB);
-    m.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    m.q = MavQuatFromEnuFlu(st.q_target_WB);
     m.thrust = static_cast<float>(st.thrust);
     uint8_t frame[kMaxFrame];
     SendMavlink(frame, Pack(m, tx_seq_++, sysid_, compid_, frame, signing_ ? &key_ : nullptr, signing_ ? SignTimestamp(tick_) : 0));

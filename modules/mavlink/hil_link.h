@@ -206,7 +206,7 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   bool IsMavlinkInput(int i) const;
   bool IsMavlinkOutput(int o) const;
   void SendArm(bool armed, bool force);
-  void PushSetpoint(int64_t tick, int64_t t_ns);
+  void PushSetpoint(int64_t t_ns);  // the last setpoint received, with the arming last received
   void PushFcStatus(int64_t tick);
   // Stack: the arming last commanded and when; world: the arming and setpoint last received.
   bool arm_sent_ = false, force_sent_ = false;

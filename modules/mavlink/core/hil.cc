@@ -37,6 +37,16 @@ Eigen::Quaterniond QuatEnuFluFromNedFrd(const Eigen::Quaterniond& q) {
   return QNedEnu().conjugate() * q * QFluFrd().conjugate();
 }
 
+std::array<float, 4> MavQuatFromEnuFlu(const Eigen::Quaterniond& q_ENU_FLU) {
+  const Eigen::Quaterniond q = QuatNedFrdFromEnuFlu(q_ENU_FLU);
+  return {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+}
+
+Eigen::Quaterniond EnuFluFromMavQuat(const std::array<float, 4>& m) {
+  const Eigen::Quaterniond q(m[0], m[1], m[2], m[3]);
+  return QuatEnuFluFromNedFrd(q.norm() > 1e-6 ? q.normalized() : Eigen::Quaterniond::Identity());
+}
+
 HilSensor ToHilSensor(const SensorReading& r) {
   HilSensor m;
   m.time_usec = r.time_us;

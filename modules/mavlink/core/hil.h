@@ -5,6 +5,7 @@
 // HIL transport.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -21,6 +22,10 @@ inline Eigen::Vector3d NedFromEnu(const Eigen::Vector3d& v) { return {v.y(), v.x
 // Attitude body FLU → ENU as body FRD → NED, and back.
 Eigen::Quaterniond QuatNedFrdFromEnuFlu(const Eigen::Quaterniond& q_ENU_FLU);
 Eigen::Quaterniond QuatEnuFluFromNedFrd(const Eigen::Quaterniond& q_NED_FRD);
+// The same, as MAVLink carries an attitude (float w, x, y, z; SET_ATTITUDE_TARGET.q and the
+// like). Reading, a zero-length quaternion is the identity; the result is normalised.
+std::array<float, 4> MavQuatFromEnuFlu(const Eigen::Quaterniond& q_ENU_FLU);
+Eigen::Quaterniond EnuFluFromMavQuat(const std::array<float, 4>& q_NED_FRD);
 
 // What a HIL simulator measures, in Roost's frames and SI units.
 struct SensorReading {
