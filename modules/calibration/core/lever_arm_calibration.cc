@@ -6,22 +6,11 @@
 
 #include <ceres/ceres.h>
 
+#include "modules/calibration/core/imu_preintegration.h"
 #include "modules/calibration/core/statistics.h"
 
 namespace roost::calibration {
 namespace {
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d s;
-  s << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return s;
-}
-
-Eigen::Quaterniond ExpQ(const Eigen::Vector3d& th) {
-  const double a = th.norm();
-  if (a < 1e-12) return Eigen::Quaterniond(1, 0.5 * th.x(), 0.5 * th.y(), 0.5 * th.z()).normalized();
-  return Eigen::Quaterniond(Eigen::AngleAxisd(a, th / a));
-}
 
 // The pre-integrated motion from a window's start to one measurement, all already in W except
 // the unknowns: everything the residuals need is affine in the parameters.
@@ -145,24 +134,20 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
       w.follows = !windows.empty() && windows.back().t0_ns >= begin && t0 - windows.back().t0_ns <= window_ns + 100'000'000;
       if (ok && k != in.imu.end() && k->t_ns - t0 < kMaxImuGapNs) {
         // Integrate from t0 to t1 on the raw samples; record the state at every measurement.
-        Eigen::Matrix3d dR = Eigen::Matrix3d::Identity();
-        Eigen::Vector3d dv = Eigen::Vector3d::Zero(), dp = Eigen::Vector3d::Zero();
-        Eigen::Matrix3d Jv = Eigen::Matrix3d::Zero(), Jp = Eigen::Matrix3d::Zero();
-        // Gyro-bias Jacobians (Forster et al., on-manifold pre-integration, first order).
-        Eigen::Matrix3d JR = Eigen::Matrix3d::Zero(), Jvg = Eigen::Matrix3d::Zero(), Jpg = Eigen::Matrix3d::Zero();
+        ImuPreintegration pi;
         int64_t t = t0;
         auto snapshot = [&](const ImuSampleSi& s) {
           Increment inc;
           inc.dt_s = static_cast<double>(t - t0) * 1e-9;
-          inc.f_W = C_w * dv;
+          inc.f_W = C_w * pi.dv;
           inc.dv_W = inc.f_W + g_W * inc.dt_s;
-          inc.Jv_W = C_w * Jv;
-          inc.Jvg_W = C_w * Jvg;
-          inc.s_W = C_w * dp;
+          inc.Jv_W = C_w * pi.Jv;
+          inc.Jvg_W = C_w * pi.Jvg;
+          inc.s_W = C_w * pi.dp;
           inc.dp_W = inc.s_W + 0.5 * g_W * inc.dt_s * inc.dt_s;
-          inc.Jp_W = C_w * Jp;
-          inc.Jpg_W = C_w * Jpg;
-          inc.R_WI = C_w * dR;
+          inc.Jp_W = C_w * pi.Jp;
+          inc.Jpg_W = C_w * pi.Jpg;
+          inc.R_WI = C_w * pi.dR;
           inc.omega_I = s.omega_I_radps - in.b_g_radps;
           return inc;
         };
@@ -179,17 +164,7 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
             const double dt = static_cast<double>(k->t_ns - t) * 1e-9;
             const Eigen::Vector3d a = k->a_I_mps2 - in.b_a_mps2;
             const Eigen::Vector3d w_I = k->omega_I_radps - in.b_g_radps;
-            const Eigen::Matrix3d Rm = dR * ExpQ(0.5 * w_I * dt).toRotationMatrix();
-            const Eigen::Matrix3d dRa = Rm * Skew(a) * JR;
-            dp += dv * dt + 0.5 * Rm * a * dt * dt;
-            Jp += Jv * dt - 0.5 * Rm * dt * dt;
-            Jpg += Jvg * dt - 0.5 * dRa * dt * dt;
-            dv += Rm * a * dt;
-            Jv -= Rm * dt;
-            Jvg -= dRa * dt;
-            const Eigen::Matrix3d step = ExpQ(w_I * dt).toRotationMatrix();
-            JR = step.transpose() * JR - Eigen::Matrix3d::Identity() * dt;
-            dR = dR * step;
+            pi.Step(a, w_I, dt);
             t = k->t_ns;
           }
           while (gi < in.gps.size() && in.gps[gi].t_ns <= t && in.gps[gi].t_ns < t1) {

@@ -35,13 +35,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace roost::calibration {
+#include "modules/calibration/core/imu_preintegration.h"
 
-struct ImuSampleSi {
-  int64_t t_ns = 0;
-  Eigen::Vector3d a_I_mps2 = Eigen::Vector3d::Zero();  // specific force
-  Eigen::Vector3d omega_I_radps = Eigen::Vector3d::Zero();
-};
+namespace roost::calibration {
 
 struct GpsSampleW {
   int64_t t_ns = 0;  // validity time (not arrival)
