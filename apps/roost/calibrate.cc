@@ -238,6 +238,15 @@ calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32
 // The camera mount problem from a flight's log: every camera frame detected offline (rectified
 // full frame, decimation 1, the bundle of the log's vision parameters), the estimator's trajectory,
 // and each frame's pad from bundle PnP with the log's mount as the initial values.
+// An estimate a calibration can use: ok, or degraded. An airframe whose hard iron is far from
+// the nominal has its magnetometer rejected by the filter (degraded) while tilt and heading come
+// from gravity and the GPS-aided dynamics: the selection must not depend on the nominal being
+// right.
+bool Usable(int32_t status) {
+  return status == static_cast<int32_t>(estimator::Status::kOk) ||
+         status == static_cast<int32_t>(estimator::Status::kDegraded);
+}
+
 struct CameraMountRead {
   calibration::CameraMountInput in;
   vision::Intrinsics camera;  // the log's (nominal)
@@ -286,9 +295,31 @@ CameraMountRead ReadCameraMountFlight(const std::string& path) {
     }
     const uint16_t cam = f.FindChannel("input", "camera"), nav_id = f.FindChannel("output", "estimator.nav");
     if (!nav_id) throw ConfigError(file + ": no estimator.nav in this log (record it: schedules/roost_stack.yaml log.record)");
+    const uint16_t imu_id = f.FindChannel("input", "imu"), health_id = f.FindChannel("output", "estimator.health");
     std::vector<uint8_t> sensor(static_cast<size_t>(k.width) * k.height), rectified(sensor.size());
     for (const auto& m : f.messages()) {
-      if (m.channel_id == nav_id) {
+      if (m.channel_id == imu_id && imu_id) {
+        // The raw IMU: the visual-inertial solve's trajectory (the estimator's only starts it).
+        io::ImuSample smp;
+        if (!wire::Decode(f.data(m), &smp)) throw ConfigError(file + ": imu input at tick " + std::to_string(m.tick) + " does not decode");
+        calibration::ImuSampleSi x;
+        x.t_ns = smp.t_ns;
+        for (int i = 0; i < 3; ++i) {
+          x.a_I_mps2(i) = smp.accel_counts[i] * smp.accel_scale;
+          x.omega_I_radps(i) = smp.gyro_counts[i] * smp.gyro_scale;
+        }
+        if (x.a_I_mps2.allFinite() && x.omega_I_radps.allFinite() && (in.imu.empty() || x.t_ns > in.imu.back().t_ns)) {
+          in.imu.push_back(x);
+        }
+      } else if (m.channel_id == health_id && health_id) {
+        // The biases as the filter had them while airborne: where the solve starts.
+        estimator::EstimatorHealth h;
+        if (!wire::Decode(f.data(m), &h)) throw ConfigError(file + ": estimator.health at tick " + std::to_string(m.tick) + " does not decode");
+        if (Usable(h.status) && !in.trajectory.empty() && in.trajectory.back().p_WB_m.z() > 2.0) {
+          in.b_g_radps = h.b_g_radps;
+          in.b_a_mps2 = h.b_a_mps2;
+        }
+      } else if (m.channel_id == nav_id) {
         estimator::NavState n;
         if (!wire::Decode(f.data(m), &n)) throw ConfigError(file + ": estimator.nav at tick " + std::to_string(m.tick) + " does not decode");
         if (n.status != 2 && n.status != 3) continue;
@@ -375,14 +406,6 @@ Provenance ProvenanceOf(const std::string& path) {
   return p;
 }
 
-// An estimate a calibration can use: ok, or degraded. An airframe whose hard iron is far from
-// the nominal has its magnetometer rejected by the filter (degraded) while tilt and heading come
-// from gravity and the GPS-aided dynamics: the selection must not depend on the nominal being
-// right.
-bool Usable(int32_t status) {
-  return status == static_cast<int32_t>(estimator::Status::kOk) ||
-         status == static_cast<int32_t>(estimator::Status::kDegraded);
-}
 
 // Magnetometer samples with the logged attitude, in flight and away from the pad's metal.
 std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string& path, int* nav_samples) {
@@ -611,7 +634,8 @@ std::string CalibrateCameraMount(const std::string& log, const std::string& out,
   f.precision(6);
   f << std::fixed;
   f << "# roost calibrate camera-mount " << log << "\n# " << r.frames << " frames, " << r.corners << " corners ("
-    << r.outliers << " left out), " << r.segments << " pad segments, reprojection RMS " << r.rms_px << " px\n"
+    << r.outliers << " left out), " << r.segments
+    << (r.visual_inertial ? " visual-inertial windows" : " pad segments") << ", reprojection RMS " << r.rms_px << " px\n"
     << "# 1σ of the rotation about the camera's x, y, z: (" << (r.sigma_delta_C_rad * 180 / M_PI).transpose()
     << ") deg; time offset 1σ " << r.sigma_time_offset_s * 1e3 << " ms (the larger of the solve's and the spread of "
     << r.batches << " stretches solved alone)\n";
@@ -642,6 +666,12 @@ std::string CalibrateCameraMount(const std::string& log, const std::string& out,
   std::printf("batch means over %d stretches: 1σ rotation %.3f %.3f %.3f deg, time offset %.2f ms\n", r.batches,
               r.batch_sigma_delta_C_rad.x() * 180 / M_PI, r.batch_sigma_delta_C_rad.y() * 180 / M_PI,
               r.batch_sigma_delta_C_rad.z() * 180 / M_PI, r.batch_sigma_time_offset_s * 1e3);
+  if (r.visual_inertial) {
+    std::printf("visual-inertial: the trajectory from %zu IMU samples and the tags in %d windows; biases gyro %+.5f %+.5f "
+                "%+.5f rad/s, accel %+.4f %+.4f %+.4f m/s^2\n",
+                rd.in.imu.size(), r.segments, r.b_g_radps.x(), r.b_g_radps.y(), r.b_g_radps.z(), r.b_a_mps2.x(),
+                r.b_a_mps2.y(), r.b_a_mps2.z());
+  }
   std::printf("time offset %.2f ms (1σ %.2f)%s; RMS %.3f px over %d corners, %d left out; residuals correlated over "
               "%.1f frames, design effect %.1f; %d iterations, %.1f s\n",
               r.time_offset_s * 1e3, r.sigma_time_offset_s * 1e3, r.time_offset_observable ? "" : " (not observable: nominal)",

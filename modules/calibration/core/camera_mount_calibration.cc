@@ -27,8 +27,10 @@ Eigen::Vector3d ToRpy(const Eigen::Matrix3d& R) {
 
 // One corner's reprojection error, in units of the prior pixel σ.
 struct CornerCost {
-  CornerCost(const CameraMountInput& in, const CameraMountNav& f, double dt0_s, const CameraCorner& c)
-      : k1(in.k1), k2(in.k2), p1(in.p1), p2(in.p2), inv_sigma(1.0 / in.pixel_sigma_px), dt0(dt0_s), p_P(c.p_P_m),
+  CornerCost(const CameraMountInput& in, const CameraMountNav& f, double dt0_s, const CameraCorner& c,
+             double sigma_px = 0)
+      : k1(in.k1), k2(in.k2), p1(in.p1), p2(in.p2), inv_sigma(1.0 / (sigma_px > 0 ? sigma_px : in.pixel_sigma_px)),
+        dt0(dt0_s), p_P(c.p_P_m),
         uv(c.uv_px), p_WB(f.p_WB_m), v_W(f.v_W_mps), omega_B(f.omega_B_radps),
         R_BW(f.q_WB.toRotationMatrix().transpose()), R_CB0(FromRpy(in.rpy_BC_nominal_rad).transpose()),
         p_BC(in.p_BC_m) {}
@@ -82,6 +84,136 @@ struct CornerCost {
   Eigen::Vector3d p_BC;
 };
 
+// The IMU's motion from a window's start to the sample just before one frame's exposure
+// (t_k), pre-integrated at the bias estimates the window started from, in that window's frame.
+struct ViIncrement {
+  double tau_s = 0;     // t_k − the window's start
+  double eps_s = 0;     // the frame's stamp less the linearised offset Δt0, less t_k (< 1 sample)
+  ImuPreintegration pi;
+  Eigen::Vector3d omega_I = Eigen::Vector3d::Zero();  // bias-corrected rate at t_k
+};
+
+// One corner on the visual-inertial trajectory: the window's start pose (p_w, v_w, the
+// estimator's attitude C_w corrected by Exp(θ_w)) carried to the exposure by the IMU's increments
+// with the window's bias corrections δb_a, δb_g:
+//   R_WI(t_k) = Exp(θ_w) C_w ΔR Exp(J_R δb_g),  p_WI(t_k) = p_w + v_w τ + ½ g τ² + Exp(θ_w) C_w (Δp + J δb),
+// then over s = ε − (Δt − Δt0) at the rate and velocity there (under a millisecond plus the
+// offset's correction). The pad's position is held (the windows' positions are free instead).
+struct ViCornerCost {
+  ViCornerCost(const CameraMountInput& in, const ViIncrement& inc, const Eigen::Matrix3d& C_w, double dt0_s,
+               const Eigen::Vector3d& p_WP_m, const CameraCorner& c, double sigma_px = 0)
+      : k1(in.k1), k2(in.k2), p1(in.p1), p2(in.p2), inv_sigma(1.0 / (sigma_px > 0 ? sigma_px : in.pixel_sigma_px)),
+        dt0(dt0_s), g(in.gravity_mps2),
+        inc(inc), C_w(C_w), p_WP(p_WP_m), p_P(c.p_P_m), uv(c.uv_px), R_CB0(FromRpy(in.rpy_BC_nominal_rad).transpose()),
+        p_BC(in.p_BC_m) {}
+
+  template <typename T>
+  static void Mul(const Eigen::Matrix3d& M, const T* x, T* y) {
+    for (int i = 0; i < 3; ++i) y[i] = T(M(i, 0)) * x[0] + T(M(i, 1)) * x[1] + T(M(i, 2)) * x[2];
+  }
+
+  template <typename T>
+  bool Project(const T* delta_C, const T* dt_abs, const T* pad_rot, const T* K, const T* xw, const T* ba,
+               const T* bg, T* u, T* v) const {
+    const T* p_w = xw;
+    const T* v_w = xw + 3;
+    const T* th = xw + 6;
+    const ImuPreintegration& pi = inc.pi;
+    // Increments corrected for the bias changes, in the window's start frame.
+    T dp[3], dv[3], phi[3];
+    for (int i = 0; i < 3; ++i) {
+      dp[i] = T(pi.dp(i)) + T(pi.Jp(i, 0)) * ba[0] + T(pi.Jp(i, 1)) * ba[1] + T(pi.Jp(i, 2)) * ba[2] +
+              T(pi.Jpg(i, 0)) * bg[0] + T(pi.Jpg(i, 1)) * bg[1] + T(pi.Jpg(i, 2)) * bg[2];
+      dv[i] = T(pi.dv(i)) + T(pi.Jv(i, 0)) * ba[0] + T(pi.Jv(i, 1)) * ba[1] + T(pi.Jv(i, 2)) * ba[2] +
+              T(pi.Jvg(i, 0)) * bg[0] + T(pi.Jvg(i, 1)) * bg[1] + T(pi.Jvg(i, 2)) * bg[2];
+      phi[i] = T(pi.JR(i, 0)) * bg[0] + T(pi.JR(i, 1)) * bg[1] + T(pi.JR(i, 2)) * bg[2];
+    }
+    T cdp[3], cdv[3], wdp[3], wdv[3];
+    Mul(C_w, dp, cdp);
+    Mul(C_w, dv, cdv);
+    ceres::AngleAxisRotatePoint(th, cdp, wdp);
+    ceres::AngleAxisRotatePoint(th, cdv, wdv);
+    const T tau(inc.tau_s);
+    const T s = T(inc.eps_s) - (dt_abs[0] - T(dt0));
+    T pe[3];
+    for (int i = 0; i < 3; ++i) {
+      const T gi = i == 2 ? T(-g) : T(0);
+      const T vk = v_w[i] + gi * tau + wdv[i];
+      pe[i] = p_w[i] + v_w[i] * tau + T(0.5) * gi * tau * tau + wdp[i] + vk * s;
+    }
+    // The corner relative to the IMU, rotated into the IMU's axes at the exposure:
+    // R_eᵀ = Exp(−ω s) Exp(−φ) ΔRᵀ C_wᵀ Exp(−θ).
+    T pP[3] = {T(p_P.x()), T(p_P.y()), T(p_P.z())}, pW[3];
+    ceres::AngleAxisRotatePoint(pad_rot, pP, pW);
+    T d[3];
+    for (int i = 0; i < 3; ++i) d[i] = pW[i] + T(p_WP(i)) - pe[i];
+    const T nth[3] = {-th[0], -th[1], -th[2]};
+    T a1[3], a2[3], a3[3], a4[3], dI[3];
+    ceres::AngleAxisRotatePoint(nth, d, a1);
+    Mul(C_w.transpose(), a1, a2);
+    Mul(pi.dR.transpose(), a2, a3);
+    const T nphi[3] = {-phi[0], -phi[1], -phi[2]};
+    ceres::AngleAxisRotatePoint(nphi, a3, a4);
+    const T nws[3] = {-(T(inc.omega_I.x()) - bg[0]) * s, -(T(inc.omega_I.y()) - bg[1]) * s,
+                      -(T(inc.omega_I.z()) - bg[2]) * s};
+    ceres::AngleAxisRotatePoint(nws, a4, dI);
+    T dB[3];
+    for (int i = 0; i < 3; ++i) dB[i] = dI[i] - T(p_BC(i));
+    T dC0[3];
+    Mul(R_CB0, dB, dC0);
+    const T nd[3] = {-delta_C[0], -delta_C[1], -delta_C[2]};
+    T dC[3];
+    ceres::AngleAxisRotatePoint(nd, dC0, dC);
+    if (!(dC[2] > T(1e-3))) return false;
+    T xd, yd;
+    DistortRadTan(dC[0] / dC[2], dC[1] / dC[2], T(k1), T(k2), T(p1), T(p2), &xd, &yd);
+    *u = K[0] * xd + K[2];
+    *v = K[1] * yd + K[3];
+    return true;
+  }
+
+  template <typename T>
+  bool operator()(const T* delta_C, const T* dt, const T* pad_rot, const T* K, const T* xw, const T* ba, const T* bg,
+                  T* r) const {
+    T u, v;
+    if (!Project(delta_C, dt, pad_rot, K, xw, ba, bg, &u, &v)) return false;
+    r[0] = (u - T(uv.x())) * T(inv_sigma);
+    r[1] = (v - T(uv.y())) * T(inv_sigma);
+    return true;
+  }
+
+  double k1, k2, p1, p2, inv_sigma, dt0, g;
+  ViIncrement inc;
+  Eigen::Matrix3d C_w;
+  Eigen::Vector3d p_WP, p_P;
+  Eigen::Vector2d uv;
+  Eigen::Matrix3d R_CB0;
+  Eigen::Vector3d p_BC;
+};
+
+// The estimator's attitude at a window's start, as a weak prior on its correction θ_w: it fixes
+// the heading's gauge (the tags and the IMU see the vehicle's heading only relative to the pad).
+struct WindowAttitudePrior {
+  explicit WindowAttitudePrior(double sigma_rad) : inv_sigma(1.0 / sigma_rad) {}
+  template <typename T>
+  bool operator()(const T* xw, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = xw[6 + i] * T(inv_sigma);
+    return true;
+  }
+  double inv_sigma;
+};
+
+// The biases of consecutive windows differ by their random walk over the time between them.
+struct ViBiasWalk {
+  explicit ViBiasWalk(double sigma) : inv_sigma(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* b0, const T* b1, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = (b1[i] - b0[i]) * T(inv_sigma);
+    return true;
+  }
+  double inv_sigma;
+};
+
 // The pad is installed level to about pad_level_sigma_rad: a prior on its normal's tilt. Without
 // it a flight at one heading would trade the mount's tilt for the pad's freely.
 struct PadLevelPrior {
@@ -132,7 +264,20 @@ struct Solve {
   double dt[1] = {0};
   double pad_rot[3] = {0, 0, 0};
   std::vector<std::array<double, 3>> pads;
+  // Visual-inertial: per window, the start state (p_w, v_w, θ_w) and the bias corrections.
+  std::vector<std::array<double, 9>> xw;
+  std::vector<std::array<double, 3>> ba, bg;
 };
+
+// A window of the visual-inertial trajectory.
+struct ViWindow {
+  int64_t t0_ns = 0;          // its first IMU sample
+  size_t imu0 = 0;            // that sample's index
+  Eigen::Matrix3d C_w = Eigen::Matrix3d::Identity();  // the estimator's attitude there
+  bool follows = false;       // the previous window ends where this one starts: the biases walk
+};
+
+constexpr int64_t kMaxImuGapNs = 5'000'000;
 
 }  // namespace
 
@@ -177,6 +322,25 @@ std::unique_ptr<ceres::CostFunction> CameraMountCornerCost(const CameraMountInpu
   return std::make_unique<ceres::AutoDiffCostFunction<CornerCost, 2, 3, 1, 3, 3, 4>>(new CornerCost(in, at, dt0_s, c));
 }
 
+std::unique_ptr<ceres::CostFunction> CameraMountViCornerCost(const CameraMountInput& in, const Eigen::Matrix3d& C_w,
+                                                             int64_t t_exposure_ns, double dt0_s,
+                                                             const Eigen::Vector3d& p_WP_m, const CameraCorner& c) {
+  ViIncrement inc;
+  size_t k = 0;
+  while (k + 1 < in.imu.size() && in.imu[k + 1].t_ns <= t_exposure_ns) {
+    inc.pi.Step(in.imu[k + 1].a_I_mps2 - in.b_a_mps2, in.imu[k + 1].omega_I_radps - in.b_g_radps,
+                static_cast<double>(in.imu[k + 1].t_ns - in.imu[k].t_ns) * 1e-9);
+    ++k;
+  }
+  if (!in.imu.empty()) {
+    inc.tau_s = static_cast<double>(in.imu[k].t_ns - in.imu[0].t_ns) * 1e-9;
+    inc.eps_s = static_cast<double>(t_exposure_ns - in.imu[k].t_ns) * 1e-9;
+    inc.omega_I = in.imu[k].omega_I_radps - in.b_g_radps;
+  }
+  return std::make_unique<ceres::AutoDiffCostFunction<ViCornerCost, 2, 3, 1, 3, 4, 9, 3, 3>>(
+      new ViCornerCost(in, inc, C_w, dt0_s, p_WP_m, c));
+}
+
 namespace {
 
 CameraMountResult SolveCameraMount(const CameraMountInput& in) {
@@ -199,15 +363,31 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
   std::sort(frames.begin(), frames.end(), [](const auto* a, const auto* b) { return a->t_ns < b->t_ns; });
   // Segments: a new one every segment_s, and at any gap over a second (another approach).
   std::vector<int32_t> seg(frames.size());
-  const int64_t seg_ns = static_cast<int64_t>(in.segment_s * 1e9);
+  const bool vi = !in.imu.empty();
+  const int64_t seg_ns = static_cast<int64_t>((vi ? in.window_s : in.segment_s) * 1e9);
   int64_t seg_start = frames[0]->t_ns;
   int32_t s = 0;
+  // A visual-inertial window needs frames spread over time, or its velocity is not seen: a
+  // window is not cut where less than half a window would be left before the next gap, and the
+  // frames of a stretch shorter than kMinWindowNs between gaps are left out.
+  constexpr int64_t kGapNs = 1'000'000'000, kMinWindowNs = 500'000'000;
+  std::vector<int64_t> stretch_end(frames.size());
+  for (size_t i = frames.size(); i-- > 0;) {
+    const bool last = i + 1 == frames.size() || frames[i + 1]->t_ns - frames[i]->t_ns > kGapNs;
+    stretch_end[i] = last ? frames[i]->t_ns : stretch_end[i + 1];
+  }
+  std::vector<bool> too_short(frames.size(), false);
+  int64_t stretch_begin = frames[0]->t_ns;
   for (size_t i = 0; i < frames.size(); ++i) {
-    if (i > 0 && (frames[i]->t_ns - seg_start >= seg_ns || frames[i]->t_ns - frames[i - 1]->t_ns > 1'000'000'000)) {
+    const bool gap = i > 0 && frames[i]->t_ns - frames[i - 1]->t_ns > kGapNs;
+    if (gap) stretch_begin = frames[i]->t_ns;
+    const bool full = frames[i]->t_ns - seg_start >= seg_ns && (!vi || stretch_end[i] - frames[i]->t_ns >= seg_ns / 2);
+    if (i > 0 && (full || gap)) {
       ++s;
       seg_start = frames[i]->t_ns;
     }
     seg[i] = s;
+    too_short[i] = vi && stretch_end[i] - stretch_begin < kMinWindowNs;
   }
   const int32_t n_seg = s + 1;
 
@@ -226,36 +406,125 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
     for (int j = 0; j < 3; ++j) x.pads[k][j] /= std::max(1, count[k]);
   }
   x.pad_rot[2] = std::atan2(sin_sum, cos_sum);
+  // Visual-inertial: the pad's position is held where the frames put it (the windows' positions
+  // are free, so it only fixes the gauge); each window starts at the estimator's state.
+  std::vector<ViWindow> win;
+  Eigen::Vector3d p_WP_vi = Eigen::Vector3d::Zero();
+  const int64_t margin_ns = static_cast<int64_t>(in.max_abs_time_offset_s * 1e9);
+  if (vi) {
+    for (const auto* f : frames) p_WP_vi += f->p_WP_init_m / static_cast<double>(frames.size());
+    win.resize(static_cast<size_t>(n_seg));
+    x.xw.assign(static_cast<size_t>(n_seg), {});
+    x.ba.assign(static_cast<size_t>(n_seg), {0, 0, 0});
+    x.bg.assign(static_cast<size_t>(n_seg), {0, 0, 0});
+    for (size_t i = 0; i < frames.size(); ++i) {
+      if (i > 0 && seg[i] == seg[i - 1]) continue;
+      ViWindow& w = win[static_cast<size_t>(seg[i])];
+      const auto it = std::lower_bound(in.imu.begin(), in.imu.end(), frames[i]->t_ns - margin_ns,
+                                       [](const ImuSampleSi& a, int64_t t) { return a.t_ns < t; });
+      CameraMountNav n;
+      if (it == in.imu.end() || !InterpolateNav(in.trajectory, it->t_ns, &n)) continue;
+      w.imu0 = static_cast<size_t>(it - in.imu.begin());
+      w.t0_ns = it->t_ns;
+      w.C_w = n.q_WB.toRotationMatrix();
+      std::array<double, 9>& st = x.xw[static_cast<size_t>(seg[i])];
+      for (int k = 0; k < 3; ++k) st[k] = n.p_WB_m(k), st[3 + k] = n.v_W_mps(k), st[6 + k] = 0.0;
+      if (seg[i] > 0) {
+        const ViWindow& prev = win[static_cast<size_t>(seg[i] - 1)];
+        w.follows = w.t0_ns - prev.t0_ns <= seg_ns + 1'000'000'000;
+      }
+    }
+  }
+  std::vector<ViIncrement> incs(vi ? frames.size() : 0);
+  std::vector<bool> inc_ok(frames.size(), true);
 
   // The poses the model is linearised at: each frame's stamp less dt0.
   double dt0 = 0.0;
   std::vector<CameraMountNav> at(frames.size());
   auto relinearise = [&](double dt) {
     dt0 = dt;
+    const int64_t dt0_ns = static_cast<int64_t>(std::llround(dt0 * 1e9));
     for (size_t i = 0; i < frames.size(); ++i) {
-      InterpolateNav(in.trajectory, frames[i]->t_ns - static_cast<int64_t>(std::llround(dt0 * 1e9)), &at[i]);
+      InterpolateNav(in.trajectory, frames[i]->t_ns - dt0_ns, &at[i]);
+    }
+    if (!vi) return;
+    // Each window integrated once, through its frames in time order.
+    ImuPreintegration pi;
+    size_t k = 0;
+    bool broken = false;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const ViWindow& w = win[static_cast<size_t>(seg[i])];
+      if (i == 0 || seg[i] != seg[i - 1]) pi = ImuPreintegration{}, k = w.imu0, broken = false;
+      const int64_t te = frames[i]->t_ns - dt0_ns;
+      while (!broken && k + 1 < in.imu.size() && in.imu[k + 1].t_ns <= te) {
+        const ImuSampleSi& a = in.imu[k + 1];
+        if (a.t_ns - in.imu[k].t_ns > kMaxImuGapNs) broken = true;
+        pi.Step(a.a_I_mps2 - in.b_a_mps2, a.omega_I_radps - in.b_g_radps,
+                static_cast<double>(a.t_ns - in.imu[k].t_ns) * 1e-9);
+        ++k;
+      }
+      inc_ok[i] = !broken && !too_short[i] && w.t0_ns > 0 && te >= in.imu[k].t_ns && te - in.imu[k].t_ns <= kMaxImuGapNs;
+      ViIncrement& inc = incs[i];
+      inc.pi = pi;
+      inc.tau_s = static_cast<double>(in.imu[k].t_ns - w.t0_ns) * 1e-9;
+      inc.eps_s = static_cast<double>(te - in.imu[k].t_ns) * 1e-9;
+      inc.omega_I = in.imu[k].omega_I_radps - in.b_g_radps;
     }
   };
   relinearise(0.0);
   auto project = [&](size_t i, size_t c, Eigen::Vector2d* uv) {
-    return ProjectCameraMountCorner(in, at[i], dt0, frames[i]->corners[c], x.delta, x.dt, x.pad_rot,
-                                    x.pads[seg[i]].data(), x.K, uv);
+    if (!vi) {
+      return ProjectCameraMountCorner(in, at[i], dt0, frames[i]->corners[c], x.delta, x.dt, x.pad_rot,
+                                      x.pads[seg[i]].data(), x.K, uv);
+    }
+    if (!inc_ok[i]) return false;
+    const size_t w = static_cast<size_t>(seg[i]);
+    const ViCornerCost cost(in, incs[i], win[w].C_w, dt0, p_WP_vi, frames[i]->corners[c]);
+    return cost.Project(x.delta, x.dt, x.pad_rot, x.K, x.xw[w].data(), x.ba[w].data(), x.bg[w].data(), &uv->x(),
+                        &uv->y());
   };
 
   std::vector<std::vector<bool>> keep(frames.size());
   for (size_t i = 0; i < frames.size(); ++i) keep[i].assign(frames[i]->corners.size(), true);
   std::unique_ptr<ceres::Problem> problem;
   ceres::Solver::Summary summary;
+  // The corners' weight: the prior σ until the first solve, then what the residuals show (their
+  // RMS, times the frames' common error and its correlation over frames), so that the priors and
+  // the bias walks count as much as they should against thousands of correlated corners.
+  double sigma_px = in.pixel_sigma_px;
   auto build_and_solve = [&](bool robust) {
     problem = std::make_unique<ceres::Problem>();
     for (size_t i = 0; i < frames.size(); ++i) {
       for (size_t c = 0; c < frames[i]->corners.size(); ++c) {
         if (!keep[i][c]) continue;
+        ceres::LossFunction* loss = robust ? new ceres::HuberLoss(in.huber_px / sigma_px) : nullptr;
+        if (vi) {
+          if (!inc_ok[i]) continue;
+          const size_t w = static_cast<size_t>(seg[i]);
+          auto* cost = new ceres::AutoDiffCostFunction<ViCornerCost, 2, 3, 1, 3, 4, 9, 3, 3>(
+              new ViCornerCost(in, incs[i], win[w].C_w, dt0, p_WP_vi, frames[i]->corners[c], sigma_px));
+          problem->AddResidualBlock(cost, loss, x.delta, x.dt, x.pad_rot, x.K, x.xw[w].data(), x.ba[w].data(),
+                                    x.bg[w].data());
+          continue;
+        }
         auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 1, 3, 3, 4>(
-            new CornerCost(in, at[i], dt0, frames[i]->corners[c]));
-        ceres::LossFunction* loss = robust ? new ceres::HuberLoss(in.huber_px / in.pixel_sigma_px) : nullptr;
+            new CornerCost(in, at[i], dt0, frames[i]->corners[c], sigma_px));
         problem->AddResidualBlock(cost, loss, x.delta, x.dt, x.pad_rot, x.pads[seg[i]].data(), x.K);
       }
+    }
+    for (size_t w = 0; vi && w < win.size(); ++w) {
+      if (!problem->HasParameterBlock(x.xw[w].data())) continue;
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<WindowAttitudePrior, 3, 9>(
+                                    new WindowAttitudePrior(in.window_attitude_sigma_rad)),
+                                nullptr, x.xw[w].data());
+      if (w == 0 || !win[w].follows || !problem->HasParameterBlock(x.xw[w - 1].data())) continue;
+      const double gap_s = static_cast<double>(win[w].t0_ns - win[w - 1].t0_ns) * 1e-9;
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ViBiasWalk, 3, 3, 3>(
+                                    new ViBiasWalk(in.accel_bias_walk * std::sqrt(gap_s))),
+                                nullptr, x.ba[w - 1].data(), x.ba[w].data());
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ViBiasWalk, 3, 3, 3>(
+                                    new ViBiasWalk(in.gyro_bias_walk * std::sqrt(gap_s))),
+                                nullptr, x.bg[w - 1].data(), x.bg[w].data());
     }
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PadLevelPrior, 2, 3>(new PadLevelPrior(in.pad_level_sigma_rad)),
                               nullptr, x.pad_rot);
@@ -292,7 +561,8 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
 
   // Solve, re-linearised at the last Δt until it settles; then σ, rescaled by the residual
   // variance and its correlations.
-  for (int pass = 0; pass < 10; ++pass) {
+  bool reweighted = false;
+  for (int pass = 0; pass < 11; ++pass) {
     build_and_solve(false);
     if (summary.termination_type == ceres::FAILURE) {
       res.error = "the solve failed: " + summary.message;
@@ -317,7 +587,7 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
       }
       if (k > 0) fu.push_back(su / k), fv.push_back(sv / k), sq_frames += (su * su + sv * sv) / k;
     }
-    const int32_t n_params = 3 + 1 + 3 + 3 * n_seg + (in.solve_intrinsics ? 4 : 0);
+    const int32_t n_params = 3 + 1 + 3 + (vi ? 15 : 3) * n_seg + (in.solve_intrinsics ? 4 : 0);
     if (m <= n_params) {
       res.error = "too few corners for the unknowns";
       return res;
@@ -332,9 +602,17 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
     const double design = std::max(1.0, sq_frames / std::max(sq, 1e-300) * corners_per_frame);
     res.residual_autocorrelation = tau;
     res.design_effect = design;
-    const double s2 = sq / (m - n_params) / (in.pixel_sigma_px * in.pixel_sigma_px) * tau * design;
+    if (!reweighted) {
+      // Once: the corners weighted as the residuals show, then solved again at that weight.
+      reweighted = true;
+      sigma_px = std::sqrt(sq / m * tau * design);
+      continue;
+    }
+    const double s2 = sq / (m - n_params) / (sigma_px * sigma_px) * tau * design;
+    // Visual-inertial, the windows make the Jacobian a few hundred columns wide: sparse QR (the
+    // dense SVD of it took most of the solve's time); it needs full rank, which the priors give.
     ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::DENSE_SVD;
+    copt.algorithm_type = vi ? ceres::SPARSE_QR : ceres::DENSE_SVD;
     copt.null_space_rank = -1;
     ceres::Covariance cov(copt);
     std::vector<std::pair<const double*, const double*>> blocks = {{x.delta, x.delta}, {x.dt, x.dt}};
@@ -388,6 +666,15 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
   res.pad_rotvec_W = Eigen::Vector3d(x.pad_rot[0], x.pad_rot[1], x.pad_rot[2]);
   res.frames = static_cast<int32_t>(frames.size());
   res.segments = n_seg;
+  res.visual_inertial = vi;
+  if (vi) {
+    for (int32_t w = 0; w < n_seg; ++w) {
+      res.b_a_mps2 += Eigen::Vector3d(x.ba[w][0], x.ba[w][1], x.ba[w][2]) / n_seg;
+      res.b_g_radps += Eigen::Vector3d(x.bg[w][0], x.bg[w][1], x.bg[w][2]) / n_seg;
+    }
+    res.b_a_mps2 += in.b_a_mps2;
+    res.b_g_radps += in.b_g_radps;
+  }
   return res;
 }
 

@@ -1,25 +1,42 @@
 // The downward camera's mount rotation R_BC and camera–IMU time offset from a flight's tag
-// sightings against the estimator's pose (issue 18; not in the paper, which takes both from
-// CAD). A batch least-squares problem on corner reprojection:
+// sightings (issue 18; not in the paper, which takes both from CAD). A batch least-squares
+// problem on corner reprojection,
 //
-//   uv = π( R_CB(δ) Exp(ω_B Δt) R_WB⁻¹ (p_WP,s + R_WP p_P − p_WB + v_W Δt − R_WB p_BC) )
+//   uv = π( R_CB(δ) (R_WI(t − Δt)⁻¹ (p_WP + R_WP p_P − p_WI(t − Δt)) − p_BC) ),
 //
 // with R_BC = R_BC,0 Exp(δ) (δ about the camera's axes), the frame stamped t showing the scene
-// at t − Δt (the body moved back over Δt at the estimator's body rate ω_B and velocity v_W),
-// R_WP the pad's orientation (free with a 1° prior on its tilt, since a pad is never exactly
-// level, and a tilt fixed in W separates from one fixed in the body as the vehicle yaws), and
-// p_WP,s the pad's position in W, free per segment of `segment_s`: the GPS-aided estimate
-// wanders by decimetres against the fixed pad over a minute (the receiver's correlated error),
-// and one pad position for the flight would pour that wander into the rotation.
+// at t − Δt, and R_WP the pad's orientation (free with a 1° prior on its tilt, since a pad is
+// never exactly level; a tilt fixed in W separates from one fixed in the body as the vehicle
+// yaws). The trajectory (R_WI, p_WI) is, by what the input holds:
 //
-// What makes it observable: roll and pitch of the mount from the tags' plane seen against
-// gravity (the estimator's tilt) over all headings (yaw spins over the pad); Δt from the image
-// motion under rotation (f ω Δt: 0.16 px per ms at 0.5 rad/s), so the flight rocks and spins
-// over the pad with the camera on. The yaw of the mount about the optical axis is nearly
-// degenerate with the pad's heading (only tilt separates them). Priors (the mount's tolerance,
-// the offset's range, the pad's levelness) keep what a flight does not observe near the nominal
-// and carry its uncertainty into the rest; a parameter whose σ stays above the limits is reported
-// not observable and written as the nominal. Pure library: Eigen and Ceres.
+// - Visual-inertial (the raw IMU given; what `roost calibrate camera-mount` does): solved with
+//   the mount. The flight is cut into windows of `window_s`; each has a free start position,
+//   velocity and attitude (the estimator's, corrected by Exp(θ_w)) and its own bias corrections,
+//   which walk from window to window at the IMU's bias random walk; inside a window the pose at
+//   each exposure is the start state carried by the raw IMU's pre-integrated increments
+//   (imu_preintegration.h, first order in the bias corrections), then over the last fraction of
+//   a sample and Δt's correction at the rate and velocity there. The pad's position is held (the
+//   windows' positions are free). Gravity in the increments ties the tilt; the tags tie the
+//   position and attitude to the pad, frame by frame. The estimator's attitude error (0.2-0.9°,
+//   wandering over tens of seconds in a calibration flight, its heading by ±2° in the spins) and
+//   its centimetre position jitter only start the solve: on eight drawn airframes its error was
+//   the whole of the earlier model's 0.3-0.8° (with the simulator's true trajectory the same
+//   solve came within 0.05-0.08°).
+// - Held (no IMU in the input): the estimator's states, interpolated (cubic Hermite) to each
+//   exposure, the pad's position free per `segment_s` (the GPS-aided estimate wanders against
+//   the fixed pad). Its attitude error passes into the mount.
+//
+// What makes it observable: the mount's tilt from the yaw spins (a mount tilt turns with the
+// vehicle), its rotation about the optical axis from roll and pitch (rocking, dashes: the
+// rotation about the body's x and y is seen about the camera's axes, and with the IMU also the
+// accelerations' direction); Δt from the image motion under rotation (f ω Δt: 0.16 px per ms at
+// 0.5 rad/s), so the flight rocks and spins over the pad with the camera on. Priors (the mount's
+// tolerance, the offset's range, the pad's levelness, the estimator's attitude at a window's
+// start) keep what a flight does not observe near the nominal and carry its uncertainty into the
+// rest. The corners are weighted twice: by the prior σ, then by what the residuals show (their
+// RMS times the frames' common error and its correlation over frames), so that the priors and
+// bias walks weigh what they should; a parameter whose σ stays above the limits is reported not
+// observable and written as the nominal. Pure library: Eigen and Ceres.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +46,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "modules/calibration/core/imu_preintegration.h"
 
 namespace ceres {
 class CostFunction;
@@ -41,7 +60,8 @@ struct CameraCorner {
   Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();  // where it was seen, raw (distorted) image
 };
 
-// The estimator's state (estimator.nav), the trajectory the frames are placed on.
+// The estimator's state (estimator.nav): the trajectory the frames are placed on when no IMU is
+// given, and the visual-inertial windows' starting point when it is.
 struct CameraMountNav {
   int64_t t_ns = 0;
   Eigen::Vector3d p_WB_m = Eigen::Vector3d::Zero();
@@ -75,8 +95,20 @@ struct CameraMountInput {
   Eigen::Vector3d p_BC_m = Eigen::Vector3d::Zero();       // held (±5 mm matter < 1 mm at the pad)
   Eigen::Vector3d rpy_BC_nominal_rad = Eigen::Vector3d::Zero();  // z-y-x, as vision.pad takes it
   std::vector<CameraMountFrame> frames;
-  std::vector<CameraMountNav> trajectory;  // in time order, at 50 Hz or faster
-  double segment_s = 4.0;        // the pad's position is free per segment this long
+  std::vector<CameraMountNav> trajectory;  // in time order, at 20 Hz or faster
+  // Visual-inertial: the flight's raw IMU. Given, the trajectory is solved with the mount, window
+  // by window, from the IMU's increments and the tags (the estimator's only starts it); empty, the
+  // estimator's trajectory is held, and its attitude error (0.2-0.9°, wandering over tens of
+  // seconds in a calibration flight) passes into the mount.
+  std::vector<ImuSampleSi> imu;
+  Eigen::Vector3d b_g_radps = Eigen::Vector3d::Zero();  // the estimator's bias estimates: the start
+  Eigen::Vector3d b_a_mps2 = Eigen::Vector3d::Zero();
+  double gravity_mps2 = 9.80665;
+  double window_s = 3.0;            // a window's start pose and velocity are free; its biases walk
+  double gyro_bias_walk = 4.0e-5;   // rad/s²/√Hz (the estimator's defaults, the data sheet's)
+  double accel_bias_walk = 6.0e-3;  // m/s³/√Hz
+  double window_attitude_sigma_rad = 0.05;  // the estimator's attitude at a window's start: a prior
+  double segment_s = 4.0;        // without the IMU: the pad's position is free per segment this long
   double pixel_sigma_px = 0.5;   // prior corner σ (the covariance is rescaled by the residuals)
   double huber_px = 1.0;
   double outlier_px = 3.0;       // corners beyond this after the first solve are dropped
@@ -109,6 +141,8 @@ struct CameraMountResult {
   double residual_autocorrelation = 1.0;  // frames; the covariance is scaled by it
   double design_effect = 1.0;             // corners of a frame share its pose error: scaled by it too
   int32_t frames = 0, corners = 0, outliers = 0, segments = 0, iterations = 0;
+  bool visual_inertial = false;  // the trajectory solved from the IMU (windows), not the estimator's
+  Eigen::Vector3d b_g_radps = Eigen::Vector3d::Zero(), b_a_mps2 = Eigen::Vector3d::Zero();  // mean over windows
   double rms_px = 0.0;
   // Batch means (CameraMountInput::time_batches): the stretches solved, and their σ of the mean.
   int32_t batches = 0;
@@ -129,5 +163,13 @@ bool ProjectCameraMountCorner(const CameraMountInput& in, const CameraMountNav& 
 // The solver's cost for one corner (autodiff), residual in prior-σ units: for GradientChecker.
 std::unique_ptr<ceres::CostFunction> CameraMountCornerCost(const CameraMountInput& in, const CameraMountNav& at,
                                                            double dt0_s, const CameraCorner& c);
+
+// The visual-inertial cost for one corner, for tests (GradientChecker): the window starts at
+// in.imu's first sample with the estimator's attitude C_w, and the IMU is integrated to the last
+// sample at or before t_exposure_ns (the frame's stamp less dt0_s). Parameters: delta_C[3], dt_s[1],
+// pad_rotvec_W[3], fx fy cx cy[4], the window's p_w v_w θ_w[9], δb_a[3], δb_g[3].
+std::unique_ptr<ceres::CostFunction> CameraMountViCornerCost(const CameraMountInput& in, const Eigen::Matrix3d& C_w,
+                                                             int64_t t_exposure_ns, double dt0_s,
+                                                             const Eigen::Vector3d& p_WP_m, const CameraCorner& c);
 
 }  // namespace roost::calibration
