@@ -25,6 +25,24 @@ Eigen::Vector3d ToRpy(const Eigen::Matrix3d& R) {
   return {std::atan2(R(2, 1), R(2, 2)), std::asin(-std::clamp(R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
 }
 
+// A point in the body (IMU) frame into the image: the nominal mount R_CB0, its correction
+// Exp(−δ), the lens (held), then the intrinsics. False behind the camera.
+template <typename T>
+bool BodyToPixel(const Eigen::Matrix3d& R_CB0, const T* delta_C, const T* dB, const T* K, double k1, double k2,
+                 double p1, double p2, T* u, T* v) {
+  T dC0[3];
+  for (int i = 0; i < 3; ++i) dC0[i] = T(R_CB0(i, 0)) * dB[0] + T(R_CB0(i, 1)) * dB[1] + T(R_CB0(i, 2)) * dB[2];
+  const T nd[3] = {-delta_C[0], -delta_C[1], -delta_C[2]};
+  T dC[3];
+  ceres::AngleAxisRotatePoint(nd, dC0, dC);
+  if (!(dC[2] > T(1e-3))) return false;
+  T xd, yd;
+  DistortRadTan(dC[0] / dC[2], dC[1] / dC[2], T(k1), T(k2), T(p1), T(p2), &xd, &yd);
+  *u = K[0] * xd + K[2];
+  *v = K[1] * yd + K[3];
+  return true;
+}
+
 // One corner's reprojection error, in units of the prior pixel σ.
 struct CornerCost {
   CornerCost(const CameraMountInput& in, const CameraMountNav& f, double dt0_s, const CameraCorner& c,
@@ -52,19 +70,7 @@ struct CornerCost {
     const T w[3] = {T(omega_B.x()) * dt[0], T(omega_B.y()) * dt[0], T(omega_B.z()) * dt[0]};
     T dB[3];
     ceres::AngleAxisRotatePoint(w, dB0, dB);
-    // Into the camera: R_CB = Exp(−δ) R_CB0.
-    T dC0[3];
-    for (int i = 0; i < 3; ++i) dC0[i] = T(R_CB0(i, 0)) * dB[0] + T(R_CB0(i, 1)) * dB[1] + T(R_CB0(i, 2)) * dB[2];
-    const T nd[3] = {-delta_C[0], -delta_C[1], -delta_C[2]};
-    T dC[3];
-    ceres::AngleAxisRotatePoint(nd, dC0, dC);
-    if (!(dC[2] > T(1e-3))) return false;
-    // The lens (held), then the intrinsics.
-    T xd, yd;
-    DistortRadTan(dC[0] / dC[2], dC[1] / dC[2], T(k1), T(k2), T(p1), T(p2), &xd, &yd);
-    *u = K[0] * xd + K[2];
-    *v = K[1] * yd + K[3];
-    return true;
+    return BodyToPixel(R_CB0, delta_C, dB, K, k1, k2, p1, p2, u, v);
   }
 
   template <typename T>
@@ -159,17 +165,7 @@ struct ViCornerCost {
     ceres::AngleAxisRotatePoint(nws, a4, dI);
     T dB[3];
     for (int i = 0; i < 3; ++i) dB[i] = dI[i] - T(p_BC(i));
-    T dC0[3];
-    Mul(R_CB0, dB, dC0);
-    const T nd[3] = {-delta_C[0], -delta_C[1], -delta_C[2]};
-    T dC[3];
-    ceres::AngleAxisRotatePoint(nd, dC0, dC);
-    if (!(dC[2] > T(1e-3))) return false;
-    T xd, yd;
-    DistortRadTan(dC[0] / dC[2], dC[1] / dC[2], T(k1), T(k2), T(p1), T(p2), &xd, &yd);
-    *u = K[0] * xd + K[2];
-    *v = K[1] * yd + K[3];
-    return true;
+    return BodyToPixel(R_CB0, delta_C, dB, K, k1, k2, p1, p2, u, v);
   }
 
   template <typename T>
@@ -203,16 +199,6 @@ struct WindowAttitudePrior {
   double inv_sigma;
 };
 
-// The biases of consecutive windows differ by their random walk over the time between them.
-struct ViBiasWalk {
-  explicit ViBiasWalk(double sigma) : inv_sigma(1.0 / sigma) {}
-  template <typename T>
-  bool operator()(const T* b0, const T* b1, T* r) const {
-    for (int i = 0; i < 3; ++i) r[i] = (b1[i] - b0[i]) * T(inv_sigma);
-    return true;
-  }
-  double inv_sigma;
-};
 
 // The pad is installed level to about pad_level_sigma_rad: a prior on its normal's tilt. Without
 // it a flight at one heading would trade the mount's tilt for the pad's freely.
@@ -519,11 +505,11 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
                                 nullptr, x.xw[w].data());
       if (w == 0 || !win[w].follows || !problem->HasParameterBlock(x.xw[w - 1].data())) continue;
       const double gap_s = static_cast<double>(win[w].t0_ns - win[w - 1].t0_ns) * 1e-9;
-      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ViBiasWalk, 3, 3, 3>(
-                                    new ViBiasWalk(in.accel_bias_walk * std::sqrt(gap_s))),
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<BiasWalkResidual, 3, 3, 3>(
+                                    new BiasWalkResidual(in.accel_bias_walk * std::sqrt(gap_s))),
                                 nullptr, x.ba[w - 1].data(), x.ba[w].data());
-      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ViBiasWalk, 3, 3, 3>(
-                                    new ViBiasWalk(in.gyro_bias_walk * std::sqrt(gap_s))),
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<BiasWalkResidual, 3, 3, 3>(
+                                    new BiasWalkResidual(in.gyro_bias_walk * std::sqrt(gap_s))),
                                 nullptr, x.bg[w - 1].data(), x.bg[w].data());
     }
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PadLevelPrior, 2, 3>(new PadLevelPrior(in.pad_level_sigma_rad)),

@@ -57,4 +57,16 @@ struct ImuPreintegration {
   }
 };
 
+// A bias's random walk between two windows, as a residual: b1 − b0 in units of the walk's σ
+// over the time between them (Ceres functor, plain or autodiff scalars).
+struct BiasWalkResidual {
+  explicit BiasWalkResidual(double sigma) : w_(1.0 / sigma) {}
+  template <class T>
+  bool operator()(const T* b0, const T* b1, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = (b1[i] - b0[i]) * T(w_);
+    return true;
+  }
+  double w_;
+};
+
 }  // namespace roost::calibration

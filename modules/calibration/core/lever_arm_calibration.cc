@@ -80,15 +80,6 @@ struct BaroResidual {
 // IMU, facts.md): over a flight the accelerometer's moves by ±0.07 m/s², which integrated over a
 // window is as large as the GPS noise. Each window has its own corrections, tied to the previous
 // window's by the random walk.
-struct BiasWalkResidual {
-  explicit BiasWalkResidual(double sigma) : w_(1.0 / sigma) {}
-  template <class T>
-  bool operator()(const T* b0, const T* b1, T* r) const {
-    for (int i = 0; i < 3; ++i) r[i] = (b1[i] - b0[i]) * T(w_);
-    return true;
-  }
-  double w_;
-};
 
 Eigen::Quaterniond AttitudeAt(const std::vector<AttitudeSample>& att, int64_t t, bool* ok) {
   auto it = std::upper_bound(att.begin(), att.end(), t, [](int64_t v, const AttitudeSample& a) { return v < a.t_ns; });
