@@ -632,6 +632,17 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
     res.error = "the time offset did not settle over the re-linearisations";
     return res;
   }
+  if (vi && in.imu.size() > 2) {
+    // Where inside its interval an IMU sample belongs (an average over it, the rate at its end,
+    // a filter's delay) is one with the camera's offset, and no flight tells them apart: the 1σ
+    // carries a sample's worth of it, uniform (the simulator's IMU reports the rate at its stamp,
+    // this solve integrates it over the interval ending there: 0.5 ms apart at 1 kHz).
+    std::vector<int64_t> gaps;
+    for (size_t i = 1; i < in.imu.size() && gaps.size() < 1001; ++i) gaps.push_back(in.imu[i].t_ns - in.imu[i - 1].t_ns);
+    std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+    const double sample_s = static_cast<double>(gaps[gaps.size() / 2]) * 1e-9;
+    res.sigma_time_offset_s = std::hypot(res.sigma_time_offset_s, sample_s / std::sqrt(12.0));
+  }
   // What the flight did not observe is reported, and written as the nominal.
   res.time_offset_observable = res.sigma_time_offset_s <= in.max_sigma_time_offset_s;
   if (!res.time_offset_observable) x.dt[0] = 0.0;

@@ -36,7 +36,9 @@
 // rest. The corners are weighted twice: by the prior σ, then by what the residuals show (their
 // RMS times the frames' common error and its correlation over frames), so that the priors and
 // bias walks weigh what they should; a parameter whose σ stays above the limits is reported not
-// observable and written as the nominal. Pure library: Eigen and Ceres.
+// observable and written as the nominal. Visual-inertial, the time offset's 1σ also carries a
+// uniform IMU sample's worth of timing (where inside its interval a sample belongs is one with
+// the camera's offset). Pure library: Eigen and Ceres.
 #pragma once
 
 #include <cstdint>
