@@ -610,6 +610,10 @@ std::string CalibrateExtrinsics(const std::string& log, const std::string& out, 
               l.rms_rate_radps.z(), l.rms_tilt_correction_rad * 180 / M_PI, l.correlation_samples);
   std::printf("p_IP   %+.4f %+.4f (z held %+.4f) m (1σ %.4f %.4f); %d pressure heights, RMS %.3f m\n", l.p_IP_m.x(),
               l.p_IP_m.y(), l.p_IP_m.z(), l.sigma_p_IP_m.x(), l.sigma_p_IP_m.y(), l.baro_used, l.rms_baro_m);
+  std::printf("IMU scale, reported only: accel %+.4f %+.4f %+.4f (1σ %.4f %.4f %.4f), gyro %+.4f %+.4f %+.4f (1σ %.4f %.4f "
+              "%.4f)\n",
+              l.s_a.x(), l.s_a.y(), l.s_a.z(), l.sigma_s_a.x(), l.sigma_s_a.y(), l.sigma_s_a.z(), l.s_g.x(), l.s_g.y(),
+              l.s_g.z(), l.sigma_s_g.x(), l.sigma_s_g.y(), l.sigma_s_g.z());
   std::printf("b_p    %+.3f m (1σ %.3f), reported only; accel bias %+.3f %+.3f %+.3f m/s^2; solved in %.2f s\n",
               l.b_p_m, l.sigma_b_p_m, l.b_a_mps2.x(), l.b_a_mps2.y(), l.b_a_mps2.z(), l.solve_s);
   for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());

@@ -39,20 +39,31 @@ struct ImuPreintegration {
   Eigen::Matrix3d Jv = Eigen::Matrix3d::Zero(), Jp = Eigen::Matrix3d::Zero();    // ∂/∂δb_a
   Eigen::Matrix3d JR = Eigen::Matrix3d::Zero();                                  // ∂Log(dR)/∂δb_g (right)
   Eigen::Matrix3d Jvg = Eigen::Matrix3d::Zero(), Jpg = Eigen::Matrix3d::Zero();  // ∂/∂δb_g
+  // Scale-factor corrections (a sensor reading (1 + s) times the truth, per axis: the true value
+  // is the reading times 1 − δs to first order), as the bias ones with diag(reading) as input.
+  Eigen::Matrix3d Jv_sa = Eigen::Matrix3d::Zero(), Jp_sa = Eigen::Matrix3d::Zero();  // ∂/∂δs_a
+  Eigen::Matrix3d JR_sg = Eigen::Matrix3d::Zero();                                   // ∂Log(dR)/∂δs_g
+  Eigen::Matrix3d Jv_sg = Eigen::Matrix3d::Zero(), Jp_sg = Eigen::Matrix3d::Zero();  // ∂/∂δs_g
 
   // One sample's interval of dt, with the bias-corrected specific force a and rate w_I (the IMU's
   // average over the interval), the rotation taken at the interval's middle.
   void Step(const Eigen::Vector3d& a, const Eigen::Vector3d& w_I, double dt) {
     const Eigen::Matrix3d Rm = dR * ExpQ(0.5 * w_I * dt).toRotationMatrix();
     const Eigen::Matrix3d dRa = Rm * Skew(a) * JR;
+    const Eigen::Matrix3d Rma = Rm * a.asDiagonal(), dRa_s = Rm * Skew(a) * JR_sg;
     dp += dv * dt + 0.5 * Rm * a * dt * dt;
     Jp += Jv * dt - 0.5 * Rm * dt * dt;
     Jpg += Jvg * dt - 0.5 * dRa * dt * dt;
+    Jp_sa += Jv_sa * dt - 0.5 * Rma * dt * dt;
+    Jp_sg += Jv_sg * dt - 0.5 * dRa_s * dt * dt;
     dv += Rm * a * dt;
     Jv -= Rm * dt;
     Jvg -= dRa * dt;
+    Jv_sa -= Rma * dt;
+    Jv_sg -= dRa_s * dt;
     const Eigen::Matrix3d step = ExpQ(w_I * dt).toRotationMatrix();
     JR = step.transpose() * JR - Eigen::Matrix3d::Identity() * dt;
+    JR_sg = step.transpose() * JR_sg - Eigen::Matrix3d(w_I.asDiagonal()) * dt;
     dR = dR * step;
   }
 };

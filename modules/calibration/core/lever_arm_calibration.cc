@@ -24,6 +24,8 @@ struct Increment {
   Eigen::Vector3d s_W = Eigen::Vector3d::Zero();    // C_w Δp alone
   Eigen::Matrix3d Jp_W = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d Jpg_W = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d Jv_sa_W = Eigen::Matrix3d::Zero(), Jv_sg_W = Eigen::Matrix3d::Zero();  // scale factors
+  Eigen::Matrix3d Jp_sa_W = Eigen::Matrix3d::Zero(), Jp_sg_W = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d R_WI = Eigen::Matrix3d::Identity();  // attitude at the measurement
   Eigen::Vector3d omega_I = Eigen::Vector3d::Zero();   // bias-corrected rate at the measurement
 };
@@ -36,7 +38,8 @@ struct GpsVelResidual {
   GpsVelResidual(const Increment& inc, const Eigen::Vector3d& v, double sigma)
       : inc_(inc), lever_(inc.R_WI * Skew(inc.omega_I)), v_(v), w_(1.0 / sigma) {}
   template <class T>
-  bool operator()(const T* x_w, const T* db_a, const T* db_g, const T* p_IG, T* r) const {
+  bool operator()(const T* x_w, const T* db_a, const T* db_g, const T* p_IG, const T* ds_a, const T* ds_g,
+                  T* r) const {
     // The start-tilt correction δθ = (x_w[4], x_w[5], 0) rotates both the increment and the
     // lever-arm velocity: (I + [δθ]×) u = u + δθ × u. (A yaw correction was tried: in hover it is
     // unobservable, fitted noise of 3-15° RMS, and did not change p_IG.)
@@ -44,7 +47,10 @@ struct GpsVelResidual {
     T u[3];
     for (int i = 0; i < 3; ++i) {
       u[i] = T(inc_.f_W(i));
-      for (int j = 0; j < 3; ++j) u[i] += T(inc_.Jv_W(i, j)) * db_a[j] + T(inc_.Jvg_W(i, j)) * db_g[j] + T(lever_(i, j)) * p_IG[j];
+      for (int j = 0; j < 3; ++j) {
+        u[i] += T(inc_.Jv_W(i, j)) * db_a[j] + T(inc_.Jvg_W(i, j)) * db_g[j] + T(lever_(i, j)) * p_IG[j] +
+                T(inc_.Jv_sa_W(i, j)) * ds_a[j] + T(inc_.Jv_sg_W(i, j)) * ds_g[j];
+      }
     }
     const T rot[3] = {th[1] * u[2] - th[2] * u[1], th[2] * u[0] - th[0] * u[2], th[0] * u[1] - th[1] * u[0]};
     for (int i = 0; i < 3; ++i) {
@@ -63,10 +69,12 @@ struct GpsVelResidual {
 struct BaroResidual {
   BaroResidual(const Increment& inc, double h, double sigma) : inc_(inc), h_(h), w_(1.0 / sigma) {}
   template <class T>
-  bool operator()(const T* x_w, const T* db_a, const T* db_g, const T* p_IP, T* r) const {
+  bool operator()(const T* x_w, const T* db_a, const T* db_g, const T* p_IP, const T* ds_a, const T* ds_g,
+                  T* r) const {
     T pred = x_w[3] + x_w[2] * T(inc_.dt_s) + T(inc_.dp_W.z()) + x_w[4] * T(inc_.s_W.y()) - x_w[5] * T(inc_.s_W.x());
     for (int j = 0; j < 3; ++j) {
-      pred += T(inc_.Jp_W(2, j)) * db_a[j] + T(inc_.Jpg_W(2, j)) * db_g[j] + T(inc_.R_WI(2, j)) * p_IP[j];
+      pred += T(inc_.Jp_W(2, j)) * db_a[j] + T(inc_.Jpg_W(2, j)) * db_g[j] + T(inc_.R_WI(2, j)) * p_IP[j] +
+              T(inc_.Jp_sa_W(2, j)) * ds_a[j] + T(inc_.Jp_sg_W(2, j)) * ds_g[j];
     }
     r[0] = (T(h_) - pred) * T(w_);
     return true;
@@ -80,6 +88,17 @@ struct BaroResidual {
 // IMU, facts.md): over a flight the accelerometer's moves by ±0.07 m/s², which integrated over a
 // window is as large as the GPS noise. Each window has its own corrections, tied to the previous
 // window's by the random walk.
+
+// A scale factor's data-sheet tolerance as a prior (what a flight does not observe stays at 0).
+struct ScalePrior {
+  explicit ScalePrior(double sigma) : w_(1.0 / sigma) {}
+  template <class T>
+  bool operator()(const T* s, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = s[i] * T(w_);
+    return true;
+  }
+  double w_;
+};
 
 Eigen::Quaterniond AttitudeAt(const std::vector<AttitudeSample>& att, int64_t t, bool* ok) {
   auto it = std::upper_bound(att.begin(), att.end(), t, [](int64_t v, const AttitudeSample& a) { return v < a.t_ns; });
@@ -139,6 +158,10 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
           inc.Jp_W = C_w * pi.Jp;
           inc.Jpg_W = C_w * pi.Jpg;
           inc.R_WI = C_w * pi.dR;
+          inc.Jv_sa_W = C_w * pi.Jv_sa;
+          inc.Jv_sg_W = C_w * pi.Jv_sg;
+          inc.Jp_sa_W = C_w * pi.Jp_sa;
+          inc.Jp_sg_W = C_w * pi.Jp_sg;
           inc.omega_I = s.omega_I_radps - in.b_g_radps;
           return inc;
         };
@@ -193,6 +216,7 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
   }
 
   double p_IG[3] = {0, 0, 0}, p_IP[3] = {in.p_IP_nominal_m.x(), in.p_IP_nominal_m.y(), in.p_IP_nominal_m.z()};
+  double s_a[3] = {0, 0, 0}, s_g[3] = {0, 0, 0};
   // Two passes: the first with the nominal noise, the second with each sensor's weight set from
   // its own residual RMS and autocorrelation time, so the covariance needs no further scaling.
   double sigma_v = in.gps_vel_sigma_mps, sigma_b = in.baro_sigma_m;
@@ -203,14 +227,14 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
     auto* ordering = new ceres::ParameterBlockOrdering;
     for (Window& w : windows) {
       for (const auto& [inc, v] : w.gps) {
-        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<GpsVelResidual, 3, 6, 3, 3, 3>(
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<GpsVelResidual, 3, 6, 3, 3, 3, 3, 3>(
                                       new GpsVelResidual(inc, v, sigma_v)),
-                                  new ceres::HuberLoss(3.0), w.x.data(), w.ba.data(), w.bg.data(), p_IG);
+                                  new ceres::HuberLoss(3.0), w.x.data(), w.ba.data(), w.bg.data(), p_IG, s_a, s_g);
       }
       for (const auto& [inc, h] : w.baro) {
-        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<BaroResidual, 1, 6, 3, 3, 3>(
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<BaroResidual, 1, 6, 3, 3, 3, 3, 3>(
                                       new BaroResidual(inc, h, sigma_b)),
-                                  new ceres::HuberLoss(3.0), w.x.data(), w.ba.data(), w.bg.data(), p_IP);
+                                  new ceres::HuberLoss(3.0), w.x.data(), w.ba.data(), w.bg.data(), p_IP, s_a, s_g);
       }
       ordering->AddElementToGroup(w.x.data(), 0);
       ordering->AddElementToGroup(w.ba.data(), 1);
@@ -229,6 +253,12 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
     problem->SetManifold(p_IP, new ceres::SubsetManifold(3, {2}));
     ordering->AddElementToGroup(p_IG, 1);
     ordering->AddElementToGroup(p_IP, 1);
+    for (double* sc : {s_a, s_g}) {
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ScalePrior, 3, 3>(new ScalePrior(in.prior_sigma_scale)),
+                                nullptr, sc);
+      ordering->AddElementToGroup(sc, 1);
+      if (!in.solve_imu_scale) problem->SetParameterBlockConstant(sc);
+    }
     ceres::Solver::Options opt;
     opt.linear_solver_type = ceres::SPARSE_SCHUR;
     opt.linear_solver_ordering.reset(ordering);
@@ -246,7 +276,7 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
     for (Window& w : windows) {
       for (const auto& [inc, v] : w.gps) {
         double r[3];
-        GpsVelResidual(inc, v, 1.0)(w.x.data(), w.ba.data(), w.bg.data(), p_IG, r);
+        GpsVelResidual(inc, v, 1.0)(w.x.data(), w.ba.data(), w.bg.data(), p_IG, s_a, s_g, r);
         for (int i = 0; i < 3; ++i) {
           rv[i].push_back(r[i]);
           sv += r[i] * r[i];
@@ -254,7 +284,7 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
       }
       for (const auto& [inc, h] : w.baro) {
         double r;
-        BaroResidual(inc, h, 1.0)(w.x.data(), w.ba.data(), w.bg.data(), p_IP, &r);
+        BaroResidual(inc, h, 1.0)(w.x.data(), w.ba.data(), w.bg.data(), p_IP, s_a, s_g, &r);
         rb.push_back(r);
         sb += r * r;
       }
@@ -275,7 +305,8 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
   ceres::Covariance::Options copt;
   copt.algorithm_type = ceres::SPARSE_QR;
   ceres::Covariance cov(copt);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{p_IG, p_IG}, {p_IP, p_IP}};
+  std::vector<std::pair<const double*, const double*>> blocks = {{p_IG, p_IG}, {p_IP, p_IP}};
+  if (in.solve_imu_scale) blocks.insert(blocks.end(), {{s_a, s_a}, {s_g, s_g}});
   if (!cov.Compute(blocks, problem.get())) {
     res.error = "the covariance could not be computed: the motion leaves the problem rank-deficient";
     return res;
@@ -286,6 +317,14 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
                                      std::sqrt(std::max(0.0, c[8])));
   cov.GetCovarianceBlock(p_IP, p_IP, c);
   res.sigma_p_IP_m = Eigen::Vector3d(std::sqrt(std::max(0.0, c[0])), std::sqrt(std::max(0.0, c[4])), 0.0);
+  if (in.solve_imu_scale) {
+    cov.GetCovarianceBlock(s_a, s_a, c);
+    res.sigma_s_a = Eigen::Vector3d(std::sqrt(std::max(0.0, c[0])), std::sqrt(std::max(0.0, c[4])), std::sqrt(std::max(0.0, c[8])));
+    cov.GetCovarianceBlock(s_g, s_g, c);
+    res.sigma_s_g = Eigen::Vector3d(std::sqrt(std::max(0.0, c[0])), std::sqrt(std::max(0.0, c[4])), std::sqrt(std::max(0.0, c[8])));
+  }
+  res.s_a = Eigen::Vector3d(s_a[0], s_a[1], s_a[2]);
+  res.s_g = Eigen::Vector3d(s_g[0], s_g[1], s_g[2]);
   res.p_IG_m = Eigen::Vector3d(p_IG[0], p_IG[1], p_IG[2]);
   res.p_IP_m = Eigen::Vector3d(p_IP[0], p_IP[1], p_IP[2]);
   for (const Window& w : windows) res.b_a_mps2 += Eigen::Vector3d(w.ba[0], w.ba[1], w.ba[2]) / windows.size();

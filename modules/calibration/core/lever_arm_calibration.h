@@ -67,6 +67,11 @@ struct LeverArmInput {
   Eigen::Vector3d p_IP_nominal_m = Eigen::Vector3d::Zero();  // its z is kept
   Eigen::Vector3d p_IG_nominal_m = Eigen::Vector3d::Zero();  // the caller's fallback, unused here
   double gravity_mps2 = 9.80665;
+  // The IMU's scale factors (a reading (1 + s) times the truth per axis; ±1 % before calibration,
+  // facts.md) solved with the lever arms: in the spins (3.5 rad/s) a 0.6 % gyro error turns a
+  // window's increments by degrees. false: held at 0.
+  bool solve_imu_scale = true;
+  double prior_sigma_scale = 0.01;
   double window_s = 6.0;
   double gps_vel_sigma_mps = 0.1;  // for the robust loss scale only
   double baro_sigma_m = 0.1;
@@ -88,6 +93,9 @@ struct LeverArmResult {
   Eigen::Vector3d sigma_p_IP_m = Eigen::Vector3d::Zero();  // z: 0, held at nominal
   Eigen::Vector3d b_a_mps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d b_g_radps = Eigen::Vector3d::Zero();
+  // The IMU's scale factors, reported (the estimator does not take them yet).
+  Eigen::Vector3d s_a = Eigen::Vector3d::Zero(), s_g = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_s_a = Eigen::Vector3d::Zero(), sigma_s_g = Eigen::Vector3d::Zero();
   double rms_tilt_correction_rad = 0;  // of the windows' start attitudes
   double b_p_m = 0, sigma_b_p_m = 0;
   std::array<bool, 3> p_IG_observable{}, p_IP_observable{};
