@@ -187,6 +187,19 @@ struct ViCornerCost {
   Eigen::Vector3d p_BC;
 };
 
+// The same with the intrinsics held (`--hold-intrinsics`, the chain's way): they are data, and
+// the autodiff carries 22 derivatives instead of 26 (the Jacobian is most of the solve's time).
+struct ViCornerCostHeldK {
+  ViCornerCostHeldK(const ViCornerCost& c, const double* K) : cost(c), k{K[0], K[1], K[2], K[3]} {}
+  template <typename T>
+  bool operator()(const T* delta_C, const T* dt, const T* pad_rot, const T* xw, const T* ba, const T* bg, T* r) const {
+    const T K[4] = {T(k[0]), T(k[1]), T(k[2]), T(k[3])};
+    return cost(delta_C, dt, pad_rot, K, xw, ba, bg, r);
+  }
+  ViCornerCost cost;
+  double k[4];
+};
+
 // The estimator's attitude at a window's start, as a weak prior on its correction θ_w: it fixes
 // the heading's gauge (the tags and the IMU see the vehicle's heading only relative to the pad).
 struct WindowAttitudePrior {
@@ -487,10 +500,16 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
         if (vi) {
           if (!inc_ok[i]) continue;
           const size_t w = static_cast<size_t>(seg[i]);
-          auto* cost = new ceres::AutoDiffCostFunction<ViCornerCost, 2, 3, 1, 3, 4, 9, 3, 3>(
-              new ViCornerCost(in, incs[i], win[w].C_w, dt0, p_WP_vi, frames[i]->corners[c], sigma_px));
-          problem->AddResidualBlock(cost, loss, x.delta, x.dt, x.pad_rot, x.K, x.xw[w].data(), x.ba[w].data(),
-                                    x.bg[w].data());
+          const ViCornerCost vc(in, incs[i], win[w].C_w, dt0, p_WP_vi, frames[i]->corners[c], sigma_px);
+          if (!in.solve_intrinsics) {
+            problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ViCornerCostHeldK, 2, 3, 1, 3, 9, 3, 3>(
+                                          new ViCornerCostHeldK(vc, x.K)),
+                                      loss, x.delta, x.dt, x.pad_rot, x.xw[w].data(), x.ba[w].data(), x.bg[w].data());
+            continue;
+          }
+          problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ViCornerCost, 2, 3, 1, 3, 4, 9, 3, 3>(
+                                        new ViCornerCost(vc)),
+                                    loss, x.delta, x.dt, x.pad_rot, x.K, x.xw[w].data(), x.ba[w].data(), x.bg[w].data());
           continue;
         }
         auto* cost = new ceres::AutoDiffCostFunction<CornerCost, 2, 3, 1, 3, 3, 4>(
@@ -532,8 +551,8 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
 
   build_and_solve(true);
   relinearise(x.dt[0]);
-  build_and_solve(true);
-  // Drop corners beyond outlier_px; the rest is solved without the robust loss.
+  // Drop corners beyond outlier_px (at the solve's offset, where the model is exact); the rest
+  // is solved without the robust loss.
   res.outliers = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
     for (size_t c = 0; c < frames[i]->corners.size(); ++c) {
