@@ -4,7 +4,7 @@
 # pooled 2σ touch-down ellipse of each configuration (scripts/pool_landings.py).
 #   scripts/error_budget.sh [ROOST] [OUT] [AIRFRAMES] [SORTIES]
 # Defaults: build/roost, out/budget, airframes 351-358 (seed = airframe), 8 sorties each: 64
-# landings a configuration, about 12 min on 2 cores plus each airframe's calibration (40 s, once,
+# landings a configuration, about 12 min on 2 cores plus each airframe's calibration (65 s, once,
 # cached in OUT/airframes). Run from the repository (schedules/, config/).
 set -euo pipefail
 roost=$(realpath "${1:-build/roost}")
