@@ -443,10 +443,10 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
   auto relinearise = [&](double dt) {
     dt0 = dt;
     const int64_t dt0_ns = static_cast<int64_t>(std::llround(dt0 * 1e9));
-    for (size_t i = 0; i < frames.size(); ++i) {
-      InterpolateNav(in.trajectory, frames[i]->t_ns - dt0_ns, &at[i]);
+    if (!vi) {
+      for (size_t i = 0; i < frames.size(); ++i) InterpolateNav(in.trajectory, frames[i]->t_ns - dt0_ns, &at[i]);
+      return;
     }
-    if (!vi) return;
     // Each window integrated once, through its frames in time order.
     ImuPreintegration pi;
     size_t k = 0;
