@@ -3,7 +3,8 @@
 // variation, rotational motion blur) go through rectification, detection, bundle PnP; the
 // height error (2σ) and the detection rate are reported for the whole bundle, the 48 cm tag
 // alone and the 15 cm tags alone, with the cost per frame for a full-frame search and for the
-// region of interest around the predicted pad.
+// region of interest around the predicted pad, the pad's tilt error, and the height error at the
+// first tag's own centre (what the paper's Fig. 6 measures; the others are at the pad centre).
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -49,9 +50,10 @@ void RunVisionBench(int frames_per_altitude, const std::string& csv_path) {
   std::vector<uint8_t> raw(752 * 480), sub(752 * 480), rectified(752 * 480);
   std::vector<double> acc(752 * 480);
   std::ofstream csv(csv_path);
-  csv << "altitude_m,config,frames,detected,rate,height_err_2sigma_m,height_err_mean_m,full_ms,roi_ms\n";
-  std::printf("%-9s %-7s %8s %12s %14s %9s %8s %5s\n", "alt (m)", "tags", "detected", "2σ dz (m)", "mean dz (m)",
-              "full ms", "ROI ms", "dec");
+  csv << "altitude_m,config,frames,detected,rate,height_err_2sigma_m,height_err_mean_m,full_ms,roi_ms,tilt_err_rms2_deg,"
+         "first_tag_height_err_rms2_m\n";
+  std::printf("%-9s %-7s %8s %12s %14s %9s %8s %5s %10s %10s\n", "alt (m)", "tags", "detected", "2σ dz (m)", "mean dz (m)",
+              "full ms", "ROI ms", "dec", "2rms tilt", "2rms dz@tag");
   sim::Rng rng(2026);
   for (double alt = 0.5; alt <= 6.01; alt += 0.5) {
     // The same frames for every configuration.
@@ -85,7 +87,7 @@ void RunVisionBench(int frames_per_altitude, const std::string& csv_path) {
       vision::TagDetector det(vision::DetectorParams{}, b);
       const float decimate = vision::ChooseDecimation(b, k, alt);  // the module's policy
       int detected = 0;
-      double sum = 0, sum2 = 0;
+      double sum = 0, sum2 = 0, tilt2 = 0, tag_dz2 = 0;
       int64_t full_ns = 0, roi_ns = 0;
       int roi_frames = 0;
       for (const Frame& fr : frames) {
@@ -113,18 +115,30 @@ void RunVisionBench(int frames_per_altitude, const std::string& csv_path) {
         const double dz = (fr.R_WC * (r.t_CP_m - t_true)).z();
         sum += dz;
         sum2 += dz * dz;
+        // The pad's tilt error (its normal against the true one) and the height error at the
+        // first tag's own centre: the pad centre's error is the tag's plus the tilt times the
+        // lever arm between them (paper §V: 0.95 m for the 48 cm tag).
+        const Vector3d n_true = fr.R_WC.transpose() * Vector3d::UnitZ();
+        tilt2 += std::pow(std::acos(std::min(1.0, std::abs(r.R_CP.col(2).dot(n_true)))), 2);
+        const Vector3d p_tag(b.tags.front().x_m, b.tags.front().y_m, 0.0);
+        const Vector3d tag_est = r.R_CP * p_tag + r.t_CP_m, tag_true = fr.R_WC.transpose() * (p_tag - fr.p_WC);
+        tag_dz2 += std::pow((fr.R_WC * (tag_est - tag_true)).z(), 2);
       }
       const int n = frames_per_altitude;
       const double mean = detected ? sum / detected : 0.0;
       const double sd = detected > 1 ? std::sqrt(std::max(0.0, (sum2 - detected * mean * mean) / (detected - 1))) : 0.0;
       const double full_ms = full_ns * 1e-6 / n, roi_ms = roi_frames ? roi_ns * 1e-6 / roi_frames : 0.0;
+      const double tilt_2s_deg = detected ? 2 * std::sqrt(tilt2 / detected) * 180 / M_PI : NAN;
+      const double tag_dz_2s = detected ? 2 * std::sqrt(tag_dz2 / detected) : NAN;
       if (detected > 1) {
-        std::printf("%-9.1f %-7s %5d/%-3d %12.4f %14.4f %9.2f %8.2f %5.1f\n", alt, c.name, detected, n, 2 * sd, mean, full_ms, roi_ms, decimate);
+        std::printf("%-9.1f %-7s %5d/%-3d %12.4f %14.4f %9.2f %8.2f %5.1f %10.2f %10.4f\n", alt, c.name, detected, n, 2 * sd,
+                    mean, full_ms, roi_ms, decimate, tilt_2s_deg, tag_dz_2s);
       } else {
         std::printf("%-9.1f %-7s %5d/%-3d %12s %14s %9.2f %8.2f %5.1f\n", alt, c.name, detected, n, "-", "-", full_ms, roi_ms, decimate);
       }
       csv << alt << "," << c.name << "," << n << "," << detected << "," << static_cast<double>(detected) / n << ","
-          << (detected > 1 ? 2 * sd : NAN) << "," << (detected ? mean : NAN) << "," << full_ms << "," << roi_ms << "\n";
+          << (detected > 1 ? 2 * sd : NAN) << "," << (detected ? mean : NAN) << "," << full_ms << "," << roi_ms << ","
+          << tilt_2s_deg << "," << tag_dz_2s << "\n";
     }
   }
   std::printf("written: %s (decimation from the smallest decodable tag's cell size; pixel noise 2 DN, 3-sample rotational blur)\n",
