@@ -495,10 +495,9 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
     problem = std::make_unique<ceres::Problem>();
     for (size_t i = 0; i < frames.size(); ++i) {
       for (size_t c = 0; c < frames[i]->corners.size(); ++c) {
-        if (!keep[i][c]) continue;
+        if (!keep[i][c] || (vi && !inc_ok[i])) continue;
         ceres::LossFunction* loss = robust ? new ceres::HuberLoss(in.huber_px / sigma_px) : nullptr;
         if (vi) {
-          if (!inc_ok[i]) continue;
           const size_t w = static_cast<size_t>(seg[i]);
           const ViCornerCost vc(in, incs[i], win[w].C_w, dt0, p_WP_vi, frames[i]->corners[c], sigma_px);
           if (!in.solve_intrinsics) {
