@@ -247,6 +247,18 @@ bool Usable(int32_t status) {
          status == static_cast<int32_t>(estimator::Status::kDegraded);
 }
 
+// A logged IMU sample in SI units, in the IMU's axes.
+calibration::ImuSampleSi ImuSi(const io::ImuSample& s) {
+  calibration::ImuSampleSi x;
+  x.t_ns = s.t_ns;
+  for (int i = 0; i < 3; ++i) {
+    x.a_I_mps2(i) = s.accel_counts[i] * s.accel_scale;
+    x.omega_I_radps(i) = s.gyro_counts[i] * s.gyro_scale;
+  }
+  return x;
+}
+bool Finite(const calibration::ImuSampleSi& x) { return x.a_I_mps2.allFinite() && x.omega_I_radps.allFinite(); }
+
 struct CameraMountRead {
   calibration::CameraMountInput in;
   vision::Intrinsics camera;  // the log's (nominal)
@@ -302,15 +314,8 @@ CameraMountRead ReadCameraMountFlight(const std::string& path) {
         // The raw IMU: the visual-inertial solve's trajectory (the estimator's only starts it).
         io::ImuSample smp;
         if (!wire::Decode(f.data(m), &smp)) throw ConfigError(file + ": imu input at tick " + std::to_string(m.tick) + " does not decode");
-        calibration::ImuSampleSi x;
-        x.t_ns = smp.t_ns;
-        for (int i = 0; i < 3; ++i) {
-          x.a_I_mps2(i) = smp.accel_counts[i] * smp.accel_scale;
-          x.omega_I_radps(i) = smp.gyro_counts[i] * smp.gyro_scale;
-        }
-        if (x.a_I_mps2.allFinite() && x.omega_I_radps.allFinite() && (in.imu.empty() || x.t_ns > in.imu.back().t_ns)) {
-          in.imu.push_back(x);
-        }
+        const calibration::ImuSampleSi x = ImuSi(smp);
+        if (Finite(x) && (in.imu.empty() || x.t_ns > in.imu.back().t_ns)) in.imu.push_back(x);
       } else if (m.channel_id == health_id && health_id) {
         // The biases as the filter had them while airborne: where the solve starts.
         estimator::EstimatorHealth h;
@@ -491,13 +496,8 @@ calibration::LeverArmInput ReadLeverArmFlight(const std::string& path) {
       if (m.channel_id == imu_id) {
         io::ImuSample s;
         if (!wire::Decode(f.data(m), &s)) throw bad("imu input", m.tick);
-        calibration::ImuSampleSi x;
-        x.t_ns = s.t_ns;
-        for (int i = 0; i < 3; ++i) {
-          x.a_I_mps2(i) = s.accel_counts[i] * s.accel_scale;
-          x.omega_I_radps(i) = s.gyro_counts[i] * s.gyro_scale;
-        }
-        if (x.a_I_mps2.allFinite() && x.omega_I_radps.allFinite()) in.imu.push_back(x);
+        const calibration::ImuSampleSi x = ImuSi(s);
+        if (Finite(x)) in.imu.push_back(x);
       } else if (m.channel_id == gps_id) {
         io::GpsFix g;
         if (!wire::Decode(f.data(m), &g)) throw bad("gps input", m.tick);

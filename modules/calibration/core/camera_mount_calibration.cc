@@ -278,6 +278,29 @@ struct ViWindow {
 
 constexpr int64_t kMaxImuGapNs = 5'000'000;
 
+// Carries *pi from sample *k through every later sample stamped at or before t_ns (bias-corrected
+// by the estimator's biases); false if it crossed a gap of more than kMaxImuGapNs.
+bool IntegrateTo(const CameraMountInput& in, int64_t t_ns, size_t* k, ImuPreintegration* pi) {
+  bool ok = true;
+  while (*k + 1 < in.imu.size() && in.imu[*k + 1].t_ns <= t_ns) {
+    const ImuSampleSi& a = in.imu[*k + 1];
+    if (a.t_ns - in.imu[*k].t_ns > kMaxImuGapNs) ok = false;
+    pi->Step(a.a_I_mps2 - in.b_a_mps2, a.omega_I_radps - in.b_g_radps, static_cast<double>(a.t_ns - in.imu[*k].t_ns) * 1e-9);
+    ++*k;
+  }
+  return ok;
+}
+
+// The increment of a frame exposed at t_ns, from the window's start sample k0 with pi integrated to sample k.
+ViIncrement IncrementAt(const CameraMountInput& in, size_t k0, size_t k, int64_t t_ns, const ImuPreintegration& pi) {
+  ViIncrement inc;
+  inc.pi = pi;
+  inc.tau_s = static_cast<double>(in.imu[k].t_ns - in.imu[k0].t_ns) * 1e-9;
+  inc.eps_s = static_cast<double>(t_ns - in.imu[k].t_ns) * 1e-9;
+  inc.omega_I = in.imu[k].omega_I_radps - in.b_g_radps;
+  return inc;
+}
+
 }  // namespace
 
 bool InterpolateNav(const std::vector<CameraMountNav>& tr, int64_t t_ns, CameraMountNav* out) {
@@ -325,16 +348,11 @@ std::unique_ptr<ceres::CostFunction> CameraMountViCornerCost(const CameraMountIn
                                                              int64_t t_exposure_ns, double dt0_s,
                                                              const Eigen::Vector3d& p_WP_m, const CameraCorner& c) {
   ViIncrement inc;
-  size_t k = 0;
-  while (k + 1 < in.imu.size() && in.imu[k + 1].t_ns <= t_exposure_ns) {
-    inc.pi.Step(in.imu[k + 1].a_I_mps2 - in.b_a_mps2, in.imu[k + 1].omega_I_radps - in.b_g_radps,
-                static_cast<double>(in.imu[k + 1].t_ns - in.imu[k].t_ns) * 1e-9);
-    ++k;
-  }
   if (!in.imu.empty()) {
-    inc.tau_s = static_cast<double>(in.imu[k].t_ns - in.imu[0].t_ns) * 1e-9;
-    inc.eps_s = static_cast<double>(t_exposure_ns - in.imu[k].t_ns) * 1e-9;
-    inc.omega_I = in.imu[k].omega_I_radps - in.b_g_radps;
+    ImuPreintegration pi;
+    size_t k = 0;
+    IntegrateTo(in, t_exposure_ns, &k, &pi);
+    inc = IncrementAt(in, 0, k, t_exposure_ns, pi);
   }
   return std::make_unique<ceres::AutoDiffCostFunction<ViCornerCost, 2, 3, 1, 3, 4, 9, 3, 3>>(
       new ViCornerCost(in, inc, C_w, dt0_s, p_WP_m, c));
@@ -455,19 +473,9 @@ CameraMountResult SolveCameraMount(const CameraMountInput& in) {
       const ViWindow& w = win[static_cast<size_t>(seg[i])];
       if (i == 0 || seg[i] != seg[i - 1]) pi = ImuPreintegration{}, k = w.imu0, broken = false;
       const int64_t te = frames[i]->t_ns - dt0_ns;
-      while (!broken && k + 1 < in.imu.size() && in.imu[k + 1].t_ns <= te) {
-        const ImuSampleSi& a = in.imu[k + 1];
-        if (a.t_ns - in.imu[k].t_ns > kMaxImuGapNs) broken = true;
-        pi.Step(a.a_I_mps2 - in.b_a_mps2, a.omega_I_radps - in.b_g_radps,
-                static_cast<double>(a.t_ns - in.imu[k].t_ns) * 1e-9);
-        ++k;
-      }
+      if (!broken) broken = !IntegrateTo(in, te, &k, &pi);
       inc_ok[i] = !broken && !too_short[i] && w.t0_ns > 0 && te >= in.imu[k].t_ns && te - in.imu[k].t_ns <= kMaxImuGapNs;
-      ViIncrement& inc = incs[i];
-      inc.pi = pi;
-      inc.tau_s = static_cast<double>(in.imu[k].t_ns - w.t0_ns) * 1e-9;
-      inc.eps_s = static_cast<double>(te - in.imu[k].t_ns) * 1e-9;
-      inc.omega_I = in.imu[k].omega_I_radps - in.b_g_radps;
+      incs[i] = IncrementAt(in, w.imu0, k, te, pi);
     }
   };
   relinearise(0.0);
