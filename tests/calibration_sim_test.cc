@@ -104,9 +104,9 @@ TEST(CalibrationSim, CalibrationFlightGivesTheExtrinsics) {
   const std::string dir = TempDir("roost_calflight_");
   app::RecordCalibrationFlight(dir, 1);  // take-off and the whole pattern
   int nav = 0;
-  const auto samples = app::ReadMagFlight(dir, &nav);
-  const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(samples);
-  ASSERT_TRUE(r.ok) << r.error;
+  const app::ExtrinsicsSolution x = app::SolveExtrinsics(dir, 6.0, &nav);
+  ASSERT_TRUE(x.result.mag.ok) << x.result.mag.error;  // the joint solve, not the fallback
+  const calibration::MagCalibrationResult& r = x.mag();
   // Truth: the world's magnetometer (modules/sim/core/sensors.h defaults).
   const Eigen::Vector3d rpy(0.01, -0.005, 0.02), m_W(0.8, 21.5, -42.8), hard(3.0, -2.0, 1.0);
   std::printf("%d samples; rpy error (%+.3f, %+.3f, %+.3f) deg, 1σ (%.3f, %.3f, %.3f); m_W error (%+.3f, %+.3f, %+.3f) uT; "
@@ -115,16 +115,18 @@ TEST(CalibrationSim, CalibrationFlightGivesTheExtrinsics) {
               r.sigma_rpy_rad.x() / kDeg, r.sigma_rpy_rad.y() / kDeg, r.sigma_rpy_rad.z() / kDeg, (r.m_W_ut - m_W).x(),
               (r.m_W_ut - m_W).y(), (r.m_W_ut - m_W).z(), (r.hard_iron_ut - hard).x(), (r.hard_iron_ut - hard).y(),
               (r.hard_iron_ut - hard).z(), r.correlation_samples);
+  // On the logged attitude (magnetometer fusion off: its heading 10-20° off in the spins) the
+  // orientation was 0.4-1.1° off on drawn airframes; on the windows' attitude it is within
+  // 0.06° over 17 flights (calibration README).
   for (int a = 0; a < 3; ++a) {
-    EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 0.5 * kDeg) << a;
+    EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 0.15 * kDeg) << a;
     EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 3 * r.sigma_rpy_rad(a)) << a;
     EXPECT_LT(std::abs(r.m_W_ut(a) - m_W(a)), 3 * r.sigma_m_W_ut(a)) << a;
     EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 3 * r.sigma_hard_iron_ut(a)) << a;
-    EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 0.5) << a;
+    EXPECT_LT(std::abs(r.hard_iron_ut(a) - hard(a)), 0.4) << a;
   }
-  // GPS lever arm and pressure port (modules/sim/core/sensors.h defaults).
-  const calibration::LeverArmResult l = calibration::CalibrateLeverArms(app::ReadLeverArmFlight(dir));
-  ASSERT_TRUE(l.ok) << l.error;
+  // GPS lever arm and pressure port (modules/sim/core/sensors.h defaults), from the same solve.
+  const calibration::LeverArmResult& l = x.result;
   const Eigen::Vector3d p_IG(0.04, -0.03, 0.18), p_IP(0.03, 0.05, 0.04);
   const Eigen::Vector3d e = l.p_IG_m - p_IG, ep = l.p_IP_m - p_IP;
   std::printf("%d windows, %d GPS velocities; p_IG error (%+.1f, %+.1f, %+.1f) mm, 1σ (%.1f, %.1f, %.1f); p_IP error "
@@ -180,8 +182,9 @@ TEST(CalibrationSim, ADrawnAirframeIsCalibratedFromItsFlight) {
   const std::string dir = TempDir("roost_calflight_airframe_");
   app::RecordCalibrationFlight(dir, 3, 650'000, airframe);
   int nav = 0;
-  const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(app::ReadMagFlight(dir, &nav));
-  ASSERT_TRUE(r.ok) << r.error;
+  const app::ExtrinsicsSolution x = app::SolveExtrinsics(dir, 6.0, &nav);
+  ASSERT_TRUE(x.result.mag.ok) << x.result.mag.error;
+  const calibration::MagCalibrationResult& r = x.mag();
   std::printf("airframe %llu: hard iron (%.1f, %.1f, %.1f) uT, error (%+.3f, %+.3f, %+.3f) uT; rpy error (%+.3f, %+.3f, "
               "%+.3f) deg\n",
               static_cast<unsigned long long>(airframe), hard.x(), hard.y(), hard.z(), (r.hard_iron_ut - hard).x(),
@@ -193,8 +196,7 @@ TEST(CalibrationSim, ADrawnAirframeIsCalibratedFromItsFlight) {
     EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 0.3 * kDeg) << a;
     EXPECT_LT(std::abs(r.rpy_IM_rad(a) - rpy(a)), 3 * r.sigma_rpy_rad(a)) << a;
   }
-  const calibration::LeverArmResult l = calibration::CalibrateLeverArms(app::ReadLeverArmFlight(dir));
-  ASSERT_TRUE(l.ok) << l.error;
+  const calibration::LeverArmResult& l = x.result;
   for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(l.p_IG_m(a) - p_IG(a)), 0.01) << a;
   fs::remove_all(dir);
 }

@@ -68,16 +68,28 @@ void ExtrinsicsBench(const std::string& dir, uint64_t seed) {
   const double lever_s = Since(t0);
   if (!m.ok) throw ConfigError(dir + ": magnetometer calibration failed: " + m.error);
   if (!l.ok) throw ConfigError(dir + ": lever-arm calibration failed: " + l.error);
+  // What `roost calibrate extrinsics` writes: both in one batch, from the two above.
+  t0 = WallClockNs();
+  lin.mag = mag;
+  lin.mag_init = &m;
+  const calibration::LeverArmResult j = calibration::CalibrateLeverArms(lin);
+  const double joint_s = Since(t0);
+  if (!j.ok || !j.mag.ok) throw ConfigError(dir + ": joint calibration failed: " + j.error + j.mag.error);
   // Truth: the world's sensors (modules/sim/core/sensors.h defaults).
   const Eigen::Vector3d rpy(0.01, -0.005, 0.02), p_IG(0.04, -0.03, 0.18);
   const Eigen::Vector3d e_rpy = (m.rpy_IM_rad - rpy) * 180 / M_PI, e_ig = 1e3 * (l.p_IG_m - p_IG);
   std::printf("extrinsics  fly and record %.1f s, read the log %.1f s\n", fly_s, read_s);
-  std::printf("  magnetometer %6d samples: solve + covariance %.2f s; q_IM error %+.3f %+.3f %+.3f deg (goal 0.5)\n",
+  std::printf("  magnetometer %6d samples: solve + covariance %.2f s; q_IM error %+.3f %+.3f %+.3f deg (on the logged attitude)\n",
               m.samples, mag_s, e_rpy.x(), e_rpy.y(), e_rpy.z());
   std::printf("  lever arms   %6d GPS velocities in %d windows: solve + covariance %.2f s (Ceres %.2f s); "
               "p_IG error %+.1f %+.1f %+.1f mm, 1σ %.1f %.1f %.1f mm (goal 10)\n",
               l.gps_used, l.windows, lever_s, l.solve_s, e_ig.x(), e_ig.y(), e_ig.z(), 1e3 * l.sigma_p_IG_m.x(),
               1e3 * l.sigma_p_IG_m.y(), 1e3 * l.sigma_p_IG_m.z());
+  const Eigen::Vector3d e_j = (j.mag.rpy_IM_rad - rpy) * 180 / M_PI, e_jg = 1e3 * (j.p_IG_m - p_IG);
+  std::printf("  joint        GPS, IMU and magnetometer: solve + covariance + jackknife %.2f s (Ceres %.2f s); q_IM error "
+              "%+.3f %+.3f %+.3f deg, 1σ %.3f %.3f %.3f (goal 0.3); p_IG error %+.1f %+.1f %+.1f mm\n",
+              joint_s, j.solve_s, e_j.x(), e_j.y(), e_j.z(), j.mag.sigma_rpy_rad.x() * 180 / M_PI,
+              j.mag.sigma_rpy_rad.y() * 180 / M_PI, j.mag.sigma_rpy_rad.z() * 180 / M_PI, e_jg.x(), e_jg.y(), e_jg.z());
 }
 
 }  // namespace

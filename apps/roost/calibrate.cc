@@ -451,6 +451,7 @@ std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string&
       if (a.p_WB_m.z() < 2.0 || a.p_WB_m.head<2>().norm() < 3.0) continue;
       const double w = static_cast<double>(tick - nav[j].first) / static_cast<double>(nav[j + 1].first - nav[j].first);
       calibration::MagSampleWithAttitude x;
+      x.t_ns = s.t_ns;
       x.q_WI = a.q_WB.slerp(w, b.q_WB);
       for (int i = 0; i < 3; ++i) x.m_M_ut(i) = s.field_counts[i] * s.scale * 1e6;
       if (!x.m_M_ut.allFinite()) continue;
@@ -541,16 +542,42 @@ calibration::LeverArmInput ReadLeverArmFlight(const std::string& path) {
   return in;
 }
 
+ExtrinsicsSolution SolveExtrinsics(const std::string& log, double window_s, int* nav_samples) {
+  ExtrinsicsSolution x;
+  const auto samples = ReadMagFlight(log, nav_samples);
+  // The magnetometer on the logged attitude first: the starting point of the joint solve, and
+  // what is written if that fails.
+  x.first = calibration::CalibrateMagnetometer(samples);
+  if (!x.first.ok) throw ConfigError(log + ": extrinsics: " + x.first.error + "; no calibration file written");
+  x.input = ReadLeverArmFlight(log);
+  x.input.window_s = window_s;
+  x.input.mag = samples;
+  x.input.mag_init = &x.first;
+  x.result = calibration::CalibrateLeverArms(x.input);
+  x.input.mag_init = nullptr;  // x.first moves with x
+  if (!x.result.ok) throw ConfigError(log + ": extrinsics: " + x.result.error + "; no calibration file written");
+  return x;
+}
+
 std::string CalibrateExtrinsics(const std::string& log, const std::string& out, double window_s) {
   int nav = 0;
-  const auto samples = ReadMagFlight(log, &nav);
-  std::printf("%zu magnetometer samples in flight (of %d estimator states)\n", samples.size(), nav);
-  const calibration::MagCalibrationResult r = calibration::CalibrateMagnetometer(samples);
-  if (!r.ok) throw ConfigError(log + ": extrinsics: " + r.error + "; no calibration file written");
-  calibration::LeverArmInput lin = ReadLeverArmFlight(log);
-  lin.window_s = window_s;
-  const calibration::LeverArmResult l = calibration::CalibrateLeverArms(lin);
-  if (!l.ok) throw ConfigError(log + ": extrinsics: " + l.error + "; no calibration file written");
+  const ExtrinsicsSolution x = SolveExtrinsics(log, window_s, &nav);
+  std::printf("%zu magnetometer samples in flight (of %d estimator states)\n", x.input.mag.size(), nav);
+  const calibration::MagCalibrationResult& r0 = x.first;
+  const calibration::LeverArmInput& lin = x.input;
+  const calibration::LeverArmResult& l = x.result;
+  std::printf("magnetometer on the logged attitude: rpy_IM %+.3f %+.3f %+.3f deg, residual RMS %.3f uT; %s\n",
+              r0.rpy_IM_rad.x() * 180 / M_PI, r0.rpy_IM_rad.y() * 180 / M_PI, r0.rpy_IM_rad.z() * 180 / M_PI, r0.rms_ut,
+              l.mag.ok ? "refined with the GPS and IMU below" : ("kept: " + l.mag.error).c_str());
+  if (l.mag.ok) {
+    std::printf("magnetometer delay behind its stamps %+.3f ms (1σ %.3f), reported only\n", l.mag_delay_s * 1e3,
+                l.sigma_mag_delay_s * 1e3);
+    std::printf("jackknife 1σ (over %d groups of windows): rpy_IM %.3f %.3f %.3f deg, p_IG %.1f %.1f %.1f mm (the "
+                "covariance's kept for p_IG)\n", lin.jackknife_groups, l.jackknife_sigma_mag_rot_rad.x() * 180 / M_PI,
+                l.jackknife_sigma_mag_rot_rad.y() * 180 / M_PI, l.jackknife_sigma_mag_rot_rad.z() * 180 / M_PI,
+                l.jackknife_sigma_p_IG_m.x() * 1e3, l.jackknife_sigma_p_IG_m.y() * 1e3, l.jackknife_sigma_p_IG_m.z() * 1e3);
+  }
+  const calibration::MagCalibrationResult& r = x.mag();
   // A parameter the motion did not observe keeps its nominal value (the log's calibration).
   Eigen::Vector3d p_IG = l.p_IG_m, p_IP = l.p_IP_m;
   for (int i = 0; i < 3; ++i) {
@@ -605,15 +632,16 @@ std::string CalibrateExtrinsics(const std::string& log, const std::string& out, 
   std::printf("p_IG   %+.4f %+.4f %+.4f m (1σ %.4f %.4f %.4f); %d windows, %d GPS velocities, RMS %.3f m/s\n",
               l.p_IG_m.x(), l.p_IG_m.y(), l.p_IG_m.z(), l.sigma_p_IG_m.x(), l.sigma_p_IG_m.y(), l.sigma_p_IG_m.z(),
               l.windows, l.gps_used, l.rms_vel_mps);
-  std::printf("       rotation rate RMS %.2f %.2f %.2f rad/s about x y z; start-tilt corrections RMS %.3f deg; "
-              "residuals correlated over %.1f samples\n", l.rms_rate_radps.x(), l.rms_rate_radps.y(),
-              l.rms_rate_radps.z(), l.rms_tilt_correction_rad * 180 / M_PI, l.correlation_samples);
+  std::printf("       rotation rate RMS %.2f %.2f %.2f rad/s about x y z; start-tilt corrections RMS %.3f deg, heading %.2f "
+              "deg; residuals correlated over %.1f samples\n", l.rms_rate_radps.x(), l.rms_rate_radps.y(),
+              l.rms_rate_radps.z(), l.rms_tilt_correction_rad * 180 / M_PI, l.rms_heading_correction_rad * 180 / M_PI,
+              l.correlation_samples);
   std::printf("p_IP   %+.4f %+.4f (z held %+.4f) m (1σ %.4f %.4f); %d pressure heights, RMS %.3f m\n", l.p_IP_m.x(),
               l.p_IP_m.y(), l.p_IP_m.z(), l.sigma_p_IP_m.x(), l.sigma_p_IP_m.y(), l.baro_used, l.rms_baro_m);
-  std::printf("IMU scale, reported only: accel %+.4f %+.4f %+.4f (1σ %.4f %.4f %.4f), gyro %+.4f %+.4f %+.4f (1σ %.4f %.4f "
-              "%.4f)\n",
-              l.s_a.x(), l.s_a.y(), l.s_a.z(), l.sigma_s_a.x(), l.sigma_s_a.y(), l.sigma_s_a.z(), l.s_g.x(), l.s_g.y(),
-              l.s_g.z(), l.sigma_s_g.x(), l.sigma_s_g.y(), l.sigma_s_g.z());
+  const Eigen::Vector3d sa = 100 * l.s_a, ssa = 100 * l.sigma_s_a, sg = 100 * l.s_g, ssg = 100 * l.sigma_s_g;
+  std::printf("IMU scale, reported only: accel %+.3f %+.3f %+.3f %% (1σ %.3f %.3f %.3f), gyro %+.3f %+.3f %+.3f %% (1σ %.3f "
+              "%.3f %.3f)\n",
+              sa.x(), sa.y(), sa.z(), ssa.x(), ssa.y(), ssa.z(), sg.x(), sg.y(), sg.z(), ssg.x(), ssg.y(), ssg.z());
   std::printf("b_p    %+.3f m (1σ %.3f), reported only; accel bias %+.3f %+.3f %+.3f m/s^2; solved in %.2f s\n",
               l.b_p_m, l.sigma_b_p_m, l.b_a_mps2.x(), l.b_a_mps2.y(), l.b_a_mps2.z(), l.solve_s);
   for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());

@@ -130,6 +130,16 @@ calibration::BundleCalibrationInput ReadBundleLog(const std::string& path, int32
 // extrinsics); throws ConfigError naming the file on a log without them.
 std::vector<calibration::MagSampleWithAttitude> ReadMagFlight(const std::string& path, int* nav_samples);
 calibration::LeverArmInput ReadLeverArmFlight(const std::string& path);
+// `roost calibrate extrinsics`'s solve: the magnetometer on the logged attitude (first), then the
+// GPS-inertial-magnetic batch started from it (result; its mag is what is written when ok).
+// Throws ConfigError naming the log when either cannot be solved.
+struct ExtrinsicsSolution {
+  calibration::MagCalibrationResult first;
+  calibration::LeverArmInput input;
+  calibration::LeverArmResult result;
+  const calibration::MagCalibrationResult& mag() const { return result.mag.ok ? result.mag : first; }
+};
+ExtrinsicsSolution SolveExtrinsics(const std::string& log, double window_s, int* nav_samples);
 // The calibration flight's mission and stack settings (`roost sim --scenario calibration-flight`).
 struct SimOverrides;
 void ApplyCalibrationFlight(SimOverrides* ov);

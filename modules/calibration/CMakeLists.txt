@@ -8,6 +8,7 @@ target_link_libraries(roost_calibration_core PUBLIC Eigen3::Eigen Ceres::ceres o
 roost_test(bundle_calibration_test SOURCES tests/bundle_calibration_test.cc
   LIBS roost_calibration_core roost_vision_core roost_sim_core)
 roost_test(mag_calibration_test SOURCES tests/mag_calibration_test.cc LIBS roost_calibration_core)
+roost_test(lever_arm_calibration_test SOURCES tests/lever_arm_calibration_test.cc LIBS roost_calibration_core)
 roost_test(camera_mount_calibration_test SOURCES tests/camera_mount_calibration_test.cc LIBS roost_calibration_core)
 roost_test(camera_intrinsics_calibration_test SOURCES tests/camera_intrinsics_calibration_test.cc
   LIBS roost_calibration_core)

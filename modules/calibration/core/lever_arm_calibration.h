@@ -26,6 +26,10 @@
 // at every initialisation (paper §III-A).
 // Uncertainty: ceres::Covariance scaled by the residual variance times the residuals' integrated
 // autocorrelation time, as for the magnetometer.
+// Given magnetometer samples and a first magnetometer solve (LeverArmInput::mag, mag_init), the
+// batch is GPS-inertial-magnetic: the magnetometer's model (paper Eq. 2d, mag_calibration.h) is
+// fitted on the windows' attitude, each window's start attitude gets a heading correction too,
+// and the magnetometer's σ is also measured by a delete-a-group jackknife.
 #pragma once
 
 #include <cstdint>
@@ -34,8 +38,10 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <ceres/rotation.h>
 
 #include "modules/calibration/core/imu_preintegration.h"
+#include "modules/calibration/core/mag_calibration.h"
 
 namespace roost::calibration {
 
@@ -82,6 +88,26 @@ struct LeverArmInput {
   // calibration flight its errors ran 1.5× its reported 1σ (≈ 1 cm: errors −15 to +24 mm), so
   // at 1σ ≈ 1 cm it would be written worse than a measured nominal.
   double max_sigma_p_IP_m = 0.004;
+  // The magnetometer in the same batch (GPS-inertial-magnetic), when both are given: its samples
+  // (time-ordered, t_ns; the attitude in them unused) and a first solve on the estimator's
+  // attitude (CalibrateMagnetometer), the starting point. Each window's start attitude then also
+  // gets a heading correction, and the magnetometer model of mag_calibration.h is fitted on the
+  // windows' pre-integrated attitude instead of the logged one. Why: with its magnetometer off,
+  // the filter's heading runs 10-22° off in the spins (a gyro z scale error of 0.9 % at
+  // 3.5 rad/s) and its tilt 0.5° off in the dashes, and those errors were the whole of the
+  // magnetometer's orientation error (0.4-1.1°; 0.01° on the simulator's true attitude). In the
+  // spins the heading comes from the magnetometer, which also makes the gyro's z scale seen.
+  std::vector<MagSampleWithAttitude> mag;
+  const MagCalibrationResult* mag_init = nullptr;
+  double mag_sigma_ut = 0.15;              // first pass only: then the residuals' RMS and correlation
+  double prior_sigma_heading_rad = 0.5;    // a window's heading correction (keeps a window without either regular)
+  double max_sigma_mag_rot_rad = 0.026;    // as CalibrateMagnetometer's limits
+  double max_sigma_mag_ut = 1.5;
+  // Every n-th magnetometer sample only (60 Hz → 20 Hz at 3): the solve is ten jackknife solves,
+  // and beyond the sensor's noise the orientation's error does not average down with more samples.
+  int mag_decimation = 1;
+  int jackknife_groups = 8;
+  int jackknife_iterations = 2;  // each from the whole solve's estimate: the problem is nearly linear there  // with the magnetometer: the σ's second estimate (0: the covariance's only)
 };
 
 struct LeverArmResult {
@@ -97,6 +123,17 @@ struct LeverArmResult {
   Eigen::Vector3d s_a = Eigen::Vector3d::Zero(), s_g = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_s_a = Eigen::Vector3d::Zero(), sigma_s_g = Eigen::Vector3d::Zero();
   double rms_tilt_correction_rad = 0;  // of the windows' start attitudes
+  double rms_heading_correction_rad = 0;  // with the magnetometer: of their headings
+  // The magnetometer solved with the windows (ok false when not asked for, or when it failed:
+  // error says why; the caller keeps mag_init's then).
+  MagCalibrationResult mag;
+  int32_t mag_used = 0;
+  // How far the magnetometer's samples lag their stamps on the IMU's time line (s), reported.
+  double mag_delay_s = 0, sigma_mag_delay_s = 0;
+  // With the magnetometer: the delete-a-group jackknife's 1σ (each reported σ of the magnetometer
+  // and the IMU scale factors is the larger of it and the covariance's); for the lever arm,
+  // reported only.
+  Eigen::Vector3d jackknife_sigma_mag_rot_rad = Eigen::Vector3d::Zero(), jackknife_sigma_p_IG_m = Eigen::Vector3d::Zero();
   double b_p_m = 0, sigma_b_p_m = 0;
   std::array<bool, 3> p_IG_observable{}, p_IP_observable{};
   int32_t windows = 0, gps_used = 0, baro_used = 0;
@@ -105,6 +142,49 @@ struct LeverArmResult {
   double correlation_samples = 1;
   double solve_s = 0;
   std::vector<std::string> warnings;
+};
+
+// Paper Eq. 2d with hard and soft iron (mag_calibration.h's model) on the window's attitude d
+// seconds before the sample's stamp (the sensor's delay against the IMU's time line):
+// m_M = S C(q_IM)^T (Exp(δθ) C_w ΔR Exp(JR δb_g + JR_sg δs_g) Exp(−ω d))^T m_W + h.
+// Blocks: x_w (7: v_w, z_w, δθ), δb_g, δs_g (3 each), then the magnetometer's rot, m_W, h (3
+// each), si (6) as MagResidual takes them, and d (1, s). Public for the derivative test.
+struct MagFlightResidual {
+  // R_WI: the window's pre-integrated attitude at the sample (the logged start attitude times
+  // ΔR); JR, JR_sg: ΔR's right Jacobians in the gyro bias and scale corrections; omega_I: the
+  // rate there (rad/s); m: the sample (µT); sigma: its weight (µT).
+  MagFlightResidual(const Eigen::Matrix3d& R_WI, const Eigen::Matrix3d& JR, const Eigen::Matrix3d& JR_sg,
+                    const Eigen::Vector3d& omega_I, const Eigen::Vector3d& m, double sigma)
+      : R_IW_(R_WI.transpose()), JR_(JR), JR_sg_(JR_sg), omega_(omega_I), m_(m), w_(1.0 / sigma) {}
+  template <class T>
+  bool operator()(const T* x_w, const T* db_g, const T* ds_g, const T* rot, const T* m_W, const T* h, const T* si,
+                  const T* d, T* r) const {
+    const T th_inv[3] = {-x_w[4], -x_w[5], -x_w[6]};
+    T a[3];
+    ceres::AngleAxisRotatePoint(th_inv, m_W, a);
+    T b[3], phi[3];
+    for (int i = 0; i < 3; ++i) {
+      b[i] = T(R_IW_(i, 0)) * a[0] + T(R_IW_(i, 1)) * a[1] + T(R_IW_(i, 2)) * a[2];
+      phi[i] = T(0);
+      for (int j = 0; j < 3; ++j) phi[i] += T(JR_(i, j)) * db_g[j] + T(JR_sg_(i, j)) * ds_g[j];
+    }
+    // Exp(φ − ω d)^T b to first order (φ is a bias or scale correction over one window, ω d a
+    // rotation over milliseconds: both small).
+    for (int i = 0; i < 3; ++i) phi[i] -= T(omega_(i)) * d[0];
+    const T m_I[3] = {b[0] - (phi[1] * b[2] - phi[2] * b[1]), b[1] - (phi[2] * b[0] - phi[0] * b[2]),
+                      b[2] - (phi[0] * b[1] - phi[1] * b[0])};
+    const T inv[3] = {-rot[0], -rot[1], -rot[2]};
+    T m_M[3];
+    ceres::AngleAxisRotatePoint(inv, m_I, m_M);
+    const Eigen::Matrix<T, 3, 3> S = SoftIronMatrix(si);
+    for (int i = 0; i < 3; ++i) {
+      r[i] = (S(i, 0) * m_M[0] + S(i, 1) * m_M[1] + S(i, 2) * m_M[2] + h[i] - T(m_(i))) * T(w_);
+    }
+    return true;
+  }
+  Eigen::Matrix3d R_IW_, JR_, JR_sg_;
+  Eigen::Vector3d omega_, m_;
+  double w_;
 };
 
 LeverArmResult CalibrateLeverArms(const LeverArmInput& in);

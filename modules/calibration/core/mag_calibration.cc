@@ -19,16 +19,6 @@ MagResidual::MagResidual(const Eigen::Vector3d& m, const Eigen::Quaterniond& q)
 
 namespace {
 
-// The soft-iron scale is not observable apart from the field's magnitude (k S with m_W / k
-// predicts the same samples): its trace is held at 3, firmly.
-struct SoftIronTrace {
-  template <class T>
-  bool operator()(const T* s, T* r) const {
-    r[0] = T(1e3) * (s[0] + s[1] + s[2] - T(3));
-    return true;
-  }
-};
-
 // |m_M − h| = radius: the hard iron without any attitude.
 struct SphereResidual {
   explicit SphereResidual(const Eigen::Vector3d& m) : m_(m) {}
@@ -42,6 +32,33 @@ struct SphereResidual {
 };
 
 }  // namespace
+
+void FinishMagResult(const double* rot, const double* m_W, const double* h, const double* si, double max_sigma_rot,
+                     double max_sigma_ut, MagCalibrationResult* r) {
+  MagCalibrationResult& res = *r;
+  res.soft_iron = SoftIronMatrix(si);
+  Eigen::Matrix3d R;
+  ceres::AngleAxisToRotationMatrix(rot, ceres::ColumnMajorAdapter3x3(R.data()));
+  // z-y-x Euler angles of C(q_IM), the calibration file's convention.
+  res.rpy_IM_rad = Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), std::asin(-std::clamp(R(2, 0), -1.0, 1.0)),
+                                   std::atan2(R(1, 0), R(0, 0)));
+  res.m_W_ut = Eigen::Vector3d(m_W[0], m_W[1], m_W[2]);
+  res.hard_iron_ut = Eigen::Vector3d(h[0], h[1], h[2]);
+  const char* axes[3] = {"roll", "pitch", "yaw"};
+  for (int i = 0; i < 3; ++i) {
+    if (res.sigma_rpy_rad(i) > max_sigma_rot) {
+      res.warnings.push_back(std::string("q_IM ") + axes[i] + ": 1σ " + std::to_string(res.sigma_rpy_rad(i) * 180 / M_PI) +
+                             " deg - not observable with this motion (rotate about more axes)");
+    }
+    if (res.sigma_soft_iron(i) > 0.01 || res.sigma_soft_iron(i + 3) > 0.01) {
+      res.warnings.push_back("soft iron row " + std::to_string(i) + ": 1σ above 1 % - not observable with this motion");
+    }
+    if (res.sigma_hard_iron_ut(i) > max_sigma_ut) {
+      res.warnings.push_back("hard iron axis " + std::to_string(i) + ": 1σ " + std::to_string(res.sigma_hard_iron_ut(i)) +
+                             " uT - not observable with this motion");
+    }
+  }
+}
 
 MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitude>& samples, double max_sigma_rot,
                                            double max_sigma_ut) {
@@ -168,28 +185,7 @@ MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitu
     cov.GetCovarianceBlock(si, si, cs);
     for (int i = 0; i < 6; ++i) res.sigma_soft_iron(i) = std::sqrt(std::max(0.0, cs[i * 7] * s2));
   }
-  res.soft_iron = SoftIronMatrix(si);
-  Eigen::Matrix3d R;
-  ceres::AngleAxisToRotationMatrix(rot, ceres::ColumnMajorAdapter3x3(R.data()));
-  // z-y-x Euler angles of C(q_IM), the calibration file's convention.
-  res.rpy_IM_rad = Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), std::asin(-std::clamp(R(2, 0), -1.0, 1.0)),
-                                   std::atan2(R(1, 0), R(0, 0)));
-  res.m_W_ut = Eigen::Vector3d(m_W[0], m_W[1], m_W[2]);
-  res.hard_iron_ut = Eigen::Vector3d(h[0], h[1], h[2]);
-  const char* axes[3] = {"roll", "pitch", "yaw"};
-  for (int i = 0; i < 3; ++i) {
-    if (res.sigma_rpy_rad(i) > max_sigma_rot) {
-      res.warnings.push_back(std::string("q_IM ") + axes[i] + ": 1σ " + std::to_string(res.sigma_rpy_rad(i) * 180 / M_PI) +
-                             " deg - not observable with this motion (rotate about more axes)");
-    }
-    if (res.sigma_soft_iron(i) > 0.01 || res.sigma_soft_iron(i + 3) > 0.01) {
-      res.warnings.push_back("soft iron row " + std::to_string(i) + ": 1σ above 1 % - not observable with this motion");
-    }
-    if (res.sigma_hard_iron_ut(i) > max_sigma_ut) {
-      res.warnings.push_back("hard iron axis " + std::to_string(i) + ": 1σ " + std::to_string(res.sigma_hard_iron_ut(i)) +
-                             " uT - not observable with this motion");
-    }
-  }
+  FinishMagResult(rot, m_W, h, si, max_sigma_rot, max_sigma_ut, &res);
   res.ok = true;
   return res;
 }

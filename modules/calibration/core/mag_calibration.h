@@ -12,8 +12,12 @@
 // are left out. Uncertainty from ceres::Covariance scaled by the residual variance times the
 // residuals' integrated autocorrelation time (the attitude's errors are slow); a parameter
 // whose 1σ exceeds its limit is reported as not observable with this motion.
+// `roost calibrate extrinsics` starts the GPS-inertial-magnetic batch (lever_arm_calibration.h)
+// from this solve and writes that batch's result: the logged attitude's errors (heading 10-22°
+// off in the spins) left this one 0.4-1.1° off on drawn airframes.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -24,6 +28,7 @@
 namespace roost::calibration {
 
 struct MagSampleWithAttitude {
+  int64_t t_ns = 0;  // the sample's time (the GPS-inertial-magnetic solve places it by the IMU)
   Eigen::Vector3d m_M_ut = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
 };
@@ -44,6 +49,16 @@ Eigen::Matrix<T, 3, 3> SoftIronMatrix(const T* s) {
   S << s[0], s[3], s[4], s[3], s[1], s[5], s[4], s[5], s[2];
   return S;
 }
+
+// The soft-iron scale is not observable apart from the field's magnitude (k S with m_W / k
+// predicts the same samples): its trace is held at 3, firmly.
+struct SoftIronTrace {
+  template <class T>
+  bool operator()(const T* s, T* r) const {
+    r[0] = T(1e3) * (s[0] + s[1] + s[2] - T(3));
+    return true;
+  }
+};
 
 struct MagCalibrationResult {
   bool ok = false;
@@ -75,6 +90,11 @@ bool MagResidual::operator()(const T* rot, const T* m_W, const T* h, const T* s,
   for (int i = 0; i < 3; ++i) r[i] = S(i, 0) * m_M[0] + S(i, 1) * m_M[1] + S(i, 2) * m_M[2] + h[i] - T(m_(i));
   return true;
 }
+
+// Fills the result's estimates from the solved blocks (rot, m_W, h, si as MagResidual takes them)
+// and its warnings from its 1σ (already set): a parameter whose 1σ exceeds its limit.
+void FinishMagResult(const double* rot, const double* m_W, const double* h, const double* si, double max_sigma_rot_rad,
+                     double max_sigma_ut, MagCalibrationResult* res);
 
 MagCalibrationResult CalibrateMagnetometer(const std::vector<MagSampleWithAttitude>& samples,
                                            double max_sigma_rot_rad = 0.026, double max_sigma_ut = 1.5);
