@@ -198,6 +198,18 @@ TEST(CalibrationSim, ADrawnAirframeIsCalibratedFromItsFlight) {
   }
   const calibration::LeverArmResult& l = x.result;
   for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(l.p_IG_m(a) - p_IG(a)), 0.01) << a;
+  // The gyro's scale factors are seen well enough to be written (the estimator divides them
+  // out); the accelerometer's are not, and keep 0.
+  const Eigen::Vector3d s_g = vec(imu["gyro_scale_error"]);
+  std::printf("gyro scale error (%+.3f, %+.3f, %+.3f) %%, 1σ (%.3f, %.3f, %.3f) %%\n", 100 * (l.s_g - s_g).x(),
+              100 * (l.s_g - s_g).y(), 100 * (l.s_g - s_g).z(), 100 * l.sigma_s_g.x(), 100 * l.sigma_s_g.y(),
+              100 * l.sigma_s_g.z());
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_TRUE(l.s_g_observable[a]) << a;
+    EXPECT_LT(std::abs(l.s_g(a) - s_g(a)), 3 * l.sigma_s_g(a)) << a;
+    EXPECT_LT(std::abs(l.s_g(a) - s_g(a)), 0.003) << a;
+    EXPECT_FALSE(l.s_a_observable[a]) << a;
+  }
   fs::remove_all(dir);
 }
 

@@ -605,6 +605,16 @@ std::string CalibrateExtrinsics(const std::string& log, const std::string& out, 
     << "hard_iron_M_ut: [" << r.hard_iron_ut.x() << ", " << r.hard_iron_ut.y() << ", " << r.hard_iron_ut.z() << "]\n"
     << "p_IP_m: [" << p_IP.x() << ", " << p_IP.y() << ", " << p_IP.z() << "]\n";
   {
+    // The scale factors the flight saw; 0 (none) for an axis it did not.
+    Eigen::Vector3d s_a = Eigen::Vector3d::Zero(), s_g = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 3; ++i) {
+      if (l.s_a_observable[i]) s_a(i) = l.s_a(i);
+      if (l.s_g_observable[i]) s_g(i) = l.s_g(i);
+    }
+    f << "accel_scale: [" << s_a.x() << ", " << s_a.y() << ", " << s_a.z() << "]\n"
+      << "gyro_scale: [" << s_g.x() << ", " << s_g.y() << ", " << s_g.z() << "]\n";
+  }
+  {
     const Provenance pv = ProvenanceOf(log);
     f << "provenance: {airframe_id: \"" << pv.airframe_id << "\", source: \"" << log << "\", source_xxh64: \""
       << pv.hash << "\", files: " << pv.files << ", mag_rms_ut: " << r.rms_ut << ", gps_vel_rms_mps: " << l.rms_vel_mps
@@ -639,7 +649,7 @@ std::string CalibrateExtrinsics(const std::string& log, const std::string& out, 
   std::printf("p_IP   %+.4f %+.4f (z held %+.4f) m (1σ %.4f %.4f); %d pressure heights, RMS %.3f m\n", l.p_IP_m.x(),
               l.p_IP_m.y(), l.p_IP_m.z(), l.sigma_p_IP_m.x(), l.sigma_p_IP_m.y(), l.baro_used, l.rms_baro_m);
   const Eigen::Vector3d sa = 100 * l.s_a, ssa = 100 * l.sigma_s_a, sg = 100 * l.s_g, ssg = 100 * l.sigma_s_g;
-  std::printf("IMU scale, reported only: accel %+.3f %+.3f %+.3f %% (1σ %.3f %.3f %.3f), gyro %+.3f %+.3f %+.3f %% (1σ %.3f "
+  std::printf("IMU scale: accel %+.3f %+.3f %+.3f %% (1σ %.3f %.3f %.3f), gyro %+.3f %+.3f %+.3f %% (1σ %.3f "
               "%.3f %.3f)\n",
               sa.x(), sa.y(), sa.z(), ssa.x(), ssa.y(), ssa.z(), sg.x(), sg.y(), sg.z(), ssg.x(), ssg.y(), ssg.z());
   std::printf("b_p    %+.3f m (1σ %.3f), reported only; accel bias %+.3f %+.3f %+.3f m/s^2; solved in %.2f s\n",

@@ -20,6 +20,10 @@ struct Reflection<estimator::Calibration> {
     v(5, "p_IP_m", s.p_IP_m, {.unit = "m", .min = -2, .max = 2, .doc = "pressure port in the IMU frame"});
     v(6, "soft_iron_M", s.soft_iron_M, {.min = -1.5, .max = 1.5,
                                         .doc = "3x3 column-major; a sample is S m + h; identity: none"});
+    v(7, "accel_scale", s.accel_scale, {.min = -0.1, .max = 0.1,
+                                        .doc = "accelerometer scale factor per axis: a reading is (1 + s) times the truth"});
+    v(8, "gyro_scale", s.gyro_scale, {.min = -0.1, .max = 0.1,
+                                      .doc = "gyro scale factor per axis: a reading is (1 + s) times the truth"});
   }
 };
 

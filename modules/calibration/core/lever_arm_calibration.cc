@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <tuple>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -566,6 +567,14 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
       res.warnings.push_back(std::string("p_IG ") + axes[i] + ": 1σ " + std::to_string(1e3 * res.sigma_p_IG_m(i)) +
                              " mm - not observable with this motion (" +
                              (i < 2 ? "turn faster in yaw" : "roll and pitch faster") + "); nominal kept");
+    }
+    for (auto [obs, sig, name] : {std::tuple{&res.s_a_observable, &res.sigma_s_a, "accelerometer"},
+                                  std::tuple{&res.s_g_observable, &res.sigma_s_g, "gyro"}}) {
+      (*obs)[i] = in.solve_imu_scale && (*sig)(i) <= in.max_sigma_scale;
+      if (in.solve_imu_scale && !(*obs)[i]) {
+        res.warnings.push_back(std::string(name) + " scale " + axes[i] + ": 1σ " + std::to_string(100 * (*sig)(i)) +
+                               " % - not observable with this motion; 0 kept");
+      }
     }
     res.p_IP_observable[i] = i < 2 && res.sigma_p_IP_m(i) <= in.max_sigma_p_IP_m;
     if (!res.p_IP_observable[i]) {

@@ -88,6 +88,11 @@ struct LeverArmInput {
   // calibration flight its errors ran 1.5× its reported 1σ (≈ 1 cm: errors −15 to +24 mm), so
   // at 1σ ≈ 1 cm it would be written worse than a measured nominal.
   double max_sigma_p_IP_m = 0.004;
+  // A scale factor is written only when the flight saw it to a quarter of its tolerance (1σ ≤
+  // 0.25 %); otherwise the prior's 0 is kept. On the calibration flight the gyro's are seen to
+  // 0.01-0.1 % (errors ≤ 0.26 % on 17 flights, against truths of up to 1 %); the accelerometer's
+  // only to 0.3-0.7 %, with errors up to 1.5 % (written, one would have doubled a 0.6 % error).
+  double max_sigma_scale = 0.0025;
   // The magnetometer in the same batch (GPS-inertial-magnetic), when both are given: its samples
   // (time-ordered, t_ns; the attitude in them unused) and a first solve on the estimator's
   // attitude (CalibrateMagnetometer), the starting point. Each window's start attitude then also
@@ -119,7 +124,7 @@ struct LeverArmResult {
   Eigen::Vector3d sigma_p_IP_m = Eigen::Vector3d::Zero();  // z: 0, held at nominal
   Eigen::Vector3d b_a_mps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d b_g_radps = Eigen::Vector3d::Zero();
-  // The IMU's scale factors, reported (the estimator does not take them yet).
+  // The IMU's scale factors (the estimator's calibration.accel_scale, gyro_scale).
   Eigen::Vector3d s_a = Eigen::Vector3d::Zero(), s_g = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_s_a = Eigen::Vector3d::Zero(), sigma_s_g = Eigen::Vector3d::Zero();
   double rms_tilt_correction_rad = 0;  // of the windows' start attitudes
@@ -136,6 +141,7 @@ struct LeverArmResult {
   Eigen::Vector3d jackknife_sigma_mag_rot_rad = Eigen::Vector3d::Zero(), jackknife_sigma_p_IG_m = Eigen::Vector3d::Zero();
   double b_p_m = 0, sigma_b_p_m = 0;
   std::array<bool, 3> p_IG_observable{}, p_IP_observable{};
+  std::array<bool, 3> s_a_observable{}, s_g_observable{};  // to be written (max_sigma_scale)
   int32_t windows = 0, gps_used = 0, baro_used = 0;
   double rms_vel_mps = 0, rms_baro_m = 0;
   Eigen::Vector3d rms_rate_radps = Eigen::Vector3d::Zero();  // how much the flight rotated, per axis

@@ -132,12 +132,18 @@ void QueueMeasurement(const Pending& m, SensorHealth* h, EskfState* s) {
   ++s->pending_count;
 }
 
-void AddImu(const EskfParams& p, const ImuMeas& m, EskfState* s) {
-  if (!Finite(m.accel_mps2) || !Finite(m.gyro_radps) || m.accel_mps2.norm() > 400.0 ||
-      m.gyro_radps.norm() > 100.0) {
+void AddImu(const EskfParams& p, const ImuMeas& raw, EskfState* s) {
+  if (!Finite(raw.accel_mps2) || !Finite(raw.gyro_radps) || raw.accel_mps2.norm() > 400.0 ||
+      raw.gyro_radps.norm() > 100.0) {
     ++s->imu_invalid;
     return;
   }
+  // The IMU's scale factors from `roost calibrate extrinsics`, applied before anything uses the
+  // sample, as PX4 applies its accelerometer calibration: the biases are then estimated on the
+  // corrected readings. With none (0) the division leaves every bit as it was.
+  ImuMeas m = raw;
+  m.accel_mps2 = raw.accel_mps2.cwiseQuotient(Eigen::Vector3d::Ones() + p.calibration.accel_scale);
+  m.gyro_radps = raw.gyro_radps.cwiseQuotient(Eigen::Vector3d::Ones() + p.calibration.gyro_scale);
   if (s->last_imu_t_ns >= 0 && m.t_ns <= s->last_imu_t_ns) {
     ++s->imu_out_of_order;
     return;

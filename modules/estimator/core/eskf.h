@@ -83,6 +83,10 @@ struct Calibration {
   // Soft iron S: a sample is m = S m_true + h, so the filter fuses S⁻¹ (m − h) (PX4's CAL_MAG
   // scale and off-diagonals, applied before fusion as there). Identity: none.
   Eigen::Matrix3d soft_iron_M = Eigen::Matrix3d::Identity();
+  // The IMU's scale factors per axis: a reading is (1 + s) times the truth (facts.md: ±1 % before
+  // calibration). The filter divides every sample by (1 + s) before it uses it. 0: none.
+  Eigen::Vector3d accel_scale{0.0, 0.0, 0.0};
+  Eigen::Vector3d gyro_scale{0.0, 0.0, 0.0};
   // Cross-field check at load: "" when valid.
   std::string Validate() const {
     const double det = soft_iron_M.determinant();

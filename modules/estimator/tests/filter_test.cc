@@ -245,6 +245,39 @@ TEST(EskfFilter, SoftIronCalibrationIsRemovedBeforeFusion) {
   EXPECT_GT(bad_rejected, 10 * std::max<int64_t>(ok_rejected, 1)) << bad_accepted;
 }
 
+// An IMU whose readings are 2 % (gyro) and 1.5 % (accelerometer) too large: told its scale
+// factors (roost calibrate extrinsics's gyro_scale, accel_scale), the filter divides them out and
+// tracks attitude and velocity as on an ideal IMU; not told, it carries the error.
+TEST(EskfFilter, TheImuScaleFactorsAreDividedOutOfEverySample) {
+  auto fly = [](bool told) {
+    Flight r(9);
+    r.f.yaw_rate_radps = 1.0;  // yaw swings of ±3 rad: a scale error there is degrees
+    r.w.imu.gyro_scale_error = Eigen::Vector3d(0.02, -0.02, 0.02);
+    r.w.imu.accel_scale_error = Eigen::Vector3d(0.015, -0.015, 0.015);
+    r.p.mag_sigma_ut = 100;  // no magnetometer: heading from the gyro and the GPS only
+    if (told) {
+      r.p.calibration.gyro_scale = r.w.imu.gyro_scale_error;
+      r.p.calibration.accel_scale = r.w.imu.accel_scale_error;
+    }
+    double sq_th = 0, sq_v = 0;
+    int n = 0;
+    for (double t = 20.0; t <= 60.0; t += 0.5) {
+      r.Until(t);
+      const Eigen::Matrix<double, 9, 1> e = testing::NavError(r.f, r.s);
+      sq_th += e.segment<3>(6).squaredNorm();
+      sq_v += e.segment<3>(3).squaredNorm();
+      ++n;
+    }
+    return std::make_pair(std::sqrt(sq_th / n), std::sqrt(sq_v / n));
+  };
+  const auto [th_told, v_told] = fly(true);
+  const auto [th_not, v_not] = fly(false);
+  std::printf("attitude RMS %.3f deg told, %.3f deg not; velocity %.3f m/s told, %.3f m/s not\n", th_told / kDeg,
+              th_not / kDeg, v_told, v_not);
+  EXPECT_LT(th_told, 0.5 * th_not);
+  EXPECT_LT(v_told, v_not);
+}
+
 TEST(EskfFilter, ASingularSoftIronIsRefusedAtLoad) {
   Calibration c;
   c.soft_iron_M.setZero();
