@@ -216,7 +216,7 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
           }
           // A magnetometer sample between IMU stamps is rotated back from this one by its rate.
           while (use_mag && mi < in.mag.size() && in.mag[mi].t_ns <= t && in.mag[mi].t_ns < t1) {
-            if (in.mag[mi].m_M_ut.allFinite() && mi % static_cast<size_t>(std::max(1, in.mag_decimation)) == 0) {
+            if (in.mag[mi].m_M_ut.allFinite()) {
               Increment inc = snapshot(*k);
               inc.R_WI = inc.R_WI * ExpQ(inc.omega_I * (static_cast<double>(in.mag[mi].t_ns - t) * 1e-9)).toRotationMatrix();
               w.mag.emplace_back(inc, in.mag[mi].m_M_ut);
@@ -465,10 +465,8 @@ LeverArmResult CalibrateLeverArms(const LeverArmInput& in) {
     // block), and each parameter reports the larger of the two.
     const auto stack = [&]() {
       Eigen::Matrix<double, 19, 1> v;
-      for (int i = 0; i < 3; ++i) {
-        v(i) = m_rot[i], v(3 + i) = m_h[i], v(6 + i) = m_W[i], v(9 + i) = s_a[i], v(12 + i) = s_g[i], v(15 + i) = p_IG[i];
-      }
-      v(18) = m_d;
+      v << m_rot[0], m_rot[1], m_rot[2], m_h[0], m_h[1], m_h[2], m_W[0], m_W[1], m_W[2], s_a[0], s_a[1], s_a[2], s_g[0],
+          s_g[1], s_g[2], p_IG[0], p_IG[1], p_IG[2], m_d;
       return v;
     };
     std::vector<std::array<double, 13>> saved(windows.size());

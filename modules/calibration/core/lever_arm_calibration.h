@@ -108,9 +108,6 @@ struct LeverArmInput {
   double prior_sigma_heading_rad = 0.5;    // a window's heading correction (keeps a window without either regular)
   double max_sigma_mag_rot_rad = 0.026;    // as CalibrateMagnetometer's limits
   double max_sigma_mag_ut = 1.5;
-  // Every n-th magnetometer sample only (60 Hz → 20 Hz at 3): the solve is ten jackknife solves,
-  // and beyond the sensor's noise the orientation's error does not average down with more samples.
-  int mag_decimation = 1;
   int jackknife_groups = 8;
   int jackknife_iterations = 2;  // each from the whole solve's estimate: the problem is nearly linear there  // with the magnetometer: the σ's second estimate (0: the covariance's only)
 };
