@@ -37,11 +37,20 @@ class Digester {
     } else if constexpr (std::is_enum_v<T>) {
       Add(static_cast<std::underlying_type_t<T>>(value));
     } else if constexpr (IsStdArray<T>::value) {
-      for (const auto& e : value) Add(e);
+      if constexpr (Scalar<typename T::value_type>) {
+        AddBytes(value.data(), sizeof(typename T::value_type) * value.size());  // the same bytes, at once
+      } else {
+        for (const auto& e : value) Add(e);
+      }
     } else if constexpr (IsEigenQuat<T>::value) {
       Add(value.coeffs());
     } else if constexpr (IsEigenFixed<T>::value) {
-      for (Eigen::Index i = 0; i < value.size(); ++i) Add(value.data()[i]);
+      if constexpr (Scalar<typename T::Scalar>) {
+        // A fixed-size matrix is packed, so its coefficients are the same bytes as one block.
+        AddBytes(value.data(), sizeof(typename T::Scalar) * static_cast<size_t>(value.size()));
+      } else {
+        for (Eigen::Index i = 0; i < value.size(); ++i) Add(value.data()[i]);
+      }
     } else if constexpr (std::is_same_v<T, std::string>) {
       const uint64_t n = value.size();
       Add(n);
@@ -51,7 +60,11 @@ class Digester {
     } else if constexpr (IsVector<T>::value) {
       const uint64_t n = value.size();
       Add(n);
-      for (const auto& e : value) Add(e);
+      if constexpr (Scalar<typename T::value_type> && !std::is_same_v<typename T::value_type, bool>) {
+        AddBytes(value.data(), sizeof(typename T::value_type) * value.size());
+      } else {
+        for (const auto& e : value) Add(e);
+      }
     } else {
       static_assert(Reflected<T>, "Digester: field type has no reflection");
       VisitFields(value, [this](int, const char*, const auto& f, const FieldMeta& = {}) { Add(f); });

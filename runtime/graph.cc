@@ -433,6 +433,7 @@ void Graph::ReleaseJob(LetJob& j, const TickContext& ctx) {
     if (src->seq() != copy->seq()) copy->CopyFrom(*src);
   }
   j.ctx = ctx;
+  j.ctx.parts = let_;  // a LET job's module may split its work (runtime/parts.h)
   j.release_tick = ctx.tick;
   j.publish_tick = ctx.tick + j.deadline_ticks;
   j.deferred = false;

@@ -66,6 +66,15 @@ bool LetExecutor::Wait(int id) {
     RunClaimed(s);
     return true;
   }
+  // Help while it runs: another queued job (released at the same tick, say) is better run here
+  // than after this one.
+  while (help_while_waiting_ && s.state.load(std::memory_order_acquire) != kIdle) {
+    if (RunOneQueued(false)) {
+      ++helped_;
+    } else if (!HelpParts()) {
+      break;
+    }
+  }
   // A short spin first: a job near its end is cheaper to wait for than to sleep on.
   for (int i = 0; i < 2000; ++i) {
     if (s.state.load(std::memory_order_acquire) == kIdle) return true;
@@ -108,26 +117,96 @@ void LetExecutor::RunClaimed(Slot& s) {
   s.state.notify_all();
 }
 
-void LetExecutor::WorkerLoop() {
+bool LetExecutor::RunOneQueued(bool from_worker) {
   for (;;) {
     const uint32_t h = head_.load(std::memory_order_acquire);
-    if (stop_.load(std::memory_order_acquire)) return;
     uint32_t t = tail_.load(std::memory_order_relaxed);
-    if (t == h) {
-      head_.wait(h, std::memory_order_acquire);
-      continue;
-    }
+    if (t == h) return false;
     const int id = ring_[t % kMaxJobs].load(std::memory_order_relaxed);
     if (!tail_.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel)) continue;
     Slot& s = slots_[id];
     uint32_t queued = kQueued;
-    // The tick thread may have taken it back while it waited in the ring.
-    if (s.state.compare_exchange_strong(queued, kRunning, std::memory_order_acq_rel)) {
+    // The tick thread may have taken it back while it waited in the ring (a stale entry).
+    if (!s.state.compare_exchange_strong(queued, kRunning, std::memory_order_acq_rel)) continue;
+    if (from_worker) {
       s.queued_runs.fetch_add(1, std::memory_order_relaxed);
       s.queued_ns.fetch_add(WallClockNs() - s.released_at_ns.load(std::memory_order_relaxed),
                             std::memory_order_relaxed);
-      RunClaimed(s);
     }
+    RunClaimed(s);
+    return true;
+  }
+}
+
+void LetExecutor::RunParts(int parts, PartFn fn, void* arg) const {
+  bool idle = false;
+  if (parts <= 1 || workers_.empty() ||
+      !region_busy_.compare_exchange_strong(idle, true, std::memory_order_acquire)) {
+    for (int k = 0; k < parts; ++k) fn(arg, k);
+    return;
+  }
+  const uint32_t n = static_cast<uint32_t>(parts);
+  const uint64_t gen = (region_word_.load(std::memory_order_relaxed) >> 32) + 1;
+  // Closed first: a helper holding the last generation's word must fail its claim, not take a
+  // part of this one with that generation's index.
+  region_word_.store(gen << 32 | kClosed, std::memory_order_release);
+  region_fn_.store(fn, std::memory_order_relaxed);
+  region_arg_.store(arg, std::memory_order_relaxed);
+  region_parts_.store(n, std::memory_order_relaxed);
+  region_done_.store(0, std::memory_order_relaxed);
+  region_word_.store(gen << 32, std::memory_order_release);  // open: part 0 is next
+  uint64_t w = gen << 32;
+  for (;;) {
+    const uint32_t next = static_cast<uint32_t>(w);
+    if (next >= n) break;
+    if (region_word_.compare_exchange_weak(w, w + 1, std::memory_order_acq_rel, std::memory_order_relaxed)) {
+      fn(arg, static_cast<int>(next));
+      region_done_.fetch_add(1, std::memory_order_release);
+      w = w + 1;
+    }
+  }
+  // Every part is claimed; wait for the helpers' (short: one part each).
+  while (region_done_.load(std::memory_order_acquire) < n) std::this_thread::yield();
+  region_busy_.store(false, std::memory_order_release);
+}
+
+bool LetExecutor::HelpParts() const {
+  uint64_t w = region_word_.load(std::memory_order_acquire);
+  for (;;) {
+    const uint32_t next = static_cast<uint32_t>(w);
+    if (next == kClosed) return false;
+    // This generation's fields: written before its word was opened (acquire above); if a newer
+    // generation has begun since, the claim below fails.
+    const PartFn fn = region_fn_.load(std::memory_order_relaxed);
+    void* const arg = region_arg_.load(std::memory_order_relaxed);
+    if (next >= region_parts_.load(std::memory_order_relaxed)) return false;
+    if (region_word_.compare_exchange_weak(w, w + 1, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      fn(arg, static_cast<int>(next));
+      parts_helped_.fetch_add(1, std::memory_order_relaxed);
+      region_done_.fetch_add(1, std::memory_order_release);
+      return true;
+    }
+  }
+}
+
+void LetExecutor::WorkerLoop() {
+  for (;;) {
+    if (stop_.load(std::memory_order_acquire)) return;
+    if (RunOneQueued(true) || HelpParts()) continue;
+    const uint32_t h = head_.load(std::memory_order_acquire);
+    if (tail_.load(std::memory_order_relaxed) != h) continue;
+    const int64_t spin_ns = idle_spin_ns_.load(std::memory_order_relaxed);
+    if (spin_ns > 0) {
+      // Yielding, so that on a machine with as many cores as threads the tick thread still runs.
+      const int64_t until = WallClockNs() + spin_ns;
+      while (head_.load(std::memory_order_acquire) == h && !stop_.load(std::memory_order_acquire) &&
+             WallClockNs() < until) {
+        if (HelpParts()) continue;
+        std::this_thread::yield();
+      }
+      if (head_.load(std::memory_order_acquire) != h) continue;
+    }
+    head_.wait(h, std::memory_order_acquire);
   }
 }
 

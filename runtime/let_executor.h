@@ -13,7 +13,13 @@
 //     (lockstep simulation: a hand-off and a wake-up cost more than a cheap job; never in real
 //     time, where the tick thread must not run long work);
 //   - a job still queued when the tick thread has to wait for it is run by the tick thread
-//     itself rather than waiting for a worker to wake up.
+//     itself rather than waiting for a worker to wake up;
+//   - while the tick thread waits for a job a worker runs, it may run other queued jobs
+//     (lockstep simulation only: in real time it must not run long work);
+//   - an idle worker may spin for idle_spin_ns before it sleeps (lockstep simulation: the next
+//     release comes within a few hundred microseconds, and a futex wake-up on a VM can take as
+//     long, so a sleeping worker would often start a job only after the tick thread has reached
+//     its deadline and taken it back; never in real time, where it would burn a core).
 //
 // The hand-off is lock-free and allocation-free: a fixed ring of job ids indexed by two
 // counters, a per-job state word claimed by compare-and-swap, futex wake-ups (std::atomic
@@ -28,9 +34,11 @@
 #include <thread>
 #include <vector>
 
+#include "runtime/parts.h"
+
 namespace roost {
 
-class LetExecutor {
+class LetExecutor final : public PartRunner {
  public:
   static constexpr int kMaxJobs = 64;
   using RunFn = void (*)(void* arg);
@@ -48,7 +56,16 @@ class LetExecutor {
   void set_min_job_ns(int64_t ns) { min_job_ns_ = ns; }
   // See above; 0 (the default): every job goes to a worker when there are workers.
   void set_inline_below_ns(int64_t ns) { inline_below_ns_ = ns; }
+  // See above; 0 (the default): an idle worker sleeps at once. Set before the first Release.
+  void set_idle_spin_ns(int64_t ns) { idle_spin_ns_.store(ns, std::memory_order_relaxed); }
+  // See above; false (the default): a waiting tick thread only waits.
+  void set_help_while_waiting(bool on) { help_while_waiting_ = on; }
 
+
+  // Any thread: a job's parts (runtime/parts.h) run on the calling thread and on any idle
+  // worker that is spinning or tick thread that is waiting; one job's parts at a time (another
+  // job's run in order on its own thread meanwhile). With no workers they run in order here.
+  void RunParts(int parts, PartFn fn, void* arg) const override;
 
   // Registers a job (at graph build, before any Release); returns its id. Throws when more than
   // kMaxJobs are registered.
@@ -74,10 +91,13 @@ class LetExecutor {
     int64_t inline_runs = 0;   // run at release on the tick thread
     int64_t waits = 0;         // Wait() found the job not finished
     int64_t taken_back = 0;    // of which the tick thread ran the job itself
+    int64_t helped = 0;        // other queued jobs the tick thread ran while it waited
+    int64_t parts_helped = 0;  // parts of a job run by a thread other than the job's
     int64_t exceptions = 0;    // jobs that threw on a worker (a module broke the no-throw rule)
   };
   Stats stats() const {
-    return {released_, inline_runs_, waits_, taken_back_, exceptions_.load(std::memory_order_relaxed)};
+    return {released_, inline_runs_, waits_, taken_back_, helped_,
+            parts_helped_.load(std::memory_order_relaxed), exceptions_.load(std::memory_order_relaxed)};
   }
 
  private:
@@ -92,6 +112,11 @@ class LetExecutor {
     std::atomic<int64_t> queued_runs{0}, queued_ns{0};  // release → a worker starts it
   };
   void WorkerLoop();
+  // Claims the oldest queued job from the ring and runs it; false when the ring is empty.
+  // `from_worker` says who counts the start (timing only).
+  bool RunOneQueued(bool from_worker);
+  // Claims and runs one part of the open parts region; false when there is none to claim.
+  bool HelpParts() const;
   // Runs the job (claimed by the caller) and marks it idle.
   void RunClaimed(Slot& s);
 
@@ -104,7 +129,19 @@ class LetExecutor {
   std::atomic<uint32_t> tail_{0};
   std::atomic<bool> stop_{false};
   std::vector<std::thread> workers_;
-  int64_t released_ = 0, inline_runs_ = 0, waits_ = 0, taken_back_ = 0;
+  int64_t released_ = 0, inline_runs_ = 0, waits_ = 0, taken_back_ = 0, helped_ = 0;
+  std::atomic<int64_t> idle_spin_ns_{0};
+  bool help_while_waiting_ = false;
+  // The parts region: one at a time (busy), its word = generation << 32 | next part (kClosed
+  // while a generation's fields are being written), its fields, and how many parts finished.
+  static constexpr uint32_t kClosed = 0xffffffffu;
+  mutable std::atomic<bool> region_busy_{false};
+  mutable std::atomic<uint64_t> region_word_{kClosed};
+  mutable std::atomic<PartFn> region_fn_{nullptr};
+  mutable std::atomic<void*> region_arg_{nullptr};
+  mutable std::atomic<uint32_t> region_parts_{0};
+  mutable std::atomic<uint32_t> region_done_{0};
+  mutable std::atomic<int64_t> parts_helped_{0};
   std::atomic<int64_t> exceptions_{0};
   int64_t min_job_ns_ = 0;
   int64_t inline_below_ns_ = 0;

@@ -67,9 +67,11 @@ void RunCampaignBench(double hours, const std::string& mission_file, const std::
   const LetStats& lw = s.world->let_stats();
   const LetExecutor::Stats es = s.let->stats();
   std::printf("LET jobs on %d worker thread(s): %lld releases, %lld run inline (cheap), the tick thread "
-              "waited at %lld deadlines (ran %lld of those jobs itself)\n",
+              "waited at %lld deadlines (ran %lld of those jobs itself, and %lld others while it waited); "
+              "%lld parts of jobs run by another thread than their job's\n",
               threads, static_cast<long long>(ls.releases + lw.releases), static_cast<long long>(es.inline_runs),
-              static_cast<long long>(ls.deadline_waits + lw.deadline_waits), static_cast<long long>(es.taken_back));
+              static_cast<long long>(ls.deadline_waits + lw.deadline_waits), static_cast<long long>(es.taken_back),
+              static_cast<long long>(es.helped), static_cast<long long>(es.parts_helped));
   for (const Graph* g : {s.world.get(), s.stack.get()}) {
     for (const auto& j : g->let_jobs()) {
       const LetExecutor::JobTiming jt = s.let->timing(j->exec_id);

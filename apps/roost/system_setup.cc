@@ -91,8 +91,15 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   s.let = std::make_unique<LetExecutor>(let_threads);
   s.let->set_min_job_ns(let_min_job_ns);
   // Lockstep: a job that took under 0.3 ms last time runs on the tick thread at release (a
-  // hand-off and a worker's wake-up cost more); real time sends every job to a worker.
-  if (io_mode != IoFacility::Mode::kRealtime) s.let->set_inline_below_ns(300'000);
+  // hand-off and a worker's wake-up cost more); an idle worker spins for 1 ms before it sleeps
+  // (a streaming camera's next frame is released within that); a tick thread waiting at a
+  // deadline runs other queued jobs. Real time sends every job to a worker, whose sleep costs
+  // no core, and never runs a job on the tick thread.
+  if (io_mode != IoFacility::Mode::kRealtime) {
+    s.let->set_inline_below_ns(300'000);
+    s.let->set_idle_spin_ns(1'000'000);
+    s.let->set_help_while_waiting(true);
+  }
   Schedule stack_sched = LoadScheduleFile(stack_schedule);
   if (!o.mission_file.empty()) {
     // The mission's text goes into the sequencer's parameters, so the log carries it and a

@@ -1,6 +1,7 @@
 #include "modules/sim/sim_modules.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -12,6 +13,7 @@
 #include "modules/sim/msgs.h"
 #include "modules/sim/reflection.h"
 #include "runtime/config_error.h"
+#include "runtime/parts.h"
 
 namespace roost::sim {
 namespace {
@@ -567,6 +569,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
       sub_.assign(full_px, 0);
       acc_.assign(full_px, 0);
       rows_.assign(full_px, 0);
+      col_.assign(static_cast<size_t>(m.width) * 4, 0);  // one row per part
     }
     const io::CameraWindow& req = window_.Get();
     const PixelWindow win = ClampWindow(m, {static_cast<int32_t>(std::min<uint32_t>(req.x0, m.width)),
@@ -586,65 +589,150 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     const double exposure_s = p_.exposure_ns * gain * 1e-9;
     const int32_t samples = BlurSamples(m, t, R_WB, exposure_s);
     const int32_t r = static_cast<int32_t>(psf_taps_.size() / 2);  // 0: a perfect lens
+    Work& w = work_;
+    w.win = win;
+    w.px = px;
+    w.gain = gain;
+    w.frame = frame;
+    w.occlusion = faults_.Get().tag_occlusion;
+    w.samples = samples;
+    w.r = r;
     if (samples <= 1 && r == 0) {
-      renderer_.Render(t.p_WB_m + R_WB * m.p_BC_m, R_WB * m.R_BC, p_.noise_dn, gain, frame, win, px,
-                       faults_.Get().tag_occlusion);
+      w.p_WC_m[0] = t.p_WB_m + R_WB * m.p_BC_m;
+      w.R_WC[0] = R_WB * m.R_BC;
+      RunParts(ctx.parts, PartsFor(win.h), &CameraModule::RenderPart, this);
     } else {
       // The exposure over the window grown by the lens's blur radius: sub-exposures spread over
       // the exposure time along the current velocity and body rate, summed; then the lens's
       // point spread; then the sensor's noise, once, as the full frame's at each pixel (a
       // window's pixels stay the full frame's crop).
-      const PixelWindow e{std::max(win.x0 - r, 0), std::max(win.y0 - r, 0),
-                          std::min(win.x0 + win.w + r, m.width) - std::max(win.x0 - r, 0),
-                          std::min(win.y0 + win.h + r, m.height) - std::max(win.y0 - r, 0)};
-      const size_t ne = static_cast<size_t>(e.w) * e.h;
-      std::fill(acc_.begin(), acc_.begin() + static_cast<std::ptrdiff_t>(ne), 0);
+      w.e = {std::max(win.x0 - r, 0), std::max(win.y0 - r, 0),
+             std::min(win.x0 + win.w + r, m.width) - std::max(win.x0 - r, 0),
+             std::min(win.y0 + win.h + r, m.height) - std::max(win.y0 - r, 0)};
       for (int32_t k = 0; k < samples; ++k) {
         const double dt = samples > 1 ? exposure_s * ((k + 0.5) / samples - 0.5) : 0.0;
-        const Eigen::Vector3d w = t.omega_B_radps * dt;
-        const Eigen::Matrix3d R = R_WB * (w.norm() > 0 ? dmath::QuatRotationVector(w).toRotationMatrix()
-                                                       : Eigen::Matrix3d::Identity());
-        renderer_.Render(t.p_WB_m + t.v_W_mps * dt + R * m.p_BC_m, R * m.R_BC, 0.0, gain, frame, e,
-                         sub_.data(), faults_.Get().tag_occlusion);
-        for (size_t i = 0; i < ne; ++i) acc_[i] += sub_[i];
+        const Eigen::Vector3d wv = t.omega_B_radps * dt;
+        const Eigen::Matrix3d R = R_WB * (wv.norm() > 0 ? dmath::QuatRotationVector(wv).toRotationMatrix()
+                                                        : Eigen::Matrix3d::Identity());
+        w.p_WC_m[static_cast<size_t>(k)] = t.p_WB_m + t.v_W_mps * dt + R * m.p_BC_m;
+        w.R_WC[static_cast<size_t>(k)] = R * m.R_BC;
       }
-      const GroundRenderer::NoiseStream noise = renderer_.NoiseOf(frame);
-      const double noise_scale = p_.noise_dn / 32.0;
-      const int32_t ox = win.x0 - e.x0, oy = win.y0 - e.y0;  // the window inside e
-      double norm = 1.0 / samples;
-      if (r > 0) {
-        // Separable, in integers (exact everywhere): the rows over the window's columns, then
-        // the columns over its rows; the sensor's edge repeats its pixel.
-        for (int32_t y = 0; y < e.h; ++y) {
-          const uint32_t* row = acc_.data() + static_cast<size_t>(y) * e.w;
-          for (int32_t x = ox; x < ox + win.w; ++x) {
-            uint32_t sum = 0;
-            for (int32_t k = -r; k <= r; ++k) sum += psf_taps_[k + r] * row[std::clamp(x + k, 0, e.w - 1)];
-            rows_[static_cast<size_t>(y) * e.w + x] = sum;
-          }
-        }
-        norm /= static_cast<double>(kPsfOne) * kPsfOne;
-      }
-      for (int32_t y = 0; y < win.h; ++y) {
-        for (int32_t x = 0; x < win.w; ++x) {
-          uint64_t v = 0;
-          if (r > 0) {
-            for (int32_t k = -r; k <= r; ++k) {
-              const int32_t yy = std::clamp(oy + y + k, 0, e.h - 1);
-              v += static_cast<uint64_t>(psf_taps_[k + r]) * rows_[static_cast<size_t>(yy) * e.w + ox + x];
-            }
-          } else {
-            v = acc_[static_cast<size_t>(oy + y) * e.w + ox + x];
-          }
-          const size_t full_i = static_cast<size_t>(win.y0 + y) * m.width + win.x0 + x;
-          const double value = static_cast<double>(v) * norm + noise_scale * noise.At(full_i);
-          px[static_cast<size_t>(y) * win.w + x] = static_cast<uint8_t>(std::clamp(value + 0.5, 0.0, 255.0));
-        }
-      }
+      // Stripes of rows: the grown window's (render, sum, the lens's row pass), then, since the
+      // column pass reads rows of its neighbours, the window's (column pass, noise).
+      RunParts(ctx.parts, PartsFor(w.e.h), &CameraModule::ExposePart, this);
+      RunParts(ctx.parts, PartsFor(win.h), &CameraModule::FinishPart, this);
     }
     f.t_ns = ctx.t_ns;
     f.exposure_ns = static_cast<int64_t>(p_.exposure_ns * (1.0 + state_.gain_offset));
     frame_.Commit(ctx);
+  }
+
+  // A frame's work, split into stripes of rows (runtime/parts.h): each part writes only its
+  // own rows, and every pixel is computed as in one piece, so the frame is the same bits on
+  // any number of threads.
+  struct Work {
+    PixelWindow win, e;  // the window read out; grown by the lens's radius
+    uint8_t* px = nullptr;
+    double gain = 1.0, occlusion = 0.0;
+    uint64_t frame = 0;
+    int32_t samples = 1, r = 0;
+    std::array<Eigen::Vector3d, 32> p_WC_m;  // per sub-exposure (blur_samples ≤ 32)
+    std::array<Eigen::Matrix3d, 32> R_WC;
+  };
+  static int PartsFor(int32_t rows) { return std::clamp(rows / 32, 1, 4); }
+  static std::pair<int32_t, int32_t> Stripe(int32_t rows, int part, int parts) {
+    return {static_cast<int32_t>(static_cast<int64_t>(rows) * part / parts),
+            static_cast<int32_t>(static_cast<int64_t>(rows) * (part + 1) / parts)};
+  }
+
+  // No blur at all: the renderer's own noise, straight into the frame.
+  static void RenderPart(void* self, int part) {
+    auto* c = static_cast<CameraModule*>(self);
+    const Work& w = c->work_;
+    const auto [ya, yb] = Stripe(w.win.h, part, PartsFor(w.win.h));
+    if (yb <= ya) return;
+    c->renderer_.Render(w.p_WC_m[0], w.R_WC[0], c->p_.noise_dn, w.gain, w.frame,
+                        {w.win.x0, w.win.y0 + ya, w.win.w, yb - ya}, w.px + static_cast<size_t>(ya) * w.win.w,
+                        w.occlusion);
+  }
+
+  // Rows [ya, yb) of the grown window: every sub-exposure rendered and summed, then the lens's
+  // row pass over the window's columns (in integers: exact, so the sums' order is free; the
+  // sensor's edge repeats its pixel; tap-major loops over whole rows, which vectorise).
+  static void ExposePart(void* self, int part) {
+    auto* c = static_cast<CameraModule*>(self);
+    const Work& w = c->work_;
+    const PixelWindow& e = w.e;
+    const auto [ya, yb] = Stripe(e.h, part, PartsFor(e.h));
+    if (yb <= ya) return;
+    const size_t first = static_cast<size_t>(ya) * e.w, n = static_cast<size_t>(yb - ya) * e.w;
+    uint32_t* acc = c->acc_.data() + first;
+    uint8_t* sub = c->sub_.data() + first;
+    std::fill(acc, acc + n, 0u);
+    for (int32_t k = 0; k < w.samples; ++k) {
+      c->renderer_.Render(w.p_WC_m[static_cast<size_t>(k)], w.R_WC[static_cast<size_t>(k)], 0.0, w.gain, w.frame,
+                          {e.x0, e.y0 + ya, e.w, yb - ya}, sub, w.occlusion);
+      for (size_t i = 0; i < n; ++i) acc[i] += sub[i];
+    }
+    const int32_t r = w.r;
+    if (r == 0) return;
+    const uint32_t* taps = c->psf_taps_.data();
+    const int32_t ox = w.win.x0 - e.x0;
+    const int32_t xa = ox, xb = ox + w.win.w;  // the columns the window needs
+    const int32_t xs = std::clamp(r, xa, xb), xe = std::clamp(e.w - r, xs, xb);  // no clamp inside
+    for (int32_t y = ya; y < yb; ++y) {
+      const uint32_t* row = c->acc_.data() + static_cast<size_t>(y) * e.w;
+      uint32_t* out = c->rows_.data() + static_cast<size_t>(y) * e.w;
+      auto clamped = [&](int32_t x) {
+        uint32_t sum = 0;
+        for (int32_t k = -r; k <= r; ++k) sum += taps[k + r] * row[std::clamp(x + k, 0, e.w - 1)];
+        out[x] = sum;
+      };
+      for (int32_t x = xa; x < xs; ++x) clamped(x);
+      std::fill(out + xs, out + xe, 0u);
+      for (int32_t k = -r; k <= r; ++k) {
+        const uint32_t tap = taps[k + r];
+        const uint32_t* src = row + k;
+        for (int32_t x = xs; x < xe; ++x) out[x] += tap * src[x];
+      }
+      for (int32_t x = xe; x < xb; ++x) clamped(x);
+    }
+  }
+
+  // Rows [ya, yb) of the window: the lens's column pass, the exposure's mean, the noise.
+  static void FinishPart(void* self, int part) {
+    auto* c = static_cast<CameraModule*>(self);
+    const Work& w = c->work_;
+    const PixelWindow& e = w.e;
+    const PixelWindow& win = w.win;
+    const auto [ya, yb] = Stripe(win.h, part, PartsFor(win.h));
+    const CameraModel& m = c->renderer_.model();
+    const GroundRenderer::NoiseStream noise = c->renderer_.NoiseOf(w.frame);
+    const double noise_scale = c->p_.noise_dn / 32.0;
+    const int32_t ox = win.x0 - e.x0, oy = win.y0 - e.y0;  // the window inside e
+    const int32_t r = w.r;
+    double norm = 1.0 / w.samples;
+    if (r > 0) norm /= static_cast<double>(kPsfOne) * kPsfOne;
+    uint64_t* col = c->col_.data() + static_cast<size_t>(part) * m.width;
+    for (int32_t y = ya; y < yb; ++y) {
+      if (r > 0) {
+        std::fill(col, col + win.w, uint64_t{0});
+        for (int32_t k = -r; k <= r; ++k) {
+          const uint64_t tap = c->psf_taps_[static_cast<size_t>(k + r)];
+          const uint32_t* src = c->rows_.data() + static_cast<size_t>(std::clamp(oy + y + k, 0, e.h - 1)) * e.w + ox;
+          for (int32_t x = 0; x < win.w; ++x) col[x] += tap * src[x];
+        }
+      } else {
+        const uint32_t* src = c->acc_.data() + static_cast<size_t>(oy + y) * e.w + ox;
+        for (int32_t x = 0; x < win.w; ++x) col[x] = src[x];
+      }
+      const size_t full_row = static_cast<size_t>(win.y0 + y) * m.width + win.x0;
+      uint8_t* dst = w.px + static_cast<size_t>(y) * win.w;
+      for (int32_t x = 0; x < win.w; ++x) {
+        const double value = static_cast<double>(col[x]) * norm + noise_scale * noise.At(full_row + x);
+        dst[x] = static_cast<uint8_t>(std::clamp(value + 0.5, 0.0, 255.0));
+      }
+    }
   }
 
   // How many sub-exposures the motion needs: a bound on the largest image displacement over
@@ -671,6 +759,8 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
   std::vector<uint8_t> sub_;   // blur scratch, sized once
   std::vector<uint32_t> acc_;
   std::vector<uint32_t> rows_;  // the lens blur's row pass
+  std::vector<uint64_t> col_;   // its column pass, one window row per part
+  Work work_;                   // this frame's, for its parts
   static constexpr uint32_t kPsfOne = 4096;  // the taps' sum
   std::vector<uint32_t> psf_taps_;  // the lens's point spread, 2r + 1 taps; empty: none
   Input<Truth> truth_;

@@ -1,6 +1,7 @@
 // Logical execution time: when a LET job's inputs are latched and its outputs seen, equality
 // across executors (inline, one and two worker threads), snapshots with jobs in flight, the
 // validator's LET rules, and real-time lateness recorded as events that replay reproduces.
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
@@ -199,6 +200,26 @@ TEST(LetTest, DigestsAreEqualAcrossThreadCounts) {
   EXPECT_NE(reference, 0u);
 }
 
+// The lockstep placement (jobs inline when cheap, idle workers spinning, the tick thread running
+// other queued jobs while it waits) moves only where jobs run; the digests stay the reference's.
+// Under ThreadSanitizer this is also the test of the tick thread claiming from the ring.
+TEST(LetTest, LockstepPlacementKeepsTheDigests) {
+  LetExecutor ref_ex(0);
+  auto ref = Build(kPipeline, &ref_ex);
+  const uint64_t reference = RunChain(*ref, 0, 3000);
+  for (int threads : {1, 2}) {
+    LetExecutor ex(threads);
+    ex.set_idle_spin_ns(200'000);
+    ex.set_help_while_waiting(true);
+    ex.set_min_job_ns(20'000);  // long enough for the tick thread to reach deadlines while jobs run
+    auto g = Build(kPipeline, &ex);
+    EXPECT_EQ(RunChain(*g, 0, 3000), reference) << threads << " threads";
+    EXPECT_EQ(g->StateDigest(), ref->StateDigest()) << threads << " threads";
+    const LetExecutor::Stats st = ex.stats();
+    EXPECT_GT(st.waits, 0) << threads << " threads";
+  }
+}
+
 TEST(LetTest, SnapshotWithJobsInFlightRestoresAcrossExecutors) {
   auto ref = Build(kPipeline);
   const uint64_t whole = RunChain(*ref, 0, 1000);
@@ -211,6 +232,57 @@ TEST(LetTest, SnapshotWithJobsInFlightRestoresAcrossExecutors) {
     std::string err;
     ASSERT_TRUE(b->Restore(snap, &err)) << err;
     EXPECT_EQ(RunChain(*b, cut, 1000, chain), whole) << "cut at " << cut;
+  }
+}
+
+// A job's parts (runtime/parts.h) each run exactly once, whichever threads run them, and what
+// they wrote is visible to the job when RunParts returns; two jobs splitting at once each get
+// all of their parts (one of them in order on its own thread). Under ThreadSanitizer this is the
+// test of the parts region's hand-off.
+struct PartsJob {
+  const LetExecutor* ex = nullptr;
+  std::array<std::atomic<int>, 16> runs{};
+  std::array<uint64_t, 16> out{};
+  uint64_t sum = 0;
+  int round = 0;
+  static void Part(void* self, int k) {
+    auto* j = static_cast<PartsJob*>(self);
+    j->runs[static_cast<size_t>(k)].fetch_add(1, std::memory_order_relaxed);
+    uint64_t h = static_cast<uint64_t>(j->round) * 1000003u + static_cast<uint64_t>(k);
+    for (int i = 0; i < 2000; ++i) h = h * 6364136223846793005ULL + 1442695040888963407ULL;
+    j->out[static_cast<size_t>(k)] = h;
+  }
+  static void Run(void* self) {
+    auto* j = static_cast<PartsJob*>(self);
+    ++j->round;
+    RunParts(j->ex, 16, &PartsJob::Part, j);
+    for (uint64_t v : j->out) j->sum ^= v;
+  }
+};
+
+TEST(LetTest, PartsOfAJobRunOnceEachOnAnyThread) {
+  auto reference = [] {
+    PartsJob j;  // no runner: in order
+    for (int r = 0; r < 200; ++r) PartsJob::Run(&j);
+    return j.sum;
+  }();
+  for (int threads : {0, 1, 2}) {
+    LetExecutor ex(threads);
+    ex.set_idle_spin_ns(500'000);
+    ex.set_help_while_waiting(true);
+    PartsJob a, b;
+    a.ex = b.ex = &ex;
+    const int ia = ex.Register(&PartsJob::Run, &a), ib = ex.Register(&PartsJob::Run, &b);
+    for (int r = 0; r < 200; ++r) {
+      ex.Release(ia);
+      ex.Release(ib);
+      ex.Wait(ia);
+      ex.Wait(ib);
+    }
+    for (const PartsJob* j : {&a, &b}) {
+      EXPECT_EQ(j->sum, reference) << threads << " threads";
+      for (const auto& n : j->runs) EXPECT_EQ(n.load(), 200) << threads << " threads";
+    }
   }
 }
 
