@@ -19,36 +19,56 @@ Eigen::Quaterniond FromCoeffs(const Eigen::Vector4d& c) {
   return Eigen::Quaterniond(c[0], c[1], c[2], c[3]);
 }
 
-// Leg forces in W (normal spring-damper plus regularised Coulomb friction) and their torque
-// about the CoM in B.
+}  // namespace
+
 void LegWrench(const VehicleParams& p, const RigidState& s, Eigen::Vector3d* f_W,
                Eigen::Vector3d* tau_B, std::array<bool, 4>* contact) {
-  f_W->setZero();
-  tau_B->setZero();
+  // Written out in scalars, in the association Eigen 3.4's SSE2 code gives `a + R * b`
+  // (rows 0-1 in one packet: (m0 + m1) + m2; row 2 alone: m0 + (m1 + m2)) and `Rᵀ * f`
+  // ((m0 + m1) + m2), so the bits are those of the vector form (sim_core_test compares the two);
+  // the world steps this five times a tick, and the vector form's temporaries made it a third
+  // of a resting vehicle's tick.
+  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
   const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+  const Eigen::Vector3d& w = s.omega_B_radps;
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector3d r_B = LegPosition(p, i);
-    const Eigen::Vector3d x_W = s.p_WB_m + R * r_B;
-    const bool in_contact = x_W.z() < 0.0;
+    const double rx = r_B.x(), ry = r_B.y(), rz = r_B.z();
+    const double x_z = s.p_WB_m.z() + (R(2, 0) * rx + (R(2, 1) * ry + R(2, 2) * rz));
+    const bool in_contact = x_z < 0.0;
     if (contact) (*contact)[i] = in_contact;
     if (!in_contact) continue;
-    const Eigen::Vector3d v_W = s.v_W_mps + R * s.omega_B_radps.cross(r_B);
-    const double fn = std::max(0.0, -p.ground_stiffness_npm * x_W.z() -
-                                        p.ground_damping_nspm * v_W.z());
-    Eigen::Vector3d f(0, 0, fn);
-    const Eigen::Vector2d vt(v_W.x(), v_W.y());
+    // ω × r_B, then R into W.
+    const double cx = w.y() * rz - w.z() * ry, cy = w.z() * rx - w.x() * rz, cz = w.x() * ry - w.y() * rx;
+    const double vx = s.v_W_mps.x() + ((R(0, 0) * cx + R(0, 1) * cy) + R(0, 2) * cz);
+    const double vy = s.v_W_mps.y() + ((R(1, 0) * cx + R(1, 1) * cy) + R(1, 2) * cz);
+    const double vz = s.v_W_mps.z() + (R(2, 0) * cx + (R(2, 1) * cy + R(2, 2) * cz));
+    const double fn = std::max(0.0, -p.ground_stiffness_npm * x_z - p.ground_damping_nspm * vz);
+    double lx = 0.0, ly = 0.0;
     // Regularised Coulomb friction: full μ·N above 5 cm/s of slip, linear below (keeps the
     // contact smooth enough for RK4 at 1 kHz and lets a resting vehicle stay put).
-    const double slip = vt.norm();
+    const double slip = std::sqrt(vx * vx + vy * vy);
     if (slip > 1e-9) {
       const double scale = p.friction_mu * fn * std::min(1.0, slip / 0.05) / slip;
-      f.x() = -scale * vt.x();
-      f.y() = -scale * vt.y();
+      lx = -scale * vx;
+      ly = -scale * vy;
     }
-    *f_W += f;
-    *tau_B += r_B.cross(R.transpose() * f);
+    fx += lx;
+    fy += ly;
+    fz += fn;
+    // r_B × (Rᵀ f).
+    const double gx = (R(0, 0) * lx + R(1, 0) * ly) + R(2, 0) * fn;
+    const double gy = (R(0, 1) * lx + R(1, 1) * ly) + R(2, 1) * fn;
+    const double gz = (R(0, 2) * lx + R(1, 2) * ly) + R(2, 2) * fn;
+    tx += ry * gz - rz * gy;
+    ty += rz * gx - rx * gz;
+    tz += rx * gy - ry * gx;
   }
+  *f_W = Eigen::Vector3d(fx, fy, fz);
+  *tau_B = Eigen::Vector3d(tx, ty, tz);
 }
+
+namespace {
 
 Derivative Dynamics(const VehicleParams& p, const RigidState& s, const VehicleInputs& in,
                     const Eigen::Vector3d& f_rot_B, const Eigen::Vector3d& tau_rot_B,

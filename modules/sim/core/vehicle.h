@@ -69,6 +69,11 @@ Eigen::Vector3d RotorPosition(const VehicleParams& p, int i);
 double RotorSpin(int i);
 Eigen::Vector3d LegPosition(const VehicleParams& p, int i);
 
+// The legs' ground contact: force in W (normal spring-damper plus regularised Coulomb friction)
+// and its torque about the CoM in B; `contact` (may be null) says which legs touch.
+void LegWrench(const VehicleParams& p, const RigidState& s, Eigen::Vector3d* f_W,
+               Eigen::Vector3d* tau_B, std::array<bool, 4>* contact);
+
 // Total force (B, rotors only) and torque (B) of the given rotor speeds.
 void RotorWrench(const VehicleParams& p, const std::array<double, 4>& radps,
                  const std::array<double, 4>& efficiency, Eigen::Vector3d* f_B,

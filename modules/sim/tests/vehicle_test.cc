@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+
+#include "modules/sim/core/random.h"
 
 namespace roost::sim {
 namespace {
@@ -11,6 +14,54 @@ VehicleState Airborne(double z) {
   VehicleState s;
   s.body.p_WB_m = {0, 0, z};
   return s;
+}
+
+// The contact model in Eigen's vector form, as it was written before LegWrench went to scalars.
+void LegWrenchVectorForm(const VehicleParams& p, const RigidState& s, Eigen::Vector3d* f_W, Eigen::Vector3d* tau_B) {
+  f_W->setZero();
+  tau_B->setZero();
+  const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d r_B = LegPosition(p, i);
+    const Eigen::Vector3d x_W = s.p_WB_m + R * r_B;
+    if (!(x_W.z() < 0.0)) continue;
+    const Eigen::Vector3d v_W = s.v_W_mps + R * s.omega_B_radps.cross(r_B);
+    const double fn = std::max(0.0, -p.ground_stiffness_npm * x_W.z() - p.ground_damping_nspm * v_W.z());
+    Eigen::Vector3d f(0, 0, fn);
+    const Eigen::Vector2d vt(v_W.x(), v_W.y());
+    const double slip = vt.norm();
+    if (slip > 1e-9) {
+      const double scale = p.friction_mu * fn * std::min(1.0, slip / 0.05) / slip;
+      f.x() = -scale * vt.x();
+      f.y() = -scale * vt.y();
+    }
+    *f_W += f;
+    *tau_B += r_B.cross(R.transpose() * f);
+  }
+}
+
+// LegWrench is written in scalars for speed; its bits must stay the vector form's (every
+// campaign's digests and the replay goldens rest on them), here over random resting and
+// bouncing states with one to four legs down.
+TEST(VehicleTest, TheScalarContactModelGivesTheVectorFormsBits) {
+  const VehicleParams p;
+  Rng rng(20261225);
+  int compared = 0;
+  for (int k = 0; k < 20000; ++k) {
+    RigidState s;
+    s.p_WB_m = {rng.Normal(2.0), rng.Normal(2.0), p.leg_height_m + rng.Normal(0.01)};
+    s.v_W_mps = {rng.Normal(0.2), rng.Normal(0.2), rng.Normal(0.3)};
+    s.q_WB = Eigen::Quaterniond(1, rng.Normal(0.05), rng.Normal(0.05), rng.Normal(1.0)).normalized();
+    s.omega_B_radps = {rng.Normal(0.5), rng.Normal(0.5), rng.Normal(0.5)};
+    Eigen::Vector3d f, tau, f_ref, tau_ref;
+    std::array<bool, 4> contact{};
+    LegWrench(p, s, &f, &tau, &contact);
+    LegWrenchVectorForm(p, s, &f_ref, &tau_ref);
+    ASSERT_EQ(std::memcmp(f.data(), f_ref.data(), sizeof(double) * 3), 0) << "state " << k;
+    ASSERT_EQ(std::memcmp(tau.data(), tau_ref.data(), sizeof(double) * 3), 0) << "state " << k;
+    compared += contact[0] || contact[1] || contact[2] || contact[3];
+  }
+  EXPECT_GT(compared, 10000);  // most states touch
 }
 
 TEST(VehicleTest, HoverThrustEqualsWeightWithinHalfAPercent) {
