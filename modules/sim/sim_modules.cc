@@ -569,7 +569,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
       sub_.assign(full_px, 0);
       acc_.assign(full_px, 0);
       rows_.assign(full_px, 0);
-      col_.assign(static_cast<size_t>(m.width) * 4, 0);  // one row per part
+      col_.assign(static_cast<size_t>(m.width) * kMaxParts, 0);  // one row per part
     }
     const io::CameraWindow& req = window_.Get();
     const PixelWindow win = ClampWindow(m, {static_cast<int32_t>(std::min<uint32_t>(req.x0, m.width)),
@@ -639,7 +639,8 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     std::array<Eigen::Vector3d, 32> p_WC_m;  // per sub-exposure (blur_samples ≤ 32)
     std::array<Eigen::Matrix3d, 32> R_WC;
   };
-  static int PartsFor(int32_t rows) { return std::clamp(rows / 32, 1, 4); }
+  static constexpr int kMaxParts = 8;
+  static int PartsFor(int32_t rows) { return std::clamp(rows / 32, 1, kMaxParts); }
   static std::pair<int32_t, int32_t> Stripe(int32_t rows, int part, int parts) {
     return {static_cast<int32_t>(static_cast<int64_t>(rows) * part / parts),
             static_cast<int32_t>(static_cast<int64_t>(rows) * (part + 1) / parts)};
@@ -729,7 +730,9 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
       const size_t full_row = static_cast<size_t>(win.y0 + y) * m.width + win.x0;
       uint8_t* dst = w.px + static_cast<size_t>(y) * win.w;
       for (int32_t x = 0; x < win.w; ++x) {
-        const double value = static_cast<double>(col[x]) * norm + noise_scale * noise.At(full_row + x);
+        // Through int64 (the sums are below 2^40): the same double, without the unsigned
+        // conversion's branch.
+        const double value = static_cast<double>(static_cast<int64_t>(col[x])) * norm + noise_scale * noise.At(full_row + x);
         dst[x] = static_cast<uint8_t>(std::clamp(value + 0.5, 0.0, 255.0));
       }
     }

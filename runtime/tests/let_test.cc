@@ -76,7 +76,12 @@ class Work final : public StatefulModule<Acc> {
       while (std::chrono::steady_clock::now() < until) {
       }
     }
-    while (p_.wait_gate && g_gate_closed.load(std::memory_order_acquire)) {
+    // Bounded: a gated job that the tick thread itself ends up running (a worker that did not
+    // start it before its next release, on an overloaded machine) would otherwise wait for a
+    // gate only that thread opens, and hang the suite instead of failing the test's counts.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (p_.wait_gate && g_gate_closed.load(std::memory_order_acquire) &&
+           std::chrono::steady_clock::now() < give_up) {
     }
     ++state_.n;
     state_.h = state_.h * 1099511628211ULL + static_cast<uint64_t>(in_.Get().v * 31 + in_.Get().tick);

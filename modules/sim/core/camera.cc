@@ -4,6 +4,7 @@
 #include <apriltag/tag36h11.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <cmath>
 
 #include "modules/math/core/dmath.h"
@@ -341,7 +342,9 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
   const float pad_x0f = static_cast<float>(pad_x0_), pad_y0f = static_cast<float>(pad_y0_);
   const int8_t* const noise = noise_.data();
   // i: the pixel on the full sensor (its ray and its noise), o: its place in the window.
-  auto shade = [=](size_t i, size_t o, const Coords& c, bool sky) {
+  // `noisy`: std::true_type, or std::false_type when the noise is 0 (the blur's sub-exposures):
+  // value · g + 0 · n is value · g to the bit (value · g ≥ 0), so skipping it changes nothing.
+  auto shade = [=](auto noisy, size_t i, size_t o, const Coords& c, bool sky) {
     float value = 200.0f;  // sky
     if (!sky) {
       const float u = (c.px - pad_x0f) * pad_scale - 0.5f;
@@ -354,7 +357,11 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
         value = BilinearWrap(gtex, gtw, gth, c.wx * ground_scale, c.wy * ground_scale);
       }
     }
-    value = value * g + noise_scale * noise[(offset + stride * static_cast<uint32_t>(i)) & 0xffff];
+    if constexpr (decltype(noisy)::value) {
+      value = value * g + noise_scale * noise[(offset + stride * static_cast<uint32_t>(i)) & 0xffff];
+    } else {
+      value = value * g;
+    }
     out[o] = static_cast<uint8_t>(std::clamp(value + 0.5f, 0.0f, 255.0f));
   };
   // Ground coordinates are exact at the corners of kBlock × kBlock pixel blocks and
@@ -369,50 +376,57 @@ void GroundRenderer::Render(const Eigen::Vector3d& p_WC, const Eigen::Matrix3d& 
   auto out_index = [=](int32_t x, int32_t y) {
     return static_cast<size_t>(y - wy0) * ww + static_cast<size_t>(x - wx0);
   };
-  for (int32_t y0 = wy0 / kBlock * kBlock; y0 < wy1; y0 += kBlock) {
-    const int32_t y1 = std::min(y0 + kBlock, H - 1);
-    const int32_t ys = std::max(y0, wy0), ye = std::min(y0 + kBlock, wy1);
-    for (int32_t x0 = wx0 / kBlock * kBlock; x0 < wx1; x0 += kBlock) {
-      const int32_t x1 = std::min(x0 + kBlock, W - 1);
-      const int32_t xs = std::max(x0, wx0), xe = std::min(x0 + kBlock, wx1);
-      Coords c00, c10, c01, c11;
-      const bool ok = exact(static_cast<size_t>(y0) * W + x0, &c00) &&
-                      exact(static_cast<size_t>(y0) * W + x1, &c10) &&
-                      exact(static_cast<size_t>(y1) * W + x0, &c01) &&
-                      exact(static_cast<size_t>(y1) * W + x1, &c11);
-      if (!ok || x1 == x0 || y1 == y0) {
-        for (int32_t y = ys; y < ye; ++y) {
-          for (int32_t x = xs; x < xe; ++x) {
-            Coords c;
-            const size_t i = static_cast<size_t>(y) * W + x;
-            const bool ground = exact(i, &c);
-            shade(i, out_index(x, y), c, !ground);
+  auto blocks = [&](auto noisy) {
+    for (int32_t y0 = wy0 / kBlock * kBlock; y0 < wy1; y0 += kBlock) {
+      const int32_t y1 = std::min(y0 + kBlock, H - 1);
+      const int32_t ys = std::max(y0, wy0), ye = std::min(y0 + kBlock, wy1);
+      for (int32_t x0 = wx0 / kBlock * kBlock; x0 < wx1; x0 += kBlock) {
+        const int32_t x1 = std::min(x0 + kBlock, W - 1);
+        const int32_t xs = std::max(x0, wx0), xe = std::min(x0 + kBlock, wx1);
+        Coords c00, c10, c01, c11;
+        const bool ok = exact(static_cast<size_t>(y0) * W + x0, &c00) &&
+                        exact(static_cast<size_t>(y0) * W + x1, &c10) &&
+                        exact(static_cast<size_t>(y1) * W + x0, &c01) &&
+                        exact(static_cast<size_t>(y1) * W + x1, &c11);
+        if (!ok || x1 == x0 || y1 == y0) {
+          for (int32_t y = ys; y < ye; ++y) {
+            for (int32_t x = xs; x < xe; ++x) {
+              Coords c;
+              const size_t i = static_cast<size_t>(y) * W + x;
+              const bool ground = exact(i, &c);
+              shade(noisy, i, out_index(x, y), c, !ground);
+            }
           }
+          continue;
         }
-        continue;
-      }
-      const float inv_w = 1.0f / static_cast<float>(x1 - x0), inv_h = 1.0f / static_cast<float>(y1 - y0);
-      for (int32_t y = ys; y < ye; ++y) {
-        const float ty = (y - y0) * inv_h;
-        const Coords l{c00.wx + ty * (c01.wx - c00.wx), c00.wy + ty * (c01.wy - c00.wy),
-                       c00.px + ty * (c01.px - c00.px), c00.py + ty * (c01.py - c00.py)};
-        const Coords r{c10.wx + ty * (c11.wx - c10.wx), c10.wy + ty * (c11.wy - c10.wy),
-                       c10.px + ty * (c11.px - c10.px), c10.py + ty * (c11.py - c10.py)};
-        // Incremental along the row: the coordinates are linear in x inside the block. A block
-        // cut by the window's left edge is stepped from its own left edge all the same.
-        const Coords d{(r.wx - l.wx) * inv_w, (r.wy - l.wy) * inv_w, (r.px - l.px) * inv_w,
-                       (r.py - l.py) * inv_w};
-        Coords c = l;
-        size_t i = static_cast<size_t>(y) * W + x0;
-        for (int32_t x = x0; x < xe; ++x, ++i) {
-          if (x >= xs) shade(i, out_index(x, y), c, false);
-          c.wx += d.wx;
-          c.wy += d.wy;
-          c.px += d.px;
-          c.py += d.py;
+        const float inv_w = 1.0f / static_cast<float>(x1 - x0), inv_h = 1.0f / static_cast<float>(y1 - y0);
+        for (int32_t y = ys; y < ye; ++y) {
+          const float ty = (y - y0) * inv_h;
+          const Coords l{c00.wx + ty * (c01.wx - c00.wx), c00.wy + ty * (c01.wy - c00.wy),
+                         c00.px + ty * (c01.px - c00.px), c00.py + ty * (c01.py - c00.py)};
+          const Coords r{c10.wx + ty * (c11.wx - c10.wx), c10.wy + ty * (c11.wy - c10.wy),
+                         c10.px + ty * (c11.px - c10.px), c10.py + ty * (c11.py - c10.py)};
+          // Incremental along the row: the coordinates are linear in x inside the block. A block
+          // cut by the window's left edge is stepped from its own left edge all the same.
+          const Coords d{(r.wx - l.wx) * inv_w, (r.wy - l.wy) * inv_w, (r.px - l.px) * inv_w,
+                         (r.py - l.py) * inv_w};
+          Coords c = l;
+          size_t i = static_cast<size_t>(y) * W + x0;
+          for (int32_t x = x0; x < xe; ++x, ++i) {
+            if (x >= xs) shade(noisy, i, out_index(x, y), c, false);
+            c.wx += d.wx;
+            c.wy += d.wy;
+            c.px += d.px;
+            c.py += d.py;
+          }
         }
       }
     }
+  };
+  if (noise_scale != 0.0f) {
+    blocks(std::true_type{});
+  } else {
+    blocks(std::false_type{});
   }
 }
 
