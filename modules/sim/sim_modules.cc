@@ -172,8 +172,8 @@ class ImuModule final : public StatefulModule<ImuState> {
   void Step(const TickContext& ctx) override {
     const Truth& t = truth_.Get();
     const FaultState& f = faults_.Get();
-    const ImuCounts c = SampleImu(p_, ctx.dt_s(), t.specific_force_B_mps2 + f.imu_spike_mps2,
-                                  t.omega_B_radps, seed_, &state_);
+    if (ctx.dt_s() != k_.dt_s) k_ = ImuConstantsFor(p_, ctx.dt_s());  // once at a fixed rate
+    const ImuCounts c = SampleImu(p_, k_, t.specific_force_B_mps2 + f.imu_spike_mps2, t.omega_B_radps, seed_, &state_);
     io::ImuSample& o = imu_.Mutable();
     o.t_ns = ctx.t_ns;
     o.accel_counts = c.accel;
@@ -186,6 +186,7 @@ class ImuModule final : public StatefulModule<ImuState> {
   }
 
  private:
+  ImuConstants k_;  // derived from p_ at the last interval (a function of both, not state)
   ImuParams p_;
   uint64_t seed_;
   Input<Truth> truth_;

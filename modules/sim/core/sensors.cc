@@ -18,12 +18,6 @@ Eigen::Vector3d Normal3(Rng& r, double sigma) {
   return {x, y, z};
 }
 
-void GaussMarkov(Rng& r, double dt, double tau, double walk_density, Eigen::Vector3d* b) {
-  const double phi = dmath::Exp(-dt / tau);
-  const double sd = walk_density * std::sqrt(tau / 2.0 * (1.0 - phi * phi));
-  *b = phi * *b + Normal3(r, sd);
-}
-
 int32_t Quantise(double v, double scale, int32_t bits) {
   const double lim = std::ldexp(1.0, bits - 1);
   return static_cast<int32_t>(std::clamp(std::nearbyint(v / scale), -lim, lim - 1));
@@ -31,7 +25,22 @@ int32_t Quantise(double v, double scale, int32_t bits) {
 
 }  // namespace
 
-ImuCounts SampleImu(const ImuParams& p, double dt, const Eigen::Vector3d& f_B,
+ImuConstants ImuConstantsFor(const ImuParams& p, double dt) {
+  ImuConstants k;
+  k.dt_s = dt;
+  k.gyro_bias_phi = dmath::Exp(-dt / p.gyro_bias_tau_s);
+  k.gyro_bias_sd = p.gyro_bias_walk * std::sqrt(p.gyro_bias_tau_s / 2.0 * (1.0 - k.gyro_bias_phi * k.gyro_bias_phi));
+  k.accel_bias_phi = dmath::Exp(-dt / p.accel_bias_tau_s);
+  k.accel_bias_sd =
+      p.accel_bias_walk * std::sqrt(p.accel_bias_tau_s / 2.0 * (1.0 - k.accel_bias_phi * k.accel_bias_phi));
+  k.gyro_noise_sd = p.gyro_noise_density / std::sqrt(dt);
+  k.accel_noise_sd = p.accel_noise_density / std::sqrt(dt);
+  k.mounted = !p.misalignment_rpy_rad.isZero() || !p.gyro_scale_error.isZero() || !p.accel_scale_error.isZero();
+  if (k.mounted) k.R_BI = RotationZYX(p.misalignment_rpy_rad);
+  return k;
+}
+
+ImuCounts SampleImu(const ImuParams& p, const ImuConstants& k, const Eigen::Vector3d& f_B,
                     const Eigen::Vector3d& w_B, uint64_t seed, ImuState* s) {
   Rng r = ResumeRng(seed, s->initialised, s->rng);
   if (!s->initialised) {
@@ -39,18 +48,17 @@ ImuCounts SampleImu(const ImuParams& p, double dt, const Eigen::Vector3d& f_B,
     s->accel_bias = Normal3(r, p.accel_turn_on_sigma);
     s->initialised = true;
   }
-  GaussMarkov(r, dt, p.gyro_bias_tau_s, p.gyro_bias_walk, &s->gyro_bias);
-  GaussMarkov(r, dt, p.accel_bias_tau_s, p.accel_bias_walk, &s->accel_bias);
+  s->gyro_bias = k.gyro_bias_phi * s->gyro_bias + Normal3(r, k.gyro_bias_sd);
+  s->accel_bias = k.accel_bias_phi * s->accel_bias + Normal3(r, k.accel_bias_sd);
   Eigen::Vector3d w_I = w_B, f_I = f_B;
-  if (!p.misalignment_rpy_rad.isZero() || !p.gyro_scale_error.isZero() || !p.accel_scale_error.isZero()) {
+  if (k.mounted) {
     // The sensor's axes as mounted and its scale errors (skipped when ideal, so an ideal IMU's
     // samples are bit-identical to the model without them).
-    const Eigen::Matrix3d R_BI = RotationZYX(p.misalignment_rpy_rad);
-    w_I = (Eigen::Vector3d::Ones() + p.gyro_scale_error).asDiagonal() * (R_BI.transpose() * w_B);
-    f_I = (Eigen::Vector3d::Ones() + p.accel_scale_error).asDiagonal() * (R_BI.transpose() * f_B);
+    w_I = (Eigen::Vector3d::Ones() + p.gyro_scale_error).asDiagonal() * (k.R_BI.transpose() * w_B);
+    f_I = (Eigen::Vector3d::Ones() + p.accel_scale_error).asDiagonal() * (k.R_BI.transpose() * f_B);
   }
-  const Eigen::Vector3d g = w_I + s->gyro_bias + Normal3(r, p.gyro_noise_density / std::sqrt(dt));
-  const Eigen::Vector3d a = f_I + s->accel_bias + Normal3(r, p.accel_noise_density / std::sqrt(dt));
+  const Eigen::Vector3d g = w_I + s->gyro_bias + Normal3(r, k.gyro_noise_sd);
+  const Eigen::Vector3d a = f_I + s->accel_bias + Normal3(r, k.accel_noise_sd);
   ImuCounts c;
   c.gyro_scale = p.gyro_range_radps / std::ldexp(1.0, p.bits - 1);
   c.accel_scale = p.accel_range_mps2 / std::ldexp(1.0, p.bits - 1);

@@ -53,9 +53,25 @@ struct ImuCounts {
   double gyro_scale = 0.0;   // rad/s per count
 };
 
+// What SampleImu derives from its parameters and the sample interval: computed once by a caller
+// that samples at a fixed rate (the trigonometry and exponentials cost more than the sample).
+struct ImuConstants {
+  double dt_s = 0.0;
+  double gyro_bias_phi = 1.0, gyro_bias_sd = 0.0;    // the biases' Gauss-Markov step
+  double accel_bias_phi = 1.0, accel_bias_sd = 0.0;
+  double gyro_noise_sd = 0.0, accel_noise_sd = 0.0;  // per sample
+  bool mounted = false;                              // axes or scale factors not ideal
+  Eigen::Matrix3d R_BI = Eigen::Matrix3d::Identity();
+};
+ImuConstants ImuConstantsFor(const ImuParams& p, double dt_s);
+
 // One sample of the true specific force and angular rate (IMU frame = B here).
-ImuCounts SampleImu(const ImuParams& p, double dt_s, const Eigen::Vector3d& specific_force_B,
+ImuCounts SampleImu(const ImuParams& p, const ImuConstants& k, const Eigen::Vector3d& specific_force_B,
                     const Eigen::Vector3d& omega_B, uint64_t seed, ImuState* s);
+inline ImuCounts SampleImu(const ImuParams& p, double dt_s, const Eigen::Vector3d& specific_force_B,
+                           const Eigen::Vector3d& omega_B, uint64_t seed, ImuState* s) {
+  return SampleImu(p, ImuConstantsFor(p, dt_s), specific_force_B, omega_B, seed, s);
+}
 
 // ---- Barometer (20 Hz) --------------------------------------------------------------------------
 

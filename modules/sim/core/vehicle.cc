@@ -137,7 +137,8 @@ void StepVehicle(const VehicleParams& p, double dt, const VehicleInputs& in, Veh
   for (int i = 0; i < 4; ++i) {
     const double cmd = std::clamp(in.rotor_cmd_radps[i], 0.0, p.rotor_max_radps);
     const double tau = cmd > s->rotor_radps[i] ? p.rotor_tau_up_s : p.rotor_tau_down_s;
-    s->rotor_radps[i] += (1.0 - dmath::Exp(-dt / tau)) * (cmd - s->rotor_radps[i]);
+    // At its command (a rotor at rest, say) the lag adds +0: skipped, the same bits.
+    if (cmd != s->rotor_radps[i]) s->rotor_radps[i] += (1.0 - dmath::Exp(-dt / tau)) * (cmd - s->rotor_radps[i]);
     rotor_sum += s->rotor_radps[i];
   }
   Eigen::Vector3d f_B, tau_B;
