@@ -90,13 +90,15 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
   s.io = std::make_unique<IoFacility>(io_mode);
   s.let = std::make_unique<LetExecutor>(let_threads);
   s.let->set_min_job_ns(let_min_job_ns);
-  // Lockstep: a job that took under 0.3 ms last time runs on the tick thread at release (a
-  // hand-off and a worker's wake-up cost more); an idle worker spins for 1 ms before it sleeps
+  // Lockstep: a job that took under 0.1 ms last time runs on the tick thread at release (a
+  // hand-off to a spinning worker costs 4-10 µs, vision without a frame 8; at 0.3 ms a camera
+  // frame finished fast by its parts ran its next frame inline: landing 49x, against 53x at
+  // 0.1 ms and 54x at 0.05, roost bench campaign --hours 1 --threads 2); an idle worker spins for 1 ms before it sleeps
   // (a streaming camera's next frame is released within that); a tick thread waiting at a
   // deadline runs other queued jobs. Real time sends every job to a worker, whose sleep costs
   // no core, and never runs a job on the tick thread.
   if (io_mode != IoFacility::Mode::kRealtime) {
-    s.let->set_inline_below_ns(300'000);
+    s.let->set_inline_below_ns(100'000);
     s.let->set_idle_spin_ns(1'000'000);
     s.let->set_help_while_waiting(true);
   }
