@@ -628,6 +628,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     frame_.Commit(ctx);
   }
 
+  static constexpr int32_t kMaxSamples = 32;  // blur_samples' schema maximum
   // A frame's work, split into stripes of rows (runtime/parts.h): each part writes only its
   // own rows, and every pixel is computed as in one piece, so the frame is the same bits on
   // any number of threads.
@@ -637,8 +638,8 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     double gain = 1.0, occlusion = 0.0;
     uint64_t frame = 0;
     int32_t samples = 1, r = 0;
-    std::array<Eigen::Vector3d, 32> p_WC_m;  // per sub-exposure (blur_samples ≤ 32)
-    std::array<Eigen::Matrix3d, 32> R_WC;
+    std::array<Eigen::Vector3d, kMaxSamples> p_WC_m;  // per sub-exposure
+    std::array<Eigen::Matrix3d, kMaxSamples> R_WC;
   };
   static constexpr int kMaxParts = 8;
   static int PartsFor(int32_t rows) { return std::clamp(rows / 32, 1, kMaxParts); }
@@ -753,7 +754,7 @@ class CameraModule final : public StatefulModule<CameraModuleState> {
     const double speed_pxps = f_px * v_C.head<2>().norm() / h_m + r_px * std::abs(v_C.z()) / h_m +
                               f_px * w_C.head<2>().norm() + r_px * std::abs(w_C.z());
     const double n = std::ceil(speed_pxps * exposure_s / p_.blur_px_per_sample);
-    return static_cast<int32_t>(std::clamp(n, 1.0, static_cast<double>(p_.blur_samples)));
+    return static_cast<int32_t>(std::clamp(n, 1.0, static_cast<double>(std::min(p_.blur_samples, kMaxSamples))));
   }
 
  private:
