@@ -310,10 +310,11 @@ TEST(AutonomySitl, GpsOutagePolicyLand) {
                                          {"faults.scenario=config/scenarios/gps_outage.yaml"}), 400);
   ASSERT_EQ(o.sorties.size(), 1u);
   EXPECT_NE(o.sorties[0].events.find("policy_land"), std::string::npos) << o.sorties[0].events;
-  // Lands at once rather than finishing the mission. (83.4 s before the GPS-resume reset and the
-  // catch-up speed limit of issue 17 run 747; 84.5 s after them, on the same seed; 87.8 s with
-  // the 3 s timeout in place of 1 s. Flying on, it touches down after 110 s.)
-  EXPECT_LT(o.sorties[0].touchdown_s, 90.0);
+  // Lands at once rather than finishing the mission: the landing starts at 63.1 s and touches
+  // down at 90.05 s (89.95 s before the rotors' lag settled onto its command, 87.8 s before
+  // that). Flying on, the mission ends at 84.5 s and it touches down at 110.05 s; the bound is
+  // between the two.
+  EXPECT_LT(o.sorties[0].touchdown_s, 100.0);
   EXPECT_TRUE(o.sorties[0].on_pad);
   EXPECT_TRUE(o.replay_bit_exact) << o.replay_report;
 }

@@ -40,6 +40,12 @@ struct Reflection<sim::VehicleParams> {
     v(13, "ground_stiffness_npm", s.ground_stiffness_npm, {.unit = "N/m", .min = 100, .max = 1e5});
     v(14, "ground_damping_nspm", s.ground_damping_nspm, {.unit = "N s/m", .min = 0, .max = 1e4});
     v(15, "friction_mu", s.friction_mu, {.min = 0, .max = 2});
+    v(16, "static_speed_mps", s.static_speed_mps, {.unit = "m/s", .min = 0, .max = 0.01,
+        .doc = "static friction holds a vehicle on its legs, rotors stopped, slower than this (0: never)"});
+    v(17, "static_rate_radps", s.static_rate_radps, {.unit = "rad/s", .min = 0, .max = 0.01,
+        .doc = "... and turning slower than this"});
+    v(18, "static_hold_s", s.static_hold_s, {.unit = "s", .min = 0, .max = 10,
+        .doc = "... for this long"});
   }
 };
 
@@ -64,6 +70,8 @@ struct Reflection<sim::VehicleState> {
     v(2, "rotor_radps", s.rotor_radps, {.unit = "rad/s"});
     v(3, "leg_contact", s.leg_contact);
     v(4, "specific_force_B_mps2", s.specific_force_B_mps2, {.unit = "m/s^2"});
+    v(5, "held", s.held, {.doc = "held still by static friction"});
+    v(6, "still_s", s.still_s, {.unit = "s"});
   }
 };
 

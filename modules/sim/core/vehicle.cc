@@ -133,12 +133,29 @@ double RotorSpeedForThrust(const VehicleParams& p, double t_n) {
 }
 
 void StepVehicle(const VehicleParams& p, double dt, const VehicleInputs& in, VehicleState* s) {
+  bool rotors_idle = true;
+  for (int i = 0; i < 4; ++i) {
+    rotors_idle = rotors_idle && s->rotor_radps[i] == 0.0 &&
+                  std::clamp(in.rotor_cmd_radps[i], 0.0, p.rotor_max_radps) == 0.0;
+  }
+  const bool pushed = !(in.force_ext_W_n.array() == 0.0).all();
+  if (s->held) {
+    if (rotors_idle && !pushed) return;
+    s->held = false;
+    s->still_s = 0.0;
+  }
   double rotor_sum = 0.0;
   for (int i = 0; i < 4; ++i) {
     const double cmd = std::clamp(in.rotor_cmd_radps[i], 0.0, p.rotor_max_radps);
     const double tau = cmd > s->rotor_radps[i] ? p.rotor_tau_up_s : p.rotor_tau_down_s;
     // At its command (a rotor at rest, say) the lag adds +0: skipped, the same bits.
-    if (cmd != s->rotor_radps[i]) s->rotor_radps[i] += (1.0 - dmath::Exp(-dt / tau)) * (cmd - s->rotor_radps[i]);
+    if (cmd != s->rotor_radps[i]) {
+      s->rotor_radps[i] += (1.0 - dmath::Exp(-dt / tau)) * (cmd - s->rotor_radps[i]);
+      // The first-order lag alone never arrives: a rotor commanded to stop ran on at 1e-323
+      // rad/s, in denormals, from every landing to the next take-off. Within a milliradian per
+      // second (thrust below 1e-11 N) it is at its command.
+      if (std::abs(cmd - s->rotor_radps[i]) < kRotorSettledRadps) s->rotor_radps[i] = cmd;
+    }
     rotor_sum += s->rotor_radps[i];
   }
   Eigen::Vector3d f_B, tau_B;
@@ -162,6 +179,22 @@ void StepVehicle(const VehicleParams& p, double dt, const VehicleInputs& in, Veh
   s->body = next;
   Eigen::Vector3d f_legs, tau_legs;
   LegWrench(p, s->body, &f_legs, &tau_legs, &s->leg_contact);
+
+  // Static friction. What the regularised friction leaves (a slip under its 1e-9 m/s cut-off,
+  // the springs' last 1e-15 m/s) would never end; a real vehicle on a pad is still.
+  const bool on_legs = std::all_of(s->leg_contact.begin(), s->leg_contact.end(), [](bool c) { return c; });
+  if (rotors_idle && !pushed && on_legs && s->body.v_W_mps.norm() < p.static_speed_mps &&
+      s->body.omega_B_radps.norm() < p.static_rate_radps) {
+    s->still_s += dt;
+    if (s->still_s >= p.static_hold_s) {
+      s->held = true;
+      s->body.v_W_mps.setZero();
+      s->body.omega_B_radps.setZero();
+      s->specific_force_B_mps2 = s->body.q_WB.conjugate() * Eigen::Vector3d(0, 0, p.gravity_mps2);
+    }
+  } else {
+    s->still_s = 0.0;
+  }
 }
 
 double MechanicalEnergy(const VehicleParams& p, const RigidState& s) {

@@ -12,7 +12,8 @@
 // Rotor i sits at r_i in B; thrust T_i = k_T ω_i² along +z_B, reaction torque s_i k_M T_i about
 // z_B. Rotor drag (Faessler 2018): f_drag_B = −c_d (Σ ω_i) (v_rel_B,x, v_rel_B,y, 0), v_rel = v − wind.
 // Legs: four contact points; each penetrating the ground (z < 0) gets a spring-damper normal
-// force and regularised Coulomb friction.
+// force and regularised Coulomb friction. A vehicle come to rest on its legs with the rotors
+// stopped is held by static friction: its state stands still until a rotor or a push moves it.
 #pragma once
 
 #include <array>
@@ -41,6 +42,13 @@ struct VehicleParams {
   double ground_stiffness_npm = 3000.0;
   double ground_damping_nspm = 60.0;
   double friction_mu = 0.6;
+  // Static friction: a vehicle on all four legs with its rotors stopped, slower than
+  // static_speed_mps and static_rate_radps for static_hold_s, is held still until a rotor is
+  // commanded or a force pushes it (the regularised friction alone let it creep on at under
+  // 1e-9 m/s, the slip its regularisation leaves unresisted).
+  double static_speed_mps = 1e-4;
+  double static_rate_radps = 1e-4;
+  double static_hold_s = 0.2;
 };
 
 struct RigidState {
@@ -55,6 +63,8 @@ struct VehicleState {
   std::array<double, 4> rotor_radps{};
   std::array<bool, 4> leg_contact{};
   Eigen::Vector3d specific_force_B_mps2 = Eigen::Vector3d::Zero();  // what an IMU at the CoM feels
+  bool held = false;    // static friction holds it (VehicleParams::static_*)
+  double still_s = 0.0;  // how long it has met the holding conditions
 };
 
 struct VehicleInputs {
@@ -81,6 +91,10 @@ void RotorWrench(const VehicleParams& p, const std::array<double, 4>& radps,
 
 // Rotor speed that makes thrust t_n, clamped to the speed range.
 double RotorSpeedForThrust(const VehicleParams& p, double t_n);
+
+// A rotor this close to its commanded speed is at it (the first-order lag alone only
+// approaches it).
+inline constexpr double kRotorSettledRadps = 1e-3;
 
 void StepVehicle(const VehicleParams& p, double dt_s, const VehicleInputs& in, VehicleState* s);
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -14,6 +15,14 @@ VehicleState Airborne(double z) {
   VehicleState s;
   s.body.p_WB_m = {0, 0, z};
   return s;
+}
+
+// Bit-equality of two rigid states, field by field (never over padding).
+bool SameBits(const RigidState& a, const RigidState& b) {
+  return std::memcmp(a.p_WB_m.data(), b.p_WB_m.data(), sizeof(double) * 3) == 0 &&
+         std::memcmp(a.v_W_mps.data(), b.v_W_mps.data(), sizeof(double) * 3) == 0 &&
+         std::memcmp(a.q_WB.coeffs().data(), b.q_WB.coeffs().data(), sizeof(double) * 4) == 0 &&
+         std::memcmp(a.omega_B_radps.data(), b.omega_B_radps.data(), sizeof(double) * 3) == 0;
 }
 
 // The contact model in Eigen's vector form, as it was written before LegWrench went to scalars.
@@ -136,6 +145,85 @@ TEST(VehicleTest, DroppedFromTwentyCentimetresSettlesOnItsLegs) {
   const double z_rest = p.leg_height_m - p.mass_kg * p.gravity_mps2 / (4 * p.ground_stiffness_npm);
   EXPECT_NEAR(s.body.p_WB_m.z(), z_rest, 1e-4);
   EXPECT_NEAR(s.specific_force_B_mps2.z(), p.gravity_mps2, 1e-3);  // resting reads +g
+}
+
+// Static friction: a landed vehicle comes to be held, and a held one stands still to the bit
+// (the pad phase of a campaign skips its dynamics) until a rotor or a push moves it.
+TEST(VehicleTest, ALandedVehicleIsHeldStillUntilARotorOrAPushMovesIt) {
+  VehicleParams p;
+  VehicleState s = Airborne(p.leg_height_m + 0.2);
+  s.body.v_W_mps = {0.3, -0.2, 0.0};  // lands sliding
+  s.body.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 1, 0).normalized()));
+  s.rotor_radps = {300, 300, 300, 300};  // spinning down, commanded to stop
+  VehicleInputs in;
+  int held_at = -1;
+  for (int k = 0; k < 6000 && held_at < 0; ++k) {
+    StepVehicle(p, 1e-3, in, &s);
+    if (s.held) held_at = k;
+  }
+  ASSERT_GE(held_at, 0) << "never came to rest";
+  EXPECT_GT(held_at, static_cast<int>(p.static_hold_s * 1000));
+  for (double w : s.rotor_radps) EXPECT_EQ(w, 0.0);  // the lag arrives
+  EXPECT_EQ(s.body.v_W_mps, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.body.omega_B_radps, Eigen::Vector3d::Zero());
+  EXPECT_NEAR((s.body.q_WB.conjugate() * Eigen::Vector3d::UnitZ()).dot(s.specific_force_B_mps2), p.gravity_mps2, 1e-12);
+
+  // Held: a thousand steps change no bit, whatever the wind (rotor drag needs turning rotors).
+  const VehicleState rest = s;
+  in.wind_W_mps = {8, -3, 1};
+  for (int k = 0; k < 1000; ++k) StepVehicle(p, 1e-3, in, &s);
+  EXPECT_TRUE(SameBits(s.body, rest.body));
+  EXPECT_TRUE(s.held);
+
+  // Without the hold the same state creeps on: what the hold removes.
+  VehicleParams no_hold = p;
+  no_hold.static_speed_mps = 0.0;
+  VehicleState creeping = rest;
+  creeping.held = false;
+  creeping.body.v_W_mps = {5e-10, 0, 0};  // below the regularised friction's 1e-9 m/s cut-off
+  for (int k = 0; k < 1000; ++k) StepVehicle(no_hold, 1e-3, in, &creeping);
+  EXPECT_FALSE(creeping.held);
+  EXPECT_NE(creeping.body.p_WB_m.x(), rest.body.p_WB_m.x());
+
+  // A push wakes it, and it moves.
+  VehicleState pushed = rest;
+  in.force_ext_W_n = {5, 0, 0};
+  StepVehicle(p, 1e-3, in, &pushed);
+  EXPECT_FALSE(pushed.held);
+  EXPECT_GT(pushed.body.v_W_mps.x(), 0.0);
+  in.force_ext_W_n.setZero();
+
+  // Rotors wake it, and it lifts off as an unheld vehicle in the same state would.
+  VehicleState woken = rest, free = rest;
+  free.held = false;
+  free.still_s = 0.0;
+  in.rotor_cmd_radps = {700, 700, 700, 700};
+  for (int k = 0; k < 1500; ++k) {
+    StepVehicle(p, 1e-3, in, &woken);
+    StepVehicle(p, 1e-3, in, &free);
+  }
+  EXPECT_FALSE(woken.held);
+  EXPECT_TRUE(SameBits(woken.body, free.body));
+  EXPECT_GT(woken.body.p_WB_m.z(), rest.body.p_WB_m.z() + 0.5);
+}
+
+// A tilted vehicle on three legs, or one still sliding, is not held.
+TEST(VehicleTest, TheHoldNeedsAllFourLegsAndNoMotion) {
+  VehicleParams p;
+  VehicleState s = Airborne(p.leg_height_m - 0.005);
+  s.body.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitX()));  // one side up
+  s.body.omega_B_radps = {0.0, 0.0, 0.0};
+  VehicleInputs in;
+  StepVehicle(p, 1e-3, in, &s);
+  EXPECT_FALSE(std::all_of(s.leg_contact.begin(), s.leg_contact.end(), [](bool c) { return c; }));
+  for (int k = 0; k < 5; ++k) StepVehicle(p, 1e-3, in, &s);
+  EXPECT_FALSE(s.held);
+  EXPECT_EQ(s.still_s, 0.0);
+
+  VehicleState sliding = Airborne(p.leg_height_m - p.mass_kg * p.gravity_mps2 / (4 * p.ground_stiffness_npm));
+  sliding.body.v_W_mps = {1.0, 0, 0};
+  for (int k = 0; k < 100; ++k) StepVehicle(p, 1e-3, in, &sliding);
+  EXPECT_FALSE(sliding.held);
 }
 
 TEST(VehicleTest, RotorDragOpposesAirspeedAndWindPushes) {
