@@ -502,16 +502,21 @@ void Graph::Step(int64_t tick, GroupProbe* probe) {
     Group& grp = groups_[gi];
     if (!grp.clock.Advance(tick)) continue;
     const TickContext ctx{tick, TickToNs(tick), grp.clock.last_dt_ns(), grp.clock.rate_hz()};
-    if (probe) probe->BeginGroup(static_cast<int>(gi));
+    const int g = static_cast<int>(gi);
+    if (probe) probe->BeginGroup(g);
+    GroupProbe* const member_probe = probe && probe->TimesMembers(g) ? probe : nullptr;
     for (size_t k = 0; k < grp.members.size(); ++k) {
       const int job = grp.member_job[k];
+      if (job == -2) continue;
+      if (member_probe) member_probe->BeginMember(g, static_cast<int>(k));
       if (job == -1) {
         grp.members[k]->Step(ctx);
-      } else if (job >= 0) {
+      } else {
         ReleaseJob(*let_jobs_[job], ctx);
       }
+      if (member_probe) member_probe->EndMember(g, static_cast<int>(k));
     }
-    if (probe) probe->EndGroup(static_cast<int>(gi));
+    if (probe) probe->EndGroup(g);
   }
   for (auto& [src, copy] : latches_) {
     if (src->seq() != copy->seq()) copy->CopyFrom(*src);

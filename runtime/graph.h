@@ -33,6 +33,11 @@ class GroupProbe {
   virtual ~GroupProbe() = default;
   virtual void BeginGroup(int group) = 0;
   virtual void EndGroup(int group) = 0;
+  // Whether to time each member of `group` too (BeginMember/EndMember around its Step or its
+  // LET job's release; `member` indexes Group::members).
+  virtual bool TimesMembers(int /*group*/) const { return false; }
+  virtual void BeginMember(int /*group*/, int /*member*/) {}
+  virtual void EndMember(int /*group*/, int /*member*/) {}
 };
 
 struct GraphSnapshot {

@@ -7,6 +7,7 @@
 #include <sys/mman.h>
 #include <time.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -36,6 +37,17 @@ class Timer final : public GroupProbe {
   int64_t tick = 0;
   int64_t last_20hz_end_ns = 0;  // when the 20 Hz group last finished on the tick thread
   void BeginGroup(int) override { start_ = NowNs(); }
+  bool TimesMembers(int g) const override { return !(*groups_)[g].members.empty(); }
+  void BeginMember(int, int) override { member_start_ = NowNs(); }
+  void EndMember(int g, int m) override {
+    const int64_t d = NowNs() - member_start_;
+    MemberTiming& t = (*groups_)[g].members[m];
+    t.sum_ns += d;
+    if (d > t.max_ns) {
+      t.max_ns = d;
+      t.max_tick = tick;
+    }
+  }
   void EndGroup(int g) override {
     const int64_t end = NowNs();
     const int64_t d = end - start_;
@@ -53,6 +65,7 @@ class Timer final : public GroupProbe {
   std::vector<GroupTiming>* groups_;
   const RealtimeOptions* opt_;
   int64_t start_ = 0;
+  int64_t member_start_ = 0;
 };
 
 }  // namespace
@@ -127,6 +140,21 @@ std::string RealtimeReport::Format() const {
                   static_cast<double>(g.exec.max_ns()) / 1000.0, Us(g.budget_ns).c_str(),
                   static_cast<long long>(g.overruns));
     os << line;
+    // The slowest members by their longest run: what held the tick thread.
+    std::vector<const MemberTiming*> by_max;
+    for (const auto& m : g.members) {
+      if (m.max_tick >= 0) by_max.push_back(&m);
+    }
+    std::sort(by_max.begin(), by_max.end(), [](const MemberTiming* a, const MemberTiming* b) {
+      return a->max_ns > b->max_ns || (a->max_ns == b->max_ns && a->name < b->name);
+    });
+    if (by_max.size() > 4) by_max.resize(4);
+    for (const MemberTiming* m : by_max) {
+      std::snprintf(line, sizeof line, "    %-22s max %8.1f us (tick %lld), mean %.1f us\n", m->name.c_str(),
+                    static_cast<double>(m->max_ns) / 1000.0, static_cast<long long>(m->max_tick),
+                    g.fires > 0 ? static_cast<double>(m->sum_ns) / 1000.0 / static_cast<double>(g.fires) : 0.0);
+      os << line;
+    }
   }
   return os.str();
 }
@@ -134,10 +162,14 @@ std::string RealtimeReport::Format() const {
 RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
                            const RealtimeOptions& options) {
   RealtimeReport r;
-  for (const auto& g : system.stack().groups()) {
+  const Graph& stack = system.stack();
+  for (const auto& g : stack.groups()) {
     GroupTiming t;
     t.rate_hz = g.clock.rate_hz();
     t.budget_ns = g.budget_ns;
+    if (t.rate_hz < 1000) {
+      for (int inst : g.member_instances) t.members.push_back({.name = stack.instances()[inst].name});
+    }
     r.groups.push_back(t);
   }
 

@@ -52,12 +52,23 @@ struct RealtimeOptions {
   std::function<bool()> stop;
 };
 
+// One member of a group (an instance, or a LET job's release), timed on the tick thread.
+struct MemberTiming {
+  std::string name;
+  int64_t sum_ns = 0;
+  int64_t max_ns = 0;
+  int64_t max_tick = -1;  // the tick of the longest
+};
+
 struct GroupTiming {
   int32_t rate_hz = 0;
   int64_t budget_ns = 0;
   int64_t fires = 0;
   int64_t overruns = 0;  // firings whose execution took longer than budget_ns
   LatencyHistogram exec;
+  // Groups slower than 1 kHz time each member too (which one held the tick thread); the 1 kHz
+  // group is not, to keep the clock reads off its path.
+  std::vector<MemberTiming> members;
 };
 
 struct RealtimeReport {

@@ -91,9 +91,11 @@ instances:
   - name: payload             # capture triggers at the route's capture waypoints; the pad camera on/off
     module: autonomy.payload
     rate_hz: 20
-  - name: trajectory
+  - name: trajectory       # LET: a plan took 2 ms on the tick thread in real time (roost run's report); outputs seen 5 ticks after release
     module: trajectory.generator
     rate_hz: 20
+    execution: let
+    deadline_ticks: 5
 
 connections:
   - {from: input.imu, to: estimator.imu}

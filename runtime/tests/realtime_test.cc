@@ -69,6 +69,59 @@ instances:
   EXPECT_FALSE(r.scheduling.empty());
 }
 
+// A module that computes for a few milliseconds per step (no clock: the work is the loop).
+class Grinder final : public Module {
+ public:
+  explicit Grinder(ModuleInit& init) { init.Declare("out", &out_); }
+  void Step(const TickContext& ctx) override {
+    volatile double x = 1.0;
+    for (int i = 0; i < 1'000'000; ++i) x = x * 1.0000001 + 1e-9;
+    out_.Write({ctx.tick + static_cast<int64_t>(x > 0)}, ctx);
+  }
+
+ private:
+  Output<Value> out_;
+};
+
+// Groups slower than 1 kHz time each member, so the report names what held the tick thread.
+TEST(RealtimeTest, TheSlowGroupsMembersAreTimedAndTheSlowestNamed) {
+  ModuleRegistry reg;
+  reg.Add({"test.ticker", "", &Make<Ticker>});
+  reg.Add({"test.grinder", "", &Make<Grinder>});
+  auto g = Graph::Build(ParseSchedule(R"(
+schedule: rt
+instances:
+  - {name: fast, module: test.ticker, rate_hz: 1000}
+  - {name: cheap, module: test.ticker, rate_hz: 20}
+  - {name: heavy, module: test.grinder, rate_hz: 20}
+)",
+                                      "rt.yaml"),
+                        reg);
+  NoInputs src;
+  System sys(g.get(), &src);
+  const RealtimeReport r = RunRealtime(sys, 0, 1000, RealtimeOptions{});
+  const std::string text = r.Format();
+  std::printf("%s", text.c_str());
+  ASSERT_EQ(r.groups.size(), 4u);  // 1 kHz, 200, 60 and 20 Hz
+  EXPECT_TRUE(r.groups[0].members.empty());  // the 1 kHz group: no clock reads per member
+  ASSERT_EQ(r.groups[3].rate_hz, 20);
+  ASSERT_EQ(r.groups[3].members.size(), 2u);
+  const MemberTiming& cheap = r.groups[3].members[0];
+  const MemberTiming& heavy = r.groups[3].members[1];
+  EXPECT_EQ(cheap.name, "cheap");
+  EXPECT_EQ(heavy.name, "heavy");
+  EXPECT_GE(cheap.max_tick, 0);
+  EXPECT_GE(heavy.max_tick, 0);
+  EXPECT_LT(heavy.max_tick, 1000);
+  // A million dependent multiply-adds against one write: a stall would have to last the
+  // whole run to turn this round.
+  EXPECT_GT(heavy.sum_ns, 10 * cheap.sum_ns);
+  const size_t h = text.find("    heavy"), c = text.find("    cheap");
+  ASSERT_NE(h, std::string::npos) << text;
+  ASSERT_NE(c, std::string::npos) << text;
+  EXPECT_LT(h, c) << "the slowest first";
+}
+
 TEST(LatencyHistogramTest, BucketsAndPercentiles) {
   LatencyHistogram h;
   for (int i = 0; i < 98; ++i) h.Add(5'000);
