@@ -4,13 +4,15 @@
 # (every job inline on the tick thread). Each run's digest chain is checked against a lockstep
 # `roost sim` of the same schedules and seed. Run it with nothing else on the machine.
 #
-#   scripts/let_realtime_compare.sh [BUILD_DIR] [SECONDS] [OUT_DIR]   (default: build 620 /tmp/let_compare)
+#   scripts/let_realtime_compare.sh [BUILD_DIR] [SECONDS] [OUT_DIR] [THREADS]
+#   (default: build 620 /tmp/let_compare 2; THREADS: the LET-on run's workers)
 #
 # takeoff_soc 0.6 gives five landings in 620 s (the default 0.9 charges for minutes between them).
 set -euo pipefail
 build=${1:-build}
 secs=${2:-620}
 out=${3:-/tmp/let_compare}
+threads=${4:-2}
 roost="$build/roost"
 common=(--seconds "$secs" --seed 1 --airframe-seed 1 --set health.takeoff_soc=0.6 --no-log)
 
@@ -41,5 +43,5 @@ run() {  # NAME THREADS SCHEDULE WORLD
   fi
 }
 
-run let_on 2 schedules/roost_stack.yaml schedules/world_6dof.yaml
+run let_on "$threads" schedules/roost_stack.yaml schedules/world_6dof.yaml
 run let_off 0 "$out/nolet/schedules/roost_stack.yaml" "$out/nolet/schedules/world_6dof.yaml"
