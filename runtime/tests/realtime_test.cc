@@ -31,10 +31,39 @@ struct NoInputs : InputSource {
   void Produce(int64_t, InputBoundary&) override {}
 };
 
-TEST(RealtimeTest, TwoSecondsAt1kHzReportsLatenessAndCounters) {
+// A module that computes for a few milliseconds per step (no clock: the work is the loop).
+class Grinder final : public Module {
+ public:
+  explicit Grinder(ModuleInit& init) { init.Declare("out", &out_); }
+  void Step(const TickContext& ctx) override {
+    volatile double x = 1.0;
+    for (int i = 0; i < 1'000'000; ++i) x = x * 1.0000001 + 1e-9;
+    out_.Write({ctx.tick + static_cast<int64_t>(x > 0)}, ctx);
+  }
+
+ private:
+  Output<Value> out_;
+};
+
+// Builds the schedule `yaml` (test.ticker and test.grinder instances) and runs it in real time.
+RealtimeReport RunSchedule(const char* yaml, int64_t ticks, const RealtimeOptions& opt) {
   ModuleRegistry reg;
   reg.Add({"test.ticker", "", &Make<Ticker>});
-  auto g = Graph::Build(ParseSchedule(R"(
+  reg.Add({"test.grinder", "", &Make<Grinder>});
+  auto g = Graph::Build(ParseSchedule(yaml, "rt.yaml"), reg);
+  NoInputs src;
+  System sys(g.get(), &src);
+  const RealtimeReport r = RunRealtime(sys, 0, ticks, opt);
+  std::printf("%s", r.Format().c_str());
+  return r;
+}
+
+TEST(RealtimeTest, TwoSecondsAt1kHzReportsLatenessAndCounters) {
+  RealtimeOptions opt;
+  opt.rt_priority = 10;  // granted or refused, the run must go on and say which
+  int status_lines = 0;
+  opt.status = [&](const std::string&) { ++status_lines; };
+  const RealtimeReport r = RunSchedule(R"(
 schedule: rt
 instances:
   - {name: a, module: test.ticker, rate_hz: 1000}
@@ -42,17 +71,8 @@ instances:
   - {name: c, module: test.ticker, rate_hz: 60}
   - {name: d, module: test.ticker, rate_hz: 20}
 )",
-                                                "rt.yaml"),
-                        reg);
-  NoInputs src;
-  System sys(g.get(), &src);
-  RealtimeOptions opt;
-  opt.rt_priority = 10;  // granted or refused, the run must go on and say which
-  int status_lines = 0;
-  opt.status = [&](const std::string&) { ++status_lines; };
-  const RealtimeReport r = RunRealtime(sys, 0, 2000, opt);
+                                       2000, opt);
   const std::string text = r.Format();
-  std::printf("%s", text.c_str());
   // Every header line whole (a 200-byte buffer once ran two of them together).
   EXPECT_NE(text.find("tick overruns (work past next deadline): "), std::string::npos) << text;
   EXPECT_NE(text.find("\nlateness (wake-up minus deadline)"), std::string::npos) << text;
@@ -69,39 +89,17 @@ instances:
   EXPECT_FALSE(r.scheduling.empty());
 }
 
-// A module that computes for a few milliseconds per step (no clock: the work is the loop).
-class Grinder final : public Module {
- public:
-  explicit Grinder(ModuleInit& init) { init.Declare("out", &out_); }
-  void Step(const TickContext& ctx) override {
-    volatile double x = 1.0;
-    for (int i = 0; i < 1'000'000; ++i) x = x * 1.0000001 + 1e-9;
-    out_.Write({ctx.tick + static_cast<int64_t>(x > 0)}, ctx);
-  }
-
- private:
-  Output<Value> out_;
-};
-
 // Groups slower than 1 kHz time each member, so the report names what held the tick thread.
 TEST(RealtimeTest, TheSlowGroupsMembersAreTimedAndTheSlowestNamed) {
-  ModuleRegistry reg;
-  reg.Add({"test.ticker", "", &Make<Ticker>});
-  reg.Add({"test.grinder", "", &Make<Grinder>});
-  auto g = Graph::Build(ParseSchedule(R"(
+  const RealtimeReport r = RunSchedule(R"(
 schedule: rt
 instances:
   - {name: fast, module: test.ticker, rate_hz: 1000}
   - {name: cheap, module: test.ticker, rate_hz: 20}
   - {name: heavy, module: test.grinder, rate_hz: 20}
 )",
-                                      "rt.yaml"),
-                        reg);
-  NoInputs src;
-  System sys(g.get(), &src);
-  const RealtimeReport r = RunRealtime(sys, 0, 1000, RealtimeOptions{});
+                                       1000, RealtimeOptions{});
   const std::string text = r.Format();
-  std::printf("%s", text.c_str());
   ASSERT_EQ(r.groups.size(), 4u);  // 1 kHz, 200, 60 and 20 Hz
   EXPECT_TRUE(r.groups[0].members.empty());  // the 1 kHz group: no clock reads per member
   ASSERT_EQ(r.groups[3].rate_hz, 20);
