@@ -133,10 +133,11 @@ double RotorSpeedForThrust(const VehicleParams& p, double t_n) {
 }
 
 void StepVehicle(const VehicleParams& p, double dt, const VehicleInputs& in, VehicleState* s) {
+  std::array<double, 4> cmd_radps;
   bool rotors_idle = true;
   for (int i = 0; i < 4; ++i) {
-    rotors_idle = rotors_idle && s->rotor_radps[i] == 0.0 &&
-                  std::clamp(in.rotor_cmd_radps[i], 0.0, p.rotor_max_radps) == 0.0;
+    cmd_radps[i] = std::clamp(in.rotor_cmd_radps[i], 0.0, p.rotor_max_radps);
+    rotors_idle = rotors_idle && s->rotor_radps[i] == 0.0 && cmd_radps[i] == 0.0;
   }
   const bool pushed = !(in.force_ext_W_n.array() == 0.0).all();
   if (s->held) {
@@ -146,7 +147,7 @@ void StepVehicle(const VehicleParams& p, double dt, const VehicleInputs& in, Veh
   }
   double rotor_sum = 0.0;
   for (int i = 0; i < 4; ++i) {
-    const double cmd = std::clamp(in.rotor_cmd_radps[i], 0.0, p.rotor_max_radps);
+    const double cmd = cmd_radps[i];
     const double tau = cmd > s->rotor_radps[i] ? p.rotor_tau_up_s : p.rotor_tau_down_s;
     // At its command (a rotor at rest, say) the lag adds +0: skipped, the same bits.
     if (cmd != s->rotor_radps[i]) {
