@@ -8,6 +8,8 @@ function(roost_test name)
   if(NOT _labels)
     set(_labels unit)
   endif()
+  # TIMEOUT: a hung test fails by name in 10 min (the slowest takes about 30 s) instead of
+  # holding CI until its limit.
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                       PROPERTIES LABELS "${_labels}" DISCOVERY_TIMEOUT 60)
+                       PROPERTIES LABELS "${_labels}" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endfunction()

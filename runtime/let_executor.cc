@@ -17,7 +17,8 @@ LetExecutor::~LetExecutor() {
   for (int i = 0; i < registered_; ++i) Wait(i);
   stop_.store(true, std::memory_order_release);
   // Wake every sleeper: they wait for head_ to change. The ring is empty (every job was waited
-  // for), so a woken worker finds stop_ set before it looks at the ring.
+  // for); a worker that reads the bumped head_ sees stop_ set, and RunOneQueued checks it after
+  // its read of head_, so no one takes the bump for released jobs.
   head_.fetch_add(1u << 31, std::memory_order_acq_rel);
   head_.notify_all();
   for (auto& t : workers_) t.join();
@@ -120,6 +121,10 @@ void LetExecutor::RunClaimed(Slot& s) {
 bool LetExecutor::RunOneQueued(bool from_worker) {
   for (;;) {
     const uint32_t h = head_.load(std::memory_order_acquire);
+    // The destructor's wake-up moves head_ by 2^31 with no job behind it, after setting stop_;
+    // a head_ read from that bump sees stop_ set (acquire), and must not be taken for work: a
+    // worker that did walked 2^31 stale entries, then slept on a head_ that never moved again.
+    if (stop_.load(std::memory_order_acquire)) return false;
     uint32_t t = tail_.load(std::memory_order_relaxed);
     if (t == h) return false;
     const int id = ring_[t % kMaxJobs].load(std::memory_order_relaxed);

@@ -36,8 +36,11 @@ run_tests() {
   for t in "$@"; do
     bin=$(find "$d" -name "$t" -type f -perm -u+x | head -1)
     if [[ -z "$bin" ]]; then echo "$label: $t not built" >&2; fail=1; continue; fi
-    if ! "$bin" > "$d.$t.log" 2>&1; then
-      echo "$label: $t FAILED" >&2
+    # A bound on each binary (they take 1-20 s): a hang fails here by name, not at CI's limit.
+    local rc=0
+    timeout 900 "$bin" > "$d.$t.log" 2>&1 || rc=$?
+    if (( rc != 0 )); then
+      echo "$label: $t FAILED (exit $rc; 124 is the 900 s bound)" >&2
       tail -60 "$d.$t.log" >&2
       fail=1
     else

@@ -427,5 +427,20 @@ TEST(LetTest, AJobThatThrowsOnAWorkerIsCountedAndFinishes) {
   EXPECT_EQ(ex.stats().exceptions, 1);
 }
 
+// Shutting down right after a job finished: a worker back from that job, past its stop check
+// but not yet at the ring, must not take the destructor's wake-up for released work. (It once
+// did: it walked 2^31 stale ring entries, then slept on a head that never moved again, and the
+// destructor's join hung; seen about once in 15 runs of this file under ASan.)
+TEST(LetTest, DestroyingRightAfterAJobNeverStrandsAWorker) {
+  for (int round = 0; round < 3000; ++round) {
+    LetExecutor ex(2);
+    int runs = 0;
+    const int id = ex.Register([](void* arg) { ++*static_cast<int*>(arg); }, &runs);
+    ex.Release(id);
+    ex.Wait(id);
+    ASSERT_EQ(runs, 1) << "round " << round;
+  }
+}
+
 }  // namespace
 }  // namespace roost
