@@ -2,14 +2,17 @@
 
 #include "runtime/wall_clock.h"
 
+#include <dirent.h>
 #include <sched.h>
 #include <sys/prctl.h>
 #include <sys/mman.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 
@@ -35,7 +38,7 @@ class Timer final : public GroupProbe {
  public:
   Timer(std::vector<GroupTiming>* g, const RealtimeOptions* o) : groups_(g), opt_(o) {}
   int64_t tick = 0;
-  int64_t last_20hz_end_ns = 0;  // when the 20 Hz group last finished on the tick thread
+  int64_t tick_20hz_ns = 0;  // how long the 20 Hz group ran in this tick (0: it did not fire)
   void BeginGroup(int) override { start_ = NowNs(); }
   bool TimesMembers(int g) const override { return !(*groups_)[g].members.empty(); }
   void BeginMember(int, int) override { member_start_ = NowNs(); }
@@ -52,7 +55,7 @@ class Timer final : public GroupProbe {
     const int64_t end = NowNs();
     const int64_t d = end - start_;
     GroupTiming& t = (*groups_)[g];
-    if (t.rate_hz == 20) last_20hz_end_ns = end;
+    if (t.rate_hz == 20) tick_20hz_ns += d;
     ++t.fires;
     t.exec.Add(d);
     if (d > t.budget_ns) {
@@ -67,6 +70,57 @@ class Timer final : public GroupProbe {
   int64_t start_ = 0;
   int64_t member_start_ = 0;
 };
+
+// Lists the CPUs of `set` as "0,2-3".
+std::string CpuList(const cpu_set_t& set) {
+  std::string out;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (!CPU_ISSET(c, &set)) continue;
+    int e = c;
+    while (e + 1 < CPU_SETSIZE && CPU_ISSET(e + 1, &set)) ++e;
+    if (!out.empty()) out += ",";
+    out += e == c ? std::to_string(c) : std::to_string(c) + "-" + std::to_string(e);
+    c = e;
+  }
+  return out;
+}
+
+// Puts the calling (tick) thread on `cpu` alone and every other thread of the process on the
+// rest of the CPUs it may use; says what it did, or why not.
+std::string PinTickThread(int cpu) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) {
+    return std::string("any CPU (sched_getaffinity: ") + std::strerror(errno) + ")";
+  }
+  if (cpu >= CPU_SETSIZE || !CPU_ISSET(cpu, &allowed) || CPU_COUNT(&allowed) < 2) {
+    return "any CPU (tick CPU " + std::to_string(cpu) + " refused: the process may use CPUs " +
+           CpuList(allowed) + ", and the tick thread needs one of them to itself)";
+  }
+  cpu_set_t rest = allowed;
+  CPU_CLR(cpu, &rest);
+  const pid_t self = static_cast<pid_t>(gettid());
+  int moved = 0, refused = 0;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (const dirent* e = readdir(d)) {
+      const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+      if (tid <= 0 || tid == self) continue;
+      if (sched_setaffinity(tid, sizeof rest, &rest) == 0) ++moved;
+      else ++refused;
+    }
+    closedir(d);
+  }
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(cpu, &one);
+  if (sched_setaffinity(0, sizeof one, &one) != 0) {
+    return std::string("any CPU (sched_setaffinity: ") + std::strerror(errno) + ")";
+  }
+  std::string out = "tick thread on CPU " + std::to_string(cpu) + ", " + std::to_string(moved) +
+                    " other thread(s) on CPUs " + CpuList(rest);
+  if (refused > 0) out += " (" + std::to_string(refused) + " refused)";
+  return out;
+}
 
 }  // namespace
 
@@ -115,20 +169,23 @@ std::string RealtimeReport::Format() const {
   char line[1024];  // the header is three lines; 200 bytes cut the third mid-word (issue 19)
   std::snprintf(line, sizeof line,
                 "real-time run: %lld ticks in %.3f s wall (%.4f s simulated)\n"
-                "scheduling: %s; memory: %s\n"
+                "scheduling: %s; memory: %s; placement: %s\n"
                 "missed ticks (started > 1 period late): %lld; tick overruns (work past next "
                 "deadline): %lld\n",
                 static_cast<long long>(ticks), static_cast<double>(wall_ns) * 1e-9,
                 static_cast<double>(ticks) * 1e-3, scheduling.c_str(), memory_lock.c_str(),
+                placement.empty() ? "any CPU" : placement.c_str(),
                 static_cast<long long>(missed_ticks), static_cast<long long>(tick_overruns));
   os << line;
   std::snprintf(line, sizeof line,
                 "lateness p99 <= %s, p99.9 <= %s; ticks started > %s late: %lld during 20 Hz work on "
-                "the tick thread (%lld ticks), %lld while a LET job ran on a worker (%lld ticks), "
-                "%lld otherwise\n",
+                "the tick thread (%lld ticks), %lld with the tick thread still in an earlier tick (%lld ticks), "
+                "%lld while a LET job ran on a worker (%lld ticks), %lld otherwise\n",
                 Us(lateness.Percentile(0.99)).c_str(), Us(lateness.Percentile(0.999)).c_str(),
                 Us(kLateNs).c_str(), static_cast<long long>(late_during_20hz_inline),
-                static_cast<long long>(ticks_during_20hz_inline), static_cast<long long>(late_during_let),
+                static_cast<long long>(ticks_during_20hz_inline),
+                static_cast<long long>(late_during_tick_work),
+                static_cast<long long>(ticks_during_tick_work), static_cast<long long>(late_during_let),
                 static_cast<long long>(ticks_during_let), static_cast<long long>(late_idle));
   os << line;
   os << lateness.Format("lateness (wake-up minus deadline)");
@@ -190,6 +247,8 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
                         : std::string("not locked (mlockall: ") + std::strerror(errno) + ")";
   }
 
+  if (options.tick_cpu >= 0) r.placement = PinTickThread(options.tick_cpu);
+
   // The default 50 us timer slack would show up as lateness on every tick.
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
 
@@ -198,6 +257,10 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
   int64_t next_status = start + kNsPerSecond;
   int64_t next_stop_check = start + kNsPerSecond;
   int64_t stat_missed = 0, stat_overruns = 0;
+  int64_t last_end = 0;
+  // Why the tick thread is still at work at the next deadline: a backlog keeps the cause of the
+  // tick that began it (the 20 Hz group, or the rest of that tick's work).
+  enum class Busy { kNo, k20Hz, kOther } busy_cause = Busy::kNo;
   for (int64_t k = 0; k < count; ++k) {
     const int64_t deadline = start + k * kNsPerTick;
     int64_t now = NowNs();
@@ -208,22 +271,40 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     const int64_t late = now - deadline;
     r.lateness.Add(late);
     if (late > kNsPerTick) ++r.missed_ticks;
-    // Who held this tick up: the 20 Hz group still running on this thread at the deadline, or a
-    // LET job running on a worker (the tick thread was free: lateness there is the machine's).
-    const bool inline_20hz = timer.last_20hz_end_ns > deadline;
-    const bool let_busy = !inline_20hz && options.let_busy && options.let_busy();
+    // Who held this tick up: this thread itself, still in the last tick at the deadline (its
+    // 20 Hz group, or the rest: the world's step, releases, publications), or, with this thread
+    // asleep at the deadline, a LET job on a worker, or nothing (the machine's own lateness).
+    const bool backlog = last_end > deadline;
+    const bool inline_20hz = backlog && busy_cause == Busy::k20Hz;
+    const bool tick_work = backlog && busy_cause != Busy::k20Hz;
+    const bool let_busy = !backlog && options.let_busy && options.let_busy();
     r.ticks_during_20hz_inline += inline_20hz;
+    r.ticks_during_tick_work += tick_work;
     r.ticks_during_let += let_busy;
     if (late > RealtimeReport::kLateNs) {
       if (inline_20hz) ++r.late_during_20hz_inline;
+      else if (tick_work) ++r.late_during_tick_work;
       else if (let_busy) ++r.late_during_let;
       else ++r.late_idle;
     }
 
     timer.tick = first_tick + k;
+    timer.tick_20hz_ns = 0;
     system.Step(first_tick + k, &timer);
 
     const int64_t end = NowNs();
+    last_end = end;
+    if (end > deadline + kNsPerTick) {
+      // A tick of a backlog that took no more than a period itself carries the backlog's cause;
+      // otherwise this tick's own work is the cause: its 20 Hz group if the tick would have
+      // ended in time without it.
+      const int64_t exec = end - now;
+      if (!backlog || exec > kNsPerTick) {
+        const bool by_20hz = timer.tick_20hz_ns > 0 && (backlog ? exec - timer.tick_20hz_ns <= kNsPerTick
+                                                                : end - timer.tick_20hz_ns <= deadline + kNsPerTick);
+        busy_cause = by_20hz ? Busy::k20Hz : Busy::kOther;
+      }
+    }
     r.tick_exec.Add(end - now);
     if (end > deadline + kNsPerTick) ++r.tick_overruns;
     ++r.ticks;

@@ -47,6 +47,11 @@ struct RealtimeOptions {
   // Whether a LET job is running on a worker (the system's graphs); ticks started late while one
   // runs are counted apart from those late with the workers idle (what the VM does on its own).
   std::function<bool()> let_busy;
+  // >= 0: the tick thread runs on this CPU alone and every other thread of the process (LET
+  // workers, the log writer, I/O) on the others, so a worker never holds the tick thread's CPU
+  // when its deadline comes. What a run computes does not depend on it; LET jobs have one CPU
+  // fewer, so more of them may be published late.
+  int tick_cpu = -1;
   // Checked about once a second, with the status line: true ends the run early (a HIL peer
   // that closed its link). The ticks run so far are reported.
   std::function<bool()> stop;
@@ -77,18 +82,24 @@ struct RealtimeReport {
   int64_t tick_overruns = 0;  // ticks whose work ended after the next tick's deadline
   int64_t wall_ns = 0;
   LatencyHistogram lateness;  // wake-up time minus deadline
-  // Ticks started more than kLateNs late, split by what ran at their deadline: the 20 Hz group on
-  // the tick thread (its firing ended after the deadline), a LET job on a worker, or neither.
+  // Ticks started more than kLateNs late, split by what ran at their deadline: the tick thread's
+  // own work (the 20 Hz group, or the rest of the last tick: its end came after the deadline),
+  // or, with the tick thread asleep, a LET job on a worker, or nothing (the machine's own).
   static constexpr int64_t kLateNs = 200'000;
   int64_t late_during_20hz_inline = 0;
+  // The tick thread was still in an earlier tick at this deadline, not for 20 Hz work: the
+  // rest of its work (the world's step, releases, publications), or the machine preempting it.
+  int64_t late_during_tick_work = 0;
   int64_t late_during_let = 0;
   int64_t late_idle = 0;
   int64_t ticks_during_20hz_inline = 0;
+  int64_t ticks_during_tick_work = 0;
   int64_t ticks_during_let = 0;
   LatencyHistogram tick_exec;
   std::vector<GroupTiming> groups;
   std::string scheduling;     // what was granted: "SCHED_FIFO 50" or "SCHED_OTHER (…why…)"
   std::string memory_lock;
+  std::string placement;  // "tick thread on CPU 1, 3 other threads on CPUs 0" or why not
   std::string Format() const;
 };
 

@@ -4,8 +4,9 @@
 # (every job inline on the tick thread). Each run's digest chain is checked against a lockstep
 # `roost sim` of the same schedules and seed. Run it with nothing else on the machine.
 #
-#   scripts/let_realtime_compare.sh [BUILD_DIR] [SECONDS] [OUT_DIR] [THREADS]
-#   (default: build 620 /tmp/let_compare 2; THREADS: the LET-on run's workers)
+#   scripts/let_realtime_compare.sh [BUILD_DIR] [SECONDS] [OUT_DIR] [THREADS] [TICK_CPU]
+#   (default: build 620 /tmp/let_compare 2 -1; THREADS: the LET-on run's workers; TICK_CPU: both
+#   runs' --tick-cpu, -1 for any CPU)
 #
 # takeoff_soc 0.6 gives five landings in 620 s (the default 0.9 charges for minutes between them).
 set -euo pipefail
@@ -13,6 +14,7 @@ build=${1:-build}
 secs=${2:-620}
 out=${3:-/tmp/let_compare}
 threads=${4:-2}
+tick_cpu=${5:--1}
 roost="$build/roost"
 common=(--seconds "$secs" --seed 1 --airframe-seed 1 --set health.takeoff_soc=0.6 --no-log)
 
@@ -28,13 +30,13 @@ fi
 run() {  # NAME THREADS SCHEDULE WORLD
   local name=$1 threads=$2 schedule=$3 world=$4
   "$roost" run "${common[@]}" --schedule "$schedule" --world "$world" --threads "$threads" \
-    --rt-priority 80 --mlock > "$out/$name.run.txt" 2>&1
+    --rt-priority 80 --mlock --tick-cpu "$tick_cpu" > "$out/$name.run.txt" 2>&1
   "$roost" sim "${common[@]}" --schedule "$schedule" --world "$world" --quiet > "$out/$name.sim.txt" 2>&1
   local rc sc
   rc=$(grep -o 'output digest chain: [0-9a-f]*' "$out/$name.run.txt" | tail -1)
   sc=$(grep -o 'output digest chain: [0-9a-f]*' "$out/$name.sim.txt" | tail -1)
   echo "== $name (--threads $threads)"
-  grep -E '^(missed ticks|lateness p99|sorties landed|group|    |LET jobs)' "$out/$name.run.txt" || true
+  grep -E '^(scheduling|missed ticks|lateness p99|sorties landed|group|    |LET jobs)' "$out/$name.run.txt" || true
   sed -n '/^lateness (wake-up minus deadline)/,/^tick execution time/p' "$out/$name.run.txt" | sed '$d'
   if [[ -n "$rc" && "$rc" == "$sc" ]]; then
     echo "$rc, equal to the lockstep roost sim's"

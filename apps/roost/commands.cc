@@ -758,6 +758,10 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_option("--rt-priority", rt->rt_priority, "request SCHED_FIFO at this priority (1-99)")
       ->check(CLI::Range(0, 99));
   cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
+  cmd->add_option("--tick-cpu", rt->tick_cpu,
+                  "run the tick thread alone on this CPU and the LET workers, log writer and I/O threads on "
+                  "the others (-1: any CPU)")
+      ->capture_default_str();
   cmd->add_option("--mavlink", hil->url,
                   "fly against a HIL simulator (roost world serve) over MAVLink at this URL (tcp://127.0.0.1:4560 "
                   "or udp://...); side values and camera frames use the next two TCP ports");

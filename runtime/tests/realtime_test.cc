@@ -2,6 +2,10 @@
 // the machine's load decides the numbers; the test checks that they are measured and complete.
 #include "runtime/realtime.h"
 
+#include <sched.h>
+
+#include <thread>
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -118,6 +122,73 @@ instances:
   ASSERT_NE(h, std::string::npos) << text;
   ASSERT_NE(c, std::string::npos) << text;
   EXPECT_LT(h, c) << "the slowest first";
+}
+
+// A tick that starts late because the last tick's own work (here a 200 Hz member) ran past its
+// deadline is the tick thread's doing, not the machine's nor a worker's.
+TEST(RealtimeTest, LatenessAfterTheTickThreadsOwnLongWorkIsCountedAsSuch) {
+  const RealtimeReport r = RunSchedule(R"(
+schedule: rt
+instances:
+  - {name: fast, module: test.ticker, rate_hz: 1000}
+  - {name: heavy, module: test.grinder, rate_hz: 200}
+)",
+                                       200, RealtimeOptions{});
+  // 40 firings of a few milliseconds each: most of the ticks after one start late.
+  EXPECT_GE(r.ticks_during_tick_work, 20);
+  EXPECT_GE(r.late_during_tick_work, 20);
+  EXPECT_EQ(r.ticks_during_20hz_inline, 0);
+  EXPECT_EQ(r.ticks_during_let, 0);
+  EXPECT_LE(r.late_idle, r.late_during_tick_work);
+}
+
+// --tick-cpu: the tick thread alone on one CPU, every other thread on the rest, or a reason.
+TEST(RealtimeTest, TheTickThreadIsPinnedAloneOrTheReportSaysWhyNot) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  ASSERT_EQ(sched_getaffinity(0, sizeof allowed, &allowed), 0);
+  int first = -1;
+  for (int c = 0; c < CPU_SETSIZE && first < 0; ++c) {
+    if (CPU_ISSET(c, &allowed)) first = c;
+  }
+  const char* kYaml = R"(
+schedule: rt
+instances:
+  - {name: fast, module: test.ticker, rate_hz: 1000}
+)";
+  // Run on a thread of its own, so the pinning does not follow the rest of the tests.
+  RealtimeReport pinned, refused;
+  std::thread([&] {
+    RealtimeOptions opt;
+    opt.tick_cpu = first;
+    pinned = RunSchedule(kYaml, 20, opt);
+    cpu_set_t now;
+    CPU_ZERO(&now);
+    ASSERT_EQ(sched_getaffinity(0, sizeof now, &now), 0);
+    if (CPU_COUNT(&allowed) >= 2) {
+      EXPECT_EQ(CPU_COUNT(&now), 1);
+      EXPECT_TRUE(CPU_ISSET(first, &now));
+    }
+  }).join();
+  if (CPU_COUNT(&allowed) >= 2) {
+    EXPECT_EQ(pinned.placement.rfind("tick thread on CPU " + std::to_string(first) + ", ", 0), 0u)
+        << pinned.placement;
+    // This (main) thread was one of the others: it is off the tick CPU now; put it back.
+    cpu_set_t mine;
+    CPU_ZERO(&mine);
+    ASSERT_EQ(sched_getaffinity(0, sizeof mine, &mine), 0);
+    EXPECT_FALSE(CPU_ISSET(first, &mine));
+    ASSERT_EQ(sched_setaffinity(0, sizeof allowed, &allowed), 0);
+  } else {
+    EXPECT_NE(pinned.placement.find("refused"), std::string::npos) << pinned.placement;
+  }
+  std::thread([&] {
+    RealtimeOptions opt;
+    opt.tick_cpu = CPU_SETSIZE + 5;
+    refused = RunSchedule(kYaml, 20, opt);
+  }).join();
+  EXPECT_NE(refused.placement.find("refused"), std::string::npos) << refused.placement;
+  EXPECT_NE(refused.Format().find("placement: any CPU (tick CPU"), std::string::npos) << refused.Format();
 }
 
 TEST(LatencyHistogramTest, BucketsAndPercentiles) {
