@@ -4,8 +4,8 @@
 
 #include <dirent.h>
 #include <sched.h>
-#include <sys/prctl.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -105,8 +105,10 @@ std::string PinTickThread(int cpu) {
     while (const dirent* e = readdir(d)) {
       const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
       if (tid <= 0 || tid == self) continue;
-      if (sched_setaffinity(tid, sizeof rest, &rest) == 0) ++moved;
-      else ++refused;
+      if (sched_setaffinity(tid, sizeof rest, &rest) == 0)
+        ++moved;
+      else
+        ++refused;
     }
     closedir(d);
   }
@@ -148,8 +150,9 @@ std::string LatencyHistogram::Format(const std::string& title) const {
   std::ostringstream os;
   char line[160];
   // The title apart: a long one must not cut the numbers off.
-  std::snprintf(line, sizeof line, ": n=%lld mean=%.1f us max=%.1f us\n", static_cast<long long>(count_),
-                mean_ns() / 1000.0, static_cast<double>(max_) / 1000.0);
+  std::snprintf(line, sizeof line, ": n=%lld mean=%.1f us max=%.1f us\n",
+                static_cast<long long>(count_), mean_ns() / 1000.0,
+                static_cast<double>(max_) / 1000.0);
   os << title << line;
   int64_t lo = 0;
   for (size_t i = 0; i < buckets_.size(); ++i) {
@@ -177,16 +180,17 @@ std::string RealtimeReport::Format() const {
                 placement.empty() ? "any CPU" : placement.c_str(),
                 static_cast<long long>(missed_ticks), static_cast<long long>(tick_overruns));
   os << line;
-  std::snprintf(line, sizeof line,
-                "lateness p99 <= %s, p99.9 <= %s; ticks started > %s late: %lld during 20 Hz work on "
-                "the tick thread (%lld ticks), %lld with the tick thread still in an earlier tick (%lld ticks), "
-                "%lld while a LET job ran on a worker (%lld ticks), %lld otherwise\n",
-                Us(lateness.Percentile(0.99)).c_str(), Us(lateness.Percentile(0.999)).c_str(),
-                Us(kLateNs).c_str(), static_cast<long long>(late_during_20hz_inline),
-                static_cast<long long>(ticks_during_20hz_inline),
-                static_cast<long long>(late_during_tick_work),
-                static_cast<long long>(ticks_during_tick_work), static_cast<long long>(late_during_let),
-                static_cast<long long>(ticks_during_let), static_cast<long long>(late_idle));
+  std::snprintf(
+      line, sizeof line,
+      "lateness p99 <= %s, p99.9 <= %s; ticks started > %s late: %lld during 20 Hz work on "
+      "the tick thread (%lld ticks), %lld with the tick thread still in an earlier tick "
+      "(%lld ticks), %lld while a LET job ran on a worker (%lld ticks), %lld otherwise\n",
+      Us(lateness.Percentile(0.99)).c_str(), Us(lateness.Percentile(0.999)).c_str(),
+      Us(kLateNs).c_str(), static_cast<long long>(late_during_20hz_inline),
+      static_cast<long long>(ticks_during_20hz_inline),
+      static_cast<long long>(late_during_tick_work), static_cast<long long>(ticks_during_tick_work),
+      static_cast<long long>(late_during_let), static_cast<long long>(ticks_during_let),
+      static_cast<long long>(late_idle));
   os << line;
   os << lateness.Format("lateness (wake-up minus deadline)");
   os << tick_exec.Format("tick execution time");
@@ -207,9 +211,11 @@ std::string RealtimeReport::Format() const {
     });
     if (by_max.size() > 4) by_max.resize(4);
     for (const MemberTiming* m : by_max) {
-      std::snprintf(line, sizeof line, "    %-22s max %8.1f us (tick %lld), mean %.1f us\n", m->name.c_str(),
-                    static_cast<double>(m->max_ns) / 1000.0, static_cast<long long>(m->max_tick),
-                    g.fires > 0 ? static_cast<double>(m->sum_ns) / 1000.0 / static_cast<double>(g.fires) : 0.0);
+      std::snprintf(
+          line, sizeof line, "    %-22s max %8.1f us (tick %lld), mean %.1f us\n", m->name.c_str(),
+          static_cast<double>(m->max_ns) / 1000.0, static_cast<long long>(m->max_tick),
+          g.fires > 0 ? static_cast<double>(m->sum_ns) / 1000.0 / static_cast<double>(g.fires)
+                      : 0.0);
       os << line;
     }
   }
@@ -225,7 +231,8 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     t.rate_hz = g.clock.rate_hz();
     t.budget_ns = g.budget_ns;
     if (t.rate_hz < 1000) {
-      for (int inst : g.member_instances) t.members.push_back({.name = stack.instances()[inst].name});
+      for (int inst : g.member_instances)
+        t.members.push_back({.name = stack.instances()[inst].name});
     }
     r.groups.push_back(t);
   }
@@ -282,10 +289,14 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     r.ticks_during_tick_work += tick_work;
     r.ticks_during_let += let_busy;
     if (late > RealtimeReport::kLateNs) {
-      if (inline_20hz) ++r.late_during_20hz_inline;
-      else if (tick_work) ++r.late_during_tick_work;
-      else if (let_busy) ++r.late_during_let;
-      else ++r.late_idle;
+      if (inline_20hz)
+        ++r.late_during_20hz_inline;
+      else if (tick_work)
+        ++r.late_during_tick_work;
+      else if (let_busy)
+        ++r.late_during_let;
+      else
+        ++r.late_idle;
     }
 
     timer.tick = first_tick + k;
@@ -300,8 +311,9 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
       // ended in time without it.
       const int64_t exec = end - now;
       if (!backlog || exec > kNsPerTick) {
-        const bool by_20hz = timer.tick_20hz_ns > 0 && (backlog ? exec - timer.tick_20hz_ns <= kNsPerTick
-                                                                : end - timer.tick_20hz_ns <= deadline + kNsPerTick);
+        const bool by_20hz =
+            timer.tick_20hz_ns > 0 && (backlog ? exec - timer.tick_20hz_ns <= kNsPerTick
+                                               : end - timer.tick_20hz_ns <= deadline + kNsPerTick);
         busy_cause = by_20hz ? Busy::k20Hz : Busy::kOther;
       }
     }

@@ -19,9 +19,9 @@ namespace roost {
 // Log-spaced histogram of non-negative durations in nanoseconds.
 class LatencyHistogram {
  public:
-  static constexpr std::array<int64_t, 11> kUpperNs = {
-      10'000, 20'000, 50'000, 100'000, 200'000, 500'000,
-      1'000'000, 2'000'000, 5'000'000, 10'000'000, INT64_MAX};
+  static constexpr std::array<int64_t, 11> kUpperNs = {10'000,    20'000,     50'000,    100'000,
+                                                       200'000,   500'000,    1'000'000, 2'000'000,
+                                                       5'000'000, 10'000'000, INT64_MAX};
   void Add(int64_t ns);
   int64_t count() const { return count_; }
   int64_t max_ns() const { return max_; }
@@ -38,7 +38,7 @@ class LatencyHistogram {
 };
 
 struct RealtimeOptions {
-  int rt_priority = 0;     // > 0: request SCHED_FIFO at this priority
+  int rt_priority = 0;       // > 0: request SCHED_FIFO at this priority
   bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE)
   // Called about once per wall-clock second, outside the timed region, with a status line.
   std::function<void(const std::string&)> status;
@@ -97,7 +97,7 @@ struct RealtimeReport {
   int64_t ticks_during_let = 0;
   LatencyHistogram tick_exec;
   std::vector<GroupTiming> groups;
-  std::string scheduling;     // what was granted: "SCHED_FIFO 50" or "SCHED_OTHER (…why…)"
+  std::string scheduling;  // what was granted: "SCHED_FIFO 50" or "SCHED_OTHER (…why…)"
   std::string memory_lock;
   std::string placement;  // "tick thread on CPU 1, 3 other threads on CPUs 0" or why not
   std::string Format() const;

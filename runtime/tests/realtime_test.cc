@@ -104,7 +104,7 @@ instances:
 )",
                                        1000, RealtimeOptions{});
   const std::string text = r.Format();
-  ASSERT_EQ(r.groups.size(), 4u);  // 1 kHz, 200, 60 and 20 Hz
+  ASSERT_EQ(r.groups.size(), 4u);            // 1 kHz, 200, 60 and 20 Hz
   EXPECT_TRUE(r.groups[0].members.empty());  // the 1 kHz group: no clock reads per member
   ASSERT_EQ(r.groups[3].rate_hz, 20);
   ASSERT_EQ(r.groups[3].members.size(), 2u);
@@ -188,7 +188,8 @@ instances:
     refused = RunSchedule(kYaml, 20, opt);
   }).join();
   EXPECT_NE(refused.placement.find("refused"), std::string::npos) << refused.placement;
-  EXPECT_NE(refused.Format().find("placement: any CPU (tick CPU"), std::string::npos) << refused.Format();
+  EXPECT_NE(refused.Format().find("placement: any CPU (tick CPU"), std::string::npos)
+      << refused.Format();
 }
 
 TEST(LatencyHistogramTest, BucketsAndPercentiles) {
@@ -214,7 +215,8 @@ TEST(RealtimeTest, ReportHeaderIsNeverCut) {
   r.missed_ticks = 123'456'789;
   r.tick_overruns = 987'654'321;
   const std::string text = r.Format();
-  EXPECT_NE(text.find("tick overruns (work past next deadline): 987654321\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("tick overruns (work past next deadline): 987654321\n"), std::string::npos)
+      << text;
   EXPECT_NE(text.find("\nlateness (wake-up minus deadline)"), std::string::npos) << text;
 }
 
