@@ -265,9 +265,11 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
   int64_t next_stop_check = start + kNsPerSecond;
   int64_t stat_missed = 0, stat_overruns = 0;
   int64_t last_end = 0;
-  // Why the tick thread is still at work at the next deadline: a backlog keeps the cause of the
-  // tick that began it (the 20 Hz group, or the rest of that tick's work).
-  enum class Busy { kNo, k20Hz, kOther } busy_cause = Busy::kNo;
+  // Why the tick thread is still at work at the next deadline. A backlog keeps the cause of the
+  // tick that began it: that tick's own work (its 20 Hz group, or the rest), or, for a tick that
+  // would have ended in time had it begun on time, the lateness it began with (a worker's, or
+  // the machine's); the catch-up ticks after a late wake-up are that wake-up's.
+  enum class Busy { k20Hz, kOther, kLet, kMachine } busy_cause = Busy::kMachine;
   for (int64_t k = 0; k < count; ++k) {
     const int64_t deadline = start + k * kNsPerTick;
     int64_t now = NowNs();
@@ -278,13 +280,11 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     const int64_t late = now - deadline;
     r.lateness.Add(late);
     if (late > kNsPerTick) ++r.missed_ticks;
-    // Who held this tick up: this thread itself, still in the last tick at the deadline (its
-    // 20 Hz group, or the rest: the world's step, releases, publications), or, with this thread
-    // asleep at the deadline, a LET job on a worker, or nothing (the machine's own lateness).
     const bool backlog = last_end > deadline;
     const bool inline_20hz = backlog && busy_cause == Busy::k20Hz;
-    const bool tick_work = backlog && busy_cause != Busy::k20Hz;
-    const bool let_busy = !backlog && options.let_busy && options.let_busy();
+    const bool tick_work = backlog && busy_cause == Busy::kOther;
+    const bool let_busy =
+        backlog ? busy_cause == Busy::kLet : options.let_busy && options.let_busy();
     r.ticks_during_20hz_inline += inline_20hz;
     r.ticks_during_tick_work += tick_work;
     r.ticks_during_let += let_busy;
@@ -306,15 +306,12 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     const int64_t end = NowNs();
     last_end = end;
     if (end > deadline + kNsPerTick) {
-      // A tick of a backlog that took no more than a period itself carries the backlog's cause;
-      // otherwise this tick's own work is the cause: its 20 Hz group if the tick would have
-      // ended in time without it.
       const int64_t exec = end - now;
-      if (!backlog || exec > kNsPerTick) {
-        const bool by_20hz =
-            timer.tick_20hz_ns > 0 && (backlog ? exec - timer.tick_20hz_ns <= kNsPerTick
-                                               : end - timer.tick_20hz_ns <= deadline + kNsPerTick);
+      if (exec > kNsPerTick) {
+        const bool by_20hz = timer.tick_20hz_ns > 0 && exec - timer.tick_20hz_ns <= kNsPerTick;
         busy_cause = by_20hz ? Busy::k20Hz : Busy::kOther;
+      } else if (!backlog) {
+        busy_cause = let_busy ? Busy::kLet : Busy::kMachine;
       }
     }
     r.tick_exec.Add(end - now);

@@ -82,13 +82,15 @@ struct RealtimeReport {
   int64_t tick_overruns = 0;  // ticks whose work ended after the next tick's deadline
   int64_t wall_ns = 0;
   LatencyHistogram lateness;  // wake-up time minus deadline
-  // Ticks started more than kLateNs late, split by what ran at their deadline: the tick thread's
-  // own work (the 20 Hz group, or the rest of the last tick: its end came after the deadline),
-  // or, with the tick thread asleep, a LET job on a worker, or nothing (the machine's own).
+  // Ticks started more than kLateNs late, split by what made them late: the tick thread's own
+  // work (the 20 Hz group, or the rest of a tick), or, with the tick thread asleep at the
+  // deadline, a LET job on a worker, or nothing (the machine's own). The catch-up ticks after a
+  // late tick are put down to what made that tick late.
   static constexpr int64_t kLateNs = 200'000;
   int64_t late_during_20hz_inline = 0;
-  // The tick thread was still in an earlier tick at this deadline, not for 20 Hz work: the
-  // rest of its work (the world's step, releases, publications), or the machine preempting it.
+  // The tick thread was still in an earlier tick that ran longer than a period, not for 20 Hz
+  // work: the rest of its work (the world's step, releases, publications), or the machine
+  // preempting it mid-tick.
   int64_t late_during_tick_work = 0;
   int64_t late_during_let = 0;
   int64_t late_idle = 0;
