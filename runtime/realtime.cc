@@ -27,6 +27,15 @@ void SleepUntil(int64_t t_ns) {
   }
 }
 
+// A spin-wait hint: lets a sibling hyperthread run and saves power while spinning.
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
 std::string Us(int64_t ns) {
   char b[32];
   if (ns == INT64_MAX) return "inf";
@@ -274,8 +283,13 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     const int64_t deadline = start + k * kNsPerTick;
     int64_t now = NowNs();
     if (now < deadline) {
-      SleepUntil(deadline);
-      now = NowNs();
+      if (options.spin_ns > 0) {
+        if (now < deadline - options.spin_ns) SleepUntil(deadline - options.spin_ns);
+        while ((now = NowNs()) < deadline) CpuRelax();
+      } else {
+        SleepUntil(deadline);
+        now = NowNs();
+      }
     }
     const int64_t late = now - deadline;
     r.lateness.Add(late);

@@ -52,6 +52,10 @@ struct RealtimeOptions {
   // when its deadline comes. What a run computes does not depend on it; LET jobs have one CPU
   // fewer, so more of them may be published late.
   int tick_cpu = -1;
+  // > 0: sleep until this long before each deadline, then spin on the clock to it, so the tick
+  // thread's CPU does not go idle (a VM's vCPU that halts can take hundreds of microseconds to
+  // wake). It burns that share of a CPU: meant for a CPU of its own (tick_cpu).
+  int64_t spin_ns = 0;
   // Checked about once a second, with the status line: true ends the run early (a HIL peer
   // that closed its link). The ticks run so far are reported.
   std::function<bool()> stop;

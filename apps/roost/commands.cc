@@ -762,6 +762,12 @@ void AddRunCommand(CLI::App& app) {
                   "run the tick thread alone on this CPU and the LET workers, log writer and I/O threads on "
                   "the others (-1: any CPU)")
       ->capture_default_str();
+  auto* spin_us = Keep<int64_t>(0);
+  cmd->add_option("--tick-spin-us", *spin_us,
+                  "sleep until this long before each tick, then spin on the clock (keeps the tick CPU from "
+                  "going idle; burns that share of it, so give the tick thread a CPU of its own with --tick-cpu)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   cmd->add_option("--mavlink", hil->url,
                   "fly against a HIL simulator (roost world serve) over MAVLink at this URL (tcp://127.0.0.1:4560 "
                   "or udp://...); side values and camera frames use the next two TCP ports");
@@ -775,7 +781,8 @@ void AddRunCommand(CLI::App& app) {
                   "emulate a slower computer: every LET job takes at least this long (timing only; a job "
                   "late at its deadline is published late, recorded, and replays so)")
       ->check(CLI::Range(int64_t{0}, int64_t{10'000'000}));
-  cmd->callback([o, rt, hil, min_job_us] {
+  cmd->callback([o, rt, hil, min_job_us, spin_us] {
+    rt->spin_ns = *spin_us * 1000;
     const bool over_hil = !hil->url.empty();
     // Over HIL the stack's calibration files are its own business (the world process flies the
     // airframe); in one process the airframe is resolved as for roost sim.

@@ -185,8 +185,12 @@ instances:
   std::thread([&] {
     RealtimeOptions opt;
     opt.tick_cpu = CPU_SETSIZE + 5;
+    opt.spin_ns = 300'000;  // and the spin before each deadline: every tick still runs once
     refused = RunSchedule(kYaml, 20, opt);
   }).join();
+  EXPECT_EQ(refused.ticks, 20);
+  EXPECT_EQ(refused.lateness.count(), 20);
+  EXPECT_EQ(refused.groups[0].fires, 20);
   EXPECT_NE(refused.placement.find("refused"), std::string::npos) << refused.placement;
   EXPECT_NE(refused.Format().find("placement: any CPU (tick CPU"), std::string::npos)
       << refused.Format();
