@@ -765,7 +765,8 @@ void AddRunCommand(CLI::App& app) {
   auto* spin_us = Keep<int64_t>(0);
   cmd->add_option("--tick-spin-us", *spin_us,
                   "sleep until this long before each tick, then spin on the clock (keeps the tick CPU from "
-                  "going idle; burns that share of it, so give the tick thread a CPU of its own with --tick-cpu)")
+                  "going idle; burns that share of it, so give the tick thread a CPU of its own with --tick-cpu; "
+                  "a host that rations CPU time may then deschedule it: 300 helped on the 2-vCPU VM, 1000 did not)")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   cmd->add_option("--mavlink", hil->url,
