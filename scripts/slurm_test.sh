@@ -31,7 +31,7 @@ cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
   [ -f "$work/slurmctld.pid" ] && kill "$(cat "$work/slurmctld.pid")" 2> /dev/null || true
   [ -f "$work/slurmd.pid" ] && kill "$(cat "$work/slurmd.pid")" 2> /dev/null || true
-  [ -f "$work/munged.pid" ] && kill "$(cat "$work/munged.pid")" 2> /dev/null || true
+  [ -f "$work/munge/munged.pid" ] && kill "$(cat "$work/munge/munged.pid")" 2> /dev/null || true
   sleep 1
   rm -rf "$work"
 }
@@ -44,7 +44,11 @@ install -d -o munge -g munge -m 0755 /run/munge
 chown munge:munge /etc/munge/munge.key
 chmod 0400 /etc/munge/munge.key
 if ! munge -n 2> /dev/null | unmunge > /dev/null 2>&1; then
-  runuser -u munge -- munged --pid-file="$work/munged.pid" --force
+  # Its pid file in a directory munge may write (in the work directory, root's and mode 0700, it
+  # was never written, so cleanup could not stop the daemon).
+  chmod 0711 "$work"
+  install -d -o munge -g munge "$work/munge"
+  runuser -u munge -- munged --pid-file="$work/munge/munged.pid" --force
   for _ in $(seq 50); do munge -n 2> /dev/null | unmunge > /dev/null 2>&1 && break; sleep 0.1; done
 fi
 munge -n | unmunge > /dev/null || { echo "slurm_test: munge does not work"; exit 1; }
