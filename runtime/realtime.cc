@@ -318,9 +318,10 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
     system.Step(first_tick + k, &timer);
 
     const int64_t end = NowNs();
+    const int64_t exec = end - now;
+    const bool overran = end > deadline + kNsPerTick;
     last_end = end;
-    if (end > deadline + kNsPerTick) {
-      const int64_t exec = end - now;
+    if (overran) {
       if (exec > kNsPerTick) {
         const bool by_20hz = timer.tick_20hz_ns > 0 && exec - timer.tick_20hz_ns <= kNsPerTick;
         busy_cause = by_20hz ? Busy::k20Hz : Busy::kOther;
@@ -328,8 +329,8 @@ RealtimeReport RunRealtime(System& system, int64_t first_tick, int64_t count,
         busy_cause = let_busy ? Busy::kLet : Busy::kMachine;
       }
     }
-    r.tick_exec.Add(end - now);
-    if (end > deadline + kNsPerTick) ++r.tick_overruns;
+    r.tick_exec.Add(exec);
+    r.tick_overruns += overran;
     ++r.ticks;
 
     if (options.status && end >= next_status) {
