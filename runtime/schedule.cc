@@ -123,11 +123,13 @@ class Parser {
   // world of its own; the rate groups and log policy stay the base's.
   void ParseExtension(const YAML::Node& root) {
     if (!root || !root.IsMap()) throw ConfigError(s_->At(Line(root)) + "a schedule must be a YAML map");
-    CheckKeys(root, {"schedule", "description", "extends", "world", "remove", "plugins", "instances",
-                     "connections", "unconnected", "inputs", "outputs", "defines", "log"},
+    CheckKeys(root,
+              {"schedule", "description", "extends", "world", "drivers", "remove", "plugins",
+               "instances", "connections", "unconnected", "inputs", "outputs", "defines", "log"},
               "schedule (extending " + s_->name + ")");
     s_->name = Str(root, "schedule", "schedule");
     if (root["world"]) s_->world = Str(root, "world", "schedule");  // resolved by the loader
+    if (root["drivers"]) s_->drivers = Str(root, "drivers", "schedule");
     Remove(root);
     Inputs(root);
     Plugins(root);
@@ -144,11 +146,13 @@ class Parser {
     if (!root || !root.IsMap()) throw ConfigError(s_->file + ": a schedule must be a YAML map");
     // `defines:` holds YAML anchors that several instances' params share (a station's
     // position, say); the parser ignores its content.
-    CheckKeys(root, {"schedule", "description", "world", "groups", "inputs", "outputs",
-                     "instances", "connections", "unconnected", "log", "defines", "plugins"},
+    CheckKeys(root,
+              {"schedule", "description", "world", "drivers", "groups", "inputs", "outputs",
+               "instances", "connections", "unconnected", "log", "defines", "plugins"},
               "schedule");
     s_->name = Str(root, "schedule", "schedule");
     if (root["world"]) s_->world = Str(root, "world", "schedule");
+    if (root["drivers"]) s_->drivers = Str(root, "drivers", "schedule");
 
     if (const YAML::Node g = root["groups"]) {
       if (!g.IsSequence()) Fail(g, "groups: expected a list");
@@ -521,10 +525,12 @@ Schedule LoadScheduleFileAt(const std::string& path, int depth) {
 
   // `extends: base.yaml` (relative to this file): the base's text first, then this file's.
   std::string base_path;
-  bool own_world = false;  // an extension that names a world of its own
+  bool own_world = false;    // an extension that names a world of its own
+  bool own_drivers = false;  // or a driver graph of its own
   try {
     const YAML::Node root = YAML::Load(own);
     own_world = root && root.IsMap() && root["world"];
+    own_drivers = root && root.IsMap() && root["drivers"];
     if (root && root.IsMap() && root["extends"]) {
       if (!root["extends"].IsScalar() || root["extends"].Scalar().empty()) {
         throw ConfigError(path + ":" + std::to_string(root["extends"].Mark().line + 1) +
@@ -543,6 +549,7 @@ Schedule LoadScheduleFileAt(const std::string& path, int depth) {
   if (base_path.empty()) {
     s = ParseSchedule(own, path);
     if (!s.world.empty()) s.world = (dir / s.world).lexically_normal().string();
+    if (!s.drivers.empty()) s.drivers = (dir / s.drivers).lexically_normal().string();
   } else {
     if (depth >= 8) throw ConfigError(path + ": extends: more than 8 levels (a cycle?)");
     const Schedule base = LoadScheduleFileAt(base_path, depth + 1);
@@ -556,6 +563,7 @@ Schedule LoadScheduleFileAt(const std::string& path, int depth) {
     s = ParseSchedule(text, path, segs);
     // The base's world resolved against the base's own directory; an extension's against its.
     s.world = own_world ? (dir / s.world).lexically_normal().string() : base.world;
+    s.drivers = own_drivers ? (dir / s.drivers).lexically_normal().string() : base.drivers;
   }
   for (SchedulePlugin& p : s.plugins) {
     std::string owner = path;

@@ -107,6 +107,9 @@ struct Schedule {
   std::string file;  // path as given, for messages
   std::string name;
   std::string world;  // path of the world schedule this stack flies in (resolved), or ""
+  // Path of the vehicle-side driver graph (resolved), or "": the vehicle's own drivers (home
+  // store, payload store and link), stepped beside the stack whatever the world is.
+  std::string drivers;
   std::string text;   // the file's bytes (with any base's before them), for the log header
   std::vector<ScheduleSegment> segments;  // empty: all of `text` is `file`
   std::vector<SchedulePlugin> plugins;

@@ -9,7 +9,8 @@
 // One tick k of System::Step:
 //   1. stack.BeginTick(k)
 //   2. source.Produce(k)         world steps with the actuator values the stack emitted at k-1,
-//                                and delivers its sensor outputs through the boundary
+//                                and delivers its sensor outputs through the boundary; then
+//                                the vehicle's drivers step and deliver theirs (DriverBinding)
 //   3. stack.Step(k)             rate groups in order
 //   4. sinks.OnOutput(k, ...)    every output channel written at k, in schedule order
 //   5. observers.OnTickEnd(k)    digests
@@ -130,20 +131,84 @@ class System {
   std::vector<TickObserver*> tick_observers_;
 };
 
-// The simulated world as the stack's input source and the sink for its actuator outputs. World
-// outputs bind to stack inputs, and stack outputs to world inputs, by name and type; Bind throws
-// ConfigError naming both schedules when a stream has no partner.
+// The vehicle-side driver graph (a stack schedule's `drivers:`, e.g. the home store and the
+// payload link) bound to the stack: each driver input takes the stack output of its name, or,
+// when no stack output has it, a value from the world (its outputs of that name in one process,
+// or what a HIL link receives); each stack input that a driver output of its name feeds is
+// delivered from it. The drivers step after the world's tick and before the stack's, so they
+// see the world's values of the tick and the stack's of the tick before, as a world module
+// would. Bind errors are ConfigErrors naming both schedules.
+class DriverBinding {
+ public:
+  // `world`: the world graph in this process, whose outputs feed the world-fed driver inputs,
+  // or nullptr when something else writes them (world_fed()).
+  DriverBinding(Graph* drivers, const Graph* world, const Graph& stack);
+  Graph& drivers() { return *drivers_; }
+  // Driver inputs no stack output feeds, in schedule order: the world's values.
+  const std::vector<int>& world_fed() const { return world_fed_; }
+  // Whether stack input `j` comes from a driver output.
+  bool Feeds(int j) const { return stack_in_from_[static_cast<size_t>(j)] >= 0; }
+  // Before the drivers' step: their BeginTick, then the world's outputs written at `tick`
+  // (when bound to a world graph).
+  void Begin(int64_t tick);
+  // The drivers' step, then their outputs written at `tick` into the stack's boundary.
+  void StepAndDeliver(int64_t tick, InputBoundary& boundary);
+  void OnStackOutput(int64_t tick, int sink, const Channel& value);
+  // A driver output for a stack input another source already delivered at that tick (a ground
+  // station's kill switch over a HIL link, beside the base station's command) waits one slot
+  // deep for the next tick free of it: `deferred`; a second one while it waits is `lost`.
+  int64_t deferred() const { return deferred_; }
+  int64_t lost() const { return lost_; }
+
+ private:
+  Graph* drivers_;
+  const Graph* world_;
+  std::vector<int> world_fed_;
+  std::vector<std::pair<int, int>> world_out_to_driver_in_;  // world output → driver input
+  std::vector<int> stack_out_to_driver_in_;                  // per stack output, or -1
+  std::vector<int> stack_in_from_;  // per stack input: the driver output feeding it, or -1
+  std::vector<std::unique_ptr<Channel>> pending_;  // per stack input (null: not fed)
+  std::vector<bool> has_pending_;
+  int64_t deferred_ = 0, lost_ = 0;
+};
+
+// The simulated world as the stack's input source and the sink for its actuator outputs, with
+// the vehicle's driver graph beside it when the stack has one. World outputs bind to stack
+// inputs, and stack outputs to world inputs, by name and type; Bind throws ConfigError naming
+// both schedules when a stream has no partner, or two.
 class WorldSource final : public InputSource, public OutputSink {
  public:
-  WorldSource(Graph* world, const Graph& stack);
+  WorldSource(Graph* world, Graph* drivers, const Graph& stack);
   void Produce(int64_t tick, InputBoundary& boundary) override;
   void OnOutput(int64_t tick, int sink, const Channel& value) override;
   Graph& world() { return *world_; }
 
  private:
   Graph* world_;
+  std::unique_ptr<DriverBinding> drivers_;
   std::vector<std::pair<int, int>> world_out_to_stack_in_;  // world output → stack input
   std::vector<int> stack_out_to_world_in_;                  // per stack output, or -1
+};
+
+// The vehicle's driver graph in front of another source of the world's values (a HIL link,
+// which writes the world-fed driver inputs itself): the upstream source delivers, then the
+// drivers step and deliver. Add it as a sink beside the upstream one.
+class DriverSource final : public InputSource, public OutputSink {
+ public:
+  DriverSource(DriverBinding* drivers, InputSource* upstream)
+      : drivers_(drivers), upstream_(upstream) {}
+  void Produce(int64_t tick, InputBoundary& boundary) override {
+    drivers_->Begin(tick);
+    upstream_->Produce(tick, boundary);
+    drivers_->StepAndDeliver(tick, boundary);
+  }
+  void OnOutput(int64_t tick, int sink, const Channel& value) override {
+    drivers_->OnStackOutput(tick, sink, value);
+  }
+
+ private:
+  DriverBinding* drivers_;
+  InputSource* upstream_;
 };
 
 // Runs ticks [first, first + count) as fast as possible (simulation, replay).

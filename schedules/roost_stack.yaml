@@ -5,6 +5,7 @@
 schedule: roost_stack
 description: EKF (§III-A), vision landing (§III-B), autonomy and recharging (§II, §III-C), trajectories and cascaded control (§V).
 world: world_6dof.yaml
+drivers: vehicle_drivers.yaml   # the vehicle's own drivers, beside the stack in any world
 
 defines:
   - &site_lat_deg 47.3769   # the site frame's origin: the landing point (world_6dof.yaml)

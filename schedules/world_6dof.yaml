@@ -1,6 +1,7 @@
 # The 6-DoF world: what the flight stack flies in when no drivers are attached (DESIGN.md §6).
 # Outputs marked "boundary" are what real drivers deliver; truth channels are for evaluation and
-# logging only and must never be bound to a stack input.
+# logging only and must never be bound to a stack input. The vehicle's own drivers (home store,
+# payload store and link) are not the world's: schedules/vehicle_drivers.yaml, with the stack.
 schedule: world_6dof
 description: Pelican-class vehicle, IMU, baro, magnetometer, GPS, battery and contact charger.
 
@@ -23,8 +24,7 @@ inputs:    # values from the stack's output sinks
   - {name: camera_control, type: roost.io.CameraControl}
   - {name: camera_window, type: roost.io.CameraWindow}   # readout window (vision), full frame if unset
   - {name: payload_trigger, type: roost.io.PayloadTrigger}
-  - {name: home, type: roost.io.HomeRecord}       # the take-off point, to the home store
-  - {name: status, type: roost.autonomy.AutonomyStatus}  # landed or flying, for the payload link
+  - {name: status, type: roost.autonomy.AutonomyStatus}  # the sortie's phase, for phase-relative faults
 
 outputs:
   - {name: imu, from: imu.imu}              # boundary, 1 kHz
@@ -34,10 +34,9 @@ outputs:
   - {name: rotors, from: vehicle.rotors}    # boundary, 200 Hz ESC telemetry
   - {name: power, from: power.power}        # boundary, 20 Hz
   - {name: charger, from: power.charger}    # boundary, 20 Hz
-  - {name: command, from: link.command}     # boundary: the scenario's and the base station's commands
-  - {name: home, from: home_store.home}     # boundary: the stored home, once at start
   - {name: camera, from: camera.frame}      # boundary, 20 Hz while streaming
-  - {name: payload, from: payload.image}    # boundary, one thermal image per trigger
+  - {name: payload, from: payload.image}    # to the vehicle's payload store (vehicle_drivers.yaml), one image per trigger
+  - {name: scenario_command, from: faults.command}  # the scenario's operator commands, to the vehicle's base-station link
   - {name: truth, from: vehicle.truth}      # evaluation only
   - {name: power_truth, from: power.power_truth}  # evaluation only
 
@@ -76,14 +75,6 @@ instances:
   - name: payload
     module: sim.payload_camera
     rate_hz: 20
-  - name: home_store       # the onboard database (a driver): roost sim puts it in the run directory
-    module: io.home_store
-    rate_hz: 20
-    params: {path: ""}
-  - name: link             # onboard payload store and base-station link (a driver); roost sim sets path
-    module: link.onboard
-    rate_hz: 20
-    params: {path: ""}
 
 connections:
   - {from: input.motors, to: vehicle.motors}
@@ -105,8 +96,3 @@ connections:
   - {from: input.camera_window, to: camera.window}
   - {from: vehicle.truth, to: payload.truth}
   - {from: input.payload_trigger, to: payload.trigger}
-  - {from: input.home, to: home_store.save}
-  - {from: input.payload_trigger, to: link.trigger}
-  - {from: payload.image, to: link.image}
-  - {from: input.status, to: link.status}
-  - {from: faults.command, to: link.scenario_command}

@@ -77,7 +77,7 @@ Outcome Fly(const std::string& name, app::SimOverrides ov, double max_s, uint64_
   Outcome o;
   {
     app::SimSystem s = app::BuildSimSystem("schedules/roost_stack.yaml", "", seed, ov);
-    app::SortieReport report(*s.world, *s.stack);
+    app::SortieReport report(*s.world, *s.stack, s.drivers.get());
     s.system->AddTickObserver(&report);
     StateTrace trace(*s.stack);
     s.system->AddTickObserver(&trace);
@@ -122,10 +122,12 @@ Outcome Fly(const std::string& name, app::SimOverrides ov, double max_s, uint64_
   return o;
 }
 
-app::SimOverrides Sets(std::vector<std::string> stack, std::vector<std::string> world = {}) {
+app::SimOverrides Sets(std::vector<std::string> stack, std::vector<std::string> world = {},
+                       std::vector<std::string> drivers = {}) {
   app::SimOverrides o;
   o.stack_sets = std::move(stack);
   o.world_sets = std::move(world);
+  o.driver_sets = std::move(drivers);
   return o;
 }
 
@@ -333,7 +335,8 @@ TEST(AutonomySitl, GpsOutagePolicyContinueFliesOn) {
 TEST(AutonomySitl, HomeStoreKeepsTheTakeoffPointAcrossRestarts) {
   const std::string db = (fs::temp_directory_path() / ("roost_home_" + std::to_string(::getpid()) + ".sqlite")).string();
   fs::remove(db);
-  const Outcome first = Fly("home1", Sets({"master.sorties=1"}, {"home_store.path=" + db}), 300);
+  const Outcome first =
+      Fly("home1", Sets({"master.sorties=1"}, {}, {"home_store.path=" + db}), 300);
   ASSERT_EQ(first.sorties.size(), 1u);
   EXPECT_FALSE(first.pilots.home_from_store);
   {
@@ -344,7 +347,8 @@ TEST(AutonomySitl, HomeStoreKeepsTheTakeoffPointAcrossRestarts) {
     EXPECT_NEAR(h.lat_e7 * 1e-7, 47.3769, 1e-5);  // the pad, within a metre
     EXPECT_NEAR(h.lon_e7 * 1e-7, 8.5417, 1.5e-5);
   }
-  const Outcome second = Fly("home2", Sets({"master.sorties=1"}, {"home_store.path=" + db}), 300);
+  const Outcome second =
+      Fly("home2", Sets({"master.sorties=1"}, {}, {"home_store.path=" + db}), 300);
   ASSERT_EQ(second.sorties.size(), 1u);
   EXPECT_TRUE(second.pilots.home_from_store);
   EXPECT_LT((second.pilots.home_W_m.head<2>()).norm(), 1.0);
@@ -375,16 +379,19 @@ TEST(AutonomySitl, PayloadCapturesReachTheBaseOnceAndMissionEndComesByLink) {
     base_counters = link::RunBaseServer(&b, key, 1, fd, &stop, &UnixTimeS);
   });
   bool queued = false;
-  const Outcome o = Fly("link", Sets({}, {"link.path=" + dir + "/payload.sqlite", "link.port=" + std::to_string(port),
-                                          "link.key_file=" + dir + "/link.key", "link.downlink_period_s=20"}),
-                        4000, 1, [&](const Outcome&, const app::SortieReport& r) {
-                          if (!queued && r.sorties().size() >= 2 && r.sorties()[1].touchdown_s > 0) {
-                            link::BaseStore b(dir + "/base.db");
-                            b.QueueCommand(link::FrameType::kMissionEnd, "");
-                            queued = true;
-                          }
-                          return false;
-                        });
+  const Outcome o =
+      Fly("link",
+          Sets({}, {},
+               {"link.path=" + dir + "/payload.sqlite", "link.port=" + std::to_string(port),
+                "link.key_file=" + dir + "/link.key", "link.downlink_period_s=20"}),
+          4000, 1, [&](const Outcome&, const app::SortieReport& r) {
+            if (!queued && r.sorties().size() >= 2 && r.sorties()[1].touchdown_s > 0) {
+              link::BaseStore b(dir + "/base.db");
+              b.QueueCommand(link::FrameType::kMissionEnd, "");
+              queued = true;
+            }
+            return false;
+          });
   stop = true;
   base.join();
   ::close(fd);
@@ -436,22 +443,24 @@ TEST(AutonomySitl, NewMissionFromTheBaseIsValidatedAndAppliedBetweenSorties) {
       "waypoints:\n  - {x: 6, y: 0, z: 5}\n  - {x: 6, y: 6, z: 5, hover_s: 1}\n";
   int step = 0;
   // Charging to 95 % takes minutes: the plan arrives while the vehicle is on the pad.
-  const Outcome o = Fly("link_mission", Sets({"health.takeoff_soc=0.95"},
-                                             {"link.path=" + dir + "/payload.sqlite", "link.port=" + std::to_string(port),
-                                              "link.key_file=" + dir + "/link.key", "link.downlink_period_s=5"}),
-                        4000, 1, [&](const Outcome&, const app::SortieReport& r) {
-                          if (step == 0 && r.sorties().size() >= 1 && r.sorties()[0].touchdown_s > 0) {
-                            link::BaseStore b(dir + "/base.db");
-                            b.QueueCommand(link::FrameType::kMissionPlan, bad);
-                            b.QueueCommand(link::FrameType::kMissionPlan, good);
-                            step = 1;
-                          } else if (step == 1 && r.sorties().size() >= 2 && r.sorties()[1].touchdown_s > 0) {
-                            link::BaseStore b(dir + "/base.db");
-                            b.QueueCommand(link::FrameType::kMissionEnd, "");
-                            step = 2;
-                          }
-                          return false;
-                        });
+  const Outcome o =
+      Fly("link_mission",
+          Sets({"health.takeoff_soc=0.95"}, {},
+               {"link.path=" + dir + "/payload.sqlite", "link.port=" + std::to_string(port),
+                "link.key_file=" + dir + "/link.key", "link.downlink_period_s=5"}),
+          4000, 1, [&](const Outcome&, const app::SortieReport& r) {
+            if (step == 0 && r.sorties().size() >= 1 && r.sorties()[0].touchdown_s > 0) {
+              link::BaseStore b(dir + "/base.db");
+              b.QueueCommand(link::FrameType::kMissionPlan, bad);
+              b.QueueCommand(link::FrameType::kMissionPlan, good);
+              step = 1;
+            } else if (step == 1 && r.sorties().size() >= 2 && r.sorties()[1].touchdown_s > 0) {
+              link::BaseStore b(dir + "/base.db");
+              b.QueueCommand(link::FrameType::kMissionEnd, "");
+              step = 2;
+            }
+            return false;
+          });
   stop = true;
   base.join();
   ::close(fd);

@@ -140,7 +140,7 @@ err=$("$roost" sim --schedule "$tmp/peek.yaml" --world schedules/world_6dof.yaml
 rc=$?
 set -e
 [ "$rc" -eq 2 ] || fail "a stack reading truth: exit $rc, want 2 ($err)"
-grep -qF "peek.yaml:20: input 'truth' has the simulator's type roost.sim.Truth" <<< "$err" \
+grep -qF "peek.yaml:21: input 'truth' has the simulator's type roost.sim.Truth" <<< "$err" \
   || fail "a stack reading truth: message '$err'"
 has "log: 2 file(s)" "$roost" sim --schedule schedules/hover1d_stack.yaml --seconds 25 --quiet --log "$tmp/run" || fail "sim --log"
 has "/roost/input/accel" "$roost" log info "$tmp/run" || fail "log info"

@@ -53,7 +53,7 @@ TEST(Companion, OneSortieLandsOnThePadAndReplaysBitExactly) {
   {
     app::SimSystem s = app::BuildSimSystem("schedules/roost_companion.yaml", "", 3, OneSortie());
     EXPECT_EQ(s.world->schedule().file, "schedules/world_6dof_fc.yaml");
-    app::SortieReport report(*s.world, *s.stack);
+    app::SortieReport report(*s.world, *s.stack, s.drivers.get());
     s.system->AddTickObserver(&report);
     logs::RecorderOptions ro;
     ro.dir = dir;

@@ -59,7 +59,7 @@ struct Flight {
       : s(app::BuildSimSystem("schedules/roost_stack.yaml", "", seed, OneSortie(o), IoFacility::Mode::kInline,
                               threads)) {
     if (threads > 0) s.let->set_inline_below_ns(0);  // every LET job on a worker, cheap or not
-    report = std::make_unique<app::SortieReport>(*s.world, *s.stack);
+    report = std::make_unique<app::SortieReport>(*s.world, *s.stack, s.drivers.get());
     EXPECT_TRUE(report->enabled());
     s.system->AddTickObserver(report.get());
   }

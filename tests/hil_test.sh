@@ -2,7 +2,8 @@
 # The HIL link end to end (issue 21): the world and the stack in two processes over loopback.
 #  1. TCP, signed: 20 s on the pad and the take-off; nothing lost or malformed either way,
 #     HIL_SENSOR at 1 kHz, every frame signed and verified, and both processes' logs (the
-#     stack's; the world's with its truth) replay bit for bit.
+#     stack's; the world's with its truth) replay bit for bit. The vehicle's drivers run with
+#     the stack: its home store gets the take-off point; the world refuses driver settings.
 #  2. A world that cannot feed the stack's inputs refuses the hello, and both ends say why.
 #  3. UDP, with a stranger spraying garbage and a corrupted frame at the world's port: counted,
 #     dropped, and the flight goes on.
@@ -25,7 +26,8 @@ base=$((20000 + ($$ % 20000)))
 
 # 1 ------------------------------------------------------------------------------------------
 "$roost" base keygen "$tmp/key" > /dev/null
-MAVLINK_URL=tcp://127.0.0.1:$base ROOST=$roost STACK_ARGS="--mavlink-key $tmp/key" WORLD_ARGS="--mavlink-key $tmp/key" \
+MAVLINK_URL=tcp://127.0.0.1:$base ROOST=$roost WORLD_ARGS="--mavlink-key $tmp/key" \
+  STACK_ARGS="--mavlink-key $tmp/key --driver-set home_store.path=$tmp/home.sqlite" \
   bash scripts/hil_pair.sh "$tmp/tcp" 20 --seed 3 --airframe-seed 0 > "$tmp/pair.txt" 2>&1 ||
   { cat "$tmp/pair.txt"; fail "the two-process run failed"; }
 stack="$tmp/tcp/stack.txt"
@@ -48,6 +50,14 @@ sensors=$(sed -n 's/.*MAVLink in: \([0-9]*\) HIL_SENSOR.*/\1/p' "$stack")
 actuators=$(sed -n 's/.*HIL_GPS, \([0-9]*\) HIL_ACTUATOR_CONTROLS.*/\1/p' "$world")
 [ "$actuators" -ge 19900 ] || fail "the world got $actuators HIL_ACTUATOR_CONTROLS in 20 s"
 grep -q "sensor-to-actuator latency" "$world" || fail "no latency report"
+homes=$(python3 -c "import sqlite3,sys; print(sqlite3.connect(sys.argv[1]).execute('SELECT COUNT(*) FROM home').fetchone()[0])" \
+  "$tmp/home.sqlite") || fail "no home store beside the stack"
+[ "$homes" -ge 1 ] || fail "the stack's home store holds no take-off point"
+if "$roost" world serve --driver-set home_store.path=$tmp/x.sqlite --mavlink tcp://127.0.0.1:$((base + 5)) \
+    --no-log > "$tmp/world_drivers.txt" 2>&1; then
+  fail "the world took a vehicle driver's setting"
+fi
+grep -q "the world's process runs no vehicle drivers" "$tmp/world_drivers.txt" || fail "$(cat "$tmp/world_drivers.txt")"
 echo "ok: 20 s over TCP, signed, $sensors HIL_SENSOR, $actuators HIL_ACTUATOR_CONTROLS, nothing lost, replay bit-exact"
 
 # 2 ------------------------------------------------------------------------------------------

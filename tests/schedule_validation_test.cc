@@ -118,7 +118,7 @@ TEST(ScheduleValidationTest, ShapeErrors) {
 
 TEST(ScheduleValidationTest, ShippedSchedulesAreValid) {
   for (const char* f : {"schedules/hover1d_stack.yaml", "schedules/hover1d_world.yaml", "schedules/roost_companion.yaml",
-                        "schedules/world_6dof_fc.yaml"}) {
+                        "schedules/world_6dof_fc.yaml", "schedules/vehicle_drivers.yaml"}) {
     EXPECT_NO_THROW(Graph::Build(LoadScheduleFile(f), AllModules())) << f;
   }
 }
@@ -130,6 +130,8 @@ TEST(ScheduleValidationTest, ExtensionAddsToItsBase) {
   const Schedule s = LoadScheduleFile("examples/custom_module/wind_stack.yaml");
   EXPECT_EQ(s.name, "roost_stack_with_wind");
   EXPECT_EQ(s.world, base.world);
+  EXPECT_EQ(s.drivers, base.drivers);  // resolved against the base's directory
+  EXPECT_EQ(base.drivers, "schedules/vehicle_drivers.yaml");
   ASSERT_EQ(s.instances.size(), base.instances.size() + 1);
   EXPECT_EQ(s.instances.back().name, "wind");
   EXPECT_EQ(s.connections.size(), base.connections.size() + 1);
@@ -174,6 +176,7 @@ TEST(ScheduleValidationTest, ExtensionRemovesFromItsBase) {
   EXPECT_EQ(s.inputs.size(), base.inputs.size() + 1);
   EXPECT_EQ(s.inputs.back().name, "fc");
   EXPECT_EQ(s.world, "schedules/world_6dof_fc.yaml");  // its own world, against its own directory
+  EXPECT_EQ(s.drivers, base.drivers);                 // and the base's vehicle drivers
   // The other instances keep their own parameters (removal copies, never assigns, YAML nodes).
   for (const ScheduleInstance& i : s.instances) {
     for (const ScheduleInstance& b : base.instances) {

@@ -24,7 +24,7 @@ void RunCampaignBench(double hours, const std::string& mission_file, const std::
   o.stack_sets = {"master.campaign_s=" + std::to_string(hours * 3600.0)};
   o.stack_sets.insert(o.stack_sets.end(), sets.begin(), sets.end());
   SimSystem s = BuildSimSystem("schedules/roost_stack.yaml", "", 1, o, IoFacility::Mode::kInline, threads);
-  SortieReport report(*s.world, *s.stack);
+  SortieReport report(*s.world, *s.stack, s.drivers.get());
   s.system->AddTickObserver(&report);
   DigestChain chain;
   s.system->AddTickObserver(&chain);

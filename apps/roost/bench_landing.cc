@@ -74,7 +74,7 @@ void RunLandingBench(const LandingBenchOptions& lo) {
       FlyCalibrated(lo.cache, &o);
     }
     SimSystem s = BuildSimSystem(lo.schedule, "", seed, o);
-    SortieReport report(*s.world, *s.stack);
+    SortieReport report(*s.world, *s.stack, s.drivers.get());
     s.system->AddTickObserver(&report);
     int64_t t = 0;
     for (; t < 300'000 && !report.finished(); ++t) s.system->Step(t);

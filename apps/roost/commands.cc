@@ -109,6 +109,10 @@ void AddCommon(CLI::App* cmd, CommonOptions* o, double default_seconds) {
                   "camera mount file (roost calibrate camera-mount): vision's camera rotation and time offset");
   cmd->add_option("--world-set", o->overrides.world_sets,
                   "world parameter: instance.param=value, e.g. vehicle.wind_mean_W_mps=[5,0,0]");
+  cmd->add_option(
+      "--driver-set", o->overrides.driver_sets,
+      "vehicle driver parameter (schedules/vehicle_drivers.yaml): instance.param=value, "
+      "e.g. link.downlink_period_s=5");
   cmd->add_option("--threads", o->threads,
                   "worker threads for the schedules' LET jobs (vision, camera rendering); 0 runs them "
                   "on the tick thread. Outputs and digests are the same for any count")
@@ -485,14 +489,15 @@ void AddSimCommand(CLI::App& app) {
       // The onboard home store lives with the run's logs (a second run into the same --out
       // reads it, through the input boundary: the log records what it read).
       std::filesystem::create_directories(o->log_dir);
-      ov.world_sets.insert(ov.world_sets.begin(), "home_store.path=" + o->log_dir + "/home.sqlite");
+      ov.driver_sets.insert(ov.driver_sets.begin(),
+                            "home_store.path=" + o->log_dir + "/home.sqlite");
       // So does the onboard payload store: captures wait there for the base station.
-      ov.world_sets.insert(ov.world_sets.begin(), "link.path=" + o->log_dir + "/payload.sqlite");
+      ov.driver_sets.insert(ov.driver_sets.begin(), "link.path=" + o->log_dir + "/payload.sqlite");
     }
     if (*base_port > 0) {
       if (o->no_log) throw ConfigError("--base-port needs the onboard payload store: drop --no-log");
-      ov.world_sets.push_back("link.port=" + std::to_string(*base_port));
-      ov.world_sets.push_back("link.key_file=" + *link_key);
+      ov.driver_sets.push_back("link.port=" + std::to_string(*base_port));
+      ov.driver_sets.push_back("link.key_file=" + *link_key);
     }
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, ov, IoFacility::Mode::kLockstep, o->threads);
     if (!s.airframe_yaml.empty() && !o->log_dir.empty()) {
@@ -506,7 +511,7 @@ void AddSimCommand(CLI::App& app) {
     Hover1dReport report(*s.world, *s.stack);
     if (report.enabled()) s.system->AddTickObserver(&report);
     report.set_trace_every(*trace_ms);
-    SortieReport sorties(*s.world, *s.stack);
+    SortieReport sorties(*s.world, *s.stack, s.drivers.get());
     if (sorties.enabled()) s.system->AddTickObserver(&sorties);
     sorties.set_trace_every(*trace_ms);
     sorties.set_verbose(*verbose);
@@ -514,6 +519,8 @@ void AddSimCommand(CLI::App& app) {
     int32_t boot = 1;
     if (*resume) {
       RestoreWorld(o->log_dir, ckpt, o->seed, s.world.get());
+      // The vehicle's drivers restart cold with the stack and read their stores.
+      if (s.drivers) s.drivers->StartAt(ckpt.next_tick);
       std::string err;
       if (!sorties.LoadCarry(ckpt.report, &err)) {
         throw ConfigError(o->log_dir + "/checkpoint.bin: the sortie report does not load: " + err);
@@ -791,14 +798,24 @@ void AddRunCommand(CLI::App& app) {
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime,
                                  o->threads, *min_job_us * 1000, over_hil ? SimPart::kStack : SimPart::kBoth);
     std::unique_ptr<mavlink::HilLink> link;
+    std::unique_ptr<DriverSource> driver_source;
     if (over_hil) {
       std::printf("roost run: connecting to the HIL simulator at %s\n", hil->url.c_str());
       std::fflush(stdout);
       link = std::make_unique<mavlink::HilLink>(
-          s.stack.get(), mavlink::HilSide::kStack, mavlink::HilLink::Open(hil->url, mavlink::HilSide::kStack, hil->wait_s));
+          s.stack.get(), mavlink::HilSide::kStack,
+          mavlink::HilLink::Open(hil->url, mavlink::HilSide::kStack, hil->wait_s),
+          mavlink::HilDriverScales{}, s.driver_binding.get());
       MaybeSign(link.get(), *hil, 1);
       s.world_note = "HIL link " + hil->url;
-      s.system = std::make_unique<System>(s.stack.get(), link.get());
+      if (s.driver_binding) {
+        // The vehicle's drivers (home store, payload store and link) run here, beside the stack.
+        driver_source = std::make_unique<DriverSource>(s.driver_binding.get(), link.get());
+        s.system = std::make_unique<System>(s.stack.get(), driver_source.get());
+        s.system->AddSink(driver_source.get());
+      } else {
+        s.system = std::make_unique<System>(s.stack.get(), link.get());
+      }
       s.system->AddSink(link.get());
       rt->stop = [&link] { return link->peer_closed(); };
       if (!hil->gcs_url.empty()) {

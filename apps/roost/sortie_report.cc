@@ -36,7 +36,8 @@ bool Notable(MasterEvent e) {
 
 }  // namespace
 
-SortieReport::SortieReport(const Graph& world, const Graph& stack, Eigen::Vector2d pad)
+SortieReport::SortieReport(const Graph& world, const Graph& stack, const Graph* drivers,
+                           Eigen::Vector2d pad)
     : truth_(world.FindValue<sim::Truth>("vehicle.truth")),
       status_(stack.FindValue<autonomy::AutonomyStatus>("master.status")),
       pilots_(stack.FindValue<autonomy::AutopilotStatus>("pilots.status")),
@@ -46,8 +47,8 @@ SortieReport::SortieReport(const Graph& world, const Graph& stack, Eigen::Vector
       pad_(pad),
       health_(stack.FindValue<autonomy::HealthReport>("health.report")),
       faults_(world.FindValue<sim::FaultState>("faults.faults")),
-      link_status_(world.FindValue<io::DriverStatus>("link.driver_status")),
-      home_status_(world.FindValue<io::DriverStatus>("home_store.status")),
+      link_status_(drivers ? drivers->FindValue<io::DriverStatus>("link.driver_status") : nullptr),
+      home_status_(drivers ? drivers->FindValue<io::DriverStatus>("home_store.status") : nullptr),
       vision_pad_(stack.FindValue<vision::PadEstimate>("vision.pad")) {}
 
 std::string SortieReport::BundleHeightLine() const {

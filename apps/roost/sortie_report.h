@@ -42,7 +42,9 @@ struct SortieRecord {
 
 class SortieReport final : public TickObserver {
  public:
-  SortieReport(const Graph& world, const Graph& stack, Eigen::Vector2d pad_W_m = {0, 0});
+  // `drivers`: the vehicle's driver graph (its home store's and payload link's status), or null.
+  SortieReport(const Graph& world, const Graph& stack, const Graph* drivers,
+               Eigen::Vector2d pad_W_m = {0, 0});
   bool enabled() const { return truth_ && status_ && nav_ && target_ && pilots_; }
   void OnTickEnd(int64_t tick, const Graph& stack) override;
   std::string TakeEvents();

@@ -213,6 +213,17 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     }
   }
   if (part != SimPart::kWorld) s.stack = Graph::Build(stack_sched, AllModules(), seed, s.io.get(), s.let.get());
+  if (part != SimPart::kWorld && !stack_sched.drivers.empty()) {
+    Schedule driver_sched = LoadScheduleFile(stack_sched.drivers);
+    for (const std::string& set : o.driver_sets) ApplySet(&driver_sched, set, stack_sched.drivers);
+    s.drivers = Graph::Build(driver_sched, AllModules(), seed, s.io.get(), s.let.get());
+  } else if (!o.driver_sets.empty()) {
+    throw ConfigError("--driver-set " + o.driver_sets.front() + ": " +
+                      (part == SimPart::kWorld
+                           ? std::string("the world's process runs no vehicle drivers (they run "
+                                         "with the stack: roost run --mavlink)")
+                           : stack_schedule + " has no vehicle driver graph (a 'drivers:' key)"));
+  }
   if (part != SimPart::kStack) s.world = Graph::Build(world_sched, AllModules(), seed, s.io.get(), s.let.get());
   if (io_mode == IoFacility::Mode::kRealtime) {
     // Real time never waits for a late LET job at its deadline: the stack's late publications
@@ -221,8 +232,11 @@ SimSystem BuildSimSystem(const std::string& stack_schedule, const std::string& w
     if (s.stack) s.stack->set_let_lateness(LetLateness::kDefer);
     if (s.world) s.world->set_let_lateness(LetLateness::kDefer);
   }
+  if (part == SimPart::kStack && s.drivers) {
+    s.driver_binding = std::make_unique<DriverBinding>(s.drivers.get(), nullptr, *s.stack);
+  }
   if (part != SimPart::kBoth) return s;  // the caller binds the graph to its HIL link
-  s.source = std::make_unique<WorldSource>(s.world.get(), *s.stack);
+  s.source = std::make_unique<WorldSource>(s.world.get(), s.drivers.get(), *s.stack);
   s.system = std::make_unique<System>(s.stack.get(), s.source.get());
   s.system->AddSink(s.source.get());
   return s;

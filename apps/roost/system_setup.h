@@ -19,19 +19,26 @@ struct SimSystem {
   std::string airframe_yaml;       // what the airframe draw set ("" for the nominal airframe)
   std::unique_ptr<Graph> stack;
   std::unique_ptr<Graph> world;
+  // The vehicle's drivers (the stack schedule's `drivers:`), or null. In one process the
+  // source steps them; for a HIL link (SimPart::kStack) `driver_binding` binds them to the
+  // stack, and the caller puts a DriverSource in front of its link.
+  std::unique_ptr<Graph> drivers;
+  std::unique_ptr<DriverBinding> driver_binding;
   std::unique_ptr<WorldSource> source;
   std::unique_ptr<System> system;
   std::string world_note;  // SimPart::kStack: where the world is ("HIL link tcp://...")
 };
 
 // What BuildSimSystem builds: both graphs bound in one process, or one of them for a HIL link
-// (modules/mavlink/hil_link.h), which the caller then binds (no source, no system).
+// (modules/mavlink/hil_link.h), which the caller then binds (no source, no system). The
+// vehicle's drivers go with the stack: kStack builds them, kWorld does not.
 enum class SimPart { kBoth, kStack, kWorld };
 
 // Overrides applied to the schedules before they are built (so the log records them).
 struct SimOverrides {
   std::vector<std::string> stack_sets;  // "instance.param=value"
   std::vector<std::string> world_sets;
+  std::vector<std::string> driver_sets;  // the vehicle's drivers: "home_store.path=..."
   std::string mission_file;             // "" = the schedule's mission
   std::string calibration_file;         // "" = the schedule's estimator calibration
   std::string mission_text;             // a mission given as text (benchmarks), "" = none

@@ -1,5 +1,5 @@
-// link.onboard — a driver in the world graph (like io.home_store): the vehicle's end of the
-// payload link (issue 10).
+// link.onboard — a driver in the vehicle's driver graph (schedules/vehicle_drivers.yaml, like
+// io.home_store): the vehicle's end of the payload link (issue 10).
 //   - Each thermal image from the payload camera is stored in the onboard SQLite store with the
 //     metadata of the stack's trigger (sortie, waypoint, pose): the stack's `payload_trigger`
 //     sink, so a replay never stores anything again.
@@ -9,10 +9,11 @@
 //   - Commands enter the stack's input boundary (`input.command`) as io::Command with
 //     authenticated = true (the link verified them), merged with the scenario's own commands,
 //     so a flight with link traffic replays bit-exactly with no base station running.
-// The downlink blocks the world's step while it runs: at most session_deadline_ms (10 s) in
-// all, however the peer trickles its bytes (each silence ends it after timeout_ms). In
-// simulation the world's time stands still meanwhile. Moving it onto an I/O worker of the
-// runtime, with its results entering at recorded ticks, is the next step (issue 17). On a vehicle the same session runs as `roost link downlink`.
+// The downlink runs on the runtime's I/O facility (runtime/io_facility.h), never in a step: at
+// most session_deadline_ms (10 s) in all, however the peer trickles its bytes (each silence
+// ends it after timeout_ms); its result (the base's commands) is taken up at the deadline's
+// tick, so the commands enter at a tick the wall clock does not decide. By hand on a vehicle
+// the same session runs as `roost link downlink`.
 #pragma once
 
 #include "runtime/module.h"

@@ -34,6 +34,7 @@ void (*ShiftFor(std::string_view type))(void*, int64_t) {
   if (type == io::PowerSample::kTypeName) return &ShiftT<io::PowerSample>;
   if (type == io::MotorFeedback::kTypeName) return &ShiftT<io::MotorFeedback>;
   if (type == io::Command::kTypeName) return &ShiftT<io::Command>;
+  if (type == io::ThermalImage::kTypeName) return &ShiftT<io::ThermalImage>;
   return nullptr;
 }
 
@@ -122,23 +123,30 @@ HilLink::Endpoints HilLink::Open(const std::string& url, HilSide side, double ti
   return e;
 }
 
-HilLink::HilLink(Graph* graph, HilSide side, Endpoints eps, const HilDriverScales& scales)
+HilLink::HilLink(Graph* graph, HilSide side, Endpoints eps, const HilDriverScales& scales,
+                 DriverBinding* drivers)
     : graph_(graph),
+      drivers_(drivers),
+      n_graph_inputs_(static_cast<int>(graph->input_names().size())),
       side_(side),
       eps_(std::move(eps)),
       scales_(scales),
       sysid_(side == HilSide::kStack ? kStackSysid : kWorldSysid),
       compid_(side == HilSide::kStack ? kCompAutopilot : kCompSimulator) {
-  const auto& ins = graph_->input_names();
+  if (drivers_ && side_ != HilSide::kStack) {
+    throw ConfigError("the vehicle's drivers belong to the stack's side of a HIL link");
+  }
   const auto& outs = graph_->output_names();
-  in_route_.assign(ins.size(), Route::kNone);
+  const size_t n_in =
+      static_cast<size_t>(n_graph_inputs_) + (drivers_ ? drivers_->world_fed().size() : 0);
+  in_route_.assign(n_in, Route::kNone);
   out_route_.assign(outs.size(), Route::kNone);
   out_wire_id_.assign(outs.size(), -1);
-  shift_.assign(ins.size(), nullptr);
-  queues_.resize(ins.size());
-  for (size_t i = 0; i < ins.size(); ++i) {
-    const MessageType& t = graph_->input_channel_type(static_cast<int>(i));
-    const size_t depth = ins[i] == "camera" ? 4 : 32;
+  shift_.assign(n_in, nullptr);
+  queues_.resize(n_in);
+  for (size_t i = 0; i < n_in; ++i) {
+    const MessageType& t = InputType(i);
+    const size_t depth = InputName(i) == "camera" ? 4 : 32;
     for (size_t k = 0; k < depth; ++k) queues_[i].slots.push_back(t.make_channel());
     if (side_ == HilSide::kStack) shift_[i] = ShiftFor(t.name);
   }
@@ -188,6 +196,18 @@ HilLink::HilLink(Graph* graph, HilSide side, Endpoints eps, const HilDriverScale
   side_rx_ = {eps_.side.get(), std::vector<uint8_t>(kMaxRecord + 65536), 0};
   camera_rx_ = {eps_.camera.get(), std::vector<uint8_t>(kMaxRecord + 65536), 0};
   tx_buf_.resize(kMaxRecord);
+}
+
+const std::string& HilLink::InputName(size_t i) const {
+  const size_t n = static_cast<size_t>(n_graph_inputs_);
+  if (i < n) return graph_->input_names()[i];
+  return drivers_->drivers().input_names()[static_cast<size_t>(drivers_->world_fed()[i - n])];
+}
+
+const MessageType& HilLink::InputType(size_t i) const {
+  const size_t n = static_cast<size_t>(n_graph_inputs_);
+  if (i < n) return graph_->input_channel_type(static_cast<int>(i));
+  return drivers_->drivers().input_channel_type(drivers_->world_fed()[i - n]);
 }
 
 void HilLink::EnableSigning(const SigningKey& key, uint64_t start_timestamp) {
@@ -284,14 +304,19 @@ bool HilLink::IsMavlinkOutput(int o) const {
 }
 
 void HilLink::HandshakeStack(double timeout_s) {
-  const auto& ins = graph_->input_names();
   const auto& outs = graph_->output_names();
   std::string hello = "roost-hil 1\n";
-  for (size_t i = 0; i < ins.size(); ++i) {
-    hello += "in " + ins[i] + " " + std::string(graph_->input_channel_type(static_cast<int>(i)).name) + "\n";
+  wire_to_input_.clear();
+  for (size_t i = 0; i < queues_.size(); ++i) {
+    // What the vehicle's own drivers give the stack is not the world's to send.
+    const bool local =
+        static_cast<int>(i) < n_graph_inputs_ && drivers_ && drivers_->Feeds(static_cast<int>(i));
+    if (local) continue;
+    hello += "in " + InputName(i) + " " + std::string(InputType(i).name) + "\n";
     in_route_[i] = IsMavlinkInput(static_cast<int>(i)) ? Route::kMavlink
-                   : IsCameraStream(ins[i])                ? Route::kCamera
-                                                           : Route::kSide;
+                   : IsCameraStream(InputName(i))      ? Route::kCamera
+                                                       : Route::kSide;
+    wire_to_input_.push_back(static_cast<int>(i));  // wire ids count the hello's "in" lines
   }
   for (size_t o = 0; o < outs.size(); ++o) {
     hello += "out " + outs[o] + " " + std::string(graph_->output_channel(static_cast<int>(o)).type().name) + "\n";
@@ -300,8 +325,6 @@ void HilLink::HandshakeStack(double timeout_s) {
                                                              : Route::kSide;
     out_wire_id_[o] = static_cast<int>(o);
   }
-  wire_to_input_.resize(ins.size());
-  for (size_t i = 0; i < ins.size(); ++i) wire_to_input_[i] = static_cast<int>(i);
   WriteHelloRecord(eps_.side.get(), hello);
   const std::string reply = ReadHelloRecord(eps_.side.get(), timeout_s);
   if (reply != "ok") throw ConfigError(eps_.side->url().text + ": the world refused the link: " + reply);
@@ -427,7 +450,12 @@ void HilLink::Produce(int64_t tick, InputBoundary& boundary) {
       last_sensor_time_us_ = static_cast<uint64_t>(s.t_ns - stats_.time_offset_ns) / 1000;
       last_imu_t_ns_ = s.t_ns;
     }
-    boundary.Deliver(tick, static_cast<int>(i), q.Front()->data());
+    if (static_cast<int>(i) < n_graph_inputs_) {
+      boundary.Deliver(tick, static_cast<int>(i), q.Front()->data());
+    } else {
+      const int d = drivers_->world_fed()[i - static_cast<size_t>(n_graph_inputs_)];
+      drivers_->drivers().WriteInput(d, q.Front()->data(), tick);
+    }
     q.Pop();
   }
   if (tick - last_heartbeat_tick_ >= 1000) {

@@ -94,8 +94,13 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   // `url` is the MAVLink stream's; the side and camera streams use the next two ports.
   static Endpoints Open(const std::string& url, HilSide side, double timeout_s);
 
-  // Binds to `graph` (the stack's or the world's).
-  HilLink(Graph* graph, HilSide side, Endpoints eps, const HilDriverScales& scales = {});
+  // Binds to `graph` (the stack's or the world's). Stack side, `drivers`: the vehicle's driver
+  // graph in this process (runtime/system.h). The stack inputs its outputs feed are not asked
+  // of the world; its inputs that no stack output feeds are (the payload camera's images, the
+  // scenario's commands) and are written into it, not into the stack's boundary. Put a
+  // DriverSource in front of the link.
+  HilLink(Graph* graph, HilSide side, Endpoints eps, const HilDriverScales& scales = {},
+          DriverBinding* drivers = nullptr);
   // Signs every MAVLink frame sent with `key` and drops every frame received unsigned or
   // signed otherwise, replayed or far off in time (counted). `start_timestamp`: the signing
   // timestamp (10 µs units since 2015, SigningTimestamp) at tick 0, from the caller's clock;
@@ -175,6 +180,11 @@ class HilLink final : public InputSource, public OutputSink, public TickObserver
   void ShiftTime(int input, Channel* value) const;
 
   Graph* graph_;
+  DriverBinding* drivers_ = nullptr;
+  // Inputs [0, graph inputs) are the graph's; the rest are the drivers' world-fed ones.
+  int n_graph_inputs_ = 0;
+  const std::string& InputName(size_t i) const;
+  const MessageType& InputType(size_t i) const;
   HilSide side_;
   Endpoints eps_;
   HilDriverScales scales_;

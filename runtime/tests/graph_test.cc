@@ -2,10 +2,12 @@
 #include "runtime/graph.h"
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include <gtest/gtest.h>
 
+#include "runtime/config_error.h"
 #include "runtime/system.h"
 #include "runtime/testing/alloc_counter.h"
 
@@ -321,6 +323,136 @@ connections: [{from: input.sensor, to: s.in}]
   EXPECT_EQ(b.InvalidSummary(), "input 'sensor': 2 non-finite sample(s), first at tick 7 (f[1]=nan)\n");
   // Delivered as it came: the stack's modules decide what a NaN means.
   EXPECT_TRUE(std::isinf(static_cast<const Reading*>(g->input_channel(0).data())->x));
+}
+
+// The vehicle's driver graph between the world and the stack (issue 21): a driver sees the
+// world's value of the tick and the stack's of the tick before, and the stack sees the
+// drivers' value of the tick.
+constexpr const char* kDriverWorld = R"(
+schedule: w
+outputs: [{name: raw, from: src.out}]
+instances: [{name: src, module: test.source, rate_hz: 1000}]
+)";
+std::string Drivers(int rate_hz) {
+  const std::string r = std::to_string(rate_hz);
+  return "schedule: d\ngroups: [{rate_hz: " + r + ", phase: 0}]\n" + R"(
+inputs: [{name: raw, type: roost.test.Value}, {name: cmd, type: roost.test.Value}]
+outputs: [{name: fix, from: drv.out}, {name: echo, from: echo.out}]
+instances:
+  - {name: drv, module: test.relay, rate_hz: )" + r + R"(}
+  - {name: echo, module: test.relay, rate_hz: )" + r + R"(}
+connections:
+  - {from: input.raw, to: drv.in}
+  - {from: input.cmd, to: echo.in}
+)";
+}
+constexpr const char* kDriverStack = R"(
+schedule: s
+inputs: [{name: fix, type: roost.test.Value}, {name: echo, type: roost.test.Value}]
+outputs: [{name: cmd, from: s.out}]
+instances:
+  - {name: s, module: test.relay, rate_hz: 1000}
+  - {name: se, module: test.relay, rate_hz: 1000}
+connections: [{from: input.fix, to: s.in}, {from: input.echo, to: se.in}]
+)";
+
+TEST_F(TraceTest, DriversStepAfterTheWorldAndBeforeTheStack) {
+  auto world = Build(kDriverWorld);
+  auto drivers = Build(Drivers(1000));
+  auto stack = Build(kDriverStack);
+  WorldSource src(world.get(), drivers.get(), *stack);
+  System sys(stack.get(), &src);
+  sys.AddSink(&src);
+  RunLockstep(sys, 0, 3);
+  const std::vector<std::string> tick2(trace_.end() - 5, trace_.end());
+  EXPECT_EQ(tick2, (std::vector<std::string>{"src@2", "drv@2 saw 2", "echo@2 saw 1", "s@2 saw 2",
+                                             "se@2 saw 2"}));
+  // The stack's input is the world's count plus one (the driver), its output plus two.
+  EXPECT_EQ(static_cast<const Value*>(stack->input_channel(0).data())->v, 4);
+  EXPECT_EQ(static_cast<const Value*>(stack->output_channel(0).data())->v, 5);
+}
+
+TEST(DriverBindingTest, EveryStreamHasExactlyOneSource) {
+  auto world = Build(kDriverWorld);
+  auto stack = Build(kDriverStack);
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // A driver input the world's output and the stack's output would both feed.
+  auto both = Build(R"(
+schedule: d
+inputs: [{name: raw, type: roost.test.Value}, {name: cmd, type: roost.test.Value}]
+outputs: [{name: fix, from: drv.out}]
+instances:
+  - {name: drv, module: test.relay, rate_hz: 1000}
+  - {name: drv2, module: test.relay, rate_hz: 1000}
+connections: [{from: input.raw, to: drv.in}, {from: input.cmd, to: drv2.in}]
+)");
+  auto world_cmd = Build(R"(
+schedule: w
+outputs: [{name: raw, from: src.out}, {name: cmd, from: src.out}, {name: echo, from: src.out}]
+instances: [{name: src, module: test.source, rate_hz: 1000}]
+)");
+  EXPECT_NE(message([&] { WorldSource(world_cmd.get(), both.get(), *stack); }).find("driver input 'cmd': both stack schedule"),
+            std::string::npos);
+  // One no one feeds.
+  auto orphan = Build(R"(
+schedule: d
+inputs: [{name: lidar, type: roost.test.Value}]
+outputs: [{name: fix, from: drv.out}, {name: echo, from: drv.out}]
+instances: [{name: drv, module: test.relay, rate_hz: 1000}]
+connections: [{from: input.lidar, to: drv.in}]
+)");
+  EXPECT_NE(message([&] { WorldSource(world.get(), orphan.get(), *stack); }).find("driver input 'lidar': neither"),
+            std::string::npos);
+  // A stack input both the world and the drivers have.
+  auto drivers = Build(Drivers(1000));
+  EXPECT_NE(message([&] { WorldSource(world_cmd.get(), drivers.get(), *stack); }).find("both"), std::string::npos);
+  // A stack input neither has.
+  EXPECT_NE(message([&] { WorldSource(world.get(), nullptr, *stack); }).find("input 'fix': world schedule"),
+            std::string::npos);
+  EXPECT_EQ(message([&] { WorldSource(world.get(), drivers.get(), *stack); }), "no error");
+}
+
+// A stack input another source delivered at the tick (a ground station's kill switch over a
+// HIL link): the driver's value of that tick comes one tick later, counted, never lost.
+TEST(DriverBindingTest, AValueForAnInputTakenAtItsTickWaitsForTheNext) {
+  auto drivers = Build(Drivers(200));
+  auto stack = Build(kDriverStack);
+  DriverBinding binding(drivers.get(), nullptr, *stack);
+  ASSERT_EQ(binding.world_fed(), (std::vector<int>{0}));  // raw: the world's, cmd: the stack's
+  EXPECT_TRUE(binding.Feeds(0));
+  struct Upstream : InputSource {
+    DriverBinding* b;
+    void Produce(int64_t tick, InputBoundary& boundary) override {
+      const Value raw{100 + tick, tick};
+      b->drivers().WriteInput(0, &raw, tick);  // as a HIL link writes the world's values
+      if (tick == 5) {
+        const Value kill{-1, tick};
+        boundary.Deliver(tick, 0, &kill);
+      }
+    }
+  } up;
+  up.b = &binding;
+  DriverSource source(&binding, &up);
+  struct Obs : InputObserver {
+    std::vector<std::string> fix;
+    void OnInput(int64_t tick, int stream, const Channel& c) override {
+      if (stream == 0) fix.push_back(std::to_string(tick) + ":" + std::to_string(static_cast<const Value*>(c.data())->v));
+    }
+  } obs;
+  System sys(stack.get(), &source);
+  sys.AddSink(&source);
+  sys.boundary().AddObserver(&obs);
+  RunLockstep(sys, 0, 11);
+  EXPECT_EQ(obs.fix, (std::vector<std::string>{"0:101", "5:-1", "6:106", "10:111"}));
+  EXPECT_EQ(binding.deferred(), 1);
+  EXPECT_EQ(binding.lost(), 0);
 }
 
 }  // namespace
