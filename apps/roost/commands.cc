@@ -753,6 +753,23 @@ class HilTouchdowns final : public TickObserver {
   std::string events_;
 };
 
+// The tick thread's real-time placement, for roost run and roost world serve.
+void AddRealtimeOptions(CLI::App* cmd, RealtimeOptions* rt, int64_t* spin_us) {
+  cmd->add_option("--rt-priority", rt->rt_priority, "request SCHED_FIFO at this priority (1-99)")
+      ->check(CLI::Range(0, 99));
+  cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
+  cmd->add_option("--tick-cpu", rt->tick_cpu,
+                  "run the tick thread alone on this CPU and the LET workers, log writer and I/O threads on "
+                  "the others (-1: any CPU)")
+      ->capture_default_str();
+  cmd->add_option("--tick-spin-us", *spin_us,
+                  "sleep until this long before each tick, then spin on the clock (keeps the tick CPU from "
+                  "going idle; burns that share of it, so give the tick thread a CPU of its own with --tick-cpu; "
+                  "a host that rations CPU time may then deschedule it: 300 helped on the 2-vCPU VM, 1000 did not)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+}
+
 void AddRunCommand(CLI::App& app) {
   auto* o = Keep<CommonOptions>();
   auto* rt = Keep<RealtimeOptions>();
@@ -762,20 +779,8 @@ void AddRunCommand(CLI::App& app) {
              "with --mavlink, in another (roost world serve); prints live status and the lateness and "
              "overrun report");
   AddCommon(cmd, o, 10.0);
-  cmd->add_option("--rt-priority", rt->rt_priority, "request SCHED_FIFO at this priority (1-99)")
-      ->check(CLI::Range(0, 99));
-  cmd->add_flag("--mlock", rt->lock_memory, "lock memory with mlockall");
-  cmd->add_option("--tick-cpu", rt->tick_cpu,
-                  "run the tick thread alone on this CPU and the LET workers, log writer and I/O threads on "
-                  "the others (-1: any CPU)")
-      ->capture_default_str();
   auto* spin_us = Keep<int64_t>(0);
-  cmd->add_option("--tick-spin-us", *spin_us,
-                  "sleep until this long before each tick, then spin on the clock (keeps the tick CPU from "
-                  "going idle; burns that share of it, so give the tick thread a CPU of its own with --tick-cpu; "
-                  "a host that rations CPU time may then deschedule it: 300 helped on the 2-vCPU VM, 1000 did not)")
-      ->check(CLI::Range(0, 1000))
-      ->capture_default_str();
+  AddRealtimeOptions(cmd, rt, spin_us);
   cmd->add_option("--mavlink", hil->url,
                   "fly against a HIL simulator (roost world serve) over MAVLink at this URL (tcp://127.0.0.1:4560 "
                   "or udp://...); side values and camera frames use the next two TCP ports");
@@ -978,7 +983,10 @@ void AddWorldCommand(CLI::App& app) {
                                            "TCP ports)")->capture_default_str();
   serve->add_option("--hil-wait-s", hil->wait_s, "how long to wait for the stack to connect")->capture_default_str();
   AddHilKeyOption(serve, hil);
-  serve->callback([o, hil] {
+  auto* rt_keep = Keep<RealtimeOptions>();
+  auto* spin_us = Keep<int64_t>(0);
+  AddRealtimeOptions(serve, rt_keep, spin_us);
+  serve->callback([o, hil, rt_keep, spin_us] {
     ResolveAirframe(o, false);  // the world flies the airframe; the stack brings its own calibration
     SimSystem s = BuildSimSystem(o->schedule, o->world, o->seed, o->overrides, IoFacility::Mode::kRealtime,
                                  o->threads, 0, SimPart::kWorld);
@@ -1011,7 +1019,9 @@ void AddWorldCommand(CLI::App& app) {
       if (!rec->Start(0, &err)) throw ConfigError(err);
       std::printf("recording the world (truth included) to %s\n", ro.dir.c_str());
     }
-    RealtimeOptions rt;
+    RealtimeOptions& rt = *rt_keep;
+    rt.spin_ns = *spin_us * 1000;
+    rt.let_busy = [&s] { return s.world->LetBusy(); };  // the camera's rendering
     // A flight controller outlives its companion: the world runs on until it has landed the
     // vehicle and disarmed (its failsafe), then stops as it does without one.
     rt.stop = [&link, &touchdowns] { return link.peer_closed() && !touchdowns.fc_armed(); };
