@@ -19,19 +19,20 @@ namespace roost {
 // Log-spaced histogram of non-negative durations in nanoseconds.
 class LatencyHistogram {
  public:
-  static constexpr std::array<int64_t, 11> kUpperNs = {10'000,    20'000,     50'000,    100'000,
-                                                       200'000,   500'000,    1'000'000, 2'000'000,
-                                                       5'000'000, 10'000'000, INT64_MAX};
+  // Finer between 1 and 5 ms, where the HIL link's 2 ms latency goal lies.
+  static constexpr std::array<int64_t, 13> kUpperNs = {
+      10'000,    20'000,    50'000,    100'000,   200'000,    500'000,  1'000'000,
+      1'500'000, 2'000'000, 3'000'000, 5'000'000, 10'000'000, INT64_MAX};
   void Add(int64_t ns);
   int64_t count() const { return count_; }
   int64_t max_ns() const { return max_; }
   double mean_ns() const { return count_ ? static_cast<double>(sum_) / count_ : 0.0; }
   int64_t Percentile(double p) const;  // upper bound of the bucket holding percentile p
-  const std::array<int64_t, 11>& buckets() const { return buckets_; }
+  const std::array<int64_t, kUpperNs.size()>& buckets() const { return buckets_; }
   std::string Format(const std::string& title) const;
 
  private:
-  std::array<int64_t, 11> buckets_{};
+  std::array<int64_t, kUpperNs.size()> buckets_{};
   int64_t count_ = 0;
   int64_t sum_ = 0;
   int64_t max_ = 0;

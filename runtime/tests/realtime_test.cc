@@ -205,7 +205,15 @@ TEST(LatencyHistogramTest, BucketsAndPercentiles) {
   EXPECT_EQ(h.buckets()[0], 98);
   EXPECT_EQ(h.Percentile(0.5), 10'000);
   EXPECT_EQ(h.Percentile(0.985), 200'000);
+  EXPECT_EQ(h.Percentile(0.995), 5'000'000);  // 3 ms is the 3-5 ms bucket's lower edge
   EXPECT_EQ(h.max_ns(), 3'000'000);
+  // Between 1 and 5 ms the buckets are 1-1.5, 1.5-2, 2-3 and 3-5 ms (the HIL latency goal).
+  LatencyHistogram f;
+  for (int64_t us : {1'200, 1'700, 2'500, 4'000}) f.Add(us * 1000);
+  EXPECT_EQ(f.Percentile(0.0), 1'500'000);
+  EXPECT_EQ(f.Percentile(0.3), 2'000'000);
+  EXPECT_EQ(f.Percentile(0.6), 3'000'000);
+  EXPECT_EQ(f.Percentile(0.9), 5'000'000);
 }
 
 }  // namespace
