@@ -53,6 +53,11 @@ struct LogMeta {
   std::vector<std::string> stack_channels;  // channel names, index = digest slot
   std::vector<PluginRecord> stack_plugins;
   std::vector<PluginRecord> world_plugins;
+  // The vehicle's driver graph (the stack schedule's `drivers:`), "" when it has none. Its
+  // outputs are recorded as the stack's inputs; this says which stores and links made them.
+  std::string drivers_schedule_file;
+  std::string drivers_schedule_yaml;
+  std::string drivers_params_yaml;
   static constexpr std::string_view kTypeName = "roost.log.LogMeta";
   template <class S, class V>
   static void Fields(S& s, V&& v) {
@@ -77,6 +82,11 @@ struct LogMeta {
     v(19, "stack_channels", s.stack_channels, {.doc = "stack channel names; digest slot order"});
     v(20, "stack_plugins", s.stack_plugins, {.doc = "module plugins the stack schedule loaded"});
     v(21, "world_plugins", s.world_plugins, {.doc = "module plugins the world schedule loaded"});
+    v(22, "drivers_schedule_file", s.drivers_schedule_file,
+      {.doc = "the vehicle's driver graph, or empty"});
+    v(23, "drivers_schedule_yaml", s.drivers_schedule_yaml);
+    v(24, "drivers_params_yaml", s.drivers_params_yaml,
+      {.doc = "its effective parameters (store paths, link)"});
   }
 };
 

@@ -874,6 +874,12 @@ void AddRunCommand(CLI::App& app) {
       if (r.ticks < Ticks(o->seconds)) std::printf("the HIL link closed after %lld ticks\n", static_cast<long long>(r.ticks));
       link->Flush();
       std::fputs(link->Report().c_str(), stdout);
+      if (s.driver_binding && (s.driver_binding->deferred() > 0 || s.driver_binding->lost() > 0)) {
+        std::printf(
+            "vehicle drivers: %lld value(s) a tick late behind the ground station's, %lld lost\n",
+            static_cast<long long>(s.driver_binding->deferred()),
+            static_cast<long long>(s.driver_binding->lost()));
+      }
     }
     FinishRecorder(rec, static_cast<double>(r.ticks) * 1e-3);
     std::fputs(s.system->boundary().InvalidSummary().c_str(), stdout);

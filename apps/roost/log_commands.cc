@@ -49,6 +49,8 @@ void PrintInfo(const logs::LogFile& f) {
               " ticks, snapshot every %" PRId64 " ticks\n",
               m.stack_schedule_file.c_str(), m.world_schedule_file.c_str(), m.seed,
               m.digest_period_ticks, m.snapshot_every_ticks);
+  if (!m.drivers_schedule_file.empty())
+    std::printf("  vehicle drivers: %s\n", m.drivers_schedule_file.c_str());
   for (const auto* list : {&m.stack_plugins, &m.world_plugins}) {
     for (const logs::PluginRecord& p : *list) {
       std::printf("  plugin (%s): %s %s, %s, xxh64 %016" PRIx64 "\n", list == &m.stack_plugins ? "stack" : "world",

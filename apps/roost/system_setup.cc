@@ -276,6 +276,11 @@ logs::LogMeta MakeLogMeta(const SimSystem& s, uint64_t seed, const std::string& 
   } else {
     m.world_schedule_file = "(another process: " + s.world_note + ")";
   }
+  if (s.drivers) {
+    m.drivers_schedule_file = s.drivers->schedule().file;
+    m.drivers_schedule_yaml = s.drivers->schedule().text;
+    m.drivers_params_yaml = s.drivers->EffectiveParamsYaml();
+  }
   auto records = [](const Graph& g) {
     std::vector<logs::PluginRecord> r;
     for (const LoadedPlugin& p : g.plugins()) r.push_back({p.name, p.version, p.path, p.file_xxh64});
