@@ -4,9 +4,9 @@
 # (every job inline on the tick thread). Each run's digest chain is checked against a lockstep
 # `roost sim` of the same schedules and seed. Run it with nothing else on the machine.
 #
-#   scripts/let_realtime_compare.sh [BUILD_DIR] [SECONDS] [OUT_DIR] [THREADS] [TICK_CPU]
-#   (default: build 620 /tmp/let_compare 2 -1; THREADS: the LET-on run's workers; TICK_CPU: both
-#   runs' --tick-cpu, -1 for any CPU)
+#   scripts/let_realtime_compare.sh [BUILD_DIR] [SECONDS] [OUT_DIR] [THREADS] [TICK_CPU] [SPIN_US]
+#   (default: build 620 /tmp/let_compare 2 -1 0; THREADS: the LET-on run's workers; TICK_CPU: both
+#   runs' --tick-cpu, -1 for any CPU; SPIN_US: both runs' --tick-spin-us)
 #
 # takeoff_soc 0.6 gives five landings in 620 s (the default 0.9 charges for minutes between them).
 set -euo pipefail
@@ -15,6 +15,7 @@ secs=${2:-620}
 out=${3:-/tmp/let_compare}
 threads=${4:-2}
 tick_cpu=${5:--1}
+spin_us=${6:-0}
 roost="$build/roost"
 common=(--seconds "$secs" --seed 1 --airframe-seed 1 --set health.takeoff_soc=0.6 --no-log)
 
@@ -30,7 +31,7 @@ fi
 run() {  # NAME THREADS SCHEDULE WORLD
   local name=$1 threads=$2 schedule=$3 world=$4
   "$roost" run "${common[@]}" --schedule "$schedule" --world "$world" --threads "$threads" \
-    --rt-priority 80 --mlock --tick-cpu "$tick_cpu" > "$out/$name.run.txt" 2>&1
+    --rt-priority 80 --mlock --tick-cpu "$tick_cpu" --tick-spin-us "$spin_us" > "$out/$name.run.txt" 2>&1
   "$roost" sim "${common[@]}" --schedule "$schedule" --world "$world" --quiet > "$out/$name.sim.txt" 2>&1
   local rc sc
   rc=$(grep -o 'output digest chain: [0-9a-f]*' "$out/$name.run.txt" | tail -1)
