@@ -9,7 +9,8 @@
 //                                      HEARTBEAT with the controller's arming and failsafe
 //   side stream (+1)    every other boundary value both ways, as Roost records it in its logs
 //                       (the protobuf wire encoding of the reflected type): power, charger,
-//                       rotors, command, home, status, payload_trigger
+//                       rotors, status, payload_trigger; and for the vehicle's drivers in the
+//                       stack's process, payload (thermal images) and scenario_command
 //   camera stream (+2)  camera frames (world → stack), camera_control and camera_window back:
 //                       752×480 mono8 frames are 360 kB, far past MAVLink's 255-byte payload.
 //                       Raw frames over a local TCP socket: no shared-memory segment to clean up
