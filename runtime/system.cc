@@ -51,8 +51,6 @@ DriverBinding::DriverBinding(Graph* drivers, const Graph* world, const Graph& st
     world_out_to_driver_in_.push_back({wo, static_cast<int>(i)});
   }
   stack_in_from_.assign(stack.input_names().size(), -1);
-  pending_.resize(stack_in_from_.size());
-  has_pending_.assign(stack_in_from_.size(), false);
   for (size_t j = 0; j < stack.input_names().size(); ++j) {
     const std::string& name = stack.input_names()[j];
     const int o = drivers->OutputIndex(name);
@@ -64,7 +62,7 @@ DriverBinding::DriverBinding(Graph* drivers, const Graph* world, const Graph& st
                         TypeOf(drivers->output_channel(o).type()));
     }
     stack_in_from_[j] = o;
-    pending_[j] = want.make_channel();
+    fed_.push_back({static_cast<int>(j), o, want.make_channel()});
   }
 }
 
@@ -79,22 +77,20 @@ void DriverBinding::Begin(int64_t tick) {
 
 void DriverBinding::StepAndDeliver(int64_t tick, InputBoundary& boundary) {
   drivers_->Step(tick);
-  for (size_t j = 0; j < stack_in_from_.size(); ++j) {
-    if (stack_in_from_[j] < 0) continue;
-    const int input = static_cast<int>(j);
-    bool taken = boundary.stack().input_channel(input).last_write_tick() == tick;
-    if (has_pending_[j] && !taken) {
-      boundary.Deliver(tick, input, pending_[j]->data());
-      has_pending_[j] = false;
+  for (Fed& f : fed_) {
+    bool taken = boundary.stack().input_channel(f.stack_input).last_write_tick() == tick;
+    if (f.has_pending && !taken) {
+      boundary.Deliver(tick, f.stack_input, f.pending->data());
+      f.has_pending = false;
       taken = true;
     }
-    const Channel& ch = drivers_->output_channel(stack_in_from_[j]);
+    const Channel& ch = drivers_->output_channel(f.driver_output);
     if (ch.last_write_tick() != tick) continue;
     if (!taken) {
-      boundary.Deliver(tick, input, ch.data());
-    } else if (!has_pending_[j]) {
-      ch.type().copy(ch.data(), pending_[j]->mutable_data());
-      has_pending_[j] = true;
+      boundary.Deliver(tick, f.stack_input, ch.data());
+    } else if (!f.has_pending) {
+      ch.type().copy(ch.data(), f.pending->mutable_data());
+      f.has_pending = true;
       ++deferred_;
     } else {
       ++lost_;

@@ -167,8 +167,14 @@ class DriverBinding {
   std::vector<std::pair<int, int>> world_out_to_driver_in_;  // world output → driver input
   std::vector<int> stack_out_to_driver_in_;                  // per stack output, or -1
   std::vector<int> stack_in_from_;  // per stack input: the driver output feeding it, or -1
-  std::vector<std::unique_ptr<Channel>> pending_;  // per stack input (null: not fed)
-  std::vector<bool> has_pending_;
+  // The stack inputs the drivers feed, in stack input order, each with its waiting slot.
+  struct Fed {
+    int stack_input;
+    int driver_output;
+    std::unique_ptr<Channel> pending;
+    bool has_pending = false;
+  };
+  std::vector<Fed> fed_;
   int64_t deferred_ = 0, lost_ = 0;
 };
 
